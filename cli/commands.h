@@ -1,0 +1,19 @@
+// The subcommands. Each registers its options on the app and returns it with the
+// action to run when it is chosen; every action is a thin host over cryptomatte::core.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <functional>
+
+namespace cryptomatte::cli {
+
+struct Command {
+    CLI::App* app = nullptr;    // the subcommand, to know whether it was chosen
+    std::function<int()> run;  // returns the exit code
+};
+
+Command add_info_command(CLI::App& app);
+Command add_extract_command(CLI::App& app);
+
+}  // namespace cryptomatte::cli

@@ -1,0 +1,18 @@
+// How the CLI talks to people: one error line per failure, graded exit codes.
+#pragma once
+
+#include <cryptomatte/error.h>
+
+#include <string>
+
+namespace cryptomatte::cli {
+
+enum ExitCode : int { kSuccess = 0, kFailure = 1, kUsage = 2 };
+
+// "cryptomatte: error: FILE: LAYER: reason" on stderr.
+void print_error(const Error& error);
+void print_error(const std::string& message);
+// "cryptomatte: warning: FILE: LAYER: message" on stderr.
+void print_warnings(const Warnings& warnings);
+
+}  // namespace cryptomatte::cli

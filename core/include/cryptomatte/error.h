@@ -1,0 +1,48 @@
+// One error convention for the whole library: functions that fail throw
+// cryptomatte::Error, which carries the file, the layer and the reason, so every
+// host can print the same actionable "FILE: LAYER: reason" line.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace cryptomatte {
+
+class Error : public std::runtime_error {
+public:
+    Error(std::string file, std::string layer, std::string reason);
+    explicit Error(std::string reason) : Error({}, {}, std::move(reason)) {}
+
+    const std::string& file() const noexcept { return file_; }
+    const std::string& layer() const noexcept { return layer_; }
+    const std::string& reason() const noexcept { return reason_; }
+
+    // A copy with the file and layer filled in where they were still empty, for
+    // callers that know the context a lower layer did not.
+    Error with_context(const std::string& file, const std::string& layer = {}) const;
+
+private:
+    std::string file_;
+    std::string layer_;
+    std::string reason_;
+};
+
+// Something recoverable that a person should still hear about (a repaired manifest,
+// a suspicious channel). Collected, never printed by the library itself.
+struct Warning {
+    std::string file;
+    std::string layer;
+    std::string message;
+
+    // "FILE: LAYER: message", leaving out empty parts.
+    std::string text() const;
+};
+
+using Warnings = std::vector<Warning>;
+
+// Joins the non-empty parts with ": ".
+std::string join_location(const std::string& file, const std::string& layer,
+                          const std::string& message);
+
+}  // namespace cryptomatte

@@ -1,0 +1,72 @@
+// An opened Cryptomatte EXR: every type in every part, with its rank channels and
+// manifest. Opening reads headers (and manifests) only; pixels are read on demand by
+// compute_mattes() and pick(), which touch only the rank channels of one type.
+#pragma once
+
+#include <cryptomatte/error.h>
+#include <cryptomatte/image.h>
+#include <cryptomatte/layers.h>
+#include <cryptomatte/manifest.h>
+#include <cryptomatte/metadata.h>
+
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace cryptomatte {
+
+struct OpenOptions {
+    // Half-float IDs cannot be matched reliably; refuse them unless asked.
+    bool allow_half_ranks = false;
+    bool load_manifests = true;
+};
+
+enum class ManifestSource { None, Embedded, Sidecar };
+const char* to_string(ManifestSource source) noexcept;
+
+struct CryptomatteType {
+    TypeMetadata metadata;
+    RankLayout layout;
+    Box data_window;     // union over the parts holding rank channels
+    Box display_window;
+    std::string compression;  // of the part holding rank 0, e.g. "zip"
+
+    ManifestSource manifest_source = ManifestSource::None;
+    std::filesystem::path sidecar_path;  // resolved, for ManifestSource::Sidecar
+    std::shared_ptr<const Manifest> manifest;  // never null; empty when there is none
+
+    Warnings warnings;
+    // Why this type cannot be decoded (unsupported hash, missing ranks, half ranks
+    // without opt-in); empty when it can. Decoding such a type throws Error with it.
+    std::string problem;
+
+    const std::string& name() const noexcept { return metadata.name; }
+    std::size_t rank_count() const noexcept { return layout.ranks.size(); }
+    bool usable() const noexcept { return problem.empty(); }
+};
+
+class CryptomatteFile {
+public:
+    // Throws Error naming the file when it is missing, not a file, not an EXR, or has
+    // no Cryptomatte metadata.
+    static CryptomatteFile open(const std::filesystem::path& path, const OpenOptions& options = {});
+
+    const std::filesystem::path& path() const noexcept { return path_; }
+    const std::vector<CryptomatteType>& types() const noexcept { return types_; }
+    int part_count() const noexcept { return part_count_; }
+    const Warnings& warnings() const noexcept { return warnings_; }  // file-level
+
+    // The type named `name`, or the only type when `name` is empty. Throws Error
+    // listing the available types otherwise, or the type's problem if it is unusable.
+    const CryptomatteType& type(std::string_view name) const;
+
+private:
+    std::filesystem::path path_;
+    std::vector<CryptomatteType> types_;
+    int part_count_ = 0;
+    Warnings warnings_;
+};
+
+}  // namespace cryptomatte

@@ -1,0 +1,52 @@
+// A float image with named channels over a pixel window, as the matte functions
+// produce it. Planar storage: channel c occupies pixels[c * width * height ...].
+#pragma once
+
+#include <cstddef>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace cryptomatte {
+
+// Inclusive pixel bounds, as EXR windows are; y grows downwards.
+struct Box {
+    int xmin = 0;
+    int ymin = 0;
+    int xmax = -1;
+    int ymax = -1;
+
+    int width() const noexcept { return xmax - xmin + 1; }
+    int height() const noexcept { return ymax - ymin + 1; }
+    bool empty() const noexcept { return xmax < xmin || ymax < ymin; }
+    bool contains(int x, int y) const noexcept {
+        return x >= xmin && x <= xmax && y >= ymin && y <= ymax;
+    }
+    Box intersect(const Box& o) const noexcept;
+    friend bool operator==(const Box&, const Box&) = default;
+};
+
+struct FloatImage {
+    Box window;  // the pixels held, in display-window coordinates
+    Box display_window;
+    std::vector<std::string> channels;
+    std::vector<float> pixels;
+    std::map<std::string, std::string> metadata;  // string attributes to write
+
+    FloatImage() = default;
+    FloatImage(Box window, Box display_window, std::vector<std::string> channel_names);
+
+    std::size_t plane_size() const noexcept {
+        return static_cast<std::size_t>(window.width()) * static_cast<std::size_t>(window.height());
+    }
+    float* plane(std::size_t c) noexcept { return pixels.data() + c * plane_size(); }
+    const float* plane(std::size_t c) const noexcept { return pixels.data() + c * plane_size(); }
+    // (x, y) in display coordinates, inside `window`.
+    float at(int x, int y, std::size_t c = 0) const noexcept {
+        return plane(c)[static_cast<std::size_t>(y - window.ymin) * window.width() + (x - window.xmin)];
+    }
+    // Sum of one channel over the window, in double.
+    double sum(std::size_t c = 0) const noexcept;
+};
+
+}  // namespace cryptomatte

@@ -1,0 +1,22 @@
+// Writing results: float EXR through OpenEXR, other formats (PNG, TIFF, ...) through
+// OpenImageIO. Writes go to a temporary file beside the target and are renamed into
+// place, so a failure never leaves a half-written output.
+#pragma once
+
+#include <cryptomatte/image.h>
+
+#include <filesystem>
+#include <vector>
+
+namespace cryptomatte {
+
+struct WriteOptions {
+    // Outputs that must not be overwritten (the inputs); refused with an Error.
+    std::vector<std::filesystem::path> inputs;
+};
+
+// The whole display window is written; pixels outside `image.window` are 0.
+void write_image(const std::filesystem::path& path, const FloatImage& image,
+                 const WriteOptions& options = {});
+
+}  // namespace cryptomatte

@@ -1,0 +1,52 @@
+// Rank-channel discovery: which channels hold the ranked ID/coverage pairs of a type.
+#pragma once
+
+#include <cryptomatte/error.h>
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace cryptomatte {
+
+enum class ChannelType { UInt, Half, Float };
+const char* to_string(ChannelType type) noexcept;
+
+// One channel of one part of the file.
+struct ChannelRef {
+    int part = 0;
+    std::string name;
+    ChannelType type = ChannelType::Float;
+};
+
+// A channel as a header lists it, for discovery.
+struct PartChannels {
+    int part = 0;
+    std::string part_name;  // empty for single-part files
+    std::vector<std::pair<std::string, ChannelType>> channels;
+};
+
+struct Rank {
+    ChannelRef id;
+    ChannelRef coverage;
+};
+
+struct RankLayout {
+    std::vector<Rank> ranks;                  // rank 0 first
+    std::vector<std::string> layers;          // e.g. "CryptoObject00", as found
+    std::vector<ChannelRef> preview;          // the un-numbered <name>.rgb(a), never a rank
+    bool has_half_ranks = false;
+};
+
+// Finds `<type_name>NN.<suffix>` channels (suffix R/G/B/A, r/g/b/a or
+// red/green/blue/alpha), also prefixed by the part's name in multi-part files. Layer i
+// holds ranks 2i and 2i+1; the last layer may hold only rank 2i. Throws Error for a
+// gap in the layer numbers (00 and 02 without 01), a layer missing an ID or coverage
+// channel, or a non-float channel.
+RankLayout find_rank_layout(const std::vector<PartChannels>& parts, std::string_view type_name,
+                            const std::string& file);
+
+// Splits "a.b.c" at the last dot: {"a.b", "c"}; no dot gives {"", name}.
+std::pair<std::string_view, std::string_view> split_layer_channel(std::string_view channel);
+
+}  // namespace cryptomatte

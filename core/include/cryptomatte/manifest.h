@@ -1,0 +1,78 @@
+// The manifest of one Cryptomatte type: names and their IDs, indexed both ways.
+#pragma once
+
+#include <cryptomatte/error.h>
+#include <cryptomatte/id.h>
+
+#include <cstddef>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <unordered_map>
+#include <vector>
+
+namespace cryptomatte {
+
+struct ManifestEntry {
+    std::string name;
+    Id id = 0;
+};
+
+// Names that share one ID: their mattes cannot be told apart.
+struct Collision {
+    Id id = 0;
+    std::vector<std::string> names;
+};
+
+class Manifest {
+public:
+    Manifest() = default;
+
+    // Parses a manifest JSON object {"name": "8 hex digits", ...}. The hex values get
+    // the exponent fix, so raw-hash manifests (Blender, Cycles) match the pixels.
+    // Known field breakages are repaired and reported in `warnings` (see
+    // docs/manifest.md); anything else throws Error naming `file`, `layer` and the
+    // byte position, line and column of the problem.
+    static Manifest parse(std::string_view json, const std::string& file,
+                          const std::string& layer, Warnings* warnings = nullptr);
+
+    // Adds a name; a name seen before keeps its first ID.
+    void add(std::string name, Id id);
+
+    std::size_t size() const noexcept { return entries_.size(); }
+    bool empty() const noexcept { return entries_.empty(); }
+
+    // In the order they were added (file order for parsed manifests).
+    const std::vector<ManifestEntry>& entries() const noexcept { return entries_; }
+
+    std::optional<Id> find(std::string_view name) const;
+    // Every name with this ID, in manifest order; empty when unknown.
+    std::vector<std::string_view> names_for(Id id) const;
+    bool contains(Id id) const { return by_id_.count(id) != 0; }
+
+    std::vector<Collision> collisions() const;
+
+    // A compact JSON object with the names in manifest order.
+    std::string to_json() const;
+
+private:
+    std::vector<ManifestEntry> entries_;
+    std::unordered_map<std::string, std::size_t> by_name_;
+    // First entry with the ID; the rare further names live in collided_.
+    std::unordered_map<Id, std::size_t> by_id_;
+    std::unordered_map<Id, std::vector<std::size_t>> collided_;
+};
+
+// Resolves a `manif_file` value against the EXR's folder. Refuses (throws Error) an
+// empty or absolute path, one with `..` components, and one whose real location (after
+// symlinks) lies outside the EXR's folder.
+std::filesystem::path resolve_sidecar_path(const std::filesystem::path& exr_path,
+                                           std::string_view manif_file,
+                                           const std::string& layer);
+
+// Reads and parses a sidecar manifest; errors name the sidecar file.
+Manifest load_sidecar_manifest(const std::filesystem::path& sidecar, const std::string& layer,
+                               Warnings* warnings = nullptr);
+
+}  // namespace cryptomatte

@@ -1,0 +1,32 @@
+// Mattes: per pixel, the sum of coverage over every rank whose ID is in the set.
+#pragma once
+
+#include <cryptomatte/file.h>
+#include <cryptomatte/id_set.h>
+#include <cryptomatte/image.h>
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace cryptomatte {
+
+struct MatteOptions {
+    // The pixels to produce, in display coordinates; default the display window.
+    // Pixels outside the data window are 0.
+    std::optional<Box> region;
+    bool clamp = false;  // clamp to [0, 1]; off by default, like Nuke
+    int threads = 0;     // 0: all hardware threads
+};
+
+// One channel per set, computed in a single streaming pass over the rank channels of
+// `type` (extract-all). Channel c is named `names[c]` when given, else "matte<c>".
+FloatImage compute_mattes(const CryptomatteFile& file, const CryptomatteType& type,
+                          const std::vector<IdSet>& sets, const MatteOptions& options = {},
+                          const std::vector<std::string>& names = {});
+
+// A single matte in channel "A".
+FloatImage compute_matte(const CryptomatteFile& file, const CryptomatteType& type,
+                         const IdSet& set, const MatteOptions& options = {});
+
+}  // namespace cryptomatte

@@ -1,0 +1,80 @@
+// The matte list: the selection text a compositor types into the Nuke gizmo's knob,
+// e.g.  bunny, "name, with comma", sphere_*, -sphere_2, <1.2e-5>
+// The grammar is documented in docs/matte-list.md.
+#pragma once
+
+#include <cryptomatte/id.h>
+#include <cryptomatte/id_set.h>
+#include <cryptomatte/manifest.h>
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace cryptomatte {
+
+struct MatteEntry {
+    enum class Kind {
+        Name,     // a literal name
+        Pattern,  // holds an unescaped *, ? or [set]
+        Id,       // <float>
+    };
+
+    Kind kind = Kind::Name;
+    bool exclude = false;  // written with a leading '-'
+    // Name: the literal name. Pattern: the glob, with '\' escaping *?[]\ literally.
+    // Id: the text between < and > as written, so formatting gives it back unchanged.
+    std::string text;
+    Id id = 0;  // Kind::Id only
+
+    static MatteEntry name(std::string literal, bool exclude = false);
+    static MatteEntry pattern(std::string glob, bool exclude = false);
+    static MatteEntry raw_id(Id id, bool exclude = false);
+
+    // The entry as the gizmo writes it: quoted when it holds an escape, a space, a
+    // comma or a quote, or starts with '-'.
+    std::string format() const;
+
+    friend bool operator==(const MatteEntry&, const MatteEntry&) = default;
+};
+
+class MatteList {
+public:
+    MatteList() = default;
+    explicit MatteList(std::vector<MatteEntry> entries) : entries_(std::move(entries)) {}
+
+    // Throws Error("matte list: <reason> at column N") on unbalanced quotes, a dangling
+    // escape, an empty entry, or a bad <float>.
+    static MatteList parse(std::string_view text);
+
+    // Comma-and-space separated, the form the gizmo's knob holds.
+    std::string format() const;
+
+    const std::vector<MatteEntry>& entries() const noexcept { return entries_; }
+    bool empty() const noexcept { return entries_.empty(); }
+
+    // Inclusions, then exclusions removed. A list of only exclusions starts from every
+    // name in the manifest. Names missing from the manifest are hashed, so a file
+    // without a manifest still works; patterns match manifest names only.
+    IdSet resolve(const Manifest* manifest) const;
+
+    // Each pattern replaced by the manifest names it matches, in manifest order;
+    // names and IDs kept. What the gizmo shows after "expand wildcards".
+    MatteList expanded(const Manifest& manifest) const;
+
+    // Picking helpers: add or remove a literal name or an unnamed ID.
+    void add(MatteEntry entry);
+    bool remove(const MatteEntry& entry);
+
+private:
+    std::vector<MatteEntry> entries_;
+};
+
+// fnmatch-style, case-sensitive: '*' any run, '?' one UTF-8 character, '[set]' with
+// ranges and '!'/'^' negation, '\x' the literal x. An unclosed '[' is literal.
+bool wildcard_match(std::string_view glob, std::string_view name) noexcept;
+
+// The glob that matches exactly `literal` (escapes * ? [ ] \).
+std::string escape_wildcards(std::string_view literal);
+
+}  // namespace cryptomatte

@@ -1,0 +1,197 @@
+#include <cryptomatte/file.h>
+
+#include "exr_access.h"
+
+#include <ImfChannelList.h>
+#include <ImfHeader.h>
+#include <ImfStringAttribute.h>
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <map>
+
+namespace cryptomatte {
+
+namespace {
+
+// Refuse absurd windows before anything is allocated for them.
+constexpr long long kMaxPixels = 1LL << 30;
+
+ChannelType channel_type(Imf::PixelType type) {
+    switch (type) {
+        case Imf::HALF: return ChannelType::Half;
+        case Imf::FLOAT: return ChannelType::Float;
+        default: return ChannelType::UInt;
+    }
+}
+
+Box to_box(const Imath::Box2i& b) { return Box{b.min.x, b.min.y, b.max.x, b.max.y}; }
+
+Box unite(const Box& a, const Box& b) {
+    if (a.empty()) return b;
+    return Box{std::min(a.xmin, b.xmin), std::min(a.ymin, b.ymin), std::max(a.xmax, b.xmax),
+               std::max(a.ymax, b.ymax)};
+}
+
+const char* compression_name(Imf::Compression c) {
+    switch (c) {
+        case Imf::NO_COMPRESSION: return "none";
+        case Imf::RLE_COMPRESSION: return "rle";
+        case Imf::ZIPS_COMPRESSION: return "zips";
+        case Imf::ZIP_COMPRESSION: return "zip";
+        case Imf::PIZ_COMPRESSION: return "piz";
+        case Imf::PXR24_COMPRESSION: return "pxr24";
+        case Imf::B44_COMPRESSION: return "b44";
+        case Imf::B44A_COMPRESSION: return "b44a";
+        case Imf::DWAA_COMPRESSION: return "dwaa";
+        case Imf::DWAB_COMPRESSION: return "dwab";
+        default: return "unknown";
+    }
+}
+
+bool is_lossy(Imf::Compression c) {
+    return c == Imf::B44_COMPRESSION || c == Imf::B44A_COMPRESSION || c == Imf::DWAA_COMPRESSION ||
+           c == Imf::DWAB_COMPRESSION || c == Imf::PXR24_COMPRESSION;
+}
+
+void load_manifest(CryptomatteType& type, const std::filesystem::path& path) {
+    const std::string file = path.string();
+    try {
+        if (type.metadata.manifest) {
+            type.manifest_source = ManifestSource::Embedded;
+            type.manifest = std::make_shared<const Manifest>(
+                Manifest::parse(*type.metadata.manifest, file, type.name(), &type.warnings));
+        } else if (type.metadata.manif_file) {
+            type.manifest_source = ManifestSource::Sidecar;
+            type.sidecar_path = resolve_sidecar_path(path, *type.metadata.manif_file, type.name());
+            type.manifest = std::make_shared<const Manifest>(
+                load_sidecar_manifest(type.sidecar_path, type.name(), &type.warnings));
+        }
+    } catch (const Error& e) {
+        // The sidecar's own name matters more than the image's here.
+        type.problem = e.file() == file || e.file().empty()
+                           ? e.reason()
+                           : fmt::format("sidecar manifest {}: {}", e.file(), e.reason());
+    }
+}
+
+}  // namespace
+
+const char* to_string(ManifestSource source) noexcept {
+    switch (source) {
+        case ManifestSource::None: return "none";
+        case ManifestSource::Embedded: return "embedded";
+        case ManifestSource::Sidecar: return "sidecar";
+    }
+    return "unknown";
+}
+
+CryptomatteFile CryptomatteFile::open(const std::filesystem::path& path, const OpenOptions& options) {
+    const std::string file = path.string();
+    auto exr = detail::open_exr(path);
+
+    CryptomatteFile result;
+    result.path_ = path;
+    result.part_count_ = exr->parts();
+
+    std::vector<std::pair<std::string, std::string>> attributes;
+    std::map<std::string, std::string> seen;
+    std::vector<PartChannels> parts;
+    for (int p = 0; p < exr->parts(); ++p) {
+        const Imf::Header& header = exr->header(p);
+        for (auto it = header.begin(); it != header.end(); ++it) {
+            const auto* text = dynamic_cast<const Imf::StringAttribute*>(&it.attribute());
+            if (!text) continue;
+            // Multi-part writers repeat the metadata in every part: keep the first.
+            const auto [where, inserted] = seen.emplace(it.name(), text->value());
+            if (inserted) attributes.emplace_back(it.name(), text->value());
+            else if (where->second != text->value())
+                result.warnings_.push_back({file, {}, fmt::format("attribute '{}' differs between "
+                                                                  "parts; using part 0's", it.name())});
+        }
+        PartChannels channels{p, header.hasName() ? header.name() : std::string(), {}};
+        for (auto c = header.channels().begin(); c != header.channels().end(); ++c)
+            channels.channels.emplace_back(c.name(), channel_type(c.channel().type));
+        parts.push_back(std::move(channels));
+    }
+
+    for (TypeMetadata& meta : scan_metadata(attributes, file, &result.warnings_)) {
+        CryptomatteType type;
+        type.metadata = std::move(meta);
+        type.manifest = std::make_shared<const Manifest>();
+        type.problem = type.metadata.unsupported_reason();
+        try {
+            type.layout = find_rank_layout(parts, type.name(), file);
+        } catch (const Error& e) {
+            if (type.problem.empty()) type.problem = e.reason();
+        }
+
+        if (!type.layout.ranks.empty()) {
+            const Imf::Header& first = exr->header(type.layout.ranks.front().id.part);
+            type.display_window = to_box(first.displayWindow());
+            type.compression = compression_name(first.compression());
+            for (const Rank& rank : type.layout.ranks)
+                for (const ChannelRef* ref : {&rank.id, &rank.coverage}) {
+                    const Imf::Header& header = exr->header(ref->part);
+                    type.data_window = unite(type.data_window, to_box(header.dataWindow()));
+                    if (to_box(header.displayWindow()) != type.display_window && type.problem.empty())
+                        type.problem = "rank channels lie in parts with different display windows";
+                    for (auto c = header.channels().begin(); c != header.channels().end(); ++c)
+                        if (c.name() == ref->name &&
+                            (c.channel().xSampling != 1 || c.channel().ySampling != 1) &&
+                            type.problem.empty())
+                            type.problem = fmt::format("rank channel {} is subsampled", ref->name);
+                }
+            if (is_lossy(first.compression()))
+                type.warnings.push_back({file, type.name(),
+                                         fmt::format("rank channels use lossy {} compression, "
+                                                     "which corrupts IDs",
+                                                     type.compression)});
+            const long long pixels =
+                static_cast<long long>(type.data_window.width()) * type.data_window.height();
+            if (pixels > kMaxPixels && type.problem.empty())
+                type.problem = fmt::format("data window {}x{} is too large to decode",
+                                           type.data_window.width(), type.data_window.height());
+        }
+        if (type.layout.has_half_ranks && type.problem.empty()) {
+            if (options.allow_half_ranks)
+                type.warnings.push_back({file, type.name(),
+                                         "rank channels are half float; IDs may not match "
+                                         "(decoding anyway, as asked)"});
+            else
+                type.problem = "rank channels are half float, so IDs cannot be matched exactly "
+                               "(allow them explicitly to decode anyway)";
+        }
+        if (options.load_manifests) load_manifest(type, path);
+        result.types_.push_back(std::move(type));
+    }
+
+    if (result.types_.empty())
+        throw Error(file, {}, "no Cryptomatte metadata (cryptomatte/<key>/name) in any part");
+    return result;
+}
+
+const CryptomatteType& CryptomatteFile::type(std::string_view name) const {
+    const CryptomatteType* found = nullptr;
+    if (name.empty()) {
+        if (types_.size() == 1) found = &types_.front();
+    } else {
+        for (const CryptomatteType& t : types_)
+            if (t.name() == name || t.metadata.key == name) found = &t;
+    }
+    if (!found) {
+        std::string names;
+        for (const CryptomatteType& t : types_) names += (names.empty() ? "" : ", ") + t.name();
+        if (name.empty())
+            throw Error(path_.string(), {},
+                        fmt::format("the file holds {} Cryptomatte types; choose one of: {}",
+                                    types_.size(), names));
+        throw Error(path_.string(), std::string(name),
+                    fmt::format("no such Cryptomatte type; available: {}", names));
+    }
+    if (!found->usable()) throw Error(path_.string(), found->name(), found->problem);
+    return *found;
+}
+
+}  // namespace cryptomatte

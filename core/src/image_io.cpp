@@ -1,0 +1,121 @@
+#include <cryptomatte/error.h>
+#include <cryptomatte/image_io.h>
+
+#include <ImfChannelList.h>
+#include <ImfFrameBuffer.h>
+#include <ImfHeader.h>
+#include <ImfOutputFile.h>
+#include <ImfStringAttribute.h>
+
+#include <OpenImageIO/imageio.h>
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cctype>
+#include <unistd.h>
+
+namespace cryptomatte {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string lower_extension(const fs::path& path) {
+    std::string ext = path.extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    return ext;
+}
+
+bool same_file(const fs::path& a, const fs::path& b) {
+    std::error_code ec;
+    if (fs::exists(a, ec) && fs::exists(b, ec)) return fs::equivalent(a, b, ec);
+    return fs::weakly_canonical(a, ec) == fs::weakly_canonical(b, ec);
+}
+
+// A hidden sibling with the same extension, so OpenImageIO still picks the format.
+fs::path temporary_sibling(const fs::path& target) {
+    static std::atomic<unsigned> counter{0};
+    const fs::path name = fmt::format(".{}.tmp{}-{}{}", target.stem().string(), ::getpid(),
+                                      counter++, target.extension().string());
+    return target.parent_path() / name;
+}
+
+void write_exr(const fs::path& path, const FloatImage& image) {
+    const Box& w = image.window;
+    const Box& d = image.display_window.empty() ? w : image.display_window;
+    Imf::Header header(Imath::Box2i({d.xmin, d.ymin}, {d.xmax, d.ymax}),
+                       Imath::Box2i({w.xmin, w.ymin}, {w.xmax, w.ymax}));
+    header.compression() = Imf::ZIP_COMPRESSION;
+    for (const auto& [key, value] : image.metadata) header.insert(key, Imf::StringAttribute(value));
+    Imf::FrameBuffer frame_buffer;
+    for (std::size_t c = 0; c < image.channels.size(); ++c) {
+        header.channels().insert(image.channels[c], Imf::Channel(Imf::FLOAT));
+        frame_buffer.insert(image.channels[c],
+                            Imf::Slice::Make(Imf::FLOAT, image.plane(c), Imath::V2i(w.xmin, w.ymin),
+                                             w.width(), w.height(), sizeof(float),
+                                             sizeof(float) * static_cast<std::size_t>(w.width())));
+    }
+    Imf::OutputFile out(path.c_str(), header);
+    out.setFrameBuffer(frame_buffer);
+    out.writePixels(w.height());
+}
+
+void write_with_oiio(const fs::path& path, const FloatImage& image, const std::string& ext) {
+    const Box& d = image.display_window.empty() ? image.window : image.display_window;
+    const int channels = static_cast<int>(image.channels.size());
+    // Interleave over the whole display window, zero outside the held window.
+    std::vector<float> pixels(static_cast<std::size_t>(d.width()) * d.height() * channels, 0.0f);
+    const Box held = image.window.intersect(d);
+    for (int y = held.ymin; y <= held.ymax; ++y)
+        for (int x = held.xmin; x <= held.xmax; ++x)
+            for (int c = 0; c < channels; ++c)
+                pixels[(static_cast<std::size_t>(y - d.ymin) * d.width() + (x - d.xmin)) * channels + c] =
+                    image.at(x, y, static_cast<std::size_t>(c));
+
+    OIIO::TypeDesc format = OIIO::TypeDesc::FLOAT;
+    if (ext == ".png") format = OIIO::TypeDesc::UINT16;
+    else if (ext == ".jpg" || ext == ".jpeg") format = OIIO::TypeDesc::UINT8;
+    OIIO::ImageSpec spec(d.width(), d.height(), channels, format);
+    spec.channelnames = image.channels;
+    if (channels == 1) spec.channelnames = {"Y"};
+    for (const auto& [key, value] : image.metadata) spec.attribute(key, value);
+
+    auto out = OIIO::ImageOutput::create(path.string());
+    if (!out) throw Error(path.string(), {}, fmt::format("cannot write this format: {}", OIIO::geterror()));
+    if (!out->open(path.string(), spec) ||
+        !out->write_image(OIIO::TypeDesc::FLOAT, pixels.data()) || !out->close())
+        throw Error(path.string(), {}, fmt::format("cannot write: {}", out->geterror()));
+}
+
+}  // namespace
+
+void write_image(const fs::path& path, const FloatImage& image, const WriteOptions& options) {
+    const std::string name = path.string();
+    for (const fs::path& input : options.inputs)
+        if (same_file(path, input))
+            throw Error(name, {}, "the output would overwrite an input; choose another path");
+    std::error_code ec;
+    if (fs::is_directory(path, ec)) throw Error(name, {}, "the output is a directory");
+    const fs::path parent = path.parent_path().empty() ? fs::path(".") : path.parent_path();
+    if (!fs::is_directory(parent, ec))
+        throw Error(name, {}, fmt::format("the output folder {} does not exist", parent.string()));
+
+    const std::string ext = lower_extension(path);
+    const fs::path temporary = temporary_sibling(path);
+    try {
+        if (ext == ".exr") write_exr(temporary, image);
+        else write_with_oiio(temporary, image, ext);
+        fs::rename(temporary, path);
+    } catch (const Error& e) {
+        fs::remove(temporary, ec);
+        throw Error(name, e.layer(), e.reason());
+    } catch (const std::exception& e) {
+        fs::remove(temporary, ec);
+        throw Error(name, {}, fmt::format("cannot write: {}", e.what()));
+    }
+}
+
+}  // namespace cryptomatte

@@ -1,0 +1,50 @@
+// Internal: streaming reads of one type's rank channels, a block of rows at a time,
+// into planar float buffers. Matte and pick share it, so both read only what they need.
+#pragma once
+
+#include <cryptomatte/file.h>
+
+#include <ImfMultiPartInputFile.h>
+
+#include <memory>
+#include <vector>
+
+namespace cryptomatte::detail {
+
+class RankReader {
+public:
+    RankReader(const CryptomatteFile& file, const CryptomatteType& type);
+    ~RankReader();
+
+    // Rows [y0, y1] in display coordinates, which must lie in the type's data window.
+    // Columns cover the data window; pixels a part does not hold read as ID 0, coverage 0.
+    void read(int y0, int y1);
+
+    int xmin() const noexcept { return window_.xmin; }
+    int width() const noexcept { return window_.width(); }
+    int y0() const noexcept { return y0_; }
+    std::size_t rank_count() const noexcept { return ranks_; }
+    // Row y (display) of rank r; valid after read() covered y.
+    const float* ids(std::size_t r, int y) const noexcept { return row(2 * r, y); }
+    const float* coverages(std::size_t r, int y) const noexcept { return row(2 * r + 1, y); }
+
+    // A block height that keeps whole EXR chunks together for this file.
+    int preferred_block_rows() const noexcept { return block_rows_; }
+
+private:
+    const float* row(std::size_t channel, int y) const noexcept {
+        return buffer_.data() + (channel * rows_ + static_cast<std::size_t>(y - y0_)) * width();
+    }
+
+    const CryptomatteFile& file_;
+    const CryptomatteType& type_;
+    std::unique_ptr<Imf::MultiPartInputFile> exr_;
+    Box window_;
+    std::size_t ranks_ = 0;
+    int block_rows_ = 64;
+    int y0_ = 0;
+    std::size_t rows_ = 0;
+    std::vector<float> buffer_;
+};
+
+}  // namespace cryptomatte::detail
