@@ -52,6 +52,11 @@ Command add_extract_command(CLI::App& app) {
         print_warnings(file.warnings());
         print_warnings(type.warnings);
 
+        WriteOptions write;
+        write.inputs = {file.path()};
+        if (type.manifest_source == ManifestSource::Sidecar) write.inputs.push_back(type.sidecar_path);
+        check_output_path(options->output, write);
+
         MatteList selection;
         try {
             selection = MatteList::parse(options->select);
@@ -62,15 +67,18 @@ Command add_extract_command(CLI::App& app) {
         MatteOptions matte_options;
         matte_options.clamp = options->clamp;
         matte_options.threads = options->threads;
-        FloatImage matte = compute_matte(file, type, selection.resolve(type.manifest.get()),
-                                         matte_options);
+        Warnings selection_warnings;
+        const IdSet ids = selection.resolve(type.manifest.get(), &selection_warnings);
+        for (Warning& w : selection_warnings) {
+            w.file = options->file;
+            w.layer = type.name();
+        }
+        print_warnings(selection_warnings);
+        FloatImage matte = compute_matte(file, type, ids, matte_options);
         matte.metadata["cryptomatteMatte/source"] = options->file;
         matte.metadata["cryptomatteMatte/layer"] = type.name();
         matte.metadata["cryptomatteMatte/selection"] = selection.format();
 
-        WriteOptions write;
-        write.inputs = {file.path()};
-        if (type.manifest_source == ManifestSource::Sidecar) write.inputs.push_back(type.sidecar_path);
         write_image(options->output, matte, write);
         return static_cast<int>(kSuccess);
     }};

@@ -24,8 +24,24 @@ target_compile_features(cryptomatte_core PUBLIC cxx_std_20)
 target_compile_options(cryptomatte_core PRIVATE -Wall -Wextra -Wpedantic
   $<$<BOOL:${CRYPTOMATTE_WARNINGS_AS_ERRORS}>:-Werror>)
 target_link_libraries(cryptomatte_core
-  PRIVATE OpenEXR::OpenEXR Imath::Imath nlohmann_json::nlohmann_json fmt::fmt PkgConfig::OIIO
-          Threads::Threads)
+  PRIVATE OpenEXR::OpenEXR Imath::Imath nlohmann_json::nlohmann_json fmt::fmt Threads::Threads
+          ${CMAKE_DL_LIBS})
+
+# Non-EXR outputs go through OpenImageIO in a plugin that core loads on demand: linking
+# OpenImageIO directly would cost every process some 0.4 s of library loading.
+add_library(cryptomatte_oiio MODULE src/oiio_plugin.cpp)
+set_target_properties(cryptomatte_oiio PROPERTIES
+  PREFIX ""
+  LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/plugins
+  CXX_VISIBILITY_PRESET hidden)
+target_link_libraries(cryptomatte_oiio PRIVATE PkgConfig::OIIO)
+add_dependencies(cryptomatte_core cryptomatte_oiio)
+set(_plugin_install_dir ${CMAKE_INSTALL_LIBDIR}/cryptomatte)
+file(RELATIVE_PATH _plugin_from_bindir ${CMAKE_INSTALL_FULL_BINDIR}
+     ${CMAKE_INSTALL_FULL_LIBDIR}/cryptomatte)
+set_source_files_properties(src/image_io.cpp PROPERTIES COMPILE_DEFINITIONS
+  "CRYPTOMATTE_PLUGIN_FILE=\"cryptomatte_oiio.so\";CRYPTOMATTE_PLUGIN_BUILD_DIR=\"${PROJECT_BINARY_DIR}/plugins\";CRYPTOMATTE_PLUGIN_INSTALL_DIR=\"${CMAKE_INSTALL_FULL_LIBDIR}/cryptomatte\";CRYPTOMATTE_PLUGIN_DIR_FROM_BINDIR=\"${_plugin_from_bindir}\"")
+install(TARGETS cryptomatte_oiio LIBRARY DESTINATION ${_plugin_install_dir})
 
 install(TARGETS cryptomatte_core EXPORT cryptomatteTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}

@@ -23,3 +23,36 @@ foreach(t IN ITEMS test_id test_manifest test_matte_list)
     cryptomatte_unit_test(${t})
   endif()
 endforeach()
+
+add_library(cryptomatte_test_support STATIC support/synthetic_exr.cpp support/run_command.cpp)
+target_link_libraries(cryptomatte_test_support PUBLIC cryptomatte::core OpenEXR::OpenEXR Imath::Imath fmt::fmt)
+target_include_directories(cryptomatte_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+
+cryptomatte_unit_test(test_file)
+cryptomatte_unit_test(test_conformance)
+target_link_libraries(test_file PRIVATE cryptomatte_test_support)
+
+if(TARGET cryptomatte_cli)
+  cryptomatte_unit_test(test_cli)
+  target_link_libraries(test_cli PRIVATE cryptomatte_test_support)
+  target_compile_definitions(test_cli PRIVATE CRYPTOMATTE_CLI="$<TARGET_FILE:cryptomatte_cli>")
+  add_dependencies(test_cli cryptomatte_cli)
+endif()
+
+if(TARGET cryptomatte_cli)
+  cryptomatte_unit_test(test_image_diff)
+  target_link_libraries(test_image_diff PRIVATE cryptomatte_test_support)
+  target_compile_definitions(test_image_diff PRIVATE CRYPTOMATTE_CLI="$<TARGET_FILE:cryptomatte_cli>")
+  add_dependencies(test_image_diff cryptomatte_cli)
+endif()
+
+# The installed package works for a separate project (find_package(cryptomatte CONFIG)).
+add_test(NAME consumer_find_package
+  COMMAND ${CMAKE_COMMAND}
+    -DBUILD_DIR=${PROJECT_BINARY_DIR}
+    -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer
+    -DSAMPLE=${PROJECT_SOURCE_DIR}/samples/psyop/cornellBox_CryptoWildcard.0001.exr
+    "-DEXPECTED=uCryptoWildcard 111733.5225"
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
+set_tests_properties(consumer_find_package PROPERTIES TIMEOUT 600)

@@ -94,7 +94,7 @@ std::optional<Id> parse_float_id(std::string_view text) noexcept {
     // from_chars is locale-independent (a Qt host may set a comma locale); it takes
     // no '+', which users do type.
     if (!text.empty() && text.front() == '+') text.remove_prefix(1);
-    if (text.empty() || text.front() == '-' && text.size() > 1 && text[1] == '+') return std::nullopt;
+    if (text.empty()) return std::nullopt;
     double value = 0.0;
     const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
     if (ec != std::errc() || end != text.data() + text.size()) return std::nullopt;

@@ -7,13 +7,15 @@
 #include <ImfOutputFile.h>
 #include <ImfStringAttribute.h>
 
-#include <OpenImageIO/imageio.h>
+#include "oiio_plugin.h"
 
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <atomic>
 #include <cctype>
+#include <cstdlib>
+#include <dlfcn.h>
 #include <unistd.h>
 
 namespace cryptomatte {
@@ -63,7 +65,39 @@ void write_exr(const fs::path& path, const FloatImage& image) {
     out.writePixels(w.height());
 }
 
-void write_with_oiio(const fs::path& path, const FloatImage& image, const std::string& ext) {
+// Finds and loads the OpenImageIO writer plugin once (see oiio_plugin.h).
+CryptomatteOiioWrite oiio_writer() {
+    static const std::pair<CryptomatteOiioWrite, std::string> loaded = [] {
+        std::vector<fs::path> folders;
+        if (const char* dir = std::getenv("CRYPTOMATTE_PLUGIN_DIR")) folders.emplace_back(dir);
+        std::error_code ec;
+        const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+        if (!ec) folders.push_back(exe.parent_path() / CRYPTOMATTE_PLUGIN_DIR_FROM_BINDIR);
+        folders.emplace_back(CRYPTOMATTE_PLUGIN_INSTALL_DIR);
+        folders.emplace_back(CRYPTOMATTE_PLUGIN_BUILD_DIR);
+        std::string tried;
+        for (const fs::path& folder : folders) {
+            const fs::path candidate = folder / CRYPTOMATTE_PLUGIN_FILE;
+            if (!fs::exists(candidate, ec)) {
+                tried += (tried.empty() ? "" : ", ") + candidate.string();
+                continue;
+            }
+            void* handle = ::dlopen(candidate.c_str(), RTLD_NOW | RTLD_LOCAL);
+            if (!handle) return std::pair<CryptomatteOiioWrite, std::string>{nullptr, ::dlerror()};
+            auto* write = reinterpret_cast<CryptomatteOiioWrite>(
+                ::dlsym(handle, CRYPTOMATTE_OIIO_WRITE_SYMBOL));
+            if (!write) return std::pair<CryptomatteOiioWrite, std::string>{nullptr, ::dlerror()};
+            return std::pair<CryptomatteOiioWrite, std::string>{write, {}};
+        }
+        return std::pair<CryptomatteOiioWrite, std::string>{
+            nullptr, fmt::format("the OpenImageIO writer plugin was not found (tried {}; set "
+                                 "CRYPTOMATTE_PLUGIN_DIR)", tried)};
+    }();
+    if (!loaded.first) throw Error(loaded.second);
+    return loaded.first;
+}
+
+void write_with_oiio(const fs::path& path, const FloatImage& image) {
     const Box& d = image.display_window.empty() ? image.window : image.display_window;
     const int channels = static_cast<int>(image.channels.size());
     // Interleave over the whole display window, zero outside the held window.
@@ -75,24 +109,25 @@ void write_with_oiio(const fs::path& path, const FloatImage& image, const std::s
                 pixels[(static_cast<std::size_t>(y - d.ymin) * d.width() + (x - d.xmin)) * channels + c] =
                     image.at(x, y, static_cast<std::size_t>(c));
 
-    OIIO::TypeDesc format = OIIO::TypeDesc::FLOAT;
-    if (ext == ".png") format = OIIO::TypeDesc::UINT16;
-    else if (ext == ".jpg" || ext == ".jpeg") format = OIIO::TypeDesc::UINT8;
-    OIIO::ImageSpec spec(d.width(), d.height(), channels, format);
-    spec.channelnames = image.channels;
-    if (channels == 1) spec.channelnames = {"Y"};
-    for (const auto& [key, value] : image.metadata) spec.attribute(key, value);
-
-    auto out = OIIO::ImageOutput::create(path.string());
-    if (!out) throw Error(path.string(), {}, fmt::format("cannot write this format: {}", OIIO::geterror()));
-    if (!out->open(path.string(), spec) ||
-        !out->write_image(OIIO::TypeDesc::FLOAT, pixels.data()) || !out->close())
-        throw Error(path.string(), {}, fmt::format("cannot write: {}", out->geterror()));
+    std::vector<const char*> names;
+    for (const std::string& n : image.channels) names.push_back(n.c_str());
+    std::vector<const char*> keys;
+    std::vector<const char*> values;
+    for (const auto& [key, value] : image.metadata) {
+        keys.push_back(key.c_str());
+        values.push_back(value.c_str());
+    }
+    const std::string name = path.string();
+    const CryptomatteOiioImage request{name.c_str(), pixels.data(), d.width(), d.height(), channels,
+                                       names.data(), static_cast<int>(keys.size()), keys.data(),
+                                       values.data()};
+    char error[1024] = {};
+    if (oiio_writer()(&request, error, sizeof error) != 0) throw Error(error);
 }
 
 }  // namespace
 
-void write_image(const fs::path& path, const FloatImage& image, const WriteOptions& options) {
+void check_output_path(const fs::path& path, const WriteOptions& options) {
     const std::string name = path.string();
     for (const fs::path& input : options.inputs)
         if (same_file(path, input))
@@ -102,12 +137,18 @@ void write_image(const fs::path& path, const FloatImage& image, const WriteOptio
     const fs::path parent = path.parent_path().empty() ? fs::path(".") : path.parent_path();
     if (!fs::is_directory(parent, ec))
         throw Error(name, {}, fmt::format("the output folder {} does not exist", parent.string()));
+}
+
+void write_image(const fs::path& path, const FloatImage& image, const WriteOptions& options) {
+    const std::string name = path.string();
+    check_output_path(path, options);
+    std::error_code ec;
 
     const std::string ext = lower_extension(path);
     const fs::path temporary = temporary_sibling(path);
     try {
         if (ext == ".exr") write_exr(temporary, image);
-        else write_with_oiio(temporary, image, ext);
+        else write_with_oiio(temporary, image);
         fs::rename(temporary, path);
     } catch (const Error& e) {
         fs::remove(temporary, ec);

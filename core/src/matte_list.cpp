@@ -1,1 +1,429 @@
-// implementation pending
+#include <cryptomatte/error.h>
+#include <cryptomatte/matte_list.h>
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+
+namespace cryptomatte {
+
+namespace {
+
+bool needs_glob_escape(char c) noexcept {
+    return c == '*' || c == '?' || c == '[' || c == ']' || c == '\\';
+}
+
+// The glob form of one character that was escaped in the text.
+void append_escaped(std::string& glob, char c) {
+    if (needs_glob_escape(c)) glob += '\\';
+    glob += c;
+}
+
+// Drops escapes that change nothing (\x for an ordinary x), so equal patterns compare equal
+// and format() can write the text as it is.
+std::string canonical_glob(std::string_view glob) {
+    std::string out;
+    out.reserve(glob.size());
+    for (std::size_t i = 0; i < glob.size(); ++i) {
+        if (glob[i] != '\\') {
+            out += glob[i];
+        } else if (i + 1 < glob.size()) {
+            append_escaped(out, glob[++i]);
+        } else {
+            out += "\\\\";  // the matcher reads a trailing '\' as itself
+        }
+    }
+    return out;
+}
+
+// Picking compares IDs bit for bit, whatever decimal text an <ID> entry was written with.
+bool same_entry(const MatteEntry& a, const MatteEntry& b) {
+    if (a.kind == MatteEntry::Kind::Id && b.kind == MatteEntry::Kind::Id)
+        return a.exclude == b.exclude && a.id == b.id;
+    return a == b;
+}
+
+[[noreturn]] void fail(std::string_view what, std::size_t pos) {
+    throw Error(fmt::format("matte list: {} at column {}", what, pos + 1));
+}
+
+// An entry's text built both ways at once: it becomes a Pattern if any wildcard was left
+// unescaped, a Name otherwise.
+struct Body {
+    std::string literal;
+    std::string glob;
+    bool wild = false;
+
+    void add(char c) {
+        literal += c;
+        glob += c;
+        wild = wild || c == '*' || c == '?' || c == '[';
+    }
+    void add_escaped(char c) {
+        literal += c;
+        append_escaped(glob, c);
+    }
+    void store(MatteEntry& e) {
+        e.kind = wild ? MatteEntry::Kind::Pattern : MatteEntry::Kind::Name;
+        e.text = wild ? std::move(glob) : std::move(literal);
+    }
+};
+
+class Parser {
+public:
+    explicit Parser(std::string_view text) : text_(text) {}
+
+    std::vector<MatteEntry> parse() {
+        std::vector<MatteEntry> entries;
+        skip_spaces();
+        if (at_end()) return entries;  // a blank knob is an empty selection
+        for (;;) {
+            entries.push_back(entry());
+            if (at_end()) return entries;
+            ++pos_;  // the comma
+            skip_spaces();
+        }
+    }
+
+private:
+    bool at_end() const noexcept { return pos_ == text_.size(); }
+    char peek() const noexcept { return text_[pos_]; }
+
+    void skip_spaces() noexcept {
+        while (!at_end() && peek() == ' ') ++pos_;
+    }
+
+    // Parses from the current position (spaces skipped) up to the next top-level comma.
+    MatteEntry entry() {
+        const std::size_t start = pos_;
+        MatteEntry e;
+        if (!at_end() && peek() == '-') {
+            e.exclude = true;
+            ++pos_;
+            skip_spaces();
+        }
+        if (at_end() || peek() == ',') fail("empty entry", start);
+        if (peek() == '<') return id_entry(e);
+        if (peek() == '"') {
+            quoted(e);
+        } else {
+            unquoted(e);
+        }
+        return e;
+    }
+
+    MatteEntry id_entry(MatteEntry e) {
+        const std::size_t start = pos_;
+        std::size_t end = text_.find(',', pos_);
+        if (end == std::string_view::npos) end = text_.size();
+        pos_ = end;
+        std::string_view written = text_.substr(start, end - start);
+        while (!written.empty() && written.back() == ' ') written.remove_suffix(1);
+        const auto id = written.size() >= 2 && written.back() == '>'
+                            ? parse_float_id(written)
+                            : std::nullopt;
+        if (!id) fail(fmt::format("invalid ID {}", written), start);
+        e.kind = MatteEntry::Kind::Id;
+        e.text = std::string(written.substr(1, written.size() - 2));
+        e.id = *id;
+        return e;
+    }
+
+    void quoted(MatteEntry& e) {
+        const std::size_t open = pos_++;
+        Body body;
+        for (;;) {
+            if (at_end()) fail("unterminated quote", open);
+            const char c = peek();
+            if (c == '"') break;
+            if (c == '\\') {
+                body.add_escaped(escaped());
+            } else {
+                body.add(c);
+                ++pos_;
+            }
+        }
+        ++pos_;  // the closing quote
+        skip_spaces();
+        if (!at_end() && peek() != ',') fail("text after closing quote", pos_);
+        body.store(e);
+    }
+
+    // Runs to the next comma; unescaped trailing spaces are dropped, as the gizmo quotes
+    // every name that really ends in a space.
+    void unquoted(MatteEntry& e) {
+        Body body;
+        // Lengths up to the last character that is not an unescaped space.
+        std::size_t keep = 0;
+        std::size_t keep_glob = 0;
+        while (!at_end() && peek() != ',') {
+            const char c = peek();
+            if (c == '\\') {
+                body.add_escaped(escaped());
+            } else {
+                body.add(c);
+                ++pos_;
+                if (c == ' ') continue;
+            }
+            keep = body.literal.size();
+            keep_glob = body.glob.size();
+        }
+        body.literal.resize(keep);
+        body.glob.resize(keep_glob);
+        body.store(e);
+    }
+
+    char escaped() {
+        if (pos_ + 1 == text_.size()) fail("dangling backslash", pos_);
+        pos_ += 2;
+        return text_[pos_ - 1];
+    }
+
+    std::string_view text_;
+    std::size_t pos_ = 0;
+};
+
+struct Utf8Char {
+    char32_t code;
+    std::size_t size;  // in bytes
+};
+
+// The character starting at s[i]. A byte that does not start a valid sequence is one
+// character of its own, mapped into the surrogate range (as Python's surrogateescape does)
+// so it never equals a real character.
+Utf8Char decode_utf8(std::string_view s, std::size_t i) noexcept {
+    const auto lead = static_cast<unsigned char>(s[i]);
+    const Utf8Char invalid{0xdc00u + lead, 1};
+    std::size_t size;
+    char32_t code;
+    if (lead < 0x80) return {lead, 1};
+    if ((lead & 0xe0) == 0xc0) {
+        size = 2;
+        code = lead & 0x1f;
+    } else if ((lead & 0xf0) == 0xe0) {
+        size = 3;
+        code = lead & 0x0f;
+    } else if ((lead & 0xf8) == 0xf0) {
+        size = 4;
+        code = lead & 0x07;
+    } else {
+        return invalid;
+    }
+    if (i + size > s.size()) return invalid;
+    for (std::size_t k = 1; k < size; ++k) {
+        const auto b = static_cast<unsigned char>(s[i + k]);
+        if ((b & 0xc0) != 0x80) return invalid;
+        code = code << 6 | (b & 0x3f);
+    }
+    return {code, size};
+}
+
+// One character of a [set], escapes resolved; advances g.
+char32_t set_char(std::string_view glob, std::size_t& g) noexcept {
+    if (glob[g] == '\\' && g + 1 < glob.size()) ++g;
+    const Utf8Char c = decode_utf8(glob, g);
+    g += c.size;
+    return c.code;
+}
+
+enum class SetResult { Unclosed, Match, NoMatch };
+
+// Matches the [set] starting at glob[g] against code point c; on a closed set, g moves past
+// the closing ']'.
+SetResult match_set(std::string_view glob, std::size_t& g, char32_t c) noexcept {
+    std::size_t i = g + 1;
+    const bool negate = i < glob.size() && (glob[i] == '!' || glob[i] == '^');
+    if (negate) ++i;
+    bool matched = false;
+    bool first = true;  // a ']' first in the set is a member
+    while (i < glob.size()) {
+        if (glob[i] == ']' && !first) {
+            g = i + 1;
+            return matched != negate ? SetResult::Match : SetResult::NoMatch;
+        }
+        first = false;
+        const char32_t lo = set_char(glob, i);
+        if (i + 1 < glob.size() && glob[i] == '-' && glob[i + 1] != ']') {
+            ++i;
+            const char32_t hi = set_char(glob, i);
+            matched = matched || (lo <= c && c <= hi);
+        } else {
+            matched = matched || c == lo;
+        }
+    }
+    return SetResult::Unclosed;
+}
+
+}  // namespace
+
+MatteEntry MatteEntry::name(std::string literal, bool exclude) {
+    return MatteEntry{Kind::Name, exclude, std::move(literal), 0};
+}
+
+MatteEntry MatteEntry::pattern(std::string glob, bool exclude) {
+    return MatteEntry{Kind::Pattern, exclude, canonical_glob(glob), 0};
+}
+
+MatteEntry MatteEntry::raw_id(Id id, bool exclude) {
+    std::string text = format_float_id(id);
+    return MatteEntry{Kind::Id, exclude, text.substr(1, text.size() - 2), id};
+}
+
+std::string MatteEntry::format() const {
+    const std::string prefix = exclude ? "-" : "";
+    if (kind == Kind::Id) return fmt::format("{}<{}>", prefix, text);
+
+    const std::string glob = kind == Kind::Name ? escape_wildcards(text) : text;
+    std::string body;
+    body.reserve(glob.size());
+    for (char c : glob) {
+        if (c == '"') body += '\\';
+        body += c;
+    }
+    // Quoted whenever the unquoted form would read back differently.
+    const bool quote = body.empty() || body.front() == '-' || body.front() == '<' ||
+                       body.find_first_of("\\ ,\"") != std::string::npos;
+    return quote ? fmt::format("{}\"{}\"", prefix, body) : prefix + body;
+}
+
+MatteList MatteList::parse(std::string_view text) { return MatteList(Parser(text).parse()); }
+
+std::string MatteList::format() const {
+    std::string out;
+    for (const MatteEntry& e : entries_) {
+        if (!out.empty()) out += ", ";
+        out += e.format();
+    }
+    return out;
+}
+
+IdSet MatteList::resolve(const Manifest* manifest, Warnings* warnings) const {
+    const bool have_names = manifest && !manifest->empty();
+    const auto warn = [warnings](std::string message) {
+        if (warnings) warnings->push_back({{}, {}, std::move(message)});
+    };
+    const auto ids_of = [&](const MatteEntry& e, IdSet& out) {
+        switch (e.kind) {
+            case MatteEntry::Kind::Id: out.insert(e.id); break;
+            case MatteEntry::Kind::Name: {
+                const auto found = manifest ? manifest->find(e.text) : std::nullopt;
+                out.insert(found ? *found : id_from_name(e.text));
+                if (!found && have_names)
+                    warn(fmt::format("{} is not in the manifest; selecting its hash {}", e.format(),
+                                     format_float_id(id_from_name(e.text))));
+                break;
+            }
+            case MatteEntry::Kind::Pattern: {
+                bool matched = false;
+                if (manifest)
+                    for (const ManifestEntry& m : manifest->entries())
+                        if (wildcard_match(e.text, m.name)) {
+                            out.insert(m.id);
+                            matched = true;
+                        }
+                if (!matched)
+                    warn(fmt::format("{} matches no name{}", e.format(),
+                                     have_names ? " in the manifest" : " (the type has no manifest)"));
+                break;
+            }
+        }
+    };
+
+    IdSet included;
+    IdSet excluded;
+    bool any_inclusion = false;
+    for (const MatteEntry& e : entries_) {
+        any_inclusion = any_inclusion || !e.exclude;
+        ids_of(e, e.exclude ? excluded : included);
+    }
+    if (!any_inclusion && !excluded.empty() && manifest)
+        for (const ManifestEntry& m : manifest->entries()) included.insert(m.id);
+    for (Id id : excluded) included.erase(id);
+    return included;
+}
+
+MatteList MatteList::expanded(const Manifest& manifest) const {
+    MatteList out;
+    for (const MatteEntry& e : entries_) {
+        if (e.kind != MatteEntry::Kind::Pattern) {
+            out.add(e);
+            continue;
+        }
+        for (const ManifestEntry& m : manifest.entries())
+            if (wildcard_match(e.text, m.name)) out.add(MatteEntry::name(m.name, e.exclude));
+    }
+    return out;
+}
+
+void MatteList::add(MatteEntry entry) {
+    const auto same = [&entry](const MatteEntry& e) { return same_entry(e, entry); };
+    if (std::none_of(entries_.begin(), entries_.end(), same)) entries_.push_back(std::move(entry));
+}
+
+bool MatteList::remove(const MatteEntry& entry) {
+    const auto same = [&entry](const MatteEntry& e) { return same_entry(e, entry); };
+    return std::erase_if(entries_, same) != 0;
+}
+
+// Greedy matching with a single restart point at the last '*': every other token consumes
+// exactly one character, so retrying from the last star is enough and the cost stays
+// O(glob * name) instead of exponential.
+bool wildcard_match(std::string_view glob, std::string_view name) noexcept {
+    constexpr std::size_t none = std::string_view::npos;
+    std::size_t g = 0;
+    std::size_t n = 0;
+    std::size_t star_g = none;  // glob position just after the last '*'
+    std::size_t star_n = 0;     // name position that star currently stops at
+
+    while (n < name.size()) {
+        if (g < glob.size()) {
+            const char c = glob[g];
+            if (c == '*') {
+                star_g = ++g;
+                star_n = n;
+                continue;
+            }
+            if (c == '?') {
+                ++g;
+                n += decode_utf8(name, n).size;
+                continue;
+            }
+            bool literal = true;
+            if (c == '[') {
+                const Utf8Char ch = decode_utf8(name, n);
+                const SetResult r = match_set(glob, g, ch.code);
+                if (r == SetResult::Match) {
+                    n += ch.size;
+                    continue;
+                }
+                literal = r == SetResult::Unclosed;
+            }
+            if (literal) {
+                const std::size_t width = c == '\\' && g + 1 < glob.size() ? 2 : 1;
+                if (glob[g + width - 1] == name[n]) {
+                    g += width;
+                    ++n;
+                    continue;
+                }
+            }
+        }
+        if (star_g == none) return false;
+        // Let the last star swallow one more character and retry from there.
+        star_n += decode_utf8(name, star_n).size;
+        g = star_g;
+        n = star_n;
+    }
+    while (g < glob.size() && glob[g] == '*') ++g;
+    return g == glob.size();
+}
+
+std::string escape_wildcards(std::string_view literal) {
+    std::string out;
+    out.reserve(literal.size());
+    for (char c : literal) append_escaped(out, c);
+    return out;
+}
+
+}  // namespace cryptomatte

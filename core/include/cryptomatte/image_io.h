@@ -15,6 +15,10 @@ struct WriteOptions {
     std::vector<std::filesystem::path> inputs;
 };
 
+// Throws the Error write_image() would for an output that cannot be written (an input,
+// a directory, a missing folder), so hosts can refuse it before doing the work.
+void check_output_path(const std::filesystem::path& path, const WriteOptions& options = {});
+
 // The whole display window is written; pixels outside `image.window` are 0.
 void write_image(const std::filesystem::path& path, const FloatImage& image,
                  const WriteOptions& options = {});

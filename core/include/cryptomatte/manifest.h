@@ -49,7 +49,7 @@ public:
     std::optional<Id> find(std::string_view name) const;
     // Every name with this ID, in manifest order; empty when unknown.
     std::vector<std::string_view> names_for(Id id) const;
-    bool contains(Id id) const { return by_id_.count(id) != 0; }
+    bool contains(Id id) const;
 
     std::vector<Collision> collisions() const;
 
@@ -58,9 +58,11 @@ public:
 
 private:
     std::vector<ManifestEntry> entries_;
-    std::unordered_map<std::string, std::size_t> by_name_;
+    // Open-addressing tables of entry positions (see manifest.cpp): no allocation per
+    // name, so a million-name manifest indexes in a fraction of the time of node maps.
+    std::vector<std::uint64_t> by_name_;
     // First entry with the ID; the rare further names live in collided_.
-    std::unordered_map<Id, std::size_t> by_id_;
+    std::vector<std::uint64_t> by_id_;
     std::unordered_map<Id, std::vector<std::size_t>> collided_;
 };
 

@@ -32,7 +32,7 @@ struct MatteEntry {
     static MatteEntry raw_id(Id id, bool exclude = false);
 
     // The entry as the gizmo writes it: quoted when it holds an escape, a space, a
-    // comma or a quote, or starts with '-'.
+    // comma or a quote, starts with '-' or '<', or is the empty name.
     std::string format() const;
 
     friend bool operator==(const MatteEntry&, const MatteEntry&) = default;
@@ -55,14 +55,16 @@ public:
 
     // Inclusions, then exclusions removed. A list of only exclusions starts from every
     // name in the manifest. Names missing from the manifest are hashed, so a file
-    // without a manifest still works; patterns match manifest names only.
-    IdSet resolve(const Manifest* manifest) const;
+    // without a manifest still works; patterns match manifest names only. Names that
+    // had to be hashed and patterns that matched nothing are reported in `warnings`.
+    IdSet resolve(const Manifest* manifest, Warnings* warnings = nullptr) const;
 
     // Each pattern replaced by the manifest names it matches, in manifest order;
     // names and IDs kept. What the gizmo shows after "expand wildcards".
     MatteList expanded(const Manifest& manifest) const;
 
-    // Picking helpers: add or remove a literal name or an unnamed ID.
+    // Picking helpers: add or remove a literal name or an unnamed ID. ID entries compare
+    // by their bits, so picking 123.45f finds a typed <123.45>.
     void add(MatteEntry entry);
     bool remove(const MatteEntry& entry);
 

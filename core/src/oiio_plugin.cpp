@@ -1,0 +1,59 @@
+// The OpenImageIO writer, built as a plugin module (see oiio_plugin.h).
+#include "oiio_plugin.h"
+
+#include <OpenImageIO/imageio.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cstring>
+#include <string>
+
+namespace {
+
+void set_error(char* error, std::size_t size, const std::string& message) {
+    if (size == 0) return;
+    const std::size_t n = std::min(size - 1, message.size());
+    std::memcpy(error, message.data(), n);
+    error[n] = '\0';
+}
+
+std::string lower_extension(const std::string& path) {
+    const auto dot = path.rfind('.');
+    std::string ext = dot == std::string::npos ? std::string() : path.substr(dot);
+    std::transform(ext.begin(), ext.end(), ext.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    return ext;
+}
+
+}  // namespace
+
+extern "C" __attribute__((visibility("default"))) int cryptomatte_oiio_write_v1(
+    const CryptomatteOiioImage* image, char* error, std::size_t error_size) {
+    try {
+        const std::string ext = lower_extension(image->path);
+        // PNG keeps 16 bits of the matte, JPEG can only hold 8; the rest take float.
+        OIIO::TypeDesc format = OIIO::TypeDesc::FLOAT;
+        if (ext == ".png") format = OIIO::TypeDesc::UINT16;
+        else if (ext == ".jpg" || ext == ".jpeg") format = OIIO::TypeDesc::UINT8;
+        OIIO::ImageSpec spec(image->width, image->height, image->channels, format);
+        spec.channelnames.assign(image->channel_names, image->channel_names + image->channels);
+        if (image->channels == 1) spec.channelnames = {"Y"};
+        for (int i = 0; i < image->metadata_count; ++i)
+            spec.attribute(image->metadata_keys[i], image->metadata_values[i]);
+
+        auto out = OIIO::ImageOutput::create(image->path);
+        if (!out) {
+            set_error(error, error_size, "cannot write this format: " + OIIO::geterror());
+            return 1;
+        }
+        if (!out->open(image->path, spec) ||
+            !out->write_image(OIIO::TypeDesc::FLOAT, image->pixels) || !out->close()) {
+            set_error(error, error_size, "cannot write: " + out->geterror());
+            return 1;
+        }
+        return 0;
+    } catch (const std::exception& e) {
+        set_error(error, error_size, std::string("cannot write: ") + e.what());
+        return 1;
+    }
+}

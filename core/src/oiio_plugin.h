@@ -1,0 +1,27 @@
+// Internal: the C interface of the OpenImageIO writer plugin. OpenImageIO pulls in some
+// 250 shared libraries (0.4 s per process here), so core loads it with dlopen only when a
+// non-EXR output is written; EXR-only runs start in milliseconds.
+#pragma once
+
+#include <cstddef>
+
+extern "C" {
+
+struct CryptomatteOiioImage {
+    const char* path;
+    const float* pixels;  // interleaved, width * height * channels
+    int width;
+    int height;
+    int channels;
+    const char* const* channel_names;
+    int metadata_count;
+    const char* const* metadata_keys;
+    const char* const* metadata_values;
+};
+
+// Returns 0 on success; otherwise writes a message into `error`.
+typedef int (*CryptomatteOiioWrite)(const CryptomatteOiioImage* image, char* error,
+                                    std::size_t error_size);
+
+#define CRYPTOMATTE_OIIO_WRITE_SYMBOL "cryptomatte_oiio_write_v1"
+}

@@ -1,0 +1,27 @@
+# ctest driver: install the built toolkit into a scratch prefix, build the consumer
+# against it with find_package(cryptomatte CONFIG), run it and check its answer.
+foreach(var BUILD_DIR SOURCE_DIR WORK_DIR SAMPLE EXPECTED)
+  if(NOT DEFINED ${var})
+    message(FATAL_ERROR "run.cmake needs -D${var}=...")
+  endif()
+endforeach()
+
+file(REMOVE_RECURSE "${WORK_DIR}")
+function(run)
+  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "failed (${rc}): ${ARGN}\n${out}\n${err}")
+  endif()
+  set(last_output "${out}" PARENT_SCOPE)
+endfunction()
+
+run(${CMAKE_COMMAND} --install "${BUILD_DIR}" --prefix "${WORK_DIR}/prefix")
+run(${CMAKE_COMMAND} -S "${SOURCE_DIR}" -B "${WORK_DIR}/build" -DCMAKE_BUILD_TYPE=Release
+    "-DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix")
+run(${CMAKE_COMMAND} --build "${WORK_DIR}/build" -j 2)
+run("${WORK_DIR}/build/consumer" "${SAMPLE}" "*Rect*")
+string(STRIP "${last_output}" answer)
+if(NOT answer STREQUAL EXPECTED)
+  message(FATAL_ERROR "consumer printed '${answer}', expected '${EXPECTED}'")
+endif()
+message(STATUS "consumer printed '${answer}'")

@@ -1,0 +1,218 @@
+// The cryptomatte command: output, exit codes and exact error texts, on the bundled
+// samples (samples/psyop) so it runs from a bare clone.
+#include "support/run_command.h"
+#include "support/synthetic_exr.h"
+
+#include <cryptomatte/id.h>
+
+#include <OpenImageIO/imagebuf.h>
+#include <OpenImageIO/imagebufalgo.h>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <fstream>
+
+using namespace cryptomatte;
+using namespace cryptomatte::test;
+namespace fs = std::filesystem;
+
+namespace {
+
+const fs::path kSamples = fs::path(CRYPTOMATTE_SOURCE_DIR) / "samples/psyop";
+const std::string kCornell = (kSamples / "cornellBox_CryptoWildcard.0001.exr").string();
+const std::string kSpecial = (kSamples / "special_chars.exr").string();
+const std::string kMulti = (kSamples / "multichannel.exr").string();
+const std::string kSidecar = (kSamples / "sidecar_manifest.exr").string();
+
+CommandResult cli(const std::vector<std::string>& args) { return run_command(CRYPTOMATTE_CLI, args); }
+
+double image_sum(const fs::path& path) {
+    OIIO::ImageBuf image(path.string());
+    const auto stats = OIIO::ImageBufAlgo::computePixelStats(image);
+    double sum = 0;
+    for (std::size_t c = 0; c < stats.sum.size(); ++c) sum += stats.sum[c];
+    return sum;
+}
+
+std::string file_bytes(const fs::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    return std::string((std::istreambuf_iterator<char>(in)), {});
+}
+
+}  // namespace
+
+TEST(Cli, UsageHelpVersion) {
+    const CommandResult none = cli({});
+    EXPECT_EQ(none.exit_code, 2);
+    EXPECT_TRUE(none.out.empty());
+    EXPECT_NE(none.err.find("Usage: cryptomatte"), std::string::npos) << none.err;
+
+    const CommandResult help = cli({"--help"});
+    EXPECT_EQ(help.exit_code, 0);
+    EXPECT_NE(help.out.find("info"), std::string::npos);
+    EXPECT_NE(help.out.find("extract"), std::string::npos);
+    EXPECT_NE(help.out.find("Exit codes: 0 success, 1 failure, 2 usage error."), std::string::npos);
+
+    const CommandResult version = cli({"--version"});
+    EXPECT_EQ(version.exit_code, 0);
+    EXPECT_EQ(version.out.rfind("cryptomatte 0.1.0 (OpenEXR 3.", 0), 0u) << version.out;
+
+    const CommandResult unknown = cli({"frobnicate"});
+    EXPECT_EQ(unknown.exit_code, 2);
+    EXPECT_NE(unknown.err.find("cryptomatte: error: "), std::string::npos);
+
+    const CommandResult no_select = cli({"extract", kSpecial, "-o", "x.exr"});
+    EXPECT_EQ(no_select.exit_code, 2);
+    EXPECT_NE(no_select.err.find("--select is required"), std::string::npos) << no_select.err;
+}
+
+TEST(Cli, InfoText) {
+    const CommandResult r = cli({"info", kSpecial});
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_TRUE(r.err.empty()) << r.err;
+    EXPECT_EQ(r.out.rfind(kSpecial + ": 1 part, 1 Cryptomatte type\n", 0), 0u) << r.out;
+    for (const char* line : {
+             "  type special_chars (key fbb35e3)\n",
+             "    hash: MurmurHash3_32, conversion: uint32_to_float32\n",
+             "    ranks: 6 in layers special_chars00, special_chars01, special_chars02\n",
+             "    compression: zips\n",
+             "    data window: (0, 0) - (63, 63), 64x64\n",
+             "    manifest: embedded, 4 names\n",
+             "    collisions: none\n",
+         })
+        EXPECT_NE(r.out.find(line), std::string::npos) << line << "\nin:\n" << r.out;
+}
+
+TEST(Cli, InfoJsonForEveryType) {
+    const CommandResult r = cli({"info", "--json", kMulti, kCornell, kSidecar});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto json = nlohmann::json::parse(r.out);
+    ASSERT_EQ(json["files"].size(), 3u);
+    const auto& multi = json["files"][0];
+    EXPECT_EQ(multi["file"], kMulti);
+    ASSERT_EQ(multi["types"].size(), 3u);
+    EXPECT_EQ(multi["types"][2]["name"], "crypto_object");
+    EXPECT_EQ(multi["types"][2]["manifest"]["names"], 407);
+    EXPECT_EQ(multi["types"][2]["rank_count"], 6);
+    EXPECT_EQ(multi["types"][2]["ranks"][5]["coverage"], "crypto_object02.A");
+    EXPECT_EQ(multi["types"][2]["preview_channels"].size(), 3u);
+    EXPECT_TRUE(multi["types"][2]["problem"].is_null());
+    const auto& cornell = json["files"][1]["types"][0];
+    EXPECT_EQ(cornell["name"], "uCryptoWildcard");
+    EXPECT_EQ(cornell["key"], "2ae4678");
+    EXPECT_EQ(cornell["data_window"], nlohmann::json({167, 0, 792, 539}));
+    EXPECT_EQ(cornell["display_window"], nlohmann::json({0, 0, 959, 539}));
+    const auto& sidecar = json["files"][2]["types"][0]["manifest"];
+    EXPECT_EQ(sidecar["source"], "sidecar");
+    EXPECT_EQ(sidecar["names"], 8);
+    EXPECT_EQ(fs::path(sidecar["path"].get<std::string>()).filename(),
+              "sidecar_manifest.crypto_asset.json");
+}
+
+TEST(Cli, InfoGoesOnAfterABadFile) {
+    const CommandResult r = cli({"info", "nope.exr", kSpecial});
+    EXPECT_EQ(r.exit_code, 1);
+    EXPECT_EQ(r.err, "cryptomatte: error: nope.exr: no such file\n");
+    EXPECT_NE(r.out.find("type special_chars"), std::string::npos);
+}
+
+TEST(Cli, ExtractErrors) {
+    TempDir dir;
+    const std::string out = (dir / "m.exr").string();
+    std::ofstream(dir / "text.exr") << "hello";
+    write_exr(dir / "plain.exr", SyntheticExr{});
+
+    const std::pair<std::vector<std::string>, std::string> cases[] = {
+        {{"extract", "missing.exr", "-s", "a", "-o", out},
+         "cryptomatte: error: missing.exr: no such file\n"},
+        {{"extract", (dir / "text.exr").string(), "-s", "a", "-o", out},
+         "cryptomatte: error: " + (dir / "text.exr").string() + ": not an OpenEXR file\n"},
+        {{"extract", (dir / "plain.exr").string(), "-s", "a", "-o", out},
+         "cryptomatte: error: " + (dir / "plain.exr").string() +
+             ": no Cryptomatte metadata (cryptomatte/<key>/name) in any part\n"},
+        {{"extract", kMulti, "-s", "a", "-o", out},
+         "cryptomatte: error: " + kMulti +
+             ": the file holds 3 Cryptomatte types; choose one of: crypto_asset, crypto_material, "
+             "crypto_object\n"},
+        {{"extract", kMulti, "--layer", "crypto_thing", "-s", "a", "-o", out},
+         "cryptomatte: error: " + kMulti +
+             ": crypto_thing: no such Cryptomatte type; available: crypto_asset, crypto_material, "
+             "crypto_object\n"},
+        {{"extract", kSpecial, "-s", "\"unclosed", "-o", out},
+         "cryptomatte: error: " + kSpecial +
+             ": special_chars: matte list: unterminated quote at column 1\n"},
+        {{"extract", kSpecial, "-s", "*", "-o", kSpecial},
+         "cryptomatte: error: " + kSpecial +
+             ": the output would overwrite an input; choose another path\n"},
+        {{"extract", kSpecial, "-s", "*", "-o", (dir / "no/such/dir/m.exr").string()},
+         "cryptomatte: error: " + (dir / "no/such/dir/m.exr").string() + ": the output folder " +
+             (dir / "no/such/dir").string() + " does not exist\n"},
+    };
+    const std::string special_before = file_bytes(kSpecial);
+    for (const auto& [args, expected] : cases) {
+        const CommandResult r = cli(args);
+        EXPECT_EQ(r.exit_code, 1) << args[1];
+        EXPECT_EQ(r.err, expected);
+        EXPECT_TRUE(r.out.empty());
+    }
+    // Nothing was written, not even a temporary, and the input is untouched.
+    EXPECT_FALSE(fs::exists(out));
+    EXPECT_EQ(std::distance(fs::directory_iterator(dir.path()), fs::directory_iterator()), 2);
+    EXPECT_EQ(file_bytes(kSpecial), special_before);
+}
+
+TEST(Cli, ExtractExrAndPng) {
+    TempDir dir;
+    const CommandResult exr = cli({"extract", kCornell, "--select", "*Rect*", "-o",
+                                   (dir / "rect.exr").string()});
+    ASSERT_EQ(exr.exit_code, 0) << exr.err;
+    EXPECT_TRUE(exr.out.empty());
+    EXPECT_NEAR(image_sum(dir / "rect.exr"), 60322.0764 + 51411.4461, 2e-2);
+    OIIO::ImageBuf matte((dir / "rect.exr").string());
+    EXPECT_EQ(matte.spec().nchannels, 1);
+    EXPECT_EQ(matte.spec().channelnames[0], "A");
+    EXPECT_EQ(matte.spec().format, OIIO::TypeDesc::FLOAT);
+    EXPECT_EQ(matte.spec().full_width, 960);
+    EXPECT_EQ(matte.spec().get_string_attribute("cryptomatteMatte/selection"), "*Rect*");
+    EXPECT_EQ(matte.spec().get_string_attribute("cryptomatteMatte/layer"), "uCryptoWildcard");
+
+    const CommandResult png = cli({"extract", kCornell, "--layer", "uCryptoWildcard", "--select",
+                                   R"("has_\*_asterisk")", "-o", (dir / "a.png").string()});
+    ASSERT_EQ(png.exit_code, 0) << png.err;
+    OIIO::ImageBuf image((dir / "a.png").string());
+    EXPECT_EQ(image.spec().width, 960);
+    EXPECT_EQ(image.spec().format, OIIO::TypeDesc::UINT16);
+    float value = 0;
+    image.getpixel(600, 389, &value, 1);
+    EXPECT_FLOAT_EQ(value, 1.0f);
+    image.getpixel(100, 389, &value, 1);  // outside the data window
+    EXPECT_FLOAT_EQ(value, 0.0f);
+}
+
+TEST(Cli, ExtractBySidecarAndRawId) {
+    TempDir dir;
+    const CommandResult named = cli({"extract", kSidecar, "-s", "default", "-o",
+                                     (dir / "named.exr").string()});
+    ASSERT_EQ(named.exit_code, 0) << named.err;
+    // The same matte selected by its raw float ID.
+    const std::string raw = format_float_id(0x42c9679fu);
+    const CommandResult by_id = cli({"extract", kSidecar, "-s", raw, "-o", (dir / "id.exr").string()});
+    ASSERT_EQ(by_id.exit_code, 0) << by_id.err;
+    EXPECT_GT(image_sum(dir / "named.exr"), 100.0);
+    EXPECT_DOUBLE_EQ(image_sum(dir / "named.exr"), image_sum(dir / "id.exr"));
+}
+
+TEST(Cli, ExtractWarnsAboutUnknownNamesButSucceeds) {
+    TempDir dir;
+    const CommandResult r = cli({"extract", kSpecial, "-s", "nosuch, nope*", "-o",
+                                 (dir / "m.exr").string()});
+    EXPECT_EQ(r.exit_code, 0);
+    EXPECT_EQ(r.err, "cryptomatte: warning: " + kSpecial +
+                         ": special_chars: nosuch is not in the manifest; selecting its hash " +
+                         format_float_id(id_from_name("nosuch")) + "\n" +
+                         "cryptomatte: warning: " + kSpecial +
+                         ": special_chars: nope* matches no name in the manifest\n");
+    EXPECT_DOUBLE_EQ(image_sum(dir / "m.exr"), 0.0);
+}

@@ -1,0 +1,330 @@
+// Layer discovery, file opening, mattes and picking on synthetic files whose every
+// rank is known, covering the layouts of INTEROP.md.
+#include "support/synthetic_exr.h"
+
+#include <cryptomatte/file.h>
+#include <cryptomatte/layers.h>
+#include <cryptomatte/matte.h>
+#include <cryptomatte/pick.h>
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+using namespace cryptomatte;
+using namespace cryptomatte::test;
+
+namespace {
+
+const Id kA = id_from_name("a");
+const Id kB = id_from_name("b");
+const Id kC = id_from_name("c");
+const std::string kManifest = R"({"a":")" + id_to_hex(kA) + R"(","b":")" + id_to_hex(kB) +
+                              R"(","c":")" + id_to_hex(kC) + R"("})";
+
+// Left half: a 0.75 over b 0.25. Right half: b 1.0. Bottom row: c 0.5, background 0.5.
+RankList standard_pixel(int x, int y) {
+    if (y == 5) return {{kC, 0.5f}, {kBackgroundId, 0.5f}};
+    if (x < 4) return {{kA, 0.75f}, {kB, 0.25f}};
+    return {{kB, 1.0f}};
+}
+
+SyntheticExr standard() {
+    SyntheticExr spec;
+    spec.pixel = standard_pixel;
+    spec.with_metadata(kManifest);
+    return spec;
+}
+
+double matte_sum(const CryptomatteFile& file, const std::string& layer, const IdSet& set) {
+    return compute_matte(file, file.type(layer), set).sum();
+}
+
+std::string error_text(const std::function<void()>& f) {
+    try {
+        f();
+    } catch (const Error& e) {
+        return e.what();
+    }
+    return "(no error)";
+}
+
+}  // namespace
+
+TEST(Layers, SplitAtLastDot) {
+    EXPECT_EQ(split_layer_channel("ViewLayer.CryptoObject00.r").first, "ViewLayer.CryptoObject00");
+    EXPECT_EQ(split_layer_channel("ViewLayer.CryptoObject00.r").second, "r");
+    EXPECT_EQ(split_layer_channel("R").first, "");
+}
+
+TEST(Layers, PreviewAndLookalikesAreNeverRanks) {
+    PartChannels part{0, "", {}};
+    for (const char* name : {"CryptoObject.R", "CryptoObject.G", "CryptoObject.B", "CryptoObject00.R",
+                             "CryptoObject00.G", "CryptoObject00.B", "CryptoObject00.A",
+                             "CryptoObject1.R", "CryptoObject001.R", "CryptoObjectX00.R",
+                             "CryptoObject00.X", "xCryptoObject01.R"})
+        part.channels.emplace_back(name, ChannelType::Float);
+    const RankLayout layout = find_rank_layout({part}, "CryptoObject", "f.exr");
+    ASSERT_EQ(layout.ranks.size(), 2u);
+    EXPECT_EQ(layout.ranks[0].id.name, "CryptoObject00.R");
+    EXPECT_EQ(layout.ranks[0].coverage.name, "CryptoObject00.G");
+    EXPECT_EQ(layout.ranks[1].id.name, "CryptoObject00.B");
+    EXPECT_EQ(layout.ranks[1].coverage.name, "CryptoObject00.A");
+    EXPECT_EQ(layout.preview.size(), 3u);
+}
+
+TEST(Layers, MissingCoverageChannel) {
+    PartChannels part{0, "", {{"T00.R", ChannelType::Float}, {"T00.G", ChannelType::Float},
+                              {"T00.B", ChannelType::Float}, {"T01.R", ChannelType::Float},
+                              {"T01.G", ChannelType::Float}}};
+    EXPECT_EQ(error_text([&] { find_rank_layout({part}, "T", "f.exr"); }),
+              "f.exr: T: rank layer T00 has no coverage channel for rank 1");
+}
+
+TEST(File, StandardLayout) {
+    TempDir dir;
+    write_exr(dir / "s.exr", standard());
+    const auto file = CryptomatteFile::open(dir / "s.exr");
+    ASSERT_EQ(file.types().size(), 1u);
+    const CryptomatteType& t = file.type("");
+    EXPECT_EQ(t.name(), "CryptoObject");
+    EXPECT_EQ(t.metadata.key, "abc1234");
+    EXPECT_EQ(t.rank_count(), 6u);
+    EXPECT_EQ(t.layout.preview.size(), 3u);
+    EXPECT_EQ(t.manifest_source, ManifestSource::Embedded);
+    EXPECT_EQ(t.manifest->size(), 3u);
+    EXPECT_EQ(t.compression, "zip");
+    EXPECT_TRUE(t.warnings.empty());
+    // 4x5 pixels of a at 0.75; b: 4x5 at 0.25 plus 4x5 at 1; c: 8 at 0.5.
+    EXPECT_DOUBLE_EQ(matte_sum(file, "CryptoObject", {kA}), 15.0);
+    EXPECT_DOUBLE_EQ(matte_sum(file, "CryptoObject", {kB}), 25.0);
+    EXPECT_DOUBLE_EQ(matte_sum(file, "CryptoObject", {kC}), 4.0);
+    EXPECT_DOUBLE_EQ(matte_sum(file, "CryptoObject", {kA, kB}), 40.0);
+    EXPECT_DOUBLE_EQ(matte_sum(file, "CryptoObject", {}), 0.0);
+    EXPECT_EQ(file.type("abc1234").name(), "CryptoObject");  // by key too
+}
+
+TEST(File, EverySuffixSpelling) {
+    for (const auto& suffixes : {std::array<std::string, 4>{"r", "g", "b", "a"},
+                                 std::array<std::string, 4>{"red", "green", "blue", "alpha"}}) {
+        TempDir dir;
+        SyntheticExr spec = standard();
+        for (int c = 0; c < 4; ++c) spec.suffixes[c] = suffixes[c];
+        write_exr(dir / "s.exr", spec);
+        const auto file = CryptomatteFile::open(dir / "s.exr");
+        EXPECT_EQ(file.type("").rank_count(), 6u) << suffixes[0];
+        EXPECT_DOUBLE_EQ(matte_sum(file, "CryptoObject", {kB}), 25.0) << suffixes[0];
+    }
+}
+
+TEST(File, DottedLayerNameAndOddRankCount) {
+    TempDir dir;
+    SyntheticExr spec;
+    spec.type_name = "ViewLayer.CryptoObject";
+    spec.rank_count = 3;
+    spec.pixel = standard_pixel;
+    spec.with_metadata(kManifest);
+    write_exr(dir / "s.exr", spec);
+    const auto file = CryptomatteFile::open(dir / "s.exr");
+    const CryptomatteType& t = file.type("ViewLayer.CryptoObject");
+    EXPECT_EQ(t.rank_count(), 3u);
+    EXPECT_EQ(t.layout.ranks[2].id.name, "ViewLayer.CryptoObject01.R");
+    EXPECT_DOUBLE_EQ(matte_sum(file, "ViewLayer.CryptoObject", {kA}), 15.0);
+}
+
+TEST(File, ManyRanks) {
+    for (int ranks : {16, 30}) {
+        TempDir dir;
+        SyntheticExr spec;
+        spec.rank_count = ranks;
+        // Rank r holds ID "nR" with coverage 1/ranks; the deepest rank must count too.
+        spec.pixel = [ranks](int, int) {
+            RankList list;
+            for (int r = 0; r < ranks; ++r)
+                list.emplace_back(id_from_name("n" + std::to_string(r)), 1.0f / ranks);
+            return list;
+        };
+        spec.with_metadata("");
+        write_exr(dir / "s.exr", spec);
+        const auto file = CryptomatteFile::open(dir / "s.exr");
+        EXPECT_EQ(file.type("").rank_count(), static_cast<std::size_t>(ranks));
+        const Id deepest = id_from_name("n" + std::to_string(ranks - 1));
+        EXPECT_NEAR(matte_sum(file, "CryptoObject", {deepest}), 48.0 / ranks, 1e-5);
+    }
+}
+
+TEST(File, MissingRankLayer) {
+    TempDir dir;
+    SyntheticExr spec = standard();
+    spec.skip_layers = {1};
+    write_exr(dir / "s.exr", spec);
+    const auto file = CryptomatteFile::open(dir / "s.exr");
+    EXPECT_FALSE(file.types()[0].usable());
+    EXPECT_EQ(error_text([&] { file.type(""); }),
+              (dir / "s.exr").string() +
+                  ": CryptoObject: rank layer CryptoObject01 is missing (found CryptoObject02)");
+}
+
+TEST(File, HalfRanksNeedOptIn) {
+    TempDir dir;
+    SyntheticExr spec = standard();
+    spec.rank_type = Imf::HALF;
+    write_exr(dir / "s.exr", spec);
+    EXPECT_EQ(error_text([&] { CryptomatteFile::open(dir / "s.exr").type(""); }),
+              (dir / "s.exr").string() +
+                  ": CryptoObject: rank channels are half float, so IDs cannot be matched exactly "
+                  "(allow them explicitly to decode anyway)");
+    OpenOptions options;
+    options.allow_half_ranks = true;
+    const auto file = CryptomatteFile::open(dir / "s.exr", options);
+    ASSERT_TRUE(file.type("").usable());
+    ASSERT_EQ(file.type("").warnings.size(), 1u);
+    // Half cannot hold the ID bits: the named matte no longer matches.
+    EXPECT_DOUBLE_EQ(matte_sum(file, "", {kA}), 0.0);
+}
+
+TEST(File, DataWindowInsideDisplayWindow) {
+    TempDir dir;
+    SyntheticExr spec = standard();
+    spec.display = {0, 0, 19, 9};
+    spec.data = {10, 4, 17, 9};
+    spec.pixel = [](int x, int y) { return standard_pixel(x - 10, y - 4); };
+    write_exr(dir / "s.exr", spec);
+    const auto file = CryptomatteFile::open(dir / "s.exr");
+    const CryptomatteType& t = file.type("");
+    const FloatImage matte = compute_matte(file, t, {kA});
+    EXPECT_EQ(matte.window, (Box{0, 0, 19, 9}));
+    EXPECT_DOUBLE_EQ(matte.sum(), 15.0);
+    EXPECT_FLOAT_EQ(matte.at(10, 4), 0.75f);
+    EXPECT_FLOAT_EQ(matte.at(9, 4), 0.0f);
+    EXPECT_FLOAT_EQ(matte.at(0, 0), 0.0f);
+    // A region asks for part of it only.
+    MatteOptions region;
+    region.region = Box{8, 3, 11, 5};
+    const FloatImage part = compute_matte(file, t, {kA}, region);
+    EXPECT_EQ(part.window.width(), 4);
+    EXPECT_DOUBLE_EQ(part.sum(), 4 * 0.75);
+
+    const PickResult inside = pick(file, t, 10, 4);
+    EXPECT_TRUE(inside.inside_data_window);
+    ASSERT_EQ(inside.ranks.size(), 6u);
+    EXPECT_EQ(inside.ranks[0].id, kA);
+    EXPECT_FLOAT_EQ(inside.ranks[0].coverage, 0.75f);
+    EXPECT_EQ(inside.ranks[0].names, std::vector<std::string>{"a"});
+    EXPECT_EQ(inside.ranks[1].id, kB);
+    EXPECT_EQ(inside.ranks[2].id, kBackgroundId);
+    const PickResult outside = pick(file, t, 2, 2);
+    EXPECT_TRUE(outside.inside_display_window);
+    EXPECT_FALSE(outside.inside_data_window);
+    EXPECT_TRUE(outside.ranks.empty());
+    EXPECT_EQ(nuke_to_display_y(t.display_window, 0), 9);
+}
+
+TEST(File, TiledPartPerLayerWithPrefixedChannels) {
+    TempDir dir;
+    SyntheticExr spec = standard();
+    spec.tiled = true;
+    spec.part_per_layer = true;
+    spec.prefix_with_part_name = true;
+    write_exr(dir / "s.exr", spec);
+    const auto file = CryptomatteFile::open(dir / "s.exr");
+    EXPECT_EQ(file.part_count(), 3);
+    const CryptomatteType& t = file.type("");
+    EXPECT_EQ(t.rank_count(), 6u);
+    EXPECT_EQ(t.layout.ranks[4].id.part, 2);
+    EXPECT_EQ(t.layout.ranks[4].id.name, "CryptoObject02.CryptoObject02.R");
+    EXPECT_DOUBLE_EQ(matte_sum(file, "", {kB}), 25.0);
+    EXPECT_DOUBLE_EQ(matte_sum(file, "", {kBackgroundId}), 4.0);
+    EXPECT_EQ(pick(file, t, 5, 0).ranks[0].id, kB);
+}
+
+TEST(File, NukePrefixAndUnsupportedHash) {
+    TempDir dir;
+    SyntheticExr spec;
+    spec.pixel = standard_pixel;
+    spec.with_metadata(kManifest, "abc1234", "exr/cryptomatte/");
+    spec.attributes.emplace_back("cryptomatte/bad0000/name", "Other");
+    spec.attributes.emplace_back("cryptomatte/bad0000/hash", "md5");
+    spec.attributes.emplace_back("cryptomatte/bad0000/conversion", "uint32_to_float32");
+    write_exr(dir / "s.exr", spec);
+    const auto file = CryptomatteFile::open(dir / "s.exr");
+    ASSERT_EQ(file.types().size(), 2u);
+    EXPECT_EQ(file.type("CryptoObject").metadata.prefix, "exr/cryptomatte/");
+    EXPECT_DOUBLE_EQ(matte_sum(file, "CryptoObject", {kA}), 15.0);
+    EXPECT_EQ(error_text([&] { file.type("Other"); }),
+              (dir / "s.exr").string() +
+                  ": Other: unsupported hash 'md5' (only 'MurmurHash3_32' is defined)");
+    EXPECT_EQ(error_text([&] { file.type(""); }),
+              (dir / "s.exr").string() +
+                  ": the file holds 2 Cryptomatte types; choose one of: CryptoObject, Other");
+    EXPECT_EQ(error_text([&] { file.type("Nope"); }),
+              (dir / "s.exr").string() + ": Nope: no such Cryptomatte type; available: CryptoObject, Other");
+}
+
+TEST(File, ManyMattesInOnePassEqualSingleMattes) {
+    TempDir dir;
+    write_exr(dir / "s.exr", standard());
+    const auto file = CryptomatteFile::open(dir / "s.exr");
+    const CryptomatteType& t = file.type("");
+    const std::vector<IdSet> sets = {{kA}, {kB}, {kC}, {kA, kC}, {kB}};
+    MatteOptions threaded;
+    threaded.threads = 2;
+    const FloatImage all = compute_mattes(file, t, sets, threaded, {"a", "b", "c", "ac", "b2"});
+    ASSERT_EQ(all.channels.size(), 5u);
+    for (std::size_t c = 0; c < sets.size(); ++c) {
+        const FloatImage one = compute_matte(file, t, sets[c]);
+        EXPECT_EQ(std::vector<float>(all.plane(c), all.plane(c) + all.plane_size()), one.pixels) << c;
+    }
+}
+
+TEST(File, ClampOnlyWhenAsked) {
+    TempDir dir;
+    SyntheticExr spec;
+    spec.pixel = [](int, int) { return RankList{{kA, 0.8f}, {kB, 0.6f}}; };  // sums to 1.4
+    spec.with_metadata(kManifest);
+    write_exr(dir / "s.exr", spec);
+    const auto file = CryptomatteFile::open(dir / "s.exr");
+    EXPECT_FLOAT_EQ(compute_matte(file, file.type(""), {kA, kB}).at(0, 0), 1.4f);
+    MatteOptions clamp;
+    clamp.clamp = true;
+    EXPECT_FLOAT_EQ(compute_matte(file, file.type(""), {kA, kB}, clamp).at(0, 0), 1.0f);
+}
+
+TEST(File, OpenErrors) {
+    TempDir dir;
+    EXPECT_EQ(error_text([&] { CryptomatteFile::open(dir / "missing.exr"); }),
+              (dir / "missing.exr").string() + ": no such file");
+    EXPECT_EQ(error_text([&] { CryptomatteFile::open(dir.path()); }),
+              dir.path().string() + ": is a directory, not an EXR file");
+    std::ofstream(dir / "text.exr") << "this is not an image";
+    EXPECT_EQ(error_text([&] { CryptomatteFile::open(dir / "text.exr"); }),
+              (dir / "text.exr").string() + ": not an OpenEXR file");
+    SyntheticExr plain;
+    write_exr(dir / "plain.exr", plain);
+    EXPECT_EQ(error_text([&] { CryptomatteFile::open(dir / "plain.exr"); }),
+              (dir / "plain.exr").string() +
+                  ": no Cryptomatte metadata (cryptomatte/<key>/name) in any part");
+    // A truncated file fails cleanly, at open or at decode.
+    write_exr(dir / "full.exr", standard());
+    {
+        std::ifstream in(dir / "full.exr", std::ios::binary);
+        std::string bytes((std::istreambuf_iterator<char>(in)), {});
+        std::ofstream(dir / "cut.exr", std::ios::binary) << bytes.substr(0, bytes.size() - 40);
+    }
+    const std::string cut = error_text([&] {
+        const auto file = CryptomatteFile::open(dir / "cut.exr");
+        compute_matte(file, file.type(""), {kA});
+    });
+    EXPECT_EQ(cut.rfind((dir / "cut.exr").string() + ": ", 0), 0u) << cut;
+}
+
+TEST(File, LossyCompressionWarns) {
+    TempDir dir;
+    SyntheticExr spec = standard();
+    spec.compression = Imf::DWAA_COMPRESSION;
+    write_exr(dir / "s.exr", spec);
+    const auto file = CryptomatteFile::open(dir / "s.exr");
+    ASSERT_EQ(file.type("").warnings.size(), 1u);
+    EXPECT_EQ(file.type("").warnings[0].message,
+              "rank channels use lossy dwaa compression, which corrupts IDs");
+}
