@@ -127,6 +127,25 @@ TEST(Conformance, CornellBoxNukePickPositions) {
     EXPECT_FALSE(edge.inside_data_window);
 }
 
+TEST(Conformance, CornellBoxGizmoPairs) {
+    REQUIRE_CONFORMANCE();
+    const auto file = CryptomatteFile::open(kDir / "cornellBox_CryptoWildcard.0001.exr");
+    const CryptomatteType& t = file.type("");
+    const auto expand = [&](const char* list) {
+        return MatteList::parse(list).expanded(*t.manifest).format();
+    };
+    // Wildcard expansion on the file's own manifest, as the gizmo's tests write it.
+    EXPECT_EQ(expand(R"("has_\*_asterisk", sphere_*)"), R"("has_\*_asterisk", "sphere_\?_2")");
+    EXPECT_EQ(expand("*Rect*"), R"("Rect_\[\]_right", "Rect_\]_left")");
+    EXPECT_EQ(expand("*rect*"), R"("rect_\[_top", "rect_\]\[_bot")");
+    EXPECT_EQ(expand("flower?"), "");
+    // Picking writes the name in the same form.
+    const int row = nuke_to_display_y(t.display_window, 150);
+    MatteList picked;
+    for (int x : {600, 350}) picked.add(MatteEntry::name(pick(file, t, x, row).ranks[0].names[0]));
+    EXPECT_EQ(picked.format(), R"("has_\*_asterisk", "sphere_\?_2")");
+}
+
 TEST(Conformance, CornellBoxSecondFrame) {
     REQUIRE_CONFORMANCE();
     const auto file = CryptomatteFile::open(kDir / "cornellBox_CryptoWildcard.0002.exr");
