@@ -10,7 +10,9 @@ add_library(cryptomatte_core
   src/metadata.cpp
   src/file.cpp
   src/pick.cpp
+  src/rank_image.cpp
   src/rank_reader.cpp
+  src/writer.cpp
 )
 add_library(cryptomatte::core ALIAS cryptomatte_core)
 set_target_properties(cryptomatte_core PROPERTIES

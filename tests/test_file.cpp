@@ -328,3 +328,28 @@ TEST(File, LossyCompressionWarns) {
     EXPECT_EQ(file.type("").warnings[0].message,
               "rank channels use lossy dwaa compression, which corrupts IDs");
 }
+
+TEST(File, RanksInMemoryGiveTheSameMattes) {
+    TempDir dir;
+    SyntheticExr spec = standard();
+    spec.display = {0, 0, 19, 9};
+    spec.data = {10, 4, 17, 9};
+    spec.pixel = [](int x, int y) { return standard_pixel(x - 10, y - 4); };
+    write_exr(dir / "s.exr", spec);
+    const auto file = CryptomatteFile::open(dir / "s.exr");
+    const CryptomatteType& t = file.type("");
+    const RankImage ranks = read_ranks(file, t);
+    EXPECT_EQ(ranks.window, (Box{10, 4, 17, 9}));
+    EXPECT_EQ(ranks.rank_count, 6u);
+    EXPECT_EQ(ranks.id_at(10, 4, 0), kA);
+    EXPECT_FLOAT_EQ(ranks.coverage_at(10, 4, 1), 0.25f);
+    EXPECT_EQ(ranks.id_at(17, 9, 0), kC);
+    const std::vector<IdSet> sets = {{kA}, {kB, kC}};
+    const FloatImage from_file = compute_mattes(file, t, sets);
+    const FloatImage from_memory = compute_mattes(ranks, sets);
+    EXPECT_EQ(from_memory.window, from_file.window);
+    EXPECT_EQ(from_memory.pixels, from_file.pixels);
+    // A region read only holds that region.
+    const Box region{12, 5, 13, 6};
+    EXPECT_EQ(read_ranks(file, t, &region).plane_size(), 4u);
+}

@@ -46,6 +46,44 @@ private:
     std::vector<std::uint32_t> flat_;
 };
 
+// Adds the coverage of selected IDs in one row segment of one rank to the output planes.
+void accumulate(const ChannelLookup& lookup, const float* ids, const float* coverage, int count,
+                FloatImage& image, std::size_t out) {
+    // Neighbouring pixels mostly share IDs: remember the last lookup.
+    Id last_id = 0;
+    ChannelLookup::Span last = lookup.find(0);
+    for (int x = 0; x < count; ++x) {
+        const Id id = id_from_float(ids[x]);
+        if (id != last_id) {
+            last_id = id;
+            last = lookup.find(id);
+        }
+        for (std::uint32_t k = 0; k < last.count; ++k)
+            image.plane(lookup.channels()[last.begin + k])[out + static_cast<std::size_t>(x)] += coverage[x];
+    }
+}
+
+FloatImage blank_mattes(const Box& region, const Box& display_window, std::size_t count,
+                        const std::vector<std::string>& names) {
+    std::vector<std::string> channel_names = names;
+    if (channel_names.empty())
+        for (std::size_t c = 0; c < count; ++c) channel_names.push_back(fmt::format("matte{}", c));
+    return FloatImage(region, display_window, std::move(channel_names));
+}
+
+void finish(FloatImage& image, const MatteOptions& options) {
+    if (options.clamp)
+        for (float& v : image.pixels) v = std::clamp(v, 0.0f, 1.0f);
+}
+
+// Calls row(y) for every row of `active`, over the threads.
+template <typename Row>
+void for_rows(int y0, int y1, int threads, Row&& row) {
+    detail::parallel_for(y0, y1 + 1, threads, [&](int from, int to) {
+        for (int y = from; y < to; ++y) row(y);
+    }, 8);
+}
+
 }  // namespace
 
 FloatImage compute_mattes(const CryptomatteFile& file, const CryptomatteType& type,
@@ -57,56 +95,44 @@ FloatImage compute_mattes(const CryptomatteFile& file, const CryptomatteType& ty
                     fmt::format("{} channel names given for {} mattes", names.size(), sets.size()));
 
     const Box region = options.region.value_or(type.display_window);
-    std::vector<std::string> channel_names = names;
-    if (channel_names.empty())
-        for (std::size_t c = 0; c < sets.size(); ++c) channel_names.push_back(fmt::format("matte{}", c));
-    FloatImage image(region, type.display_window, std::move(channel_names));
-
+    FloatImage image = blank_mattes(region, type.display_window, sets.size(), names);
     const Box active = region.intersect(type.data_window);
     const ChannelLookup lookup(sets);
-    if (active.empty() || lookup.empty() || sets.empty()) return image;
+    if (active.empty() || lookup.empty()) return image;
 
     const int threads = detail::resolve_thread_count(options.threads);
     detail::use_exr_threads(threads);
     detail::RankReader reader(file, type);
-    const std::size_t ranks = reader.rank_count();
-    const int block = reader.preferred_block_rows();
-    const std::size_t out_width = static_cast<std::size_t>(region.width());
+    const int column = active.xmin - reader.xmin();
+    reader.for_each_block(active.ymin, active.ymax, [&](int y0, int y1) {
+        for_rows(y0, y1, threads, [&](int y) {
+            const std::size_t out = image.index(active.xmin, y);
+            for (std::size_t r = 0; r < reader.rank_count(); ++r)
+                accumulate(lookup, reader.ids(r, y) + column, reader.coverages(r, y) + column,
+                           active.width(), image, out);
+        });
+    });
+    finish(image, options);
+    return image;
+}
 
-    // Blocks aligned to the data window start, so EXR chunks are never split.
-    for (int y0 = active.ymin; y0 <= active.ymax;) {
-        const int chunk_end = type.data_window.ymin +
-                              ((y0 - type.data_window.ymin) / block + 1) * block - 1;
-        const int y1 = std::min(active.ymax, chunk_end);
-        reader.read(y0, y1);
-        detail::parallel_for(y0, y1 + 1, threads, [&](int from, int to) {
-            for (int y = from; y < to; ++y) {
-                const std::size_t out_row = static_cast<std::size_t>(y - region.ymin) * out_width;
-                for (std::size_t r = 0; r < ranks; ++r) {
-                    const float* ids = reader.ids(r, y) + (active.xmin - reader.xmin());
-                    const float* coverage = reader.coverages(r, y) + (active.xmin - reader.xmin());
-                    // Neighbouring pixels mostly share IDs: remember the last lookup.
-                    Id last_id = 0;
-                    ChannelLookup::Span last = lookup.find(0);
-                    for (int x = 0; x < active.width(); ++x) {
-                        const Id id = id_from_float(ids[x]);
-                        if (id != last_id) {
-                            last_id = id;
-                            last = lookup.find(id);
-                        }
-                        if (last.count == 0) continue;
-                        const std::size_t out = out_row + static_cast<std::size_t>(active.xmin - region.xmin + x);
-                        for (std::uint32_t k = 0; k < last.count; ++k)
-                            image.plane(lookup.channels()[last.begin + k])[out] += coverage[x];
-                    }
-                }
-            }
-        }, 8);
-        y0 = y1 + 1;
-    }
+FloatImage compute_mattes(const RankImage& ranks, const std::vector<IdSet>& sets,
+                          const MatteOptions& options, const std::vector<std::string>& names) {
+    if (!names.empty() && names.size() != sets.size())
+        throw Error(fmt::format("{} channel names given for {} mattes", names.size(), sets.size()));
+    const Box region = options.region.value_or(ranks.display_window);
+    FloatImage image = blank_mattes(region, ranks.display_window, sets.size(), names);
+    const Box active = region.intersect(ranks.window);
+    const ChannelLookup lookup(sets);
+    if (active.empty() || lookup.empty()) return image;
 
-    if (options.clamp)
-        for (float& v : image.pixels) v = std::clamp(v, 0.0f, 1.0f);
+    for_rows(active.ymin, active.ymax, detail::resolve_thread_count(options.threads), [&](int y) {
+        const std::size_t out = image.index(active.xmin, y);
+        const std::size_t in = ranks.index(active.xmin, y);
+        for (std::size_t r = 0; r < ranks.rank_count; ++r)
+            accumulate(lookup, ranks.ids(r) + in, ranks.coverages(r) + in, active.width(), image, out);
+    });
+    finish(image, options);
     return image;
 }
 

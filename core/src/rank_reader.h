@@ -6,6 +6,7 @@
 
 #include <ImfMultiPartInputFile.h>
 
+#include <algorithm>
 #include <memory>
 #include <vector>
 
@@ -28,8 +29,18 @@ public:
     const float* ids(std::size_t r, int y) const noexcept { return row(2 * r, y); }
     const float* coverages(std::size_t r, int y) const noexcept { return row(2 * r + 1, y); }
 
-    // A block height that keeps whole EXR chunks together for this file.
-    int preferred_block_rows() const noexcept { return block_rows_; }
+    // Reads rows [ymin, ymax] block by block, in blocks aligned to the data window so
+    // EXR chunks are never split, calling visit(y0, y1) after each read.
+    template <typename Visit>
+    void for_each_block(int ymin, int ymax, Visit&& visit) {
+        for (int y0 = ymin; y0 <= ymax;) {
+            const int block_end = window_.ymin + ((y0 - window_.ymin) / block_rows_ + 1) * block_rows_ - 1;
+            const int y1 = std::min(ymax, block_end);
+            read(y0, y1);
+            visit(y0, y1);
+            y0 = y1 + 1;
+        }
+    }
 
 private:
     const float* row(std::size_t channel, int y) const noexcept {

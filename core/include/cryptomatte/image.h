@@ -41,10 +41,12 @@ struct FloatImage {
     }
     float* plane(std::size_t c) noexcept { return pixels.data() + c * plane_size(); }
     const float* plane(std::size_t c) const noexcept { return pixels.data() + c * plane_size(); }
-    // (x, y) in display coordinates, inside `window`.
-    float at(int x, int y, std::size_t c = 0) const noexcept {
-        return plane(c)[static_cast<std::size_t>(y - window.ymin) * window.width() + (x - window.xmin)];
+    // Index of (x, y), display coordinates inside `window`, within a plane.
+    std::size_t index(int x, int y) const noexcept {
+        return static_cast<std::size_t>(y - window.ymin) * static_cast<std::size_t>(window.width()) +
+               static_cast<std::size_t>(x - window.xmin);
     }
+    float at(int x, int y, std::size_t c = 0) const noexcept { return plane(c)[index(x, y)]; }
     // Sum of one channel over the window, in double.
     double sum(std::size_t c = 0) const noexcept;
 };

@@ -4,6 +4,7 @@
 #include <cryptomatte/file.h>
 #include <cryptomatte/id_set.h>
 #include <cryptomatte/image.h>
+#include <cryptomatte/rank_image.h>
 
 #include <optional>
 #include <string>
@@ -24,6 +25,10 @@ struct MatteOptions {
 FloatImage compute_mattes(const CryptomatteFile& file, const CryptomatteType& type,
                           const std::vector<IdSet>& sets, const MatteOptions& options = {},
                           const std::vector<std::string>& names = {});
+
+// The same over ranks already in memory.
+FloatImage compute_mattes(const RankImage& ranks, const std::vector<IdSet>& sets,
+                          const MatteOptions& options = {}, const std::vector<std::string>& names = {});
 
 // A single matte in channel "A".
 FloatImage compute_matte(const CryptomatteFile& file, const CryptomatteType& type,

@@ -1,0 +1,51 @@
+// The ranks of one Cryptomatte type held in memory: for hosts that key the same pixels
+// many times (a viewer, a node graph), for encoders (the renderer, Encryptomatte), and
+// for writing. Planar: ID of rank r in plane 2r, its coverage in plane 2r + 1.
+#pragma once
+
+#include <cryptomatte/id.h>
+#include <cryptomatte/image.h>
+
+#include <cstddef>
+#include <vector>
+
+namespace cryptomatte {
+
+class CryptomatteFile;
+struct CryptomatteType;
+
+struct RankImage {
+    Box window;          // pixels held, display coordinates
+    Box display_window;
+    std::size_t rank_count = 0;
+    std::vector<float> planes;
+
+    RankImage() = default;
+    // Every rank starts as ID 0 with coverage 0.
+    RankImage(Box window, Box display_window, std::size_t rank_count);
+
+    std::size_t plane_size() const noexcept {
+        return window.empty() ? 0
+                              : static_cast<std::size_t>(window.width()) *
+                                    static_cast<std::size_t>(window.height());
+    }
+    float* ids(std::size_t r) noexcept { return planes.data() + 2 * r * plane_size(); }
+    const float* ids(std::size_t r) const noexcept { return planes.data() + 2 * r * plane_size(); }
+    float* coverages(std::size_t r) noexcept { return planes.data() + (2 * r + 1) * plane_size(); }
+    const float* coverages(std::size_t r) const noexcept {
+        return planes.data() + (2 * r + 1) * plane_size();
+    }
+    // Index of (x, y), display coordinates inside `window`, within a plane.
+    std::size_t index(int x, int y) const noexcept {
+        return static_cast<std::size_t>(y - window.ymin) * static_cast<std::size_t>(window.width()) +
+               static_cast<std::size_t>(x - window.xmin);
+    }
+    Id id_at(int x, int y, std::size_t r) const noexcept { return id_from_float(ids(r)[index(x, y)]); }
+    float coverage_at(int x, int y, std::size_t r) const noexcept { return coverages(r)[index(x, y)]; }
+};
+
+// Decodes the rank channels of `type` over its data window (or `region`, clipped to it).
+RankImage read_ranks(const CryptomatteFile& file, const CryptomatteType& type,
+                     const Box* region = nullptr, int threads = 0);
+
+}  // namespace cryptomatte

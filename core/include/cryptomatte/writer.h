@@ -1,0 +1,59 @@
+// Writing Cryptomatte EXRs: the rank layers, metadata and manifest of one or more types,
+// optionally beside a beauty image. The renderer and Encryptomatte both write through
+// this, so keys, manifests and channel layout have one implementation.
+#pragma once
+
+#include <cryptomatte/image.h>
+#include <cryptomatte/manifest.h>
+#include <cryptomatte/rank_image.h>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace cryptomatte {
+
+struct CryptomatteLayer {
+    std::string name;  // the type name, e.g. "CryptoObject"; the channel prefix too
+    RankImage ranks;
+    Manifest manifest;
+};
+
+enum class ChannelSuffixes {
+    RGBA,       // .R .G .B .A (Arnold, V-Ray, Karma); the default
+    rgba,       // .r .g .b .a (Blender 3+)
+    RedGreen,   // .red .green .blue .alpha (Nuke, Clarisse)
+};
+
+enum class ManifestHex {
+    FloatBits,  // the spec: the bits of the pixel value (Arnold, Nuke)
+    RawHash,    // the hash before the exponent fix (Blender, Cycles)
+};
+
+struct CryptomatteWriteOptions {
+    ChannelSuffixes suffixes = ChannelSuffixes::RGBA;
+    ManifestHex manifest_hex = ManifestHex::FloatBits;
+    // Manifests as sidecars "<exr stem>.<type>.json" beside the EXR (Arnold's naming),
+    // referenced by manif_file, instead of embedded.
+    bool sidecar_manifests = false;
+    // Beauty in part "rgba", each type's ranks in a part of its own.
+    bool multi_part = false;
+    // Ranks stored as half floats: only for testing that decoders refuse them.
+    bool half_ranks = false;
+    // "none", "zip", "zips", "piz", "rle"; lossy ones are refused.
+    std::string compression = "zip";
+    // Extra string attributes for the header (e.g. render stats).
+    std::vector<std::pair<std::string, std::string>> attributes;
+    // Paths that must not be overwritten (inputs).
+    std::vector<std::filesystem::path> inputs;
+};
+
+// Writes `layers` (all with the same windows) and, when given, `beauty` (channels R, G,
+// B, A; same windows) into one EXR. Metadata keys are the first 7 hex digits of each type
+// name's ID. Written through a temporary file and renamed; throws Error.
+void write_cryptomatte_exr(const std::filesystem::path& path,
+                           const std::vector<CryptomatteLayer>& layers,
+                           const FloatImage* beauty = nullptr,
+                           const CryptomatteWriteOptions& options = {});
+
+}  // namespace cryptomatte

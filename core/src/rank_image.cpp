@@ -1,0 +1,39 @@
+#include <cryptomatte/file.h>
+#include <cryptomatte/rank_image.h>
+
+#include "exr_access.h"
+#include "rank_reader.h"
+
+#include <cstring>
+
+namespace cryptomatte {
+
+RankImage::RankImage(Box window_, Box display_window_, std::size_t ranks)
+    : window(window_), display_window(display_window_), rank_count(ranks) {
+    planes.assign(2 * rank_count * plane_size(), 0.0f);
+}
+
+RankImage read_ranks(const CryptomatteFile& file, const CryptomatteType& type, const Box* region,
+                     int threads) {
+    if (!type.usable()) throw Error(file.path().string(), type.name(), type.problem);
+    const Box wanted = region ? region->intersect(type.data_window) : type.data_window;
+    RankImage image(wanted, type.display_window, type.rank_count());
+    if (wanted.empty()) return image;
+
+    detail::use_exr_threads(detail::resolve_thread_count(threads));
+    detail::RankReader reader(file, type);
+    const std::size_t width = static_cast<std::size_t>(wanted.width());
+    const int column = wanted.xmin - reader.xmin();
+    reader.for_each_block(wanted.ymin, wanted.ymax, [&](int y0, int y1) {
+        for (int y = y0; y <= y1; ++y)
+            for (std::size_t r = 0; r < image.rank_count; ++r) {
+                const std::size_t at = image.index(wanted.xmin, y);
+                std::memcpy(image.ids(r) + at, reader.ids(r, y) + column, width * sizeof(float));
+                std::memcpy(image.coverages(r) + at, reader.coverages(r, y) + column,
+                            width * sizeof(float));
+            }
+    });
+    return image;
+}
+
+}  // namespace cryptomatte
