@@ -9,9 +9,18 @@ add_library(cryptomatte_core
   src/matte_list.cpp
   src/metadata.cpp
   src/file.cpp
+  src/frame.cpp
+  src/node.cpp
+  src/nodes/decryptomatte.cpp
+  src/nodes/encryptomatte.cpp
+  src/nodes/keyer.cpp
+  src/nodes/preview_node.cpp
+  src/parameters.cpp
+  src/preview.cpp
   src/pick.cpp
   src/rank_image.cpp
   src/rank_reader.cpp
+  src/sequence.cpp
   src/writer.cpp
 )
 add_library(cryptomatte::core ALIAS cryptomatte_core)

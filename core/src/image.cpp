@@ -21,4 +21,29 @@ double FloatImage::sum(std::size_t c) const noexcept {
     return std::accumulate(p, p + plane_size(), 0.0);
 }
 
+std::optional<std::size_t> FloatImage::find_channel(std::string_view name) const noexcept {
+    for (std::size_t c = 0; c < channels.size(); ++c)
+        if (channels[c] == name) return c;
+    return std::nullopt;
+}
+
+float* FloatImage::channel(std::string_view name) {
+    if (const auto c = find_channel(name)) return plane(*c);
+    channels.emplace_back(name);
+    pixels.resize(pixels.size() + plane_size(), 0.0f);
+    return plane(channels.size() - 1);
+}
+
+FloatImage FloatImage::cropped(const Box& region) const {
+    FloatImage out(region, display_window, channels);
+    out.metadata = metadata;
+    const Box common = region.intersect(window);
+    if (common.empty()) return out;
+    const auto width = static_cast<std::size_t>(common.width());
+    for (std::size_t c = 0; c < channels.size(); ++c)
+        for (int y = common.ymin; y <= common.ymax; ++y)
+            std::copy_n(plane(c) + index(common.xmin, y), width, out.plane(c) + out.index(common.xmin, y));
+    return out;
+}
+
 }  // namespace cryptomatte

@@ -7,6 +7,7 @@
 #include <ImfOutputFile.h>
 #include <ImfStringAttribute.h>
 
+#include "atomic_write.h"
 #include "oiio_plugin.h"
 
 #include <fmt/format.h>
@@ -35,14 +36,6 @@ bool same_file(const fs::path& a, const fs::path& b) {
     std::error_code ec;
     if (fs::exists(a, ec) && fs::exists(b, ec)) return fs::equivalent(a, b, ec);
     return fs::weakly_canonical(a, ec) == fs::weakly_canonical(b, ec);
-}
-
-// A hidden sibling with the same extension, so OpenImageIO still picks the format.
-fs::path temporary_sibling(const fs::path& target) {
-    static std::atomic<unsigned> counter{0};
-    const fs::path name = fmt::format(".{}.tmp{}-{}{}", target.stem().string(), ::getpid(),
-                                      counter++, target.extension().string());
-    return target.parent_path() / name;
 }
 
 void write_exr(const fs::path& path, const FloatImage& image) {
@@ -145,7 +138,7 @@ void write_image(const fs::path& path, const FloatImage& image, const WriteOptio
     std::error_code ec;
 
     const std::string ext = lower_extension(path);
-    const fs::path temporary = temporary_sibling(path);
+    const fs::path temporary = detail::temporary_sibling(path);
     try {
         if (ext == ".exr") write_exr(temporary, image);
         else write_with_oiio(temporary, image);

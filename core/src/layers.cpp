@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <array>
 #include <map>
 #include <optional>
@@ -56,6 +57,7 @@ RankLayout find_rank_layout(const std::vector<PartChannels>& parts, std::string_
     const std::string layer_name(type_name);
     // layer number -> component -> channel
     std::map<int, std::array<std::optional<ChannelRef>, 4>> layers;
+    std::vector<std::pair<int, ChannelRef>> preview;  // (component, channel)
     RankLayout layout;
 
     for (const PartChannels& part : parts) {
@@ -65,7 +67,7 @@ RankLayout find_rank_layout(const std::vector<PartChannels>& parts, std::string_
             if (!component) continue;
             for (std::string_view base : {full_base, strip_part_prefix(full_base, part.part_name)}) {
                 if (base == type_name) {
-                    layout.preview.push_back({part.part, channel, type});
+                    preview.emplace_back(*component, ChannelRef{part.part, channel, type});
                     break;
                 }
                 // Exactly <name> + two digits: never the preview, never <name>1 or <name>001.
@@ -84,6 +86,11 @@ RankLayout find_rank_layout(const std::vector<PartChannels>& parts, std::string_
             }
         }
     }
+
+    // Headers list channels alphabetically; people read previews as R, G, B, A.
+    std::stable_sort(preview.begin(), preview.end(),
+                     [](const auto& a, const auto& b) { return a.first < b.first; });
+    for (auto& [component, ref] : preview) layout.preview.push_back(std::move(ref));
 
     if (layers.empty())
         throw Error(file, layer_name, fmt::format("no rank channels ({}00.R, ...) found", layer_name));

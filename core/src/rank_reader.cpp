@@ -62,29 +62,22 @@ RankReader::RankReader(const CryptomatteFile& file, const CryptomatteType& type)
 
 RankReader::~RankReader() = default;
 
-void RankReader::read(int y0, int y1) {
-    y0_ = y0;
-    rows_ = static_cast<std::size_t>(y1 - y0 + 1);
-    const std::size_t row_floats = static_cast<std::size_t>(width());
-    buffer_.assign(2 * ranks_ * rows_ * row_floats, 0.0f);
-
-    // One frame buffer per part that holds rank channels.
+void read_channel_rows(Imf::MultiPartInputFile& exr, const std::vector<ChannelRef>& channels,
+                       const Box& window, int y0, int y1, const std::vector<float*>& planes,
+                       const std::string& file, const std::string& layer) {
+    const std::size_t row_floats = static_cast<std::size_t>(window.width());
+    const auto rows = static_cast<int64_t>(y1 - y0 + 1);
+    // One frame buffer per part.
     std::map<int, Imf::FrameBuffer> frame_buffers;
-    for (std::size_t r = 0; r < ranks_; ++r) {
-        const Rank& rank = type_.layout.ranks[r];
-        for (std::size_t k = 0; k < 2; ++k) {
-            const ChannelRef& ref = k == 0 ? rank.id : rank.coverage;
-            float* plane = buffer_.data() + (2 * r + k) * rows_ * row_floats;
-            frame_buffers[ref.part].insert(
-                ref.name, Imf::Slice::Make(Imf::FLOAT, plane, Imath::V2i(window_.xmin, y0),
-                                           width(), static_cast<int64_t>(rows_), sizeof(float),
-                                           row_floats * sizeof(float)));
-        }
-    }
+    for (std::size_t c = 0; c < channels.size(); ++c)
+        frame_buffers[channels[c].part].insert(
+            channels[c].name,
+            Imf::Slice::Make(Imf::FLOAT, planes[c], Imath::V2i(window.xmin, y0), window.width(),
+                             rows, sizeof(float), row_floats * sizeof(float)));
 
     for (auto& [part_index, frame_buffer] : frame_buffers) {
         try {
-            Imf::InputPart part(*exr_, part_index);
+            Imf::InputPart part(exr, part_index);
             const Imath::Box2i dw = part.header().dataWindow();
             const int from = std::max(y0, dw.min.y);
             const int to = std::min(y1, dw.max.y);
@@ -92,10 +85,25 @@ void RankReader::read(int y0, int y1) {
             part.setFrameBuffer(frame_buffer);
             part.readPixels(from, to);
         } catch (const std::exception& e) {
-            throw Error(file_.path().string(), type_.name(),
-                        fmt::format("cannot read rank pixels in rows {}..{}: {}", y0, y1, e.what()));
+            throw Error(file, layer, fmt::format("cannot read pixels in rows {}..{}: {}", y0, y1, e.what()));
         }
     }
+}
+
+void RankReader::read(int y0, int y1) {
+    y0_ = y0;
+    rows_ = static_cast<std::size_t>(y1 - y0 + 1);
+    const std::size_t plane_floats = rows_ * static_cast<std::size_t>(width());
+    buffer_.assign(2 * ranks_ * plane_floats, 0.0f);
+    std::vector<ChannelRef> channels;
+    std::vector<float*> planes;
+    for (std::size_t r = 0; r < ranks_; ++r) {
+        channels.push_back(type_.layout.ranks[r].id);
+        channels.push_back(type_.layout.ranks[r].coverage);
+        planes.push_back(buffer_.data() + 2 * r * plane_floats);
+        planes.push_back(buffer_.data() + (2 * r + 1) * plane_floats);
+    }
+    read_channel_rows(*exr_, channels, window_, y0, y1, planes, file_.path().string(), type_.name());
 }
 
 }  // namespace cryptomatte::detail

@@ -1,1 +1,264 @@
-// implementation pending
+#include <cryptomatte/image_io.h>
+#include <cryptomatte/metadata.h>
+#include <cryptomatte/writer.h>
+
+#include "atomic_write.h"
+
+#include <ImfChannelList.h>
+#include <ImfFrameBuffer.h>
+#include <ImfHeader.h>
+#include <ImfMultiPartOutputFile.h>
+#include <ImfOutputFile.h>
+#include <ImfOutputPart.h>
+#include <ImfPartType.h>
+#include <ImfStringAttribute.h>
+
+#include <fmt/format.h>
+#include <half.h>
+
+#include <array>
+#include <deque>
+#include <fstream>
+#include <map>
+#include <set>
+
+namespace cryptomatte {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// Two digits per layer number, two ranks per layer.
+constexpr std::size_t kMaxRanks = 200;
+
+Imf::Compression compression_for(const std::string& name, const std::string& file) {
+    static const std::map<std::string, Imf::Compression> kLossless = {
+        {"none", Imf::NO_COMPRESSION}, {"rle", Imf::RLE_COMPRESSION},
+        {"zips", Imf::ZIPS_COMPRESSION}, {"zip", Imf::ZIP_COMPRESSION},
+        {"piz", Imf::PIZ_COMPRESSION}};
+    if (const auto it = kLossless.find(name); it != kLossless.end()) return it->second;
+    for (const char* lossy : {"pxr24", "b44", "b44a", "dwaa", "dwab"})
+        if (name == lossy)
+            throw Error(file, {}, fmt::format("compression '{}' is lossy and would corrupt the IDs; "
+                                              "use none, rle, zips, zip or piz", name));
+    throw Error(file, {}, fmt::format("unknown compression '{}'; use none, rle, zips, zip or piz",
+                                      name));
+}
+
+std::array<const char*, 4> suffix_names(ChannelSuffixes suffixes) {
+    switch (suffixes) {
+        case ChannelSuffixes::rgba: return {"r", "g", "b", "a"};
+        case ChannelSuffixes::RedGreen: return {"red", "green", "blue", "alpha"};
+        case ChannelSuffixes::RGBA: break;
+    }
+    return {"R", "G", "B", "A"};
+}
+
+// The manifest as written: the spec's float bits, or Blender's raw hash for names whose ID is
+// their own hash (anything else, e.g. a hand-made ID, keeps its bits: there is no raw hash).
+std::string manifest_json(const Manifest& manifest, ManifestHex hex) {
+    if (hex == ManifestHex::FloatBits) return manifest.to_json();
+    Manifest raw;
+    for (const ManifestEntry& entry : manifest.entries()) {
+        const std::uint32_t hash = murmur3_32(entry.name);
+        raw.add(entry.name, apply_exponent_fix(hash) == entry.id ? hash : entry.id);
+    }
+    return raw.to_json();
+}
+
+// A channel's pixels as OpenEXR wants them: floats in place, or a half copy kept alive here.
+class Planes {
+public:
+    void insert(Imf::Header& header, Imf::FrameBuffer& frame_buffer, const std::string& channel,
+                const float* pixels, const Box& window, bool as_half) {
+        const std::size_t count =
+            static_cast<std::size_t>(window.width()) * static_cast<std::size_t>(window.height());
+        const Imf::PixelType type = as_half ? Imf::HALF : Imf::FLOAT;
+        const void* base = pixels;
+        std::size_t size = sizeof(float);
+        if (as_half) {
+            halves_.emplace_back(pixels, pixels + count);
+            base = halves_.back().data();
+            size = sizeof(half);
+        }
+        header.channels().insert(channel, Imf::Channel(type));
+        frame_buffer.insert(channel, Imf::Slice::Make(type, base, Imath::V2i(window.xmin, window.ymin),
+                                                      window.width(), window.height(), size,
+                                                      size * static_cast<std::size_t>(window.width())));
+    }
+
+private:
+    std::deque<std::vector<half>> halves_;  // a deque: growing it never moves a plane
+};
+
+void check_inputs(const std::string& file, const std::vector<CryptomatteLayer>& layers,
+                  const FloatImage* beauty, const CryptomatteWriteOptions& options) {
+    if (layers.empty() && !beauty)
+        throw Error(file, {}, "nothing to write: no Cryptomatte layers and no beauty");
+    const Box window = layers.empty() ? beauty->window : layers.front().ranks.window;
+    const Box display = layers.empty() ? beauty->display_window : layers.front().ranks.display_window;
+    if (window.empty()) throw Error(file, {}, "the data window is empty");
+
+    std::set<std::string> names;
+    std::map<std::string, std::string> keys;
+    for (const CryptomatteLayer& layer : layers) {
+        const RankImage& ranks = layer.ranks;
+        if (layer.name.empty()) throw Error(file, {}, "a Cryptomatte layer has no name");
+        if (!names.insert(layer.name).second)
+            throw Error(file, layer.name, "the type is given twice");
+        if (options.multi_part && beauty && layer.name == "rgba")
+            throw Error(file, layer.name, "a type cannot be named 'rgba' in a multi-part file: that "
+                                          "is the beauty's part");
+        const std::string key = metadata_key_for(layer.name);
+        if (const auto [it, inserted] = keys.emplace(key, layer.name); !inserted)
+            throw Error(file, layer.name, fmt::format("its metadata key {} is also {}'s", key,
+                                                      it->second));
+        if (ranks.window != window || ranks.display_window != display)
+            throw Error(file, layer.name, "the layers' windows differ");
+        if (ranks.rank_count == 0 || ranks.rank_count > kMaxRanks)
+            throw Error(file, layer.name, fmt::format("{} ranks; between 1 and {} can be written",
+                                                      ranks.rank_count, kMaxRanks));
+        if (ranks.planes.size() != 2 * ranks.rank_count * ranks.plane_size())
+            throw Error(file, layer.name, "the rank planes do not match the window and rank count");
+    }
+    if (beauty) {
+        if (beauty->window != window || beauty->display_window != display)
+            throw Error(file, "beauty", "the beauty's windows differ from the Cryptomatte layers'");
+        if (beauty->channels.empty()) throw Error(file, "beauty", "the beauty has no channels");
+        if (beauty->pixels.size() != beauty->channels.size() * beauty->plane_size())
+            throw Error(file, "beauty", "the pixels do not match the window and channels");
+    }
+}
+
+struct Output {
+    fs::path temporary;
+    fs::path target;
+};
+
+void write_text(const fs::path& path, const std::string& text) {
+    std::ofstream out(path, std::ios::binary);
+    out << text;
+    out.close();
+    if (!out) throw Error(path.string(), {}, "cannot write the file");
+}
+
+}  // namespace
+
+void write_cryptomatte_exr(const fs::path& path, const std::vector<CryptomatteLayer>& layers,
+                           const FloatImage* beauty, const CryptomatteWriteOptions& options) {
+    const std::string file = path.string();
+    check_output_path(path, WriteOptions{options.inputs});
+    check_inputs(file, layers, beauty, options);
+    const Imf::Compression compression = compression_for(options.compression, file);
+    const auto suffixes = suffix_names(options.suffixes);
+
+    const Box window = layers.empty() ? beauty->window : layers.front().ranks.window;
+    const Box display_raw =
+        layers.empty() ? beauty->display_window : layers.front().ranks.display_window;
+    const Box display = display_raw.empty() ? window : display_raw;
+
+    // Metadata first: it names the sidecars, which must be refused before anything is written.
+    std::vector<std::pair<std::string, std::string>> attributes = options.attributes;
+    if (beauty)
+        for (const auto& [key, value] : beauty->metadata) attributes.emplace_back(key, value);
+    std::vector<Output> outputs;
+    std::vector<std::string> sidecar_texts;
+    for (const CryptomatteLayer& layer : layers) {
+        const std::string base = "cryptomatte/" + metadata_key_for(layer.name) + "/";
+        attributes.emplace_back(base + "name", layer.name);
+        attributes.emplace_back(base + "hash", kSupportedHash);
+        attributes.emplace_back(base + "conversion", kSupportedConversion);
+        std::string json;
+        try {
+            json = manifest_json(layer.manifest, options.manifest_hex);
+        } catch (const Error& e) {
+            throw Error(file, layer.name, e.reason());
+        }
+        if (!options.sidecar_manifests) {
+            attributes.emplace_back(base + "manifest", std::move(json));
+            continue;
+        }
+        // Arnold's naming, "<exr stem>.<type>.json", always beside the EXR.
+        const std::string sidecar_name = path.stem().string() + "." + layer.name + ".json";
+        if (sidecar_name.find('/') != std::string::npos)
+            throw Error(file, layer.name, "a type name with '/' cannot name a sidecar manifest");
+        const fs::path sidecar = path.parent_path() / sidecar_name;
+        check_output_path(sidecar, WriteOptions{options.inputs});
+        attributes.emplace_back(base + "manif_file", sidecar_name);
+        outputs.push_back({detail::temporary_sibling(sidecar), sidecar});
+        sidecar_texts.push_back(std::move(json));
+    }
+    outputs.push_back({detail::temporary_sibling(path), path});
+
+    // One part, or the beauty in "rgba" and each type in a part named after it.
+    struct Part {
+        Imf::Header header;
+        Imf::FrameBuffer frame_buffer;
+    };
+    std::vector<Part> parts;
+    Planes planes;
+    auto new_part = [&](const std::string& name) -> Part& {
+        Part& part = parts.emplace_back(Part{
+            Imf::Header(Imath::Box2i({display.xmin, display.ymin}, {display.xmax, display.ymax}),
+                        Imath::Box2i({window.xmin, window.ymin}, {window.xmax, window.ymax})),
+            {}});
+        part.header.compression() = compression;
+        for (const auto& [key, value] : attributes)
+            part.header.insert(key, Imf::StringAttribute(value));
+        if (options.multi_part) {
+            part.header.setName(name);
+            part.header.setType(Imf::SCANLINEIMAGE);
+        }
+        return part;
+    };
+    if (beauty) {
+        Part& part = new_part("rgba");
+        for (std::size_t c = 0; c < beauty->channels.size(); ++c)
+            planes.insert(part.header, part.frame_buffer, beauty->channels[c], beauty->plane(c),
+                          window, false);
+    }
+    for (const CryptomatteLayer& layer : layers) {
+        Part& part = options.multi_part || parts.empty() ? new_part(layer.name) : parts.front();
+        for (std::size_t r = 0; r < layer.ranks.rank_count; ++r) {
+            // Layer r/2 holds rank r in R, G (even r) or B, A (odd r).
+            const std::size_t component = 2 * (r % 2);
+            const std::string prefix = fmt::format("{}{:02d}.", layer.name, r / 2);
+            planes.insert(part.header, part.frame_buffer, prefix + suffixes[component],
+                          layer.ranks.ids(r), window, options.half_ranks);
+            planes.insert(part.header, part.frame_buffer, prefix + suffixes[component + 1],
+                          layer.ranks.coverages(r), window, options.half_ranks);
+        }
+    }
+
+    std::error_code ec;
+    try {
+        for (std::size_t i = 0; i < sidecar_texts.size(); ++i)
+            write_text(outputs[i].temporary, sidecar_texts[i]);
+        const fs::path& temporary = outputs.back().temporary;
+        if (options.multi_part) {
+            std::vector<Imf::Header> headers;
+            for (const Part& part : parts) headers.push_back(part.header);
+            Imf::MultiPartOutputFile out(temporary.c_str(), headers.data(),
+                                         static_cast<int>(headers.size()));
+            for (std::size_t p = 0; p < parts.size(); ++p) {
+                Imf::OutputPart part(out, static_cast<int>(p));
+                part.setFrameBuffer(parts[p].frame_buffer);
+                part.writePixels(window.height());
+            }
+        } else {
+            Imf::OutputFile out(temporary.c_str(), parts.front().header);
+            out.setFrameBuffer(parts.front().frame_buffer);
+            out.writePixels(window.height());
+        }
+        // The EXR last, so it never points at a sidecar that is not there yet.
+        for (const Output& output : outputs) fs::rename(output.temporary, output.target);
+    } catch (const std::exception& e) {
+        for (const Output& output : outputs) fs::remove(output.temporary, ec);
+        if (const auto* error = dynamic_cast<const Error*>(&e))
+            throw Error(error->file().empty() ? file : error->file(), error->layer(),
+                        error->reason());
+        throw Error(file, {}, fmt::format("cannot write: {}", e.what()));
+    }
+}
+
+}  // namespace cryptomatte

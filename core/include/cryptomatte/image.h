@@ -4,6 +4,8 @@
 
 #include <cstddef>
 #include <map>
+#include <optional>
+#include <string_view>
 #include <string>
 #include <vector>
 
@@ -49,6 +51,13 @@ struct FloatImage {
     float at(int x, int y, std::size_t c = 0) const noexcept { return plane(c)[index(x, y)]; }
     // Sum of one channel over the window, in double.
     double sum(std::size_t c = 0) const noexcept;
+
+    // The index of a channel by name.
+    std::optional<std::size_t> find_channel(std::string_view name) const noexcept;
+    // The plane of channel `name`, appended (zero-filled) when the image lacks it.
+    float* channel(std::string_view name);
+    // The same channels and metadata over `region`: pixels outside `window` are 0.
+    FloatImage cropped(const Box& region) const;
 };
 
 }  // namespace cryptomatte

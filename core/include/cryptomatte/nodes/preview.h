@@ -1,0 +1,19 @@
+// The Preview node: the keyable colour image alone, optionally with a selection shown.
+#pragma once
+
+#include <cryptomatte/node.h>
+
+namespace cryptomatte {
+
+class PreviewNode : public Node {
+public:
+    // layer (""), mode ("colors" | "edges"), matte_list ("", highlighted).
+    PreviewNode();
+
+    std::string_view type_name() const noexcept override { return "Preview"; }
+    using Node::evaluate;
+    Frame evaluate(std::span<const Frame* const> inputs, const std::optional<Box>& region = std::nullopt,
+                   int threads = 0) const override;
+};
+
+}  // namespace cryptomatte

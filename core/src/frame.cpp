@@ -1,0 +1,142 @@
+#include <cryptomatte/frame.h>
+#include <cryptomatte/image_io.h>
+
+#include "exr_access.h"
+#include "rank_reader.h"
+
+#include <ImfChannelList.h>
+#include <ImfHeader.h>
+#include <ImfStringAttribute.h>
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <set>
+
+namespace cryptomatte {
+
+namespace {
+
+bool is_cryptomatte_attribute(std::string_view name) {
+    return name.starts_with("cryptomatte/") || name.starts_with("exr/cryptomatte/");
+}
+
+Box box_of(const Imath::Box2i& b) { return Box{b.min.x, b.min.y, b.max.x, b.max.y}; }
+
+FloatImage read_other_channels(const CryptomatteFile& file, int threads) {
+    auto exr = detail::open_exr(file.path());
+    detail::use_exr_threads(detail::resolve_thread_count(threads));
+
+    // Rank and preview channels of every type stay out of the image.
+    std::set<std::pair<int, std::string>> taken;
+    for (const CryptomatteType& t : file.types()) {
+        for (const Rank& r : t.layout.ranks) {
+            taken.emplace(r.id.part, r.id.name);
+            taken.emplace(r.coverage.part, r.coverage.name);
+        }
+        for (const ChannelRef& c : t.layout.preview) taken.emplace(c.part, c.name);
+    }
+
+    std::vector<ChannelRef> channels;
+    std::vector<std::string> names;
+    std::set<std::string> seen;
+    Box window;
+    for (int p = 0; p < exr->parts(); ++p) {
+        const Imf::Header& header = exr->header(p);
+        bool used = false;
+        for (auto c = header.channels().begin(); c != header.channels().end(); ++c) {
+            if (taken.count({p, c.name()}) || c.channel().xSampling != 1 || c.channel().ySampling != 1)
+                continue;
+            std::string name = c.name();
+            // The same channel name in two parts: keep both, the later one by part name.
+            if (seen.count(name) && header.hasName()) name = header.name() + "." + name;
+            if (!seen.insert(name).second) continue;
+            channels.push_back({p, c.name(), ChannelType::Float});
+            names.push_back(std::move(name));
+            used = true;
+        }
+        if (!used) continue;
+        const Box dw = box_of(header.dataWindow());
+        window = window.empty() ? dw
+                                : Box{std::min(window.xmin, dw.xmin), std::min(window.ymin, dw.ymin),
+                                      std::max(window.xmax, dw.xmax), std::max(window.ymax, dw.ymax)};
+    }
+
+    const Imf::Header& first = exr->header(0);
+    FloatImage image(channels.empty() ? Box{} : window, box_of(first.displayWindow()), names);
+    for (auto it = first.begin(); it != first.end(); ++it)
+        if (const auto* text = dynamic_cast<const Imf::StringAttribute*>(&it.attribute());
+            text && !is_cryptomatte_attribute(it.name()))
+            image.metadata[it.name()] = text->value();
+    if (channels.empty()) return image;
+
+    constexpr int kBlock = 64;
+    for (int y0 = window.ymin; y0 <= window.ymax; y0 += kBlock) {
+        const int y1 = std::min(window.ymax, y0 + kBlock - 1);
+        std::vector<float*> planes;
+        for (std::size_t c = 0; c < channels.size(); ++c) planes.push_back(image.plane(c) + image.index(window.xmin, y0));
+        detail::read_channel_rows(*exr, channels, window, y0, y1, planes, file.path().string(), {});
+    }
+    return image;
+}
+
+}  // namespace
+
+const CryptomatteLayer& Frame::cryptomatte(std::string_view name) const {
+    const CryptomatteLayer* found = nullptr;
+    if (name.empty() && cryptomattes.size() == 1) found = &cryptomattes.front();
+    for (const CryptomatteLayer& layer : cryptomattes)
+        if (!name.empty() && layer.name == name) found = &layer;
+    if (found) return *found;
+    std::string names;
+    for (const CryptomatteLayer& layer : cryptomattes) names += (names.empty() ? "" : ", ") + layer.name;
+    if (cryptomattes.empty()) throw Error({}, std::string(name), "the image holds no Cryptomatte types");
+    if (name.empty())
+        throw Error(fmt::format("the image holds {} Cryptomatte types; choose one of: {}",
+                                cryptomattes.size(), names));
+    throw Error({}, std::string(name), fmt::format("no such Cryptomatte type; available: {}", names));
+}
+
+CryptomatteLayer* Frame::find_cryptomatte(std::string_view name) noexcept {
+    for (CryptomatteLayer& layer : cryptomattes)
+        if (layer.name == name) return &layer;
+    return nullptr;
+}
+
+Box Frame::display_window() const noexcept {
+    if (!image.display_window.empty() || cryptomattes.empty()) return image.display_window;
+    return cryptomattes.front().ranks.display_window;
+}
+
+Frame load_frame(const CryptomatteFile& file, const FrameLoadOptions& options) {
+    Frame frame;
+    for (const CryptomatteType& t : file.types()) {
+        const bool wanted = options.types.empty() ||
+                            std::find(options.types.begin(), options.types.end(), t.name()) !=
+                                options.types.end();
+        if (!wanted || (options.types.empty() && !t.usable())) continue;
+        const CryptomatteType& type = file.type(t.name());  // throws for an unusable type asked for
+        frame.cryptomattes.push_back({type.name(), read_ranks(file, type, nullptr, options.threads),
+                                      *type.manifest});
+    }
+    for (const std::string& name : options.types)
+        if (!frame.find_cryptomatte(name)) file.type(name);  // names the missing type
+    if (options.image_channels) frame.image = read_other_channels(file, options.threads);
+    else if (!frame.cryptomattes.empty())
+        frame.image.display_window = frame.cryptomattes.front().ranks.display_window;
+    return frame;
+}
+
+void write_frame(const std::filesystem::path& path, Frame frame, const CryptomatteWriteOptions& options) {
+    if (frame.cryptomattes.empty()) {
+        if (frame.image.channels.empty()) throw Error(path.string(), {}, "nothing to write: no channels");
+        WriteOptions write;
+        write.inputs = options.inputs;
+        write_image(path, frame.image, write);
+        return;
+    }
+    write_cryptomatte_exr(path, frame.cryptomattes,
+                          frame.image.channels.empty() ? nullptr : &frame.image, options);
+}
+
+}  // namespace cryptomatte

@@ -1,0 +1,99 @@
+#include <cryptomatte/matte.h>
+#include <cryptomatte/matte_list.h>
+#include <cryptomatte/nodes/decryptomatte.h>
+
+#include <fmt/format.h>
+
+#include <set>
+
+namespace cryptomatte {
+
+Decryptomatte::Decryptomatte()
+    : Node({
+          string_param("layer", "", "Cryptomatte type; empty when there is one"),
+          string_param("matte_list", "", "names to extract, one channel each"),
+          bool_param("all", false, "one channel for every manifest name"),
+          bool_param("clamp", false, "clamp the mattes to [0, 1]"),
+      }) {}
+
+std::string sanitize_channel_name(std::string_view name) {
+    std::string out;
+    for (char c : name) {
+        const bool keep = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_';
+        out += keep ? c : '_';
+    }
+    if (out.empty() || (out[0] >= '0' && out[0] <= '9')) out.insert(out.begin(), '_');
+    return out;
+}
+
+void record_decrypt_metadata(FloatImage& image, std::string_view layer,
+                             const std::vector<DecryptChannel>& channels) {
+    image.metadata["decryptomatte/layer"] = std::string(layer);
+    for (const DecryptChannel& c : channels) image.metadata["decryptomatte/channel/" + c.channel] = c.name;
+}
+
+std::vector<DecryptChannel> Decryptomatte::plan(const Manifest& manifest, Warnings* warnings) const {
+    std::vector<std::pair<std::string, Id>> named;  // (name, id), in output order
+    if (parameters().get_bool("all")) {
+        for (const ManifestEntry& e : manifest.entries()) named.emplace_back(e.name, e.id);
+    } else {
+        const MatteList list = MatteList::parse(parameters().get_string("matte_list"));
+        if (list.empty()) throw Error("Decryptomatte: nothing selected; give a matte list or all");
+        std::vector<MatteEntry> exclusions;
+        for (const MatteEntry& e : list.entries())
+            if (e.exclude) exclusions.push_back(e);
+        const IdSet excluded = exclusions.empty() ? IdSet{} : [&] {
+            std::vector<MatteEntry> as_inclusions = exclusions;
+            for (MatteEntry& e : as_inclusions) e.exclude = false;
+            return MatteList(as_inclusions).resolve(&manifest);
+        }();
+        // Expand patterns to names, then warn about what matched nothing.
+        list.resolve(&manifest, warnings);
+        const MatteList expanded = list.expanded(manifest);
+        for (const MatteEntry& e : expanded.entries()) {
+            if (e.exclude) continue;
+            if (e.kind == MatteEntry::Kind::Id) named.emplace_back(e.format(), e.id);
+            else {
+                const auto id = manifest.find(e.text);
+                named.emplace_back(e.text, id ? *id : id_from_name(e.text));
+            }
+        }
+        std::erase_if(named, [&](const auto& n) { return excluded.count(n.second) != 0; });
+    }
+
+    std::vector<DecryptChannel> channels;
+    std::set<std::string> used_names;
+    std::set<std::string> used_channels;
+    for (auto& [name, id] : named) {
+        if (!used_names.insert(name).second) continue;
+        const std::string base =
+            name.starts_with('<') ? "id_" + id_to_hex(id) : sanitize_channel_name(name);
+        std::string channel = base;
+        for (int n = 2; !used_channels.insert(channel).second; ++n) channel = fmt::format("{}_{}", base, n);
+        channels.push_back({channel, name, {id}});
+    }
+    return channels;
+}
+
+Frame Decryptomatte::evaluate(std::span<const Frame* const> inputs, const std::optional<Box>& region,
+                              int threads) const {
+    check_inputs(inputs);
+    const CryptomatteLayer& layer = inputs[0]->cryptomatte(parameters().get_string("layer"));
+    const std::vector<DecryptChannel> channels = plan(layer.manifest);
+    std::vector<IdSet> sets;
+    std::vector<std::string> names;
+    for (const DecryptChannel& c : channels) {
+        sets.push_back(c.ids);
+        names.push_back(c.channel);
+    }
+    MatteOptions options;
+    options.region = region;
+    options.threads = threads;
+    options.clamp = parameters().get_bool("clamp");
+    Frame output;
+    output.image = compute_mattes(layer.ranks, sets, options, names);
+    record_decrypt_metadata(output.image, layer.name, channels);
+    return output;
+}
+
+}  // namespace cryptomatte

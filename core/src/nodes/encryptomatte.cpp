@@ -1,0 +1,98 @@
+#include <cryptomatte/nodes/encryptomatte.h>
+
+#include "../parallel.h"
+#include "../exr_access.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+
+namespace cryptomatte {
+
+Encryptomatte::Encryptomatte()
+    : Node({
+          string_param("layer", "CryptoObject", "type to create or extend"),
+          string_param("name", "", "name of the matte (required)"),
+          string_param("matte_channel", "A", "channel of the matte input"),
+          choice_param("merge", {"over", "under"}, "the matte over or under the type"),
+          int_param("ranks", 6, 1, 64, "ranks to keep"),
+      }) {}
+
+Frame Encryptomatte::evaluate(std::span<const Frame* const> inputs, const std::optional<Box>& region_,
+                              int threads) const {
+    check_inputs(inputs);
+    const Frame& base = *inputs[0];
+    const Frame& matte_frame = *inputs[1];
+    const Parameters& p = parameters();
+    const std::string& layer_name = p.get_string("layer");
+    const std::string& name = p.get_string("name");
+    if (name.empty()) throw Error({}, layer_name, "Encryptomatte: the matte needs a name");
+    const auto matte_channel = matte_frame.image.find_channel(p.get_string("matte_channel"));
+    if (!matte_channel)
+        throw Error({}, layer_name, fmt::format("Encryptomatte: the matte input has no channel '{}'",
+                                                p.get_string("matte_channel")));
+    const FloatImage& matte = matte_frame.image;
+
+    Box display = base.display_window();
+    if (display.empty()) display = matte.display_window.empty() ? matte.window : matte.display_window;
+    const Box region = region_.value_or(display);
+    const bool over = p.get_string("merge") == "over";
+    const auto depth = static_cast<std::size_t>(p.get_int("ranks"));
+    const Id new_id = id_from_name(name);
+
+    Frame output = base;
+    CryptomatteLayer* existing = output.find_cryptomatte(layer_name);
+    const bool fresh = existing == nullptr;
+    CryptomatteLayer result{layer_name, RankImage(region, display, depth),
+                            fresh ? Manifest() : existing->manifest};
+    result.manifest.add(name, new_id);
+    const RankImage* old = fresh ? nullptr : &existing->ranks;
+
+    detail::parallel_for(region.ymin, region.ymax + 1, detail::resolve_thread_count(threads),
+                         [&](int from, int to) {
+        std::vector<std::pair<Id, float>> entries;
+        for (int y = from; y < to; ++y)
+            for (int x = region.xmin; x <= region.xmax; ++x) {
+                entries.clear();
+                if (fresh) entries.emplace_back(kBackgroundId, 1.0f);
+                else if (old->window.contains(x, y))
+                    for (std::size_t r = 0; r < old->rank_count; ++r)
+                        if (const float c = old->coverage_at(x, y, r); c != 0.0f)
+                            entries.emplace_back(old->id_at(x, y, r), c);
+                const float m = matte.window.contains(x, y) ? matte.at(x, y, *matte_channel) : 0.0f;
+                if (m != 0.0f) {
+                    float added = m;
+                    if (over) {
+                        for (auto& e : entries) e.second *= 1.0f - m;
+                    } else {
+                        float covered = 0.0f;
+                        for (const auto& e : entries)
+                            if (e.first != kBackgroundId) covered += e.second;
+                        added = m * std::max(0.0f, 1.0f - covered);
+                        // What the new matte shows under the others, it takes from the background.
+                        for (auto& e : entries)
+                            if (e.first == kBackgroundId) e.second = std::max(0.0f, e.second - added);
+                    }
+                    auto same = std::find_if(entries.begin(), entries.end(),
+                                             [&](const auto& e) { return e.first == new_id; });
+                    if (same != entries.end()) same->second += added;
+                    else entries.emplace_back(new_id, added);
+                }
+                std::erase_if(entries, [](const auto& e) { return e.second == 0.0f; });
+                std::sort(entries.begin(), entries.end(), [](const auto& a, const auto& b) {
+                    return a.second != b.second ? a.second > b.second : a.first < b.first;
+                });
+                const std::size_t at = result.ranks.index(x, y);
+                for (std::size_t r = 0; r < std::min(depth, entries.size()); ++r) {
+                    result.ranks.ids(r)[at] = id_to_float(entries[r].first);
+                    result.ranks.coverages(r)[at] = entries[r].second;
+                }
+            }
+    }, 8);
+
+    if (fresh) output.cryptomattes.push_back(std::move(result));
+    else *existing = std::move(result);
+    return output;
+}
+
+}  // namespace cryptomatte

@@ -1,0 +1,109 @@
+#include <cryptomatte/matte.h>
+#include <cryptomatte/nodes/keyer.h>
+#include <cryptomatte/preview.h>
+
+#include <algorithm>
+
+namespace cryptomatte {
+
+namespace {
+
+std::vector<ParamSpec> keyer_parameters() {
+    return {
+        string_param("layer", "", "Cryptomatte type; empty when there is one"),
+        string_param("matte_list", "", "selection, in the matte-list grammar"),
+        string_param("output_channel", "A", "channel that receives the matte"),
+        choice_param("preview", {"colors", "edges", "none"}, "preview in R, G, B"),
+        bool_param("matte_only", false, "the matte in R, G, B and the output channel"),
+        bool_param("single_selection", false, "a pick replaces the selection"),
+        bool_param("remove_channels", false, "drop the Cryptomatte data from the output"),
+        bool_param("unpremultiply", false, "divide the matte by alpha where alpha is not 0"),
+        bool_param("clamp", false, "clamp the matte to [0, 1]"),
+    };
+}
+
+}  // namespace
+
+Keyer::Keyer() : Node(keyer_parameters()) {}
+
+IdSet Keyer::selection(const Frame& input, Warnings* warnings) const {
+    const CryptomatteLayer& layer = input.cryptomatte(parameters().get_string("layer"));
+    return MatteList::parse(parameters().get_string("matte_list")).resolve(&layer.manifest, warnings);
+}
+
+Frame Keyer::evaluate(std::span<const Frame* const> inputs, const std::optional<Box>& region_,
+                      int threads) const {
+    check_inputs(inputs);
+    const Frame& input = *inputs[0];
+    const Parameters& p = parameters();
+    const CryptomatteLayer& layer = input.cryptomatte(p.get_string("layer"));
+    const Box region = region_.value_or(input.display_window());
+    const IdSet selected = selection(input);
+
+    Frame output;
+    output.image = input.image.cropped(region);
+    output.image.display_window = input.display_window();
+    if (!p.get_bool("remove_channels")) output.cryptomattes = input.cryptomattes;
+
+    MatteOptions options;
+    options.region = region;
+    options.threads = threads;
+    FloatImage matte = compute_mattes(layer.ranks, {selected}, options);
+    float* m = matte.plane(0);
+    const std::size_t n = matte.plane_size();
+    if (p.get_bool("unpremultiply")) {
+        const auto alpha = output.image.find_channel("A");
+        if (!alpha) throw Error({}, layer.name, "unpremultiply needs an alpha channel A in the input");
+        const float* a = output.image.plane(*alpha);
+        for (std::size_t i = 0; i < n; ++i)
+            if (a[i] != 0.0f) m[i] /= a[i];
+    }
+    if (p.get_bool("clamp"))
+        for (std::size_t i = 0; i < n; ++i) m[i] = std::clamp(m[i], 0.0f, 1.0f);
+
+    const std::string& preview = p.get_string("preview");
+    if (p.get_bool("matte_only")) {
+        for (const char* c : {"R", "G", "B"}) std::copy_n(m, n, output.image.channel(c));
+    } else if (preview != "none") {
+        const FloatImage colours = compute_preview(
+            layer.ranks, preview == "edges" ? PreviewMode::Edges : PreviewMode::Colors, &selected,
+            region, threads);
+        for (std::size_t c = 0; c < 3; ++c)
+            std::copy_n(colours.plane(c), n, output.image.channel(colours.channels[c]));
+    }
+    // Last, so the matte wins when the output channel is one of R, G, B.
+    std::copy_n(m, n, output.image.channel(p.get_string("output_channel")));
+    return output;
+}
+
+std::optional<MatteEntry> Keyer::pick(const Frame& input, int x, int y, PickAction action) {
+    const CryptomatteLayer& layer = input.cryptomatte(parameters().get_string("layer"));
+    const RankImage& ranks = layer.ranks;
+    if (!ranks.window.contains(x, y)) return std::nullopt;
+    MatteList list = MatteList::parse(parameters().get_string("matte_list"));
+    const IdSet selected = list.resolve(&layer.manifest);
+
+    for (std::size_t r = 0; r < ranks.rank_count; ++r) {
+        const Id id = ranks.id_at(x, y, r);
+        if (id == kBackgroundId || ranks.coverage_at(x, y, r) == 0.0f) continue;
+        const bool is_selected = selected.count(id) != 0;
+        if (action == PickAction::Add && is_selected) continue;
+        if (action == PickAction::Remove && !is_selected) continue;
+
+        const auto names = layer.manifest.names_for(id);
+        MatteEntry entry = names.empty() ? MatteEntry::raw_id(id) : MatteEntry::name(std::string(names.front()));
+        if (action == PickAction::Add) {
+            if (parameters().get_bool("single_selection")) list = MatteList();
+            list.add(entry);
+        } else if (!list.remove(entry)) {
+            // Selected through a pattern: exclude it explicitly, as the gizmo does.
+            entry.exclude = true;
+            list.add(entry);
+        }
+        parameters().set("matte_list", list.format());
+        return entry;
+    }
+    return std::nullopt;
+}
+
+}  // namespace cryptomatte

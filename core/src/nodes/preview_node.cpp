@@ -1,0 +1,28 @@
+#include <cryptomatte/matte_list.h>
+#include <cryptomatte/nodes/preview.h>
+#include <cryptomatte/preview.h>
+
+namespace cryptomatte {
+
+PreviewNode::PreviewNode()
+    : Node({
+          string_param("layer", "", "Cryptomatte type; empty when there is one"),
+          choice_param("mode", {"colors", "edges"}, "palette style"),
+          string_param("matte_list", "", "selection to highlight"),
+      }) {}
+
+Frame PreviewNode::evaluate(std::span<const Frame* const> inputs, const std::optional<Box>& region,
+                            int threads) const {
+    check_inputs(inputs);
+    const Frame& input = *inputs[0];
+    const CryptomatteLayer& layer = input.cryptomatte(parameters().get_string("layer"));
+    const std::string& list = parameters().get_string("matte_list");
+    const IdSet selected = MatteList::parse(list).resolve(&layer.manifest);
+    Frame output;
+    output.image = compute_preview(
+        layer.ranks, parameters().get_string("mode") == "edges" ? PreviewMode::Edges : PreviewMode::Colors,
+        list.empty() ? nullptr : &selected, region, threads);
+    return output;
+}
+
+}  // namespace cryptomatte
