@@ -1,87 +1,175 @@
-// cryptomatte extract FILE --select LIST -o OUT: one matte, written as EXR or by
-// extension through OpenImageIO.
+// cryptomatte extract / decrypt: mattes by name, straight from the rank channels.
+//   extract FILE -s LIST -o OUT         one matte (the union of the selection) in channel A
+//   extract FILE --all|--split -o OUT   Decryptomatte: one channel per name, or one file per
+//   decrypt FILE ...                    name when OUT holds {name}
 #include "commands.h"
 #include "console.h"
+#include "inputs.h"
 
 #include <cryptomatte/file.h>
 #include <cryptomatte/image_io.h>
 #include <cryptomatte/matte.h>
 #include <cryptomatte/matte_list.h>
+#include <cryptomatte/nodes/decryptomatte.h>
 
 #include <fmt/format.h>
 
 namespace cryptomatte::cli {
 
-Command add_extract_command(CLI::App& app) {
-    struct Options {
-        std::string file;
-        std::string layer;
-        std::string select;
-        std::string output;
-        bool clamp = false;
-        bool allow_half = false;
-        bool no_manifest = false;
-        int threads = 0;
-    };
-    auto options = std::make_shared<Options>();
-    CLI::App* cmd = app.add_subcommand("extract", "Write the matte of a selection of names");
-    cmd->add_option("FILE", options->file, "Cryptomatte EXR")->required();
-    cmd->add_option("-l,--layer", options->layer,
-                    "Cryptomatte type (may be left out when the file holds only one)");
-    cmd->add_option("-s,--select", options->select,
-                    "Matte list, as in the Nuke gizmo: names, wildcards, -exclusions, <float> IDs "
-                    "(docs/matte-list.md)")
+namespace {
+
+struct ExtractOptions {
+    std::string file;
+    std::string layer;
+    std::string select;
+    std::string output;
+    bool all = false;
+    bool split = false;
+    bool clamp = false;
+    bool allow_half = false;
+    bool no_manifest = false;
+    InputOptions input;
+};
+
+constexpr std::string_view kNameToken = "{name}";
+
+std::filesystem::path with_name(const std::filesystem::path& pattern, const std::string& channel) {
+    std::string text = pattern.string();
+    for (auto at = text.find(kNameToken); at != std::string::npos; at = text.find(kNameToken))
+        text.replace(at, kNameToken.size(), channel);
+    return text;
+}
+
+void add_extract_options(CLI::App* cmd, ExtractOptions& o, bool decrypt) {
+    cmd->add_option("FILE", o.file, "Cryptomatte EXR or sequence pattern")->required();
+    cmd->add_option("-l,--layer", o.layer, "Cryptomatte type (may be left out when the file holds only one)");
+    cmd->add_option("-s,--select", o.select,
+                                   "Matte list, as in the Nuke gizmo: names, wildcards, -exclusions, "
+                                   "<float> IDs (docs/matte-list.md)");
+    cmd->add_flag("--all", o.all, "One matte per manifest name (Decryptomatte)");
+    if (!decrypt) cmd->add_flag("--split", o.split, "One matte per selected name (Decryptomatte)");
+    cmd->add_option("-o,--output", o.output,
+                    "Output image or pattern: .exr (float), .png (16-bit), .tif (float); with "
+                    "{name}, one file per matte")
         ->required();
-    cmd->add_option("-o,--output", options->output,
-                    "Output image: .exr (float), .png (16-bit), .tif (float), ...")
-        ->required();
-    cmd->add_flag("--clamp", options->clamp, "Clamp the matte to [0, 1]");
-    cmd->add_flag("--allow-half", options->allow_half,
-                  "Decode half-float rank channels anyway (IDs may not match)");
-    cmd->add_flag("--no-manifest", options->no_manifest,
-                  "Ignore the manifest: names are hashed, wildcards match nothing");
-    cmd->add_option("-j,--threads", options->threads, "Threads (0: all cores)")
-        ->check(CLI::NonNegativeNumber);
+    cmd->add_flag("--clamp", o.clamp, "Clamp mattes to [0, 1]");
+    cmd->add_flag("--allow-half", o.allow_half, "Decode half-float rank channels anyway (IDs may not match)");
+    cmd->add_flag("--no-manifest", o.no_manifest, "Ignore the manifest: names are hashed, wildcards match nothing");
+    add_input_options(cmd, o.input);
+}
 
-    return {cmd, [options] {
-        OpenOptions open;
-        open.allow_half_ranks = options->allow_half;
-        open.load_manifests = !options->no_manifest;
-        const CryptomatteFile file = CryptomatteFile::open(options->file, open);
-        const CryptomatteType& type = file.type(options->layer);
-        print_warnings(file.warnings());
-        print_warnings(type.warnings);
+void extract_frame(const ExtractOptions& o, bool decrypt, FrameContext& context,
+                   const std::filesystem::path& output) {
+    OpenOptions open;
+    open.allow_half_ranks = o.allow_half;
+    open.load_manifests = !o.no_manifest;
+    const CryptomatteFile file = CryptomatteFile::open(context.input.path, open);
+    const CryptomatteType& type = file.type(o.layer);
+    context.warn(file.warnings());
+    context.warn(type.warnings);
 
-        WriteOptions write;
-        write.inputs = {file.path()};
-        if (type.manifest_source == ManifestSource::Sidecar) write.inputs.push_back(type.sidecar_path);
-        check_output_path(options->output, write);
-
-        MatteList selection;
-        try {
-            selection = MatteList::parse(options->select);
-        } catch (const Error& e) {
-            throw e.with_context(options->file, type.name());
-        }
-
-        MatteOptions matte_options;
-        matte_options.clamp = options->clamp;
-        matte_options.threads = options->threads;
-        Warnings selection_warnings;
-        const IdSet ids = selection.resolve(type.manifest.get(), &selection_warnings);
-        for (Warning& w : selection_warnings) {
-            w.file = options->file;
+    WriteOptions write;
+    write.inputs = {file.path()};
+    if (type.manifest_source == ManifestSource::Sidecar) write.inputs.push_back(type.sidecar_path);
+    MatteOptions matte_options;
+    matte_options.clamp = o.clamp;
+    matte_options.threads = context.threads;
+    const std::string source = context.input.path.string();
+    Warnings warnings;
+    const auto tag = [&](Warnings& list) {
+        for (Warning& w : list) {
+            w.file = source;
             w.layer = type.name();
         }
-        print_warnings(selection_warnings);
+        context.warn(list);
+    };
+
+    if (!decrypt) {
+        check_output_path(output, write);
+        MatteList selection;
+        try {
+            selection = MatteList::parse(o.select);
+        } catch (const Error& e) {
+            throw e.with_context(source, type.name());
+        }
+        const IdSet ids = selection.resolve(type.manifest.get(), &warnings);
+        tag(warnings);
         FloatImage matte = compute_matte(file, type, ids, matte_options);
-        matte.metadata["cryptomatteMatte/source"] = options->file;
+        matte.metadata["cryptomatteMatte/source"] = source;
         matte.metadata["cryptomatteMatte/layer"] = type.name();
         matte.metadata["cryptomatteMatte/selection"] = selection.format();
+        write_image(output, matte, write);
+        return;
+    }
 
-        write_image(options->output, matte, write);
-        return static_cast<int>(kSuccess);
+    Decryptomatte node;
+    node.parameters().set("layer", type.name());
+    node.parameters().set("matte_list", o.select);
+    node.parameters().set("all", o.all);
+    std::vector<DecryptChannel> channels;
+    try {
+        channels = node.plan(*type.manifest, &warnings);
+    } catch (const Error& e) {
+        throw e.with_context(source, type.name());
+    }
+    tag(warnings);
+    const bool split = output.string().find(kNameToken) != std::string::npos;
+    if (split)
+        for (const DecryptChannel& c : channels) check_output_path(with_name(output, c.channel), write);
+    else
+        check_output_path(output, write);
+
+    std::vector<IdSet> sets;
+    std::vector<std::string> names;
+    for (const DecryptChannel& c : channels) {
+        sets.push_back(c.ids);
+        names.push_back(c.channel);
+    }
+    FloatImage mattes = compute_mattes(file, type, sets, matte_options, names);
+    if (!split) {
+        mattes.metadata["cryptomatteMatte/source"] = source;
+        record_decrypt_metadata(mattes, type.name(), channels);
+        write_image(output, mattes, write);
+        return;
+    }
+    for (std::size_t c = 0; c < channels.size(); ++c) {
+        FloatImage one(mattes.window, mattes.display_window, {"A"});
+        std::copy_n(mattes.plane(c), mattes.plane_size(), one.plane(0));
+        one.metadata["cryptomatteMatte/source"] = source;
+        one.metadata["cryptomatteMatte/layer"] = type.name();
+        one.metadata["cryptomatteMatte/name"] = channels[c].name;
+        write_image(with_name(output, channels[c].channel), one, write);
+    }
+}
+
+Command add_extract_like(CLI::App& app, const char* name, const char* help, bool decrypt_only) {
+    auto options = std::make_shared<ExtractOptions>();
+    CLI::App* cmd = app.add_subcommand(name, help);
+    add_extract_options(cmd, *options, decrypt_only);
+    return {cmd, [options, decrypt_only, label = std::string(name)] {
+        const ExtractOptions& o = *options;
+        const bool decrypt = decrypt_only || o.all || o.split ||
+                             o.output.find(kNameToken) != std::string::npos;
+        if (!decrypt && o.select.empty())
+            throw UsageError("extract: give a selection with --select, or --all for every name");
+        const Inputs inputs = resolve_inputs({o.file}, o.input);
+        const auto outputs = resolve_outputs(o.output, inputs);
+        const auto batch = run_batch(inputs.frames, [&](FrameContext& context) {
+            extract_frame(o, decrypt, context, outputs[context.index]);
+        }, batch_options(o.input, inputs, label));
+        return batch_exit_code(batch);
     }};
+}
+
+}  // namespace
+
+Command add_extract_command(CLI::App& app) {
+    return add_extract_like(app, "extract", "Write the matte of a selection of names", false);
+}
+
+Command add_decrypt_command(CLI::App& app) {
+    return add_extract_like(app, "decrypt",
+                            "Decryptomatte: one matte channel (or file, with {name}) per name", true);
 }
 
 }  // namespace cryptomatte::cli

@@ -1,21 +1,20 @@
 // cryptomatte info FILE...: every type in every part, for people or (--json) pipelines.
 #include "commands.h"
 #include "console.h"
+#include "inputs.h"
+#include "json_output.h"
 
 #include <cryptomatte/file.h>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include <iostream>
 
 namespace cryptomatte::cli {
 
 namespace {
 
 using nlohmann::ordered_json;
-
-ordered_json box_json(const Box& b) { return {b.xmin, b.ymin, b.xmax, b.ymax}; }
 
 ordered_json warnings_json(const Warnings& warnings) {
     ordered_json list = ordered_json::array();
@@ -66,37 +65,40 @@ std::string box_text(const Box& b) {
                        b.height());
 }
 
-void print_type(const CryptomatteType& type) {
-    fmt::print("  type {} (key {})\n", type.name(), type.metadata.key);
-    fmt::print("    hash: {}, conversion: {}\n", type.metadata.hash, type.metadata.conversion);
+std::string type_text(const CryptomatteType& type) {
+    std::string text;
+    auto out = std::back_inserter(text);
+    fmt::format_to(out, "  type {} (key {})\n", type.name(), type.metadata.key);
+    fmt::format_to(out, "    hash: {}, conversion: {}\n", type.metadata.hash, type.metadata.conversion);
     if (!type.layout.ranks.empty()) {
-        fmt::print("    ranks: {} in layers {}\n", type.rank_count(), fmt::join(type.layout.layers, ", "));
+        fmt::format_to(out, "    ranks: {} in layers {}\n", type.rank_count(), fmt::join(type.layout.layers, ", "));
         std::vector<std::string> channels;
         for (const Rank& rank : type.layout.ranks) {
             channels.push_back(rank.id.name);
             channels.push_back(rank.coverage.name);
         }
-        fmt::print("    channels: {} ({})\n", fmt::join(channels, ", "),
+        fmt::format_to(out, "    channels: {} ({})\n", fmt::join(channels, ", "),
                    to_string(type.layout.ranks.front().id.type));
-        fmt::print("    compression: {}\n", type.compression);
-        fmt::print("    data window: {}\n", box_text(type.data_window));
-        fmt::print("    display window: {}\n", box_text(type.display_window));
+        fmt::format_to(out, "    compression: {}\n", type.compression);
+        fmt::format_to(out, "    data window: {}\n", box_text(type.data_window));
+        fmt::format_to(out, "    display window: {}\n", box_text(type.display_window));
     }
     if (!type.layout.preview.empty()) {
         std::vector<std::string> names;
         for (const ChannelRef& c : type.layout.preview) names.push_back(c.name);
-        fmt::print("    preview channels: {} (not ranks)\n", fmt::join(names, ", "));
+        fmt::format_to(out, "    preview channels: {} (not ranks)\n", fmt::join(names, ", "));
     }
     if (type.manifest_source == ManifestSource::Sidecar)
-        fmt::print("    manifest: sidecar {}, {} names\n", type.sidecar_path.string(), type.manifest->size());
+        fmt::format_to(out, "    manifest: sidecar {}, {} names\n", type.sidecar_path.string(), type.manifest->size());
     else
-        fmt::print("    manifest: {}, {} names\n", to_string(type.manifest_source), type.manifest->size());
+        fmt::format_to(out, "    manifest: {}, {} names\n", to_string(type.manifest_source), type.manifest->size());
     const auto collisions = type.manifest->collisions();
-    if (collisions.empty()) fmt::print("    collisions: none\n");
+    if (collisions.empty()) fmt::format_to(out, "    collisions: none\n");
     for (const Collision& c : collisions)
-        fmt::print("    collision: {} is shared by {}\n", id_to_hex(c.id), fmt::join(c.names, ", "));
-    for (const Warning& w : type.warnings) fmt::print("    warning: {}\n", w.message);
-    if (!type.usable()) fmt::print("    error: {}\n", type.problem);
+        fmt::format_to(out, "    collision: {} is shared by {}\n", id_to_hex(c.id), fmt::join(c.names, ", "));
+    for (const Warning& w : type.warnings) fmt::format_to(out, "    warning: {}\n", w.message);
+    if (!type.usable()) fmt::format_to(out, "    error: {}\n", type.problem);
+    return text;
 }
 
 }  // namespace
@@ -106,45 +108,53 @@ Command add_info_command(CLI::App& app) {
         std::vector<std::string> files;
         bool json = false;
         bool allow_half = false;
+        InputOptions input;
     };
     auto options = std::make_shared<Options>();
     CLI::App* cmd = app.add_subcommand("info", "Describe every Cryptomatte type in each file");
-    cmd->add_option("FILE", options->files, "Cryptomatte EXR files")->required();
+    cmd->add_option("FILE", options->files, "Cryptomatte EXRs or sequence patterns")->required();
     cmd->add_flag("--json", options->json, "Print JSON (schema in docs/cli.md)");
     cmd->add_flag("--allow-half", options->allow_half, "Accept half-float rank channels");
+    add_input_options(cmd, options->input);
 
     return {cmd, [options] {
-        int status = kSuccess;
-        ordered_json files = ordered_json::array();
-        for (const std::string& path : options->files) {
-            try {
-                OpenOptions open;
-                open.allow_half_ranks = options->allow_half;
-                const CryptomatteFile file = CryptomatteFile::open(path, open);
-                bool any_problem = false;
-                for (const CryptomatteType& t : file.types()) any_problem |= !t.usable();
-                if (any_problem) status = kFailure;
-                if (options->json) {
-                    ordered_json types = ordered_json::array();
-                    for (const CryptomatteType& t : file.types()) types.push_back(type_json(t));
-                    files.push_back({{"file", path}, {"parts", file.part_count()},
-                                     {"warnings", warnings_json(file.warnings())},
-                                     {"types", types}});
-                    continue;
-                }
-                fmt::print("{}: {} part{}, {} Cryptomatte type{}\n", path, file.part_count(),
-                           file.part_count() == 1 ? "" : "s", file.types().size(),
-                           file.types().size() == 1 ? "" : "s");
-                for (const Warning& w : file.warnings()) fmt::print("  warning: {}\n", w.message);
-                for (const CryptomatteType& t : file.types()) print_type(t);
-            } catch (const Error& e) {
-                print_error(e);
-                status = kFailure;
-                if (options->json) files.push_back({{"file", path}, {"error", e.reason()}});
+        const Inputs inputs = resolve_inputs(options->files, options->input);
+        OpenOptions open;
+        open.allow_half_ranks = options->allow_half;
+        struct FileInfo {
+            ordered_json json;
+            bool problem = false;
+        };
+        auto batch = run_batch(inputs.frames, [&](FrameContext& context) {
+            const CryptomatteFile file = CryptomatteFile::open(context.input.path, open);
+            FileInfo info;
+            for (const CryptomatteType& t : file.types()) info.problem |= !t.usable();
+            if (options->json) {
+                ordered_json types = ordered_json::array();
+                for (const CryptomatteType& t : file.types()) types.push_back(type_json(t));
+                info.json = {{"file", context.input.path.string()}, {"frame", frame_json(context.input)},
+                             {"parts", file.part_count()}, {"warnings", warnings_json(file.warnings())},
+                             {"types", types}};
+                return info;
             }
+            std::string text = fmt::format("{}: {} part{}, {} Cryptomatte type{}\n",
+                                           context.input.path.string(), file.part_count(),
+                                           file.part_count() == 1 ? "" : "s", file.types().size(),
+                                           file.types().size() == 1 ? "" : "s");
+            for (const Warning& w : file.warnings()) text += fmt::format("  warning: {}\n", w.message);
+            for (const CryptomatteType& t : file.types()) text += type_text(t);
+            context.out(text);
+            return info;
+        }, batch_options(options->input, inputs, "info"));
+
+        bool problem = false;
+        std::vector<std::optional<ordered_json>> results;
+        for (const auto& info : batch.results) {
+            problem |= info && info->problem;
+            results.push_back(info ? std::optional<ordered_json>(info->json) : std::nullopt);
         }
-        if (options->json) std::cout << ordered_json{{"files", files}}.dump(2) << '\n';
-        return status;
+        if (options->json) print_files_json(inputs.frames, results, batch.summary);
+        return problem ? static_cast<int>(kFailure) : batch_exit_code(batch.summary);
     }};
 }
 

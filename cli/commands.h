@@ -14,6 +14,13 @@ struct Command {
 };
 
 Command add_info_command(CLI::App& app);
+Command add_names_command(CLI::App& app);
+Command add_pick_command(CLI::App& app);
 Command add_extract_command(CLI::App& app);
+Command add_decrypt_command(CLI::App& app);
+Command add_preview_command(CLI::App& app);
+Command add_lint_command(CLI::App& app);
+Command add_key_command(CLI::App& app);
+Command add_encrypt_command(CLI::App& app);
 
 }  // namespace cryptomatte::cli

@@ -3,11 +3,17 @@
 
 #include <cryptomatte/error.h>
 
+#include <stdexcept>
 #include <string>
 
 namespace cryptomatte::cli {
 
 enum ExitCode : int { kSuccess = 0, kFailure = 1, kUsage = 2 };
+
+// A command line that parses but asks for something impossible: exit code 2.
+struct UsageError : std::runtime_error {
+    using std::runtime_error::runtime_error;
+};
 
 // "cryptomatte: error: FILE: LAYER: reason" on stderr.
 void print_error(const Error& error);

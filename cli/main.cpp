@@ -27,7 +27,11 @@ int main(int argc, char** argv) {
     app.footer("Exit codes: 0 success, 1 failure, 2 usage error.\n"
                "Run 'cryptomatte COMMAND --help' for a command's options.");
 
-    const std::vector<Command> commands = {add_info_command(app), add_extract_command(app)};
+    const std::vector<Command> commands = {
+        add_info_command(app),    add_names_command(app),   add_pick_command(app),
+        add_extract_command(app), add_decrypt_command(app), add_preview_command(app),
+        add_lint_command(app),    add_key_command(app),     add_encrypt_command(app),
+    };
 
     if (argc < 2) {
         std::cerr << app.help();
@@ -51,6 +55,10 @@ int main(int argc, char** argv) {
         if (command.app->parsed()) {
             try {
                 return command.run();
+            } catch (const UsageError& e) {
+                print_error(e.what());
+                std::cerr << "Run 'cryptomatte " << command.app->get_name() << " --help' for usage.\n";
+                return kUsage;
             } catch (const cryptomatte::Error& e) {
                 print_error(e);
                 return kFailure;

@@ -4,6 +4,7 @@ add_library(cryptomatte_core
   src/image.cpp
   src/image_io.cpp
   src/layers.cpp
+  src/lint.cpp
   src/manifest.cpp
   src/matte.cpp
   src/matte_list.cpp

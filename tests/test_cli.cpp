@@ -65,7 +65,8 @@ TEST(Cli, UsageHelpVersion) {
 
     const CommandResult no_select = cli({"extract", kSpecial, "-o", "x.exr"});
     EXPECT_EQ(no_select.exit_code, 2);
-    EXPECT_NE(no_select.err.find("--select is required"), std::string::npos) << no_select.err;
+    EXPECT_EQ(no_select.err.rfind("cryptomatte: error: extract: give a selection with --select, or "
+                                  "--all for every name\n", 0), 0u) << no_select.err;
 }
 
 TEST(Cli, InfoText) {
@@ -145,7 +146,7 @@ TEST(Cli, ExtractErrors) {
              ": special_chars: matte list: unterminated quote at column 1\n"},
         {{"extract", kSpecial, "-s", "*", "-o", kSpecial},
          "cryptomatte: error: " + kSpecial +
-             ": the output would overwrite an input; choose another path\n"},
+             ": the output would overwrite the input; choose another path\n"},
         {{"extract", kSpecial, "-s", "*", "-o", (dir / "no/such/dir/m.exr").string()},
          "cryptomatte: error: " + (dir / "no/such/dir/m.exr").string() + ": the output folder " +
              (dir / "no/such/dir").string() + " does not exist\n"},

@@ -69,7 +69,9 @@ void load_manifest(CryptomatteType& type, const std::filesystem::path& path) {
                 load_sidecar_manifest(type.sidecar_path, type.name(), &type.warnings));
         }
     } catch (const Error& e) {
+        if (!type.problem.empty()) return;  // the first problem is the one reported
         // The sidecar's own name matters more than the image's here.
+        type.problem_kind = TypeProblem::Manifest;
         type.problem = e.file() == file || e.file().empty()
                            ? e.reason()
                            : fmt::format("sidecar manifest {}: {}", e.file(), e.reason());
@@ -120,11 +122,18 @@ CryptomatteFile CryptomatteFile::open(const std::filesystem::path& path, const O
         CryptomatteType type;
         type.metadata = std::move(meta);
         type.manifest = std::make_shared<const Manifest>();
-        type.problem = type.metadata.unsupported_reason();
+        // The first problem found is the one reported.
+        const auto fail = [&type](TypeProblem kind, std::string reason) {
+            if (!type.problem.empty()) return;
+            type.problem = std::move(reason);
+            type.problem_kind = kind;
+        };
+        if (auto reason = type.metadata.unsupported_reason(); !reason.empty())
+            fail(TypeProblem::UnsupportedHash, std::move(reason));
         try {
             type.layout = find_rank_layout(parts, type.name(), file);
         } catch (const Error& e) {
-            if (type.problem.empty()) type.problem = e.reason();
+            fail(TypeProblem::RankLayout, e.reason());
         }
 
         if (!type.layout.ranks.empty()) {
@@ -135,13 +144,12 @@ CryptomatteFile CryptomatteFile::open(const std::filesystem::path& path, const O
                 for (const ChannelRef* ref : {&rank.id, &rank.coverage}) {
                     const Imf::Header& header = exr->header(ref->part);
                     type.data_window = unite(type.data_window, to_box(header.dataWindow()));
-                    if (to_box(header.displayWindow()) != type.display_window && type.problem.empty())
-                        type.problem = "rank channels lie in parts with different display windows";
+                    if (to_box(header.displayWindow()) != type.display_window)
+                        fail(TypeProblem::Window, "rank channels lie in parts with different display windows");
                     for (auto c = header.channels().begin(); c != header.channels().end(); ++c)
                         if (c.name() == ref->name &&
-                            (c.channel().xSampling != 1 || c.channel().ySampling != 1) &&
-                            type.problem.empty())
-                            type.problem = fmt::format("rank channel {} is subsampled", ref->name);
+                            (c.channel().xSampling != 1 || c.channel().ySampling != 1))
+                            fail(TypeProblem::RankLayout, fmt::format("rank channel {} is subsampled", ref->name));
                 }
             if (is_lossy(first.compression()))
                 type.warnings.push_back({file, type.name(),
@@ -150,9 +158,9 @@ CryptomatteFile CryptomatteFile::open(const std::filesystem::path& path, const O
                                                      type.compression)});
             const long long pixels =
                 static_cast<long long>(type.data_window.width()) * type.data_window.height();
-            if (pixels > kMaxPixels && type.problem.empty())
-                type.problem = fmt::format("data window {}x{} is too large to decode",
-                                           type.data_window.width(), type.data_window.height());
+            if (pixels > kMaxPixels)
+                fail(TypeProblem::Window, fmt::format("data window {}x{} is too large to decode",
+                                                      type.data_window.width(), type.data_window.height()));
         }
         if (type.layout.has_half_ranks && type.problem.empty()) {
             if (options.allow_half_ranks)
@@ -160,8 +168,8 @@ CryptomatteFile CryptomatteFile::open(const std::filesystem::path& path, const O
                                          "rank channels are half float; IDs may not match "
                                          "(decoding anyway, as asked)"});
             else
-                type.problem = "rank channels are half float, so IDs cannot be matched exactly "
-                               "(allow them explicitly to decode anyway)";
+                fail(TypeProblem::HalfRanks, "rank channels are half float, so IDs cannot be matched "
+                                             "exactly (allow them explicitly to decode anyway)");
         }
         if (options.load_manifests) load_manifest(type, path);
         result.types_.push_back(std::move(type));

@@ -135,8 +135,18 @@ void write_frame(const std::filesystem::path& path, Frame frame, const Cryptomat
         write_image(path, frame.image, write);
         return;
     }
-    write_cryptomatte_exr(path, frame.cryptomattes,
-                          frame.image.channels.empty() ? nullptr : &frame.image, options);
+    // One EXR has one data window: bring the image and every type onto their union.
+    const bool with_image = !frame.image.channels.empty();
+    Box window = with_image ? frame.image.window : frame.cryptomattes.front().ranks.window;
+    for (const CryptomatteLayer& layer : frame.cryptomattes) {
+        const Box& w = layer.ranks.window;
+        window = Box{std::min(window.xmin, w.xmin), std::min(window.ymin, w.ymin),
+                     std::max(window.xmax, w.xmax), std::max(window.ymax, w.ymax)};
+    }
+    for (CryptomatteLayer& layer : frame.cryptomattes)
+        if (layer.ranks.window != window) layer.ranks = layer.ranks.cropped(window);
+    if (with_image && frame.image.window != window) frame.image = frame.image.cropped(window);
+    write_cryptomatte_exr(path, frame.cryptomattes, with_image ? &frame.image : nullptr, options);
 }
 
 }  // namespace cryptomatte

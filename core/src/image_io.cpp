@@ -6,9 +6,12 @@
 #include <ImfHeader.h>
 #include <ImfOutputFile.h>
 #include <ImfStringAttribute.h>
+#include <ImfMultiPartInputFile.h>
 
 #include "atomic_write.h"
+#include "exr_access.h"
 #include "oiio_plugin.h"
+#include "rank_reader.h"
 
 #include <fmt/format.h>
 
@@ -58,9 +61,14 @@ void write_exr(const fs::path& path, const FloatImage& image) {
     out.writePixels(w.height());
 }
 
-// Finds and loads the OpenImageIO writer plugin once (see oiio_plugin.h).
-CryptomatteOiioWrite oiio_writer() {
-    static const std::pair<CryptomatteOiioWrite, std::string> loaded = [] {
+struct OiioPlugin {
+    CryptomatteOiioWrite write = nullptr;
+    CryptomatteOiioRead read = nullptr;
+};
+
+// Finds and loads the OpenImageIO plugin once (see oiio_plugin.h).
+const OiioPlugin& oiio_plugin() {
+    static const std::pair<OiioPlugin, std::string> loaded = []() -> std::pair<OiioPlugin, std::string> {
         std::vector<fs::path> folders;
         if (const char* dir = std::getenv("CRYPTOMATTE_PLUGIN_DIR")) folders.emplace_back(dir);
         std::error_code ec;
@@ -76,18 +84,64 @@ CryptomatteOiioWrite oiio_writer() {
                 continue;
             }
             void* handle = ::dlopen(candidate.c_str(), RTLD_NOW | RTLD_LOCAL);
-            if (!handle) return std::pair<CryptomatteOiioWrite, std::string>{nullptr, ::dlerror()};
-            auto* write = reinterpret_cast<CryptomatteOiioWrite>(
-                ::dlsym(handle, CRYPTOMATTE_OIIO_WRITE_SYMBOL));
-            if (!write) return std::pair<CryptomatteOiioWrite, std::string>{nullptr, ::dlerror()};
-            return std::pair<CryptomatteOiioWrite, std::string>{write, {}};
+            if (!handle) return {{}, ::dlerror()};
+            OiioPlugin plugin;
+            plugin.write = reinterpret_cast<CryptomatteOiioWrite>(::dlsym(handle, CRYPTOMATTE_OIIO_WRITE_SYMBOL));
+            plugin.read = reinterpret_cast<CryptomatteOiioRead>(::dlsym(handle, CRYPTOMATTE_OIIO_READ_SYMBOL));
+            if (!plugin.write || !plugin.read) return {{}, fmt::format("{} is not a cryptomatte plugin", candidate.string())};
+            return {plugin, {}};
         }
-        return std::pair<CryptomatteOiioWrite, std::string>{
-            nullptr, fmt::format("the OpenImageIO writer plugin was not found (tried {}; set "
-                                 "CRYPTOMATTE_PLUGIN_DIR)", tried)};
+        return {{}, fmt::format("the OpenImageIO plugin was not found (tried {}; set "
+                                "CRYPTOMATTE_PLUGIN_DIR)", tried)};
     }();
-    if (!loaded.first) throw Error(loaded.second);
+    if (!loaded.first.write) throw Error(loaded.second);
     return loaded.first;
+}
+
+FloatImage read_exr(const fs::path& path) {
+    auto exr = detail::open_exr(path);
+    const Imf::Header& header = exr->header(0);
+    const Imath::Box2i dw = header.dataWindow();
+    const Imath::Box2i dsp = header.displayWindow();
+    const Box window{dw.min.x, dw.min.y, dw.max.x, dw.max.y};
+    std::vector<std::string> names;
+    std::vector<ChannelRef> refs;
+    for (auto c = header.channels().begin(); c != header.channels().end(); ++c)
+        if (c.channel().xSampling == 1 && c.channel().ySampling == 1) {
+            names.emplace_back(c.name());
+            refs.push_back({0, c.name(), ChannelType::Float});
+        }
+    FloatImage image(window, Box{dsp.min.x, dsp.min.y, dsp.max.x, dsp.max.y}, names);
+    for (auto it = header.begin(); it != header.end(); ++it)
+        if (const auto* text = dynamic_cast<const Imf::StringAttribute*>(&it.attribute()))
+            image.metadata[it.name()] = text->value();
+    std::vector<float*> planes;
+    for (std::size_t c = 0; c < names.size(); ++c) planes.push_back(image.plane(c));
+    detail::read_channel_rows(*exr, refs, window, window.ymin, window.ymax, planes, path.string(), {});
+    return image;
+}
+
+FloatImage read_with_oiio(const fs::path& path) {
+    struct Context {
+        std::vector<float> interleaved;
+        FloatImage image;
+    } context;
+    const auto allocate = [](void* ctx, int w, int h, int channels, const char* const* names) -> float* {
+        auto* c = static_cast<Context*>(ctx);
+        const Box box{0, 0, w - 1, h - 1};
+        c->image = FloatImage(box, box, std::vector<std::string>(names, names + channels));
+        c->interleaved.assign(static_cast<std::size_t>(w) * h * channels, 0.0f);
+        return c->interleaved.data();
+    };
+    char error[1024] = {};
+    const std::string name = path.string();
+    if (oiio_plugin().read(name.c_str(), &context, allocate, error, sizeof error) != 0)
+        throw Error(name, {}, error);
+    const std::size_t channels = context.image.channels.size();
+    for (std::size_t i = 0; i < context.image.plane_size(); ++i)
+        for (std::size_t c = 0; c < channels; ++c)
+            context.image.plane(c)[i] = context.interleaved[i * channels + c];
+    return std::move(context.image);
 }
 
 void write_with_oiio(const fs::path& path, const FloatImage& image) {
@@ -115,10 +169,17 @@ void write_with_oiio(const fs::path& path, const FloatImage& image) {
                                        names.data(), static_cast<int>(keys.size()), keys.data(),
                                        values.data()};
     char error[1024] = {};
-    if (oiio_writer()(&request, error, sizeof error) != 0) throw Error(error);
+    if (oiio_plugin().write(&request, error, sizeof error) != 0) throw Error(error);
 }
 
 }  // namespace
+
+FloatImage read_image(const fs::path& path) {
+    std::error_code ec;
+    if (!fs::is_regular_file(path, ec))
+        throw Error(path.string(), {}, fs::exists(path, ec) ? "is not a regular file" : "no such file");
+    return lower_extension(path) == ".exr" ? read_exr(path) : read_with_oiio(path);
+}
 
 void check_output_path(const fs::path& path, const WriteOptions& options) {
     const std::string name = path.string();

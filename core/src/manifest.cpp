@@ -183,6 +183,7 @@ public:
     std::vector<ManifestEntry> entries;
     // Of the names, taken while each is still in cache.
     std::vector<std::uint32_t> hashes;
+    std::size_t exponent_fixed = 0;  // hex values that were raw hashes
     std::vector<std::string> warnings;
     // Set when the input is not JSON: the 0-based byte offset and nlohmann's reason.
     std::optional<std::size_t> error_byte;
@@ -208,7 +209,9 @@ public:
         if (depth_ != 1) return scalar({}, "a string");
         const std::optional<std::uint32_t> hex = parse_hex32(value);
         if (!hex) return scalar(as_literal(value), "a string");
-        entries.push_back({key_, apply_exponent_fix(*hex)});
+        const Id fixed = apply_exponent_fix(*hex);
+        if (fixed != *hex) ++exponent_fixed;
+        entries.push_back({key_, fixed});
         hashes.push_back(murmur3_32(key_));
         return true;
     }
@@ -365,6 +368,7 @@ Manifest Manifest::parse(std::string_view json_text, const std::string& file,
     const auto finish = [&](ManifestSax& sax) {
         Manifest manifest;
         manifest.entries_ = std::move(sax.entries);
+        manifest.exponent_fixed_ = sax.exponent_fixed;
         index_names(manifest.entries_, sax.hashes, manifest.by_name_, sax.warnings);
         if (warnings) {
             for (auto* list : {&repairs, &sax.warnings})

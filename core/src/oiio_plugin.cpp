@@ -7,6 +7,7 @@
 #include <cctype>
 #include <cstring>
 #include <string>
+#include <vector>
 
 namespace {
 
@@ -54,6 +55,30 @@ extern "C" __attribute__((visibility("default"))) int cryptomatte_oiio_write_v1(
         return 0;
     } catch (const std::exception& e) {
         set_error(error, error_size, std::string("cannot write: ") + e.what());
+        return 1;
+    }
+}
+
+extern "C" __attribute__((visibility("default"))) int cryptomatte_oiio_read_v1(
+    const char* path, void* context, CryptomatteOiioAllocate allocate, char* error,
+    std::size_t error_size) {
+    try {
+        auto in = OIIO::ImageInput::open(path);
+        if (!in) {
+            set_error(error, error_size, "cannot read: " + OIIO::geterror());
+            return 1;
+        }
+        const OIIO::ImageSpec& spec = in->spec();
+        std::vector<const char*> names;
+        for (const std::string& n : spec.channelnames) names.push_back(n.c_str());
+        float* pixels = allocate(context, spec.width, spec.height, spec.nchannels, names.data());
+        if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, pixels)) {
+            set_error(error, error_size, "cannot read: " + in->geterror());
+            return 1;
+        }
+        return 0;
+    } catch (const std::exception& e) {
+        set_error(error, error_size, std::string("cannot read: ") + e.what());
         return 1;
     }
 }

@@ -1,4 +1,4 @@
-// Internal: the C interface of the OpenImageIO writer plugin. OpenImageIO pulls in some
+// Internal: the C interface of the OpenImageIO plugin (writing and reading non-EXR images). OpenImageIO pulls in some
 // 250 shared libraries (0.4 s per process here), so core loads it with dlopen only when a
 // non-EXR output is written; EXR-only runs start in milliseconds.
 #pragma once
@@ -23,5 +23,14 @@ struct CryptomatteOiioImage {
 typedef int (*CryptomatteOiioWrite)(const CryptomatteOiioImage* image, char* error,
                                     std::size_t error_size);
 
+// Gives the image's size and channel names to `allocate`, which returns the buffer to
+// fill with interleaved floats. Returns 0 on success; otherwise writes `error`.
+typedef float* (*CryptomatteOiioAllocate)(void* context, int width, int height, int channels,
+                                          const char* const* channel_names);
+typedef int (*CryptomatteOiioRead)(const char* path, void* context,
+                                   CryptomatteOiioAllocate allocate, char* error,
+                                   std::size_t error_size);
+
 #define CRYPTOMATTE_OIIO_WRITE_SYMBOL "cryptomatte_oiio_write_v1"
+#define CRYPTOMATTE_OIIO_READ_SYMBOL "cryptomatte_oiio_read_v1"
 }

@@ -13,6 +13,18 @@ RankImage::RankImage(Box window_, Box display_window_, std::size_t ranks)
     planes.assign(2 * rank_count * plane_size(), 0.0f);
 }
 
+RankImage RankImage::cropped(const Box& region) const {
+    RankImage out(region, display_window, rank_count);
+    const Box common = region.intersect(window);
+    if (common.empty()) return out;
+    const auto width = static_cast<std::size_t>(common.width());
+    for (std::size_t p = 0; p < 2 * rank_count; ++p)
+        for (int y = common.ymin; y <= common.ymax; ++y)
+            std::memcpy(out.planes.data() + p * out.plane_size() + out.index(common.xmin, y),
+                        planes.data() + p * plane_size() + index(common.xmin, y), width * sizeof(float));
+    return out;
+}
+
 RankImage read_ranks(const CryptomatteFile& file, const CryptomatteType& type, const Box* region,
                      int threads) {
     if (!type.usable()) throw Error(file.path().string(), type.name(), type.problem);

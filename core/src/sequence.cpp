@@ -123,8 +123,8 @@ std::optional<int> SequencePattern::match(std::string_view file_name) const {
     const std::string name_prefix = fs::path(prefix_).filename().string();
     if (file_name.size() <= name_prefix.size() + suffix_.size()) return std::nullopt;
     if (!file_name.starts_with(name_prefix) || !file_name.ends_with(suffix_)) return std::nullopt;
-    const std::string_view digits =
-        file_name.substr(name_prefix.size(), file_name.size() - name_prefix.size() - suffix_.size());
+    const std::string_view digits = file_name.substr(
+        name_prefix.size(), file_name.size() - name_prefix.size() - suffix_.size());
     // from_chars takes leading zeros and "-0"; the spelling check below refuses those.
     int frame = 0;
     const auto [ptr, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), frame);
@@ -322,7 +322,8 @@ std::vector<fs::path> output_paths(const SequencePattern& output,
     // Any frame, not only the same one: out.#0.exr for frame 1 is input frame 10 of out.#.exr,
     // and frames run in parallel.
     std::map<fs::path, std::size_t> input_index;
-    for (std::size_t i = 0; i < inputs.size(); ++i) input_index.emplace(resolved(inputs[i].path), i);
+    for (std::size_t i = 0; i < inputs.size(); ++i)
+        input_index.emplace(resolved(inputs[i].path), i);
     for (std::size_t i = 0; i < outputs.size(); ++i) {
         const auto hit = input_index.find(resolved(outputs[i]));
         if (hit == input_index.end()) continue;

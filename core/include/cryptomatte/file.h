@@ -24,6 +24,9 @@ struct OpenOptions {
 };
 
 enum class ManifestSource { None, Embedded, Sidecar };
+
+// What kind of problem makes a type unusable, for tools that grade them (lint).
+enum class TypeProblem { None, UnsupportedHash, RankLayout, HalfRanks, Window, Manifest };
 const char* to_string(ManifestSource source) noexcept;
 
 struct CryptomatteType {
@@ -41,6 +44,7 @@ struct CryptomatteType {
     // Why this type cannot be decoded (unsupported hash, missing ranks, half ranks
     // without opt-in); empty when it can. Decoding such a type throws Error with it.
     std::string problem;
+    TypeProblem problem_kind = TypeProblem::None;
 
     const std::string& name() const noexcept { return metadata.name; }
     std::size_t rank_count() const noexcept { return layout.ranks.size(); }

@@ -1,4 +1,4 @@
-// Writing results: float EXR through OpenEXR, other formats (PNG, TIFF, ...) through
+// Reading and writing plain images: float EXR through OpenEXR, other formats (PNG, TIFF, ...) through
 // OpenImageIO. Writes go to a temporary file beside the target and are renamed into
 // place, so a failure never leaves a half-written output.
 #pragma once
@@ -9,6 +9,10 @@
 #include <vector>
 
 namespace cryptomatte {
+
+// Reads every channel of an image as float: EXR through OpenEXR (the first part, with
+// its windows and string attributes), anything else through OpenImageIO.
+FloatImage read_image(const std::filesystem::path& path);
 
 struct WriteOptions {
     // Outputs that must not be overwritten (the inputs); refused with an Error.

@@ -53,11 +53,16 @@ public:
 
     std::vector<Collision> collisions() const;
 
+    // How many parsed hex values needed the exponent fix: non-zero means the writer stored
+    // raw hashes (Blender, Cycles) instead of the float bits the spec asks for.
+    std::size_t exponent_fixed_count() const noexcept { return exponent_fixed_; }
+
     // A compact JSON object with the names in manifest order.
     std::string to_json() const;
 
 private:
     std::vector<ManifestEntry> entries_;
+    std::size_t exponent_fixed_ = 0;
     // Open-addressing tables of entry positions (see manifest.cpp): no allocation per
     // name, so a million-name manifest indexes in a fraction of the time of node maps.
     std::vector<std::uint64_t> by_name_;

@@ -40,6 +40,9 @@ struct RankImage {
         return static_cast<std::size_t>(y - window.ymin) * static_cast<std::size_t>(window.width()) +
                static_cast<std::size_t>(x - window.xmin);
     }
+    // The same ranks over `region`: pixels outside `window` hold ID 0, coverage 0.
+    RankImage cropped(const Box& region) const;
+
     Id id_at(int x, int y, std::size_t r) const noexcept { return id_from_float(ids(r)[index(x, y)]); }
     float coverage_at(int x, int y, std::size_t r) const noexcept { return coverages(r)[index(x, y)]; }
 };

@@ -68,8 +68,8 @@ public:
 
     // Throws Error("frame range: <reason> in \"<item>\" at column N") for a bad number, a
     // descending range (1100-1001), a step that is not positive or without a range, an
-    // empty item, a number outside int, or more than kMaxFrames frames (counted per item
-    // before de-duplication).
+    // empty item (quoting the whole text), a number outside int, or more than kMaxFrames
+    // frames (counted per item before de-duplication).
     static FrameRange parse(std::string_view text);
 
     // The given frames, sorted and de-duplicated.

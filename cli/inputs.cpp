@@ -1,0 +1,47 @@
+#include "inputs.h"
+
+namespace cryptomatte::cli {
+
+void add_input_options(CLI::App* cmd, InputOptions& options) {
+    cmd->add_option("--frames", options.frames,
+                    "Frames of a sequence pattern (name.####.exr, name.%04d.exr): 1001-1100, "
+                    "1001-1100x2, 1,5,10-20; default: the frames on disk");
+    cmd->add_option("-j,--threads", options.threads, "Threads (0: all cores)")
+        ->check(CLI::NonNegativeNumber);
+    cmd->add_option("--parallel-frames", options.parallel_frames,
+                    "Frames processed at once (0: automatic)")
+        ->check(CLI::NonNegativeNumber);
+    cmd->add_flag("--fail-fast", options.fail_fast, "Stop at the first bad frame");
+    cmd->add_flag("-q,--quiet", options.quiet, "No progress bar");
+}
+
+Inputs resolve_inputs(const std::vector<std::string>& texts, const InputOptions& options) {
+    Inputs inputs;
+    const std::optional<FrameRange> range =
+        options.frames.empty() ? std::nullopt : std::optional<FrameRange>(FrameRange::parse(options.frames));
+    for (const std::string& text : texts) {
+        const SequencePattern pattern = SequencePattern::for_input(text);
+        inputs.any_sequence |= pattern.is_sequence();
+        for (SequenceFrame& f : sequence_frames(pattern, range)) inputs.frames.push_back(std::move(f));
+    }
+    return inputs;
+}
+
+BatchOptions batch_options(const InputOptions& options, const Inputs& inputs, std::string label) {
+    BatchOptions batch;
+    batch.threads = options.threads;
+    batch.parallel_frames = options.parallel_frames;
+    batch.fail_fast = options.fail_fast;
+    batch.quiet = options.quiet;
+    batch.label = std::move(label);
+    batch.print_failures = inputs.any_sequence;
+    return batch;
+}
+
+std::vector<std::filesystem::path> resolve_outputs(const std::string& output, const Inputs& inputs) {
+    return output_paths(SequencePattern::parse(output), inputs.frames);
+}
+
+std::string frame_label(const SequenceFrame& frame) { return frame.path.string(); }
+
+}  // namespace cryptomatte::cli

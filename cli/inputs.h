@@ -1,0 +1,43 @@
+// The options every file-taking command shares (a sequence pattern, --frames, threads,
+// --fail-fast, --quiet) and the batch they turn into.
+#pragma once
+
+#include "batch.h"
+
+#include <CLI/CLI.hpp>
+
+#include <cryptomatte/sequence.h>
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace cryptomatte::cli {
+
+struct InputOptions {
+    std::string frames;  // --frames 1001-1100x2
+    int threads = 0;
+    int parallel_frames = 0;
+    bool fail_fast = false;
+    bool quiet = false;
+};
+
+void add_input_options(CLI::App* cmd, InputOptions& options);
+
+// Every frame of every input text (a file or a sequence pattern), in order.
+struct Inputs {
+    std::vector<SequenceFrame> frames;
+    bool any_sequence = false;
+};
+Inputs resolve_inputs(const std::vector<std::string>& texts, const InputOptions& options);
+
+BatchOptions batch_options(const InputOptions& options, const Inputs& inputs, std::string label);
+
+// The output path for each input frame, for an output pattern with the same syntax.
+std::vector<std::filesystem::path> resolve_outputs(const std::string& output, const Inputs& inputs);
+
+// Error context: the frame's path.
+std::string frame_label(const SequenceFrame& frame);
+
+}  // namespace cryptomatte::cli

@@ -1,0 +1,32 @@
+#include "json_output.h"
+
+#include <iostream>
+
+namespace cryptomatte::cli {
+
+nlohmann::ordered_json frame_json(const SequenceFrame& frame) {
+    return frame.frame ? nlohmann::ordered_json(*frame.frame) : nlohmann::ordered_json(nullptr);
+}
+
+nlohmann::ordered_json failure_json(const SequenceFrame& frame, const BatchSummary& summary) {
+    std::string reason = "not run (fail-fast)";
+    for (const FrameFailure& f : summary.failures)
+        if (f.path == frame.path && f.frame == frame.frame) reason = f.error.reason();
+    return {{"file", frame.path.string()}, {"frame", frame_json(frame)}, {"error", reason}};
+}
+
+void print_files_json(const std::vector<SequenceFrame>& frames,
+                      const std::vector<std::optional<nlohmann::ordered_json>>& results,
+                      const BatchSummary& summary, nlohmann::ordered_json extra) {
+    nlohmann::ordered_json files = nlohmann::ordered_json::array();
+    for (std::size_t i = 0; i < frames.size(); ++i)
+        files.push_back(results[i] ? *results[i] : failure_json(frames[i], summary));
+    nlohmann::ordered_json out = {{"files", files}};
+    if (extra.is_object())
+        for (auto& [key, value] : extra.items()) out[key] = value;
+    std::cout << out.dump(2) << '\n';
+}
+
+nlohmann::ordered_json box_json(const Box& b) { return {b.xmin, b.ymin, b.xmax, b.ymax}; }
+
+}  // namespace cryptomatte::cli

@@ -1,0 +1,169 @@
+#include <cryptomatte/lint.h>
+#include <cryptomatte/rank_image.h>
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <set>
+
+namespace cryptomatte {
+
+namespace {
+
+constexpr std::size_t kExamples = 3;
+
+const char* problem_code(TypeProblem kind) {
+    switch (kind) {
+        case TypeProblem::UnsupportedHash: return "unsupported-hash";
+        case TypeProblem::RankLayout: return "incomplete-ranks";
+        case TypeProblem::HalfRanks: return "half-ranks";
+        case TypeProblem::Window: return "bad-window";
+        case TypeProblem::Manifest: return "bad-manifest";
+        case TypeProblem::None: break;
+    }
+    return "unusable";
+}
+
+bool is_lossy(const std::string& compression) {
+    return compression == "b44" || compression == "b44a" || compression == "dwaa" ||
+           compression == "dwab" || compression == "pxr24";
+}
+
+std::string examples(const std::vector<std::string>& items, std::size_t total) {
+    std::string out = fmt::format("{}", fmt::join(items, ", "));
+    if (total > items.size()) out += fmt::format(", ... ({} in all)", total);
+    return out;
+}
+
+void lint_manifest(const CryptomatteType& type, std::vector<Finding>& out) {
+    const Manifest& manifest = *type.manifest;
+    const std::string& layer = type.name();
+    if (type.manifest_source == ManifestSource::None) {
+        out.push_back({Severity::Info, "no-manifest", layer, "no manifest: names cannot be shown"});
+        return;
+    }
+    if (manifest.exponent_fixed_count() > 0)
+        out.push_back({Severity::Warning, "raw-hash-manifest", layer,
+                       fmt::format("{} manifest values are raw hashes, not float bits (Blender "
+                                   "style); decoded with the exponent fix",
+                                   manifest.exponent_fixed_count())});
+    std::vector<std::string> mismatched;
+    std::size_t mismatches = 0;
+    for (const ManifestEntry& e : manifest.entries())
+        if (e.id != id_from_name(e.name) && ++mismatches <= kExamples)
+            mismatched.push_back(fmt::format("\"{}\" is {} but hashes to {}", e.name, id_to_hex(e.id),
+                                             id_to_hex(id_from_name(e.name))));
+    if (mismatches > 0)
+        out.push_back({Severity::Warning, "manifest-id-mismatch", layer,
+                       fmt::format("{} names have a manifest ID that is not their hash: {}", mismatches,
+                                   examples(mismatched, mismatches))});
+    for (const Collision& c : manifest.collisions())
+        out.push_back({Severity::Warning, "collision", layer,
+                       fmt::format("{} is shared by {}", id_to_hex(c.id), fmt::join(c.names, ", "))});
+}
+
+void lint_pixels(const CryptomatteFile& file, const CryptomatteType& type, int threads,
+                 std::vector<Finding>& out) {
+    const RankImage ranks = read_ranks(file, type, nullptr, threads);
+    const std::string& layer = type.name();
+    std::set<Id> unknown;
+    std::size_t over_one = 0;
+    std::size_t non_finite = 0;
+    std::size_t bad_exponent = 0;
+    double worst = 0.0;
+    const bool check_manifest = !type.manifest->empty();
+    for (std::size_t i = 0; i < ranks.plane_size(); ++i) {
+        double sum = 0.0;
+        for (std::size_t r = 0; r < ranks.rank_count; ++r) {
+            const float coverage = ranks.coverages(r)[i];
+            const Id id = id_from_float(ranks.ids(r)[i]);
+            const std::uint32_t exponent = (id >> 23) & 0xffu;
+            if (!std::isfinite(coverage) || exponent == 255) {
+                ++non_finite;
+                continue;
+            }
+            sum += coverage;
+            if (coverage == 0.0f || id == kBackgroundId) continue;
+            if (exponent == 0) ++bad_exponent;
+            if (check_manifest && !type.manifest->contains(id)) unknown.insert(id);
+        }
+        if (sum > 1.0 + 1e-3) {
+            ++over_one;
+            worst = std::max(worst, sum);
+        }
+    }
+    if (non_finite > 0)
+        out.push_back({Severity::Error, "non-finite", layer,
+                       fmt::format("{} rank samples hold a NaN or infinite ID or coverage", non_finite)});
+    if (bad_exponent > 0)
+        out.push_back({Severity::Warning, "denormal-id", layer,
+                       fmt::format("{} rank samples hold an ID with exponent 0, which no hash "
+                                   "produces after the exponent fix", bad_exponent)});
+    if (!unknown.empty()) {
+        std::vector<std::string> shown;
+        for (Id id : unknown) {
+            if (shown.size() == kExamples) break;
+            shown.push_back(id_to_hex(id));
+        }
+        out.push_back({Severity::Warning, "unknown-ids", layer,
+                       fmt::format("{} IDs in the pixels are not in the manifest: {}", unknown.size(),
+                                   examples(shown, unknown.size()))});
+    }
+    if (over_one > 0)
+        out.push_back({Severity::Warning, "coverage-above-one", layer,
+                       fmt::format("{} pixels have coverage summing above 1 (up to {:.4f})", over_one,
+                                   worst)});
+}
+
+}  // namespace
+
+const char* to_string(Severity severity) noexcept {
+    switch (severity) {
+        case Severity::Info: return "info";
+        case Severity::Warning: return "warning";
+        case Severity::Error: return "error";
+    }
+    return "unknown";
+}
+
+std::vector<Finding> lint_file(const CryptomatteFile& file, int threads) {
+    std::vector<Finding> out;
+    for (const Warning& w : file.warnings()) out.push_back({Severity::Warning, "metadata", w.layer, w.message});
+    for (const CryptomatteType& type : file.types()) {
+        const std::string& layer = type.name();
+        if (!type.usable())
+            out.push_back({Severity::Error, problem_code(type.problem_kind), layer, type.problem});
+        if (is_lossy(type.compression))
+            out.push_back({Severity::Error, "lossy-compression", layer,
+                           fmt::format("rank channels use lossy {} compression, which corrupts IDs",
+                                       type.compression)});
+        for (const Warning& w : type.warnings)
+            if (w.message.find("lossy") == std::string::npos)
+                out.push_back({Severity::Warning, "warning", layer, w.message});
+        if (!type.layout.preview.empty())
+            out.push_back({Severity::Info, "preview-layer", layer,
+                           fmt::format("{} preview channels (deprecated by the spec; never read as ranks)",
+                                       type.layout.preview.size())});
+        if (type.problem_kind != TypeProblem::Manifest) lint_manifest(type, out);
+        if (type.usable()) lint_pixels(file, type, threads, out);
+    }
+    return out;
+}
+
+std::vector<Finding> lint_rank_counts(const std::vector<int>& frames,
+                                      const std::vector<std::map<std::string, std::size_t>>& ranks) {
+    std::vector<Finding> out;
+    std::map<std::string, std::pair<int, std::size_t>> first;  // type -> (frame, count)
+    std::set<std::string> reported;
+    for (std::size_t i = 0; i < ranks.size() && i < frames.size(); ++i)
+        for (const auto& [type, count] : ranks[i]) {
+            const auto [it, inserted] = first.emplace(type, std::make_pair(frames[i], count));
+            if (inserted || it->second.second == count || !reported.insert(type).second) continue;
+            out.push_back({Severity::Warning, "rank-count-changes", type,
+                           fmt::format("{} ranks on frame {} but {} on frame {}", it->second.second,
+                                       it->second.first, count, frames[i])});
+        }
+    return out;
+}
+
+}  // namespace cryptomatte

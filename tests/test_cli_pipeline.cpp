@@ -1,0 +1,231 @@
+// The pipeline commands: names, pick, extract --all/--split, decrypt, preview, lint, key,
+// encrypt, and sequences with bad frames. JSON outputs are parsed, not grepped.
+#include "support/run_command.h"
+#include "support/synthetic_exr.h"
+
+#include <cryptomatte/id.h>
+
+#include <OpenImageIO/imagebuf.h>
+#include <OpenImageIO/imagebufalgo.h>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <fstream>
+
+using namespace cryptomatte;
+using namespace cryptomatte::test;
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+const fs::path kSamples = fs::path(CRYPTOMATTE_SOURCE_DIR) / "samples/psyop";
+const std::string kCornell = (kSamples / "cornellBox_CryptoWildcard.0001.exr").string();
+const std::string kMulti = (kSamples / "multichannel.exr").string();
+
+CommandResult cli(const std::vector<std::string>& args) { return run_command(CRYPTOMATTE_CLI, args); }
+
+double channel_sum(const fs::path& path, const std::string& channel) {
+    OIIO::ImageBuf image(path.string());
+    const int c = image.spec().channelindex(channel);
+    EXPECT_GE(c, 0) << channel << " in " << path;
+    return OIIO::ImageBufAlgo::computePixelStats(image).sum.at(static_cast<std::size_t>(c));
+}
+
+// Frames whose manifests differ: frame f holds names "obj<f>" and "common".
+void write_sequence(const TempDir& dir, const std::vector<int>& frames, int ranks = 6) {
+    for (int f : frames) {
+        const std::string own = "obj" + std::to_string(f);
+        SyntheticExr spec;
+        spec.rank_count = ranks;
+        spec.pixel = [own](int x, int) -> RankList {
+            return x < 4 ? RankList{{id_from_name(own), 1.0f}} : RankList{{id_from_name("common"), 1.0f}};
+        };
+        spec.with_metadata("{\"" + own + "\":\"" + id_to_hex(id_from_name(own)) + "\",\"common\":\"" +
+                           id_to_hex(id_from_name("common")) + "\"}");
+        write_exr(dir / ("shot." + std::to_string(f) + ".exr"), spec);
+    }
+}
+
+}  // namespace
+
+TEST(CliNames, TextCountAndJson) {
+    const CommandResult all = cli({"names", kCornell});
+    ASSERT_EQ(all.exit_code, 0) << all.err;
+    EXPECT_NE(all.out.find("5def0d04  has_*_asterisk\n"), std::string::npos) << all.out;
+    const CommandResult count = cli({"names", kCornell, "*rect*", "--count"});
+    EXPECT_EQ(count.out, "2\n");
+    const CommandResult excluded = cli({"names", kCornell, "*asterisk, -has_n*", "--json"});
+    const json j = json::parse(excluded.out);
+    ASSERT_EQ(j["files"][0]["count"], 1);
+    EXPECT_EQ(j["files"][0]["names"][0]["name"], "has_*_asterisk");
+    EXPECT_EQ(j["files"][0]["names"][0]["hex"], "5def0d04");
+    EXPECT_EQ(j["files"][0]["layer"], "uCryptoWildcard");
+    EXPECT_TRUE(j["files"][0]["frame"].is_null());
+    const CommandResult needs_layer = cli({"names", kMulti});
+    EXPECT_EQ(needs_layer.exit_code, 1);
+    EXPECT_NE(needs_layer.err.find("choose one of: crypto_asset, crypto_material, crypto_object"),
+              std::string::npos);
+}
+
+TEST(CliPick, NukeAndDisplayCoordinates) {
+    const CommandResult nuke = cli({"pick", kCornell, "600", "150", "--nuke", "--json"});
+    ASSERT_EQ(nuke.exit_code, 0) << nuke.err;
+    const json j = json::parse(nuke.out)["files"][0];
+    EXPECT_EQ(j["y"], 389);
+    EXPECT_EQ(j["ranks"].size(), 6u);
+    EXPECT_EQ(j["ranks"][0]["names"][0], "has_*_asterisk");
+    EXPECT_EQ(j["ranks"][0]["coverage"], 1.0);
+    EXPECT_EQ(j["ranks"][0]["hex"], "5def0d04");
+    const CommandResult text = cli({"pick", kCornell, "350", "389"});
+    EXPECT_NE(text.out.find("sphere_?_2"), std::string::npos) << text.out;
+    const CommandResult outside = cli({"pick", kCornell, "100", "389"});
+    EXPECT_EQ(outside.out, kCornell + ": uCryptoWildcard at (100, 389): outside the data window "
+                                      "(nothing stored)\n");
+    const CommandResult beyond = cli({"pick", kCornell, "5000", "0", "--json"});
+    EXPECT_FALSE(json::parse(beyond.out)["files"][0]["inside_display_window"].get<bool>());
+}
+
+TEST(CliExtract, AllSplitAndDecrypt) {
+    TempDir dir;
+    const CommandResult all = cli({"extract", kCornell, "--all", "-o", (dir / "all.exr").string()});
+    ASSERT_EQ(all.exit_code, 0) << all.err;
+    OIIO::ImageBuf image((dir / "all.exr").string());
+    EXPECT_EQ(image.spec().nchannels, 7);
+    EXPECT_EQ(image.spec().get_string_attribute("decryptomatte/channel/Rect____right"), "Rect_[]_right");
+    EXPECT_NEAR(channel_sum(dir / "all.exr", "has_n_asterisk"), 105228.7475, 2e-2);
+    EXPECT_NEAR(channel_sum(dir / "all.exr", "sphere___2"), 12589.8812, 2e-2);
+
+    const CommandResult split = cli({"extract", kCornell, "-s", "*Rect*", "--split", "-o",
+                                     (dir / "m.{name}.exr").string()});
+    ASSERT_EQ(split.exit_code, 0) << split.err;
+    EXPECT_NEAR(channel_sum(dir / "m.Rect___left.exr", "A"), 60322.0764, 2e-2);
+    EXPECT_NEAR(channel_sum(dir / "m.Rect____right.exr", "A"), 51411.4461, 2e-2);
+
+    const CommandResult decrypt = cli({"decrypt", kMulti, "--layer", "crypto_asset", "--all", "-o",
+                                       (dir / "assets.exr").string()});
+    ASSERT_EQ(decrypt.exit_code, 0) << decrypt.err;
+    OIIO::ImageBuf assets((dir / "assets.exr").string());
+    EXPECT_EQ(assets.spec().channelnames, (std::vector<std::string>{"ball_asset", "toroidal_asset"}));
+}
+
+TEST(CliPreviewAndKey, NodesFromTheCommandLine) {
+    TempDir dir;
+    const CommandResult preview = cli({"preview", kCornell, "-o", (dir / "p.png").string(), "-s", "sphere*"});
+    ASSERT_EQ(preview.exit_code, 0) << preview.err;
+    OIIO::ImageBuf png((dir / "p.png").string());
+    EXPECT_EQ(png.spec().nchannels, 3);
+    EXPECT_EQ(png.spec().width, 960);
+
+    const fs::path params = dir / "keyer.json";
+    std::ofstream(params) << R"({"matte_list": "\"has_\\*_asterisk\"", "preview": "none"})";
+    const CommandResult key = cli({"key", kCornell, "--params", params.string(), "--output-channel", "matte",
+                                   "-o", (dir / "k.exr").string()});
+    ASSERT_EQ(key.exit_code, 0) << key.err;
+    EXPECT_NEAR(channel_sum(dir / "k.exr", "matte"), 37868.6224, 2e-2);
+    OIIO::ImageBuf keyed((dir / "k.exr").string());
+    EXPECT_GE(keyed.spec().channelindex("uCryptoWildcard00.R"), 0);  // kept by default
+    EXPECT_GE(keyed.spec().channelindex("diffuse.R"), 0);            // the image passes through
+
+    const CommandResult removed = cli({"key", kCornell, "-s", "sphere*", "--remove-channels", "--matte-only",
+                                       "-o", (dir / "r.exr").string()});
+    ASSERT_EQ(removed.exit_code, 0) << removed.err;
+    OIIO::ImageBuf plain((dir / "r.exr").string());
+    EXPECT_LT(plain.spec().channelindex("uCryptoWildcard00.R"), 0);
+    EXPECT_EQ(plain.spec().get_string_attribute("cryptomatte/2ae4678/name"), "");
+    EXPECT_NEAR(channel_sum(dir / "r.exr", "R"), channel_sum(dir / "r.exr", "A"), 1e-6);
+
+    const CommandResult bad = cli({"key", kCornell, "--preview", "sepia", "-o", (dir / "x.exr").string()});
+    EXPECT_EQ(bad.exit_code, 1);
+    EXPECT_EQ(bad.err, "cryptomatte: error: parameter 'preview': 'sepia' is not one of: colors, edges, none\n");
+}
+
+TEST(CliEncrypt, RoundTripThroughExtract) {
+    TempDir dir;
+    ASSERT_EQ(cli({"extract", kCornell, "-s", "sphere_*", "-o", (dir / "sphere.exr").string()}).exit_code, 0);
+    const CommandResult encrypt = cli({"encrypt", "--add", "ball=" + (dir / "sphere.exr").string(), "--layer",
+                                       "CryptoBall", "-o", (dir / "enc.exr").string()});
+    ASSERT_EQ(encrypt.exit_code, 0) << encrypt.err;
+    ASSERT_EQ(cli({"extract", (dir / "enc.exr").string(), "-s", "ball", "-o", (dir / "back.exr").string()}).exit_code, 0);
+    OIIO::ImageBuf a((dir / "sphere.exr").string());
+    OIIO::ImageBuf b((dir / "back.exr").string());
+    const auto diff = OIIO::ImageBufAlgo::compare(a, b, 1e-6f, 1e-6f);
+    EXPECT_EQ(diff.nfail, 0u);
+    EXPECT_LE(diff.maxerror, 1e-6);
+    const CommandResult lint = cli({"lint", (dir / "enc.exr").string()});
+    EXPECT_EQ(lint.exit_code, 0) << lint.out;
+    const CommandResult bad = cli({"encrypt", "--add", "nomatte", "-o", (dir / "x.exr").string()});
+    EXPECT_EQ(bad.exit_code, 2);
+    EXPECT_EQ(bad.err.rfind("cryptomatte: error: --add 'nomatte': expected NAME=MATTE[:CHANNEL]\n", 0), 0u);
+}
+
+TEST(CliLint, ExitCodesAndFindings) {
+    TempDir dir;
+    SyntheticExr over;  // sums of 1.4 and an ID the manifest lacks
+    over.pixel = [](int, int) { return RankList{{id_from_name("a"), 0.8f}, {id_from_name("zz"), 0.6f}}; };
+    over.with_metadata("{\"a\":\"" + id_to_hex(id_from_name("a")) + "\"}");
+    write_exr(dir / "warn.exr", over);
+    SyntheticExr half = over;
+    half.rank_type = Imf::HALF;
+    write_exr(dir / "half.exr", half);
+
+    const CommandResult warn = cli({"lint", (dir / "warn.exr").string(), "--json"});
+    EXPECT_EQ(warn.exit_code, 3);
+    const json j = json::parse(warn.out);
+    std::vector<std::string> codes;
+    for (const auto& f : j["files"][0]["findings"]) codes.push_back(f["code"]);
+    EXPECT_EQ(codes, (std::vector<std::string>{"preview-layer", "unknown-ids", "coverage-above-one"}));
+    EXPECT_EQ(j["summary"]["warnings"], 2);
+    EXPECT_EQ(j["files"][0]["findings"][2]["message"], "48 pixels have coverage summing above 1 (up to 1.4000)");
+
+    const CommandResult error = cli({"lint", (dir / "half.exr").string()});
+    EXPECT_EQ(error.exit_code, 1);
+    EXPECT_NE(error.out.find(": CryptoObject: error: rank channels are half float"), std::string::npos) << error.out;
+    EXPECT_NE(error.out.find("[half-ranks]"), std::string::npos);
+
+    EXPECT_EQ(cli({"lint", kCornell}).exit_code, 0);
+}
+
+TEST(CliSequence, BadFramesAreListedAndOthersStillWritten) {
+    TempDir dir;
+    write_sequence(dir, {1001, 1002, 1004});
+    std::ofstream(dir / "shot.1003.exr") << "broken";
+    const std::string pattern = (dir / "shot.####.exr").string();
+    const CommandResult r = cli({"extract", pattern, "-s", "obj*", "-o", (dir / "m.####.exr").string()});
+    EXPECT_EQ(r.exit_code, 1);
+    EXPECT_TRUE(fs::exists(dir / "m.1001.exr"));
+    EXPECT_TRUE(fs::exists(dir / "m.1002.exr"));
+    EXPECT_TRUE(fs::exists(dir / "m.1004.exr"));
+    EXPECT_FALSE(fs::exists(dir / "m.1003.exr"));
+    const std::string broken = (dir / "shot.1003.exr").string();
+    EXPECT_EQ(r.err, "cryptomatte: error: " + broken + ": not an OpenEXR file\n" +
+                         "cryptomatte: error: 1 of 4 frames failed:\n  frame 1003: " + broken +
+                         ": not an OpenEXR file\n");
+    EXPECT_EQ(r.err.find('\r'), std::string::npos);  // no progress bar off a terminal
+    // Wildcards re-evaluated per frame: obj* is obj1001 on frame 1001, obj1004 on 1004.
+    EXPECT_DOUBLE_EQ(channel_sum(dir / "m.1004.exr", "A"), 24.0);
+
+    const CommandResult names = cli({"names", pattern, "obj*", "--frames", "1001-1002", "--json"});
+    const json j = json::parse(names.out);
+    EXPECT_EQ(j["files"][0]["frame"], 1001);
+    EXPECT_EQ(j["files"][0]["names"][0]["name"], "obj1001");
+    EXPECT_EQ(j["files"][1]["names"][0]["name"], "obj1002");
+
+    const CommandResult fast = cli({"info", pattern, "--fail-fast", "--parallel-frames", "1"});
+    EXPECT_EQ(fast.exit_code, 1);
+    EXPECT_NE(fast.err.find("1 of 4 frames failed, 1 not run (fail-fast):"), std::string::npos) << fast.err;
+}
+
+TEST(CliSequence, LintSeesRankCountChanges) {
+    TempDir dir;
+    write_sequence(dir, {1, 2});
+    write_sequence(dir, {3}, 4);
+    const CommandResult r = cli({"lint", (dir / "shot.#.exr").string(), "--json"});
+    EXPECT_EQ(r.exit_code, 3) << r.out;
+    const json j = json::parse(r.out);
+    ASSERT_EQ(j["sequence"].size(), 1u);
+    EXPECT_EQ(j["sequence"][0]["code"], "rank-count-changes");
+    EXPECT_EQ(j["sequence"][0]["message"], "6 ranks on frame 1 but 4 on frame 3");
+}
