@@ -217,3 +217,23 @@ TEST(Cli, ExtractWarnsAboutUnknownNamesButSucceeds) {
                          ": special_chars: nope* matches no name in the manifest\n");
     EXPECT_DOUBLE_EQ(image_sum(dir / "m.exr"), 0.0);
 }
+
+// docs/cli.md is the reference: every command and every long option that --help shows
+// must be documented there.
+TEST(Cli, HelpAndDocsAgree) {
+    std::ifstream in(fs::path(CRYPTOMATTE_SOURCE_DIR) / "docs/cli.md");
+    const std::string docs((std::istreambuf_iterator<char>(in)), {});
+    for (const char* command : {"info", "names", "pick", "extract", "decrypt", "preview", "lint", "key", "encrypt"}) {
+        EXPECT_NE(docs.find(std::string("## `cryptomatte ") + command), std::string::npos) << command;
+        const CommandResult help = cli({command, "--help"});
+        ASSERT_EQ(help.exit_code, 0) << command;
+        for (std::size_t at = help.out.find("--"); at != std::string::npos; at = help.out.find("--", at + 2)) {
+            std::size_t end = at + 2;
+            while (end < help.out.size() && (std::isalnum(static_cast<unsigned char>(help.out[end])) || help.out[end] == '-'))
+                ++end;
+            const std::string option = help.out.substr(at, end - at);
+            if (option == "--" || option == "--help") continue;
+            EXPECT_NE(docs.find(option), std::string::npos) << command << " " << option << " is not in docs/cli.md";
+        }
+    }
+}
