@@ -353,3 +353,17 @@ TEST(File, RanksInMemoryGiveTheSameMattes) {
     const Box region{12, 5, 13, 6};
     EXPECT_EQ(read_ranks(file, t, &region).plane_size(), 4u);
 }
+
+TEST(File, OpenFromMemoryReadsHeadersAndPixels) {
+    TempDir dir;
+    write_exr(dir / "s.exr", standard());
+    std::ifstream in(dir / "s.exr", std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), {});
+    const auto file = CryptomatteFile::open_memory(bytes, "memory.exr");
+    EXPECT_EQ(file.type("").rank_count(), 6u);
+    EXPECT_DOUBLE_EQ(matte_sum(file, "CryptoObject", {kB}), 25.0);
+    EXPECT_EQ(pick(file, file.type(""), 5, 0).ranks[0].id, kB);
+    EXPECT_EQ(error_text([] { CryptomatteFile::open_memory("nope", "m.exr"); }), "m.exr: not an OpenEXR file");
+    const std::string cut = error_text([&] { CryptomatteFile::open_memory(bytes.substr(0, 100), "m.exr"); });
+    EXPECT_EQ(cut.rfind("m.exr: cannot read EXR header: ", 0), 0u) << cut;
+}

@@ -3,16 +3,53 @@
 
 #include <cryptomatte/error.h>
 
+#include <ImfIO.h>
 #include <ImfMultiPartInputFile.h>
 
 #include <filesystem>
 #include <memory>
+#include <string>
+
+namespace cryptomatte {
+class CryptomatteFile;
+}
 
 namespace cryptomatte::detail {
 
+// An EXR held in memory, read through OpenEXR's stream interface (fuzzing, Python bytes).
+class MemoryStream final : public Imf::IStream {
+public:
+    MemoryStream(std::shared_ptr<const std::string> bytes, const std::string& name);
+    bool isMemoryMapped() const override { return true; }
+    bool read(char c[], int n) override;
+    char* readMemoryMapped(int n) override;
+    uint64_t tellg() override { return position_; }
+    void seekg(uint64_t position) override { position_ = position; }
+
+private:
+    std::shared_ptr<const std::string> bytes_;
+    uint64_t position_ = 0;
+};
+
+// An opened EXR and, for in-memory files, the stream it reads from.
+class ExrInput {
+public:
+    Imf::MultiPartInputFile& operator*() const noexcept { return *file_; }
+    Imf::MultiPartInputFile* operator->() const noexcept { return file_.get(); }
+
+private:
+    friend ExrInput open_exr(const std::filesystem::path&);
+    friend ExrInput open_exr_memory(std::shared_ptr<const std::string>, const std::string&);
+    std::unique_ptr<MemoryStream> stream_;
+    std::unique_ptr<Imf::MultiPartInputFile> file_;
+};
+
 // Checks that `path` is a readable regular file with the EXR magic number, then opens
 // it. Throws Error naming the file otherwise.
-std::unique_ptr<Imf::MultiPartInputFile> open_exr(const std::filesystem::path& path);
+ExrInput open_exr(const std::filesystem::path& path);
+ExrInput open_exr_memory(std::shared_ptr<const std::string> bytes, const std::string& name);
+// The file's own bytes when it was opened from memory, else its path.
+ExrInput open_exr(const CryptomatteFile& file);
 
 // OpenEXR's decoder threads; 0 means all hardware threads.
 int resolve_thread_count(int requested) noexcept;

@@ -90,11 +90,25 @@ const char* to_string(ManifestSource source) noexcept {
 }
 
 CryptomatteFile CryptomatteFile::open(const std::filesystem::path& path, const OpenOptions& options) {
-    const std::string file = path.string();
-    auto exr = detail::open_exr(path);
-
     CryptomatteFile result;
     result.path_ = path;
+    result.read_headers(detail::open_exr(path), options);
+    return result;
+}
+
+CryptomatteFile CryptomatteFile::open_memory(std::string bytes, const std::filesystem::path& name,
+                                             const OpenOptions& options) {
+    CryptomatteFile result;
+    result.path_ = name;
+    result.memory_ = std::make_shared<const std::string>(std::move(bytes));
+    result.read_headers(detail::open_exr_memory(result.memory_, name.string()), options);
+    return result;
+}
+
+void CryptomatteFile::read_headers(const detail::ExrInput& exr, const OpenOptions& options) {
+    const std::filesystem::path& path = path_;
+    const std::string file = path.string();
+    CryptomatteFile& result = *this;
     result.part_count_ = exr->parts();
 
     std::vector<std::pair<std::string, std::string>> attributes;
@@ -177,7 +191,6 @@ CryptomatteFile CryptomatteFile::open(const std::filesystem::path& path, const O
 
     if (result.types_.empty())
         throw Error(file, {}, "no Cryptomatte metadata (cryptomatte/<key>/name) in any part");
-    return result;
 }
 
 const CryptomatteType& CryptomatteFile::type(std::string_view name) const {

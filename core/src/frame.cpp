@@ -24,7 +24,7 @@ bool is_cryptomatte_attribute(std::string_view name) {
 Box box_of(const Imath::Box2i& b) { return Box{b.min.x, b.min.y, b.max.x, b.max.y}; }
 
 FloatImage read_other_channels(const CryptomatteFile& file, int threads) {
-    auto exr = detail::open_exr(file.path());
+    auto exr = detail::open_exr(file);
     detail::use_exr_threads(detail::resolve_thread_count(threads));
 
     // Rank and preview channels of every type stay out of the image.

@@ -19,7 +19,36 @@
 
 namespace cryptomatte::detail {
 
-std::unique_ptr<Imf::MultiPartInputFile> open_exr(const std::filesystem::path& path) {
+namespace {
+
+void check_magic(const unsigned char* magic, std::size_t size, const std::string& name) {
+    if (size < 4 || magic[0] != 0x76 || magic[1] != 0x2f || magic[2] != 0x31 || magic[3] != 0x01)
+        throw Error(name, {}, "not an OpenEXR file");
+}
+
+}  // namespace
+
+MemoryStream::MemoryStream(std::shared_ptr<const std::string> bytes, const std::string& name)
+    : Imf::IStream(name.c_str()), bytes_(std::move(bytes)) {}
+
+bool MemoryStream::read(char c[], int n) {
+    if (n < 0 || position_ > bytes_->size() || static_cast<uint64_t>(n) > bytes_->size() - position_)
+        throw std::runtime_error("unexpected end of file");
+    std::memcpy(c, bytes_->data() + position_, static_cast<std::size_t>(n));
+    position_ += static_cast<uint64_t>(n);
+    return position_ < bytes_->size();
+}
+
+char* MemoryStream::readMemoryMapped(int n) {
+    if (n < 0 || position_ > bytes_->size() || static_cast<uint64_t>(n) > bytes_->size() - position_)
+        throw std::runtime_error("unexpected end of file");
+    // OpenEXR's interface is not const-correct; it only reads through this pointer.
+    char* at = const_cast<char*>(bytes_->data()) + position_;
+    position_ += static_cast<uint64_t>(n);
+    return at;
+}
+
+ExrInput open_exr(const std::filesystem::path& path) {
     const std::string name = path.string();
     std::error_code ec;
     const auto status = std::filesystem::status(path, ec);
@@ -31,16 +60,31 @@ std::unique_ptr<Imf::MultiPartInputFile> open_exr(const std::filesystem::path& p
     if (!in) throw Error(name, {}, fmt::format("cannot open: {}", std::strerror(errno)));
     unsigned char magic[4] = {};
     in.read(reinterpret_cast<char*>(magic), 4);
-    if (in.gcount() != 4 || magic[0] != 0x76 || magic[1] != 0x2f || magic[2] != 0x31 ||
-        magic[3] != 0x01)
-        throw Error(name, {}, "not an OpenEXR file");
+    check_magic(magic, static_cast<std::size_t>(in.gcount()), name);
 
+    ExrInput input;
     try {
-        return std::make_unique<Imf::MultiPartInputFile>(name.c_str(),
-                                                         Imf::globalThreadCount());
+        input.file_ = std::make_unique<Imf::MultiPartInputFile>(name.c_str(), Imf::globalThreadCount());
     } catch (const std::exception& e) {
         throw Error(name, {}, fmt::format("cannot read EXR header: {}", e.what()));
     }
+    return input;
+}
+
+ExrInput open_exr_memory(std::shared_ptr<const std::string> bytes, const std::string& name) {
+    check_magic(reinterpret_cast<const unsigned char*>(bytes->data()), bytes->size(), name);
+    ExrInput input;
+    input.stream_ = std::make_unique<MemoryStream>(std::move(bytes), name);
+    try {
+        input.file_ = std::make_unique<Imf::MultiPartInputFile>(*input.stream_, Imf::globalThreadCount());
+    } catch (const std::exception& e) {
+        throw Error(name, {}, fmt::format("cannot read EXR header: {}", e.what()));
+    }
+    return input;
+}
+
+ExrInput open_exr(const CryptomatteFile& file) {
+    return file.memory() ? open_exr_memory(file.memory(), file.path().string()) : open_exr(file.path());
 }
 
 int resolve_thread_count(int requested) noexcept {
@@ -53,7 +97,7 @@ void use_exr_threads(int threads) {
 }
 
 RankReader::RankReader(const CryptomatteFile& file, const CryptomatteType& type)
-    : file_(file), type_(type), exr_(open_exr(file.path())), window_(type.data_window),
+    : file_(file), type_(type), exr_(open_exr(file)), window_(type.data_window),
       ranks_(type.rank_count()) {
     // Lines per chunk: 16 for ZIP, 32 for PIZ/B44, 256 for DWAB; 64 keeps most whole.
     const auto& header = exr_->header(type.layout.ranks.at(0).id.part);

@@ -4,6 +4,8 @@
 
 #include <cryptomatte/file.h>
 
+#include "exr_access.h"
+
 #include <ImfMultiPartInputFile.h>
 
 #include <algorithm>
@@ -56,7 +58,7 @@ private:
 
     const CryptomatteFile& file_;
     const CryptomatteType& type_;
-    std::unique_ptr<Imf::MultiPartInputFile> exr_;
+    ExrInput exr_;
     Box window_;
     std::size_t ranks_ = 0;
     int block_rows_ = 64;

@@ -51,13 +51,24 @@ struct CryptomatteType {
     bool usable() const noexcept { return problem.empty(); }
 };
 
+namespace detail {
+class ExrInput;
+}
+
 class CryptomatteFile {
 public:
     // Throws Error naming the file when it is missing, not a file, not an EXR, or has
     // no Cryptomatte metadata.
     static CryptomatteFile open(const std::filesystem::path& path, const OpenOptions& options = {});
 
+    // The same from bytes in memory; `name` stands for the file in messages and anchors
+    // sidecar manifests. Pixels are read from the bytes too.
+    static CryptomatteFile open_memory(std::string bytes, const std::filesystem::path& name,
+                                       const OpenOptions& options = {});
+
     const std::filesystem::path& path() const noexcept { return path_; }
+    // The bytes of a file opened with open_memory(), else null.
+    const std::shared_ptr<const std::string>& memory() const noexcept { return memory_; }
     const std::vector<CryptomatteType>& types() const noexcept { return types_; }
     int part_count() const noexcept { return part_count_; }
     const Warnings& warnings() const noexcept { return warnings_; }  // file-level
@@ -67,7 +78,10 @@ public:
     const CryptomatteType& type(std::string_view name) const;
 
 private:
+    void read_headers(const detail::ExrInput& exr, const OpenOptions& options);
+
     std::filesystem::path path_;
+    std::shared_ptr<const std::string> memory_;
     std::vector<CryptomatteType> types_;
     int part_count_ = 0;
     Warnings warnings_;

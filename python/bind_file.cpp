@@ -1,0 +1,353 @@
+// An opened Cryptomatte EXR, its types, mattes as numpy arrays, picking, and ranks in memory
+// (cryptomatte/file.h, matte.h, pick.h, rank_image.h, preview.h).
+#include "bindings.h"
+
+#include <cryptomatte/file.h>
+#include <cryptomatte/matte.h>
+#include <cryptomatte/pick.h>
+#include <cryptomatte/preview.h>
+#include <cryptomatte/rank_image.h>
+
+#include <pybind11/stl/filesystem.h>
+
+#include <vector>
+
+namespace cryptomatte::python {
+
+namespace {
+
+std::vector<std::string> warning_texts(const Warnings& warnings) {
+    std::vector<std::string> out;
+    for (const Warning& w : warnings) out.push_back(w.message);
+    return out;
+}
+
+// The IDs a matte list selects in `type`, with the CLI's context on errors and warnings.
+IdSet resolve_for(const CryptomatteFile& file, const CryptomatteType& type, py::handle matte_list) {
+    MatteList list;
+    try {
+        list = matte_list_from_py(matte_list);
+    } catch (const Error& e) {
+        throw e.with_context(file.path().string(), type.name());
+    }
+    Warnings warnings;
+    IdSet ids = list.resolve(type.manifest.get(), &warnings);
+    for (Warning& w : warnings) {
+        w.file = file.path().string();
+        w.layer = type.name();
+    }
+    issue_warnings(warnings);
+    return ids;
+}
+
+MatteOptions matte_options(bool clamp, int threads, const std::optional<BoxTuple>& region) {
+    MatteOptions options;
+    options.region = to_box(region);
+    options.clamp = clamp;
+    options.threads = threads;
+    return options;
+}
+
+// A float32 view of `count` planes of the rank image owned by `owner`.
+py::array rank_planes(py::object owner, std::size_t first, std::size_t count) {
+    const auto& ranks = owner.cast<const RankImage&>();
+    const py::ssize_t h = ranks.window.empty() ? 0 : ranks.window.height();
+    const py::ssize_t w = ranks.window.empty() ? 0 : ranks.window.width();
+    const py::ssize_t f = sizeof(float);
+    float* data = const_cast<float*>(ranks.planes.data()) + first * ranks.plane_size();
+    if (count == 1) return py::array_t<float>({h, w}, {w * f, f}, data, owner);
+    return py::array_t<float>({static_cast<py::ssize_t>(count), h, w}, {h * w * f, w * f, f}, data, owner);
+}
+
+std::size_t checked_rank(const RankImage& ranks, std::size_t r) {
+    if (r >= ranks.rank_count)
+        throw py::index_error("rank " + std::to_string(r) + " out of range: the image holds " +
+                              std::to_string(ranks.rank_count) + " ranks");
+    return r;
+}
+
+void check_pixel(const RankImage& ranks, int x, int y) {
+    if (!ranks.window.contains(x, y))
+        throw py::index_error("pixel (" + std::to_string(x) + ", " + std::to_string(y) +
+                              ") is outside the ranks' window");
+}
+
+PreviewMode preview_mode(const std::string& mode) {
+    if (mode == "colors") return PreviewMode::Colors;
+    if (mode == "edges") return PreviewMode::Edges;
+    throw py::value_error("preview mode '" + mode + "' is not one of: colors, edges");
+}
+
+const char* kRegionDoc =
+    " `region` is (xmin, ymin, xmax, ymax) in display coordinates (default: the display "
+    "window); pixels outside the data window are 0. threads=0 uses every core.";
+
+}  // namespace
+
+void bind_file(py::module_& m) {
+    py::class_<CryptomatteType>(m, "Type",
+                                "One Cryptomatte type (layer) of a file: its metadata, rank "
+                                "channels, windows and manifest.")
+        .def_property_readonly("name", &CryptomatteType::name)
+        .def_property_readonly("key", [](const CryptomatteType& t) { return t.metadata.key; },
+                               "The metadata key, e.g. '2ae4678' in cryptomatte/2ae4678/name.")
+        .def_property_readonly("hash", [](const CryptomatteType& t) { return t.metadata.hash; })
+        .def_property_readonly("conversion", [](const CryptomatteType& t) { return t.metadata.conversion; })
+        .def_property_readonly("rank_count", &CryptomatteType::rank_count)
+        .def_property_readonly("layers", [](const CryptomatteType& t) { return t.layout.layers; },
+                               "The rank layers as found, e.g. ['CryptoObject00', 'CryptoObject01'].")
+        .def_property_readonly(
+            "rank_channels",
+            [](const CryptomatteType& t) {
+                py::list out;
+                for (const Rank& r : t.layout.ranks) out.append(py::make_tuple(r.id.name, r.coverage.name));
+                return out;
+            },
+            "(ID channel, coverage channel) of each rank, rank 0 first.")
+        .def_property_readonly("has_half_ranks", [](const CryptomatteType& t) { return t.layout.has_half_ranks; })
+        .def_property_readonly("compression", [](const CryptomatteType& t) { return t.compression; })
+        .def_property_readonly("data_window", [](const CryptomatteType& t) { return to_tuple(t.data_window); },
+                               "(xmin, ymin, xmax, ymax), inclusive.")
+        .def_property_readonly("display_window",
+                               [](const CryptomatteType& t) { return to_tuple(t.display_window); },
+                               "(xmin, ymin, xmax, ymax), inclusive.")
+        .def_property_readonly(
+            "manifest", [](const CryptomatteType& t) { return t.manifest.get(); }, py::return_value_policy::reference_internal,
+            "The Manifest (empty when there is none).")
+        .def_property_readonly("manifest_source",
+                               [](const CryptomatteType& t) { return std::string(to_string(t.manifest_source)); },
+                               "'embedded', 'sidecar' or 'none'.")
+        .def_property_readonly(
+            "sidecar_path",
+            [](const CryptomatteType& t) -> std::optional<std::string> {
+                if (t.manifest_source != ManifestSource::Sidecar) return std::nullopt;
+                return t.sidecar_path.string();
+            },
+            "The resolved sidecar manifest path, or None.")
+        .def_property_readonly("usable", &CryptomatteType::usable)
+        .def_property_readonly("problem", [](const CryptomatteType& t) { return t.problem; },
+                               "Why the type cannot be decoded; '' when it can.")
+        .def_property_readonly("warnings", [](const CryptomatteType& t) { return warning_texts(t.warnings); },
+                               "Warnings about this type (repaired manifest, ...), as text.")
+        .def("__repr__", [](const CryptomatteType& t) {
+            return "<cryptomatte.Type '" + t.name() + "': " + std::to_string(t.rank_count()) + " ranks, " +
+                   std::to_string(t.manifest->size()) + " names>";
+        });
+
+    py::class_<RankImage>(m, "RankImage",
+                          "The ranks of one type in memory, for keying the same pixels many "
+                          "times. ids(r) and coverages(r) are float32 views (h, w) over "
+                          "`window` (the data window), rank 0 first.")
+        .def_property_readonly("window", [](const RankImage& r) { return to_tuple(r.window); },
+                               "The pixels held: (xmin, ymin, xmax, ymax), display coordinates.")
+        .def_property_readonly("display_window", [](const RankImage& r) { return to_tuple(r.display_window); })
+        .def_property_readonly("rank_count", [](const RankImage& r) { return r.rank_count; })
+        .def(
+            "ids",
+            [](py::object self, std::size_t r) {
+                return rank_planes(self, 2 * checked_rank(self.cast<const RankImage&>(), r), 1);
+            },
+            py::arg("rank"), "The float IDs of one rank, a (h, w) view.")
+        .def(
+            "coverages",
+            [](py::object self, std::size_t r) {
+                return rank_planes(self, 2 * checked_rank(self.cast<const RankImage&>(), r) + 1, 1);
+            },
+            py::arg("rank"), "The coverages of one rank, a (h, w) view.")
+        .def_property_readonly(
+            "planes",
+            [](py::object self) {
+                return rank_planes(self, 0, 2 * self.cast<const RankImage&>().rank_count);
+            },
+            "Every plane, (2 * rank_count, h, w): ID of rank r in plane 2r, coverage in 2r + 1.")
+        .def(
+            "id_at",
+            [](const RankImage& ranks, int x, int y, std::size_t r) {
+                check_pixel(ranks, x, y);
+                return id_to_float(ranks.id_at(x, y, checked_rank(ranks, r)));
+            },
+            py::arg("x"), py::arg("y"), py::arg("rank"), "The float ID of rank r at (x, y), display coordinates.")
+        .def(
+            "coverage_at",
+            [](const RankImage& ranks, int x, int y, std::size_t r) {
+                check_pixel(ranks, x, y);
+                return ranks.coverage_at(x, y, checked_rank(ranks, r));
+            },
+            py::arg("x"), py::arg("y"), py::arg("rank"))
+        .def(
+            "matte",
+            [](const RankImage& ranks, py::object ids, bool clamp, int threads, std::optional<BoxTuple> region) {
+                const std::vector<IdSet> sets{id_set_from_py(ids)};
+                const MatteOptions options = matte_options(clamp, threads, region);
+                FloatImage image;
+                {
+                    py::gil_scoped_release release;
+                    image = compute_mattes(ranks, sets, options);
+                }
+                return image_to_array(std::move(image), true);
+            },
+            py::arg("ids"), py::arg("clamp") = false, py::arg("threads") = 0, py::arg("region") = py::none(),
+            (std::string("The matte of a set of IDs (hex strings, floats or bits, e.g. from "
+                         "MatteList.resolve), float32 (h, w).") + kRegionDoc)
+                .c_str())
+        .def(
+            "mattes",
+            [](const RankImage& ranks, py::iterable id_sets, bool clamp, int threads, std::optional<BoxTuple> region) {
+                std::vector<IdSet> sets;
+                for (py::handle s : id_sets) sets.push_back(id_set_from_py(s));
+                const MatteOptions options = matte_options(clamp, threads, region);
+                FloatImage image;
+                {
+                    py::gil_scoped_release release;
+                    image = compute_mattes(ranks, sets, options);
+                }
+                return image_to_array(std::move(image), false);
+            },
+            py::arg("id_sets"), py::arg("clamp") = false, py::arg("threads") = 0, py::arg("region") = py::none(),
+            (std::string("One matte per set of IDs in one pass, float32 (n, h, w).") + kRegionDoc).c_str())
+        .def(
+            "preview",
+            [](const RankImage& ranks, const std::string& mode, py::object highlight, std::optional<BoxTuple> region,
+               int threads) {
+                const PreviewMode preview = preview_mode(mode);
+                std::optional<IdSet> selected;
+                if (!highlight.is_none()) selected = id_set_from_py(highlight);
+                const std::optional<Box> box = to_box(region);
+                FloatImage image;
+                {
+                    py::gil_scoped_release release;
+                    image = compute_preview(ranks, preview, selected ? &*selected : nullptr, box, threads);
+                }
+                return image_to_array(std::move(image), false);
+            },
+            py::arg("mode") = "colors", py::arg("highlight") = py::none(), py::arg("region") = py::none(),
+            py::arg("threads") = 0,
+            "The keyable colour image in the Nuke palette, float32 (3, h, w) for R, G, B; mode "
+            "'colors' or 'edges'; `highlight` IDs show yellow.")
+        .def("__repr__", [](const RankImage& r) {
+            return "<cryptomatte.RankImage: " + std::to_string(r.rank_count) + " ranks, " +
+                   std::to_string(r.window.empty() ? 0 : r.window.width()) + "x" +
+                   std::to_string(r.window.empty() ? 0 : r.window.height()) + ">";
+        });
+
+    auto open_file = [](const std::filesystem::path& path, bool allow_half, bool load_manifests) {
+        OpenOptions options;
+        options.allow_half_ranks = allow_half;
+        options.load_manifests = load_manifests;
+        py::gil_scoped_release release;
+        return CryptomatteFile::open(path, options);
+    };
+    const char* open_doc =
+        "Opens a Cryptomatte EXR: reads the headers and manifests of every type in every part; "
+        "pixels are read on demand. allow_half decodes half-float ranks anyway (IDs may not "
+        "match); load_manifests=False ignores manifests (names are hashed). Raises "
+        "cryptomatte.Error('<path>: no such file') and the like.";
+
+    py::class_<CryptomatteFile>(m, "File", "An opened Cryptomatte EXR. Create with cryptomatte.open(path).")
+        .def_static("open", open_file, py::arg("path"), py::arg("allow_half") = false,
+                    py::arg("load_manifests") = true, open_doc)
+        .def_property_readonly("path", [](const CryptomatteFile& f) { return f.path().string(); })
+        .def_property_readonly("part_count", &CryptomatteFile::part_count)
+        .def_property_readonly("warnings", [](const CryptomatteFile& f) { return warning_texts(f.warnings()); },
+                               "File-level warnings, as text.")
+        .def_property_readonly(
+            "types",
+            [](py::object self) {
+                py::list out;
+                for (const CryptomatteType& t : self.cast<const CryptomatteFile&>().types())
+                    out.append(py::cast(&t, py::return_value_policy::reference_internal, self));
+                return out;
+            },
+            "Every Cryptomatte type, in key order, usable or not.")
+        .def(
+            "type", [](const CryptomatteFile& f, const std::string& name) -> const CryptomatteType& { return f.type(name); },
+            py::arg("name") = "", py::return_value_policy::reference_internal,
+            "The type named `name`, or the only type when `name` is ''. Raises cryptomatte.Error "
+            "listing the types otherwise, or with the type's problem when it is unusable.")
+        .def(
+            "matte",
+            [](const CryptomatteFile& f, const std::string& layer, py::object matte_list, bool clamp, int threads,
+               std::optional<BoxTuple> region) {
+                const CryptomatteType& type = f.type(layer);
+                const IdSet ids = resolve_for(f, type, matte_list);
+                const MatteOptions options = matte_options(clamp, threads, region);
+                FloatImage image;
+                {
+                    py::gil_scoped_release release;
+                    image = compute_matte(f, type, ids, options);
+                }
+                return image_to_array(std::move(image), true);
+            },
+            py::arg("layer"), py::arg("matte_list"), py::arg("clamp") = false, py::arg("threads") = 0,
+            py::arg("region") = py::none(),
+            (std::string("The matte of a selection, float32 (height, width) over the display window, "
+                         "top row first. `layer` is the type ('' when there is one), `matte_list` "
+                         "matte-list text, a MatteList or entries. Only the type's rank channels are "
+                         "decoded, streamed on every core.") + kRegionDoc)
+                .c_str())
+        .def(
+            "mattes",
+            [](const CryptomatteFile& f, const std::string& layer, py::iterable matte_lists, bool clamp, int threads,
+               std::optional<BoxTuple> region) {
+                const CryptomatteType& type = f.type(layer);
+                std::vector<IdSet> sets;
+                for (py::handle list : matte_lists) sets.push_back(resolve_for(f, type, list));
+                const MatteOptions options = matte_options(clamp, threads, region);
+                FloatImage image;
+                {
+                    py::gil_scoped_release release;
+                    image = compute_mattes(f, type, sets, options);
+                }
+                return image_to_array(std::move(image), false);
+            },
+            py::arg("layer"), py::arg("matte_lists"), py::arg("clamp") = false, py::arg("threads") = 0,
+            py::arg("region") = py::none(),
+            (std::string("One matte per matte list, computed in a single pass: float32 (n, height, "
+                         "width).") + kRegionDoc)
+                .c_str())
+        .def(
+            "pick",
+            [](const CryptomatteFile& f, const std::string& layer, int x, int y, bool nuke) {
+                const CryptomatteType& type = f.type(layer);
+                if (nuke) y = nuke_to_display_y(type.display_window, y);
+                PickResult result;
+                {
+                    py::gil_scoped_release release;
+                    result = pick(f, type, x, y);
+                }
+                py::list out;
+                for (const RankSample& s : result.ranks) {
+                    py::dict d;
+                    d["rank"] = s.rank;
+                    d["id"] = id_to_float(s.id);
+                    d["hex"] = id_to_hex(s.id);
+                    d["coverage"] = s.coverage;
+                    d["names"] = s.names;
+                    out.append(d);
+                }
+                return out;
+            },
+            py::arg("layer"), py::arg("x"), py::arg("y"), py::arg("nuke") = false,
+            "Every rank at one pixel, reading one row: a list of dicts {rank, id (float), hex, "
+            "coverage, names}, empty outside the data window. (x, y) are display coordinates, y "
+            "down; with nuke=True y counts from the bottom, as in Nuke.")
+        .def(
+            "ranks",
+            [](const CryptomatteFile& f, const std::string& layer, std::optional<BoxTuple> region, int threads) {
+                const CryptomatteType& type = f.type(layer);
+                const std::optional<Box> box = to_box(region);
+                py::gil_scoped_release release;
+                return read_ranks(f, type, box ? &*box : nullptr, threads);
+            },
+            py::arg("layer") = "", py::arg("region") = py::none(), py::arg("threads") = 0,
+            "Decodes the type's ranks over its data window (or `region`, clipped to it) into a "
+            "RankImage.")
+        .def("__repr__", [](const CryptomatteFile& f) {
+            return "<cryptomatte.File '" + f.path().string() + "': " + std::to_string(f.types().size()) + " types>";
+        });
+
+    m.def("open", open_file, py::arg("path"), py::arg("allow_half") = false, py::arg("load_manifests") = true,
+          open_doc);
+}
+
+}  // namespace cryptomatte::python

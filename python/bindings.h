@@ -1,0 +1,61 @@
+// Shared pieces of the `cryptomatte` Python module: one bind_* function per concept, and the
+// conversions every concept needs (boxes, IDs, numpy arrays, warnings). The module is a
+// thin host over cryptomatte::core: it converts arguments and results, and computes nothing
+// core already does.
+#pragma once
+
+#include <cryptomatte/error.h>
+#include <cryptomatte/id.h>
+#include <cryptomatte/id_set.h>
+#include <cryptomatte/image.h>
+#include <cryptomatte/matte_list.h>
+
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <optional>
+#include <string>
+#include <tuple>
+
+namespace cryptomatte::python {
+
+namespace py = pybind11;
+
+void bind_errors(py::module_& m);
+void bind_ids(py::module_& m);
+void bind_selection(py::module_& m);  // Manifest, MatteList, wildcards
+void bind_file(py::module_& m);       // File, Type, RankImage, matte, pick
+void bind_frame(py::module_& m);      // Frame, Layer, load_frame, write_frame
+void bind_nodes(py::module_& m);      // Parameters, Node and the four nodes
+
+// (xmin, ymin, xmax, ymax), inclusive, display coordinates, y down.
+using BoxTuple = std::tuple<int, int, int, int>;
+BoxTuple to_tuple(const Box& box);
+Box to_box(const BoxTuple& t);
+std::optional<Box> to_box(const std::optional<BoxTuple>& t);
+
+// Issues each warning as a cryptomatte.CryptomatteWarning (a UserWarning) with its
+// "FILE: LAYER: message" text. Needs the GIL.
+void issue_warnings(const Warnings& warnings);
+
+// One ID from Python: an 8-digit hex string (as manifests store it), a float (as pixels
+// store it) or an int (the 32 bits). Raises ValueError/TypeError otherwise.
+Id id_from_py(py::handle value);
+IdSet id_set_from_py(py::handle iterable);
+
+// A MatteList from a str (parsed) or a MatteList object.
+MatteList matte_list_from_py(py::handle value);
+// The entry tuple (kind, text, exclude), a cryptomatte.MatteEntry named tuple.
+py::object entry_to_py(const MatteEntry& entry);
+MatteEntry entry_from_py(py::handle value);
+
+// The image's planes as a float32 array: (channels, h, w), or (h, w) when `squeeze` and
+// there is one channel. Takes the pixels over without copying; the array owns them.
+py::array image_to_array(FloatImage&& image, bool squeeze);
+
+// A C-contiguous float32 2-D array (converting other dtypes and layouts).
+using FloatArray = py::array_t<float, py::array::c_style | py::array::forcecast>;
+FloatArray as_float_2d(py::handle value, const char* what);
+
+}  // namespace cryptomatte::python
