@@ -125,6 +125,17 @@ void extract_frame(const ExtractOptions& o, bool decrypt, FrameContext& context,
         sets.push_back(c.ids);
         names.push_back(c.channel);
     }
+    const bool exr = output.extension() == ".exr" || output.extension() == ".EXR";
+    if (!split && exr) {
+        // Hundreds of full-size channels need not fit in memory: stream them to the file.
+        FloatImage metadata;
+        metadata.metadata["cryptomatteMatte/source"] = source;
+        record_decrypt_metadata(metadata, type.name(), channels);
+        ExrStreamWriter writer(output, type.display_window, type.display_window, names, metadata.metadata, write);
+        stream_mattes(file, type, sets, matte_options, names, [&](const FloatImage& block) { writer.write(block); });
+        writer.commit();
+        return;
+    }
     FloatImage mattes = compute_mattes(file, type, sets, matte_options, names);
     if (!split) {
         mattes.metadata["cryptomatteMatte/source"] = source;

@@ -213,4 +213,75 @@ void write_image(const fs::path& path, const FloatImage& image, const WriteOptio
     }
 }
 
+struct ExrStreamWriter::State {
+    fs::path target;
+    fs::path temporary;
+    std::vector<std::string> channels;
+    Box window;
+    std::unique_ptr<Imf::OutputFile> out;
+    int next_row = 0;
+    bool committed = false;
+};
+
+ExrStreamWriter::ExrStreamWriter(const fs::path& path, const Box& window, const Box& display,
+                                 std::vector<std::string> channels,
+                                 const std::map<std::string, std::string>& metadata,
+                                 const WriteOptions& options)
+    : state_(std::make_unique<State>()) {
+    check_output_path(path, options);
+    state_->target = path;
+    state_->temporary = detail::temporary_sibling(path);
+    state_->channels = std::move(channels);
+    state_->window = window;
+    state_->next_row = window.ymin;
+    Imf::Header header(Imath::Box2i({display.xmin, display.ymin}, {display.xmax, display.ymax}),
+                       Imath::Box2i({window.xmin, window.ymin}, {window.xmax, window.ymax}));
+    header.compression() = Imf::ZIP_COMPRESSION;
+    for (const auto& [key, value] : metadata) header.insert(key, Imf::StringAttribute(value));
+    for (const std::string& c : state_->channels) header.channels().insert(c, Imf::Channel(Imf::FLOAT));
+    try {
+        state_->out = std::make_unique<Imf::OutputFile>(state_->temporary.c_str(), header);
+    } catch (const std::exception& e) {
+        throw Error(path.string(), {}, fmt::format("cannot write: {}", e.what()));
+    }
+}
+
+ExrStreamWriter::~ExrStreamWriter() {
+    if (state_->committed) return;
+    state_->out.reset();
+    std::error_code ec;
+    fs::remove(state_->temporary, ec);
+}
+
+void ExrStreamWriter::write(const FloatImage& block) {
+    State& s = *state_;
+    if (block.window.ymin != s.next_row || block.window.xmin != s.window.xmin ||
+        block.window.xmax != s.window.xmax || block.channels != s.channels)
+        throw Error(s.target.string(), {}, "rows given out of order or with other channels");
+    Imf::FrameBuffer frame_buffer;
+    for (std::size_t c = 0; c < s.channels.size(); ++c)
+        frame_buffer.insert(s.channels[c],
+                            Imf::Slice::Make(Imf::FLOAT, block.plane(c), Imath::V2i(block.window.xmin, block.window.ymin),
+                                             block.window.width(), block.window.height(), sizeof(float),
+                                             sizeof(float) * static_cast<std::size_t>(block.window.width())));
+    try {
+        s.out->setFrameBuffer(frame_buffer);
+        s.out->writePixels(block.window.height());
+    } catch (const std::exception& e) {
+        throw Error(s.target.string(), {}, fmt::format("cannot write: {}", e.what()));
+    }
+    s.next_row = block.window.ymax + 1;
+}
+
+void ExrStreamWriter::commit() {
+    State& s = *state_;
+    if (s.next_row != s.window.ymax + 1)
+        throw Error(s.target.string(), {}, fmt::format("only rows up to {} were written", s.next_row - 1));
+    s.out.reset();  // closes the file
+    std::error_code ec;
+    fs::rename(s.temporary, s.target, ec);
+    if (ec) throw Error(s.target.string(), {}, fmt::format("cannot write: {}", ec.message()));
+    s.committed = true;
+}
+
 }  // namespace cryptomatte

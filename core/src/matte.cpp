@@ -7,6 +7,8 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <atomic>
+#include <span>
 #include <unordered_map>
 
 namespace cryptomatte {
@@ -46,9 +48,10 @@ private:
     std::vector<std::uint32_t> flat_;
 };
 
-// Adds the coverage of selected IDs in one row segment of one rank to the output planes.
+// Adds the coverage of selected IDs in one row segment of one rank to the output planes;
+// marks the planes it touched in `dirty` when given.
 void accumulate(const ChannelLookup& lookup, const float* ids, const float* coverage, int count,
-                FloatImage& image, std::size_t out) {
+                FloatImage& image, std::size_t out, std::vector<unsigned char>* dirty = nullptr) {
     // Neighbouring pixels mostly share IDs: remember the last lookup.
     Id last_id = 0;
     ChannelLookup::Span last = lookup.find(0);
@@ -57,6 +60,10 @@ void accumulate(const ChannelLookup& lookup, const float* ids, const float* cove
         if (id != last_id) {
             last_id = id;
             last = lookup.find(id);
+            if (dirty)
+                for (std::uint32_t k = 0; k < last.count; ++k)
+                    std::atomic_ref<unsigned char>((*dirty)[lookup.channels()[last.begin + k]])
+                        .store(1, std::memory_order_relaxed);
         }
         for (std::uint32_t k = 0; k < last.count; ++k)
             image.plane(lookup.channels()[last.begin + k])[out + static_cast<std::size_t>(x)] += coverage[x];
@@ -86,33 +93,86 @@ void for_rows(int y0, int y1, int threads, Row&& row) {
 
 }  // namespace
 
-FloatImage compute_mattes(const CryptomatteFile& file, const CryptomatteType& type,
-                          const std::vector<IdSet>& sets, const MatteOptions& options,
-                          const std::vector<std::string>& names) {
+void stream_mattes(const CryptomatteFile& file, const CryptomatteType& type,
+                   const std::vector<IdSet>& sets, const MatteOptions& options,
+                   const std::vector<std::string>& names,
+                   const std::function<void(const FloatImage& block)>& consume) {
     if (!type.usable()) throw Error(file.path().string(), type.name(), type.problem);
     if (!names.empty() && names.size() != sets.size())
         throw Error(file.path().string(), type.name(),
                     fmt::format("{} channel names given for {} mattes", names.size(), sets.size()));
-
     const Box region = options.region.value_or(type.display_window);
-    FloatImage image = blank_mattes(region, type.display_window, sets.size(), names);
+    if (region.empty()) return;
     const Box active = region.intersect(type.data_window);
     const ChannelLookup lookup(sets);
-    if (active.empty() || lookup.empty()) return image;
-
     const int threads = detail::resolve_thread_count(options.threads);
+    constexpr int kBlockRows = 64;
+
+    // One block buffer for the whole pass. Only the planes the last block touched are
+    // cleared: with hundreds of mattes most planes of a block stay zero, and clearing them
+    // all would cost more than the decoding.
+    FloatImage block = blank_mattes({region.xmin, 0, region.xmax, kBlockRows - 1}, type.display_window,
+                                    sets.size(), names);
+    std::vector<unsigned char> dirty(sets.size(), 0);
+    const auto start_block = [&](int y0, int y1) {
+        const bool same_height = y1 - y0 == block.window.ymax - block.window.ymin;
+        block.window.ymin = y0;
+        block.window.ymax = y1;
+        if (!same_height) {  // the planes move: start clean
+            block.pixels.assign(block.plane_size() * sets.size(), 0.0f);
+            std::fill(dirty.begin(), dirty.end(), 0);
+            return;
+        }
+        for (std::size_t c = 0; c < dirty.size(); ++c)
+            if (dirty[c]) {
+                std::fill_n(block.plane(c), block.plane_size(), 0.0f);
+                dirty[c] = 0;
+            }
+    };
+    // Rows of the region above and below the data window (or all, when nothing is
+    // selected) are zeros: no need to decode anything for them.
+    const auto emit_zeros = [&](int y0, int y1) {
+        for (int y = y0; y <= y1; y += kBlockRows) {
+            start_block(y, std::min(y1, y + kBlockRows - 1));
+            consume(block);
+        }
+    };
+    if (active.empty() || lookup.empty()) {
+        emit_zeros(region.ymin, region.ymax);
+        return;
+    }
+    emit_zeros(region.ymin, active.ymin - 1);
+
     detail::use_exr_threads(threads);
     detail::RankReader reader(file, type);
     const int column = active.xmin - reader.xmin();
     reader.for_each_block(active.ymin, active.ymax, [&](int y0, int y1) {
+        start_block(y0, y1);
         for_rows(y0, y1, threads, [&](int y) {
-            const std::size_t out = image.index(active.xmin, y);
+            const std::size_t out = block.index(active.xmin, y);
             for (std::size_t r = 0; r < reader.rank_count(); ++r)
                 accumulate(lookup, reader.ids(r, y) + column, reader.coverages(r, y) + column,
-                           active.width(), image, out);
+                           active.width(), block, out, &dirty);
         });
+        if (options.clamp)
+            for (std::size_t c = 0; c < dirty.size(); ++c)
+                if (dirty[c])
+                    for (float& v : std::span(block.plane(c), block.plane_size())) v = std::clamp(v, 0.0f, 1.0f);
+        consume(block);
     });
-    finish(image, options);
+    emit_zeros(active.ymax + 1, region.ymax);
+}
+
+FloatImage compute_mattes(const CryptomatteFile& file, const CryptomatteType& type,
+                          const std::vector<IdSet>& sets, const MatteOptions& options,
+                          const std::vector<std::string>& names) {
+    if (!type.usable()) throw Error(file.path().string(), type.name(), type.problem);
+    const Box region = options.region.value_or(type.display_window);
+    FloatImage image = blank_mattes(region, type.display_window, sets.size(), names);
+    stream_mattes(file, type, sets, options, names, [&](const FloatImage& block) {
+        for (std::size_t c = 0; c < block.channels.size(); ++c)
+            std::copy_n(block.plane(c), block.plane_size(), image.plane(c) + image.index(region.xmin, block.window.ymin));
+    });
     return image;
 }
 

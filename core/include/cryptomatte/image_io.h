@@ -6,6 +6,9 @@
 #include <cryptomatte/image.h>
 
 #include <filesystem>
+#include <map>
+#include <memory>
+#include <string>
 #include <vector>
 
 namespace cryptomatte {
@@ -26,5 +29,26 @@ void check_output_path(const std::filesystem::path& path, const WriteOptions& op
 // The whole display window is written; pixels outside `image.window` are 0.
 void write_image(const std::filesystem::path& path, const FloatImage& image,
                  const WriteOptions& options = {});
+
+// A float EXR written block by block of rows, for images too large to hold: rows arrive
+// in order (as stream_mattes() gives them) and go straight to the file. The file appears
+// only on commit(); a writer destroyed without it leaves nothing behind.
+class ExrStreamWriter {
+public:
+    // `window` is the data window the blocks will cover; `channels` their names.
+    ExrStreamWriter(const std::filesystem::path& path, const Box& window, const Box& display_window,
+                    std::vector<std::string> channels,
+                    const std::map<std::string, std::string>& metadata, const WriteOptions& options = {});
+    ~ExrStreamWriter();
+    ExrStreamWriter(const ExrStreamWriter&) = delete;
+    ExrStreamWriter& operator=(const ExrStreamWriter&) = delete;
+
+    void write(const FloatImage& block);
+    void commit();
+
+private:
+    struct State;
+    std::unique_ptr<State> state_;
+};
 
 }  // namespace cryptomatte

@@ -6,6 +6,7 @@
 #include <cryptomatte/image.h>
 #include <cryptomatte/rank_image.h>
 
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -25,6 +26,14 @@ struct MatteOptions {
 FloatImage compute_mattes(const CryptomatteFile& file, const CryptomatteType& type,
                           const std::vector<IdSet>& sets, const MatteOptions& options = {},
                           const std::vector<std::string>& names = {});
+
+// The same, handed over block by block of rows (in order, covering the whole region,
+// rows outside the data window as zeros) instead of held whole: for outputs too large to
+// keep, such as every matte of a large file. The block is reused between calls.
+void stream_mattes(const CryptomatteFile& file, const CryptomatteType& type,
+                   const std::vector<IdSet>& sets, const MatteOptions& options,
+                   const std::vector<std::string>& names,
+                   const std::function<void(const FloatImage& block)>& consume);
 
 // The same over ranks already in memory.
 FloatImage compute_mattes(const RankImage& ranks, const std::vector<IdSet>& sets,

@@ -1,0 +1,61 @@
+// The floor for extraction: OpenEXR's own multithreaded reader decoding only the rank
+// channels of one type into float buffers, and nothing else. Every extraction figure in
+// docs/performance.md is a ratio to this, measured in the same run.
+//
+//   decode_floor FILE TYPE [--threads N] [--runs R]   prints the median seconds
+#include <ImfChannelList.h>
+#include <ImfFrameBuffer.h>
+#include <ImfHeader.h>
+#include <ImfInputFile.h>
+#include <ImfThreading.h>
+
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <regex>
+#include <vector>
+
+int main(int argc, char** argv) {
+    std::string path;
+    std::string type;
+    int threads = 2;
+    int runs = 5;
+    CLI::App app{"Decode only the rank channels of one Cryptomatte type with OpenEXR"};
+    app.add_option("FILE", path)->required();
+    app.add_option("TYPE", type)->required();
+    app.add_option("--threads", threads);
+    app.add_option("--runs", runs);
+    CLI11_PARSE(app, argc, argv);
+
+    Imf::setGlobalThreadCount(threads);
+    std::vector<double> seconds;
+    std::size_t channels = 0;
+    for (int run = 0; run < runs; ++run) {
+        const auto start = std::chrono::steady_clock::now();
+        Imf::InputFile file(path.c_str(), threads);
+        const Imath::Box2i dw = file.header().dataWindow();
+        const std::size_t width = static_cast<std::size_t>(dw.max.x - dw.min.x + 1);
+        const std::size_t height = static_cast<std::size_t>(dw.max.y - dw.min.y + 1);
+        // Rank channels: <type>NN.<suffix>, never the preview.
+        const std::regex rank(std::regex_replace(type, std::regex(R"([.^$|()\[\]{}*+?\\])"), R"(\$&)") +
+                              R"(\d\d\.[A-Za-z]+)");
+        std::vector<std::vector<float>> planes;
+        Imf::FrameBuffer fb;
+        for (auto c = file.header().channels().begin(); c != file.header().channels().end(); ++c) {
+            if (!std::regex_match(c.name(), rank)) continue;
+            planes.emplace_back(width * height);
+            fb.insert(c.name(), Imf::Slice::Make(Imf::FLOAT, planes.back().data(), dw, sizeof(float),
+                                                 width * sizeof(float)));
+        }
+        channels = planes.size();
+        file.setFrameBuffer(fb);
+        file.readPixels(dw.min.y, dw.max.y);
+        seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    }
+    std::sort(seconds.begin(), seconds.end());
+    fmt::print("{:.4f}\n", seconds[seconds.size() / 2]);
+    fmt::print(stderr, "decoded {} channels, {} runs, {} threads\n", channels, runs, threads);
+    return channels == 0 ? 1 : 0;
+}
