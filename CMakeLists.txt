@@ -11,7 +11,26 @@ endif()
 
 option(CRYPTOMATTE_BUILD_CLI "Build the cryptomatte command-line tool" ON)
 option(CRYPTOMATTE_BUILD_TESTS "Build the test suite (GoogleTest, ctest)" ON)
+option(CRYPTOMATTE_BUILD_RENDERER "Build the reference renderer cryptomatte-render" ON)
+option(CRYPTOMATTE_BUILD_BENCHMARKS "Build the benchmarks (not run by ctest)" ON)
 option(CRYPTOMATTE_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
+# Hostile input (docs/robustness.md): sanitizers on every target (scripts/test-sanitized), and
+# the libFuzzer targets of tests/fuzz, built with clang (scripts/fuzz).
+set(CRYPTOMATTE_SANITIZE "" CACHE STRING "Sanitizers for every target, e.g. address,undefined")
+option(CRYPTOMATTE_FUZZ "Build the libFuzzer targets in tests/fuzz (needs clang)" OFF)
+if(CRYPTOMATTE_SANITIZE)
+  add_compile_options(-fsanitize=${CRYPTOMATTE_SANITIZE} -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=${CRYPTOMATTE_SANITIZE})
+endif()
+if(CRYPTOMATTE_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "CRYPTOMATTE_FUZZ needs clang: -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -34,7 +53,47 @@ if(CRYPTOMATTE_BUILD_CLI)
   find_package(CLI11 CONFIG REQUIRED)
   add_subdirectory(cli)
 endif()
+if(CRYPTOMATTE_BUILD_RENDERER)
+  add_subdirectory(renderer)
+endif()
+if(CRYPTOMATTE_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()
 if(CRYPTOMATTE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+
+# The Python module `cryptomatte` (pybind11 + numpy), a thin host over core like the CLI.
+option(CRYPTOMATTE_BUILD_PYTHON "Build the Python module (needs pybind11)" ON)
+if(CRYPTOMATTE_BUILD_PYTHON)
+  # pybind11 finds Python through CMake's FindPython. On Debian the first python3 on PATH
+  # may be another interpreter (pyenv, conda); Debian's numpy and pytest belong to
+  # /usr/bin/python3, so default to it unless the user chose one.
+  set(PYBIND11_FINDPYTHON ON)
+  if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python interpreter for the module")
+  endif()
+  # Python first, quietly: pybind11 would otherwise insist on it (REQUIRED) and stop the
+  # configure when only the headers (python3-dev) are missing.
+  find_package(Python 3.6 COMPONENTS Interpreter Development.Module QUIET)
+  if(Python_FOUND)
+    find_package(pybind11 CONFIG QUIET)
+  endif()
+  if(Python_FOUND AND pybind11_FOUND)
+    add_subdirectory(python)
+  else()
+    message(STATUS "pybind11 or the Python headers not found: the Python module is skipped "
+                   "(apt-get install pybind11-dev python3-dev python3-numpy python3-pytest)")
+  endif()
+endif()
+
+if(CRYPTOMATTE_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()
+
+# The Qt 6 viewer `cryptomatte-viewer` (needs qt6-base-dev and libopencolorio-dev).
+option(CRYPTOMATTE_BUILD_VIEWER "Build the Qt 6 viewer" ON)
+if(CRYPTOMATTE_BUILD_VIEWER)
+  add_subdirectory(viewer)
 endif()

@@ -24,7 +24,8 @@ void print_files_json(const std::vector<SequenceFrame>& frames,
     nlohmann::ordered_json out = {{"files", files}};
     if (extra.is_object())
         for (auto& [key, value] : extra.items()) out[key] = value;
-    std::cout << out.dump(2) << '\n';
+    // Names and paths are bytes: invalid UTF-8 is shown as U+FFFD rather than failing the dump.
+    std::cout << out.dump(2, ' ', false, nlohmann::ordered_json::error_handler_t::replace) << '\n';
 }
 
 nlohmann::ordered_json box_json(const Box& b) { return {b.xmin, b.ymin, b.xmax, b.ymax}; }

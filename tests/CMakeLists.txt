@@ -56,3 +56,54 @@ add_test(NAME consumer_find_package
     "-DEXPECTED=uCryptoWildcard 111733.5225"
     -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
 set_tests_properties(consumer_find_package PROPERTIES TIMEOUT 600)
+
+# Sequences and batches: patterns, frame ranges, discovery, outputs; the batch runner.
+cryptomatte_unit_test(test_sequence)
+target_link_libraries(test_sequence PRIVATE cryptomatte_test_support)
+if(TARGET cryptomatte_cli_support)
+  cryptomatte_unit_test(test_batch)
+  target_link_libraries(test_batch PRIVATE cryptomatte_cli_support cryptomatte_test_support)
+endif()
+
+cryptomatte_unit_test(test_nodes)
+target_link_libraries(test_nodes PRIVATE cryptomatte_test_support)
+
+# The Cryptomatte writer, read back through the decoder.
+cryptomatte_unit_test(test_writer)
+target_link_libraries(test_writer PRIVATE cryptomatte_test_support)
+
+# The reference renderer: its parts, scenes, analytic coverage and invariants, the command,
+# and image diffs of small renders against tests/ref/renderer/.
+if(TARGET cryptomatte_renderer)
+  foreach(t IN ITEMS test_renderer_sampling test_renderer_scene test_renderer_analytic)
+    cryptomatte_unit_test(${t})
+    target_link_libraries(${t} PRIVATE cryptomatte_renderer cryptomatte_test_support)
+  endforeach()
+  cryptomatte_unit_test(test_renderer_cli)
+  cryptomatte_unit_test(test_renderer_image_diff support/rank_compare.cpp)
+  foreach(t IN ITEMS test_renderer_cli test_renderer_image_diff)
+    target_link_libraries(${t} PRIVATE cryptomatte_renderer cryptomatte_test_support)
+    target_compile_definitions(${t} PRIVATE CRYPTOMATTE_RENDER="$<TARGET_FILE:cryptomatte_render>")
+    add_dependencies(${t} cryptomatte_render)
+  endforeach()
+endif()
+
+if(TARGET cryptomatte_cli)
+  cryptomatte_unit_test(test_cli_pipeline)
+  target_link_libraries(test_cli_pipeline PRIVATE cryptomatte_test_support)
+  target_compile_definitions(test_cli_pipeline PRIVATE CRYPTOMATTE_CLI="$<TARGET_FILE:cryptomatte_cli>")
+  add_dependencies(test_cli_pipeline cryptomatte_cli)
+endif()
+
+# Hostile input (docs/robustness.md): the corrupt-file corpus generator (scripts/corrupt-corpus),
+# and the command run over every case of it.
+add_executable(corrupt_corpus corrupt_corpus.cpp)
+target_link_libraries(corrupt_corpus PRIVATE cryptomatte_test_support fmt::fmt)
+if(TARGET cryptomatte_cli)
+  cryptomatte_unit_test(test_corrupt_corpus)
+  target_link_libraries(test_corrupt_corpus PRIVATE cryptomatte_test_support)
+  target_compile_definitions(test_corrupt_corpus PRIVATE
+    CRYPTOMATTE_CLI="$<TARGET_FILE:cryptomatte_cli>"
+    CRYPTOMATTE_CORRUPT_CORPUS="$<TARGET_FILE:corrupt_corpus>")
+  add_dependencies(test_corrupt_corpus cryptomatte_cli corrupt_corpus)
+endif()

@@ -6,7 +6,9 @@
 #include <ImfIO.h>
 #include <ImfMultiPartInputFile.h>
 
+#include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -44,10 +46,19 @@ private:
     std::unique_ptr<Imf::MultiPartInputFile> file_;
 };
 
-// Checks that `path` is a readable regular file with the EXR magic number, then opens
-// it. Throws Error naming the file otherwise.
+// Windows over this many pixels are refused before anything is allocated for them.
+inline constexpr long long kMaxPixels = 1LL << 30;
+
+// Checks that `path` is a readable regular file with the EXR magic number and a header whose
+// sizes fit (check_header_sizes), then opens it. Throws Error naming the file otherwise.
 ExrInput open_exr(const std::filesystem::path& path);
 ExrInput open_exr_memory(std::shared_ptr<const std::string> bytes, const std::string& name);
+// Before OpenEXR reads a header, and allocates what it claims: refuses (Error naming `name`)
+// an attribute larger than the bytes left in the file, a data or display window over
+// kMaxPixels, and offset tables that cannot fit in the file. `read(at, n, out)` copies up to
+// n bytes at offset `at` and returns how many it copied. Anything else is left to OpenEXR.
+void check_header_sizes(const std::function<std::size_t(std::uint64_t, std::size_t, char*)>& read,
+                        std::uint64_t size, const std::string& name);
 // The file's own bytes when it was opened from memory, else its path.
 ExrInput open_exr(const CryptomatteFile& file);
 

@@ -15,15 +15,16 @@ namespace cryptomatte {
 
 namespace {
 
-// Refuse absurd windows before anything is allocated for them.
-constexpr long long kMaxPixels = 1LL << 30;
-
 ChannelType channel_type(Imf::PixelType type) {
     switch (type) {
         case Imf::HALF: return ChannelType::Half;
         case Imf::FLOAT: return ChannelType::Float;
         default: return ChannelType::UInt;
     }
+}
+
+bool is_cryptomatte_key(std::string_view name) {
+    return name.starts_with("cryptomatte/") || name.starts_with("exr/cryptomatte/");
 }
 
 Box to_box(const Imath::Box2i& b) { return Box{b.min.x, b.min.y, b.max.x, b.max.y}; }
@@ -119,10 +120,14 @@ void CryptomatteFile::read_headers(const detail::ExrInput& exr, const OpenOption
         for (auto it = header.begin(); it != header.end(); ++it) {
             const auto* text = dynamic_cast<const Imf::StringAttribute*>(&it.attribute());
             if (!text) continue;
+            // Each part's own name, type and view differ by design; they are not metadata.
+            const std::string_view key = it.name();
+            if (exr->parts() > 1 && (key == "name" || key == "type" || key == "view")) continue;
             // Multi-part writers repeat the metadata in every part: keep the first.
             const auto [where, inserted] = seen.emplace(it.name(), text->value());
             if (inserted) attributes.emplace_back(it.name(), text->value());
-            else if (where->second != text->value())
+            // Each part has its own name, type and view; only Cryptomatte metadata must agree.
+            else if (where->second != text->value() && is_cryptomatte_key(it.name()))
                 result.warnings_.push_back({file, {}, fmt::format("attribute '{}' differs between "
                                                                   "parts; using part 0's", it.name())});
         }
@@ -172,7 +177,7 @@ void CryptomatteFile::read_headers(const detail::ExrInput& exr, const OpenOption
                                                      type.compression)});
             const long long pixels =
                 static_cast<long long>(type.data_window.width()) * type.data_window.height();
-            if (pixels > kMaxPixels)
+            if (pixels > detail::kMaxPixels)
                 fail(TypeProblem::Window, fmt::format("data window {}x{} is too large to decode",
                                                       type.data_window.width(), type.data_window.height()));
         }
@@ -195,15 +200,29 @@ void CryptomatteFile::read_headers(const detail::ExrInput& exr, const OpenOption
 
 const CryptomatteType& CryptomatteFile::type(std::string_view name) const {
     const CryptomatteType* found = nullptr;
+    // Two metadata keys may name the same type: those are listed, and chosen, by key.
+    const auto named = [this](const std::string& n) {
+        return std::count_if(types_.begin(), types_.end(), [&](const CryptomatteType& t) { return t.name() == n; });
+    };
     if (name.empty()) {
         if (types_.size() == 1) found = &types_.front();
     } else {
         for (const CryptomatteType& t : types_)
-            if (t.name() == name || t.metadata.key == name) found = &t;
+            if (t.metadata.key == name) found = &t;
+        for (const CryptomatteType& t : types_)
+            if (!found && t.name() == name) {
+                if (named(t.name()) > 1)
+                    throw Error(path_.string(), std::string(name),
+                                fmt::format("{} types have this name; choose one by its metadata key",
+                                            named(t.name())));
+                found = &t;
+            }
     }
     if (!found) {
         std::string names;
-        for (const CryptomatteType& t : types_) names += (names.empty() ? "" : ", ") + t.name();
+        for (const CryptomatteType& t : types_)
+            names += (names.empty() ? "" : ", ") +
+                     (named(t.name()) > 1 ? fmt::format("{} (key {})", t.name(), t.metadata.key) : t.name());
         if (name.empty())
             throw Error(path_.string(), {},
                         fmt::format("the file holds {} Cryptomatte types; choose one of: {}",

@@ -75,6 +75,12 @@ std::vector<TypeMetadata> scan_metadata(
             warnings->push_back({file, meta.name,
                                  "both manifest and manif_file are given; using the embedded "
                                  "manifest"});
+        for (const TypeMetadata& other : types)
+            if (other.name == meta.name && warnings)
+                warnings->push_back({file, meta.name,
+                                     fmt::format("metadata keys '{}' and '{}' both name the type '{}'; "
+                                                 "choose one by its key with --layer",
+                                                 other.key, key, meta.name)});
         types.push_back(std::move(meta));
     }
     return types;

@@ -33,16 +33,20 @@ constexpr std::size_t kMaxRanks = 200;
 
 Imf::Compression compression_for(const std::string& name, const std::string& file) {
     static const std::map<std::string, Imf::Compression> kLossless = {
-        {"none", Imf::NO_COMPRESSION}, {"rle", Imf::RLE_COMPRESSION},
-        {"zips", Imf::ZIPS_COMPRESSION}, {"zip", Imf::ZIP_COMPRESSION},
+        {"none", Imf::NO_COMPRESSION},
+        {"rle", Imf::RLE_COMPRESSION},
+        {"zips", Imf::ZIPS_COMPRESSION},
+        {"zip", Imf::ZIP_COMPRESSION},
         {"piz", Imf::PIZ_COMPRESSION}};
     if (const auto it = kLossless.find(name); it != kLossless.end()) return it->second;
     for (const char* lossy : {"pxr24", "b44", "b44a", "dwaa", "dwab"})
         if (name == lossy)
-            throw Error(file, {}, fmt::format("compression '{}' is lossy and would corrupt the IDs; "
-                                              "use none, rle, zips, zip or piz", name));
-    throw Error(file, {}, fmt::format("unknown compression '{}'; use none, rle, zips, zip or piz",
-                                      name));
+            throw Error(file, {},
+                        fmt::format("compression '{}' is lossy and would corrupt the IDs; "
+                                    "use none, rle, zips, zip or piz",
+                                    name));
+    throw Error(file, {},
+                fmt::format("unknown compression '{}'; use none, rle, zips, zip or piz", name));
 }
 
 std::array<const char*, 4> suffix_names(ChannelSuffixes suffixes) {
@@ -82,9 +86,10 @@ public:
             size = sizeof(half);
         }
         header.channels().insert(channel, Imf::Channel(type));
-        frame_buffer.insert(channel, Imf::Slice::Make(type, base, Imath::V2i(window.xmin, window.ymin),
-                                                      window.width(), window.height(), size,
-                                                      size * static_cast<std::size_t>(window.width())));
+        frame_buffer.insert(channel,
+                            Imf::Slice::Make(type, base, Imath::V2i(window.xmin, window.ymin),
+                                             window.width(), window.height(), size,
+                                             size * static_cast<std::size_t>(window.width())));
     }
 
 private:
@@ -96,7 +101,8 @@ void check_inputs(const std::string& file, const std::vector<CryptomatteLayer>& 
     if (layers.empty() && !beauty)
         throw Error(file, {}, "nothing to write: no Cryptomatte layers and no beauty");
     const Box window = layers.empty() ? beauty->window : layers.front().ranks.window;
-    const Box display = layers.empty() ? beauty->display_window : layers.front().ranks.display_window;
+    const Box display =
+        layers.empty() ? beauty->display_window : layers.front().ranks.display_window;
     if (window.empty()) throw Error(file, {}, "the data window is empty");
 
     std::set<std::string> names;
@@ -107,17 +113,19 @@ void check_inputs(const std::string& file, const std::vector<CryptomatteLayer>& 
         if (!names.insert(layer.name).second)
             throw Error(file, layer.name, "the type is given twice");
         if (options.multi_part && beauty && layer.name == "rgba")
-            throw Error(file, layer.name, "a type cannot be named 'rgba' in a multi-part file: that "
-                                          "is the beauty's part");
+            throw Error(file, layer.name,
+                        "a type cannot be named 'rgba' in a multi-part file: that "
+                        "is the beauty's part");
         const std::string key = metadata_key_for(layer.name);
         if (const auto [it, inserted] = keys.emplace(key, layer.name); !inserted)
-            throw Error(file, layer.name, fmt::format("its metadata key {} is also {}'s", key,
-                                                      it->second));
+            throw Error(file, layer.name,
+                        fmt::format("its metadata key {} is also {}'s", key, it->second));
         if (ranks.window != window || ranks.display_window != display)
             throw Error(file, layer.name, "the layers' windows differ");
         if (ranks.rank_count == 0 || ranks.rank_count > kMaxRanks)
-            throw Error(file, layer.name, fmt::format("{} ranks; between 1 and {} can be written",
-                                                      ranks.rank_count, kMaxRanks));
+            throw Error(file, layer.name,
+                        fmt::format("{} ranks; between 1 and {} can be written", ranks.rank_count,
+                                    kMaxRanks));
         if (ranks.planes.size() != 2 * ranks.rank_count * ranks.plane_size())
             throw Error(file, layer.name, "the rank planes do not match the window and rank count");
     }

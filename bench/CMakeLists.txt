@@ -1,0 +1,17 @@
+# Benchmarks: normal executables, never run by ctest.
+find_package(CLI11 CONFIG REQUIRED)
+
+# What Cryptomatte accumulation adds to a beauty-only render of the stress scene.
+if(TARGET cryptomatte_renderer)
+  add_executable(render_overhead render_overhead.cpp)
+  target_compile_definitions(render_overhead PRIVATE
+    CRYPTOMATTE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_link_libraries(render_overhead PRIVATE cryptomatte_renderer CLI11::CLI11 fmt::fmt)
+endif()
+
+# The extraction floor: OpenEXR alone decoding one type's rank channels.
+add_executable(decode_floor decode_floor.cpp)
+target_link_libraries(decode_floor PRIVATE OpenEXR::OpenEXR CLI11::CLI11 fmt::fmt)
+
+add_executable(bench_manifest bench_manifest.cpp)
+target_link_libraries(bench_manifest PRIVATE cryptomatte::core fmt::fmt)

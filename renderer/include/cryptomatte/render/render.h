@@ -1,0 +1,77 @@
+// Rendering a scene: stratified samples per pixel, traced front to back through transparent
+// surfaces, splatted with one filter into the beauty and into each type's ID→weight maps,
+// over tiles on every core. The result does not depend on the thread count.
+#pragma once
+
+#include <cryptomatte/image.h>
+#include <cryptomatte/render/scene.h>
+#include <cryptomatte/writer.h>
+
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace cryptomatte::render {
+
+struct TypeStats {
+    std::string name;
+    std::size_t manifest_size = 0;
+    std::size_t max_ids = 0;  // most distinct IDs in one pixel (ID 0 too, when explicit)
+    std::size_t pixels_with_drops = 0;  // pixels with more IDs than ranks
+    double dropped_coverage = 0.0;      // coverage left out of the ranks, summed over pixels
+    double max_dropped = 0.0;           // the most left out of one pixel
+};
+
+struct RenderStats {
+    int width = 0;
+    int height = 0;
+    Box data_window;
+    int strata = 0;  // n, for n × n samples per pixel
+    std::string filter;
+    int ranks = 0;
+    Background background = Background::Explicit;
+    int threads = 0;
+    std::size_t pixels = 0;
+    std::size_t camera_rays = 0;  // the samples traced, including those shared with other tiles
+    std::size_t surface_hits = 0;
+    double seconds = 0.0;  // wall time of the render, without reading or writing
+    std::vector<TypeStats> types;
+};
+
+struct RenderOptions {
+    int threads = 0;  // 0: every hardware thread
+    // Called on the calling thread about ten times a second with the fraction of tiles done.
+    std::function<void(double)> progress;
+    // Keep each pixel's whole ranking, not only the top N: for checking what the ranks drop.
+    bool keep_full_coverage = false;
+};
+
+struct IdCoverage {
+    Id id = 0;
+    double coverage = 0.0;
+};
+
+struct RenderResult {
+    FloatImage beauty;                     // R, G, B, A, premultiplied, over the data window
+    std::vector<CryptomatteLayer> layers;  // one per scene type, with its manifest
+    RenderStats stats;
+    // [type][pixel index in the data window, row-major], sorted, when keep_full_coverage.
+    std::vector<std::vector<std::vector<IdCoverage>>> full_coverage;
+};
+
+// Throws Error for settings that cannot be rendered.
+RenderResult render(const Scene& scene, const RenderOptions& options = {});
+
+// The stats as "render/..." string attributes for the EXR header.
+std::vector<std::pair<std::string, std::string>> stats_attributes(const RenderStats& stats);
+// The stats as lines for a person.
+std::string format_stats(const RenderStats& stats);
+
+// Writes `result` with the scene's output variants; the scene's input files are never
+// overwritten. Atomic (see write_cryptomatte_exr).
+void write_render(const std::filesystem::path& path, const Scene& scene,
+                  const RenderResult& result);
+
+}  // namespace cryptomatte::render

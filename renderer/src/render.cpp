@@ -1,0 +1,376 @@
+#include <cryptomatte/error.h>
+#include <cryptomatte/render/camera.h>
+#include <cryptomatte/render/ranking.h>
+#include <cryptomatte/render/render.h>
+#include <cryptomatte/render/sampler.h>
+#include <cryptomatte/render/tracer.h>
+
+#include <fmt/format.h>
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <exception>
+#include <mutex>
+#include <thread>
+
+namespace cryptomatte::render {
+
+namespace {
+
+// What one camera sample saw: premultiplied colour, alpha, and each visible surface's share
+// α_i · Π_{j<i}(1 − α_j) of it; the remainder T is the background's.
+struct SampleValue {
+    Vec3 colour;
+    double alpha = 0.0;
+    double transmittance = 1.0;
+    struct Share {
+        std::uint32_t object;
+        double fraction;
+    };
+    std::vector<Share> shares;
+};
+
+struct TileStats {
+    std::size_t rays = 0;
+    std::size_t hits = 0;
+    std::vector<TypeStats> types;
+};
+
+// What the workers share, read-only but for the output planes (each tile writes its own
+// pixels) and the per-tile stats (each tile its own slot).
+struct Job {
+    Job(const Scene& s, const RenderOptions& o, RenderResult& r)
+        : scene(s),
+          options(o),
+          camera(s.camera),
+          tracer(s),
+          light(normalize(s.light.direction)),
+          type_count(s.render.types.size()),
+          result(r) {}
+
+    const Scene& scene;
+    const RenderOptions& options;
+    CameraRays camera;
+    Tracer tracer;
+    Vec3 light;
+    std::size_t type_count = 0;
+    std::vector<Id> ids;  // [object * type_count + type]
+    std::vector<Box> tiles;
+    int margin = 0;
+    RenderResult& result;
+    std::vector<TileStats> tile_stats;
+};
+
+// One worker's scratch space, reused from tile to tile so the hot loop does not allocate.
+struct Scratch {
+    std::vector<double> rgba;     // 4 per pixel
+    std::vector<double> weight;   // filter weight per pixel: the denominator of every coverage
+    std::vector<IdWeights> maps;  // [pixel * type_count + type]
+    std::vector<Hit> hits;
+    SampleValue sample;
+};
+
+void shade(const Job& job, const Ray& ray, Scratch& s) {
+    job.tracer.trace(ray, s.hits);
+    SampleValue& v = s.sample;
+    v.colour = {};
+    v.transmittance = 1.0;
+    v.shares.clear();
+    const double ambient = job.scene.light.ambient;
+    for (const Hit& hit : s.hits) {
+        const Material& material = job.scene.materials[job.scene.objects[hit.object].material];
+        const double fraction = material.opacity * v.transmittance;
+        if (fraction > 0.0) {
+            const double lambert = std::abs(dot(normalize(hit.normal), job.light));
+            v.colour += material.colour * (fraction * (ambient + (1.0 - ambient) * lambert));
+            v.shares.push_back({hit.object, fraction});
+        }
+        v.transmittance =
+            material.opacity >= 1.0 ? 0.0 : v.transmittance * (1.0 - material.opacity);
+        if (v.transmittance == 0.0) break;
+    }
+    v.alpha = 1.0 - v.transmittance;
+}
+
+// Renders one tile: every sample of every pixel whose samples can reach it (its own and a
+// margin of `job.margin` pixels, regenerated exactly as the neighbouring tile does), so tiles
+// are independent and each pixel sums its samples in one fixed order.
+template <typename Kernel>
+void render_tile(Job& job, const Kernel& kernel, std::size_t tile_index, Scratch& s) {
+    const Box tile = job.tiles[tile_index];
+    const Scene& scene = job.scene;
+    const std::size_t types = job.type_count;
+    const bool explicit_background = scene.render.background == Background::Explicit;
+    const int w = tile.width();
+    const std::size_t pixels = static_cast<std::size_t>(w) * tile.height();
+    s.rgba.assign(4 * pixels, 0.0);
+    s.weight.assign(pixels, 0.0);
+    if (s.maps.size() < pixels * types) s.maps.resize(pixels * types);
+    for (std::size_t i = 0; i < pixels * types; ++i) s.maps[i].clear();
+
+    TileStats& stats = job.tile_stats[tile_index];
+    stats.types.resize(types);
+    const double r = kernel.radius();
+    PixelSampler sampler(scene.render.samples, scene.render.seed);
+    for (int qy = tile.ymin - job.margin; qy <= tile.ymax + job.margin; ++qy)
+        for (int qx = tile.xmin - job.margin; qx <= tile.xmax + job.margin; ++qx) {
+            sampler.start_pixel(qx, qy);
+            for (int index = 0; index < sampler.count(); ++index) {
+                const CameraSample cs = sampler.sample(index);
+                // The tile pixels whose centres lie within the radius.
+                const int x0 = std::max(tile.xmin, int(std::ceil(cs.film_x - 0.5 - r)));
+                const int x1 = std::min(tile.xmax, int(std::floor(cs.film_x - 0.5 + r)));
+                const int y0 = std::max(tile.ymin, int(std::ceil(cs.film_y - 0.5 - r)));
+                const int y1 = std::min(tile.ymax, int(std::floor(cs.film_y - 0.5 + r)));
+                if (x0 > x1 || y0 > y1) continue;
+
+                shade(job, job.camera.generate(cs), s);
+                ++stats.rays;
+                stats.hits += s.hits.size();
+                const SampleValue& v = s.sample;
+                for (int py = y0; py <= y1; ++py)
+                    for (int px = x0; px <= x1; ++px) {
+                        const double weight =
+                            kernel.evaluate(cs.film_x - (px + 0.5), cs.film_y - (py + 0.5));
+                        if (weight == 0.0) continue;
+                        const std::size_t p = std::size_t(py - tile.ymin) * w + (px - tile.xmin);
+                        double* rgba = &s.rgba[4 * p];
+                        rgba[0] += weight * v.colour.x;
+                        rgba[1] += weight * v.colour.y;
+                        rgba[2] += weight * v.colour.z;
+                        rgba[3] += weight * v.alpha;
+                        s.weight[p] += weight;
+                        for (std::size_t k = 0; k < types; ++k) {
+                            IdWeights& map = s.maps[p * types + k];
+                            for (const SampleValue::Share& share : v.shares)
+                                map.add(job.ids[share.object * types + k], weight * share.fraction);
+                            if (explicit_background && v.transmittance > 0.0)
+                                map.add(kBackgroundId, weight * v.transmittance);
+                        }
+                    }
+            }
+        }
+
+    // Normalise by the total weight, for the beauty and for every coverage alike.
+    RenderResult& out = job.result;
+    for (int y = tile.ymin; y <= tile.ymax; ++y)
+        for (int x = tile.xmin; x <= tile.xmax; ++x) {
+            const std::size_t p = std::size_t(y - tile.ymin) * w + (x - tile.xmin);
+            const double total = s.weight[p];
+            const std::size_t at = out.beauty.index(x, y);
+            for (std::size_t c = 0; c < 4; ++c)
+                out.beauty.plane(c)[at] = total > 0.0 ? float(s.rgba[4 * p + c] / total) : 0.0f;
+            for (std::size_t k = 0; k < types; ++k) {
+                std::vector<IdWeight>& entries = s.maps[p * types + k].entries();
+                const double dropped =
+                    write_ranks(entries, total, explicit_background, out.layers[k].ranks, at);
+                TypeStats& t = stats.types[k];
+                t.max_ids = std::max(t.max_ids, entries.size());
+                if (entries.size() > out.layers[k].ranks.rank_count) {
+                    ++t.pixels_with_drops;
+                    t.dropped_coverage += dropped;
+                    t.max_dropped = std::max(t.max_dropped, dropped);
+                }
+                if (job.options.keep_full_coverage) {
+                    auto& full = out.full_coverage[k][at];
+                    full.clear();
+                    for (const IdWeight& e : entries) full.push_back({e.id, e.weight / total});
+                }
+            }
+        }
+}
+
+std::vector<Box> split_tiles(const Box& window, int size) {
+    std::vector<Box> tiles;
+    for (int y = window.ymin; y <= window.ymax; y += size)
+        for (int x = window.xmin; x <= window.xmax; x += size)
+            tiles.push_back(Box{x, y, std::min(x + size - 1, window.xmax),
+                                std::min(y + size - 1, window.ymax)});
+    return tiles;
+}
+
+void check(const Scene& scene) {
+    const std::string file = scene.file.string();
+    const Camera& c = scene.camera;
+    if (c.width < 1 || c.height < 1)
+        throw Error(file, "/camera/resolution", "must be at least 1x1");
+    const Box display = scene.display_window();
+    const Box data = scene.data_window();
+    if (data.empty() || data.intersect(display) != data)
+        throw Error(file, "/render/crop",
+                    fmt::format("the crop {},{} to {},{} must lie inside the {}x{} image",
+                                data.xmin, data.ymin, data.xmax, data.ymax, c.width, c.height));
+    if (scene.render.samples < 1 || scene.render.samples > 256)
+        throw Error(file, "/render/samples", "must be between 1 and 256");
+    if (scene.render.ranks < 1 || scene.render.ranks > 200)
+        throw Error(file, "/render/ranks", "must be between 1 and 200");
+    if (scene.render.tile_size < 1) throw Error(file, "/render/tile_size", "must be at least 1");
+}
+
+}  // namespace
+
+RenderResult render(const Scene& scene, const RenderOptions& options) {
+    check(scene);
+    const auto start = std::chrono::steady_clock::now();
+    const Box data = scene.data_window();
+    const Box display = scene.display_window();
+
+    RenderResult result;
+    result.beauty = FloatImage(data, display, {"R", "G", "B", "A"});
+    const std::size_t type_count = scene.render.types.size();
+    Job job(scene, options, result);
+
+    // Each object's ID in each type, and each type's manifest: every name the scene gives it.
+    job.ids.resize(scene.objects.size() * type_count);
+    for (const CryptoType& type : scene.render.types) {
+        CryptomatteLayer& layer = result.layers.emplace_back();
+        layer.name = type.name;
+        layer.ranks = RankImage(data, display, std::size_t(scene.render.ranks));
+    }
+    for (std::size_t o = 0; o < scene.objects.size(); ++o) {
+        const Object& object = scene.objects[o];
+        for (std::size_t k = 0; k < type_count; ++k) {
+            const std::string name = name_for(scene.render.types[k].rule, object.name,
+                                              scene.materials[object.material].name);
+            job.ids[o * type_count + k] = id_from_name(name);
+            result.layers[k].manifest.add(name, id_from_name(name));
+        }
+    }
+    if (options.keep_full_coverage)
+        result.full_coverage.assign(type_count, std::vector<std::vector<IdCoverage>>(
+                                                    data.width() * std::size_t(data.height())));
+
+    job.tiles = split_tiles(data, scene.render.tile_size);
+    job.tile_stats.resize(job.tiles.size());
+    // Pixel q's samples lie in [q, q + 1); they reach pixel p when |s - (p + ½)| <= r.
+    job.margin = int(std::floor(filter_radius(scene.render.filter) + 0.5));
+
+    int threads = options.threads > 0 ? options.threads
+                                      : int(std::max(1u, std::thread::hardware_concurrency()));
+    threads = std::max(1, std::min<int>(threads, int(job.tiles.size())));
+
+    std::atomic<std::size_t> next{0};
+    std::atomic<std::size_t> done{0};
+    std::atomic<bool> failed{false};
+    std::vector<std::exception_ptr> errors(static_cast<std::size_t>(threads));
+    std::mutex mutex;
+    std::condition_variable finished_cv;
+    int finished = 0;
+    std::vector<std::thread> pool;
+    for (int t = 0; t < threads; ++t)
+        pool.emplace_back([&, t] {
+            try {
+                Scratch scratch;
+                std::visit(
+                    [&](const auto& kernel) {
+                        for (std::size_t i; !failed && (i = next++) < job.tiles.size();) {
+                            render_tile(job, kernel, i, scratch);
+                            ++done;
+                        }
+                    },
+                    scene.render.filter);
+            } catch (...) {
+                errors[std::size_t(t)] = std::current_exception();
+                failed = true;
+            }
+            {
+                std::lock_guard lock(mutex);
+                ++finished;
+            }
+            finished_cv.notify_all();
+        });
+    if (options.progress) {
+        std::unique_lock lock(mutex);
+        while (!finished_cv.wait_for(lock, std::chrono::milliseconds(100),
+                                     [&] { return finished == threads; }))
+            options.progress(double(done) / double(job.tiles.size()));
+        lock.unlock();
+        options.progress(1.0);
+    }
+    for (std::thread& t : pool) t.join();
+    for (const auto& e : errors)
+        if (e) std::rethrow_exception(e);
+
+    // Stats summed in tile order, so they too are the same at any thread count.
+    RenderStats& stats = result.stats;
+    stats.width = scene.camera.width;
+    stats.height = scene.camera.height;
+    stats.data_window = data;
+    stats.strata = scene.render.samples;
+    stats.filter = describe(scene.render.filter);
+    stats.ranks = scene.render.ranks;
+    stats.background = scene.render.background;
+    stats.threads = threads;
+    stats.pixels = std::size_t(data.width()) * std::size_t(data.height());
+    for (std::size_t k = 0; k < type_count; ++k) {
+        TypeStats t;
+        t.name = scene.render.types[k].name;
+        t.manifest_size = result.layers[k].manifest.size();
+        stats.types.push_back(t);
+    }
+    for (const TileStats& tile : job.tile_stats) {
+        stats.camera_rays += tile.rays;
+        stats.surface_hits += tile.hits;
+        for (std::size_t k = 0; k < type_count; ++k) {
+            TypeStats& t = stats.types[k];
+            t.max_ids = std::max(t.max_ids, tile.types[k].max_ids);
+            t.pixels_with_drops += tile.types[k].pixels_with_drops;
+            t.dropped_coverage += tile.types[k].dropped_coverage;
+            t.max_dropped = std::max(t.max_dropped, tile.types[k].max_dropped);
+        }
+    }
+    stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return result;
+}
+
+std::vector<std::pair<std::string, std::string>> stats_attributes(const RenderStats& stats) {
+    std::vector<std::pair<std::string, std::string>> a = {
+        {"render/resolution", fmt::format("{}x{}", stats.width, stats.height)},
+        {"render/samples", fmt::format("{}x{}", stats.strata, stats.strata)},
+        {"render/filter", stats.filter},
+        {"render/ranks", fmt::format("{}", stats.ranks)},
+        {"render/background", stats.background == Background::Explicit ? "explicit" : "omit"},
+        {"render/cameraRays", fmt::format("{}", stats.camera_rays)},
+        {"render/surfaceHits", fmt::format("{}", stats.surface_hits)},
+        {"render/threads", fmt::format("{}", stats.threads)},
+        {"render/seconds", fmt::format("{:.3f}", stats.seconds)},
+    };
+    for (const TypeStats& t : stats.types) {
+        const std::string base = "render/" + t.name + "/";
+        a.emplace_back(base + "maxIdsInPixel", fmt::format("{}", t.max_ids));
+        a.emplace_back(base + "pixelsWithDrops", fmt::format("{}", t.pixels_with_drops));
+        a.emplace_back(base + "droppedCoverage", fmt::format("{:.9g}", t.dropped_coverage));
+        a.emplace_back(base + "maxDroppedCoverage", fmt::format("{:.9g}", t.max_dropped));
+    }
+    return a;
+}
+
+std::string format_stats(const RenderStats& stats) {
+    const Box& d = stats.data_window;
+    std::string text = fmt::format(
+        "{}x{}, data window {},{} to {},{}; {}x{} samples per pixel, {} filter, {} ranks, "
+        "background {}\n{} camera rays, {} surface hits, {} threads, {:.3f} s\n",
+        stats.width, stats.height, d.xmin, d.ymin, d.xmax, d.ymax, stats.strata, stats.strata,
+        stats.filter, stats.ranks,
+        stats.background == Background::Explicit ? "explicit" : "omitted", stats.camera_rays,
+        stats.surface_hits, stats.threads, stats.seconds);
+    for (const TypeStats& t : stats.types)
+        text += fmt::format(
+            "{}: {} names, up to {} IDs in a pixel; dropped coverage {:.6g} over "
+            "{} pixels (at most {:.6g} in one)\n",
+            t.name, t.manifest_size, t.max_ids, t.dropped_coverage, t.pixels_with_drops,
+            t.max_dropped);
+    return text;
+}
+
+void write_render(const std::filesystem::path& path, const Scene& scene,
+                  const RenderResult& result) {
+    CryptomatteWriteOptions options = scene.output;
+    options.inputs.insert(options.inputs.end(), scene.inputs.begin(), scene.inputs.end());
+    const auto stats = stats_attributes(result.stats);
+    options.attributes.insert(options.attributes.end(), stats.begin(), stats.end());
+    write_cryptomatte_exr(path, result.layers, &result.beauty, options);
+}
+
+}  // namespace cryptomatte::render

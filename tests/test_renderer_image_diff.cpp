@@ -1,0 +1,143 @@
+// Image-diff tests of small renders of the bundled scenes against stored references in
+// tests/ref/renderer/, in the style of OpenImageIO's testsuite. Beauty is compared per
+// channel with OIIO; rank channels per pixel as ID→coverage maps (tests/support/rank_compare),
+// never channel by channel, so a layout variant must match the plain reference.
+// References are regenerated only on purpose: CRYPTOMATTE_REGENERATE_REFERENCES=1.
+#include "support/rank_compare.h"
+#include "support/run_command.h"
+#include "support/synthetic_exr.h"
+
+#include <cryptomatte/file.h>
+
+#include <OpenImageIO/imagebuf.h>
+#include <OpenImageIO/imagebufalgo.h>
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+
+using namespace cryptomatte;
+using namespace cryptomatte::test;
+namespace fs = std::filesystem;
+
+namespace {
+
+const fs::path kScenes = fs::path(CRYPTOMATTE_SOURCE_DIR) / "samples/scenes";
+const fs::path kReferences = fs::path(CRYPTOMATTE_SOURCE_DIR) / "tests/ref/renderer";
+
+struct RenderCase {
+    const char* name;       // the case
+    const char* scene;      // in samples/scenes
+    const char* reference;  // in tests/ref/renderer
+    std::vector<std::string> args;
+};
+
+// Small and few samples: the references stay tiny and the suite quick.
+const std::vector<std::string> kSmall = {"--resolution", "40x24", "--samples", "3"};
+
+std::vector<std::string> small_with(std::vector<std::string> more) {
+    std::vector<std::string> args = kSmall;
+    args.insert(args.end(), more.begin(), more.end());
+    return args;
+}
+
+const RenderCase kCases[] = {
+    {"dof", "dof.json", "dof.exr", kSmall},
+    {"grass", "grass.json", "grass.exr", kSmall},
+    {"motion", "motion.json", "motion.exr", kSmall},
+    {"assets", "assets.json", "assets.exr", kSmall},
+    // Another layout of the same pixels must compare equal to the plain reference.
+    {"assets_variants", "assets.json", "assets.exr",
+     small_with({"--multi-part", "--suffixes", "red/green/blue/alpha", "--manifest-hex", "raw_hash",
+                 "--sidecar", "--compression", "piz", "--threads", "1"})},
+};
+
+// Names the case in test listings instead of dumping its bytes.
+void PrintTo(const RenderCase& c, std::ostream* os) { *os << c.name; }
+
+class RendererImageDiff : public testing::TestWithParam<RenderCase> {};
+
+}  // namespace
+
+TEST_P(RendererImageDiff, MatchesReference) {
+    const RenderCase& c = GetParam();
+    TempDir dir;
+    const fs::path output = dir / c.reference;
+    std::vector<std::string> args = {(kScenes / c.scene).string(), "-o", output.string(),
+                                     "--quiet"};
+    args.insert(args.end(), c.args.begin(), c.args.end());
+    const CommandResult r = run_command(CRYPTOMATTE_RENDER, args);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+
+    const fs::path reference = kReferences / c.reference;
+    const char* regenerate = std::getenv("CRYPTOMATTE_REGENERATE_REFERENCES");
+    if (regenerate && std::string(regenerate) == "1" &&
+        std::string(c.name) == fs::path(c.reference).stem()) {
+        fs::create_directories(kReferences);
+        fs::copy_file(output, reference, fs::copy_options::overwrite_existing);
+        GTEST_SKIP() << "regenerated " << reference;
+    }
+    ASSERT_TRUE(fs::exists(reference)) << "missing reference " << reference
+                                       << "; regenerate on purpose with "
+                                          "CRYPTOMATTE_REGENERATE_REFERENCES=1";
+
+    // Beauty: float rounding only.
+    OIIO::ImageBuf actual(output.string());
+    OIIO::ImageBuf expected(reference.string());
+    ASSERT_TRUE(actual.read(0, 0, 0, 4, true, OIIO::TypeDesc::FLOAT)) << actual.geterror();
+    ASSERT_TRUE(expected.read(0, 0, 0, 4, true, OIIO::TypeDesc::FLOAT)) << expected.geterror();
+    ASSERT_EQ(actual.spec().channel_name(3), "A");
+    OIIO::ROI rgba = expected.roi();
+    rgba.chbegin = 0;
+    rgba.chend = 4;
+    ASSERT_EQ(actual.roi(), expected.roi());
+    const auto beauty = OIIO::ImageBufAlgo::compare(actual, expected, 1e-5f, 1e-5f, rgba);
+    EXPECT_EQ(beauty.nfail, 0u) << "beauty: max error " << beauty.maxerror << " at " << beauty.maxx
+                                << "," << beauty.maxy;
+
+    // Ranks: the same coverage for the same IDs in every pixel, and the same manifests.
+    const CryptomatteFile got = CryptomatteFile::open(output);
+    const CryptomatteFile want = CryptomatteFile::open(reference);
+    ASSERT_EQ(got.types().size(), want.types().size());
+    for (const CryptomatteType& type : want.types()) {
+        SCOPED_TRACE(type.name());
+        const RankDiff diff = compare_rank_files(output, reference, type.name());
+        EXPECT_TRUE(diff.passed) << diff.summary;
+        const CryptomatteType& mine = got.type(type.name());
+        EXPECT_EQ(mine.metadata.key, type.metadata.key);
+        ASSERT_EQ(mine.manifest->size(), type.manifest->size());
+        for (const ManifestEntry& entry : type.manifest->entries())
+            EXPECT_EQ(mine.manifest->find(entry.name), entry.id) << entry.name;
+    }
+}
+
+INSTANTIATE_TEST_SUITE_P(Scenes, RendererImageDiff, testing::ValuesIn(kCases),
+                         [](const testing::TestParamInfo<RenderCase>& info) {
+                             return std::string(info.param.name);
+                         });
+
+TEST(RankCompare, MapsIgnoreRankOrderButNotCoverage) {
+    RankImage a(Box{0, 0, 1, 0}, Box{0, 0, 1, 0}, 2);
+    RankImage b = a;
+    // Pixel 0: (1, 0.6), (2, 0.4) in a; swapped ranks in b.
+    a.ids(0)[0] = id_to_float(0x3f000001);
+    a.coverages(0)[0] = 0.6f;
+    a.ids(1)[0] = id_to_float(0x3f000002);
+    a.coverages(1)[0] = 0.4f;
+    b.ids(0)[0] = a.ids(1)[0];
+    b.coverages(0)[0] = 0.4f;
+    b.ids(1)[0] = a.ids(0)[0];
+    b.coverages(1)[0] = 0.6f;
+    EXPECT_TRUE(compare_ranks(a, b).passed);
+    // Pixel 1 of b names an ID a does not have.
+    b.ids(0)[1] = id_to_float(0x3f000003);
+    b.coverages(0)[1] = 0.25f;
+    const RankDiff diff = compare_ranks(a, b);
+    EXPECT_FALSE(diff.passed);
+    EXPECT_EQ(diff.failed_pixels, 1u);
+    EXPECT_EQ(diff.worst_x, 1);
+    EXPECT_DOUBLE_EQ(diff.max_difference, 0.25);
+    EXPECT_TRUE(compare_ranks(a, b, RankDiffOptions{1e-6, 50.0, 0.3}).passed);
+    RankImage c(Box{0, 0, 2, 0}, Box{0, 0, 2, 0}, 2);
+    EXPECT_FALSE(compare_ranks(a, c).comparable);
+}

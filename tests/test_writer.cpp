@@ -1,0 +1,414 @@
+// The Cryptomatte writer, read back through the decoder: every variant (suffixes, manifest
+// hex, sidecars, parts, compressions, windows) must decode to exactly the ranks, keys and
+// manifests written; half ranks must be refused; failures must leave nothing behind.
+#include "support/synthetic_exr.h"
+
+#include <cryptomatte/file.h>
+#include <cryptomatte/matte.h>
+#include <cryptomatte/metadata.h>
+#include <cryptomatte/rank_image.h>
+#include <cryptomatte/writer.h>
+
+#include <ImfChannelList.h>
+#include <ImfHeader.h>
+#include <ImfMultiPartInputFile.h>
+#include <ImfStringAttribute.h>
+
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <fstream>
+#include <set>
+
+using namespace cryptomatte;
+using namespace cryptomatte::test;
+namespace fs = std::filesystem;
+
+namespace {
+
+// obj45's hash has exponent 0 and obj520's exponent 255: the raw hash differs from the
+// pixel ID exactly for them.
+const std::vector<std::string> kNames = {"obj45", "obj520", "torus", "равнина",
+                                         "with \"quote\", comma"};
+
+const Box kDisplay{0, 0, 7, 5};
+const Box kData{1, 2, 6, 4};
+
+// Pixel (x, y), rank r: name (x + 2y + r) mod 5 with coverage 0.5^(r+1), IDs all distinct
+// per pixel while r < 5.
+RankImage make_ranks(std::size_t rank_count, const Box& window = kData) {
+    RankImage ranks(window, kDisplay, rank_count);
+    for (int y = window.ymin; y <= window.ymax; ++y)
+        for (int x = window.xmin; x <= window.xmax; ++x)
+            for (std::size_t r = 0; r < rank_count; ++r) {
+                const std::size_t at = ranks.index(x, y);
+                ranks.ids(r)[at] =
+                    id_to_float(id_from_name(kNames[(x + 2 * y + r) % kNames.size()]));
+                ranks.coverages(r)[at] = std::ldexp(1.0f, -int(r) - 1);
+            }
+    return ranks;
+}
+
+Manifest make_manifest() {
+    Manifest m;
+    for (const std::string& name : kNames) m.add(name, id_from_name(name));
+    return m;
+}
+
+CryptomatteLayer make_layer(const std::string& name, std::size_t rank_count) {
+    return CryptomatteLayer{name, make_ranks(rank_count), make_manifest()};
+}
+
+FloatImage make_beauty(const Box& window = kData) {
+    FloatImage beauty(window, kDisplay, {"R", "G", "B", "A"});
+    for (std::size_t c = 0; c < 4; ++c)
+        for (std::size_t i = 0; i < beauty.plane_size(); ++i)
+            beauty.plane(c)[i] = 0.1f * float(c) + 0.01f * float(i);
+    return beauty;
+}
+
+std::string error_text(const std::function<void()>& f) {
+    try {
+        f();
+    } catch (const Error& e) {
+        return e.what();
+    }
+    return "(no error)";
+}
+
+std::set<std::string> folder_listing(const fs::path& folder) {
+    std::set<std::string> names;
+    for (const auto& entry : fs::directory_iterator(folder)) names.insert(entry.path().filename());
+    return names;
+}
+
+std::string header_string(const fs::path& file, int part, const std::string& attribute) {
+    Imf::MultiPartInputFile in(file.c_str());
+    const auto* value = in.header(part).findTypedAttribute<Imf::StringAttribute>(attribute);
+    return value ? value->value() : std::string("(absent)");
+}
+
+const char* suffix_text(ChannelSuffixes s) {
+    switch (s) {
+        case ChannelSuffixes::RGBA: return "R";
+        case ChannelSuffixes::rgba: return "r";
+        case ChannelSuffixes::RedGreen: return "red";
+    }
+    return "?";
+}
+
+void expect_same_ranks(const RankImage& actual, const RankImage& expected) {
+    ASSERT_EQ(actual.window, expected.window);
+    ASSERT_EQ(actual.display_window, expected.display_window);
+    ASSERT_EQ(actual.rank_count, expected.rank_count);
+    for (std::size_t i = 0; i < actual.planes.size(); ++i)
+        ASSERT_EQ(id_from_float(actual.planes[i]), id_from_float(expected.planes[i]))
+            << "value " << i;
+}
+
+}  // namespace
+
+TEST(Writer, EveryVariantReadsBackExactly) {
+    const char* compressions[] = {"zip", "none", "piz", "zips", "rle"};
+    int variant = 0;
+    for (ChannelSuffixes suffixes :
+         {ChannelSuffixes::RGBA, ChannelSuffixes::rgba, ChannelSuffixes::RedGreen})
+        for (ManifestHex hex : {ManifestHex::FloatBits, ManifestHex::RawHash})
+            for (bool sidecar : {false, true})
+                for (bool multi_part : {false, true}) {
+                    CryptomatteWriteOptions options;
+                    options.suffixes = suffixes;
+                    options.manifest_hex = hex;
+                    options.sidecar_manifests = sidecar;
+                    options.multi_part = multi_part;
+                    options.compression = compressions[variant++ % 5];
+                    SCOPED_TRACE(fmt::format("suffix {}, {} hex, sidecar {}, multi-part {}, {}",
+                                             suffix_text(suffixes),
+                                             hex == ManifestHex::RawHash ? "raw" : "float", sidecar,
+                                             multi_part, options.compression));
+                    TempDir dir;
+                    const fs::path path = dir / "shot.1001.exr";
+                    // An odd rank count leaves the last layer with only R and G.
+                    const std::vector<CryptomatteLayer> layers = {make_layer("CryptoObject", 3),
+                                                                  make_layer("CryptoMaterial", 4)};
+                    const FloatImage beauty = make_beauty();
+                    write_cryptomatte_exr(path, layers, &beauty, options);
+
+                    const CryptomatteFile file = CryptomatteFile::open(path);
+                    EXPECT_EQ(file.part_count(), multi_part ? 3 : 1);
+                    ASSERT_EQ(file.types().size(), 2u);
+                    for (const CryptomatteLayer& layer : layers) {
+                        SCOPED_TRACE(layer.name);
+                        const CryptomatteType& type = file.type(layer.name);
+                        EXPECT_EQ(type.metadata.key, metadata_key_for(layer.name));
+                        EXPECT_EQ(type.metadata.hash, "MurmurHash3_32");
+                        EXPECT_EQ(type.metadata.conversion, "uint32_to_float32");
+                        EXPECT_EQ(type.compression, options.compression);
+                        EXPECT_EQ(type.data_window, kData);
+                        EXPECT_EQ(type.display_window, kDisplay);
+                        ASSERT_EQ(type.rank_count(), layer.ranks.rank_count);
+                        const std::string suffix = suffix_text(suffixes);
+                        EXPECT_EQ(type.layout.ranks[0].id.name,
+                                  fmt::format("{}00.{}", layer.name, suffix));
+                        expect_same_ranks(read_ranks(file, type), layer.ranks);
+
+                        EXPECT_EQ(type.manifest_source,
+                                  sidecar ? ManifestSource::Sidecar : ManifestSource::Embedded);
+                        if (sidecar) {
+                            EXPECT_EQ(type.sidecar_path.filename(),
+                                      fmt::format("shot.1001.{}.json", layer.name));
+                            EXPECT_EQ(*type.metadata.manif_file,
+                                      fmt::format("shot.1001.{}.json", layer.name));
+                        }
+                        ASSERT_EQ(type.manifest->size(), kNames.size());
+                        for (const std::string& name : kNames)
+                            EXPECT_EQ(type.manifest->find(name), id_from_name(name)) << name;
+
+                        // Each name's matte, from the file, equals its coverage in memory.
+                        for (const std::string& name : kNames) {
+                            const FloatImage matte =
+                                compute_matte(file, type, IdSet{*type.manifest->find(name)});
+                            double expected = 0.0;
+                            for (std::size_t r = 0; r < layer.ranks.rank_count; ++r)
+                                for (std::size_t i = 0; i < layer.ranks.plane_size(); ++i)
+                                    if (id_from_float(layer.ranks.ids(r)[i]) == id_from_name(name))
+                                        expected += layer.ranks.coverages(r)[i];
+                            EXPECT_DOUBLE_EQ(matte.sum(), expected) << name;
+                        }
+                    }
+                    // Nothing but the EXR and its sidecars.
+                    std::set<std::string> expected_files = {"shot.1001.exr"};
+                    if (sidecar)
+                        expected_files.insert(
+                            {"shot.1001.CryptoObject.json", "shot.1001.CryptoMaterial.json"});
+                    EXPECT_EQ(folder_listing(dir.path()), expected_files);
+                }
+}
+
+TEST(Writer, OddRankCountLeavesTheLastLayerIncomplete) {
+    TempDir dir;
+    const fs::path path = dir / "odd.exr";
+    write_cryptomatte_exr(path, {make_layer("CryptoObject", 5)});
+    Imf::MultiPartInputFile in(path.c_str());
+    std::vector<std::string> channels;
+    for (auto c = in.header(0).channels().begin(); c != in.header(0).channels().end(); ++c)
+        channels.push_back(c.name());
+    EXPECT_EQ(channels,
+              (std::vector<std::string>{"CryptoObject00.A", "CryptoObject00.B", "CryptoObject00.G",
+                                        "CryptoObject00.R", "CryptoObject01.A", "CryptoObject01.B",
+                                        "CryptoObject01.G", "CryptoObject01.R", "CryptoObject02.G",
+                                        "CryptoObject02.R"}));
+    EXPECT_EQ(CryptomatteFile::open(path).type("CryptoObject").rank_count(), 5u);
+}
+
+TEST(Writer, RawHashManifestsHoldTheHashAndDecodeToThePixelIds) {
+    EXPECT_EQ(murmur3_32("obj45"), 0x00734d5cu);
+    EXPECT_EQ(murmur3_32("obj520"), 0x7fbb01edu);
+    TempDir dir;
+    for (ManifestHex hex : {ManifestHex::FloatBits, ManifestHex::RawHash}) {
+        const bool raw = hex == ManifestHex::RawHash;
+        const fs::path path = dir / (raw ? "raw.exr" : "float.exr");
+        CryptomatteWriteOptions options;
+        options.manifest_hex = hex;
+        write_cryptomatte_exr(path, {make_layer("CryptoObject", 2)}, nullptr, options);
+
+        const auto manifest = nlohmann::json::parse(header_string(
+            path, 0, "cryptomatte/" + metadata_key_for("CryptoObject") + "/manifest"));
+        EXPECT_EQ(manifest.at("obj45"), raw ? "00734d5c" : "00f34d5c");
+        EXPECT_EQ(manifest.at("obj520"), raw ? "7fbb01ed" : "7f3b01ed");
+        // Where the exponent is fine, both spellings agree.
+        EXPECT_EQ(manifest.at("torus"), "f19c73fd");
+
+        // The decoder's exponent fix brings raw hashes back to the pixel IDs.
+        const CryptomatteFile file = CryptomatteFile::open(path);
+        const CryptomatteType& type = file.type("CryptoObject");
+        EXPECT_EQ(type.manifest->find("obj45"), 0x00f34d5cu);
+        EXPECT_EQ(type.manifest->find("obj520"), 0x7f3b01edu);
+        const Id obj45 = *type.manifest->find("obj45");
+        EXPECT_GT(compute_matte(file, type, IdSet{obj45}).sum(), 0.0);
+    }
+}
+
+TEST(Writer, SidecarsAreValidManifestsBesideTheExr) {
+    TempDir dir;
+    const fs::path path = dir / "beauty.0042.exr";
+    CryptomatteWriteOptions options;
+    options.sidecar_manifests = true;
+    write_cryptomatte_exr(path, {make_layer("CryptoAsset", 2)}, nullptr, options);
+    const fs::path sidecar = dir / "beauty.0042.CryptoAsset.json";
+    ASSERT_TRUE(fs::exists(sidecar));
+    std::ifstream in(sidecar);
+    const auto json = nlohmann::json::parse(in);
+    EXPECT_EQ(json.size(), kNames.size());
+    EXPECT_EQ(json.at("with \"quote\", comma"), id_to_hex(id_from_name("with \"quote\", comma")));
+    const std::string key = metadata_key_for("CryptoAsset");
+    EXPECT_EQ(header_string(path, 0, "cryptomatte/" + key + "/manif_file"),
+              "beauty.0042.CryptoAsset.json");
+    EXPECT_EQ(header_string(path, 0, "cryptomatte/" + key + "/manifest"), "(absent)");
+}
+
+TEST(Writer, HalfRanksAreWrittenAndRefusedByTheDecoder) {
+    TempDir dir;
+    const fs::path path = dir / "half.exr";
+    CryptomatteWriteOptions options;
+    options.half_ranks = true;
+    write_cryptomatte_exr(path, {make_layer("CryptoObject", 2)}, nullptr, options);
+
+    const CryptomatteFile file = CryptomatteFile::open(path);
+    ASSERT_EQ(file.types().size(), 1u);
+    EXPECT_TRUE(file.types()[0].layout.has_half_ranks);
+    EXPECT_FALSE(file.types()[0].usable());
+    EXPECT_NE(error_text([&] { file.type("CryptoObject"); }).find("half float"), std::string::npos);
+
+    OpenOptions allow;
+    allow.allow_half_ranks = true;
+    const CryptomatteFile anyway = CryptomatteFile::open(path, allow);
+    EXPECT_TRUE(anyway.type("CryptoObject").usable());
+    // Coverages of powers of two survive half; the IDs do not.
+    const RankImage ranks = read_ranks(anyway, anyway.type("CryptoObject"));
+    EXPECT_EQ(ranks.coverages(0)[0], 0.5f);
+    EXPECT_NE(id_from_float(ranks.ids(0)[0]), id_from_float(make_ranks(2).ids(0)[0]));
+}
+
+TEST(Writer, MultiPartPutsBeautyAndEachTypeInItsOwnPart) {
+    TempDir dir;
+    const fs::path path = dir / "parts.exr";
+    CryptomatteWriteOptions options;
+    options.multi_part = true;
+    const FloatImage beauty = make_beauty();
+    write_cryptomatte_exr(path, {make_layer("CryptoObject", 2), make_layer("CryptoAsset", 1)},
+                          &beauty, options);
+    Imf::MultiPartInputFile in(path.c_str());
+    ASSERT_EQ(in.parts(), 3);
+    const auto channels = [&](int part) {
+        std::vector<std::string> names;
+        for (auto c = in.header(part).channels().begin(); c != in.header(part).channels().end();
+             ++c)
+            names.push_back(c.name());
+        return names;
+    };
+    EXPECT_EQ(in.header(0).name(), "rgba");
+    EXPECT_EQ(channels(0), (std::vector<std::string>{"A", "B", "G", "R"}));
+    EXPECT_EQ(in.header(1).name(), "CryptoObject");
+    EXPECT_EQ(channels(1), (std::vector<std::string>{"CryptoObject00.A", "CryptoObject00.B",
+                                                     "CryptoObject00.G", "CryptoObject00.R"}));
+    EXPECT_EQ(in.header(2).name(), "CryptoAsset");
+    EXPECT_EQ(channels(2), (std::vector<std::string>{"CryptoAsset00.G", "CryptoAsset00.R"}));
+    // The metadata is in every part, the same.
+    const std::string name_key = "cryptomatte/" + metadata_key_for("CryptoAsset") + "/name";
+    for (int p = 0; p < 3; ++p) EXPECT_EQ(header_string(path, p, name_key), "CryptoAsset");
+    // No Cryptomatte attribute differs between the parts. (The decoder still warns that the
+    // parts' own "name" attributes differ, which every multi-part file does.)
+    const CryptomatteFile file = CryptomatteFile::open(path);
+    for (const Warning& w : file.warnings())
+        EXPECT_EQ(w.message.find("cryptomatte/"), std::string::npos) << w.text();
+}
+
+TEST(Writer, BeautyWindowsAndExtraAttributesAreKept) {
+    TempDir dir;
+    const fs::path path = dir / "attrs.exr";
+    CryptomatteWriteOptions options;
+    options.attributes = {{"render/samples", "4x4"}};
+    const FloatImage beauty = make_beauty();
+    write_cryptomatte_exr(path, {make_layer("CryptoObject", 2)}, &beauty, options);
+    EXPECT_EQ(header_string(path, 0, "render/samples"), "4x4");
+    Imf::MultiPartInputFile in(path.c_str());
+    EXPECT_EQ(in.header(0).dataWindow(), Imath::Box2i({1, 2}, {6, 4}));
+    EXPECT_EQ(in.header(0).displayWindow(), Imath::Box2i({0, 0}, {7, 5}));
+}
+
+TEST(Writer, LossyAndUnknownCompressionsAreRefused) {
+    TempDir dir;
+    for (const char* lossy : {"dwaa", "dwab", "b44", "b44a", "pxr24"}) {
+        CryptomatteWriteOptions options;
+        options.compression = lossy;
+        const std::string text = error_text([&] {
+            write_cryptomatte_exr(dir / "lossy.exr", {make_layer("CryptoObject", 2)}, nullptr,
+                                  options);
+        });
+        EXPECT_NE(
+            text.find(fmt::format("compression '{}' is lossy and would corrupt the IDs", lossy)),
+            std::string::npos)
+            << text;
+    }
+    CryptomatteWriteOptions options;
+    options.compression = "lzma";
+    EXPECT_NE(error_text([&] {
+                  write_cryptomatte_exr(dir / "x.exr", {make_layer("CryptoObject", 2)}, nullptr,
+                                        options);
+              }).find("unknown compression 'lzma'"),
+              std::string::npos);
+    EXPECT_TRUE(folder_listing(dir.path()).empty());
+}
+
+TEST(Writer, InputsAreNeverOverwritten) {
+    TempDir dir;
+    const fs::path input = dir / "scene.json";
+    std::ofstream(input) << "{}";
+    CryptomatteWriteOptions options;
+    options.inputs = {input};
+    EXPECT_EQ(error_text([&] {
+                  write_cryptomatte_exr(input, {make_layer("CryptoObject", 2)}, nullptr, options);
+              }),
+              input.string() + ": the output would overwrite an input; choose another path");
+
+    // Nor by a sidecar: "x.CryptoObject.json" beside "x.exr".
+    const fs::path sidecar_input = dir / "x.CryptoObject.json";
+    std::ofstream(sidecar_input) << "{}";
+    options.inputs = {sidecar_input};
+    options.sidecar_manifests = true;
+    EXPECT_NE(error_text([&] {
+                  write_cryptomatte_exr(dir / "x.exr", {make_layer("CryptoObject", 2)}, nullptr,
+                                        options);
+              }).find("would overwrite an input"),
+              std::string::npos);
+    EXPECT_FALSE(fs::exists(dir / "x.exr"));
+    std::ifstream in(sidecar_input);
+    EXPECT_EQ(std::string(std::istreambuf_iterator<char>(in), {}), "{}");
+}
+
+TEST(Writer, FailuresLeaveTheOldFileAndNoTemporaries) {
+    TempDir dir;
+    const fs::path path = dir / "out.exr";
+    std::ofstream(path) << "old";
+    CryptomatteLayer small = make_layer("CryptoMaterial", 2);
+    small.ranks = make_ranks(2, Box{0, 0, 1, 1});
+    CryptomatteWriteOptions options;
+    options.sidecar_manifests = true;
+    EXPECT_EQ(
+        error_text([&] {
+            write_cryptomatte_exr(path, {make_layer("CryptoObject", 2), small}, nullptr, options);
+        }),
+        path.string() + ": CryptoMaterial: the layers' windows differ");
+    const FloatImage other_beauty = make_beauty(Box{0, 0, 7, 5});
+    EXPECT_EQ(error_text([&] {
+                  write_cryptomatte_exr(path, {make_layer("CryptoObject", 2)}, &other_beauty);
+              }),
+              path.string() + ": beauty: the beauty's windows differ from the Cryptomatte layers'");
+    EXPECT_EQ(error_text([&] {
+                  write_cryptomatte_exr(
+                      path, {make_layer("CryptoObject", 2), make_layer("CryptoObject", 2)});
+              }),
+              path.string() + ": CryptoObject: the type is given twice");
+    EXPECT_EQ(error_text([&] { write_cryptomatte_exr(path, {}); }),
+              path.string() + ": nothing to write: no Cryptomatte layers and no beauty");
+    EXPECT_EQ(error_text([&] {
+                  write_cryptomatte_exr(dir / "missing" / "x.exr", {make_layer("CryptoObject", 2)});
+              }).find("does not exist") != std::string::npos,
+              true);
+    EXPECT_EQ(folder_listing(dir.path()), std::set<std::string>{"out.exr"});
+    std::ifstream in(path);
+    EXPECT_EQ(std::string(std::istreambuf_iterator<char>(in), {}), "old");
+}
+
+TEST(Writer, BeautyOnlyFilesHoldNoCryptomatte) {
+    TempDir dir;
+    const fs::path path = dir / "beauty.exr";
+    const FloatImage beauty = make_beauty();
+    write_cryptomatte_exr(path, {}, &beauty);
+    Imf::MultiPartInputFile in(path.c_str());
+    EXPECT_NE(in.header(0).channels().findChannel("A"), nullptr);
+    EXPECT_NE(error_text([&] { CryptomatteFile::open(path); }).find("no Cryptomatte metadata"),
+              std::string::npos);
+}

@@ -1,0 +1,660 @@
+#include "app/main_window.h"
+
+#include "app/image_canvas.h"
+#include "app/manifest_panel.h"
+
+#include <QAction>
+#include <QActionGroup>
+#include <QApplication>
+#include <QClipboard>
+#include <QCloseEvent>
+#include <QComboBox>
+#include <QDockWidget>
+#include <QDoubleSpinBox>
+#include <QDragEnterEvent>
+#include <QDropEvent>
+#include <QFileDialog>
+#include <QFileInfo>
+#include <QFontDatabase>
+#include <QHBoxLayout>
+#include <QLabel>
+#include <QLineEdit>
+#include <QMenuBar>
+#include <QMessageBox>
+#include <QMimeData>
+#include <QProgressBar>
+#include <QPushButton>
+#include <QSettings>
+#include <QSlider>
+#include <QStatusBar>
+#include <QTimer>
+#include <QToolBar>
+#include <QVBoxLayout>
+
+namespace cryptomatte::viewer {
+
+namespace {
+
+constexpr int kMaxRecent = 10;
+// Typing applies the matte list after this pause, so a 4K matte is not redone per key.
+constexpr int kMatteListDelayMs = 300;
+
+QString qstr(const std::string& s) { return QString::fromStdString(s); }
+
+}  // namespace
+
+MainWindow::MainWindow(Options options, QWidget* parent)
+    : QMainWindow(parent), options_(std::move(options)),
+      transform_(DisplayTransform::create(options_.ocio_configs)) {
+    setWindowTitle(QStringLiteral("cryptomatte-viewer"));
+    setAcceptDrops(true);
+
+    canvas_ = new ImageCanvas(this);
+    setCentralWidget(canvas_);
+    canvas_->set_readout([this](int x, int y) { return qstr(model_.readout(x, y).text()); });
+    canvas_->set_message(tr("Open a Cryptomatte EXR: File > Open, or drop it here"));
+    connect(canvas_, &ImageCanvas::picked, this, &MainWindow::on_picked);
+
+    build_actions();
+    build_menus();
+    build_toolbars();
+    build_docks();
+
+    progress_ = new QProgressBar(this);
+    progress_->setRange(0, 100);
+    progress_->setMaximumWidth(160);
+    progress_->setVisible(false);
+    mode_note_ = new QLabel(this);
+    colour_note_ = new QLabel(qstr(transform_.description()), this);
+    if (!transform_.notes().empty()) {
+        QStringList notes;
+        for (const auto& n : transform_.notes()) notes << qstr(n);
+        colour_note_->setToolTip(notes.join('\n'));
+    }
+    statusBar()->addPermanentWidget(mode_note_);
+    statusBar()->addPermanentWidget(progress_);
+    statusBar()->addPermanentWidget(colour_note_);
+
+    // The loader calls back on its own thread; the update is handed to this one.
+    loader_ = std::make_unique<FrameLoader>([this](LoadUpdate update) {
+        auto shared = std::make_shared<LoadUpdate>(std::move(update));
+        QMetaObject::invokeMethod(
+            this, [this, shared] { on_update(*shared); }, Qt::QueuedConnection);
+    });
+
+    rebuild_recent_menu();
+    if (options_.use_settings) restore_settings();
+    refresh_display_menu();
+    mode_actions_.at(mode_)->setChecked(true);
+}
+
+MainWindow::~MainWindow() { loader_.reset(); }
+
+void MainWindow::build_actions() {
+    open_action_ = new QAction(tr("&Open..."), this);
+    open_action_->setShortcut(QKeySequence::Open);
+    connect(open_action_, &QAction::triggered, this, &MainWindow::open_dialog);
+
+    export_action_ = new QAction(tr("&Export Matte..."), this);
+    export_action_->setShortcut(QKeySequence(tr("Ctrl+E")));
+    connect(export_action_, &QAction::triggered, this, &MainWindow::export_dialog);
+
+    quit_action_ = new QAction(tr("&Quit"), this);
+    quit_action_->setShortcut(QKeySequence::Quit);
+    connect(quit_action_, &QAction::triggered, this, &QWidget::close);
+
+    copy_action_ = new QAction(tr("&Copy Matte List"), this);
+    copy_action_->setShortcut(QKeySequence(tr("Ctrl+Shift+C")));
+    copy_action_->setToolTip(tr("Copy the matte list, ready to paste into the Nuke gizmo"));
+    connect(copy_action_, &QAction::triggered, this, &MainWindow::copy_matte_list);
+
+    clear_action_ = new QAction(tr("C&lear Selection"), this);
+    clear_action_->setShortcut(QKeySequence(tr("Ctrl+Shift+X")));
+    connect(clear_action_, &QAction::triggered, this, [this] {
+        matte_list_->setText(QString());
+        apply_matte_list();
+    });
+
+    remove_action_ = new QAction(tr("&Remove"), this);
+    remove_action_->setCheckable(true);
+    remove_action_->setShortcut(QKeySequence(tr("R")));
+    remove_action_->setToolTip(tr("Clicks remove from the selection (as Ctrl+click does)"));
+
+    fit_action_ = new QAction(tr("&Fit"), this);
+    fit_action_->setShortcut(QKeySequence(tr("F")));
+    connect(fit_action_, &QAction::triggered, this, [this] { canvas_->fit(); });
+    actual_action_ = new QAction(tr("&1:1"), this);
+    actual_action_->setShortcut(QKeySequence(tr("1")));
+    connect(actual_action_, &QAction::triggered, this, [this] { canvas_->actual_size(); });
+    zoom_in_action_ = new QAction(tr("Zoom &In"), this);
+    zoom_in_action_->setShortcuts(
+        {QKeySequence(tr("+")), QKeySequence(tr("=")), QKeySequence::ZoomIn});
+    connect(zoom_in_action_, &QAction::triggered, this, [this] { canvas_->zoom_in(); });
+    zoom_out_action_ = new QAction(tr("Zoom &Out"), this);
+    zoom_out_action_->setShortcuts({QKeySequence(tr("-")), QKeySequence::ZoomOut});
+    connect(zoom_out_action_, &QAction::triggered, this, [this] { canvas_->zoom_out(); });
+
+    brighter_action_ = new QAction(tr("Exposure +0.5"), this);
+    brighter_action_->setShortcut(QKeySequence(tr("]")));
+    connect(brighter_action_, &QAction::triggered, this,
+            [this] { set_exposure(transform_.exposure() + 0.5); });
+    darker_action_ = new QAction(tr("Exposure -0.5"), this);
+    darker_action_->setShortcut(QKeySequence(tr("[")));
+    connect(darker_action_, &QAction::triggered, this,
+            [this] { set_exposure(transform_.exposure() - 0.5); });
+    reset_exposure_action_ = new QAction(tr("Reset Exposure"), this);
+    reset_exposure_action_->setShortcut(QKeySequence(tr("0")));
+    connect(reset_exposure_action_, &QAction::triggered, this, [this] { set_exposure(0.0); });
+
+    next_frame_action_ = new QAction(tr("&Next Frame"), this);
+    next_frame_action_->setShortcut(QKeySequence(Qt::Key_Right));
+    connect(next_frame_action_, &QAction::triggered, this,
+            [this] { show_frame(frame_index_ + 1); });
+    previous_frame_action_ = new QAction(tr("&Previous Frame"), this);
+    previous_frame_action_->setShortcut(QKeySequence(Qt::Key_Left));
+    connect(previous_frame_action_, &QAction::triggered, this,
+            [this] { show_frame(frame_index_ - 1); });
+
+    // One key per mode: B, C, E, M, H.
+    mode_group_ = new QActionGroup(this);
+    const char* keys[] = {"B", "C", "E", "M", "H"};
+    for (std::size_t i = 0; i < std::size(kViewModes); ++i) {
+        const ViewMode mode = kViewModes[i];
+        auto* action = new QAction(tr(label(mode)), this);
+        action->setCheckable(true);
+        action->setShortcut(QKeySequence(QString::fromLatin1(keys[i])));
+        action->setData(QString::fromLatin1(to_string(mode)));
+        mode_group_->addAction(action);
+        connect(action, &QAction::triggered, this, [this, mode] { set_mode(mode); });
+        mode_actions_[mode] = action;
+    }
+    // Shortcuts work whatever has focus, except while typing in a text field.
+    for (QAction* a : findChildren<QAction*>()) addAction(a);
+}
+
+void MainWindow::build_menus() {
+    QMenu* file = menuBar()->addMenu(tr("&File"));
+    file->addAction(open_action_);
+    recent_menu_ = file->addMenu(tr("Open &Recent"));
+    file->addSeparator();
+    file->addAction(export_action_);
+    file->addSeparator();
+    file->addAction(quit_action_);
+
+    QMenu* edit = menuBar()->addMenu(tr("&Edit"));
+    edit->addAction(copy_action_);
+    edit->addAction(clear_action_);
+    edit->addAction(remove_action_);
+
+    QMenu* view = menuBar()->addMenu(tr("&View"));
+    for (ViewMode mode : kViewModes) view->addAction(mode_actions_.at(mode));
+    view->addSeparator();
+    view->addAction(fit_action_);
+    view->addAction(actual_action_);
+    view->addAction(zoom_in_action_);
+    view->addAction(zoom_out_action_);
+    view->addSeparator();
+    view->addAction(brighter_action_);
+    view->addAction(darker_action_);
+    view->addAction(reset_exposure_action_);
+    display_menu_ = view->addMenu(tr("&Display"));
+    view->addSeparator();
+    view->addAction(previous_frame_action_);
+    view->addAction(next_frame_action_);
+}
+
+void MainWindow::build_toolbars() {
+    QToolBar* bar = addToolBar(tr("Main"));
+    bar->setObjectName(QStringLiteral("main_toolbar"));
+    bar->addAction(open_action_);
+    bar->addSeparator();
+    for (ViewMode mode : kViewModes) bar->addAction(mode_actions_.at(mode));
+    bar->addSeparator();
+    bar->addAction(fit_action_);
+    bar->addAction(actual_action_);
+    bar->addSeparator();
+    bar->addAction(remove_action_);
+    bar->addSeparator();
+
+    exposure_ = new QDoubleSpinBox(this);
+    exposure_->setRange(-16.0, 16.0);
+    exposure_->setSingleStep(0.5);
+    exposure_->setDecimals(1);
+    exposure_->setPrefix(tr("Exposure "));
+    exposure_->setSuffix(tr(" EV"));
+    connect(exposure_, &QDoubleSpinBox::valueChanged, this, [this](double v) { set_exposure(v); });
+    bar->addWidget(exposure_);
+
+    types_ = new QComboBox(this);
+    types_->setToolTip(tr("Cryptomatte type"));
+    types_->setSizeAdjustPolicy(QComboBox::AdjustToContents);
+    connect(types_, &QComboBox::activated, this, [this](int i) { set_type(types_->itemText(i)); });
+    types_action_ = bar->addWidget(types_);
+    types_action_->setVisible(false);
+
+    frame_bar_ = new QToolBar(tr("Frames"), this);
+    frame_bar_->setObjectName(QStringLiteral("frame_toolbar"));
+    frame_slider_ = new QSlider(Qt::Horizontal, this);
+    frame_slider_->setMinimumWidth(240);
+    frame_slider_->setTracking(true);
+    frame_label_ = new QLabel(this);
+    connect(frame_slider_, &QSlider::valueChanged, this, [this](int v) {
+        if (v != frame_index_) show_frame(v);
+    });
+    frame_bar_->addAction(previous_frame_action_);
+    frame_bar_->addWidget(frame_slider_);
+    frame_bar_->addAction(next_frame_action_);
+    frame_bar_->addWidget(frame_label_);
+    addToolBarBreak();
+    addToolBar(Qt::TopToolBarArea, frame_bar_);
+    frame_bar_->setVisible(false);
+}
+
+void MainWindow::build_docks() {
+    // The selection: the matte list in the CLI's grammar, with its errors inline.
+    auto* selection = new QWidget(this);
+    auto* layout = new QVBoxLayout(selection);
+    layout->setContentsMargins(4, 4, 4, 4);
+    matte_list_ = new QLineEdit(selection);
+    matte_list_->setPlaceholderText(
+        tr("matte list, e.g.  hero*, -hero_shadow, \"name, with comma\""));
+    matte_list_->setClearButtonEnabled(true);
+    matte_list_status_ = new QLabel(selection);
+    matte_list_status_->setWordWrap(true);
+    matte_list_status_->setTextInteractionFlags(Qt::TextSelectableByMouse);
+    auto* buttons = new QHBoxLayout;
+    auto* copy = new QPushButton(tr("Copy for Nuke"), selection);
+    auto* clear = new QPushButton(tr("Clear"), selection);
+    connect(copy, &QPushButton::clicked, copy_action_, &QAction::trigger);
+    connect(clear, &QPushButton::clicked, clear_action_, &QAction::trigger);
+    buttons->addWidget(copy);
+    buttons->addWidget(clear);
+    buttons->addStretch();
+    layout->addWidget(matte_list_);
+    layout->addWidget(matte_list_status_);
+    layout->addLayout(buttons);
+    layout->addStretch();
+    auto* selection_dock = new QDockWidget(tr("Selection"), this);
+    selection_dock->setObjectName(QStringLiteral("selection_dock"));
+    selection_dock->setWidget(selection);
+    addDockWidget(Qt::RightDockWidgetArea, selection_dock);
+
+    matte_list_timer_ = new QTimer(this);
+    matte_list_timer_->setSingleShot(true);
+    matte_list_timer_->setInterval(kMatteListDelayMs);
+    connect(matte_list_timer_, &QTimer::timeout, this, &MainWindow::apply_matte_list);
+    connect(matte_list_, &QLineEdit::textEdited, this, &MainWindow::on_matte_list_edited);
+    connect(matte_list_, &QLineEdit::returnPressed, this, &MainWindow::apply_matte_list);
+
+    // The pixel under the cursor.
+    readout_ = new QLabel(this);
+    readout_->setFont(QFontDatabase::systemFont(QFontDatabase::FixedFont));
+    readout_->setAlignment(Qt::AlignTop | Qt::AlignLeft);
+    readout_->setTextInteractionFlags(Qt::TextSelectableByMouse);
+    readout_->setMinimumHeight(readout_->fontMetrics().lineSpacing() * 9);
+    readout_->setMargin(4);
+    connect(canvas_, &ImageCanvas::readout_changed, readout_, &QLabel::setText);
+    auto* readout_dock = new QDockWidget(tr("Pixel"), this);
+    readout_dock->setObjectName(QStringLiteral("pixel_dock"));
+    readout_dock->setWidget(readout_);
+    addDockWidget(Qt::RightDockWidgetArea, readout_dock);
+
+    manifest_ = new ManifestPanel(this);
+    manifest_->set_is_selected([this](Id id) { return model_.is_selected(id); });
+    connect(manifest_, &ManifestPanel::name_toggled, this, &MainWindow::on_name_toggled);
+    auto* manifest_dock = new QDockWidget(tr("Manifest"), this);
+    manifest_dock->setObjectName(QStringLiteral("manifest_dock"));
+    manifest_dock->setWidget(manifest_);
+    addDockWidget(Qt::RightDockWidgetArea, manifest_dock);
+}
+
+// ---- Opening.
+
+void MainWindow::open(const QString& text) {
+    try {
+        source_ = ImageSource::open(text.toStdString());
+    } catch (const Error& e) {
+        source_ = {};
+        loader_->cancel();
+        model_.fail(text.toStdString(), e.what());
+        refresh_after_frame();
+        refresh_display();
+        canvas_->set_message(qstr(e.what()));
+        show_status(qstr(e.what()));
+        frame_bar_->setVisible(false);
+        progress_->setVisible(false);
+        emit load_finished();
+        return;
+    }
+    add_recent(qstr(source_.text));
+    const int frames = static_cast<int>(source_.frames.size());
+    frame_bar_->setVisible(source_.is_sequence());
+    {
+        const QSignalBlocker block(frame_slider_);
+        frame_slider_->setRange(0, std::max(0, frames - 1));
+    }
+    frame_index_ = -1;
+    show_frame(static_cast<int>(source_.initial));
+}
+
+void MainWindow::show_frame(int index) {
+    if (source_.frames.empty()) return;
+    index = std::clamp(index, 0, static_cast<int>(source_.frames.size()) - 1);
+    if (index == frame_index_) return;
+    frame_index_ = index;
+    {
+        const QSignalBlocker block(frame_slider_);
+        frame_slider_->setValue(index);
+    }
+    const auto& frame = source_.frames[static_cast<std::size_t>(index)];
+    frame_label_->setText(frame.frame ? QString::number(*frame.frame) : QString());
+
+    LoadRequest request;
+    request.path = frame.path;
+    request.type = model_.type();
+    request.progressive = options_.progressive;
+    model_.expect(loader_->load(std::move(request)));
+    setWindowTitle(QStringLiteral("%1 - cryptomatte-viewer")
+                       .arg(qstr(source_.label(static_cast<std::size_t>(index)))));
+    progress_->setValue(0);
+    progress_->setVisible(true);
+    show_status(tr("Loading %1").arg(qstr(frame.path.string())));
+}
+
+bool MainWindow::loading() const {
+    return model_.state() == ImageModel::State::Loading || loader_->busy();
+}
+
+void MainWindow::on_update(const LoadUpdate& update) {
+    if (!model_.apply(update)) return;  // a superseded request
+    progress_->setValue(static_cast<int>(100.0 * update.progress()));
+    switch (update.kind) {
+        case LoadUpdate::Kind::Opened:
+            refresh_type_chooser();
+            if (update.bands_total > 0) canvas_->set_message(QString());
+            break;
+        case LoadUpdate::Kind::Band:
+            refresh_display();
+            show_status(tr("Decoding %1: %2 of %3 bands")
+                            .arg(qstr(update.type))
+                            .arg(update.bands_done)
+                            .arg(update.bands_total));
+            break;
+        case LoadUpdate::Kind::Ranks:
+            refresh_after_frame();
+            show_status(tr("%1 in memory; reading the beauty").arg(qstr(update.type)));
+            break;
+        case LoadUpdate::Kind::Complete: {
+            progress_->setVisible(false);
+            refresh_after_frame();
+            const auto warnings = model_.warnings();
+            show_status(warnings.empty() ? tr("Loaded %1").arg(qstr(update.path.string()))
+                                         : tr("Warning: %1").arg(qstr(warnings.front())));
+            emit load_finished();
+            break;
+        }
+        case LoadUpdate::Kind::Failed:
+            progress_->setVisible(false);
+            refresh_after_frame();
+            canvas_->set_message(qstr(update.error));
+            show_status(qstr(update.error));
+            emit load_finished();
+            break;
+    }
+}
+
+void MainWindow::refresh_after_frame() {
+    refresh_type_chooser();
+    // A new frame or type: its manifest (rare enough to rebuild the list every time).
+    const CryptomatteLayer* layer = model_.layer();
+    manifest_->set_manifest(layer ? &layer->manifest : nullptr);
+    if (model_.state() != ImageModel::State::Failed) canvas_->set_message(QString());
+    refresh_selection_views();
+}
+
+void MainWindow::refresh_type_chooser() {
+    const auto names = model_.type_names();
+    const QSignalBlocker block(types_);
+    types_->clear();
+    for (const auto& n : names) types_->addItem(qstr(n));
+    types_->setCurrentText(qstr(model_.type()));
+    types_action_->setVisible(names.size() > 1);
+}
+
+void MainWindow::set_type(const QString& name) {
+    const std::string previous = model_.type();
+    if (model_.set_type(name.toStdString())) {
+        refresh_after_frame();
+        return;
+    }
+    if (model_.complete()) {
+        // The whole frame is in and has no such type: core's error lists the ones it has.
+        QString error = tr("no such Cryptomatte type: %1").arg(name);
+        try {
+            model_.frame()->cryptomatte(name.toStdString());
+        } catch (const Error& e) {
+            error = qstr(e.what());
+        }
+        model_.set_type(previous);
+        refresh_after_frame();
+        show_status(error);
+        return;
+    }
+    // The frame does not hold it yet (still loading): load again, preferring it.
+    if (!source_.frames.empty()) {
+        const int index = frame_index_;
+        frame_index_ = -1;
+        show_frame(index);
+    }
+}
+
+// ---- Display.
+
+void MainWindow::refresh_display() {
+    canvas_->set_image(renderer_.render(model_, mode_, transform_));
+    const bool fallback = model_.frame() && renderer_.effective_mode() != mode_;
+    mode_note_->setText(
+        fallback
+            ? (model_.complete()
+                   ? tr("no beauty: showing %1").arg(tr(label(renderer_.effective_mode())))
+                   : tr("beauty loading: showing %1").arg(tr(label(renderer_.effective_mode()))))
+            : QString());
+    emit display_updated();
+}
+
+void MainWindow::set_mode(ViewMode mode) {
+    mode_ = mode;
+    mode_actions_.at(mode)->setChecked(true);
+    refresh_display();
+}
+
+void MainWindow::set_exposure(double stops) {
+    if (exposure_->value() != stops) {
+        const QSignalBlocker block(exposure_);
+        exposure_->setValue(stops);
+    }
+    transform_.set_exposure(static_cast<float>(stops));
+    refresh_display();
+}
+
+void MainWindow::refresh_display_menu() {
+    display_menu_->clear();
+    auto* group = new QActionGroup(display_menu_);
+    for (const auto& display : transform_.displays())
+        for (const auto& view : transform_.views(display)) {
+            QAction* a = display_menu_->addAction(qstr(display + " / " + view));
+            a->setCheckable(true);
+            a->setChecked(display == transform_.display() && view == transform_.view());
+            group->addAction(a);
+            connect(a, &QAction::triggered, this, [this, display, view] {
+                try {
+                    transform_.set_display_view(display, view);
+                } catch (const Error& e) {
+                    show_status(qstr(e.what()));
+                }
+                colour_note_->setText(qstr(transform_.description()));
+                refresh_display();
+            });
+        }
+}
+
+// ---- Selection.
+
+void MainWindow::on_picked(int x, int y, Qt::KeyboardModifiers modifiers) {
+    if (!model_.frame()) {
+        show_status(tr("The ranks are still loading"));
+        return;
+    }
+    const bool remove = remove_action_->isChecked() || (modifiers & Qt::ControlModifier);
+    const auto entry =
+        model_.pick(x, y, remove ? Keyer::PickAction::Remove : Keyer::PickAction::Add);
+    if (!entry) {
+        show_status(remove ? tr("Nothing selected at (%1, %2) to remove").arg(x).arg(y)
+                           : tr("Nothing new to pick at (%1, %2)").arg(x).arg(y));
+        return;
+    }
+    show_status((remove ? tr("Removed %1") : tr("Added %1")).arg(qstr(entry->format())));
+    refresh_selection_views();
+}
+
+void MainWindow::on_matte_list_edited(const QString& text) {
+    try {
+        MatteList::parse(text.toStdString());
+    } catch (const Error& e) {
+        matte_list_timer_->stop();
+        matte_list_status_->setStyleSheet(QStringLiteral("color: #e05050"));
+        matte_list_status_->setText(qstr(e.what()));
+        return;
+    }
+    matte_list_status_->setText(QString());
+    matte_list_timer_->start();
+}
+
+void MainWindow::apply_matte_list() {
+    matte_list_timer_->stop();
+    if (const auto error = model_.set_matte_list(matte_list_->text().toStdString())) {
+        matte_list_status_->setStyleSheet(QStringLiteral("color: #e05050"));
+        matte_list_status_->setText(qstr(*error));
+        return;
+    }
+    refresh_selection_views();
+}
+
+void MainWindow::on_name_toggled(const QString& name, bool selected) {
+    model_.set_name_selected(name.toStdString(), selected);
+    refresh_selection_views();
+}
+
+void MainWindow::refresh_selection_views() {
+    const QString text = qstr(model_.matte_list());
+    if (matte_list_->text() != text) matte_list_->setText(text);
+    QStringList notes;
+    for (const Warning& w : model_.selection_warnings()) notes << qstr(w.message);
+    matte_list_status_->setStyleSheet(QStringLiteral("color: palette(mid)"));
+    const auto count = model_.selection().size();
+    QString summary = count == 1 ? tr("1 ID selected") : tr("%1 IDs selected").arg(count);
+    if (!notes.isEmpty()) summary += "\n" + notes.join('\n');
+    matte_list_status_->setText(model_.frame() ? summary : QString());
+    manifest_->refresh_checks();
+    refresh_display();
+    canvas_->refresh_readout();
+}
+
+void MainWindow::copy_matte_list() {
+    QApplication::clipboard()->setText(qstr(model_.matte_list_for_clipboard()));
+    show_status(tr("Matte list copied"));
+}
+
+QString MainWindow::export_matte(const QString& path) {
+    try {
+        model_.export_matte(path.toStdString());
+    } catch (const Error& e) {
+        return qstr(e.what());
+    }
+    show_status(tr("Wrote %1").arg(path));
+    return {};
+}
+
+void MainWindow::export_dialog() {
+    const QString path = QFileDialog::getSaveFileName(
+        this, tr("Export Matte"), QString(), tr("OpenEXR (*.exr);;PNG (*.png);;TIFF (*.tif)"));
+    if (path.isEmpty()) return;
+    if (const QString error = export_matte(path); !error.isEmpty())
+        QMessageBox::warning(this, tr("Export Matte"), error);
+}
+
+// ---- Files, recent files, drag and drop, settings.
+
+void MainWindow::open_dialog() {
+    QSettings settings;
+    const QString folder = settings.value(QStringLiteral("last_folder")).toString();
+    const QString path = QFileDialog::getOpenFileName(this, tr("Open Cryptomatte EXR"), folder,
+                                                      tr("OpenEXR (*.exr);;All files (*)"));
+    if (path.isEmpty()) return;
+    if (options_.use_settings)
+        settings.setValue(QStringLiteral("last_folder"), QFileInfo(path).absolutePath());
+    open(path);
+}
+
+void MainWindow::add_recent(const QString& text) {
+    const QString entry = QFileInfo(text).isRelative() ? QFileInfo(text).absoluteFilePath() : text;
+    recent_.removeAll(entry);
+    recent_.prepend(entry);
+    while (recent_.size() > kMaxRecent) recent_.removeLast();
+    rebuild_recent_menu();
+    if (options_.use_settings) QSettings().setValue(QStringLiteral("recent_files"), recent_);
+}
+
+void MainWindow::rebuild_recent_menu() {
+    recent_menu_->clear();
+    for (const QString& entry : recent_)
+        recent_menu_->addAction(entry, this, [this, entry] { open(entry); });
+    recent_menu_->setEnabled(!recent_.isEmpty());
+}
+
+void MainWindow::dragEnterEvent(QDragEnterEvent* event) {
+    for (const QUrl& url : event->mimeData()->urls())
+        if (url.isLocalFile()) {
+            event->acceptProposedAction();
+            return;
+        }
+}
+
+void MainWindow::dropEvent(QDropEvent* event) {
+    for (const QUrl& url : event->mimeData()->urls())
+        if (url.isLocalFile()) {
+            event->acceptProposedAction();
+            open(url.toLocalFile());
+            return;
+        }
+}
+
+void MainWindow::restore_settings() {
+    QSettings settings;
+    restoreGeometry(settings.value(QStringLiteral("geometry")).toByteArray());
+    restoreState(settings.value(QStringLiteral("window_state")).toByteArray());
+    if (const auto mode =
+            parse_view_mode(settings.value(QStringLiteral("mode")).toString().toStdString()))
+        mode_ = *mode;
+    set_exposure(settings.value(QStringLiteral("exposure"), 0.0).toDouble());
+    recent_ = settings.value(QStringLiteral("recent_files")).toStringList();
+    rebuild_recent_menu();
+}
+
+void MainWindow::save_settings() const {
+    QSettings settings;
+    settings.setValue(QStringLiteral("geometry"), saveGeometry());
+    settings.setValue(QStringLiteral("window_state"), saveState());
+    settings.setValue(QStringLiteral("mode"), QString::fromLatin1(to_string(mode_)));
+    settings.setValue(QStringLiteral("exposure"), static_cast<double>(transform_.exposure()));
+    settings.setValue(QStringLiteral("recent_files"), recent_);
+}
+
+void MainWindow::closeEvent(QCloseEvent* event) {
+    if (options_.use_settings) save_settings();
+    event->accept();
+}
+
+void MainWindow::show_status(const QString& text) { statusBar()->showMessage(text); }
+
+}  // namespace cryptomatte::viewer

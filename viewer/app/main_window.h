@@ -1,0 +1,175 @@
+// The window only wires things together: menus, toolbars and docks around the canvas, the
+// model and the loader. What is shown comes from DisplayRenderer, what a click does from
+// ImageModel (Keyer::pick), and the view transform lives in ImageCanvas.
+#pragma once
+
+#include "model/display_renderer.h"
+#include "model/display_transform.h"
+#include "model/frame_loader.h"
+#include "model/image_model.h"
+#include "model/image_source.h"
+#include "model/view_mode.h"
+
+#include <QMainWindow>
+#include <QString>
+#include <QStringList>
+
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <vector>
+
+class QAction;
+class QActionGroup;
+class QComboBox;
+class QDoubleSpinBox;
+class QLabel;
+class QLineEdit;
+class QMenu;
+class QProgressBar;
+class QSlider;
+class QTimer;
+class QToolBar;
+
+namespace cryptomatte::viewer {
+
+class ImageCanvas;
+class ManifestPanel;
+
+struct MainWindowOptions {
+    // Configs tried after $OCIO; the built-in sRGB curve follows.
+    std::vector<std::filesystem::path> ocio_configs;
+    // Read and write the window state, mode, exposure and recent files (QSettings).
+    bool use_settings = true;
+    LoadRequest::Progressive progressive = LoadRequest::Progressive::Auto;
+};
+
+class MainWindow : public QMainWindow {
+    Q_OBJECT
+
+public:
+    using Options = MainWindowOptions;
+
+    explicit MainWindow(Options options = {}, QWidget* parent = nullptr);
+    ~MainWindow() override;
+
+    // A file or a sequence pattern (shot.####.exr, shot.%04d.exr); errors show in the window.
+    void open(const QString& text);
+    void show_frame(int index);  // of a sequence
+    int frame_index() const noexcept { return frame_index_; }
+    const ImageSource& source() const noexcept { return source_; }
+
+    void set_mode(ViewMode mode);
+    ViewMode mode() const noexcept { return mode_; }
+    void set_exposure(double stops);
+    void set_type(const QString& name);
+    // Applies the matte-list field's text now, as Return does.
+    void apply_matte_list();
+    // Writes the matte; returns the error text, empty on success.
+    QString export_matte(const QString& path);
+    void copy_matte_list();
+    bool loading() const;
+
+    const ImageModel& model() const noexcept { return model_; }
+    const DisplayTransform& display_transform() const noexcept { return transform_; }
+    const DisplayRenderer& renderer() const noexcept { return renderer_; }
+    ImageCanvas* canvas() const noexcept { return canvas_; }
+    QLineEdit* matte_list_field() const noexcept { return matte_list_; }
+    QLabel* matte_list_status() const noexcept { return matte_list_status_; }
+    ManifestPanel* manifest_panel() const noexcept { return manifest_; }
+    QLabel* readout_label() const noexcept { return readout_; }
+    QComboBox* type_chooser() const noexcept { return types_; }
+    QSlider* frame_slider() const noexcept { return frame_slider_; }
+    QAction* remove_action() const noexcept { return remove_action_; }
+    QAction* mode_action(ViewMode mode) const { return mode_actions_.at(mode); }
+    QAction* type_chooser_action() const noexcept { return types_action_; }
+    QToolBar* frame_toolbar() const noexcept { return frame_bar_; }
+    QProgressBar* progress_bar() const noexcept { return progress_; }
+    QStringList recent_files() const noexcept { return recent_; }
+
+signals:
+    // The last update of a load: the whole frame is in, or it failed.
+    void load_finished();
+    // The canvas got a new or updated image.
+    void display_updated();
+
+protected:
+    void closeEvent(QCloseEvent* event) override;
+    void dragEnterEvent(QDragEnterEvent* event) override;
+    void dropEvent(QDropEvent* event) override;
+
+private:
+    void build_actions();
+    void build_menus();
+    void build_toolbars();
+    void build_docks();
+
+    void on_update(const LoadUpdate& update);
+    void on_picked(int x, int y, Qt::KeyboardModifiers modifiers);
+    void on_matte_list_edited(const QString& text);
+    void on_name_toggled(const QString& name, bool selected);
+
+    void refresh_display();
+    void refresh_after_frame();
+    void refresh_selection_views();
+    void refresh_type_chooser();
+    void refresh_display_menu();
+    void show_status(const QString& text);
+
+    void open_dialog();
+    void export_dialog();
+    void add_recent(const QString& text);
+    void rebuild_recent_menu();
+    void restore_settings();
+    void save_settings() const;
+
+    Options options_;
+    ImageModel model_;
+    DisplayTransform transform_;
+    DisplayRenderer renderer_;
+    ViewMode mode_ = ViewMode::Highlight;
+    ImageSource source_;
+    int frame_index_ = 0;
+    QStringList recent_;
+
+    ImageCanvas* canvas_ = nullptr;
+    ManifestPanel* manifest_ = nullptr;
+    QLineEdit* matte_list_ = nullptr;
+    QLabel* matte_list_status_ = nullptr;
+    QTimer* matte_list_timer_ = nullptr;
+    QLabel* readout_ = nullptr;
+    QComboBox* types_ = nullptr;
+    QAction* types_action_ = nullptr;
+    QDoubleSpinBox* exposure_ = nullptr;
+    QToolBar* frame_bar_ = nullptr;
+    QSlider* frame_slider_ = nullptr;
+    QLabel* frame_label_ = nullptr;
+    QProgressBar* progress_ = nullptr;
+    QLabel* mode_note_ = nullptr;
+    QLabel* colour_note_ = nullptr;
+
+    QAction* open_action_ = nullptr;
+    QAction* export_action_ = nullptr;
+    QAction* copy_action_ = nullptr;
+    QAction* clear_action_ = nullptr;
+    QAction* quit_action_ = nullptr;
+    QAction* fit_action_ = nullptr;
+    QAction* actual_action_ = nullptr;
+    QAction* zoom_in_action_ = nullptr;
+    QAction* zoom_out_action_ = nullptr;
+    QAction* remove_action_ = nullptr;
+    QAction* next_frame_action_ = nullptr;
+    QAction* previous_frame_action_ = nullptr;
+    QAction* brighter_action_ = nullptr;
+    QAction* darker_action_ = nullptr;
+    QAction* reset_exposure_action_ = nullptr;
+    QActionGroup* mode_group_ = nullptr;
+    std::map<ViewMode, QAction*> mode_actions_;
+    QMenu* recent_menu_ = nullptr;
+    QMenu* display_menu_ = nullptr;
+
+    // Last, so it is destroyed first: its thread stops before the model goes.
+    std::unique_ptr<FrameLoader> loader_;
+};
+
+}  // namespace cryptomatte::viewer

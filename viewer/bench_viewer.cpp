@@ -1,0 +1,298 @@
+// bench_viewer: the viewer's two latency targets on a generated 4K, 6-rank file.
+//   (a) picking at 4K, hover readout + Keyer::pick:       target <= 5 ms
+//   (b) opening the file to the first image on screen:    target <= 1 s
+// Not a test: run it by hand (see docs/viewer.md). The file is written once with core's
+// write_cryptomatte_exr (ZIP) and reused; pass --regenerate to write it again.
+#include "app/image_canvas.h"
+#include "app/main_window.h"
+#include "model/allocator.h"
+
+#include <cryptomatte/error.h>
+#include <cryptomatte/writer.h>
+
+#include <QApplication>
+#include <QEventLoop>
+#include <QTimer>
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <random>
+#include <sys/resource.h>
+#include <thread>
+#include <vector>
+
+using namespace cryptomatte;
+using namespace cryptomatte::viewer;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+constexpr int kWidth = 3840, kHeight = 2160, kRanks = 6;
+constexpr int kCellsX = 24, kCellsY = 15;  // 360 objects
+
+double ms_since(Clock::time_point t) {
+    return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+}
+
+// CPU time of the whole process (every thread), user + system, in ms: what a load costs
+// whatever else the machine is doing.
+double cpu_ms() {
+    rusage u{};
+    getrusage(RUSAGE_SELF, &u);
+    auto ms = [](const timeval& t) { return t.tv_sec * 1e3 + t.tv_usec / 1e3; };
+    return ms(u.ru_utime) + ms(u.ru_stime);
+}
+
+// A grid of 360 objects, 160x144 pixels each, with soft edges shared between neighbours
+// (ranks 1 and 2) and a sprinkle of small deep-rank coverage (ranks 3 to 5), so rank
+// channels compress like a render's rather than like a constant.
+void write_bench_file(const std::filesystem::path& path) {
+    const Box box{0, 0, kWidth - 1, kHeight - 1};
+    CryptomatteLayer layer;
+    layer.name = "CryptoObject";
+    layer.ranks = RankImage(box, box, kRanks);
+    std::vector<Id> ids;
+    for (int i = 0; i < kCellsX * kCellsY; ++i) {
+        const std::string name = fmt::format("/set/object_{:03d}", i);
+        ids.push_back(id_from_name(name));
+        layer.manifest.add(name, ids.back());
+    }
+    FloatImage beauty(box, box, {"R", "G", "B", "A"});
+    const float cell_w = static_cast<float>(kWidth) / kCellsX,
+                cell_h = static_cast<float>(kHeight) / kCellsY;
+    for (int y = 0; y < kHeight; ++y)
+        for (int x = 0; x < kWidth; ++x) {
+            const float fx = x / cell_w, fy = y / cell_h;
+            const int cx = static_cast<int>(fx), cy = static_cast<int>(fy);
+            const float dx = fx - cx - 0.5f, dy = fy - cy - 0.5f;
+            const int c = cy * kCellsX + cx;
+            const int right = cy * kCellsX + (cx + 1) % kCellsX,
+                      below = ((cy + 1) % kCellsY) * kCellsX + cx;
+            const float ex = std::max(0.0f, std::abs(dx) - 0.45f) * 10.0f;
+            const float ey = std::max(0.0f, std::abs(dy) - 0.45f) * 10.0f;
+            float coverage[kRanks] = {1.0f - 0.5f * ex - 0.5f * ey, 0.5f * ex, 0.5f * ey, 0, 0, 0};
+            const Id rank_ids[kRanks] = {ids[c],
+                                         ids[right],
+                                         ids[below],
+                                         ids[(c + 7) % 360],
+                                         ids[(c + 11) % 360],
+                                         ids[(c + 13) % 360]};
+            if ((x * 7 + y * 3) % 17 == 0) {
+                coverage[3] = 0.01f;
+                coverage[4] = 0.005f;
+                coverage[5] = 0.002f;
+                coverage[0] -= 0.017f;
+            }
+            const std::size_t i = layer.ranks.index(x, y);
+            for (int r = 0; r < kRanks; ++r)
+                if (coverage[r] > 0.0f) {
+                    layer.ranks.ids(r)[i] = id_to_float(rank_ids[r]);
+                    layer.ranks.coverages(r)[i] = coverage[r];
+                }
+            beauty.plane(0)[i] = 0.05f + 0.6f * static_cast<float>(c % 7) / 7.0f;
+            beauty.plane(1)[i] = 0.05f + 0.4f * static_cast<float>(c % 5) / 5.0f + 0.05f * dx;
+            beauty.plane(2)[i] = 0.05f + 0.5f * static_cast<float>(y) / kHeight;
+            beauty.plane(3)[i] = 1.0f;
+        }
+    CryptomatteWriteOptions options;
+    options.compression = "zip";
+    write_cryptomatte_exr(path, {layer}, &beauty, options);
+}
+
+struct Stats {
+    double mean = 0, p50 = 0, p95 = 0, max = 0;
+};
+
+Stats stats(std::vector<double> v) {
+    Stats s;
+    if (v.empty()) return s;
+    std::sort(v.begin(), v.end());
+    for (double x : v) s.mean += x;
+    s.mean /= static_cast<double>(v.size());
+    s.p50 = v[v.size() / 2];
+    s.p95 = v[std::min(v.size() - 1, v.size() * 95 / 100)];
+    s.max = v.back();
+    return s;
+}
+
+// Times from open() to: the first image painted, the whole frame covered (coarse), every
+// rank in memory and painted, and the whole frame (beauty) painted.
+struct OpenTimes {
+    double first = -1, coarse = -1, ranks = -1, complete = -1;
+    double coarse_cpu = -1;  // process CPU ms spent until the coarse frame was painted
+};
+
+OpenTimes time_open(MainWindow& window, const QString& path) {
+    OpenTimes t;
+    const auto start = Clock::now();
+    const double cpu_start = cpu_ms();
+    QEventLoop loop;
+    bool finished = false;
+    const auto shown = QObject::connect(window.canvas(), &ImageCanvas::image_shown, [&] {
+        const double now = ms_since(start);
+        const ImageModel& m = window.model();
+        if (m.path() != path.toStdString() || m.state() == ImageModel::State::Empty) return;
+        if (t.first < 0) t.first = now;
+        if (t.coarse < 0 && (m.coarse() || m.frame())) {
+            t.coarse = now;
+            t.coarse_cpu = cpu_ms() - cpu_start;
+        }
+        if (t.ranks < 0 && m.frame()) t.ranks = now;
+        if (finished && t.complete < 0) {
+            t.complete = now;
+            loop.quit();
+        }
+    });
+    const auto done = QObject::connect(&window, &MainWindow::load_finished, [&] {
+        finished = true;
+        window.canvas()->repaint();  // paint now; image_shown stops the loop
+    });
+    window.open(path);
+    QTimer::singleShot(120000, &loop, &QEventLoop::quit);
+    loop.exec();
+    QObject::disconnect(shown);
+    QObject::disconnect(done);
+    return t;
+}
+
+std::string load_average() {
+    double load[3] = {};
+    if (getloadavg(load, 3) != 3) return "unknown";
+    return fmt::format("{:.2f} {:.2f} {:.2f}", load[0], load[1], load[2]);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    keep_freed_memory();  // as the viewer does
+    if (!std::getenv("QT_QPA_PLATFORM")) setenv("QT_QPA_PLATFORM", "offscreen", 1);
+    std::filesystem::path file =
+        std::filesystem::temp_directory_path() / "cryptomatte_bench_4k.exr";
+    bool regenerate = false;
+    int runs = 3, picks = 2000;
+    for (int i = 1; i < argc; ++i) {
+        const std::string a = argv[i];
+        if (a == "--file" && i + 1 < argc)
+            file = argv[++i];
+        else if (a == "--regenerate")
+            regenerate = true;
+        else if (a == "--runs" && i + 1 < argc)
+            runs = std::max(1, std::atoi(argv[++i]));
+        else if (a == "--picks" && i + 1 < argc)
+            picks = std::max(1, std::atoi(argv[++i]));
+        else {
+            fmt::print(stderr,
+                       "usage: bench_viewer [--file PATH] [--regenerate] [--runs N] [--picks N]\n");
+            return 2;
+        }
+    }
+    QApplication app(argc, argv);
+    try {
+        if (regenerate || !std::filesystem::exists(file)) {
+            const auto t = Clock::now();
+            write_bench_file(file);
+            fmt::print("wrote {} ({}x{}, {} ranks, {} IDs, ZIP, {:.1f} MB) in {:.0f} ms\n",
+                       file.string(), kWidth, kHeight, kRanks, kCellsX * kCellsY,
+                       static_cast<double>(std::filesystem::file_size(file)) / 1e6, ms_since(t));
+        } else {
+            fmt::print("using {} ({:.1f} MB)\n", file.string(),
+                       static_cast<double>(std::filesystem::file_size(file)) / 1e6);
+        }
+    } catch (const Error& e) {
+        fmt::print(stderr, "bench_viewer: error: {}\n", e.what());
+        return 1;
+    }
+
+    MainWindow::Options options;
+    options.ocio_configs = {CRYPTOMATTE_VIEWER_SOURCE_OCIO};
+    options.use_settings = false;
+    MainWindow window(options);
+    window.resize(1600, 1000);
+    window.show();
+    QApplication::processEvents();
+
+    // (b) Opening to the first image, a few times: the first run also warms the page cache.
+    const QString path = QString::fromStdString(file.string());
+    std::vector<OpenTimes> opens;
+    for (int r = 0; r < runs; ++r) {
+        opens.push_back(time_open(window, path));
+        const OpenTimes& t = opens.back();
+        fmt::print(
+            "open run {}: first band {:.0f} ms, whole frame (coarse) {:.0f} ms ({:.0f} ms CPU), "
+            "all ranks {:.0f} ms, beauty and every type {:.0f} ms\n",
+            r + 1, t.first, t.coarse, t.coarse_cpu, t.ranks, t.complete);
+        if (window.model().state() != ImageModel::State::Ready) {
+            fmt::print(stderr, "bench_viewer: error: {}\n", window.model().error());
+            return 1;
+        }
+    }
+    auto column = [&](double OpenTimes::*field) {
+        std::vector<double> v;
+        for (const OpenTimes& t : opens) v.push_back(t.*field);
+        return stats(v);
+    };
+
+    // (a) Picking: the hover readout and Keyer::pick at random pixels of the loaded frame,
+    // through the model the window uses. Add then Remove keeps the list one entry long.
+    ImageModel& model = const_cast<ImageModel&>(window.model());
+    std::mt19937 random(7);
+    std::uniform_int_distribution<int> xs(0, kWidth - 1), ys(0, kHeight - 1);
+    std::vector<double> readout_ms, pick_ms, both_ms;
+    std::size_t text = 0;
+    for (int i = 0; i < picks; ++i) {
+        const int x = xs(random), y = ys(random);
+        const auto t0 = Clock::now();
+        text += model.readout(x, y).text().size();
+        const double t_readout = ms_since(t0);
+        const auto t1 = Clock::now();
+        const auto action = i % 2 ? Keyer::PickAction::Remove : Keyer::PickAction::Add;
+        model.pick(x, y, action);
+        if (action == Keyer::PickAction::Add) model.pick(x, y, Keyer::PickAction::Remove);
+        const double t_pick = ms_since(t1);
+        readout_ms.push_back(t_readout);
+        pick_ms.push_back(t_pick);
+        both_ms.push_back(t_readout + t_pick);
+    }
+
+    // For context, not a target: a click in the window, which also redraws the Highlight
+    // view (a 4K matte and tint) and the manifest check marks.
+    std::vector<double> click_ms;
+    for (int i = 0; i < 10; ++i) {
+        const auto t = Clock::now();
+        emit window.canvas()->picked(xs(random), ys(random), {});
+        click_ms.push_back(ms_since(t));
+    }
+
+    const Stats first = column(&OpenTimes::first), coarse = column(&OpenTimes::coarse);
+    const Stats coarse_cpu = column(&OpenTimes::coarse_cpu);
+    const Stats ranks = column(&OpenTimes::ranks), complete = column(&OpenTimes::complete);
+    const Stats pick = stats(both_ms), readout = stats(readout_ms), keyer = stats(pick_ms);
+    const Stats click = stats(click_ms);
+    fmt::print(
+        "\nresults ({} hardware threads, load average {}, {} runs, {} picks, readout text {} "
+        "bytes)\n",
+        std::thread::hardware_concurrency(), load_average(), runs, picks, text);
+    fmt::print(
+        "(a) picking at 4K, readout + Keyer::pick: mean {:.3f} ms, p95 {:.3f} ms, max {:.3f} ms "
+        "(target <= 5 ms) {}\n",
+        pick.mean, pick.p95, pick.max, pick.p95 <= 5.0 ? "OK" : "MISSED");
+    fmt::print("    readout alone: mean {:.3f} ms; Keyer::pick alone: mean {:.3f} ms\n",
+               readout.mean, keyer.mean);
+    fmt::print("    click in the window incl. Highlight redraw: median {:.0f} ms\n", click.p50);
+    fmt::print(
+        "(b) open to first image (whole frame, coarse): median {:.0f} ms, worst {:.0f} ms "
+        "(target <= 1000 ms) {}\n",
+        coarse.p50, coarse.max, coarse.p50 <= 1000.0 ? "OK" : "MISSED");
+    fmt::print("    CPU spent until then (all threads): median {:.0f} ms; load average now {}\n",
+               coarse_cpu.p50, load_average());
+    fmt::print(
+        "    first band painted: median {:.0f} ms; every rank in memory: median {:.0f} ms; "
+        "beauty and every type: median {:.0f} ms\n",
+        first.p50, ranks.p50, complete.p50);
+    return 0;
+}

@@ -1,0 +1,165 @@
+#include "model/display_image.h"
+
+#include <algorithm>
+#include <cmath>
+#include <optional>
+#include <thread>
+
+namespace cryptomatte::viewer {
+
+namespace {
+
+// Rows over the hardware threads; the display conversion is per row and independent.
+template <typename Row>
+void parallel_rows(int first, int last, Row&& row) {
+    const int rows = last - first + 1;
+    if (rows <= 0) return;
+    const int threads = std::clamp(static_cast<int>(std::thread::hardware_concurrency()), 1,
+                                   std::max(1, rows / 16));
+    if (threads == 1) {
+        for (int y = first; y <= last; ++y) row(y);
+        return;
+    }
+    std::vector<std::thread> pool;
+    for (int t = 0; t < threads; ++t)
+        pool.emplace_back([&, t] {
+            for (int y = first + t; y <= last; y += threads) row(y);
+        });
+    for (auto& thread : pool) thread.join();
+}
+
+std::uint8_t quantise(float v) noexcept {
+    if (!(v > 0.0f)) return 0;  // also NaN
+    if (v >= 1.0f) return 255;
+    return static_cast<std::uint8_t>(std::lround(v * 255.0f));
+}
+
+struct ChannelMap {
+    std::optional<std::size_t> rgb[3];
+};
+
+ChannelMap map_channels(const FloatImage& image) {
+    ChannelMap map;
+    if (image.channels.size() == 1) {
+        for (auto& c : map.rgb) c = 0;
+        return map;
+    }
+    const char* names[3] = {"R", "G", "B"};
+    for (int c = 0; c < 3; ++c) map.rgb[c] = image.find_channel(names[c]);
+    return map;
+}
+
+// Converts display row y of `image` into `out` (display_window.width() pixels).
+void convert_row(const FloatImage& image, const ChannelMap& map, const Box& display,
+                 const DisplayTransform& transform, int y, std::uint32_t* out) {
+    const auto width = static_cast<std::size_t>(display.width());
+    std::vector<float> rgb(3 * width, 0.0f);
+    const Box& w = image.window;
+    if (y >= w.ymin && y <= w.ymax && !w.empty()) {
+        const int x0 = std::max(w.xmin, display.xmin), x1 = std::min(w.xmax, display.xmax);
+        for (int c = 0; c < 3; ++c) {
+            if (!map.rgb[c]) continue;
+            const float* plane = image.plane(*map.rgb[c]);
+            for (int x = x0; x <= x1; ++x)
+                rgb[3 * static_cast<std::size_t>(x - display.xmin) + c] = plane[image.index(x, y)];
+        }
+    }
+    transform.apply(rgb.data(), width);
+    for (std::size_t i = 0; i < width; ++i) {
+        const float r = rgb[3 * i], g = rgb[3 * i + 1], b = rgb[3 * i + 2];
+        out[i] = 0xff000000u | (std::uint32_t{quantise(r)} << 16) |
+                 (std::uint32_t{quantise(g)} << 8) | quantise(b);
+    }
+}
+
+}  // namespace
+
+std::vector<std::pair<int, int>> DisplayImage::valid_ranges() const {
+    std::vector<std::pair<int, int>> ranges;
+    if (empty()) return ranges;
+    if (row_valid.empty()) return {{display_window.ymin, display_window.ymax}};
+    for (int i = 0; i < height(); ++i) {
+        if (!row_valid[static_cast<std::size_t>(i)]) continue;
+        const int y = display_window.ymin + i;
+        if (!ranges.empty() && ranges.back().second == y - 1)
+            ranges.back().second = y;
+        else
+            ranges.emplace_back(y, y);
+    }
+    return ranges;
+}
+
+DisplayImage to_display(const FloatImage& image, const DisplayTransform& transform) {
+    DisplayImage out;
+    out.display_window = image.display_window;
+    if (image.display_window.empty()) return out;
+    out.pixels.assign(
+        static_cast<std::size_t>(out.width()) * static_cast<std::size_t>(out.height()),
+        0xff000000u);
+    const ChannelMap map = map_channels(image);
+    const Box& d = image.display_window;
+    parallel_rows(d.ymin, d.ymax, [&](int y) {
+        convert_row(image, map, d, transform, y,
+                    out.pixels.data() +
+                        static_cast<std::size_t>(y - d.ymin) * static_cast<std::size_t>(d.width()));
+    });
+    return out;
+}
+
+DisplayImage tinted(const DisplayImage& base, const FloatImage& matte) {
+    DisplayImage out = base;
+    const Box& d = base.display_window;
+    const Box common = d.intersect(matte.window);
+    if (out.empty() || common.empty() || matte.channels.empty()) return out;
+    parallel_rows(common.ymin, common.ymax, [&](int y) {
+        std::uint32_t* row = out.pixels.data() + static_cast<std::size_t>(y - d.ymin) *
+                                                     static_cast<std::size_t>(d.width());
+        for (int x = common.xmin; x <= common.xmax; ++x) {
+            const float k = kHighlightTint * std::clamp(matte.at(x, y), 0.0f, 1.0f);
+            if (!(k > 0.0f)) continue;
+            std::uint32_t& p = row[x - d.xmin];
+            const float r = ((p >> 16) & 0xff) / 255.0f, g = ((p >> 8) & 0xff) / 255.0f,
+                        b = (p & 0xff) / 255.0f;
+            p = (p & 0xff000000u) | (std::uint32_t{quantise(r + (1.0f - r) * k)} << 16) |
+                (std::uint32_t{quantise(g + (1.0f - g) * k)} << 8) | quantise(b * (1.0f - k));
+        }
+    });
+    return out;
+}
+
+DisplayImage blank_display(const Box& display_window) {
+    DisplayImage out;
+    out.display_window = display_window;
+    if (display_window.empty()) return out;
+    out.pixels.assign(
+        static_cast<std::size_t>(out.width()) * static_cast<std::size_t>(out.height()),
+        0xff000000u);
+    out.row_valid.assign(static_cast<std::size_t>(out.height()), 0);
+    return out;
+}
+
+void mark_rows_valid(DisplayImage& target, int first, int last) {
+    if (target.row_valid.empty()) return;
+    first = std::max(first, target.display_window.ymin);
+    last = std::min(last, target.display_window.ymax);
+    for (int y = first; y <= last; ++y)
+        target.row_valid[static_cast<std::size_t>(y - target.display_window.ymin)] = 1;
+    if (std::all_of(target.row_valid.begin(), target.row_valid.end(),
+                    [](auto v) { return v != 0; }))
+        target.row_valid.clear();
+}
+
+void paste_rows(DisplayImage& target, const FloatImage& band, const DisplayTransform& transform) {
+    if (target.empty() || band.window.empty()) return;
+    const Box& d = target.display_window;
+    const ChannelMap map = map_channels(band);
+    const int first = std::max(band.window.ymin, d.ymin), last = std::min(band.window.ymax, d.ymax);
+    parallel_rows(first, last, [&](int y) {
+        convert_row(band, map, d, transform, y,
+                    target.pixels.data() +
+                        static_cast<std::size_t>(y - d.ymin) * static_cast<std::size_t>(d.width()));
+    });
+    mark_rows_valid(target, first, last);
+}
+
+}  // namespace cryptomatte::viewer

@@ -1,0 +1,62 @@
+// Scene-linear pixels to display pixels: an exposure in stops, then an OpenColorIO
+// display/view transform. The config comes from $OCIO, else the one shipped in
+// viewer/ocio/, else a built-in sRGB curve, so a broken config never leaves the viewer
+// blank. Copies share the OCIO processor, which is safe to use from several threads.
+#pragma once
+
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace cryptomatte::viewer {
+
+class DisplayTransform {
+public:
+    // The built-in sRGB curve (IEC 61966-2-1).
+    DisplayTransform();
+
+    // $OCIO when set and not empty, then each of `shipped` in turn, then the built-in
+    // curve. Never throws: why a config was passed over is kept in notes().
+    static DisplayTransform create(const std::vector<std::filesystem::path>& shipped);
+    // Throws cryptomatte::Error naming the file when the config does not load or validate.
+    static DisplayTransform from_config(const std::filesystem::path& config);
+
+    bool uses_ocio() const noexcept { return static_cast<bool>(ocio_); }
+    const std::filesystem::path& config_path() const noexcept { return config_path_; }
+    // "OCIO config.ocio: sRGB / Standard" or "built-in sRGB curve".
+    std::string description() const;
+    const std::vector<std::string>& notes() const noexcept { return notes_; }
+
+    std::vector<std::string> displays() const;
+    std::vector<std::string> views(const std::string& display) const;
+    const std::string& display() const noexcept { return display_; }
+    const std::string& view() const noexcept { return view_; }
+    // Throws cryptomatte::Error for a pair the config does not have.
+    void set_display_view(const std::string& display, const std::string& view);
+
+    float exposure() const noexcept { return exposure_; }
+    void set_exposure(float stops) noexcept;
+
+    // Changes whenever the result of apply() would: for caches.
+    unsigned revision() const noexcept { return revision_; }
+
+    // In place over `count` interleaved RGB pixels.
+    void apply(float* rgb, std::size_t count) const;
+
+private:
+    struct Ocio;
+    std::shared_ptr<const Ocio> ocio_;
+    std::filesystem::path config_path_;
+    std::string display_ = "sRGB";
+    std::string view_ = "built-in";
+    std::vector<std::string> notes_;
+    float exposure_ = 0.0f;
+    float gain_ = 1.0f;
+    unsigned revision_ = 0;
+};
+
+// The sRGB encoding of one linear value, for the built-in curve and for tests.
+float srgb_encode(float linear) noexcept;
+
+}  // namespace cryptomatte::viewer

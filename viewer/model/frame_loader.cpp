@@ -1,0 +1,193 @@
+#include "model/frame_loader.h"
+
+#include <cryptomatte/error.h>
+#include <cryptomatte/preview.h>
+#include <cryptomatte/rank_image.h>
+
+#include <algorithm>
+#include <cstring>
+
+namespace cryptomatte::viewer {
+
+double LoadUpdate::progress() const noexcept {
+    switch (kind) {
+        case Kind::Opened: return 0.02;
+        case Kind::Band:
+            // The bands are about half of a progressive load; load_frame the rest.
+            return bands_total ? 0.02 + 0.48 * bands_done / bands_total : 0.02;
+        case Kind::Ranks: return 0.5;
+        case Kind::Complete:
+        case Kind::Failed: return 1.0;
+    }
+    return 0.0;
+}
+
+std::vector<std::pair<int, int>> band_runs(int bands) {
+    std::vector<std::pair<int, int>> runs;
+    for (int i = 0; i < bands; i += 16) runs.emplace_back(i, i);
+    for (int i = 8; i < bands; i += 16) runs.emplace_back(i, i);
+    for (int i = 0; i + 1 < bands; i += 8) runs.emplace_back(i + 1, std::min(bands - 1, i + 7));
+    return runs;
+}
+
+FrameLoader::FrameLoader(Publish publish)
+    : publish_(std::move(publish)), thread_([this] { run(); }) {}
+
+FrameLoader::~FrameLoader() {
+    {
+        std::lock_guard lock(mutex_);
+        stop_ = true;
+        pending_.reset();
+    }
+    cancel();
+    wake_.notify_all();
+    thread_.join();
+}
+
+std::uint64_t FrameLoader::load(LoadRequest request) {
+    std::uint64_t id = 0;
+    {
+        // Under the publish lock: once this returns, no older update can be published.
+        std::lock_guard publishing(publish_mutex_);
+        id = latest_.load() + 1;
+        latest_.store(id);
+    }
+    {
+        std::lock_guard lock(mutex_);
+        pending_.emplace(id, std::move(request));
+    }
+    wake_.notify_all();
+    return id;
+}
+
+void FrameLoader::cancel() {
+    std::lock_guard publishing(publish_mutex_);
+    latest_.store(latest_.load() + 1);
+}
+
+bool FrameLoader::busy() const {
+    std::lock_guard lock(mutex_);
+    return running_ || pending_.has_value();
+}
+
+bool FrameLoader::publish(LoadUpdate update) {
+    std::lock_guard publishing(publish_mutex_);
+    if (!current(update.request)) return false;
+    publish_(std::move(update));
+    return true;
+}
+
+void FrameLoader::run() {
+    for (;;) {
+        std::pair<std::uint64_t, LoadRequest> job;
+        {
+            std::unique_lock lock(mutex_);
+            running_ = false;
+            wake_.wait(lock, [this] { return stop_ || pending_.has_value(); });
+            if (stop_) return;
+            job = std::move(*pending_);
+            pending_.reset();
+            running_ = true;
+        }
+        if (!current(job.first)) continue;
+        try {
+            load_one(job.first, job.second);
+        } catch (const std::exception& e) {
+            // cryptomatte::Error's what() is already "FILE: LAYER: reason".
+            LoadUpdate failed;
+            failed.kind = LoadUpdate::Kind::Failed;
+            failed.request = job.first;
+            failed.path = job.second.path;
+            failed.error = e.what();
+            if (dynamic_cast<const Error*>(&e) == nullptr &&
+                failed.error.find(job.second.path.string()) == std::string::npos)
+                failed.error = job.second.path.string() + ": " + failed.error;
+            publish(std::move(failed));
+        }
+    }
+}
+
+void FrameLoader::load_one(std::uint64_t id, const LoadRequest& request) {
+    auto file = std::make_shared<const CryptomatteFile>(CryptomatteFile::open(request.path));
+
+    // The preferred type when the file has it (a sequence keeps its type), else the first
+    // usable one; a file whose every type is unusable fails with the first one's problem.
+    const CryptomatteType* chosen = nullptr;
+    for (const CryptomatteType& t : file->types())
+        if (t.usable() && t.name() == request.type) chosen = &t;
+    for (const CryptomatteType& t : file->types())
+        if (!chosen && t.usable()) chosen = &t;
+    if (!chosen) file->type(file->types().empty() ? std::string() : file->types().front().name());
+    if (!chosen) throw Error(request.path.string(), {}, "no usable Cryptomatte type");
+
+    const Box data = chosen->data_window;
+    const long long pixels = data.empty() ? 0 : 1LL * data.width() * data.height();
+    const bool progressive =
+        request.progressive == LoadRequest::Progressive::Always ||
+        (request.progressive == LoadRequest::Progressive::Auto && pixels >= kProgressivePixels);
+    const int bands =
+        progressive && !data.empty() ? (data.height() + kBandRows - 1) / kBandRows : 0;
+
+    LoadUpdate opened;
+    opened.kind = LoadUpdate::Kind::Opened;
+    opened.request = id;
+    opened.path = request.path;
+    opened.file = file;
+    opened.type = chosen->name();
+    opened.bands_total = bands;
+    if (!publish(opened)) return;
+
+    if (bands > 0) {
+        const auto runs = band_runs(bands);
+        const auto first_pass = static_cast<std::size_t>(coarse_runs(bands));
+        const Box display = chosen->display_window;
+        // Kept per run and joined at the end: allocating (zeroing) the whole RankImage
+        // first would cost more than the first pass itself at 4K.
+        std::vector<RankImage> decoded(runs.size());
+        int done = 0;
+        for (std::size_t k = 0; k < runs.size(); ++k) {
+            if (!current(id)) return;
+            const int y0 = data.ymin + runs[k].first * kBandRows;
+            const int y1 = std::min(data.ymax, data.ymin + (runs[k].second + 1) * kBandRows - 1);
+            const Box rows{display.xmin, y0, display.xmax, y1};
+            decoded[k] = read_ranks(*file, *chosen, &rows, 0);
+            done += runs[k].second - runs[k].first + 1;
+
+            LoadUpdate update = opened;
+            update.kind = LoadUpdate::Kind::Band;
+            update.rows = rows;
+            update.preview = compute_preview(decoded[k], PreviewMode::Colors, nullptr, rows, 0);
+            update.coarse = k + 1 == first_pass;
+            update.bands_done = done;
+            if (!publish(std::move(update))) return;
+        }
+        if (!current(id)) return;
+        RankImage ranks(data, chosen->display_window, chosen->rank_count());
+        for (RankImage& band : decoded) {
+            for (std::size_t p = 0; p < 2 * ranks.rank_count; ++p)
+                std::memcpy(ranks.planes.data() + p * ranks.plane_size() +
+                                ranks.index(data.xmin, band.window.ymin),
+                            band.planes.data() + p * band.plane_size(),
+                            band.plane_size() * sizeof(float));
+            band = RankImage();  // freed as soon as it is copied
+        }
+        auto frame = std::make_shared<Frame>();
+        frame->image.display_window = chosen->display_window;
+        frame->cryptomattes.push_back({chosen->name(), std::move(ranks), *chosen->manifest});
+        LoadUpdate update = opened;
+        update.kind = LoadUpdate::Kind::Ranks;
+        update.bands_done = bands;
+        update.frame = std::move(frame);
+        if (!publish(std::move(update))) return;
+    }
+
+    if (!current(id)) return;
+    auto frame = std::make_shared<const Frame>(load_frame(*file));
+    LoadUpdate complete = opened;
+    complete.kind = LoadUpdate::Kind::Complete;
+    complete.bands_done = bands;
+    complete.frame = std::move(frame);
+    publish(std::move(complete));
+}
+
+}  // namespace cryptomatte::viewer

@@ -1,0 +1,106 @@
+// Loading in the background, in stages, so the UI never waits and a 4K file shows a whole
+// (coarse) frame well before all its ranks are decoded:
+//
+//   Opened    headers and manifests (CryptomatteFile::open)
+//   Band      rows of the chosen type (read_ranks) with their preview colours
+//             (compute_preview): every 16th band of kBandRows rows first, so a sixteenth of
+//             the work covers the whole frame coarsely, then the 8th ones between them, then
+//             the runs of 7 bands left, top to bottom, each in one read so OpenEXR inflates
+//             many chunks at once
+//   Ranks     every band: the chosen type is in memory; picking and mattes work
+//   Complete  the whole frame (load_frame): beauty, other channels, every usable type
+//   Failed    the cryptomatte::Error text
+//
+// Small files skip the bands. A new request supersedes the running one, which stops at its
+// next band; nothing of a superseded request is published after load() returns, so updates
+// arrive in request order and a stale load never replaces a newer one.
+#pragma once
+
+#include <cryptomatte/frame.h>
+
+#include <atomic>
+#include <condition_variable>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace cryptomatte::viewer {
+
+struct LoadRequest {
+    std::filesystem::path path;
+    std::string type;  // preferred type; the first usable one when empty or absent
+    enum class Progressive { Auto, Always, Never } progressive = Progressive::Auto;
+};
+
+struct LoadUpdate {
+    enum class Kind { Opened, Band, Ranks, Complete, Failed };
+    Kind kind = Kind::Failed;
+    std::uint64_t request = 0;
+    std::filesystem::path path;
+    std::shared_ptr<const CryptomatteFile> file;  // from Opened on
+    std::string type;  // the type decoded first
+    Box rows;  // Band: the display rows decoded (one or several bands)
+    FloatImage preview;  // Band: their preview colours (R, G, B), display window wide
+    bool coarse = false;  // Band: the first pass is done, the whole frame is covered
+    int bands_done = 0;  // of kBandRows rows each
+    int bands_total = 0;  // 0 when the file loads in one go
+    std::shared_ptr<const Frame> frame;  // Ranks (the chosen type only), Complete
+    std::string error;  // Failed
+
+    // 0..1 for a progress bar: the bands, then the whole frame.
+    double progress() const noexcept;
+};
+
+// The runs of bands [first, last] in the order they are decoded: 0, 16, 32, ... alone (the
+// first pass, coarse_runs(bands) of them), then 8, 24, ... alone, then 1-7, 9-15, ....
+std::vector<std::pair<int, int>> band_runs(int bands);
+inline int coarse_runs(int bands) noexcept { return (bands + 15) / 16; }
+
+class FrameLoader {
+public:
+    using Publish = std::function<void(LoadUpdate)>;
+
+    // Files with at least this many data-window pixels load band by band.
+    static constexpr long long kProgressivePixels = 2'000'000;
+    // Rows per band: two ZIP chunks (16 rows each), so both cores inflate in parallel.
+    static constexpr int kBandRows = 32;
+
+    // `publish` runs on the loader's thread; a UI host hands the update to its own thread.
+    explicit FrameLoader(Publish publish);
+    ~FrameLoader();  // cancels and joins
+    FrameLoader(const FrameLoader&) = delete;
+    FrameLoader& operator=(const FrameLoader&) = delete;
+
+    // Supersedes any earlier request; returns this one's number (increasing from 1).
+    std::uint64_t load(LoadRequest request);
+    // Supersedes everything; nothing more is published.
+    void cancel();
+    std::uint64_t latest() const noexcept { return latest_.load(); }
+    // True while a request is queued or running.
+    bool busy() const;
+
+private:
+    void run();
+    void load_one(std::uint64_t id, const LoadRequest& request);
+    // Publishes when `update` still belongs to the latest request; false otherwise.
+    bool publish(LoadUpdate update);
+    bool current(std::uint64_t id) const noexcept { return latest_.load() == id; }
+
+    Publish publish_;
+    mutable std::mutex mutex_;  // pending_, stop_, running_
+    std::mutex publish_mutex_;  // orders publishing against supersession
+    std::condition_variable wake_;
+    std::optional<std::pair<std::uint64_t, LoadRequest>> pending_;
+    bool stop_ = false;
+    bool running_ = false;
+    std::atomic<std::uint64_t> latest_{0};
+    std::thread thread_;
+};
+
+}  // namespace cryptomatte::viewer

@@ -1,0 +1,255 @@
+#include "model/image_model.h"
+
+#include <cryptomatte/image_io.h>
+#include <cryptomatte/matte.h>
+
+#include <algorithm>
+
+namespace cryptomatte::viewer {
+
+ImageModel::ImageModel() {
+    // The viewer reads mattes and previews itself; the Keyer never copies the ranks.
+    keyer_.parameters().set("remove_channels", true);
+    keyer_.parameters().set("preview", std::string("none"));
+}
+
+bool ImageModel::apply(const LoadUpdate& update) {
+    if (update.request != expected_ || expected_ == 0) return false;
+    progress_ = update.progress();
+    switch (update.kind) {
+        case LoadUpdate::Kind::Opened: reset_for(update); break;
+        case LoadUpdate::Kind::Band:
+            bands_.push_back(update.preview);
+            coarse_ = coarse_ || update.coarse;
+            break;
+        case LoadUpdate::Kind::Ranks:
+            frame_ = update.frame;
+            bands_.clear();
+            refresh_selection();
+            break;
+        case LoadUpdate::Kind::Complete:
+            frame_ = update.frame;
+            bands_.clear();
+            state_ = State::Ready;
+            if (!layer() && !frame_->cryptomattes.empty())
+                set_type(frame_->cryptomattes.front().name);
+            refresh_selection();
+            break;
+        case LoadUpdate::Kind::Failed:
+            state_ = State::Failed;
+            error_ = update.error;
+            path_ = update.path;
+            file_.reset();
+            frame_.reset();
+            bands_.clear();
+            refresh_selection();
+            break;
+    }
+    ++frame_revision_;
+    return true;
+}
+
+void ImageModel::fail(const std::filesystem::path& path, const std::string& error) {
+    LoadUpdate failed;
+    failed.kind = LoadUpdate::Kind::Failed;
+    failed.request = expected_ = std::max<std::uint64_t>(expected_, 1);
+    failed.path = path;
+    failed.error = error;
+    apply(failed);
+    expected_ = 0;
+}
+
+void ImageModel::reset_for(const LoadUpdate& update) {
+    state_ = State::Loading;
+    error_.clear();
+    path_ = update.path;
+    file_ = update.file;
+    bands_.clear();
+    coarse_ = false;
+    // A small file replaces the frame on screen in one go; a large one shows its bands.
+    if (update.bands_total > 0) frame_.reset();
+    type_ = update.type;
+    keyer_.parameters().set("layer", type_);
+    if (frame_ && !layer()) frame_.reset();
+    refresh_selection();
+}
+
+Box ImageModel::display_window() const noexcept {
+    if (frame_) return frame_->display_window();
+    if (file_) {
+        for (const CryptomatteType& t : file_->types())
+            if (t.name() == type_) return t.display_window;
+        if (!file_->types().empty()) return file_->types().front().display_window;
+    }
+    return {};
+}
+
+Box ImageModel::data_window() const noexcept {
+    if (const CryptomatteLayer* l = layer()) return l->ranks.window;
+    if (file_)
+        for (const CryptomatteType& t : file_->types())
+            if (t.name() == type_) return t.data_window;
+    return {};
+}
+
+std::vector<std::string> ImageModel::warnings() const {
+    std::vector<std::string> out;
+    if (file_) {
+        for (const Warning& w : file_->warnings()) out.push_back(w.text());
+        for (const CryptomatteType& t : file_->types())
+            if (t.name() == type_)
+                for (const Warning& w : t.warnings) out.push_back(w.text());
+    }
+    for (const Warning& w : selection_warnings_) out.push_back(w.text());
+    return out;
+}
+
+std::vector<std::string> ImageModel::type_names() const {
+    std::vector<std::string> names;
+    if (file_)
+        for (const CryptomatteType& t : file_->types())
+            if (t.usable()) names.push_back(t.name());
+    return names;
+}
+
+bool ImageModel::set_type(const std::string& name) {
+    if (name == type_ && layer()) return true;
+    type_ = name;
+    keyer_.parameters().set("layer", type_);
+    refresh_selection();
+    ++frame_revision_;
+    return layer() != nullptr;
+}
+
+const CryptomatteLayer* ImageModel::layer() const noexcept {
+    if (!frame_) return nullptr;
+    for (const CryptomatteLayer& l : frame_->cryptomattes)
+        if (l.name == type_) return &l;
+    return nullptr;
+}
+
+const std::string& ImageModel::matte_list() const {
+    return keyer_.parameters().get_string("matte_list");
+}
+
+std::optional<std::string> ImageModel::set_matte_list(const std::string& text) {
+    try {
+        MatteList::parse(text);
+    } catch (const Error& e) {
+        return std::string(e.what());
+    }
+    if (text == matte_list()) return std::nullopt;
+    keyer_.parameters().set("matte_list", text);
+    refresh_selection();
+    return std::nullopt;
+}
+
+void ImageModel::refresh_selection() {
+    selection_.clear();
+    selection_warnings_.clear();
+    if (frame_ && layer()) {
+        try {
+            selection_ = keyer_.selection(*frame_, &selection_warnings_);
+        } catch (const Error& e) {
+            selection_warnings_.push_back({{}, type_, e.what()});
+        }
+    }
+    ++selection_revision_;
+}
+
+std::optional<MatteEntry> ImageModel::pick(int x, int y, Keyer::PickAction action) {
+    if (!frame_ || !layer()) return std::nullopt;
+    auto entry = keyer_.pick(*frame_, x, y, action);
+    if (entry) refresh_selection();
+    return entry;
+}
+
+void ImageModel::set_name_selected(const std::string& name, bool selected) {
+    MatteList list = MatteList::parse(matte_list());
+    MatteEntry entry = MatteEntry::name(name);
+    MatteEntry excluded = MatteEntry::name(name, true);
+    if (selected) {
+        list.remove(excluded);
+        const Manifest* manifest = layer() ? &layer()->manifest : nullptr;
+        if (!list.resolve(manifest).count(manifest && manifest->find(name) ? *manifest->find(name)
+                                                                           : id_from_name(name)))
+            list.add(entry);
+    } else if (!list.remove(entry)) {
+        list.add(excluded);
+    }
+    keyer_.parameters().set("matte_list", list.format());
+    refresh_selection();
+}
+
+std::string ImageModel::matte_list_for_clipboard() const {
+    return MatteList::parse(matte_list()).format();
+}
+
+bool ImageModel::has_beauty() const noexcept {
+    if (!frame_) return false;
+    const FloatImage& image = frame_->image;
+    return image.find_channel("R") && image.find_channel("G") && image.find_channel("B");
+}
+
+PixelReadout ImageModel::readout(int x, int y) const {
+    PixelReadout r;
+    r.x = x;
+    r.y = y;
+    r.inside_display = display_window().contains(x, y);
+    if (!r.inside_display) return r;
+
+    if (frame_) {
+        const FloatImage& image = frame_->image;
+        if (image.window.contains(x, y))
+            for (const char* c : {"R", "G", "B", "A"})
+                if (const auto index = image.find_channel(c))
+                    r.channels.emplace_back(c, image.at(x, y, *index));
+    }
+    const CryptomatteLayer* l = layer();
+    if (!l) {
+        // Still loading: the data window is known from the header.
+        if (file_)
+            for (const CryptomatteType& t : file_->types())
+                if (t.name() == type_) r.inside_data = t.data_window.contains(x, y);
+        return r;
+    }
+    const RankImage& ranks = l->ranks;
+    r.inside_data = ranks.window.contains(x, y);
+    r.decoded = true;
+    if (!r.inside_data) return r;
+    for (std::size_t k = 0; k < ranks.rank_count; ++k) {
+        RankReading reading;
+        reading.rank = static_cast<int>(k);
+        reading.id = ranks.id_at(x, y, k);
+        reading.coverage = ranks.coverage_at(x, y, k);
+        for (std::string_view name : l->manifest.names_for(reading.id))
+            reading.names.emplace_back(name);
+        r.ranks.push_back(std::move(reading));
+    }
+    MatteOptions one_pixel;
+    one_pixel.region = Box{x, y, x, y};
+    r.matte = compute_mattes(ranks, {selection_}, one_pixel).at(x, y);
+    return r;
+}
+
+FloatImage ImageModel::matte() const {
+    const CryptomatteLayer* l = layer();
+    if (!l) return FloatImage(display_window(), display_window(), {"A"});
+    return compute_mattes(l->ranks, {selection_}, {}, {"A"});
+}
+
+FloatImage ImageModel::preview(PreviewMode mode) const {
+    const CryptomatteLayer* l = layer();
+    if (!l) return FloatImage(display_window(), display_window(), {"R", "G", "B"});
+    return compute_preview(l->ranks, mode, selection_.empty() ? nullptr : &selection_);
+}
+
+void ImageModel::export_matte(const std::filesystem::path& path) const {
+    if (!layer())
+        throw Error(path.string(), {}, "nothing to export: no Cryptomatte type is loaded");
+    WriteOptions options;
+    options.inputs = {path_};
+    write_image(path, matte(), options);
+}
+
+}  // namespace cryptomatte::viewer

@@ -1,0 +1,117 @@
+// The viewer's document, with no UI in it: the loaded frame, the chosen Cryptomatte type,
+// and a Keyer node whose matte_list parameter is the selection. Everything it shows or
+// changes goes through core: mattes and previews from compute_mattes / compute_preview over
+// the ranks in memory, picking from Keyer::pick, names from the manifest's ID index.
+#pragma once
+
+#include "model/frame_loader.h"
+#include "model/pixel_readout.h"
+
+#include <cryptomatte/id_set.h>
+#include <cryptomatte/matte_list.h>
+#include <cryptomatte/nodes/keyer.h>
+#include <cryptomatte/preview.h>
+
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace cryptomatte::viewer {
+
+class ImageModel {
+public:
+    ImageModel();
+
+    // ---- Loading: FrameLoader's updates, applied on the UI thread.
+    enum class State { Empty, Loading, Ready, Failed };
+
+    // From now on only updates of `request` are applied; the current frame stays on screen
+    // until the new one's first update arrives.
+    void expect(std::uint64_t request) noexcept { expected_ = request; }
+    std::uint64_t expected() const noexcept { return expected_; }
+    // False (and nothing changes) for an update of another request.
+    bool apply(const LoadUpdate& update);
+    // A failure found before any load started (a bad sequence pattern): nothing is shown
+    // and no update is accepted until the next expect().
+    void fail(const std::filesystem::path& path, const std::string& error);
+
+    State state() const noexcept { return state_; }
+    const std::string& error() const noexcept { return error_; }
+    double progress() const noexcept { return progress_; }
+    const std::filesystem::path& path() const noexcept { return path_; }
+    const CryptomatteFile* file() const noexcept { return file_.get(); }
+    // Null until the chosen type's ranks are in memory.
+    const Frame* frame() const noexcept { return frame_.get(); }
+    // The whole frame (beauty, every type) is in.
+    bool complete() const noexcept { return state_ == State::Ready; }
+    // Preview colours of the bands decoded so far, while a large file loads.
+    const std::vector<FloatImage>& bands() const noexcept { return bands_; }
+    bool coarse() const noexcept { return coarse_; }
+    Box display_window() const noexcept;
+    // The chosen type's data window (from the header, so known while loading).
+    Box data_window() const noexcept;
+    // The file's and the chosen type's warnings, then the selection's.
+    std::vector<std::string> warnings() const;
+    // Changes whenever frame(), the type or bands() do: for caches.
+    unsigned frame_revision() const noexcept { return frame_revision_; }
+
+    // ---- The Cryptomatte type.
+    std::vector<std::string> type_names() const;  // the usable types of the file
+    const std::string& type() const noexcept { return type_; }
+    // False when the frame does not hold `name` (yet); the type is remembered anyway.
+    bool set_type(const std::string& name);
+    const CryptomatteLayer* layer() const noexcept;
+
+    // ---- The selection: the Keyer's matte_list parameter, in the CLI's grammar.
+    const Keyer& keyer() const noexcept { return keyer_; }
+    const std::string& matte_list() const;
+    // Returns the parse error (cryptomatte::Error text) and keeps the old list when `text`
+    // does not parse.
+    std::optional<std::string> set_matte_list(const std::string& text);
+    // The matte list resolved against the current type, per frame (patterns stay patterns).
+    const IdSet& selection() const noexcept { return selection_; }
+    const Warnings& selection_warnings() const noexcept { return selection_warnings_; }
+    // The Nuke picker (Keyer::pick) at display pixel (x, y); the entry added or removed.
+    std::optional<MatteEntry> pick(int x, int y, Keyer::PickAction action);
+    // A manifest name checked or unchecked: added, or removed; a name selected through a
+    // pattern is excluded with '-', as picking does.
+    void set_name_selected(const std::string& name, bool selected);
+    bool is_selected(Id id) const { return selection_.count(id) != 0; }
+    unsigned selection_revision() const noexcept { return selection_revision_; }
+    // The gizmo's knob text, normalised, for the clipboard.
+    std::string matte_list_for_clipboard() const;
+
+    // ---- Pixels.
+    PixelReadout readout(int x, int y) const;
+    bool has_beauty() const noexcept;
+    // The selection's matte in channel "A" over the display window.
+    FloatImage matte() const;
+    // The palette with the selection highlighted (when there is one).
+    FloatImage preview(PreviewMode mode) const;
+    // Writes matte() as EXR (float) or PNG/TIFF by extension; throws cryptomatte::Error.
+    void export_matte(const std::filesystem::path& path) const;
+
+private:
+    void reset_for(const LoadUpdate& update);
+    void refresh_selection();
+
+    std::uint64_t expected_ = 0;
+    State state_ = State::Empty;
+    std::string error_;
+    double progress_ = 0.0;
+    std::filesystem::path path_;
+    std::shared_ptr<const CryptomatteFile> file_;
+    std::shared_ptr<const Frame> frame_;
+    std::vector<FloatImage> bands_;
+    bool coarse_ = false;
+    std::string type_;
+    Keyer keyer_;
+    IdSet selection_;
+    Warnings selection_warnings_;
+    unsigned frame_revision_ = 0;
+    unsigned selection_revision_ = 0;
+};
+
+}  // namespace cryptomatte::viewer

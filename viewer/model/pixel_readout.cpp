@@ -1,0 +1,36 @@
+#include "model/pixel_readout.h"
+
+#include <fmt/format.h>
+
+namespace cryptomatte::viewer {
+
+std::string RankReading::label() const {
+    if (id == kBackgroundId) return "(background)";
+    if (names.empty()) return format_float_id(id);
+    std::string out;
+    for (const std::string& name : names) out += (out.empty() ? "" : " | ") + name;
+    return out;
+}
+
+std::string PixelReadout::text() const {
+    std::string out = fmt::format("pixel ({}, {})", x, y);
+    if (!inside_display) return out + "  outside the image";
+    if (!channels.empty()) {
+        out += '\n';
+        for (std::size_t i = 0; i < channels.size(); ++i)
+            out += fmt::format("{}{} {:.4f}", i ? "  " : "", channels[i].first, channels[i].second);
+    }
+    if (!inside_data) return out + "\noutside the data window";
+    if (!decoded) return out + "\nranks still loading";
+    if (matte) out += fmt::format("\nmatte {:.4f}", *matte);
+    for (const RankReading& r : ranks) {
+        if (r.empty())
+            out += fmt::format("\nrank {}  (empty)", r.rank);
+        else
+            out += fmt::format("\nrank {}  {}  {:.4f}  {}", r.rank, id_to_hex(r.id), r.coverage,
+                               r.label());
+    }
+    return out;
+}
+
+}  // namespace cryptomatte::viewer

@@ -1,0 +1,44 @@
+// What lies under the cursor: every rank at one pixel with its names, hex ID and coverage,
+// the beauty's channels and the selection's matte. Made by ImageModel from the ranks in
+// memory and the manifest's ID index, so hovering never reads the file.
+#pragma once
+
+#include <cryptomatte/id.h>
+
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace cryptomatte::viewer {
+
+struct RankReading {
+    int rank = 0;
+    Id id = 0;
+    float coverage = 0.0f;
+    std::vector<std::string> names;  // from the manifest; several on a collision
+
+    bool empty() const noexcept { return id == kBackgroundId && coverage == 0.0f; }
+    // The names joined by " | ", "<float>" when unnamed, "(background)" for ID 0.
+    std::string label() const;
+};
+
+struct PixelReadout {
+    int x = 0;  // display coordinates, top-down
+    int y = 0;
+    bool inside_display = false;
+    bool inside_data = false;
+    bool decoded = false;  // false while the ranks of a large file are still loading
+    std::vector<RankReading> ranks;  // every rank, as stored
+    std::vector<std::pair<std::string, float>> channels;  // R, G, B, A when present
+    std::optional<float> matte;
+
+    // One line per item:
+    //   pixel (600, 389)
+    //   R 0.4120  G 0.3800  B 0.3610  A 1.0000
+    //   matte 1.0000
+    //   rank 0  3ae0c3a6  1.0000  has_*_asterisk
+    std::string text() const;
+};
+
+}  // namespace cryptomatte::viewer

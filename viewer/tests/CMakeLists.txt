@@ -1,0 +1,20 @@
+# The viewer's tests: QTest executables under the offscreen platform, run by ctest. They use
+# the shipped OCIO config, whatever $OCIO says on the machine running them.
+function(cryptomatte_viewer_test name)
+  add_executable(${name} ${name}.cpp)
+  set_target_properties(${name} PROPERTIES AUTOMOC ON)
+  target_link_libraries(${name} PRIVATE cryptomatte_viewer_ui Qt6::Test)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE
+    CRYPTOMATTE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    CRYPTOMATTE_VIEWER_SOURCE_OCIO="${CRYPTOMATTE_VIEWER_SOURCE_OCIO}"
+    CRYPTOMATTE_VIEWER_REFERENCES="${CMAKE_CURRENT_SOURCE_DIR}/ref")
+  target_compile_options(${name} PRIVATE ${_viewer_warnings})
+  add_test(NAME ${name} COMMAND ${name})
+  set_tests_properties(${name} PROPERTIES TIMEOUT 300
+    ENVIRONMENT "QT_QPA_PLATFORM=offscreen;OCIO=;XDG_RUNTIME_DIR=${CMAKE_CURRENT_BINARY_DIR}/runtime")
+endfunction()
+
+cryptomatte_viewer_test(test_viewer_model)
+cryptomatte_viewer_test(test_viewer_window)
+cryptomatte_viewer_test(test_viewer_render)

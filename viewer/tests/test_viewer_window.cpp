@@ -1,0 +1,450 @@
+// The window on the bundled cornellBox sample, driven like a user: hovering and clicking
+// known pixels through the canvas transform, Ctrl+click and the Remove toggle, the matte-list
+// field, the manifest list, types, sequences, broken files, drag and drop, export, the
+// clipboard, shortcuts and remembered settings.
+// moc reads this file: no raw string literals here (Qt 6.4 moc misparses them).
+#include "window_helpers.h"
+
+#include "app/manifest_panel.h"
+
+#include <cryptomatte/image_io.h>
+
+#include <QAction>
+#include <QApplication>
+#include <QClipboard>
+#include <QComboBox>
+#include <QLabel>
+#include <QLineEdit>
+#include <QMimeData>
+#include <QProgressBar>
+#include <QSettings>
+#include <QSlider>
+#include <QSortFilterProxyModel>
+#include <QStatusBar>
+#include <QStandardPaths>
+#include <QTemporaryDir>
+#include <QToolBar>
+#include <QTreeView>
+#include <QUrl>
+
+using namespace cryptomatte;
+using namespace cryptomatte::viewer;
+using namespace cryptomatte::viewer::test;
+
+namespace {
+
+const QString kCornellPath = QString::fromStdString(kCornell.string());
+
+double matte_sum(const MainWindow& w) { return w.model().matte().sum(); }
+
+// One ID shared by two names, so the manifest has a collision.
+void write_collision(const std::filesystem::path& path) {
+    const Box box{0, 0, 7, 7};
+    CryptomatteLayer layer;
+    layer.name = "CryptoObject";
+    layer.ranks = RankImage(box, box, 2);
+    const Id shared = id_from_name("flowerA.flowerA_stem.:2841");
+    layer.manifest.add("flowerA.flowerA_stem.:2841", shared);
+    layer.manifest.add("plant.smallLeaf2.:133", shared);
+    layer.manifest.add("ground", id_from_name("ground"));
+    for (std::size_t i = 0; i < layer.ranks.plane_size(); ++i) {
+        layer.ranks.ids(0)[i] = id_to_float(i % 2 ? shared : id_from_name("ground"));
+        layer.ranks.coverages(0)[i] = 1.0f;
+    }
+    write_cryptomatte_exr(path, {layer});
+}
+
+}  // namespace
+
+class TestViewerWindow : public QObject {
+    Q_OBJECT
+
+private:
+    std::unique_ptr<MainWindow> window_;
+
+    ImageCanvas& canvas() { return *window_->canvas(); }
+
+private slots:
+    void initTestCase() {
+        QStandardPaths::setTestModeEnabled(true);
+        QCoreApplication::setOrganizationName(QStringLiteral("cryptomatte-tests"));
+        QCoreApplication::setApplicationName(QStringLiteral("test_viewer_window"));
+        QSettings().clear();
+
+        window_ = make_window();
+        // The canvas exactly the display window: fitting gives zoom 1.
+        window_->canvas()->setFixedSize(960, 540);
+        window_->show();
+        QVERIFY(QTest::qWaitForWindowExposed(window_.get()));
+        QVERIFY(open_and_wait(*window_, kCornellPath));
+        QCOMPARE(window_->model().state(), ImageModel::State::Ready);
+        QVERIFY(canvas().has_image());
+        QCOMPARE(canvas().zoom(), 1.0);
+        QVERIFY(canvas().message().isEmpty());
+        QVERIFY(!window_->progress_bar()->isVisible());
+        QVERIFY(window_->windowTitle().startsWith("cornellBox_CryptoWildcard.0001.exr"));
+    }
+
+    void canvas_maps_coordinates() {
+        const QPointF p = canvas().widget_coords(QPointF(600.5, 389.5));
+        QCOMPARE(canvas().image_coords(p), QPointF(600.5, 389.5));
+        QCOMPARE(*canvas().pixel_at(p), QPoint(600, 389));
+        QVERIFY(!canvas().pixel_at(canvas().widget_coords(QPointF(-1, 5))));
+    }
+
+    void hover_shows_every_rank() {
+        hover(canvas(), kAsteriskX, kPickY);
+        QCOMPARE(*canvas().hovered_pixel(), QPoint(kAsteriskX, kPickY));
+        const QString text = window_->readout_label()->text();
+        QCOMPARE(text, QString::fromStdString(window_->model().readout(kAsteriskX, kPickY).text()));
+        QVERIFY2(text.startsWith("pixel (600, 389)"), qPrintable(text));
+        const QString hex = QString::fromStdString(id_to_hex(id_from_name("has_*_asterisk")));
+        QVERIFY2(text.contains(hex + "  1.0000  has_*_asterisk"), qPrintable(text));
+        QCOMPARE(text.count("\nrank "), 6);
+
+        hover(canvas(), kSphereX, kPickY);
+        QVERIFY(window_->readout_label()->text().contains("sphere_?_2"));
+        hover(canvas(), 50, kPickY);
+        QVERIFY(window_->readout_label()->text().contains("outside the data window"));
+    }
+
+    void clicks_pick_and_ctrl_click_removes() {
+        window_->matte_list_field()->clear();
+        window_->apply_matte_list();
+        click(canvas(), kAsteriskX, kPickY);
+        QCOMPARE(window_->matte_list_field()->text(), QString(kAsteriskList));
+        QCOMPARE(window_->model().matte_list(), std::string(kAsteriskList));
+        QVERIFY(std::abs(matte_sum(*window_) - kAsteriskSum) < kSumTolerance);
+        // The readout under the still cursor follows the selection.
+        QVERIFY(window_->readout_label()->text().contains("matte 1.0000"));
+
+        click(canvas(), kSphereX, kPickY);
+        QCOMPARE(window_->matte_list_field()->text(), QString(kBothList));
+        QVERIFY(std::abs(matte_sum(*window_) - (kAsteriskSum + kSphereSum)) < kSumTolerance);
+
+        click(canvas(), kAsteriskX, kPickY, Qt::ControlModifier);
+        QCOMPARE(window_->matte_list_field()->text(), QString(kSphereList));
+        QVERIFY(std::abs(matte_sum(*window_) - kSphereSum) < kSumTolerance);
+
+        // What is drawn follows: the matte view is white on the sphere only.
+        window_->set_mode(ViewMode::Matte);
+        QCOMPARE(canvas().image().pixel(kSphereX, kPickY), 0xffffffffu);
+        QCOMPARE(canvas().image().pixel(kAsteriskX, kPickY), 0xff000000u);
+        window_->set_mode(ViewMode::Highlight);
+    }
+
+    void remove_toggle_removes_without_modifiers() {
+        window_->matte_list_field()->setText(kBothList);
+        window_->apply_matte_list();
+        window_->remove_action()->setChecked(true);
+        click(canvas(), kSphereX, kPickY);
+        QCOMPARE(window_->matte_list_field()->text(), QString(kAsteriskList));
+        click(canvas(), kAsteriskX, kPickY);
+        QCOMPARE(window_->matte_list_field()->text(), QString());
+        QCOMPARE(matte_sum(*window_), 0.0);
+        window_->remove_action()->setChecked(false);
+    }
+
+    void drag_pans_and_wheel_zooms() {
+        window_->matte_list_field()->clear();
+        window_->apply_matte_list();
+        const QPoint from = widget_pos(canvas(), kAsteriskX, kPickY);
+        const QPointF before = canvas().widget_coords(QPointF(0, 0));
+        QTest::mousePress(&canvas(), Qt::LeftButton, {}, from);
+        QTest::mouseMove(&canvas(), from + QPoint(20, 10));
+        QTest::mouseMove(&canvas(), from + QPoint(40, 20));
+        QTest::mouseRelease(&canvas(), Qt::LeftButton, {}, from + QPoint(40, 20));
+        QCOMPARE(canvas().widget_coords(QPointF(0, 0)), before + QPointF(40, 20));
+        QCOMPARE(window_->model().matte_list(), std::string());  // a drag is not a pick
+        QVERIFY(!canvas().fitting());
+
+        // The wheel zooms about the cursor: the pixel under it stays under it.
+        const QPoint at = widget_pos(canvas(), kSphereX, kPickY);
+        QWheelEvent wheel(at, canvas().mapToGlobal(at), QPoint(), QPoint(0, 240), Qt::NoButton,
+                          Qt::NoModifier, Qt::NoScrollPhase, false);
+        QApplication::sendEvent(&canvas(), &wheel);
+        QCOMPARE(canvas().zoom(), 2.0);
+        QCOMPARE(*canvas().pixel_at(at), QPoint(kSphereX, kPickY));
+
+        // Picking works the same zoomed in, aimed through the transform.
+        canvas().set_zoom(3.0, QPointF(480, 270));
+        canvas().center_on(QPointF(kAsteriskX + 0.5, kPickY + 0.5));
+        click(canvas(), kAsteriskX, kPickY);
+        QCOMPARE(window_->model().matte_list(), std::string(kAsteriskList));
+        canvas().fit();
+        QCOMPARE(canvas().zoom(), 1.0);
+    }
+
+    void shortcuts() {
+        window_->activateWindow();
+        QVERIFY(QTest::qWaitForWindowActive(window_.get()));
+        canvas().setFocus();
+        QTest::keyClick(window_.get(), Qt::Key_M);
+        QCOMPARE(window_->mode(), ViewMode::Matte);
+        QTest::keyClick(window_.get(), Qt::Key_C);
+        QCOMPARE(window_->mode(), ViewMode::Colors);
+        QTest::keyClick(window_.get(), Qt::Key_E);
+        QCOMPARE(window_->mode(), ViewMode::Edges);
+        QTest::keyClick(window_.get(), Qt::Key_B);
+        QCOMPARE(window_->mode(), ViewMode::Beauty);
+        QTest::keyClick(window_.get(), Qt::Key_H);
+        QCOMPARE(window_->mode(), ViewMode::Highlight);
+        const double fitted = canvas().zoom();
+        QTest::keyClick(window_.get(), Qt::Key_Plus);
+        QCOMPARE(canvas().zoom(), 2.0 * fitted);
+        QTest::keyClick(window_.get(), Qt::Key_1);
+        QCOMPARE(canvas().zoom(), 1.0);
+        QVERIFY(!canvas().fitting());
+        QTest::keyClick(window_.get(), Qt::Key_F);
+        QVERIFY(canvas().fitting());
+        QTest::keyClick(window_.get(), Qt::Key_BracketRight);
+        QCOMPARE(window_->display_transform().exposure(), 0.5f);
+        QTest::keyClick(window_.get(), Qt::Key_0);
+        QCOMPARE(window_->display_transform().exposure(), 0.0f);
+        QTest::keyClick(window_.get(), Qt::Key_R);
+        QVERIFY(window_->remove_action()->isChecked());
+        QTest::keyClick(window_.get(), Qt::Key_R);
+        QVERIFY(!window_->remove_action()->isChecked());
+        // Typing in the matte-list field types, it does not switch modes.
+        window_->matte_list_field()->setFocus();
+        window_->matte_list_field()->clear();
+        QTest::keyClicks(window_->matte_list_field(), "M");
+        QCOMPARE(window_->matte_list_field()->text(), QString("M"));
+        QCOMPARE(window_->mode(), ViewMode::Highlight);
+        window_->matte_list_field()->clear();
+        window_->apply_matte_list();
+    }
+
+    void matte_list_field_has_the_cli_grammar() {
+        QLineEdit* field = window_->matte_list_field();
+        field->clear();
+        field->setFocus();
+        QTest::keyClicks(field, "\"unclosed");
+        QVERIFY2(window_->matte_list_status()->text().startsWith("matte list:"),
+                 qPrintable(window_->matte_list_status()->text()));
+        QTest::keyClick(field, Qt::Key_Return);
+        QCOMPARE(window_->model().matte_list(), std::string());  // kept
+        QVERIFY(window_->matte_list_status()->text().startsWith("matte list:"));
+
+        field->clear();
+        QTest::keyClicks(field, "\"has_\\*_asterisk\", sphere_*");
+        QTest::keyClick(field, Qt::Key_Return);
+        QCOMPARE(window_->model().matte_list(), std::string("\"has_\\*_asterisk\", sphere_*"));
+        QCOMPARE(window_->model().selection().size(), std::size_t{2});
+        QCOMPARE(window_->matte_list_status()->text(), QString("2 IDs selected"));
+        QVERIFY(std::abs(matte_sum(*window_) - (kAsteriskSum + kSphereSum)) < kSumTolerance);
+
+        // Typing applies after a pause, without Return.
+        field->clear();
+        QTest::keyClicks(field, "*Rect*");
+        QTRY_COMPARE(window_->model().matte_list(), std::string("*Rect*"));
+        QCOMPARE(window_->model().selection().size(), std::size_t{2});
+
+        // A pick keeps the patterns, unexpanded.
+        click(canvas(), kSphereX, kPickY);
+        QCOMPARE(field->text(), QString("*Rect*, \"sphere_\\?_2\""));
+    }
+
+    void manifest_list_searches_and_checks() {
+        window_->matte_list_field()->clear();
+        window_->apply_matte_list();
+        ManifestPanel* panel = window_->manifest_panel();
+        QCOMPARE(panel->list()->rowCount(), 7);
+        QCOMPARE(panel->collisions_text(), QString("7 names, no collisions"));
+        QTest::keyClicks(panel->search(), "RECT");
+        QCOMPARE(panel->filtered()->rowCount(), 4);
+        panel->search()->clear();
+        QCOMPARE(panel->filtered()->rowCount(), 7);
+
+        QModelIndex sphere;
+        for (int r = 0; r < panel->list()->rowCount(); ++r) {
+            const QModelIndex i = panel->list()->index(r, ManifestListModel::NameColumn);
+            if (i.data(Qt::EditRole).toString() == "sphere_?_2") sphere = i;
+        }
+        QVERIFY(sphere.isValid());
+        QCOMPARE(sphere.data(Qt::CheckStateRole).toInt(), int(Qt::Unchecked));
+        QCOMPARE(panel->list()->index(sphere.row(), ManifestListModel::IdColumn).data().toString(),
+                 QString::fromStdString(id_to_hex(id_from_name("sphere_?_2"))));
+        QVERIFY(panel->list()->setData(sphere, Qt::Checked, Qt::CheckStateRole));
+        QCOMPARE(window_->matte_list_field()->text(), QString(kSphereList));
+        QCOMPARE(sphere.data(Qt::CheckStateRole).toInt(), int(Qt::Checked));
+        QVERIFY(std::abs(matte_sum(*window_) - kSphereSum) < kSumTolerance);
+        // A pick checks the name too.
+        click(canvas(), kAsteriskX, kPickY);
+        for (int r = 0; r < panel->list()->rowCount(); ++r) {
+            const QModelIndex i = panel->list()->index(r, ManifestListModel::NameColumn);
+            const bool selected = i.data(Qt::EditRole).toString() == "sphere_?_2" ||
+                                  i.data(Qt::EditRole).toString() == "has_*_asterisk";
+            QCOMPARE(i.data(Qt::CheckStateRole).toInt(),
+                     int(selected ? Qt::Checked : Qt::Unchecked));
+        }
+        QVERIFY(panel->list()->setData(sphere, Qt::Unchecked, Qt::CheckStateRole));
+        QCOMPARE(window_->matte_list_field()->text(), QString(kAsteriskList));
+    }
+
+    void collisions_are_shown() {
+        QTemporaryDir dir;
+        const QString path = dir.filePath("collision.exr");
+        write_collision(path.toStdString());
+        auto w = make_window();
+        QVERIFY(open_and_wait(*w, path));
+        ManifestPanel* panel = w->manifest_panel();
+        const QString shared =
+            QString::fromStdString(id_to_hex(id_from_name("flowerA.flowerA_stem.:2841")));
+        QCOMPARE(panel->collisions_text(),
+                 "3 names, 1 collision:\nflowerA.flowerA_stem.:2841, plant.smallLeaf2.:133 share " +
+                     shared);
+        const QModelIndex first = panel->list()->index(0, ManifestListModel::NameColumn);
+        QCOMPARE(first.data().toString(), QString("flowerA.flowerA_stem.:2841  (collision)"));
+        QVERIFY(first.data(Qt::ToolTipRole).toString().contains("plant.smallLeaf2.:133"));
+        QVERIFY(!panel->list()->index(2, 0).data().toString().contains("collision"));
+        // Both names show under the cursor.
+        QVERIFY(w->model().readout(1, 0).text().find(
+                    "flowerA.flowerA_stem.:2841 | plant.smallLeaf2.:133") != std::string::npos);
+    }
+
+    void type_chooser_for_several_types() {
+        QVERIFY(!window_->type_chooser_action()->isVisible());
+        auto w = make_window();
+        QVERIFY(open_and_wait(*w, QString::fromStdString(kMultichannel.string())));
+        QVERIFY(w->type_chooser_action()->isVisible());
+        QCOMPARE(w->type_chooser()->count(), 3);
+        QCOMPARE(w->type_chooser()->currentText(), QString("crypto_asset"));
+        w->set_type("crypto_object");
+        QCOMPARE(w->model().type(), std::string("crypto_object"));
+        QCOMPARE(w->manifest_panel()->list()->rowCount(), 407);
+        QCOMPARE(w->type_chooser()->currentText(), QString("crypto_object"));
+        // An unknown type (--layer typo) keeps the current one and says what there is.
+        w->set_type("crypto_typo");
+        QCOMPARE(w->model().type(), std::string("crypto_object"));
+        QVERIFY(!w->loading());
+        QVERIFY2(w->statusBar()->currentMessage().contains(
+                     "crypto_asset, crypto_material, crypto_object"),
+                 qPrintable(w->statusBar()->currentMessage()));
+    }
+
+    void broken_files_show_the_error() {
+        auto w = make_window();
+        w->show();
+        const QString readme = QString::fromStdString(
+            (std::filesystem::path(CRYPTOMATTE_SOURCE_DIR) / "README.md").string());
+        QVERIFY(open_and_wait(*w, readme));
+        QCOMPARE(w->model().state(), ImageModel::State::Failed);
+        QCOMPARE(w->canvas()->message(), readme + ": not an OpenEXR file");
+        QVERIFY(!w->canvas()->has_image());
+        click(*w->canvas(), 5, 5);  // nothing to pick, nothing breaks
+        const QString missing = QString::fromStdString(
+            (std::filesystem::path(CRYPTOMATTE_SOURCE_DIR) / "no_such.exr").string());
+        QVERIFY(open_and_wait(*w, missing));
+        QCOMPARE(w->canvas()->message(), missing + ": no such file");
+        QVERIFY(open_and_wait(*w, "/nonexistent/shot.####.exr"));
+        QVERIFY(w->canvas()->message().startsWith("/nonexistent/shot.####.exr"));
+        // A load superseded by a failure never shows up afterwards.
+        w->open(kCornellPath);
+        w->open("/nonexistent/shot.####.exr");
+        QTest::qWait(1000);
+        QVERIFY(w->canvas()->message().startsWith("/nonexistent/shot.####.exr"));
+        QVERIFY(!w->canvas()->has_image());
+        QCOMPARE(w->model().state(), ImageModel::State::Failed);
+        // A good file afterwards clears the message.
+        QVERIFY(open_and_wait(*w, kCornellPath));
+        QVERIFY(w->canvas()->message().isEmpty());
+        QVERIFY(w->canvas()->has_image());
+    }
+
+    void sequences_get_a_frame_slider() {
+        QTemporaryDir dir;
+        const std::filesystem::path folder = dir.path().toStdString();
+        write_sequence(folder);
+        auto w = make_window();
+        QVERIFY(open_and_wait(*w, QString::fromStdString((folder / "shot.####.exr").string())));
+        QVERIFY(w->frame_toolbar()->isVisibleTo(w.get()));
+        QCOMPARE(w->frame_slider()->maximum(), 1);
+        w->matte_list_field()->setText("obj_*");
+        w->apply_matte_list();
+        QCOMPARE(w->model().selection(), IdSet{id_from_name("obj_a1")});
+
+        QSignalSpy finished(w.get(), &MainWindow::load_finished);
+        w->frame_slider()->setValue(1);
+        QVERIFY(finished.wait(60000));
+        QCOMPARE(w->frame_index(), 1);
+        QCOMPARE(w->model().path().filename().string(), std::string("shot.0002.exr"));
+        QCOMPARE(w->matte_list_field()->text(), QString("obj_*"));
+        QCOMPARE(w->model().selection(), IdSet{id_from_name("obj_a2")});
+        QCOMPARE(matte_sum(*w), 64.0);
+        QVERIFY(w->windowTitle().startsWith("shot.0002.exr (frame 2, 2 of 2)"));
+
+        // Scrubbing supersedes: only the last frame asked for ends up shown.
+        w->show_frame(0);
+        w->show_frame(1);
+        w->show_frame(0);
+        QTRY_VERIFY_WITH_TIMEOUT(!w->loading(), 60000);
+        QCOMPARE(w->model().path().filename().string(), std::string("shot.0001.exr"));
+        QCOMPARE(w->model().selection(), IdSet{id_from_name("obj_a1")});
+
+        // Opening one frame of it gives the sequence, at that frame.
+        auto v = make_window();
+        QVERIFY(open_and_wait(*v, QString::fromStdString((folder / "shot.0002.exr").string())));
+        QCOMPARE(v->frame_index(), 1);
+        QVERIFY(v->source().is_sequence());
+        QVERIFY(!window_->frame_toolbar()->isVisibleTo(window_.get()));
+    }
+
+    void drag_and_drop_opens() {
+        auto w = make_window();
+        w->show();
+        QMimeData mime;
+        mime.setUrls({QUrl::fromLocalFile(QString::fromStdString(kMultichannel.string()))});
+        QDragEnterEvent enter(QPoint(10, 10), Qt::CopyAction, &mime, Qt::LeftButton,
+                              Qt::NoModifier);
+        QApplication::sendEvent(w.get(), &enter);
+        QVERIFY(enter.isAccepted());
+        QSignalSpy finished(w.get(), &MainWindow::load_finished);
+        QDropEvent drop(QPointF(10, 10), Qt::CopyAction, &mime, Qt::LeftButton, Qt::NoModifier);
+        QApplication::sendEvent(w.get(), &drop);
+        QVERIFY(finished.wait(60000));
+        QCOMPARE(w->model().path(), kMultichannel);
+
+        QMimeData text;
+        text.setText("not a file");
+        QDragEnterEvent refused(QPoint(10, 10), Qt::CopyAction, &text, Qt::LeftButton,
+                                Qt::NoModifier);
+        refused.setAccepted(false);
+        QApplication::sendEvent(w.get(), &refused);
+        QVERIFY(!refused.isAccepted());
+    }
+
+    void export_and_clipboard() {
+        window_->matte_list_field()->setText(kBothList);
+        window_->apply_matte_list();
+        QTemporaryDir dir;
+        const QString exr = dir.filePath("matte.exr");
+        QCOMPARE(window_->export_matte(exr), QString());
+        QVERIFY(std::abs(read_image(exr.toStdString()).sum() - (kAsteriskSum + kSphereSum)) <
+                kSumTolerance);
+        QCOMPARE(window_->export_matte(kCornellPath).isEmpty(), false);  // never over the input
+        QCOMPARE(window_->export_matte(dir.filePath("no/such/folder/m.png")).isEmpty(), false);
+        window_->copy_matte_list();
+        QCOMPARE(QApplication::clipboard()->text(), QString(kBothList));
+    }
+
+    void recent_files_and_settings() {
+        QCOMPARE(window_->recent_files().front(), QFileInfo(kCornellPath).absoluteFilePath());
+        {
+            auto w = make_window(true);
+            w->show();
+            QVERIFY(open_and_wait(*w, QString::fromStdString(kMultichannel.string())));
+            w->set_mode(ViewMode::Matte);
+            w->set_exposure(1.5);
+            w->close();
+        }
+        auto w = make_window(true);
+        QCOMPARE(w->mode(), ViewMode::Matte);
+        QCOMPARE(w->display_transform().exposure(), 1.5f);
+        QCOMPARE(w->recent_files().front(), QString::fromStdString(kMultichannel.string()));
+        QSettings().clear();
+    }
+};
+
+QTEST_MAIN(TestViewerWindow)
+#include "test_viewer_window.moc"
