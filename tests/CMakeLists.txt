@@ -106,4 +106,8 @@ if(TARGET cryptomatte_cli)
     CRYPTOMATTE_CLI="$<TARGET_FILE:cryptomatte_cli>"
     CRYPTOMATTE_CORRUPT_CORPUS="$<TARGET_FILE:corrupt_corpus>")
   add_dependencies(test_corrupt_corpus cryptomatte_cli corrupt_corpus)
+  if(TARGET cryptomatte_renderer)  # regressions of the scene fuzzer
+    target_link_libraries(test_corrupt_corpus PRIVATE cryptomatte_renderer)
+    target_compile_definitions(test_corrupt_corpus PRIVATE CRYPTOMATTE_HAVE_RENDERER=1)
+  endif()
 endif()

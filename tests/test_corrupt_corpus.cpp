@@ -14,6 +14,10 @@
 #include <cryptomatte/file.h>
 #include <cryptomatte/id.h>
 
+#if CRYPTOMATTE_HAVE_RENDERER
+#include <cryptomatte/render/scene_json.h>
+#endif
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -378,3 +382,31 @@ TEST(CorruptCorpus, PartNamesAreNotMetadata) {
     EXPECT_TRUE(file.warnings().empty()) << file.warnings().front().text();
     EXPECT_EQ(file.type("CryptoObject").rank_count(), 6u);
 }
+
+// Inputs the fuzzers found, kept in tests/fuzz/corpus/ too. Under the sanitizers (scripts/
+// test-sanitized) undefined behaviour aborts, so these fail there if the bug comes back.
+TEST(FuzzRegressions, WindowSizesNeverOverflow) {
+    // Windows of 2839377347 x 3811660503 pixels: their product overflowed int64 in the check.
+    const fs::path seed = fs::path(CRYPTOMATTE_SOURCE_DIR) / "tests/fuzz/corpus/fuzz_exr/regression_window_overflow.exr";
+    std::ifstream in(seed, std::ios::binary);
+    const std::string bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+    ASSERT_FALSE(bytes.empty());
+    EXPECT_THROW(CryptomatteFile::open_memory(bytes, "seed.exr"), Error);
+}
+
+#if CRYPTOMATTE_HAVE_RENDERER
+TEST(FuzzRegressions, SceneNumbersTooLargeAreErrors) {
+    // nlohmann throws out_of_range, not parse_error, for a number beyond a double: it escaped
+    // parse_scene and terminated the process.
+    for (const char* text : {"{\"camera\": {\"fov\": 1e999}}",
+                             "333333333333333333333333333333e3333333333333333e*"}) {
+        try {
+            render::parse_scene(text, "scene.json");
+            ADD_FAILURE() << "parsed " << text;
+        } catch (const Error& e) {
+            EXPECT_EQ(e.file(), "scene.json");
+            EXPECT_NE(e.reason().find("invalid JSON: number overflow parsing"), std::string::npos) << e.what();
+        }
+    }
+}
+#endif

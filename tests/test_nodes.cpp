@@ -287,7 +287,9 @@ TEST(Encryptomatte, OverAndUnderAnExistingType) {
     const Frame* inputs[] = {&frame, &matte};
     const Id kD = id_from_name("d");
     {
-        const CryptomatteLayer& over = e.evaluate(inputs).cryptomatte("CryptoObject");
+        // The frame must outlive the reference (a temporary's layer dangled: ASan).
+        const Frame over_frame = e.evaluate(inputs);
+        const CryptomatteLayer& over = over_frame.cryptomatte("CryptoObject");
         // (1,1): a 0.75, b 0.25 -> a 0.45, d 0.4, b 0.15.
         EXPECT_EQ(over.ranks.id_at(1, 1, 0), kA);
         EXPECT_FLOAT_EQ(over.ranks.coverage_at(1, 1, 0), 0.75f * 0.6f);
@@ -298,7 +300,8 @@ TEST(Encryptomatte, OverAndUnderAnExistingType) {
     }
     e.parameters().set("merge", std::string("under"));
     {
-        const CryptomatteLayer& under = e.evaluate(inputs).cryptomatte("CryptoObject");
+        const Frame under_frame = e.evaluate(inputs);
+        const CryptomatteLayer& under = under_frame.cryptomatte("CryptoObject");
         // (1,1) is fully covered: d gets nothing and the pixel is unchanged.
         EXPECT_EQ(under.ranks.id_at(1, 1, 0), kA);
         EXPECT_FLOAT_EQ(under.ranks.coverage_at(1, 1, 0), 0.75f);
@@ -312,7 +315,8 @@ TEST(Encryptomatte, OverAndUnderAnExistingType) {
     // Cutting to 2 ranks drops the smallest.
     e.parameters().set("merge", std::string("over"));
     e.parameters().set("ranks", 2);
-    const CryptomatteLayer& cut = e.evaluate(inputs).cryptomatte("CryptoObject");
+    const Frame cut_frame = e.evaluate(inputs);
+    const CryptomatteLayer& cut = cut_frame.cryptomatte("CryptoObject");
     EXPECT_EQ(cut.ranks.rank_count, 2u);
     EXPECT_EQ(cut.ranks.id_at(1, 1, 1), kD);
 }

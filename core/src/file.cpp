@@ -120,9 +120,6 @@ void CryptomatteFile::read_headers(const detail::ExrInput& exr, const OpenOption
         for (auto it = header.begin(); it != header.end(); ++it) {
             const auto* text = dynamic_cast<const Imf::StringAttribute*>(&it.attribute());
             if (!text) continue;
-            // Each part's own name, type and view differ by design; they are not metadata.
-            const std::string_view key = it.name();
-            if (exr->parts() > 1 && (key == "name" || key == "type" || key == "view")) continue;
             // Multi-part writers repeat the metadata in every part: keep the first.
             const auto [where, inserted] = seen.emplace(it.name(), text->value());
             if (inserted) attributes.emplace_back(it.name(), text->value());

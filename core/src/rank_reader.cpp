@@ -111,7 +111,7 @@ std::uint64_t window_pixels(const std::optional<std::array<std::int32_t, 4>>& bo
     const std::int64_t w = std::int64_t((*box)[2]) - (*box)[0] + 1;
     const std::int64_t h = std::int64_t((*box)[3]) - (*box)[1] + 1;
     if (w <= 0 || h <= 0) return 0;
-    if (w * h > kMaxPixels)
+    if (w > kMaxPixels / h)  // w * h > kMaxPixels, without overflowing
         throw Error(name, {}, fmt::format("{} window {}x{} is too large (over {} pixels); refused", what,
                                           w, h, kMaxPixels));
     return static_cast<std::uint64_t>(w * h);
@@ -179,7 +179,7 @@ void check_header_sizes(const std::function<std::size_t(std::uint64_t, std::size
                 // OpenEXR allocates width x height RGBA pixels, then reads them, whatever the size.
                 const std::uint64_t w = in.value<std::uint32_t>();
                 const std::uint64_t h = in.value<std::uint32_t>();
-                if (w * h * 4 > in.left())
+                if (w != 0 && h > in.left() / 4 / w)  // w * h * 4 > left, without overflowing
                     throw Error(name, {}, fmt::format("header attribute \"{}\" claims a {}x{} preview, but "
                                                       "only {} bytes are left in the file: it is corrupt",
                                                       attribute, w, h, in.left()));

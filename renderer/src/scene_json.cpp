@@ -410,6 +410,12 @@ Scene parse_scene(std::string_view text, const fs::path& file) {
         if (const auto at = what.find(": ", what.find("column")); at != std::string::npos)
             what = what.substr(at + 2);
         throw Error(name, fmt::format("line {}, column {}", line, column), "invalid JSON: " + what);
+    } catch (const json::exception& e) {
+        // What else parsing throws carries no position: a number too large for a double
+        // ("[json.exception.out_of_range.406] number overflow parsing '1e999'").
+        std::string what = e.what();
+        if (const auto at = what.find("] "); at != std::string::npos) what = what.substr(at + 2);
+        throw Error(name, {}, "invalid JSON: " + what);
     }
     Scene scene;
     scene.file = file;
