@@ -45,6 +45,8 @@ find_package(fmt CONFIG REQUIRED)
 # Debian's OpenImageIO CMake config points at missing paths; pkg-config is sound.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
+# libdeflate inflates ZIP chunks for core's fast decoder (core/src/chunk_decoder.h).
+pkg_check_modules(LIBDEFLATE REQUIRED IMPORTED_TARGET libdeflate)
 
 include(GNUInstallDirs)
 

@@ -15,3 +15,7 @@ target_link_libraries(decode_floor PRIVATE OpenEXR::OpenEXR CLI11::CLI11 fmt::fm
 
 add_executable(bench_manifest bench_manifest.cpp)
 target_link_libraries(bench_manifest PRIVATE cryptomatte::core fmt::fmt)
+
+# The phases of an extraction side by side: both decoders, and output writing alone.
+add_executable(extract_phases extract_phases.cpp)
+target_link_libraries(extract_phases PRIVATE cryptomatte::core CLI11::CLI11 fmt::fmt)

@@ -1,12 +1,14 @@
 // The floor for extraction: OpenEXR's own multithreaded reader decoding only the rank
 // channels of one type into float buffers, and nothing else. Every extraction figure in
-// docs/performance.md is a ratio to this, measured in the same run.
+// docs/performance.md is a ratio to this, measured in the same run. Multi-part files are read
+// part by part: only the parts holding the type's ranks.
 //
 //   decode_floor FILE TYPE [--threads N] [--runs R]   prints the median seconds
 #include <ImfChannelList.h>
 #include <ImfFrameBuffer.h>
 #include <ImfHeader.h>
-#include <ImfInputFile.h>
+#include <ImfInputPart.h>
+#include <ImfMultiPartInputFile.h>
 #include <ImfThreading.h>
 
 #include <CLI/CLI.hpp>
@@ -34,24 +36,29 @@ int main(int argc, char** argv) {
     std::size_t channels = 0;
     for (int run = 0; run < runs; ++run) {
         const auto start = std::chrono::steady_clock::now();
-        Imf::InputFile file(path.c_str(), threads);
-        const Imath::Box2i dw = file.header().dataWindow();
-        const std::size_t width = static_cast<std::size_t>(dw.max.x - dw.min.x + 1);
-        const std::size_t height = static_cast<std::size_t>(dw.max.y - dw.min.y + 1);
+        Imf::MultiPartInputFile file(path.c_str(), threads);
         // Rank channels: <type>NN.<suffix>, never the preview.
         const std::regex rank(std::regex_replace(type, std::regex(R"([.^$|()\[\]{}*+?\\])"), R"(\$&)") +
                               R"(\d\d\.[A-Za-z]+)");
         std::vector<std::vector<float>> planes;
-        Imf::FrameBuffer fb;
-        for (auto c = file.header().channels().begin(); c != file.header().channels().end(); ++c) {
-            if (!std::regex_match(c.name(), rank)) continue;
-            planes.emplace_back(width * height);
-            fb.insert(c.name(), Imf::Slice::Make(Imf::FLOAT, planes.back().data(), dw, sizeof(float),
-                                                 width * sizeof(float)));
+        channels = 0;
+        for (int p = 0; p < file.parts(); ++p) {
+            Imf::InputPart part(file, p);
+            const Imath::Box2i dw = part.header().dataWindow();
+            const std::size_t width = static_cast<std::size_t>(dw.max.x - dw.min.x + 1);
+            const std::size_t height = static_cast<std::size_t>(dw.max.y - dw.min.y + 1);
+            Imf::FrameBuffer fb;
+            for (auto c = part.header().channels().begin(); c != part.header().channels().end(); ++c) {
+                if (!std::regex_match(c.name(), rank)) continue;
+                planes.emplace_back(width * height);
+                fb.insert(c.name(), Imf::Slice::Make(Imf::FLOAT, planes.back().data(), dw, sizeof(float),
+                                                     width * sizeof(float)));
+                ++channels;
+            }
+            if (fb.begin() == fb.end()) continue;
+            part.setFrameBuffer(fb);
+            part.readPixels(dw.min.y, dw.max.y);
         }
-        channels = planes.size();
-        file.setFrameBuffer(fb);
-        file.readPixels(dw.min.y, dw.max.y);
         seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
     }
     std::sort(seconds.begin(), seconds.end());

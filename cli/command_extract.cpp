@@ -28,6 +28,7 @@ struct ExtractOptions {
     bool clamp = false;
     bool allow_half = false;
     bool no_manifest = false;
+    std::string compression = "zip";
     InputOptions input;
 };
 
@@ -52,6 +53,9 @@ void add_extract_options(CLI::App* cmd, ExtractOptions& o, bool decrypt) {
                     "Output image or pattern: .exr (float), .png (16-bit), .tif (float); with "
                     "{name}, one file per matte")
         ->required();
+    cmd->add_option("--compression", o.compression, "EXR output compression: none, rle, zips, zip or piz")
+        ->check(CLI::IsMember({"none", "rle", "zips", "zip", "piz"}))
+        ->capture_default_str();
     cmd->add_flag("--clamp", o.clamp, "Clamp mattes to [0, 1]");
     cmd->add_flag("--allow-half", o.allow_half, "Decode half-float rank channels anyway (IDs may not match)");
     cmd->add_flag("--no-manifest", o.no_manifest, "Ignore the manifest: names are hashed, wildcards match nothing");
@@ -70,6 +74,7 @@ void extract_frame(const ExtractOptions& o, bool decrypt, FrameContext& context,
 
     WriteOptions write;
     write.inputs = {file.path()};
+    write.compression = o.compression;
     if (type.manifest_source == ManifestSource::Sidecar) write.inputs.push_back(type.sidecar_path);
     MatteOptions matte_options;
     matte_options.clamp = o.clamp;

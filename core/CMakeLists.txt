@@ -1,4 +1,6 @@
 add_library(cryptomatte_core
+  src/chunk_decoder.cpp
+  src/compression.cpp
   src/error.cpp
   src/id.cpp
   src/image.cpp
@@ -36,7 +38,7 @@ target_compile_features(cryptomatte_core PUBLIC cxx_std_20)
 target_compile_options(cryptomatte_core PRIVATE -Wall -Wextra -Wpedantic
   $<$<BOOL:${CRYPTOMATTE_WARNINGS_AS_ERRORS}>:-Werror>)
 target_link_libraries(cryptomatte_core
-  PRIVATE OpenEXR::OpenEXR Imath::Imath nlohmann_json::nlohmann_json fmt::fmt Threads::Threads
+  PRIVATE OpenEXR::OpenEXR OpenEXR::OpenEXRCore PkgConfig::LIBDEFLATE Imath::Imath nlohmann_json::nlohmann_json fmt::fmt Threads::Threads
           ${CMAKE_DL_LIBS})
 
 # Non-EXR outputs go through OpenImageIO in a plugin that core loads on demand: linking

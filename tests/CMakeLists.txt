@@ -31,6 +31,10 @@ target_include_directories(cryptomatte_test_support PUBLIC ${CMAKE_CURRENT_SOURC
 cryptomatte_unit_test(test_file)
 cryptomatte_unit_test(test_conformance)
 target_link_libraries(test_file PRIVATE cryptomatte_test_support)
+# White-box: the fast decoder is internal, so this test sees core/src.
+cryptomatte_unit_test(test_chunk_decoder)
+target_link_libraries(test_chunk_decoder PRIVATE cryptomatte_test_support)
+target_include_directories(test_chunk_decoder PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
 
 if(TARGET cryptomatte_cli)
   cryptomatte_unit_test(test_cli)

@@ -192,6 +192,26 @@ TEST(Cli, ExtractExrAndPng) {
     EXPECT_FLOAT_EQ(value, 0.0f);
 }
 
+TEST(Cli, ExtractOutputCompression) {
+    TempDir dir;
+    // --all streams through ExrStreamWriter, one matte through write_image: both honour it.
+    for (const char* mode : {"--all", "--select=*Rect*"}) {
+        SCOPED_TRACE(mode);
+        const fs::path zip = dir / "zip.exr", rle = dir / "rle.exr";
+        ASSERT_EQ(cli({"extract", kCornell, mode, "-o", zip.string()}).exit_code, 0);
+        const CommandResult r = cli({"extract", kCornell, mode, "--compression", "rle", "-o", rle.string()});
+        ASSERT_EQ(r.exit_code, 0) << r.err;
+        EXPECT_EQ(OIIO::ImageBuf(zip.string()).spec().get_string_attribute("compression"), "zip");
+        EXPECT_EQ(OIIO::ImageBuf(rle.string()).spec().get_string_attribute("compression"), "rle");
+        EXPECT_DOUBLE_EQ(image_sum(rle), image_sum(zip));
+    }
+    const CommandResult lossy = cli({"extract", kCornell, "--all", "--compression", "dwaa", "-o",
+                                     (dir / "x.exr").string()});
+    EXPECT_EQ(lossy.exit_code, 2);
+    EXPECT_NE(lossy.err.find("--compression: dwaa not in {none,rle,zips,zip,piz}"), std::string::npos) << lossy.err;
+    EXPECT_FALSE(fs::exists(dir / "x.exr"));
+}
+
 TEST(Cli, ExtractBySidecarAndRawId) {
     TempDir dir;
     const CommandResult named = cli({"extract", kSidecar, "-s", "default", "-o",

@@ -38,6 +38,7 @@ class ExrInput {
 public:
     Imf::MultiPartInputFile& operator*() const noexcept { return *file_; }
     Imf::MultiPartInputFile* operator->() const noexcept { return file_.get(); }
+    explicit operator bool() const noexcept { return file_ != nullptr; }
 
 private:
     friend ExrInput open_exr(const std::filesystem::path&);

@@ -1,5 +1,6 @@
 #include <cryptomatte/file.h>
 
+#include "compression.h"
 #include "exr_access.h"
 
 #include <ImfChannelList.h>
@@ -33,27 +34,6 @@ Box unite(const Box& a, const Box& b) {
     if (a.empty()) return b;
     return Box{std::min(a.xmin, b.xmin), std::min(a.ymin, b.ymin), std::max(a.xmax, b.xmax),
                std::max(a.ymax, b.ymax)};
-}
-
-const char* compression_name(Imf::Compression c) {
-    switch (c) {
-        case Imf::NO_COMPRESSION: return "none";
-        case Imf::RLE_COMPRESSION: return "rle";
-        case Imf::ZIPS_COMPRESSION: return "zips";
-        case Imf::ZIP_COMPRESSION: return "zip";
-        case Imf::PIZ_COMPRESSION: return "piz";
-        case Imf::PXR24_COMPRESSION: return "pxr24";
-        case Imf::B44_COMPRESSION: return "b44";
-        case Imf::B44A_COMPRESSION: return "b44a";
-        case Imf::DWAA_COMPRESSION: return "dwaa";
-        case Imf::DWAB_COMPRESSION: return "dwab";
-        default: return "unknown";
-    }
-}
-
-bool is_lossy(Imf::Compression c) {
-    return c == Imf::B44_COMPRESSION || c == Imf::B44A_COMPRESSION || c == Imf::DWAA_COMPRESSION ||
-           c == Imf::DWAB_COMPRESSION || c == Imf::PXR24_COMPRESSION;
 }
 
 void load_manifest(CryptomatteType& type, const std::filesystem::path& path) {
@@ -155,7 +135,7 @@ void CryptomatteFile::read_headers(const detail::ExrInput& exr, const OpenOption
         if (!type.layout.ranks.empty()) {
             const Imf::Header& first = exr->header(type.layout.ranks.front().id.part);
             type.display_window = to_box(first.displayWindow());
-            type.compression = compression_name(first.compression());
+            type.compression = detail::compression_name(first.compression());
             for (const Rank& rank : type.layout.ranks)
                 for (const ChannelRef* ref : {&rank.id, &rank.coverage}) {
                     const Imf::Header& header = exr->header(ref->part);
@@ -167,7 +147,7 @@ void CryptomatteFile::read_headers(const detail::ExrInput& exr, const OpenOption
                             (c.channel().xSampling != 1 || c.channel().ySampling != 1))
                             fail(TypeProblem::RankLayout, fmt::format("rank channel {} is subsampled", ref->name));
                 }
-            if (is_lossy(first.compression()))
+            if (detail::is_lossy(first.compression()))
                 type.warnings.push_back({file, type.name(),
                                          fmt::format("rank channels use lossy {} compression, "
                                                      "which corrupts IDs",

@@ -9,6 +9,7 @@
 #include <ImfMultiPartInputFile.h>
 
 #include "atomic_write.h"
+#include "compression.h"
 #include "exr_access.h"
 #include "oiio_plugin.h"
 #include "rank_reader.h"
@@ -41,12 +42,12 @@ bool same_file(const fs::path& a, const fs::path& b) {
     return fs::weakly_canonical(a, ec) == fs::weakly_canonical(b, ec);
 }
 
-void write_exr(const fs::path& path, const FloatImage& image) {
+void write_exr(const fs::path& path, const FloatImage& image, Imf::Compression compression) {
     const Box& w = image.window;
     const Box& d = image.display_window.empty() ? w : image.display_window;
     Imf::Header header(Imath::Box2i({d.xmin, d.ymin}, {d.xmax, d.ymax}),
                        Imath::Box2i({w.xmin, w.ymin}, {w.xmax, w.ymax}));
-    header.compression() = Imf::ZIP_COMPRESSION;
+    header.compression() = compression;
     for (const auto& [key, value] : image.metadata) header.insert(key, Imf::StringAttribute(value));
     Imf::FrameBuffer frame_buffer;
     for (std::size_t c = 0; c < image.channels.size(); ++c) {
@@ -201,7 +202,7 @@ void write_image(const fs::path& path, const FloatImage& image, const WriteOptio
     const std::string ext = lower_extension(path);
     const fs::path temporary = detail::temporary_sibling(path);
     try {
-        if (ext == ".exr") write_exr(temporary, image);
+        if (ext == ".exr") write_exr(temporary, image, detail::lossless_compression(options.compression, name));
         else write_with_oiio(temporary, image);
         fs::rename(temporary, path);
     } catch (const Error& e) {
@@ -236,7 +237,7 @@ ExrStreamWriter::ExrStreamWriter(const fs::path& path, const Box& window, const 
     state_->next_row = window.ymin;
     Imf::Header header(Imath::Box2i({display.xmin, display.ymin}, {display.xmax, display.ymax}),
                        Imath::Box2i({window.xmin, window.ymin}, {window.xmax, window.ymax}));
-    header.compression() = Imf::ZIP_COMPRESSION;
+    header.compression() = detail::lossless_compression(options.compression, path.string());
     for (const auto& [key, value] : metadata) header.insert(key, Imf::StringAttribute(value));
     for (const std::string& c : state_->channels) header.channels().insert(c, Imf::Channel(Imf::FLOAT));
     try {

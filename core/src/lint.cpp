@@ -1,6 +1,8 @@
 #include <cryptomatte/lint.h>
 #include <cryptomatte/rank_image.h>
 
+#include "compression.h"
+
 #include <fmt/format.h>
 
 #include <cmath>
@@ -22,11 +24,6 @@ const char* problem_code(TypeProblem kind) {
         case TypeProblem::None: break;
     }
     return "unusable";
-}
-
-bool is_lossy(const std::string& compression) {
-    return compression == "b44" || compression == "b44a" || compression == "dwaa" ||
-           compression == "dwab" || compression == "pxr24";
 }
 
 std::string examples(const std::vector<std::string>& items, std::size_t total) {
@@ -133,7 +130,7 @@ std::vector<Finding> lint_file(const CryptomatteFile& file, int threads) {
         const std::string& layer = type.name();
         if (!type.usable())
             out.push_back({Severity::Error, problem_code(type.problem_kind), layer, type.problem});
-        if (is_lossy(type.compression))
+        if (detail::is_lossy(type.compression))
             out.push_back({Severity::Error, "lossy-compression", layer,
                            fmt::format("rank channels use lossy {} compression, which corrupts IDs",
                                        type.compression)});

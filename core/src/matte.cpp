@@ -144,7 +144,7 @@ void stream_mattes(const CryptomatteFile& file, const CryptomatteType& type,
     emit_zeros(region.ymin, active.ymin - 1);
 
     detail::use_exr_threads(threads);
-    detail::RankReader reader(file, type);
+    detail::RankReader reader(file, type, threads);
     const int column = active.xmin - reader.xmin();
     reader.for_each_block(active.ymin, active.ymax, [&](int y0, int y1) {
         start_block(y0, y1);

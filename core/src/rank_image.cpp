@@ -32,8 +32,9 @@ RankImage read_ranks(const CryptomatteFile& file, const CryptomatteType& type, c
     RankImage image(wanted, type.display_window, type.rank_count());
     if (wanted.empty()) return image;
 
-    detail::use_exr_threads(detail::resolve_thread_count(threads));
-    detail::RankReader reader(file, type);
+    const int workers = detail::resolve_thread_count(threads);
+    detail::use_exr_threads(workers);
+    detail::RankReader reader(file, type, workers);
     const std::size_t width = static_cast<std::size_t>(wanted.width());
     const int column = wanted.xmin - reader.xmin();
     reader.for_each_block(wanted.ymin, wanted.ymax, [&](int y0, int y1) {

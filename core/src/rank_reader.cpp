@@ -299,12 +299,17 @@ void use_exr_threads(int threads) {
     if (Imf::globalThreadCount() != threads) Imf::setGlobalThreadCount(threads);
 }
 
-RankReader::RankReader(const CryptomatteFile& file, const CryptomatteType& type)
-    : file_(file), type_(type), exr_(open_exr(file)), window_(type.data_window),
-      ranks_(type.rank_count()) {
+RankReader::RankReader(const CryptomatteFile& file, const CryptomatteType& type, int threads)
+    : file_(file), type_(type), window_(type.data_window), ranks_(type.rank_count()) {
     // Lines per chunk: 16 for ZIP, 32 for PIZ/B44, 256 for DWAB; 64 keeps most whole.
-    const auto& header = exr_->header(type.layout.ranks.at(0).id.part);
-    if (header.compression() == Imf::DWAB_COMPRESSION) block_rows_ = 256;
+    if (type.compression == "dwab") block_rows_ = 256;
+    std::vector<ChannelRef> channels;
+    for (const Rank& rank : type.layout.ranks) {
+        channels.push_back(rank.id);
+        channels.push_back(rank.coverage);
+    }
+    fast_ = ChunkDecoder::open(file, channels, window_, threads);
+    if (!fast_) exr_ = open_exr(file);
 }
 
 RankReader::~RankReader() = default;
@@ -350,6 +355,9 @@ void RankReader::read(int y0, int y1) {
         planes.push_back(buffer_.data() + 2 * r * plane_floats);
         planes.push_back(buffer_.data() + (2 * r + 1) * plane_floats);
     }
+    if (fast_ && fast_->read(y0, y1, planes)) return;
+    // Not the fast path's layout, or a damaged chunk: OpenEXR reads it, or says what is wrong.
+    if (!exr_) exr_ = open_exr(file_);
     read_channel_rows(*exr_, channels, window_, y0, y1, planes, file_.path().string(), type_.name());
 }
 

@@ -4,6 +4,7 @@
 
 #include <cryptomatte/file.h>
 
+#include "chunk_decoder.h"
 #include "exr_access.h"
 
 #include <ImfMultiPartInputFile.h>
@@ -23,7 +24,8 @@ void read_channel_rows(Imf::MultiPartInputFile& exr, const std::vector<ChannelRe
 
 class RankReader {
 public:
-    RankReader(const CryptomatteFile& file, const CryptomatteType& type);
+    // `threads` decode chunks in parallel (the fast path; OpenEXR's reader uses its own pool).
+    RankReader(const CryptomatteFile& file, const CryptomatteType& type, int threads = 1);
     ~RankReader();
 
     // Rows [y0, y1] in display coordinates, which must lie in the type's data window.
@@ -58,7 +60,8 @@ private:
 
     const CryptomatteFile& file_;
     const CryptomatteType& type_;
-    ExrInput exr_;
+    std::unique_ptr<ChunkDecoder> fast_;  // null when the file is not in its layout
+    ExrInput exr_;                        // opened on first need
     Box window_;
     std::size_t ranks_ = 0;
     int block_rows_ = 64;

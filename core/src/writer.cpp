@@ -3,6 +3,7 @@
 #include <cryptomatte/writer.h>
 
 #include "atomic_write.h"
+#include "compression.h"
 
 #include <ImfChannelList.h>
 #include <ImfFrameBuffer.h>
@@ -30,24 +31,6 @@ namespace {
 
 // Two digits per layer number, two ranks per layer.
 constexpr std::size_t kMaxRanks = 200;
-
-Imf::Compression compression_for(const std::string& name, const std::string& file) {
-    static const std::map<std::string, Imf::Compression> kLossless = {
-        {"none", Imf::NO_COMPRESSION},
-        {"rle", Imf::RLE_COMPRESSION},
-        {"zips", Imf::ZIPS_COMPRESSION},
-        {"zip", Imf::ZIP_COMPRESSION},
-        {"piz", Imf::PIZ_COMPRESSION}};
-    if (const auto it = kLossless.find(name); it != kLossless.end()) return it->second;
-    for (const char* lossy : {"pxr24", "b44", "b44a", "dwaa", "dwab"})
-        if (name == lossy)
-            throw Error(file, {},
-                        fmt::format("compression '{}' is lossy and would corrupt the IDs; "
-                                    "use none, rle, zips, zip or piz",
-                                    name));
-    throw Error(file, {},
-                fmt::format("unknown compression '{}'; use none, rle, zips, zip or piz", name));
-}
 
 std::array<const char*, 4> suffix_names(ChannelSuffixes suffixes) {
     switch (suffixes) {
@@ -157,7 +140,7 @@ void write_cryptomatte_exr(const fs::path& path, const std::vector<CryptomatteLa
     const std::string file = path.string();
     check_output_path(path, WriteOptions{options.inputs});
     check_inputs(file, layers, beauty, options);
-    const Imf::Compression compression = compression_for(options.compression, file);
+    const Imf::Compression compression = detail::lossless_compression(options.compression, file);
     const auto suffixes = suffix_names(options.suffixes);
 
     const Box window = layers.empty() ? beauty->window : layers.front().ranks.window;

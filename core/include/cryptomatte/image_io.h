@@ -20,6 +20,9 @@ FloatImage read_image(const std::filesystem::path& path);
 struct WriteOptions {
     // Outputs that must not be overwritten (the inputs); refused with an Error.
     std::vector<std::filesystem::path> inputs;
+    // EXR outputs: none, rle, zips, zip or piz (lossy ones are refused). Mattes of many
+    // names are mostly zero, which rle writes several times faster than zip.
+    std::string compression = "zip";
 };
 
 // Throws the Error write_image() would for an output that cannot be written (an input,

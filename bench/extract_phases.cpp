@@ -1,0 +1,100 @@
+// Where an extraction's time goes, in one process and one run: decoding plus summing, with
+// core's chunk decoder and with OpenEXR's reader, for one matte and for every name; and the
+// time to write the outputs alone, which the targets of docs/performance.md leave out.
+// Prints one "measure median-seconds" line each.
+//
+//   extract_phases FILE TYPE NAME [--threads N] [--runs R] [--out DIR]
+#include <cryptomatte/file.h>
+#include <cryptomatte/image_io.h>
+#include <cryptomatte/matte.h>
+#include <cryptomatte/matte_list.h>
+
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <functional>
+
+namespace {
+
+double median_seconds(int runs, const std::function<void()>& body) {
+    std::vector<double> seconds;
+    for (int i = 0; i < runs; ++i) {
+        const auto start = std::chrono::steady_clock::now();
+        body();
+        seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    }
+    std::sort(seconds.begin(), seconds.end());
+    return seconds[seconds.size() / 2];
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    using namespace cryptomatte;
+    std::string path, type_name, name, out = ".";
+    int threads = 2, runs = 3;
+    CLI::App app{"Time the phases of an extraction"};
+    app.add_option("FILE", path)->required();
+    app.add_option("TYPE", type_name)->required();
+    app.add_option("NAME", name)->required();
+    app.add_option("--threads", threads);
+    app.add_option("--runs", runs);
+    app.add_option("--out", out, "Folder for the written outputs");
+    CLI11_PARSE(app, argc, argv);
+
+    try {
+        const CryptomatteFile file = CryptomatteFile::open(path);
+        const CryptomatteType& type = file.type(type_name);
+        const IdSet one = MatteList::parse(name).resolve(type.manifest.get());
+        std::vector<IdSet> all;
+        std::vector<std::string> names;
+        for (const ManifestEntry& entry : type.manifest->entries()) {
+            all.push_back(IdSet{entry.id});
+            names.push_back(fmt::format("m{}", names.size()));
+        }
+        MatteOptions options;
+        options.threads = threads;
+        const auto discard = [](const FloatImage&) {};
+
+        for (const char* decoder : {"core", "openexr"}) {
+            if (decoder == std::string("openexr")) setenv("CRYPTOMATTE_DECODER", "openexr", 1);
+            else unsetenv("CRYPTOMATTE_DECODER");
+            fmt::print("compute_one_{} {:.4f}\n", decoder, median_seconds(runs, [&] {
+                stream_mattes(file, type, {one}, options, {}, discard);
+            }));
+            fmt::print("compute_all_{} {:.4f}\n", decoder, median_seconds(runs, [&] {
+                stream_mattes(file, type, all, options, names, discard);
+            }));
+        }
+        unsetenv("CRYPTOMATTE_DECODER");
+
+        // Writing alone: the same passes writing as extract does, less the passes discarding.
+        // (Holding every matte to time the writer alone would need 33 GB for 1000 names at 4K.)
+        const double one_pass = median_seconds(runs, [&] { stream_mattes(file, type, {one}, options, {}, discard); });
+        const double all_pass = median_seconds(runs, [&] { stream_mattes(file, type, all, options, names, discard); });
+        const std::filesystem::path target = std::filesystem::path(out) / "extract_phases.exr";
+        const auto written = [&](const std::vector<IdSet>& sets, const std::vector<std::string>& channels,
+                                 const char* compression) {
+            WriteOptions write;
+            write.compression = compression;
+            return median_seconds(runs, [&] {
+                ExrStreamWriter writer(target, type.display_window, type.display_window, channels, {}, write);
+                stream_mattes(file, type, sets, options, channels, [&](const FloatImage& b) { writer.write(b); });
+                writer.commit();
+            });
+        };
+        fmt::print("write_one_zip {:.4f}\n", std::max(0.0, written({one}, {"A"}, "zip") - one_pass));
+        for (const char* compression : {"zip", "rle"})
+            fmt::print("write_all_{} {:.4f}\n", compression, std::max(0.0, written(all, names, compression) - all_pass));
+        std::filesystem::remove(target);
+        fmt::print("names {}\n", all.size());
+    } catch (const Error& e) {
+        fmt::print(stderr, "extract_phases: {}\n", e.what());
+        return 1;
+    }
+    return 0;
+}

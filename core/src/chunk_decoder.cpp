@@ -1,0 +1,292 @@
+#include "chunk_decoder.h"
+
+#include "parallel.h"
+
+#include <openexr.h>
+#include <libdeflate.h>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
+#include <algorithm>
+#include <atomic>
+#include <cstdlib>
+#include <cstring>
+#include <map>
+#include <string_view>
+
+namespace cryptomatte::detail {
+
+namespace {
+
+// A part as the decoder needs it: where each wanted channel sits in a chunk's lines.
+struct PartLayout {
+    int index = 0;
+    int xmin = 0, ymin = 0, ymax = 0;  // data window
+    int width = 0;
+    int lines_per_chunk = 1;
+    exr_compression_t compression = EXR_COMPRESSION_NONE;
+    std::uint64_t line_bytes = 0;  // all channels of one line
+    struct Wanted {
+        std::size_t plane = 0;          // index into the planes
+        std::uint64_t byte_offset = 0;  // in a line
+    };
+    std::vector<Wanted> wanted;
+};
+
+// OpenEXR's ZIP predictor, undone in place: t[i] = t[i-1] + t[i] - 128, a running byte sum.
+void undo_predictor(unsigned char* t, std::size_t n) noexcept {
+    if (n == 0) return;
+    std::size_t i = 1;
+#if defined(__SSE2__)
+    // The same sum sixteen bytes at a time: prefix sums within the vector by shifted adds,
+    // plus the last byte so far broadcast to every lane.
+    __m128i carry = _mm_set1_epi8(static_cast<char>(t[0]));
+    const __m128i bias = _mm_set1_epi8(static_cast<char>(-128));
+    for (; i + 16 <= n; i += 16) {
+        __m128i x = _mm_add_epi8(_mm_loadu_si128(reinterpret_cast<const __m128i*>(t + i)), bias);
+        x = _mm_add_epi8(x, _mm_slli_si128(x, 1));
+        x = _mm_add_epi8(x, _mm_slli_si128(x, 2));
+        x = _mm_add_epi8(x, _mm_slli_si128(x, 4));
+        x = _mm_add_epi8(x, _mm_slli_si128(x, 8));
+        x = _mm_add_epi8(x, carry);
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(t + i), x);
+        const __m128i high = _mm_unpackhi_epi8(x, x);
+        carry = _mm_unpackhi_epi64(_mm_shufflehi_epi16(high, 0xFF), _mm_shufflehi_epi16(high, 0xFF));
+    }
+#endif
+    for (; i < n; ++i) t[i] = static_cast<unsigned char>(t[i - 1] + t[i] - 128);
+}
+
+// After the predictor, byte j of the line data is t[j / 2] for even j and t[half + j / 2] for
+// odd j. Writes `bytes` (even) bytes from line-data offset `at` (even) to `out`.
+void interleave(const unsigned char* t, std::size_t half, std::size_t at, std::size_t bytes,
+                unsigned char* out) noexcept {
+    const unsigned char* even = t + at / 2;
+    const unsigned char* odd = t + half + at / 2;
+    const std::size_t pairs = bytes / 2;
+    std::size_t k = 0;
+#if defined(__SSE2__)
+    for (; k + 16 <= pairs; k += 16) {
+        const __m128i a = _mm_loadu_si128(reinterpret_cast<const __m128i*>(even + k));
+        const __m128i b = _mm_loadu_si128(reinterpret_cast<const __m128i*>(odd + k));
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(out + 2 * k), _mm_unpacklo_epi8(a, b));
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(out + 2 * k + 16), _mm_unpackhi_epi8(a, b));
+    }
+#endif
+    for (; k < pairs; ++k) {
+        out[2 * k] = even[k];
+        out[2 * k + 1] = odd[k];
+    }
+}
+
+std::uint64_t sample_bytes(exr_pixel_type_t type) noexcept { return type == EXR_PIXEL_HALF ? 2 : 4; }
+
+// Reads for OpenEXRCore from a file opened with open_memory().
+int64_t read_memory(exr_const_context_t, void* user, void* buffer, uint64_t size, uint64_t offset,
+                    exr_stream_error_func_ptr_t) {
+    const auto& bytes = *static_cast<const std::string*>(user);
+    if (offset >= bytes.size()) return 0;
+    const std::uint64_t n = std::min<std::uint64_t>(size, bytes.size() - offset);
+    std::memcpy(buffer, bytes.data() + offset, n);
+    return static_cast<int64_t>(n);
+}
+
+int64_t memory_size(exr_const_context_t, void* user) {
+    return static_cast<int64_t>(static_cast<const std::string*>(user)->size());
+}
+
+}  // namespace
+
+struct ChunkDecoder::Impl {
+    exr_context_t context = nullptr;
+    std::shared_ptr<const std::string> memory;  // keeps in-memory bytes alive
+    std::vector<PartLayout> parts;
+    Box window;
+    int threads = 1;
+
+    ~Impl() {
+        if (context) exr_finish(&context);
+    }
+
+    // Decodes one chunk's rows that fall in [y0, y1]. Scratch buffers are the caller's, reused.
+    bool decode_chunk(const PartLayout& part, int chunk_y, int y0, int y1, const std::vector<float*>& planes,
+                      libdeflate_decompressor* inflater, std::vector<unsigned char>& packed,
+                      std::vector<unsigned char>& unpacked) const noexcept {
+        exr_chunk_info_t info;
+        if (exr_read_scanline_chunk_info(context, part.index, chunk_y, &info) != EXR_ERR_SUCCESS) return false;
+        const std::uint64_t lines = static_cast<std::uint64_t>(info.height);
+        if (info.width != part.width || info.height <= 0 || info.start_y != chunk_y ||
+            info.unpacked_size != lines * part.line_bytes || info.packed_size > info.unpacked_size ||
+            info.packed_size == 0)
+            return false;
+        try {
+            packed.resize(info.packed_size);
+        } catch (...) {
+            return false;
+        }
+        if (exr_read_chunk(context, part.index, &info, packed.data()) != EXR_ERR_SUCCESS) return false;
+
+        // As OpenEXR does, a chunk that would not compress is stored as it is.
+        const unsigned char* lines_data = packed.data();
+        const unsigned char* t = nullptr;
+        std::size_t half = 0;
+        if (part.compression != EXR_COMPRESSION_NONE && info.packed_size < info.unpacked_size) {
+            try {
+                unpacked.resize(info.unpacked_size);
+            } catch (...) {
+                return false;
+            }
+            std::size_t out = 0;
+            if (libdeflate_zlib_decompress(inflater, packed.data(), info.packed_size, unpacked.data(),
+                                           unpacked.size(), &out) != LIBDEFLATE_SUCCESS ||
+                out != info.unpacked_size)
+                return false;
+            undo_predictor(unpacked.data(), unpacked.size());
+            t = unpacked.data();
+            half = (unpacked.size() + 1) / 2;
+        } else if (info.packed_size != info.unpacked_size) {
+            return false;
+        }
+
+        const std::size_t row_floats = static_cast<std::size_t>(window.width());
+        const std::size_t column = static_cast<std::size_t>(part.xmin - window.xmin);
+        const std::size_t bytes = static_cast<std::size_t>(part.width) * sizeof(float);
+        const int from = std::max(y0, info.start_y);
+        const int to = std::min(y1, info.start_y + info.height - 1);
+        for (int y = from; y <= to; ++y) {
+            const std::uint64_t line = static_cast<std::uint64_t>(y - info.start_y) * part.line_bytes;
+            for (const PartLayout::Wanted& w : part.wanted) {
+                auto* out = reinterpret_cast<unsigned char*>(planes[w.plane] +
+                                                             static_cast<std::size_t>(y - y0) * row_floats + column);
+                if (t) interleave(t, half, line + w.byte_offset, bytes, out);
+                else std::memcpy(out, lines_data + line + w.byte_offset, bytes);
+            }
+        }
+        return true;
+    }
+};
+
+bool chunk_decoder_enabled() noexcept {
+    const char* choice = std::getenv("CRYPTOMATTE_DECODER");
+    return !choice || std::string_view(choice) != "openexr";
+}
+
+ChunkDecoder::ChunkDecoder(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+ChunkDecoder::~ChunkDecoder() = default;
+
+std::unique_ptr<ChunkDecoder> ChunkDecoder::open(const CryptomatteFile& file,
+                                                 const std::vector<ChannelRef>& channels,
+                                                 const Box& window, int threads) {
+    if (!chunk_decoder_enabled() || channels.empty() || window.empty()) return nullptr;
+    for (const ChannelRef& c : channels)
+        if (c.type != ChannelType::Float) return nullptr;
+
+    auto impl = std::make_unique<Impl>();
+    impl->window = window;
+    impl->threads = std::max(1, threads);
+    exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
+    // Failures fall back to OpenEXR, which reports them: nothing is printed here.
+    init.error_handler_fn = [](exr_const_context_t, exr_result_t, const char*) {};
+    if (file.memory()) {
+        impl->memory = file.memory();
+        init.user_data = const_cast<std::string*>(impl->memory.get());  // only read through
+        init.read_fn = read_memory;
+        init.size_fn = memory_size;
+    }
+    const std::string path = file.path().string();
+    if (exr_start_read(&impl->context, path.c_str(), &init) != EXR_ERR_SUCCESS) return nullptr;
+
+    std::map<int, PartLayout> parts;
+    for (std::size_t plane = 0; plane < channels.size(); ++plane) {
+        const ChannelRef& ref = channels[plane];
+        auto [it, fresh] = parts.try_emplace(ref.part);
+        PartLayout& part = it->second;
+        if (fresh) {
+            exr_storage_t storage;
+            exr_compression_t compression;
+            exr_attr_box2i_t dw;
+            int32_t lines = 0;
+            const exr_attr_chlist_t* list = nullptr;
+            if (exr_get_storage(impl->context, ref.part, &storage) != EXR_ERR_SUCCESS ||
+                storage != EXR_STORAGE_SCANLINE ||
+                exr_get_compression(impl->context, ref.part, &compression) != EXR_ERR_SUCCESS ||
+                (compression != EXR_COMPRESSION_NONE && compression != EXR_COMPRESSION_ZIPS &&
+                 compression != EXR_COMPRESSION_ZIP) ||
+                exr_get_data_window(impl->context, ref.part, &dw) != EXR_ERR_SUCCESS ||
+                exr_get_scanlines_per_chunk(impl->context, ref.part, &lines) != EXR_ERR_SUCCESS || lines <= 0 ||
+                exr_get_channels(impl->context, ref.part, &list) != EXR_ERR_SUCCESS || !list)
+                return nullptr;
+            part.index = ref.part;
+            part.compression = compression;
+            part.xmin = dw.min.x;
+            part.ymin = dw.min.y;
+            part.ymax = dw.max.y;
+            part.width = dw.max.x - dw.min.x + 1;
+            part.lines_per_chunk = lines;
+            // The planes cover `window`: a part wider than it is OpenEXR's to read.
+            if (part.width <= 0 || dw.min.x < window.xmin || dw.max.x > window.xmax) return nullptr;
+            // Lines hold every channel in header order; subsampled channels break that pattern.
+            for (int c = 0; c < list->num_channels; ++c) {
+                const exr_attr_chlist_entry_t& entry = list->entries[c];
+                if (entry.x_sampling != 1 || entry.y_sampling != 1) return nullptr;
+                part.line_bytes += sample_bytes(entry.pixel_type) * static_cast<std::uint64_t>(part.width);
+            }
+        }
+        exr_result_t found = EXR_ERR_NO_ATTR_BY_NAME;
+        const exr_attr_chlist_t* list = nullptr;
+        exr_get_channels(impl->context, ref.part, &list);
+        std::uint64_t offset = 0;
+        for (int c = 0; c < list->num_channels; ++c) {
+            const exr_attr_chlist_entry_t& entry = list->entries[c];
+            if (std::string_view(entry.name.str, static_cast<std::size_t>(entry.name.length)) == ref.name) {
+                if (entry.pixel_type != EXR_PIXEL_FLOAT) return nullptr;
+                found = EXR_ERR_SUCCESS;
+                break;
+            }
+            offset += sample_bytes(entry.pixel_type) * static_cast<std::uint64_t>(part.width);
+        }
+        if (found != EXR_ERR_SUCCESS) return nullptr;
+        part.wanted.push_back({plane, offset});
+    }
+    for (auto& [index, part] : parts) impl->parts.push_back(std::move(part));
+    return std::unique_ptr<ChunkDecoder>(new ChunkDecoder(std::move(impl)));
+}
+
+bool ChunkDecoder::read(int y0, int y1, const std::vector<float*>& planes) noexcept {
+    const Impl& impl = *impl_;
+    struct Job {
+        const PartLayout* part;
+        int chunk_y;
+    };
+    std::vector<Job> jobs;
+    try {
+        for (const PartLayout& part : impl.parts) {
+            const int from = std::max(y0, part.ymin);
+            const int to = std::min(y1, part.ymax);
+            if (from > to) continue;
+            const int first = (from - part.ymin) / part.lines_per_chunk;
+            const int last = (to - part.ymin) / part.lines_per_chunk;
+            for (int k = first; k <= last; ++k) jobs.push_back({&part, part.ymin + k * part.lines_per_chunk});
+        }
+        std::atomic<bool> ok{true};
+        parallel_for(0, static_cast<int>(jobs.size()), impl.threads, [&](int begin, int end) {
+            libdeflate_decompressor* inflater = libdeflate_alloc_decompressor();
+            if (!inflater) {
+                ok = false;
+                return;
+            }
+            std::vector<unsigned char> packed, unpacked;
+            for (int j = begin; j < end && ok.load(std::memory_order_relaxed); ++j)
+                if (!impl.decode_chunk(*jobs[j].part, jobs[j].chunk_y, y0, y1, planes, inflater, packed, unpacked))
+                    ok = false;
+            libdeflate_free_decompressor(inflater);
+        }, 1);
+        return ok;
+    } catch (...) {
+        return false;
+    }
+}
+
+}  // namespace cryptomatte::detail

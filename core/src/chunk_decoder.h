@@ -1,0 +1,44 @@
+// Internal: a faster decoder for the layout almost every renderer writes, scanline parts in
+// ZIP, ZIPS or no compression with float channels. OpenEXRCore reads the raw chunks,
+// libdeflate inflates them (several times faster than zlib, which OpenEXR 3.1 uses), only
+// the wanted channels are de-interleaved, and chunks decode in parallel.
+//
+// It is an accelerator, not a second reader: when a file is anything else, or a chunk is
+// damaged in any way, it reports failure and the caller reads through OpenEXR, which gives
+// the same pixels and OpenEXR's own error. tests/test_chunk_decoder.cpp checks that both
+// paths give bit-identical results. CRYPTOMATTE_DECODER=openexr in the environment turns it
+// off (to measure against OpenEXR, or to rule it out).
+#pragma once
+
+#include <cryptomatte/file.h>
+
+#include <memory>
+#include <vector>
+
+namespace cryptomatte::detail {
+
+class ChunkDecoder {
+public:
+    // nullptr when the fast path does not apply to these channels of `file` (or is turned off).
+    // `window` is the area the planes cover; `threads` decode chunks in parallel.
+    static std::unique_ptr<ChunkDecoder> open(const CryptomatteFile& file,
+                                              const std::vector<ChannelRef>& channels,
+                                              const Box& window, int threads);
+    ~ChunkDecoder();
+
+    // As read_channel_rows: rows [y0, y1] of every channel into its plane, row y0 first, leaving
+    // pixels a part does not hold as they are. False when anything went wrong: the caller then
+    // reads the rows through OpenEXR, which overwrites whatever was written here.
+    bool read(int y0, int y1, const std::vector<float*>& planes) noexcept;
+
+    struct Impl;
+
+private:
+    explicit ChunkDecoder(std::unique_ptr<Impl> impl);
+    std::unique_ptr<Impl> impl_;
+};
+
+// False when CRYPTOMATTE_DECODER=openexr is set.
+bool chunk_decoder_enabled() noexcept;
+
+}  // namespace cryptomatte::detail

@@ -1,0 +1,19 @@
+// Internal: OpenEXR compressions by the names the tools use ("zip", "piz", ...), in one table
+// for what files report, what writers accept, and which ones would corrupt IDs.
+#pragma once
+
+#include <ImfCompression.h>
+
+#include <string>
+
+namespace cryptomatte::detail {
+
+// "zip", "dwab", ...; "unknown" for anything else.
+const char* compression_name(Imf::Compression compression) noexcept;
+// Lossy compressions round floats, so IDs stored with them no longer match their names.
+bool is_lossy(Imf::Compression compression) noexcept;
+bool is_lossy(const std::string& name) noexcept;
+// The lossless compression called `name`; an Error naming `file` for a lossy or unknown one.
+Imf::Compression lossless_compression(const std::string& name, const std::string& file);
+
+}  // namespace cryptomatte::detail

@@ -1,0 +1,210 @@
+// The fast chunk decoder (core/src/chunk_decoder.h) against OpenEXR's reader: every layout it
+// takes must decode bit-identically, every layout it does not take must fall back, and a
+// damaged chunk must give OpenEXR's own error.
+#include <cryptomatte/file.h>
+#include <cryptomatte/id.h>
+#include <cryptomatte/rank_image.h>
+
+#include "chunk_decoder.h"
+#include "support/synthetic_exr.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <random>
+
+using namespace cryptomatte;
+using namespace cryptomatte::test;
+namespace fs = std::filesystem;
+
+namespace {
+
+// Restores the decoder choice when a test ends.
+class DecoderChoice {
+public:
+    explicit DecoderChoice(const char* value) { set(value); }
+    ~DecoderChoice() { unsetenv("CRYPTOMATTE_DECODER"); }
+    static void set(const char* value) {
+        if (value) setenv("CRYPTOMATTE_DECODER", value, 1);
+        else unsetenv("CRYPTOMATTE_DECODER");
+    }
+};
+
+// Dense, varied ranks: every byte of every float differs between neighbours, so a wrong
+// predictor, interleave or line offset shows.
+SyntheticExr varied(Box data, Imf::Compression compression) {
+    SyntheticExr spec;
+    spec.display = {0, 0, 40, 99};
+    spec.data = data;
+    spec.compression = compression;
+    spec.with_metadata(R"({"a": "e7e2f2b9"})");
+    spec.pixel = [](int x, int y) {
+        std::mt19937 rng(static_cast<unsigned>(x * 7919 + y * 104729));
+        RankList ranks;
+        for (int r = 0; r < 6; ++r)
+            ranks.emplace_back(static_cast<Id>(rng()) & 0xff7fffffu,
+                               std::uniform_real_distribution<float>(0.0f, 1.0f)(rng));
+        return ranks;
+    };
+    return spec;
+}
+
+RankImage read_all(const fs::path& path, const char* decoder, int threads = 2) {
+    DecoderChoice choice(decoder);
+    const CryptomatteFile file = CryptomatteFile::open(path);
+    return read_ranks(file, file.type("CryptoObject"), nullptr, threads);
+}
+
+bool fast_path_taken(const fs::path& path) {
+    DecoderChoice choice(nullptr);
+    const CryptomatteFile file = CryptomatteFile::open(path);
+    const CryptomatteType& type = file.type("CryptoObject");
+    std::vector<ChannelRef> channels;
+    for (const Rank& rank : type.layout.ranks) {
+        channels.push_back(rank.id);
+        channels.push_back(rank.coverage);
+    }
+    return detail::ChunkDecoder::open(file, channels, type.data_window, 1) != nullptr;
+}
+
+void expect_identical(const RankImage& a, const RankImage& b) {
+    ASSERT_EQ(a.window, b.window);
+    ASSERT_EQ(a.planes.size(), b.planes.size());
+    EXPECT_EQ(std::memcmp(a.planes.data(), b.planes.data(), a.planes.size() * sizeof(float)), 0);
+}
+
+std::string error_of(const fs::path& path, const char* decoder) {
+    try {
+        read_all(path, decoder);
+    } catch (const Error& e) {
+        return e.what();
+    }
+    return "no error";
+}
+
+struct Layout {
+    const char* name;
+    Imf::Compression compression;
+    Box data;
+    bool part_per_layer;
+    bool fast;  // whether the fast path takes it
+};
+
+class ChunkDecoderLayouts : public ::testing::TestWithParam<Layout> {};
+
+}  // namespace
+
+TEST_P(ChunkDecoderLayouts, BitIdenticalToOpenExr) {
+    const Layout& layout = GetParam();
+    TempDir dir;
+    SyntheticExr spec = varied(layout.data, layout.compression);
+    spec.part_per_layer = layout.part_per_layer;
+    const fs::path path = dir / "ranks.exr";
+    write_exr(path, spec);
+    EXPECT_EQ(fast_path_taken(path), layout.fast);
+
+    const RankImage reference = read_all(path, "openexr");
+    // Known values first, so both paths cannot agree on something wrong.
+    const int x = layout.data.xmin + 1, y = layout.data.ymin + 2;
+    const RankList expected = spec.pixel(x, y);
+    EXPECT_EQ(reference.id_at(x, y, 3), expected[3].first);
+    EXPECT_EQ(reference.coverage_at(x, y, 5), expected[5].second);
+    for (int threads : {1, 2, 3}) {
+        SCOPED_TRACE(threads);
+        expect_identical(read_all(path, nullptr, threads), reference);
+    }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Compressions, ChunkDecoderLayouts,
+    ::testing::Values(
+        // 41 columns: rows of floats that are not a multiple of the 16-byte vectors.
+        Layout{"zip", Imf::ZIP_COMPRESSION, {0, 0, 40, 99}, false, true},
+        Layout{"zips", Imf::ZIPS_COMPRESSION, {0, 0, 40, 99}, false, true},
+        Layout{"none", Imf::NO_COMPRESSION, {0, 0, 40, 99}, false, true},
+        // A data window inside the display window, starting off a chunk and a block boundary.
+        Layout{"zip_cropped", Imf::ZIP_COMPRESSION, {3, 5, 38, 90}, false, true},
+        Layout{"zip_part_per_layer", Imf::ZIP_COMPRESSION, {0, 0, 40, 99}, true, true},
+        Layout{"piz_falls_back", Imf::PIZ_COMPRESSION, {0, 0, 40, 99}, false, false},
+        Layout{"rle_falls_back", Imf::RLE_COMPRESSION, {0, 0, 40, 99}, false, false}),
+    [](const ::testing::TestParamInfo<Layout>& info) { return std::string(info.param.name); });
+
+TEST(ChunkDecoder, TiledFilesFallBack) {
+    TempDir dir;
+    SyntheticExr spec = varied({0, 0, 40, 99}, Imf::ZIP_COMPRESSION);
+    spec.tiled = true;
+    write_exr(dir / "tiled.exr", spec);
+    EXPECT_FALSE(fast_path_taken(dir / "tiled.exr"));
+    expect_identical(read_all(dir / "tiled.exr", nullptr), read_all(dir / "tiled.exr", "openexr"));
+}
+
+TEST(ChunkDecoder, TurnedOffByTheEnvironment) {
+    TempDir dir;
+    write_exr(dir / "ranks.exr", varied({0, 0, 40, 99}, Imf::ZIP_COMPRESSION));
+    DecoderChoice choice("openexr");
+    EXPECT_FALSE(detail::chunk_decoder_enabled());
+    const CryptomatteFile file = CryptomatteFile::open(dir / "ranks.exr");
+    EXPECT_EQ(detail::ChunkDecoder::open(file, {file.type("CryptoObject").layout.ranks[0].id},
+                                         file.type("CryptoObject").data_window, 1),
+              nullptr);
+}
+
+TEST(ChunkDecoder, FilesInMemory) {
+    TempDir dir;
+    write_exr(dir / "ranks.exr", varied({0, 0, 40, 99}, Imf::ZIP_COMPRESSION));
+    std::ifstream in(dir / "ranks.exr", std::ios::binary);
+    const std::string bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+    DecoderChoice choice(nullptr);
+    const CryptomatteFile file = CryptomatteFile::open_memory(bytes, "ranks.exr");
+    const CryptomatteType& type = file.type("CryptoObject");
+    EXPECT_NE(detail::ChunkDecoder::open(file, {type.layout.ranks[0].id}, type.data_window, 1), nullptr);
+    expect_identical(read_ranks(file, type, nullptr, 2), read_all(dir / "ranks.exr", "openexr"));
+}
+
+TEST(ChunkDecoder, DamagedChunksGiveOpenExrsError) {
+    TempDir dir;
+    const fs::path good = dir / "ranks.exr";
+    write_exr(good, varied({0, 0, 40, 99}, Imf::ZIP_COMPRESSION));
+    std::ifstream in(good, std::ios::binary);
+    std::string bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+
+    // Flip bytes inside the last chunk's compressed data, and cut the file in its pixels.
+    std::string flipped = bytes;
+    for (std::size_t i = flipped.size() - 200; i < flipped.size() - 150; ++i) flipped[i] = static_cast<char>(~flipped[i]);
+    std::ofstream(dir / "flipped.exr", std::ios::binary) << flipped;
+    std::ofstream(dir / "cut.exr", std::ios::binary) << bytes.substr(0, bytes.size() - 100);
+
+    for (const char* name : {"flipped.exr", "cut.exr"}) {
+        SCOPED_TRACE(name);
+        const std::string reference = error_of(dir / name, "openexr");
+        EXPECT_NE(reference.find("cannot read pixels in rows"), std::string::npos) << reference;
+        EXPECT_EQ(error_of(dir / name, nullptr), reference);
+    }
+}
+
+TEST(ChunkDecoder, PsyopSamplesBitIdentical) {
+    const fs::path dir = CRYPTOMATTE_CONFORMANCE_DIR;
+    if (!fs::exists(dir)) GTEST_SKIP() << "no samples in " << dir;
+    int compared = 0;
+    for (const auto& entry : fs::recursive_directory_iterator(dir)) {
+        if (entry.path().extension() != ".exr") continue;
+        SCOPED_TRACE(entry.path().string());
+        RankImage fast, reference;
+        {
+            DecoderChoice choice(nullptr);
+            const CryptomatteFile file = CryptomatteFile::open(entry.path());
+            for (const CryptomatteType& type : file.types()) {
+                if (!type.usable()) continue;
+                fast = read_ranks(file, type, nullptr, 2);
+                DecoderChoice::set("openexr");
+                reference = read_ranks(file, type, nullptr, 2);
+                DecoderChoice::set(nullptr);
+                expect_identical(fast, reference);
+                ++compared;
+            }
+        }
+    }
+    EXPECT_GE(compared, 5);
+}
