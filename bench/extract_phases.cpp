@@ -3,7 +3,7 @@
 // time to write the outputs alone, which the targets of docs/performance.md leave out.
 // Prints one "measure median-seconds" line each.
 //
-//   extract_phases FILE TYPE NAME [--threads N] [--runs R] [--out DIR]
+//   extract_phases FILE TYPE NAME [--threads N] [--runs R] [--out DIR] [--no-writing]
 #include <cryptomatte/file.h>
 #include <cryptomatte/image_io.h>
 #include <cryptomatte/matte.h>
@@ -44,6 +44,8 @@ int main(int argc, char** argv) {
     app.add_option("--threads", threads);
     app.add_option("--runs", runs);
     app.add_option("--out", out, "Folder for the written outputs");
+    bool no_writing = false;
+    app.add_flag("--no-writing", no_writing, "Only the decode + sum passes");
     CLI11_PARSE(app, argc, argv);
 
     try {
@@ -72,6 +74,10 @@ int main(int argc, char** argv) {
         }
         unsetenv("CRYPTOMATTE_DECODER");
 
+        if (no_writing) {
+            fmt::print("names {}\n", all.size());
+            return 0;
+        }
         // Writing alone: the same passes writing as extract does, less the passes discarding.
         // (Holding every matte to time the writer alone would need 33 GB for 1000 names at 4K.)
         const double one_pass = median_seconds(runs, [&] { stream_mattes(file, type, {one}, options, {}, discard); });

@@ -371,6 +371,40 @@ TEST(File, OpenFromMemoryReadsHeadersAndPixels) {
     EXPECT_EQ(cut.rfind("m.exr: ", 0), 0u) << cut;
 }
 
+TEST(File, StreamedMattesMatchTheInMemoryPath) {
+    // Objects that come and go between rows and blocks, ID 0 in a set, and a set of several
+    // names: the streamed pass clears only the rows a block touched, and must still agree
+    // with summing a decoded RankImage (no streaming, no clearing) exactly.
+    TempDir dir;
+    SyntheticExr spec = standard();
+    spec.display = {0, 0, 30, 299};
+    spec.data = {0, 3, 30, 290};
+    spec.pixel = [](int x, int y) {
+        const Id ids[] = {kA, kB, kC};
+        RankList ranks;
+        // ID 0 only at the start of every third row: a row whose first ID is selected.
+        ranks.emplace_back(x < 5 && y % 3 == 0 ? Id{0} : ids[(x / 4 + y / 9) % 3], 0.5f);
+        for (int r = 1; r < 3; ++r) ranks.emplace_back(ids[(x / 4 + y / 9 + r) % 3], 0.1f + 0.05f * float(r + (x + y) % 5));
+        return ranks;
+    };
+    spec.rank_count = 3;  // no ID 0 in later ranks either
+    write_exr(dir / "s.exr", spec);
+    const auto file = CryptomatteFile::open(dir / "s.exr");
+    const CryptomatteType& t = file.type("");
+    const std::vector<IdSet> sets = {{kA}, {kB}, {0}, {kA, kC}, {}};
+    for (const bool clamp : {false, true}) {
+        MatteOptions options;
+        options.clamp = clamp;
+        const FloatImage streamed = compute_mattes(file, t, sets, options);
+        const FloatImage in_memory = compute_mattes(read_ranks(file, t).cropped(t.display_window), sets, options);
+        ASSERT_EQ(streamed.window, in_memory.window);
+        EXPECT_EQ(streamed.pixels, in_memory.pixels);
+        double sum = 0;
+        for (float v : streamed.pixels) sum += v;
+        EXPECT_GT(sum, 1000.0);
+    }
+}
+
 TEST(File, StreamedMattesAndStreamedWrites) {
     TempDir dir;
     SyntheticExr spec = standard();

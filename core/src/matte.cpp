@@ -7,7 +7,6 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <atomic>
 #include <span>
 #include <unordered_map>
 
@@ -48,22 +47,25 @@ private:
     std::vector<std::uint32_t> flat_;
 };
 
-// Adds the coverage of selected IDs in one row segment of one rank to the output planes;
-// marks the planes it touched in `dirty` when given.
+// Adds the coverage of selected IDs in one row segment of one rank to the output planes.
+// When given, marks the rows it touched: dirty[channel * dirty_stride] for this row.
 void accumulate(const ChannelLookup& lookup, const float* ids, const float* coverage, int count,
-                FloatImage& image, std::size_t out, std::vector<unsigned char>* dirty = nullptr) {
+                FloatImage& image, std::size_t out, unsigned char* dirty = nullptr,
+                std::size_t dirty_stride = 0) {
+    const auto mark = [&](const ChannelLookup::Span& span) {
+        if (dirty)
+            for (std::uint32_t k = 0; k < span.count; ++k) dirty[lookup.channels()[span.begin + k] * dirty_stride] = 1;
+    };
     // Neighbouring pixels mostly share IDs: remember the last lookup.
     Id last_id = 0;
     ChannelLookup::Span last = lookup.find(0);
+    if (count > 0) mark(last);
     for (int x = 0; x < count; ++x) {
         const Id id = id_from_float(ids[x]);
         if (id != last_id) {
             last_id = id;
             last = lookup.find(id);
-            if (dirty)
-                for (std::uint32_t k = 0; k < last.count; ++k)
-                    std::atomic_ref<unsigned char>((*dirty)[lookup.channels()[last.begin + k]])
-                        .store(1, std::memory_order_relaxed);
+            mark(last);
         }
         for (std::uint32_t k = 0; k < last.count; ++k)
             image.plane(lookup.channels()[last.begin + k])[out + static_cast<std::size_t>(x)] += coverage[x];
@@ -108,12 +110,15 @@ void stream_mattes(const CryptomatteFile& file, const CryptomatteType& type,
     const int threads = detail::resolve_thread_count(options.threads);
     constexpr int kBlockRows = 64;
 
-    // One block buffer for the whole pass. Only the planes the last block touched are
-    // cleared: with hundreds of mattes most planes of a block stay zero, and clearing them
-    // all would cost more than the decoding.
+    // One block buffer for the whole pass. Only the rows the last block touched are
+    // cleared: with hundreds of mattes most rows of most planes stay zero, and clearing them
+    // all would cost more than the decoding. dirty[channel * kDirtyStride + row]; blocks of
+    // DWAB files are 256 rows.
+    constexpr std::size_t kDirtyStride = 256;
     FloatImage block = blank_mattes({region.xmin, 0, region.xmax, kBlockRows - 1}, type.display_window,
                                     sets.size(), names);
-    std::vector<unsigned char> dirty(sets.size(), 0);
+    std::vector<unsigned char> dirty(sets.size() * kDirtyStride, 0);
+    const std::size_t row_floats = static_cast<std::size_t>(region.width());
     const auto start_block = [&](int y0, int y1) {
         const bool same_height = y1 - y0 == block.window.ymax - block.window.ymin;
         block.window.ymin = y0;
@@ -123,11 +128,12 @@ void stream_mattes(const CryptomatteFile& file, const CryptomatteType& type,
             std::fill(dirty.begin(), dirty.end(), 0);
             return;
         }
-        for (std::size_t c = 0; c < dirty.size(); ++c)
-            if (dirty[c]) {
-                std::fill_n(block.plane(c), block.plane_size(), 0.0f);
-                dirty[c] = 0;
-            }
+        for (std::size_t c = 0; c < sets.size(); ++c)
+            for (std::size_t row = 0; row < kDirtyStride; ++row)
+                if (unsigned char& d = dirty[c * kDirtyStride + row]) {
+                    std::fill_n(block.plane(c) + row * row_floats, row_floats, 0.0f);
+                    d = 0;
+                }
     };
     // Rows of the region above and below the data window (or all, when nothing is
     // selected) are zeros: no need to decode anything for them.
@@ -150,14 +156,17 @@ void stream_mattes(const CryptomatteFile& file, const CryptomatteType& type,
         start_block(y0, y1);
         for_rows(y0, y1, threads, [&](int y) {
             const std::size_t out = block.index(active.xmin, y);
+            unsigned char* row_dirty = dirty.data() + (y - y0);
             for (std::size_t r = 0; r < reader.rank_count(); ++r)
                 accumulate(lookup, reader.ids(r, y) + column, reader.coverages(r, y) + column,
-                           active.width(), block, out, &dirty);
+                           active.width(), block, out, row_dirty, kDirtyStride);
         });
         if (options.clamp)
-            for (std::size_t c = 0; c < dirty.size(); ++c)
-                if (dirty[c])
-                    for (float& v : std::span(block.plane(c), block.plane_size())) v = std::clamp(v, 0.0f, 1.0f);
+            for (std::size_t c = 0; c < sets.size(); ++c)
+                for (int row = 0; row <= y1 - y0; ++row)
+                    if (dirty[c * kDirtyStride + static_cast<std::size_t>(row)])
+                        for (float& v : std::span(block.plane(c) + static_cast<std::size_t>(row) * row_floats, row_floats))
+                            v = std::clamp(v, 0.0f, 1.0f);
         consume(block);
     });
     emit_zeros(active.ymax + 1, region.ymax);
