@@ -6,7 +6,10 @@
 
 #include <fmt/format.h>
 
+#include <sys/mman.h>
+
 #include <algorithm>
+#include <cstdint>
 #include <span>
 #include <unordered_map>
 
@@ -85,6 +88,21 @@ void finish(FloatImage& image, const MatteOptions& options) {
         for (float& v : image.pixels) v = std::clamp(v, 0.0f, 1.0f);
 }
 
+// Reserves `floats` in `pixels` and asks for transparent huge pages before the first touch: a
+// block of hundreds of mattes is hundreds of MB, and faulting it in 4 KB pages cost more
+// than decoding the file (docs/performance.md).
+void reserve_in_huge_pages(std::vector<float>& pixels, std::size_t floats) {
+    pixels.reserve(floats);
+#if defined(MADV_HUGEPAGE)
+    constexpr std::uintptr_t kHuge = std::uintptr_t(2) << 20;
+    const auto begin = reinterpret_cast<std::uintptr_t>(pixels.data());
+    const std::uintptr_t end = begin + floats * sizeof(float);
+    const std::uintptr_t from = (begin + kHuge - 1) & ~(kHuge - 1);
+    const std::uintptr_t to = end & ~(kHuge - 1);
+    if (to > from) ::madvise(reinterpret_cast<void*>(from), to - from, MADV_HUGEPAGE);  // only a hint
+#endif
+}
+
 // Calls row(y) for every row of `active`, over the threads.
 template <typename Row>
 void for_rows(int y0, int y1, int threads, Row&& row) {
@@ -115,25 +133,25 @@ void stream_mattes(const CryptomatteFile& file, const CryptomatteType& type,
     // all would cost more than the decoding. dirty[channel * kDirtyStride + row]; blocks of
     // DWAB files are 256 rows.
     constexpr std::size_t kDirtyStride = 256;
-    FloatImage block = blank_mattes({region.xmin, 0, region.xmax, kBlockRows - 1}, type.display_window,
-                                    sets.size(), names);
+    FloatImage block = blank_mattes({region.xmin, 0, region.xmax, -1}, type.display_window, sets.size(), names);
+    block.window.ymax = kBlockRows - 1;
+    reserve_in_huge_pages(block.pixels, block.plane_size() * sets.size());
+    block.pixels.resize(block.plane_size() * sets.size());
     std::vector<unsigned char> dirty(sets.size() * kDirtyStride, 0);
     const std::size_t row_floats = static_cast<std::size_t>(region.width());
     const auto start_block = [&](int y0, int y1) {
-        const bool same_height = y1 - y0 == block.window.ymax - block.window.ymin;
-        block.window.ymin = y0;
-        block.window.ymax = y1;
-        if (!same_height) {  // the planes move: start clean
-            block.pixels.assign(block.plane_size() * sets.size(), 0.0f);
-            std::fill(dirty.begin(), dirty.end(), 0);
-            return;
-        }
+        // Clear what the last block touched, in its own geometry: the buffer is then all
+        // zeros, so a block of another height (the last one) only needs resizing.
+        const std::size_t rows = std::min<std::size_t>(static_cast<std::size_t>(block.window.height()), kDirtyStride);
         for (std::size_t c = 0; c < sets.size(); ++c)
-            for (std::size_t row = 0; row < kDirtyStride; ++row)
+            for (std::size_t row = 0; row < rows; ++row)
                 if (unsigned char& d = dirty[c * kDirtyStride + row]) {
                     std::fill_n(block.plane(c) + row * row_floats, row_floats, 0.0f);
                     d = 0;
                 }
+        block.window.ymin = y0;
+        block.window.ymax = y1;
+        block.pixels.resize(block.plane_size() * sets.size());
     };
     // Rows of the region above and below the data window (or all, when nothing is
     // selected) are zeros: no need to decode anything for them.
