@@ -75,6 +75,7 @@ void extract_frame(const ExtractOptions& o, bool decrypt, FrameContext& context,
     WriteOptions write;
     write.inputs = {file.path()};
     write.compression = o.compression;
+    write.threads = context.threads;
     if (type.manifest_source == ManifestSource::Sidecar) write.inputs.push_back(type.sidecar_path);
     MatteOptions matte_options;
     matte_options.clamp = o.clamp;

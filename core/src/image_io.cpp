@@ -42,7 +42,7 @@ bool same_file(const fs::path& a, const fs::path& b) {
     return fs::weakly_canonical(a, ec) == fs::weakly_canonical(b, ec);
 }
 
-void write_exr(const fs::path& path, const FloatImage& image, Imf::Compression compression) {
+void write_exr(const fs::path& path, const FloatImage& image, Imf::Compression compression, int threads) {
     const Box& w = image.window;
     const Box& d = image.display_window.empty() ? w : image.display_window;
     Imf::Header header(Imath::Box2i({d.xmin, d.ymin}, {d.xmax, d.ymax}),
@@ -57,7 +57,7 @@ void write_exr(const fs::path& path, const FloatImage& image, Imf::Compression c
                                              w.width(), w.height(), sizeof(float),
                                              sizeof(float) * static_cast<std::size_t>(w.width())));
     }
-    Imf::OutputFile out(path.c_str(), header);
+    Imf::OutputFile out(path.c_str(), header, threads);
     out.setFrameBuffer(frame_buffer);
     out.writePixels(w.height());
 }
@@ -202,7 +202,8 @@ void write_image(const fs::path& path, const FloatImage& image, const WriteOptio
     const std::string ext = lower_extension(path);
     const fs::path temporary = detail::temporary_sibling(path);
     try {
-        if (ext == ".exr") write_exr(temporary, image, detail::lossless_compression(options.compression, name));
+        if (ext == ".exr") write_exr(temporary, image, detail::lossless_compression(options.compression, name),
+                                    detail::resolve_thread_count(options.threads));
         else write_with_oiio(temporary, image);
         fs::rename(temporary, path);
     } catch (const Error& e) {
@@ -241,7 +242,9 @@ ExrStreamWriter::ExrStreamWriter(const fs::path& path, const Box& window, const 
     for (const auto& [key, value] : metadata) header.insert(key, Imf::StringAttribute(value));
     for (const std::string& c : state_->channels) header.channels().insert(c, Imf::Channel(Imf::FLOAT));
     try {
-        state_->out = std::make_unique<Imf::OutputFile>(state_->temporary.c_str(), header);
+        // The thread count is fixed here: OpenEXR's global count may not be set yet.
+        state_->out = std::make_unique<Imf::OutputFile>(state_->temporary.c_str(), header,
+                                                        detail::resolve_thread_count(options.threads));
     } catch (const std::exception& e) {
         throw Error(path.string(), {}, fmt::format("cannot write: {}", e.what()));
     }

@@ -23,6 +23,8 @@ struct WriteOptions {
     // EXR outputs: none, rle, zips, zip or piz (lossy ones are refused). Mattes of many
     // names are mostly zero, which rle writes several times faster than zip.
     std::string compression = "zip";
+    // EXR outputs compress on this many threads; 0 means every core.
+    int threads = 0;
 };
 
 // Throws the Error write_image() would for an output that cannot be written (an input,
