@@ -185,8 +185,8 @@ TEST(ChunkDecoder, DamagedChunksGiveOpenExrsError) {
 }
 
 TEST(ChunkDecoder, PsyopSamplesBitIdentical) {
-    const fs::path dir = CRYPTOMATTE_CONFORMANCE_DIR;
-    if (!fs::exists(dir)) GTEST_SKIP() << "no samples in " << dir;
+    // The bundled copies (samples/psyop), so this runs from a bare clone.
+    const fs::path dir = fs::path(CRYPTOMATTE_SOURCE_DIR) / "samples/psyop";
     int compared = 0;
     for (const auto& entry : fs::recursive_directory_iterator(dir)) {
         if (entry.path().extension() != ".exr") continue;
