@@ -26,10 +26,18 @@ std::string lower_extension(const std::string& path) {
     return ext;
 }
 
+// One image at a time, and the hosts do their own threading: OpenImageIO's worker pool would
+// only add threads still alive at exit (where LeakSanitizer's tracer has crashed on them).
+void use_calling_thread_only() {
+    static const bool done = OIIO::attribute("threads", 1);
+    (void)done;
+}
+
 }  // namespace
 
 extern "C" __attribute__((visibility("default"))) int cryptomatte_oiio_write_v1(
     const CryptomatteOiioImage* image, char* error, std::size_t error_size) {
+    use_calling_thread_only();
     try {
         const std::string ext = lower_extension(image->path);
         // PNG keeps 16 bits of the matte, JPEG can only hold 8; the rest take float.
@@ -62,6 +70,7 @@ extern "C" __attribute__((visibility("default"))) int cryptomatte_oiio_write_v1(
 extern "C" __attribute__((visibility("default"))) int cryptomatte_oiio_read_v1(
     const char* path, void* context, CryptomatteOiioAllocate allocate, char* error,
     std::size_t error_size) {
+    use_calling_thread_only();
     try {
         auto in = OIIO::ImageInput::open(path);
         if (!in) {
