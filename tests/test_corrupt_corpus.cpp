@@ -13,6 +13,7 @@
 
 #include <cryptomatte/file.h>
 #include <cryptomatte/id.h>
+#include <cryptomatte/matte.h>
 
 #if CRYPTOMATTE_HAVE_RENDERER
 #include <cryptomatte/render/scene_json.h>
@@ -392,6 +393,32 @@ TEST(FuzzRegressions, WindowSizesNeverOverflow) {
     const std::string bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
     ASSERT_FALSE(bytes.empty());
     EXPECT_THROW(CryptomatteFile::open_memory(bytes, "seed.exr"), Error);
+}
+
+TEST(FuzzRegressions, ShortUncompressedChunksAreErrorsFromMemoryToo) {
+    // An uncompressed 8976x12 part whose chunks claim fewer bytes than a line holds. Read from
+    // memory, OpenEXR 3.1 decoded straight from the stream's bytes and read past their end
+    // (SEGV under ASan); the file on disk gave an error. Both now give the same one.
+    const fs::path seed =
+        fs::path(CRYPTOMATTE_SOURCE_DIR) / "tests/fuzz/corpus/fuzz_exr/regression_short_uncompressed_chunk.exr";
+    std::ifstream in(seed, std::ios::binary);
+    const std::string bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+    ASSERT_EQ(bytes.size(), 2634u);
+    const auto matte_error = [](const CryptomatteFile& file) -> std::string {
+        const CryptomatteType& type = file.types().at(0);
+        IdSet ids;
+        for (const ManifestEntry& entry : type.manifest->entries()) ids.insert(entry.id);
+        try {
+            (void)compute_matte(file, type, ids, MatteOptions{});
+        } catch (const Error& e) {
+            return e.reason();
+        }
+        return "no error";
+    };
+    const std::string from_memory = matte_error(CryptomatteFile::open_memory(bytes, seed.string()));
+    const std::string from_disk = matte_error(CryptomatteFile::open(seed));
+    EXPECT_EQ(from_memory, from_disk);
+    EXPECT_EQ(from_memory.rfind("cannot read pixels in rows 0..11: ", 0), 0u) << from_memory;
 }
 
 #if CRYPTOMATTE_HAVE_RENDERER

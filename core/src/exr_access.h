@@ -19,12 +19,13 @@ class CryptomatteFile;
 namespace cryptomatte::detail {
 
 // An EXR held in memory, read through OpenEXR's stream interface (fuzzing, Python bytes).
+// It is deliberately not "memory-mapped": OpenEXR 3.1 then decodes straight from the stream's
+// bytes, and an uncompressed chunk that claims fewer bytes than its lines hold makes it read
+// past the end of them (found by fuzz_exr). Copied chunks land in buffers of the full size.
 class MemoryStream final : public Imf::IStream {
 public:
     MemoryStream(std::shared_ptr<const std::string> bytes, const std::string& name);
-    bool isMemoryMapped() const override { return true; }
     bool read(char c[], int n) override;
-    char* readMemoryMapped(int n) override;
     uint64_t tellg() override { return position_; }
     void seekg(uint64_t position) override { position_ = position; }
 

@@ -229,15 +229,6 @@ bool MemoryStream::read(char c[], int n) {
     return position_ < bytes_->size();
 }
 
-char* MemoryStream::readMemoryMapped(int n) {
-    if (n < 0 || position_ > bytes_->size() || static_cast<uint64_t>(n) > bytes_->size() - position_)
-        throw std::runtime_error("unexpected end of file");
-    // OpenEXR's interface is not const-correct; it only reads through this pointer.
-    char* at = const_cast<char*>(bytes_->data()) + position_;
-    position_ += static_cast<uint64_t>(n);
-    return at;
-}
-
 ExrInput open_exr(const std::filesystem::path& path) {
     const std::string name = path.string();
     std::error_code ec;
