@@ -5,6 +5,7 @@
 #include <cryptomatte/file.h>
 #include <cryptomatte/image_io.h>
 #include <cryptomatte/layers.h>
+#include <cryptomatte/lint.h>
 #include <cryptomatte/matte.h>
 #include <cryptomatte/pick.h>
 
@@ -330,6 +331,16 @@ TEST(File, LossyCompressionWarns) {
     ASSERT_EQ(file.type("").warnings.size(), 1u);
     EXPECT_EQ(file.type("").warnings[0].message,
               "rank channels use lossy dwaa compression, which corrupts IDs");
+    EXPECT_EQ(file.type("").warnings[0].code, "lossy-compression");
+    // lint reports the same warning once, as an error.
+    const std::vector<Finding> findings = lint_file(file, 1);
+    std::vector<const Finding*> lossy;
+    for (const Finding& f : findings)
+        if (f.message.find("lossy") != std::string::npos) lossy.push_back(&f);
+    ASSERT_EQ(lossy.size(), 1u);
+    EXPECT_EQ(lossy[0]->severity, Severity::Error);
+    EXPECT_EQ(lossy[0]->code, "lossy-compression");
+    EXPECT_EQ(lossy[0]->layer, "CryptoObject");
 }
 
 TEST(File, RanksInMemoryGiveTheSameMattes) {

@@ -151,7 +151,8 @@ void CryptomatteFile::read_headers(const detail::ExrInput& exr, const OpenOption
                 type.warnings.push_back({file, type.name(),
                                          fmt::format("rank channels use lossy {} compression, "
                                                      "which corrupts IDs",
-                                                     type.compression)});
+                                                     type.compression),
+                                         "lossy-compression"});
             const long long pixels =
                 static_cast<long long>(type.data_window.width()) * type.data_window.height();
             if (pixels > detail::kMaxPixels)

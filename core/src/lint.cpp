@@ -1,7 +1,6 @@
 #include <cryptomatte/lint.h>
 #include <cryptomatte/rank_image.h>
 
-#include "compression.h"
 
 #include <fmt/format.h>
 
@@ -130,13 +129,11 @@ std::vector<Finding> lint_file(const CryptomatteFile& file, int threads) {
         const std::string& layer = type.name();
         if (!type.usable())
             out.push_back({Severity::Error, problem_code(type.problem_kind), layer, type.problem});
-        if (detail::is_lossy(type.compression))
-            out.push_back({Severity::Error, "lossy-compression", layer,
-                           fmt::format("rank channels use lossy {} compression, which corrupts IDs",
-                                       type.compression)});
+        // Lossy ranks decode, with a warning, but the IDs are wrong: for lint that is an error.
         for (const Warning& w : type.warnings)
-            if (w.message.find("lossy") == std::string::npos)
-                out.push_back({Severity::Warning, "warning", layer, w.message});
+            out.push_back(w.code == "lossy-compression"
+                              ? Finding{Severity::Error, w.code, layer, w.message}
+                              : Finding{Severity::Warning, "warning", layer, w.message});
         if (!type.layout.preview.empty())
             out.push_back({Severity::Info, "preview-layer", layer,
                            fmt::format("{} preview channels (deprecated by the spec; never read as ranks)",

@@ -34,6 +34,8 @@ struct Warning {
     std::string file;
     std::string layer;
     std::string message;
+    // A stable name for tools that classify warnings (lint's finding codes); empty for most.
+    std::string code = {};
 
     // "FILE: LAYER: message", leaving out empty parts.
     std::string text() const;
