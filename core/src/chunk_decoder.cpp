@@ -28,6 +28,7 @@ struct PartLayout {
     int lines_per_chunk = 1;
     exr_compression_t compression = EXR_COMPRESSION_NONE;
     std::uint64_t line_bytes = 0;  // all channels of one line
+    const exr_attr_chlist_t* channels = nullptr;  // owned by the context
     struct Wanted {
         std::size_t plane = 0;          // index into the planes
         std::uint64_t byte_offset = 0;  // in a line
@@ -225,6 +226,7 @@ std::unique_ptr<ChunkDecoder> ChunkDecoder::open(const CryptomatteFile& file,
             part.ymax = dw.max.y;
             part.width = dw.max.x - dw.min.x + 1;
             part.lines_per_chunk = lines;
+            part.channels = list;
             // The planes cover `window`: a part wider than it is OpenEXR's to read.
             if (part.width <= 0 || dw.min.x < window.xmin || dw.max.x > window.xmax) return nullptr;
             // Lines hold every channel in header order; subsampled channels break that pattern.
@@ -235,11 +237,9 @@ std::unique_ptr<ChunkDecoder> ChunkDecoder::open(const CryptomatteFile& file,
             }
         }
         exr_result_t found = EXR_ERR_NO_ATTR_BY_NAME;
-        const exr_attr_chlist_t* list = nullptr;
-        exr_get_channels(impl->context, ref.part, &list);
         std::uint64_t offset = 0;
-        for (int c = 0; c < list->num_channels; ++c) {
-            const exr_attr_chlist_entry_t& entry = list->entries[c];
+        for (int c = 0; c < part.channels->num_channels; ++c) {
+            const exr_attr_chlist_entry_t& entry = part.channels->entries[c];
             if (std::string_view(entry.name.str, static_cast<std::size_t>(entry.name.length)) == ref.name) {
                 if (entry.pixel_type != EXR_PIXEL_FLOAT) return nullptr;
                 found = EXR_ERR_SUCCESS;
