@@ -343,6 +343,20 @@ TEST(File, LossyCompressionWarns) {
     EXPECT_EQ(lossy[0]->layer, "CryptoObject");
 }
 
+TEST(File, LossyCompressionInAnyPartWarns) {
+    // One part per rank layer: only the second, CryptoObject01, is DWAA.
+    TempDir dir;
+    SyntheticExr spec = standard();
+    spec.part_per_layer = true;
+    spec.part_compressions = {Imf::ZIP_COMPRESSION, Imf::DWAA_COMPRESSION, Imf::ZIP_COMPRESSION};
+    write_exr(dir / "s.exr", spec);
+    const auto file = CryptomatteFile::open(dir / "s.exr");
+    EXPECT_EQ(file.type("").compression, "zip");
+    ASSERT_EQ(file.type("").warnings.size(), 1u);
+    EXPECT_EQ(file.type("").warnings[0].message,
+              "rank channels use lossy dwaa compression, which corrupts IDs");
+}
+
 TEST(File, RanksInMemoryGiveTheSameMattes) {
     TempDir dir;
     SyntheticExr spec = standard();

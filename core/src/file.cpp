@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <map>
+#include <optional>
 
 namespace cryptomatte {
 
@@ -136,9 +137,12 @@ void CryptomatteFile::read_headers(const detail::ExrInput& exr, const OpenOption
             const Imf::Header& first = exr->header(type.layout.ranks.front().id.part);
             type.display_window = to_box(first.displayWindow());
             type.compression = detail::compression_name(first.compression());
+            // Multi-part files may compress each part differently: any lossy one corrupts IDs.
+            std::optional<Imf::Compression> lossy;
             for (const Rank& rank : type.layout.ranks)
                 for (const ChannelRef* ref : {&rank.id, &rank.coverage}) {
                     const Imf::Header& header = exr->header(ref->part);
+                    if (!lossy && detail::is_lossy(header.compression())) lossy = header.compression();
                     type.data_window = unite(type.data_window, to_box(header.dataWindow()));
                     if (to_box(header.displayWindow()) != type.display_window)
                         fail(TypeProblem::Window, "rank channels lie in parts with different display windows");
@@ -147,11 +151,11 @@ void CryptomatteFile::read_headers(const detail::ExrInput& exr, const OpenOption
                             (c.channel().xSampling != 1 || c.channel().ySampling != 1))
                             fail(TypeProblem::RankLayout, fmt::format("rank channel {} is subsampled", ref->name));
                 }
-            if (detail::is_lossy(first.compression()))
+            if (lossy)
                 type.warnings.push_back({file, type.name(),
                                          fmt::format("rank channels use lossy {} compression, "
                                                      "which corrupts IDs",
-                                                     type.compression),
+                                                     detail::compression_name(*lossy)),
                                          "lossy-compression"});
             const long long pixels =
                 static_cast<long long>(type.data_window.width()) * type.data_window.height();

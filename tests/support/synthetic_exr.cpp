@@ -64,6 +64,8 @@ void write_exr(const fs::path& path, const SyntheticExr& spec) {
 
     if (spec.write_preview)
         for (int c = 0; c < 3; ++c) add_plane(0, spec.type_name + "." + spec.suffixes[c], Imf::HALF);
+    for (const std::string& channel : spec.extra_channels)
+        add_plane(0, channel, Imf::FLOAT).floats.assign(static_cast<std::size_t>(w) * h, spec.extra_value);
 
     std::map<int, std::vector<Plane*>> rank_planes;  // rank -> {id, coverage}
     std::vector<std::pair<int, std::size_t>> rank_slots;  // (part, plane index) in fill order
@@ -111,7 +113,9 @@ void write_exr(const fs::path& path, const SyntheticExr& spec) {
         Imf::Header header(Imath::Box2i({spec.display.xmin, spec.display.ymin},
                                         {spec.display.xmax, spec.display.ymax}),
                            Imath::Box2i({d.xmin, d.ymin}, {d.xmax, d.ymax}));
-        header.compression() = spec.compression;
+        header.compression() = static_cast<std::size_t>(part) < spec.part_compressions.size()
+                                   ? spec.part_compressions[static_cast<std::size_t>(part)]
+                                   : spec.compression;
         header.setName(part_name(part));
         header.setType(spec.tiled ? Imf::TILEDIMAGE : Imf::SCANLINEIMAGE);
         if (spec.tiled) header.setTileDescription(Imf::TileDescription(4, 4, Imf::ONE_LEVEL));

@@ -31,6 +31,10 @@ struct SyntheticExr {
     bool prefix_with_part_name = false;  // channels named "<part>.<channel>"
     Imf::PixelType rank_type = Imf::FLOAT;
     Imf::Compression compression = Imf::ZIP_COMPRESSION;
+    std::vector<Imf::Compression> part_compressions;  // per part, overriding `compression`
+    // Float channels in part 0, each filled with `extra_value` (another type's look-alikes, AOVs).
+    std::vector<std::string> extra_channels;
+    float extra_value = 0.25f;
     bool write_preview = true;
     std::vector<int> skip_layers;  // rank layer numbers to leave out
     // String attributes, e.g. {"cryptomatte/abc1234/name", "CryptoObject"}.
