@@ -66,6 +66,7 @@ Command add_encrypt_command(CLI::App& app) {
             const CryptomatteFile file = CryptomatteFile::open(options->into);
             write.inputs.push_back(file.path());
             frame = load_frame(file);
+            print_warnings(frame.warnings);
         }
         std::vector<MatteSpec> specs;
         for (const std::string& text : options->add) specs.push_back(parse_matte_spec(text));

@@ -39,7 +39,7 @@ Command add_key_command(CLI::App& app) {
             FrameLoadOptions load;
             load.threads = context.threads;
             const Frame frame = load_frame(file, load);
-            Warnings warnings;
+            Warnings warnings = frame.warnings;
             keyer.selection(frame, &warnings);
             for (Warning& w : warnings) w.file = context.input.path.string();
             context.warn(warnings);

@@ -183,6 +183,22 @@ void bind_frame(py::module_& m) {
                                    return names;
                                },
                                "The names of the Cryptomatte types in the frame.")
+        .def_property_readonly("unloaded",
+                               [](const Frame& f) {
+                                   std::map<std::string, std::string> out;
+                                   for (const UnloadedType& u : f.unloaded) out[u.name] = u.reason;
+                                   return out;
+                               },
+                               "The file's types that load_frame could not decode: {name: reason}. "
+                               "Their channels stay in the image.")
+        .def_property_readonly("warnings",
+                               [](const Frame& f) {
+                                   std::vector<std::string> out;
+                                   for (const Warning& w : f.warnings) out.push_back(w.text());
+                                   return out;
+                               },
+                               "What load_frame noticed, as 'FILE: LAYER: message' texts: the file's and "
+                               "each loaded type's warnings, and 'not loaded: <reason>' per unloaded type.")
         .def("cryptomatte", &Frame::cryptomatte, py::arg("name") = "", py::return_value_policy::reference_internal,
              "The Layer named `name`, or the only one when `name` is ''. Raises cryptomatte.Error otherwise.")
         .def_property_readonly("display_window", [](const Frame& f) { return to_tuple(f.display_window()); })

@@ -142,6 +142,45 @@ TEST(CliPreviewAndKey, NodesFromTheCommandLine) {
     EXPECT_EQ(bad.err, "cryptomatte: error: parameter 'preview': 'sepia' is not one of: colors, edges, none\n");
 }
 
+TEST(CliPreviewAndKey, TypesThatCannotBeDecodedAreNotDroppedSilently) {
+    // CryptoObject decodes; CryptoMaterial names an unknown hash.
+    TempDir dir;
+    SyntheticExr spec;
+    const Id a = id_from_name("a");
+    spec.pixel = [a](int, int) { return RankList{{a, 1.0f}}; };
+    spec.with_metadata(R"({"a":")" + id_to_hex(a) + R"("})");
+    spec.attributes.push_back({"cryptomatte/def5678/name", "CryptoMaterial"});
+    spec.attributes.push_back({"cryptomatte/def5678/hash", "md5"});
+    spec.attributes.push_back({"cryptomatte/def5678/conversion", "uint32_to_float32"});
+    spec.attributes.push_back({"cryptomatte/def5678/manifest", "{}"});
+    for (const char* c : {"CryptoMaterial00.R", "CryptoMaterial00.G", "CryptoMaterial00.B", "CryptoMaterial00.A"})
+        spec.extra_channels.push_back(c);
+    const std::string in = (dir / "two.exr").string();
+    write_exr(in, spec);
+    const std::string warning = "cryptomatte: warning: " + in +
+                                ": CryptoMaterial: not loaded: unsupported hash 'md5' (only 'MurmurHash3_32' is defined)\n";
+
+    const CommandResult key = cli({"key", in, "-l", "CryptoObject", "-s", "a", "-o", (dir / "k.exr").string()});
+    ASSERT_EQ(key.exit_code, 0) << key.err;
+    EXPECT_EQ(key.err, warning);
+    EXPECT_DOUBLE_EQ(channel_sum(dir / "k.exr", "A"), 8 * 6);
+    EXPECT_DOUBLE_EQ(channel_sum(dir / "k.exr", "CryptoMaterial00.G"), 0.25 * 8 * 6);  // carried through
+
+    const CommandResult material = cli({"key", in, "-l", "CryptoMaterial", "-o", (dir / "m.exr").string()});
+    EXPECT_EQ(material.exit_code, 1);
+    EXPECT_NE(material.err.find("CryptoMaterial: unsupported hash 'md5' (only 'MurmurHash3_32' is defined)\n"),
+              std::string::npos) << material.err;
+    EXPECT_FALSE(fs::exists(dir / "m.exr"));
+
+    ASSERT_EQ(cli({"extract", in, "-s", "a", "-o", (dir / "a.exr").string()}).exit_code, 1);  // two types
+    ASSERT_EQ(cli({"extract", in, "-l", "CryptoObject", "-s", "a", "-o", (dir / "a.exr").string()}).exit_code, 0);
+    const CommandResult into = cli({"encrypt", "--into", in, "--add", "b=" + (dir / "a.exr").string(),
+                                    "-o", (dir / "e.exr").string()});
+    ASSERT_EQ(into.exit_code, 0) << into.err;
+    EXPECT_EQ(into.err, warning);
+    EXPECT_DOUBLE_EQ(channel_sum(dir / "e.exr", "CryptoMaterial00.R"), 0.25 * 8 * 6);
+}
+
 TEST(CliEncrypt, RoundTripThroughExtract) {
     TempDir dir;
     ASSERT_EQ(cli({"extract", kCornell, "-s", "sphere_*", "-o", (dir / "sphere.exr").string()}).exit_code, 0);

@@ -248,6 +248,61 @@ TEST(Decryptomatte, EveryNameOnCornellBox) {
     EXPECT_EQ(out.image.metadata.at("decryptomatte/layer"), "uCryptoWildcard");
 }
 
+TEST(Frame, TypesThatCannotBeDecodedAreReportedAndKeptAsChannels) {
+    // CryptoObject decodes; CryptoMaterial names a hash no one defines, so its ranks cannot be
+    // read. It must not vanish: a warning, its reason on request, its channels in the image.
+    TempDir dir;
+    SyntheticExr spec;
+    spec.pixel = [](int, int) { return RankList{{kA, 1.0f}}; };
+    spec.with_metadata(R"({"a":")" + id_to_hex(kA) + R"("})");
+    spec.attributes.push_back({"cryptomatte/def5678/name", "CryptoMaterial"});
+    spec.attributes.push_back({"cryptomatte/def5678/hash", "md5"});
+    spec.attributes.push_back({"cryptomatte/def5678/conversion", "uint32_to_float32"});
+    spec.attributes.push_back({"cryptomatte/def5678/manifest", "{}"});
+    for (const char* c : {"CryptoMaterial00.R", "CryptoMaterial00.G", "CryptoMaterial00.B", "CryptoMaterial00.A"})
+        spec.extra_channels.push_back(c);
+    write_exr(dir / "two.exr", spec);
+    const CryptomatteFile file = CryptomatteFile::open(dir / "two.exr");
+    const Frame frame = load_frame(file);
+
+    const std::string reason = "unsupported hash 'md5' (only 'MurmurHash3_32' is defined)";
+    ASSERT_EQ(frame.cryptomattes.size(), 1u);
+    ASSERT_EQ(frame.unloaded.size(), 1u);
+    EXPECT_EQ(frame.unloaded[0].name, "CryptoMaterial");
+    EXPECT_EQ(frame.unloaded[0].reason, reason);
+    ASSERT_EQ(frame.warnings.size(), 1u);
+    EXPECT_EQ(frame.warnings[0].text(), (dir / "two.exr").string() + ": CryptoMaterial: not loaded: " + reason);
+    EXPECT_EQ(frame.warnings[0].code, "type-not-loaded");
+    // Its channels are image channels now, with their values; CryptoObject's ranks are not.
+    for (const char* c : {"CryptoMaterial00.R", "CryptoMaterial00.G", "CryptoMaterial00.B", "CryptoMaterial00.A"}) {
+        ASSERT_TRUE(frame.image.find_channel(c)) << c;
+        EXPECT_DOUBLE_EQ(channel_sum(frame, c), 0.25 * 8 * 6) << c;
+    }
+    EXPECT_FALSE(frame.image.find_channel("CryptoObject00.R"));
+
+    EXPECT_EQ(frame.cryptomatte("CryptoObject").name, "CryptoObject");
+    EXPECT_EQ(error_text([&] { frame.cryptomatte("CryptoMaterial"); }), "CryptoMaterial: " + reason);
+    EXPECT_EQ(error_text([&] { frame.cryptomatte(""); }),
+              "the image holds 2 Cryptomatte types; choose one of: CryptoObject, CryptoMaterial (not loaded)");
+    EXPECT_EQ(error_text([&] { frame.cryptomatte("Nope"); }),
+              "Nope: no such Cryptomatte type; available: CryptoObject, CryptoMaterial (not loaded)");
+    // Asked for by name, it is an error, as with CryptomatteFile::type.
+    FrameLoadOptions only;
+    only.types = {"CryptoMaterial"};
+    EXPECT_EQ(error_text([&] { load_frame(file, only); }),
+              (dir / "two.exr").string() + ": CryptoMaterial: " + reason);
+
+    // Encryptomatte will not put a fresh type in its place.
+    Frame matte;
+    matte.image = FloatImage(Box{0, 0, 7, 5}, Box{0, 0, 7, 5}, {"A"});
+    Encryptomatte e;
+    e.parameters().set("name", std::string("hero"));
+    e.parameters().set("layer", std::string("CryptoMaterial"));
+    const Frame* inputs[] = {&frame, &matte};
+    EXPECT_EQ(error_text([&] { e.evaluate(inputs); }),
+              "CryptoMaterial: Encryptomatte: cannot extend this type: " + reason);
+}
+
 TEST(Encryptomatte, NewTypeRoundTrip) {
     // A soft matte: 0 at the left, 1 at the right.
     const Box window{0, 0, 9, 3};

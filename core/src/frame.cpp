@@ -27,9 +27,11 @@ FloatImage read_other_channels(const CryptomatteFile& file, int threads) {
     auto exr = detail::open_exr(file);
     detail::use_exr_threads(detail::resolve_thread_count(threads));
 
-    // Rank and preview channels of every type stay out of the image.
+    // Rank and preview channels of every usable type stay out of the image; those of a type
+    // that cannot be decoded stay in it, as plain channels.
     std::set<std::pair<int, std::string>> taken;
     for (const CryptomatteType& t : file.types()) {
+        if (!t.usable()) continue;
         for (const Rank& r : t.layout.ranks) {
             taken.emplace(r.id.part, r.id.name);
             taken.emplace(r.coverage.part, r.coverage.name);
@@ -84,16 +86,21 @@ FloatImage read_other_channels(const CryptomatteFile& file, int threads) {
 
 const CryptomatteLayer& Frame::cryptomatte(std::string_view name) const {
     const CryptomatteLayer* found = nullptr;
-    if (name.empty() && cryptomattes.size() == 1) found = &cryptomattes.front();
+    if (name.empty() && cryptomattes.size() == 1 && unloaded.empty()) found = &cryptomattes.front();
     for (const CryptomatteLayer& layer : cryptomattes)
         if (!name.empty() && layer.name == name) found = &layer;
     if (found) return *found;
+    // An unloaded type asked for, or the only type there is: say why it is not here.
+    for (const UnloadedType& u : unloaded)
+        if (u.name == name || (name.empty() && cryptomattes.empty() && unloaded.size() == 1))
+            throw Error({}, u.name, u.reason);
     std::string names;
     for (const CryptomatteLayer& layer : cryptomattes) names += (names.empty() ? "" : ", ") + layer.name;
-    if (cryptomattes.empty()) throw Error({}, std::string(name), "the image holds no Cryptomatte types");
+    for (const UnloadedType& u : unloaded) names += (names.empty() ? "" : ", ") + u.name + " (not loaded)";
+    const std::size_t count = cryptomattes.size() + unloaded.size();
+    if (count == 0) throw Error({}, std::string(name), "the image holds no Cryptomatte types");
     if (name.empty())
-        throw Error(fmt::format("the image holds {} Cryptomatte types; choose one of: {}",
-                                cryptomattes.size(), names));
+        throw Error(fmt::format("the image holds {} Cryptomatte types; choose one of: {}", count, names));
     throw Error({}, std::string(name), fmt::format("no such Cryptomatte type; available: {}", names));
 }
 
@@ -110,12 +117,20 @@ Box Frame::display_window() const noexcept {
 
 Frame load_frame(const CryptomatteFile& file, const FrameLoadOptions& options) {
     Frame frame;
+    frame.warnings = file.warnings();
     for (const CryptomatteType& t : file.types()) {
         const bool wanted = options.types.empty() ||
                             std::find(options.types.begin(), options.types.end(), t.name()) !=
                                 options.types.end();
-        if (!wanted || (options.types.empty() && !t.usable())) continue;
+        if (!wanted) continue;
+        if (options.types.empty() && !t.usable()) {
+            frame.unloaded.push_back({t.name(), t.problem});
+            frame.warnings.push_back({file.path().string(), t.name(), "not loaded: " + t.problem,
+                                      "type-not-loaded"});
+            continue;
+        }
         const CryptomatteType& type = file.type(t.name());  // throws for an unusable type asked for
+        frame.warnings.insert(frame.warnings.end(), type.warnings.begin(), type.warnings.end());
         frame.cryptomattes.push_back({type.name(), read_ranks(file, type, nullptr, options.threads),
                                       *type.manifest});
     }

@@ -26,6 +26,28 @@ def test_load_frame(cornell, cornell_frame):
     assert ranks_only.channels == [] and ranks_only.display_window == (0, 0, 959, 539)
     with pytest.raises(cryptomatte.Error, match=r": nope: no such Cryptomatte type"):
         cryptomatte.load_frame(cornell, types=["nope"])
+    assert frame.unloaded == {} and frame.warnings == []
+
+
+def test_types_that_cannot_be_decoded_stay_as_channels(cornell, tmp_path):
+    # The same bytes with a hash no one defines: the type is listed, not lost.
+    data = open(CORNELL, "rb").read()
+    assert data.count(b"MurmurHash3_32") == 1
+    path = tmp_path / "unknown_hash.exr"
+    path.write_bytes(data.replace(b"MurmurHash3_32", b"MurmurHash9_32"))
+    frame = cryptomatte.load_frame(cryptomatte.open(path))
+    reason = "unsupported hash 'MurmurHash9_32' (only 'MurmurHash3_32' is defined)"
+    assert frame.cryptomattes == []
+    assert frame.unloaded == {"uCryptoWildcard": reason}
+    assert frame.warnings == [f"{path}: uCryptoWildcard: not loaded: {reason}"]
+    assert len(frame.channels) == 34 + 3 * 4 + 4  # the rank layers and the preview channels too
+    # The same values as the ranks (over the data window; channel() covers the display window).
+    planes = cornell.ranks().planes.astype(np.float64)  # ID of rank r in plane 2r, coverage in 2r + 1
+    assert frame.channel("uCryptoWildcard00.G").sum(dtype=np.float64) == pytest.approx(planes[1].sum(), rel=1e-12)
+    ids = frame.channel("uCryptoWildcard00.R")  # rank 0's IDs
+    assert np.count_nonzero(ids) == np.count_nonzero(planes[0]) > 0
+    with pytest.raises(cryptomatte.Error, match=r"^uCryptoWildcard: unsupported hash 'MurmurHash9_32'"):
+        frame.cryptomatte()
 
 
 def test_set_channel_and_metadata(cornell_frame):

@@ -96,9 +96,12 @@ std::vector<std::string> ImageModel::warnings() const {
     std::vector<std::string> out;
     if (file_) {
         for (const Warning& w : file_->warnings()) out.push_back(w.text());
-        for (const CryptomatteType& t : file_->types())
+        for (const CryptomatteType& t : file_->types()) {
+            // Types that cannot be decoded are not offered; say why they are missing.
+            if (!t.usable()) out.push_back(join_location(file_->path().string(), t.name(), "not shown: " + t.problem));
             if (t.name() == type_)
                 for (const Warning& w : t.warnings) out.push_back(w.text());
+        }
     }
     for (const Warning& w : selection_warnings_) out.push_back(w.text());
     return out;

@@ -52,7 +52,8 @@ public:
     Box display_window() const noexcept;
     // The chosen type's data window (from the header, so known while loading).
     Box data_window() const noexcept;
-    // The file's and the chosen type's warnings, then the selection's.
+    // The file's warnings, why each type that cannot be decoded is not offered, the chosen
+    // type's warnings, then the selection's.
     std::vector<std::string> warnings() const;
     // Changes whenever frame(), the type or bands() do: for caches.
     unsigned frame_revision() const noexcept { return frame_revision_; }

@@ -15,6 +15,7 @@
 #include <QTemporaryDir>
 #include <QTest>
 
+#include <algorithm>
 #include <cstdlib>
 #include <fstream>
 
@@ -337,6 +338,32 @@ private slots:
         QVERIFY(!m.set_type("no_such_type"));
         QVERIFY(m.layer() == nullptr);
         QVERIFY(m.set_type("crypto_asset"));
+    }
+
+    void types_that_cannot_be_decoded_are_named_in_the_warnings() {
+        // The multichannel sample with its first type's hash misspelt: that type is not offered,
+        // and the warnings say why.
+        std::ifstream in(kMultichannel, std::ios::binary);
+        std::string bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+        const auto at = bytes.find("MurmurHash3_32");
+        QVERIFY(at != std::string::npos);
+        bytes.replace(at, 14, "MurmurHash9_32");
+        QTemporaryDir dir;
+        const std::filesystem::path patched = dir.filePath("patched.exr").toStdString();
+        std::ofstream(patched, std::ios::binary) << bytes;
+        std::string broken;
+        const CryptomatteFile file = CryptomatteFile::open(patched);
+        for (const CryptomatteType& t : file.types())
+            if (!t.usable()) broken = t.name();
+        QVERIFY(!broken.empty());
+
+        ImageModel m;
+        QCOMPARE(loader_.load(m, {patched, {}, {}}).back(), Kind::Complete);
+        QCOMPARE(m.type_names().size(), std::size_t{2});
+        const std::string expected = patched.string() + ": " + broken +
+                                     ": not shown: unsupported hash 'MurmurHash9_32' (only 'MurmurHash3_32' is defined)";
+        const auto warnings = m.warnings();
+        QVERIFY2(std::find(warnings.begin(), warnings.end(), expected) != warnings.end(), expected.c_str());
     }
 
     void sequences_resolve_wildcards_per_frame() {

@@ -13,14 +13,26 @@
 
 namespace cryptomatte {
 
+// A type of the file that load_frame could not decode, and why (half-float ranks, an
+// unsupported hash, an unreadable manifest, ...).
+struct UnloadedType {
+    std::string name;
+    std::string reason;
+};
+
 struct Frame {
-    // Every channel that is neither a rank nor a preview channel (beauty, AOVs), and the
-    // header's other string attributes.
+    // Every channel that is neither a rank nor a preview channel of a loaded type (beauty,
+    // AOVs, and the channels of unloaded types, so that nothing is lost), and the header's
+    // other string attributes.
     FloatImage image;
     std::vector<CryptomatteLayer> cryptomattes;
+    // Filled by load_frame: the types it left out, and what a host should show: the file's
+    // warnings, each loaded type's, and one per unloaded type (code "type-not-loaded").
+    std::vector<UnloadedType> unloaded;
+    Warnings warnings;
 
     // The type named `name`, or the only one when `name` is empty; throws Error listing
-    // the types otherwise (like CryptomatteFile::type).
+    // the types otherwise (like CryptomatteFile::type), or an unloaded type's reason.
     const CryptomatteLayer& cryptomatte(std::string_view name) const;
     CryptomatteLayer* find_cryptomatte(std::string_view name) noexcept;
     // The display window of the image, or of the first type when there is no image.
@@ -29,7 +41,7 @@ struct Frame {
 
 struct FrameLoadOptions {
     bool image_channels = true;      // also read the non-Cryptomatte channels
-    std::vector<std::string> types;  // names to load; empty: every usable type
+    std::vector<std::string> types;  // names to load (Error for an unusable one); empty: every usable type
     int threads = 0;
 };
 

@@ -40,6 +40,10 @@ Frame Encryptomatte::evaluate(std::span<const Frame* const> inputs, const std::o
     const auto depth = static_cast<std::size_t>(p.get_int("ranks"));
     const Id new_id = id_from_name(name);
 
+    // A type the input could not decode must not be replaced by a fresh one of the same name.
+    for (const UnloadedType& u : base.unloaded)
+        if (u.name == layer_name)
+            throw Error({}, layer_name, fmt::format("Encryptomatte: cannot extend this type: {}", u.reason));
     Frame output = base;
     CryptomatteLayer* existing = output.find_cryptomatte(layer_name);
     const bool fresh = existing == nullptr;
