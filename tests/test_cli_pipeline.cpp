@@ -149,12 +149,7 @@ TEST(CliPreviewAndKey, TypesThatCannotBeDecodedAreNotDroppedSilently) {
     const Id a = id_from_name("a");
     spec.pixel = [a](int, int) { return RankList{{a, 1.0f}}; };
     spec.with_metadata(R"({"a":")" + id_to_hex(a) + R"("})");
-    spec.attributes.push_back({"cryptomatte/def5678/name", "CryptoMaterial"});
-    spec.attributes.push_back({"cryptomatte/def5678/hash", "md5"});
-    spec.attributes.push_back({"cryptomatte/def5678/conversion", "uint32_to_float32"});
-    spec.attributes.push_back({"cryptomatte/def5678/manifest", "{}"});
-    for (const char* c : {"CryptoMaterial00.R", "CryptoMaterial00.G", "CryptoMaterial00.B", "CryptoMaterial00.A"})
-        spec.extra_channels.push_back(c);
+    add_undecodable_type(spec);
     const std::string in = (dir / "two.exr").string();
     write_exr(in, spec);
     const std::string warning = "cryptomatte: warning: " + in +

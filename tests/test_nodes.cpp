@@ -255,12 +255,7 @@ TEST(Frame, TypesThatCannotBeDecodedAreReportedAndKeptAsChannels) {
     SyntheticExr spec;
     spec.pixel = [](int, int) { return RankList{{kA, 1.0f}}; };
     spec.with_metadata(R"({"a":")" + id_to_hex(kA) + R"("})");
-    spec.attributes.push_back({"cryptomatte/def5678/name", "CryptoMaterial"});
-    spec.attributes.push_back({"cryptomatte/def5678/hash", "md5"});
-    spec.attributes.push_back({"cryptomatte/def5678/conversion", "uint32_to_float32"});
-    spec.attributes.push_back({"cryptomatte/def5678/manifest", "{}"});
-    for (const char* c : {"CryptoMaterial00.R", "CryptoMaterial00.G", "CryptoMaterial00.B", "CryptoMaterial00.A"})
-        spec.extra_channels.push_back(c);
+    add_undecodable_type(spec);
     write_exr(dir / "two.exr", spec);
     const CryptomatteFile file = CryptomatteFile::open(dir / "two.exr");
     const Frame frame = load_frame(file);

@@ -32,6 +32,16 @@ SyntheticExr& SyntheticExr::with_metadata(const std::string& manifest_json, cons
     return *this;
 }
 
+void add_undecodable_type(SyntheticExr& spec) {
+    spec.attributes.emplace_back("cryptomatte/def5678/name", "CryptoMaterial");
+    spec.attributes.emplace_back("cryptomatte/def5678/hash", "md5");
+    spec.attributes.emplace_back("cryptomatte/def5678/conversion", "uint32_to_float32");
+    spec.attributes.emplace_back("cryptomatte/def5678/manifest", "{}");
+    for (const char* c : {"CryptoMaterial00.R", "CryptoMaterial00.G", "CryptoMaterial00.B", "CryptoMaterial00.A"})
+        spec.extra_channels.emplace_back(c);
+    spec.extra_value = 0.25f;
+}
+
 namespace {
 
 struct Plane {

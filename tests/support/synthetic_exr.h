@@ -48,6 +48,10 @@ struct SyntheticExr {
 
 void write_exr(const std::filesystem::path& path, const SyntheticExr& spec);
 
+// Metadata (key def5678) and one rank layer of float channels, each 0.25, for a second type,
+// CryptoMaterial, whose hash "md5" no decoder defines: a type that cannot be decoded.
+void add_undecodable_type(SyntheticExr& spec);
+
 // A fresh empty folder under the system temp folder, removed by the destructor.
 class TempDir {
 public:
