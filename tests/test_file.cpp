@@ -265,6 +265,30 @@ TEST(File, NukePrefixAndUnsupportedHash) {
               (dir / "s.exr").string() + ": Nope: no such Cryptomatte type; available: CryptoObject, Other");
 }
 
+TEST(File, UnsupportedConversionAndLongKeysAreSaidPlainly) {
+    TempDir dir;
+    SyntheticExr spec;
+    spec.pixel = standard_pixel;
+    spec.with_metadata(kManifest, "abc1234567");  // a key over 7 characters still works
+    spec.attributes.emplace_back("cryptomatte/bad0000/name", "Other");
+    spec.attributes.emplace_back("cryptomatte/bad0000/hash", "MurmurHash3_32");
+    spec.attributes.emplace_back("cryptomatte/bad0000/conversion", "uint32_to_float16");
+    spec.attributes.emplace_back("cryptomatte/bad1111/name", "Bare");
+    spec.attributes.emplace_back("cryptomatte/bad1111/hash", "MurmurHash3_32");
+    write_exr(dir / "s.exr", spec);
+    const auto file = CryptomatteFile::open(dir / "s.exr");
+    ASSERT_EQ(file.types().size(), 3u);
+    EXPECT_EQ(file.type("CryptoObject").metadata.key, "abc1234567");
+    EXPECT_DOUBLE_EQ(matte_sum(file, "CryptoObject", {kA}), 15.0);
+    ASSERT_EQ(file.warnings().size(), 1u);
+    EXPECT_EQ(file.warnings()[0].message, "metadata key 'abc1234567' is longer than 7 characters");
+    EXPECT_EQ(error_text([&] { file.type("Other"); }),
+              (dir / "s.exr").string() +
+                  ": Other: unsupported conversion 'uint32_to_float16' (only 'uint32_to_float32' is defined)");
+    EXPECT_EQ(error_text([&] { file.type("Bare"); }),
+              (dir / "s.exr").string() + ": Bare: no conversion given (expected 'uint32_to_float32')");
+}
+
 TEST(File, ManyMattesInOnePassEqualSingleMattes) {
     TempDir dir;
     write_exr(dir / "s.exr", standard());
