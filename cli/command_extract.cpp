@@ -26,8 +26,7 @@ struct ExtractOptions {
     bool all = false;
     bool split = false;
     bool clamp = false;
-    bool allow_half = false;
-    bool no_manifest = false;
+    OpenOptions open;
     std::string compression = "zip";
     InputOptions input;
 };
@@ -57,17 +56,13 @@ void add_extract_options(CLI::App* cmd, ExtractOptions& o, bool decrypt) {
         ->check(CLI::IsMember({"none", "rle", "zips", "zip", "piz"}))
         ->capture_default_str();
     cmd->add_flag("--clamp", o.clamp, "Clamp mattes to [0, 1]");
-    cmd->add_flag("--allow-half", o.allow_half, "Decode half-float rank channels anyway (IDs may not match)");
-    cmd->add_flag("--no-manifest", o.no_manifest, "Ignore the manifest: names are hashed, wildcards match nothing");
+    add_open_options(cmd, o.open);
     add_input_options(cmd, o.input);
 }
 
 void extract_frame(const ExtractOptions& o, bool decrypt, FrameContext& context,
                    const std::filesystem::path& output) {
-    OpenOptions open;
-    open.allow_half_ranks = o.allow_half;
-    open.load_manifests = !o.no_manifest;
-    const CryptomatteFile file = CryptomatteFile::open(context.input.path, open);
+    const CryptomatteFile file = CryptomatteFile::open(context.input.path, o.open);
     const CryptomatteType& type = file.type(o.layer);
     context.warn(file.warnings());
     context.warn(type.warnings);

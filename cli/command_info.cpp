@@ -107,20 +107,19 @@ Command add_info_command(CLI::App& app) {
     struct Options {
         std::vector<std::string> files;
         bool json = false;
-        bool allow_half = false;
+        OpenOptions open;
         InputOptions input;
     };
     auto options = std::make_shared<Options>();
     CLI::App* cmd = app.add_subcommand("info", "Describe every Cryptomatte type in each file");
     cmd->add_option("FILE", options->files, "Cryptomatte EXRs or sequence patterns")->required();
     cmd->add_flag("--json", options->json, "Print JSON (schema in docs/cli.md)");
-    cmd->add_flag("--allow-half", options->allow_half, "Accept half-float rank channels");
+    add_open_options(cmd, options->open);
     add_input_options(cmd, options->input);
 
     return {cmd, [options] {
         const Inputs inputs = resolve_inputs(options->files, options->input);
-        OpenOptions open;
-        open.allow_half_ranks = options->allow_half;
+        const OpenOptions& open = options->open;
         struct FileInfo {
             ordered_json json;
             bool problem = false;

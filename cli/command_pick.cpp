@@ -20,6 +20,7 @@ Command add_pick_command(CLI::App& app) {
         std::string layer;
         bool nuke = false;
         bool json = false;
+        OpenOptions open;
         InputOptions input;
     };
     auto options = std::make_shared<Options>();
@@ -30,12 +31,13 @@ Command add_pick_command(CLI::App& app) {
     cmd->add_option("-l,--layer", options->layer, "Cryptomatte type");
     cmd->add_flag("--nuke", options->nuke, "Y counts from the bottom, as in Nuke");
     cmd->add_flag("--json", options->json, "Print JSON (schema in docs/cli.md)");
+    add_open_options(cmd, options->open);
     add_input_options(cmd, options->input);
 
     return {cmd, [options] {
         const Inputs inputs = resolve_inputs({options->file}, options->input);
         auto batch = run_batch(inputs.frames, [&](FrameContext& context) {
-            const CryptomatteFile file = CryptomatteFile::open(context.input.path);
+            const CryptomatteFile file = CryptomatteFile::open(context.input.path, options->open);
             const CryptomatteType& type = file.type(options->layer);
             const int y = options->nuke ? nuke_to_display_y(type.display_window, options->y) : options->y;
             const PickResult result = pick(file, type, options->x, y);

@@ -12,8 +12,9 @@ namespace cryptomatte::cli {
 Command add_preview_command(CLI::App& app) {
     return add_node_command<PreviewNode>(
         app, "preview", "Write the keyable colour image (Nuke palette)", "Output image or pattern (.png, .exr, ...)",
-        [](const PreviewNode& node, FrameContext& context, const std::filesystem::path& output) {
-            const CryptomatteFile file = CryptomatteFile::open(context.input.path);
+        [](const PreviewNode& node, FrameContext& context, const std::filesystem::path& output,
+           const OpenOptions& open) {
+            const CryptomatteFile file = CryptomatteFile::open(context.input.path, open);
             WriteOptions write;
             write.inputs = {file.path()};
             check_output_path(output, write);

@@ -15,6 +15,13 @@ void add_input_options(CLI::App* cmd, InputOptions& options) {
     cmd->add_flag("-q,--quiet", options.quiet, "No progress bar");
 }
 
+void add_open_options(CLI::App* cmd, OpenOptions& options) {
+    cmd->add_flag("--allow-half", options.allow_half_ranks,
+                  "Decode half-float rank channels anyway (IDs may not match)");
+    cmd->add_flag_callback("--no-manifest", [&options] { options.load_manifests = false; },
+                           "Ignore the manifest: names are hashed, wildcards match nothing");
+}
+
 Inputs resolve_inputs(const std::vector<std::string>& texts, const InputOptions& options) {
     Inputs inputs;
     const std::optional<FrameRange> range =

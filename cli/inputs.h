@@ -6,6 +6,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <cryptomatte/file.h>
 #include <cryptomatte/sequence.h>
 
 #include <filesystem>
@@ -24,6 +25,10 @@ struct InputOptions {
 };
 
 void add_input_options(CLI::App* cmd, InputOptions& options);
+
+// How files are opened: --allow-half (decode half-float ranks anyway) and --no-manifest (read
+// the pixels without the manifest, e.g. a broken one: names are hashed, wildcards match nothing).
+void add_open_options(CLI::App* cmd, OpenOptions& options);
 
 // Every frame of every input text (a file or a sequence pattern), in order.
 struct Inputs {

@@ -1,6 +1,7 @@
 // A command that evaluates one node per frame, `NAME FILE -o OUT`: the node's parameters as
 // flags (layer as -l/--layer, matte_list as -s/--select), the sequence options, and one output
-// per frame. What a frame does is the command's own: `run_frame(node, context, output)`.
+// per frame. What a frame does is the command's own: `run_frame(node, context, output, open)`,
+// `open` the --allow-half and --no-manifest options to open the frame's file with.
 #pragma once
 
 #include "batch.h"
@@ -21,6 +22,7 @@ Command add_node_command(CLI::App& app, const std::string& name, const std::stri
     struct Options {
         std::string file;
         std::string output;
+        OpenOptions open;
         InputOptions input;
         std::unique_ptr<NodeOptions> node;
     };
@@ -30,6 +32,7 @@ Command add_node_command(CLI::App& app, const std::string& name, const std::stri
     cmd->add_option("-o,--output", options->output, output_help)->required();
     options->node = std::make_unique<NodeOptions>(
         cmd, NodeType(), std::map<std::string, std::string>{{"layer", "-l,--layer"}, {"matte_list", "-s,--select"}});
+    add_open_options(cmd, options->open);
     add_input_options(cmd, options->input);
 
     return {cmd, [options, name, run_frame] {
@@ -38,7 +41,7 @@ Command add_node_command(CLI::App& app, const std::string& name, const std::stri
         const Inputs inputs = resolve_inputs({options->file}, options->input);
         const std::vector<std::filesystem::path> outputs = resolve_outputs(options->output, inputs);
         const BatchSummary batch = run_batch(inputs.frames, [&](FrameContext& context) {
-            run_frame(node, context, outputs[context.index]);
+            run_frame(node, context, outputs[context.index], options->open);
         }, batch_options(options->input, inputs, name));
         return batch_exit_code(batch);
     }};

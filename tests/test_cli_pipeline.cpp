@@ -176,6 +176,34 @@ TEST(CliPreviewAndKey, TypesThatCannotBeDecodedAreNotDroppedSilently) {
     EXPECT_DOUBLE_EQ(channel_sum(dir / "e.exr", "CryptoMaterial00.R"), 0.25 * 8 * 6);
 }
 
+TEST(CliOpenOptions, NoManifestReadsThePixelsOfABrokenManifest) {
+    // A manifest cut short: an error, unless --no-manifest, which every reading command takes.
+    TempDir dir;
+    SyntheticExr spec;
+    const Id a = id_from_name("a");
+    spec.pixel = [a](int x, int) { return x < 4 ? RankList{{a, 1.0f}} : RankList{}; };
+    spec.with_metadata(R"({"a":")" + id_to_hex(a).substr(0, 4));
+    const std::string in = (dir / "cut.exr").string();
+    write_exr(in, spec);
+
+    const CommandResult refused = cli({"pick", in, "1", "1"});
+    EXPECT_EQ(refused.exit_code, 1);
+    EXPECT_EQ(refused.err.rfind("cryptomatte: error: " + in + ": CryptoObject: manifest is not valid JSON at byte 10", 0), 0u)
+        << refused.err;
+    const CommandResult picked = cli({"pick", in, "1", "1", "--no-manifest"});
+    ASSERT_EQ(picked.exit_code, 0) << picked.err;
+    EXPECT_NE(picked.out.find("rank  0  " + id_to_hex(a) + "  "), std::string::npos) << picked.out;
+    EXPECT_NE(picked.out.find("1.000000  (not in the manifest)"), std::string::npos) << picked.out;
+
+    // Names are hashed: "a" still selects its four columns.
+    const CommandResult key = cli({"key", in, "-s", "a", "--no-manifest", "-o", (dir / "k.exr").string()});
+    ASSERT_EQ(key.exit_code, 0) << key.err;
+    EXPECT_DOUBLE_EQ(channel_sum(dir / "k.exr", "A"), 4 * 6);
+    EXPECT_EQ(cli({"preview", in, "--no-manifest", "-o", (dir / "p.png").string()}).exit_code, 0);
+    EXPECT_EQ(cli({"info", in, "--no-manifest"}).exit_code, 0);
+    EXPECT_EQ(cli({"info", in}).exit_code, 1);
+}
+
 TEST(CliEncrypt, RoundTripThroughExtract) {
     TempDir dir;
     ASSERT_EQ(cli({"extract", kCornell, "-s", "sphere_*", "-o", (dir / "sphere.exr").string()}).exit_code, 0);
