@@ -197,7 +197,9 @@ TEST(Cli, ExtractOutputCompression) {
     // --all streams through ExrStreamWriter, one matte through write_image: both honour it.
     for (const char* mode : {"--all", "--select=*Rect*"}) {
         SCOPED_TRACE(mode);
-        const fs::path zip = dir / "zip.exr", rle = dir / "rle.exr";
+        // Fresh names per mode: OpenImageIO's image cache may keep a rewritten file's old pixels.
+        const std::string tag = mode[2] == 'a' ? "all" : "rect";
+        const fs::path zip = dir / ("zip_" + tag + ".exr"), rle = dir / ("rle_" + tag + ".exr");
         ASSERT_EQ(cli({"extract", kCornell, mode, "-o", zip.string()}).exit_code, 0);
         const CommandResult r = cli({"extract", kCornell, mode, "--compression", "rle", "-o", rle.string()});
         ASSERT_EQ(r.exit_code, 0) << r.err;
