@@ -12,7 +12,8 @@ namespace cryptomatte::cli {
 Command add_key_command(CLI::App& app) {
     return add_node_command<Keyer>(
         app, "key", "The Cryptomatte keyer: the image plus the matte, preview and so on, as the gizmo",
-        "Output EXR or pattern", [](const Keyer& keyer, FrameContext& context, const std::filesystem::path& output,
+        "Output EXR or pattern",
+        [](const Keyer& keyer, FrameContext& context, const std::filesystem::path& output,
            const OpenOptions& open) {
             const CryptomatteFile file = CryptomatteFile::open(context.input.path, open);
             CryptomatteWriteOptions write;
