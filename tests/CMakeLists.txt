@@ -71,6 +71,9 @@ endif()
 
 cryptomatte_unit_test(test_nodes)
 target_link_libraries(test_nodes PRIVATE cryptomatte_test_support)
+# Picking and matte lists exactly as the Nuke gizmo does them.
+cryptomatte_unit_test(test_picking)
+target_link_libraries(test_picking PRIVATE cryptomatte_test_support)
 
 # The Cryptomatte writer, read back through the decoder.
 cryptomatte_unit_test(test_writer)

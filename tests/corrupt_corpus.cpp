@@ -435,7 +435,7 @@ void metadata(Corpus& c) {
     bad_manifest.attributes.clear();
     bad_manifest.with_metadata("{\"a\":\"0000000");
     write_exr(c.dir() / d / "bad_manifest.exr", bad_manifest);
-    c.add("metadata", "bad_manifest", d / "bad_manifest.exr", "1111", "iepl", "manifest is not valid JSON at byte 13",
+    c.add("metadata", "bad_manifest", d / "bad_manifest.exr", "0001", "iepl", "manifest is not valid JSON at byte 13",
           "an embedded manifest cut in the middle of a value");
 }
 
@@ -445,7 +445,7 @@ void utf8(Corpus& c) {
     manifest.attributes.clear();
     manifest.with_metadata("{\"bad\xff\xfe name\":\"" + id_to_hex(kA) + "\"}");
     write_exr(c.dir() / d / "manifest_name.exr", manifest);
-    c.add("utf8", "manifest_name", d / "manifest_name.exr", "1111", "iepl", "manifest is not valid JSON",
+    c.add("utf8", "manifest_name", d / "manifest_name.exr", "0001", "iepl", "manifest is not valid JSON",
           "a manifest name with the bytes ff fe, not UTF-8");
 
     SyntheticExr type = valid_spec();
@@ -517,7 +517,7 @@ void sidecars(Corpus& c) {
 
     c.add("sidecars", "valid", sidecar_exr(d, "valid.exr", "manifest.json"), "0000", "-", "",
           "a sidecar manifest beside the image");
-    c.add("sidecars", "missing", sidecar_exr(d, "missing.exr", "missing.json"), "1111", "iepl",
+    c.add("sidecars", "missing", sidecar_exr(d, "missing.exr", "missing.json"), "0001", "iepl",
           "cannot read sidecar manifest: No such file or directory", "a sidecar that does not exist");
     const fs::path locked = sidecar_exr(d, "unreadable.exr", "unreadable.json");
     write_bytes(c.dir() / d / "unreadable.json", kManifest);
@@ -526,7 +526,7 @@ void sidecars(Corpus& c) {
         c.add("sidecars", "unreadable", locked, "ssss", "-",
               "running as root, which reads a file whatever its mode", "a sidecar with mode 000");
     else
-        c.add("sidecars", "unreadable", locked, "1111", "iepl", "cannot read sidecar manifest: Permission denied",
+        c.add("sidecars", "unreadable", locked, "0001", "iepl", "cannot read sidecar manifest: Permission denied",
               "a sidecar with mode 000");
     c.add("sidecars", "absolute", sidecar_exr(d, "absolute.exr", (c.dir() / "sidecars/outside.json").string()),
           "1111", "iepl", "is absolute; refused", "an absolute sidecar path (to a file that exists)");
@@ -538,13 +538,13 @@ void sidecars(Corpus& c) {
     c.add("sidecars", "symlink_out", sidecar_exr(d, "symlink.exr", "link.json"), "1111", "iepl",
           "leads out of the image's folder through a symlink; refused", "a sidecar that is a symlink out of the folder");
     fs::create_directories(c.dir() / d / "folder.json");
-    c.add("sidecars", "directory", sidecar_exr(d, "directory.exr", "folder.json"), "1111", "iepl",
+    c.add("sidecars", "directory", sidecar_exr(d, "directory.exr", "folder.json"), "0001", "iepl",
           "sidecar manifest is a directory, not a file", "a sidecar path naming a directory");
     ::mkfifo((c.dir() / d / "fifo.json").c_str(), 0644);
-    c.add("sidecars", "fifo", sidecar_exr(d, "fifo.exr", "fifo.json"), "1111", "iepl",
+    c.add("sidecars", "fifo", sidecar_exr(d, "fifo.exr", "fifo.json"), "0001", "iepl",
           "sidecar manifest is not a regular file", "a sidecar that is a FIFO (reading it would block)");
-    c.add("sidecars", "empty_path", sidecar_exr(d, "empty_path.exr", ""), "1111", "iepl",
-          "sidecar manifest path is empty; refused", "an empty manif_file");
+    c.add("sidecars", "empty_path", sidecar_exr(d, "empty_path.exr", ""), "0001", "iepl",
+          "sidecar manifest path is empty; going on without names", "an empty manif_file");
 }
 
 const std::vector<std::pair<std::string, void (*)(Corpus&)>> kGroups = {

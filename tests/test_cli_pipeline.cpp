@@ -176,8 +176,8 @@ TEST(CliPreviewAndKey, TypesThatCannotBeDecodedAreNotDroppedSilently) {
     EXPECT_DOUBLE_EQ(channel_sum(dir / "e.exr", "CryptoMaterial00.R"), 0.25 * 8 * 6);
 }
 
-TEST(CliOpenOptions, NoManifestReadsThePixelsOfABrokenManifest) {
-    // A manifest cut short: an error, unless --no-manifest, which every reading command takes.
+TEST(CliOpenOptions, ABrokenManifestDegradesToAWarning) {
+    // A manifest cut short: the type goes on without names, as in the gizmo, and says so.
     TempDir dir;
     SyntheticExr spec;
     const Id a = id_from_name("a");
@@ -186,11 +186,23 @@ TEST(CliOpenOptions, NoManifestReadsThePixelsOfABrokenManifest) {
     const std::string in = (dir / "cut.exr").string();
     write_exr(in, spec);
 
-    const CommandResult refused = cli({"pick", in, "1", "1"});
-    EXPECT_EQ(refused.exit_code, 1);
-    EXPECT_EQ(refused.err.rfind("cryptomatte: error: " + in + ": CryptoObject: manifest is not valid JSON at byte 10", 0), 0u)
-        << refused.err;
+    const CommandResult degraded = cli({"pick", in, "1", "1"});
+    EXPECT_EQ(degraded.exit_code, 0);
+    EXPECT_EQ(degraded.err.rfind("cryptomatte: warning: " + in + ": CryptoObject: manifest is not valid JSON at byte 10", 0), 0u)
+        << degraded.err;
+    EXPECT_TRUE(degraded.err.ends_with("; going on without names\n")) << degraded.err;
+    EXPECT_NE(degraded.out.find("rank  0  " + id_to_hex(a) + "  "), std::string::npos) << degraded.out;
+    const CommandResult lint = cli({"lint", in});
+    EXPECT_EQ(lint.exit_code, 1) << lint.out;
+    EXPECT_NE(lint.out.find("bad-manifest"), std::string::npos) << lint.out;
+    // A pattern matches nothing, and says why.
+    const CommandResult star = cli({"extract", in, "-s", "a*", "-o", (dir / "star.exr").string()});
+    EXPECT_EQ(star.exit_code, 0);
+    EXPECT_NE(star.err.find("CryptoObject: a* matches no name (the manifest could not be read)"), std::string::npos)
+        << star.err;
+    // --no-manifest, which every reading command takes, ignores it on purpose: no warning.
     const CommandResult picked = cli({"pick", in, "1", "1", "--no-manifest"});
+    EXPECT_EQ(picked.err, "");
     ASSERT_EQ(picked.exit_code, 0) << picked.err;
     EXPECT_NE(picked.out.find("rank  0  " + id_to_hex(a) + "  "), std::string::npos) << picked.out;
     EXPECT_NE(picked.out.find("1.000000  (not in the manifest)"), std::string::npos) << picked.out;
@@ -201,7 +213,7 @@ TEST(CliOpenOptions, NoManifestReadsThePixelsOfABrokenManifest) {
     EXPECT_DOUBLE_EQ(channel_sum(dir / "k.exr", "A"), 4 * 6);
     EXPECT_EQ(cli({"preview", in, "--no-manifest", "-o", (dir / "p.png").string()}).exit_code, 0);
     EXPECT_EQ(cli({"info", in, "--no-manifest"}).exit_code, 0);
-    EXPECT_EQ(cli({"info", in}).exit_code, 1);
+    EXPECT_EQ(cli({"info", in}).exit_code, 0);
 }
 
 TEST(CliEncrypt, RoundTripThroughExtract) {

@@ -109,8 +109,11 @@ TEST(File, StandardLayout) {
 }
 
 TEST(File, EverySuffixSpelling) {
+    // Long suffixes in any case, as Fusion writes them.
     for (const auto& suffixes : {std::array<std::string, 4>{"r", "g", "b", "a"},
-                                 std::array<std::string, 4>{"red", "green", "blue", "alpha"}}) {
+                                 std::array<std::string, 4>{"red", "green", "blue", "alpha"},
+                                 std::array<std::string, 4>{"RED", "GREEN", "BLUE", "ALPHA"},
+                                 std::array<std::string, 4>{"Red", "Green", "Blue", "Alpha"}}) {
         TempDir dir;
         SyntheticExr spec = standard();
         for (int c = 0; c < 4; ++c) spec.suffixes[c] = suffixes[c];
@@ -119,6 +122,57 @@ TEST(File, EverySuffixSpelling) {
         EXPECT_EQ(file.type("").rank_count(), 6u) << suffixes[0];
         EXPECT_DOUBLE_EQ(matte_sum(file, "CryptoObject", {kB}), 25.0) << suffixes[0];
     }
+}
+
+TEST(Layers, NukeLegalisedNames) {
+    // The gizmo's table of layer names Nuke rewrites (cryptomatte_utilities_tests.py).
+    const std::vector<std::pair<std::string, std::string>> cases = {
+        {"custom.crypto", "custom_crypto"}, {"amp&rsand", "amp_rsand"},   {"per.od", "per_od"},
+        {".per.od", "_per_od"},             {"numlast_123", ""},         {"123_numfirst", "_123_numfirst"},
+        {"123_numfirst.", "_123_numfirst_"}, {"num_123_middle", ""},
+    };
+    for (const auto& [name, legal] : cases) {
+        const auto names = nuke_layer_names(name);
+        EXPECT_EQ(names, legal.empty() ? std::vector<std::string>{} : std::vector<std::string>{legal}) << name;
+    }
+    // A UTF-8 character is one '_' as the Python 3 gizmo legalises it, one per byte in older hosts.
+    EXPECT_EQ(nuke_layer_names("Крипто"), (std::vector<std::string>{"______", "____________"}));
+}
+
+TEST(File, TypesWhoseLayersNukeRenamedAreFound) {
+    // Nuke wrote a Blender render again: the metadata still names "custom.crypto", the
+    // channels are custom_crypto00.red and on.
+    for (const auto& [name, legal] : std::vector<std::pair<std::string, std::string>>{
+             {"custom.crypto", "custom_crypto"}, {"amp&rsand", "amp_rsand"}, {"per.od", "per_od"},
+             {".per.od", "_per_od"}, {"123_numfirst", "_123_numfirst"}, {"123_numfirst.", "_123_numfirst_"}}) {
+        SCOPED_TRACE(name);
+        TempDir dir;
+        SyntheticExr spec = standard();
+        spec.attributes.clear();
+        spec.type_name = legal;
+        spec.suffixes[0] = "red", spec.suffixes[1] = "green", spec.suffixes[2] = "blue", spec.suffixes[3] = "alpha";
+        spec.type_name = name;
+        spec.with_metadata(kManifest);
+        spec.type_name = legal;
+        write_exr(dir / "s.exr", spec);
+        const auto file = CryptomatteFile::open(dir / "s.exr");
+        const CryptomatteType& type = file.type(name);
+        EXPECT_EQ(type.rank_count(), 6u);
+        EXPECT_EQ(type.layout.layers.front(), legal + "00");
+        EXPECT_EQ(type.layout.ranks.front().id.name, legal + "00.red");
+        EXPECT_DOUBLE_EQ(matte_sum(file, name, {kB}), 25.0);
+    }
+    // Neither form there: the error names both.
+    TempDir dir;
+    SyntheticExr spec = standard();
+    spec.attributes.clear();
+    spec.type_name = "custom.crypto";
+    spec.with_metadata(kManifest);
+    spec.type_name = "elsewhere";
+    write_exr(dir / "s.exr", spec);
+    EXPECT_EQ(error_text([&] { CryptomatteFile::open(dir / "s.exr").type("custom.crypto"); }),
+              (dir / "s.exr").string() +
+                  ": custom.crypto: no rank channels (custom.crypto00.R or custom_crypto00.R, ...) found");
 }
 
 TEST(File, DottedLayerNameAndOddRankCount) {

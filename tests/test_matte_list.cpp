@@ -207,17 +207,20 @@ TEST(MatteList, Spaces) {
               (std::vector<MatteEntry>{MatteEntry::name("a"), MatteEntry::name("b c"),
                                        MatteEntry::name("c")}));
     EXPECT_EQ(MatteList::parse(R"("  a  " , b)").entries()[0], MatteEntry::name("  a  "));
-    EXPECT_EQ(MatteList::parse(R"(a\ \ )").entries()[0], MatteEntry::name("a  "));
-    EXPECT_EQ(MatteList::parse(R"(a\  )").entries()[0], MatteEntry::name("a "));
+    // A backslash does not escape a space (the gizmo reads it as itself): quote to keep one.
+    EXPECT_EQ(MatteList::parse(R"(a\ \ )").entries()[0], MatteEntry::name(R"(a\ \)"));
 }
 
 TEST(MatteList, Escapes) {
     const auto first = [](std::string_view text) { return MatteList::parse(text).entries()[0]; };
-    EXPECT_EQ(first(R"(a\,b)"), MatteEntry::name("a,b"));
     EXPECT_EQ(first(R"(\"q\")"), MatteEntry::name(R"("q")"));
     EXPECT_EQ(first(R"("a\\b")"), MatteEntry::name(R"(a\b)"));
-    EXPECT_EQ(first(R"(a\xb)"), MatteEntry::name("axb"));
-    EXPECT_EQ(first(R"(\<1.5>)"), MatteEntry::name("<1.5>"));
+    // Before any other character, and at the end, a backslash is itself, as in the gizmo.
+    EXPECT_EQ(first(R"(a\xb)"), MatteEntry::name(R"(a\xb)"));
+    EXPECT_EQ(first(R"(\<1.5>)"), MatteEntry::name(R"(\<1.5>)"));
+    EXPECT_EQ(first(R"(abc\)"), MatteEntry::name(R"(abc\)"));
+    EXPECT_EQ(MatteList::parse(R"(a\,b)").entries(),
+              (std::vector<MatteEntry>{MatteEntry::name(R"(a\)"), MatteEntry::name("b")}));
     EXPECT_EQ(first(R"("<1.5>")"), MatteEntry::name("<1.5>"));
     EXPECT_EQ(first(R"(rect_\]\[_bot)"), MatteEntry::name("rect_][_bot"));
     // An unescaped quote inside an unquoted entry is literal, as Python's csv reads it.
@@ -229,7 +232,7 @@ TEST(MatteList, PatternsKeepCanonicalEscapes) {
     EXPECT_EQ(first("sphere_*"), MatteEntry::pattern("sphere_*"));
     EXPECT_EQ(first("sphere_*").kind, Kind::Pattern);
     EXPECT_EQ(first(R"("has_\*_*")"), (MatteEntry{Kind::Pattern, false, R"(has_\*_*)", 0}));
-    EXPECT_EQ(first(R"(a\xb\\c*)"), (MatteEntry{Kind::Pattern, false, R"(axb\\c*)", 0}));
+    EXPECT_EQ(first(R"(a\xb\\c*)"), (MatteEntry{Kind::Pattern, false, R"(a\\xb\\c*)", 0}));
     EXPECT_EQ(first(R"("a \"b\" *")"), (MatteEntry{Kind::Pattern, false, R"(a "b" *)", 0}));
     EXPECT_EQ(first("obj[12]"), (MatteEntry{Kind::Pattern, false, "obj[12]", 0}));
     EXPECT_EQ(first("x?"), (MatteEntry{Kind::Pattern, false, "x?", 0}));
@@ -245,7 +248,7 @@ TEST(MatteList, Exclusions) {
     EXPECT_EQ(first("-sphere"), MatteEntry::name("sphere", true));
     EXPECT_EQ(first(R"(-"quoted name")"), MatteEntry::name("quoted name", true));
     EXPECT_EQ(first(R"("-name")"), MatteEntry::name("-name"));
-    EXPECT_EQ(first(R"(\-name)"), MatteEntry::name("-name"));
+    EXPECT_EQ(first(R"(\-name)"), MatteEntry::name(R"(\-name)"));  // no escape: the gizmo's reading
     EXPECT_EQ(first("--name"), MatteEntry::name("-name", true));
     EXPECT_EQ(first("-sphere_*"), MatteEntry::pattern("sphere_*", true));
     EXPECT_EQ(first("-<1.5>"), (MatteEntry{Kind::Id, true, "1.5", 0x3fc00000}));
@@ -365,11 +368,6 @@ TEST(MatteList, ErrorUnterminatedQuote) {
     EXPECT_EQ(parse_error(R"(равнина, "x)"), "matte list: unterminated quote at column 17");
 }
 
-TEST(MatteList, ErrorDanglingBackslash) {
-    EXPECT_EQ(parse_error(R"(abc\)"), "matte list: dangling backslash at column 4");
-    EXPECT_EQ(parse_error(R"(a, "bc\)"), "matte list: dangling backslash at column 7");
-}
-
 TEST(MatteList, ErrorEmptyEntry) {
     EXPECT_EQ(parse_error("a,,b"), "matte list: empty entry at column 3");
     EXPECT_EQ(parse_error("a, ,b"), "matte list: empty entry at column 4");
@@ -396,4 +394,54 @@ TEST(MatteList, ErrorTextAfterClosingQuote) {
     EXPECT_EQ(parse_error(R"(x, "a"  b, c)"), "matte list: text after closing quote at column 9");
     EXPECT_EQ(parse_error(R"("a""b")"), "matte list: text after closing quote at column 4");
     EXPECT_EQ(MatteList::parse(R"("a"  , b)").format(), "a, b");
+}
+
+// The knob text the gizmo writes for a name (cryptomatte_utilities.py: the wildcard escapes,
+// then the CSV quoting and escaping, as getValue() shows it), and back.
+TEST(MatteList, GizmoKnobTextBothWays) {
+    const std::vector<std::pair<std::string, std::string>> names = {
+        {"bunny", "bunny"},
+        {"has_*_asterisk", R"("has_\*_asterisk")"},
+        {R"(\brack*[et])", R"("\\brack\*\[et\]")"},  // StringEncoder's own example
+        {R"(name\withslashes)", R"("name\\withslashes")"},
+        {R"(with comma, and "quotes")", R"("with comma, and \"quotes\"")"},
+        {"rect_][_bot", R"("rect_\]\[_bot")"},
+        {"sphere_?_2", R"("sphere_\?_2")"},
+        {"cyrillic равнина", R"("cyrillic равнина")"},
+    };
+    for (const auto& [name, knob] : names) {
+        SCOPED_TRACE(name);
+        EXPECT_EQ(MatteEntry::name(name).format(), knob);
+        EXPECT_EQ(MatteList::parse(knob).entries(), std::vector<MatteEntry>{MatteEntry::name(name)});
+    }
+    // The gizmo reads a backslash before an ordinary character as a backslash.
+    EXPECT_EQ(MatteList::parse(R"("name\withslashes", other)").entries(),
+              (std::vector<MatteEntry>{MatteEntry::name(R"(name\withslashes)"), MatteEntry::name("other")}));
+}
+
+TEST(MatteList, GizmoListsSelectTheSameSetsBothWays) {
+    // The gizmo's CSV test list, and a list of every escaped name above: parsed, resolved
+    // against a manifest holding the names; written again and resolved again.
+    Manifest m;
+    const std::vector<std::string> raw = {
+        "str", "str with space", "single 'quotes'", "with_a,_comma", R"(with comma, and "quotes")",
+        " space_in_front", "space_at_end ", R"(has_escape\chars)", "cyrillic равнина",
+        "has_*_asterisk", "has_n_asterisk", R"(\brack*[et])", R"(name\withslashes)", "rect_][_bot"};
+    for (const std::string& n : raw) m.add(n, id_from_name(n));
+    const std::string escaped =
+        R"("has_\*_asterisk", "\\brack\*\[et\]", "name\withslashes", "rect_\]\[_bot")";
+    for (const std::string list : {std::string(kInteropList), escaped}) {
+        SCOPED_TRACE(list);
+        const MatteList parsed = MatteList::parse(list);
+        IdSet expected;
+        for (const MatteEntry& e : parsed.entries()) {
+            ASSERT_NE(e.kind, Kind::Pattern) << e.text;  // every wildcard in them is escaped
+            expected.insert(e.kind == Kind::Id ? e.id : *m.find(e.text));
+        }
+        EXPECT_EQ(parsed.resolve(&m), expected);
+        EXPECT_EQ(MatteList::parse(parsed.format()).resolve(&m), expected);
+    }
+    EXPECT_EQ(MatteList::parse(escaped).resolve(&m),
+              (IdSet{id_from_name("has_*_asterisk"), id_from_name(R"(\brack*[et])"),
+                     id_from_name(R"(name\withslashes)"), id_from_name("rect_][_bot")}));
 }

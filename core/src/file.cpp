@@ -37,26 +37,43 @@ Box unite(const Box& a, const Box& b) {
                std::max(a.ymax, b.ymax)};
 }
 
+// A manifest that cannot be read leaves the type usable without names (a warning, code
+// manifest-unreadable), as in the gizmo and Fusion. A sidecar path that leaves the image's
+// folder is a security matter, not a broken manifest: the type is refused.
 void load_manifest(CryptomatteType& type, const std::filesystem::path& path) {
     const std::string file = path.string();
-    try {
-        if (type.metadata.manifest) {
-            type.manifest_source = ManifestSource::Embedded;
+    const auto degrade = [&](const std::string& reason) {
+        type.manifest = std::make_shared<const Manifest>(Manifest::unreadable(reason));
+        type.warnings.push_back({file, type.name(), reason + "; going on without names",
+                                 "manifest-unreadable"});
+    };
+    if (type.metadata.manifest) {
+        type.manifest_source = ManifestSource::Embedded;
+        try {
             type.manifest = std::make_shared<const Manifest>(
                 Manifest::parse(*type.metadata.manifest, file, type.name(), &type.warnings));
-        } else if (type.metadata.manif_file) {
-            type.manifest_source = ManifestSource::Sidecar;
-            type.sidecar_path = resolve_sidecar_path(path, *type.metadata.manif_file, type.name());
-            type.manifest = std::make_shared<const Manifest>(
-                load_sidecar_manifest(type.sidecar_path, type.name(), &type.warnings));
+        } catch (const Error& e) {
+            degrade(e.reason());
         }
+        return;
+    }
+    if (!type.metadata.manif_file) return;
+    type.manifest_source = ManifestSource::Sidecar;
+    if (type.metadata.manif_file->empty()) return degrade("sidecar manifest path is empty");
+    try {
+        type.sidecar_path = resolve_sidecar_path(path, *type.metadata.manif_file, type.name());
     } catch (const Error& e) {
         if (!type.problem.empty()) return;  // the first problem is the one reported
+        type.problem_kind = TypeProblem::SidecarPath;
+        type.problem = e.reason();
+        return;
+    }
+    try {
+        type.manifest = std::make_shared<const Manifest>(
+            load_sidecar_manifest(type.sidecar_path, type.name(), &type.warnings));
+    } catch (const Error& e) {
         // The sidecar's own name matters more than the image's here.
-        type.problem_kind = TypeProblem::Manifest;
-        type.problem = e.file() == file || e.file().empty()
-                           ? e.reason()
-                           : fmt::format("sidecar manifest {}: {}", e.file(), e.reason());
+        degrade(fmt::format("sidecar manifest {}: {}", e.file(), e.reason()));
     }
 }
 

@@ -19,7 +19,7 @@ const char* problem_code(TypeProblem kind) {
         case TypeProblem::RankLayout: return "incomplete-ranks";
         case TypeProblem::HalfRanks: return "half-ranks";
         case TypeProblem::Window: return "bad-window";
-        case TypeProblem::Manifest: return "bad-manifest";
+        case TypeProblem::SidecarPath: return "bad-manifest";
         case TypeProblem::None: break;
     }
     return "unusable";
@@ -129,16 +129,21 @@ std::vector<Finding> lint_file(const CryptomatteFile& file, int threads) {
         const std::string& layer = type.name();
         if (!type.usable())
             out.push_back({Severity::Error, problem_code(type.problem_kind), layer, type.problem});
-        // Lossy ranks decode, with a warning, but the IDs are wrong: for lint that is an error.
+        // Lossy ranks and an unreadable manifest decode, with a warning, but the IDs are wrong
+        // or nameless: for lint that is an error.
         for (const Warning& w : type.warnings)
-            out.push_back(w.code == "lossy-compression"
-                              ? Finding{Severity::Error, w.code, layer, w.message}
-                              : Finding{Severity::Warning, "warning", layer, w.message});
+            if (w.code == "lossy-compression")
+                out.push_back({Severity::Error, w.code, layer, w.message});
+            else if (w.code == "manifest-unreadable")
+                out.push_back({Severity::Error, "bad-manifest", layer, w.message});
+            else
+                out.push_back({Severity::Warning, "warning", layer, w.message});
         if (!type.layout.preview.empty())
             out.push_back({Severity::Info, "preview-layer", layer,
                            fmt::format("{} preview channels (deprecated by the spec; never read as ranks)",
                                        type.layout.preview.size())});
-        if (type.problem_kind != TypeProblem::Manifest) lint_manifest(type, out);
+        if (type.problem_kind != TypeProblem::SidecarPath && type.manifest->unreadable_reason().empty())
+            lint_manifest(type, out);
         if (type.usable()) lint_pixels(file, type, threads, out);
     }
     return out;

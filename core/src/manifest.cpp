@@ -484,6 +484,12 @@ std::string Manifest::to_json() const {
     return out;
 }
 
+Manifest Manifest::unreadable(std::string reason) {
+    Manifest m;
+    m.unreadable_ = std::move(reason);
+    return m;
+}
+
 fs::path resolve_sidecar_path(const fs::path& exr_path, std::string_view manif_file,
                               const std::string& layer) {
     const std::string file = exr_path.string();

@@ -15,6 +15,9 @@ bool needs_glob_escape(char c) noexcept {
     return c == '*' || c == '?' || c == '[' || c == ']' || c == '\\';
 }
 
+// What a backslash escapes in the list text: the glob characters and the quote.
+bool is_escapable(char c) noexcept { return needs_glob_escape(c) || c == '"'; }
+
 // The glob form of one character that was escaped in the text.
 void append_escaped(std::string& glob, char c) {
     if (needs_glob_escape(c)) glob += '\\';
@@ -175,10 +178,15 @@ private:
         body.store(e);
     }
 
+    // The character a backslash stands for. As in the gizmo, only \\ \" \* \? \[ \] are
+    // escapes; before anything else (or at the end) the backslash is itself.
     char escaped() {
-        if (pos_ + 1 == text_.size()) fail("dangling backslash", pos_);
-        pos_ += 2;
-        return text_[pos_ - 1];
+        if (pos_ + 1 < text_.size() && is_escapable(text_[pos_ + 1])) {
+            pos_ += 2;
+            return text_[pos_ - 1];
+        }
+        ++pos_;
+        return '\\';
     }
 
     std::string_view text_;
@@ -299,49 +307,121 @@ std::string MatteList::format() const {
     return out;
 }
 
-IdSet MatteList::resolve(const Manifest* manifest, Warnings* warnings) const {
-    const bool have_names = manifest && !manifest->empty();
-    const auto warn = [warnings](std::string message) {
-        if (warnings) warnings->push_back({{}, {}, std::move(message)});
-    };
-    const auto ids_of = [&](const MatteEntry& e, IdSet& out) {
-        switch (e.kind) {
-            case MatteEntry::Kind::Id: out.insert(e.id); break;
-            case MatteEntry::Kind::Name: {
-                const auto found = manifest ? manifest->find(e.text) : std::nullopt;
-                out.insert(found ? *found : id_from_name(e.text));
-                if (!found && have_names)
-                    warn(fmt::format("{} is not in the manifest; selecting its hash {}", e.format(),
-                                     format_float_id(id_from_name(e.text))));
-                break;
-            }
-            case MatteEntry::Kind::Pattern: {
-                bool matched = false;
-                if (manifest)
-                    for (const ManifestEntry& m : manifest->entries())
-                        if (wildcard_match(e.text, m.name)) {
-                            out.insert(m.id);
-                            matched = true;
-                        }
-                if (!matched)
-                    warn(fmt::format("{} matches no name{}", e.format(),
-                                     have_names ? " in the manifest" : " (the type has no manifest)"));
-                break;
-            }
-        }
-    };
+namespace {
 
+// The IDs one entry selects (or, excluded, removes), reporting what it could not find.
+void entry_ids(const MatteEntry& e, const Manifest* manifest, IdSet& out, Warnings* warnings) {
+    const bool have_names = manifest && !manifest->empty();
+    const bool unreadable = manifest && !manifest->unreadable_reason().empty();
+    const auto warn = [warnings](std::string message, const char* code) {
+        if (warnings) warnings->push_back({{}, {}, std::move(message), code});
+    };
+    switch (e.kind) {
+        case MatteEntry::Kind::Id: out.insert(e.id); break;
+        case MatteEntry::Kind::Name: {
+            const auto found = manifest ? manifest->find(e.text) : std::nullopt;
+            const Id id = found ? *found : id_from_name(e.text);
+            out.insert(id);
+            if (!found && (have_names || unreadable))
+                warn(fmt::format("{} is not in the manifest{}; selecting its hash {}", e.format(),
+                                 unreadable ? " (it could not be read)" : "", format_float_id(id)),
+                     "not-in-manifest");
+            break;
+        }
+        case MatteEntry::Kind::Pattern: {
+            bool matched = false;
+            if (manifest)
+                for (const ManifestEntry& m : manifest->entries())
+                    if (wildcard_match(e.text, m.name)) {
+                        out.insert(m.id);
+                        matched = true;
+                    }
+            if (!matched)
+                warn(fmt::format("{} matches no name{}", e.format(),
+                                 have_names   ? " in the manifest"
+                                 : unreadable ? " (the manifest could not be read)"
+                                              : " (the type has no manifest)"),
+                     "matches-nothing");
+            break;
+        }
+    }
+}
+
+bool selects(const MatteEntry& e, const Manifest* manifest, Id id) {
+    IdSet ids;
+    entry_ids(e, manifest, ids, nullptr);
+    return ids.count(id) != 0;
+}
+
+bool has_inclusion(const std::vector<MatteEntry>& entries) {
+    return std::any_of(entries.begin(), entries.end(), [](const MatteEntry& e) { return !e.exclude; });
+}
+
+}  // namespace
+
+IdSet MatteList::resolve(const Manifest* manifest, Warnings* warnings) const {
     IdSet included;
     IdSet excluded;
-    bool any_inclusion = false;
-    for (const MatteEntry& e : entries_) {
-        any_inclusion = any_inclusion || !e.exclude;
-        ids_of(e, e.exclude ? excluded : included);
-    }
-    if (!any_inclusion && !excluded.empty() && manifest)
+    for (const MatteEntry& e : entries_) entry_ids(e, manifest, e.exclude ? excluded : included, warnings);
+    if (!has_inclusion(entries_) && !excluded.empty() && manifest)
         for (const ManifestEntry& m : manifest->entries()) included.insert(m.id);
     for (Id id : excluded) included.erase(id);
     return included;
+}
+
+MatteEntry MatteList::entry_for(Id id, const Manifest* manifest) {
+    const auto names = manifest ? manifest->names_for(id) : std::vector<std::string_view>{};
+    return names.empty() ? MatteEntry::raw_id(id) : MatteEntry::name(std::string(names.front()));
+}
+
+MatteEntry MatteList::add_id(Id id, const Manifest* manifest) {
+    const MatteEntry spelling = entry_for(id, manifest);
+    if (resolve(manifest).count(id)) return spelling;
+    // A list of only exclusions starts from every name in the manifest.
+    const bool from_every_name =
+        !entries_.empty() && !has_inclusion(entries_) && manifest && !manifest->empty();
+
+    // Lift the exclusions of this ID. An excluded pattern gives way to the names it matches
+    // but this one, so that nothing else comes back with it.
+    std::vector<MatteEntry> before = std::move(entries_);
+    entries_.clear();
+    for (MatteEntry& e : before) {
+        if (!e.exclude || !selects(e, manifest, id)) {
+            add(std::move(e));
+        } else if (e.kind == MatteEntry::Kind::Pattern) {
+            for (const ManifestEntry& m : manifest->entries())
+                if (m.id != id && wildcard_match(e.text, m.name)) add(MatteEntry::name(m.name, true));
+        }
+    }
+    if (resolve(manifest).count(id)) return spelling;
+
+    // An inclusion ends "every name", so every name becomes an entry of its own first.
+    if (from_every_name) entries_.insert(entries_.begin(), MatteEntry::pattern("*"));
+    if (resolve(manifest).count(id)) return spelling;
+    // A name the manifest gives another ID too would not select this one: use the ID.
+    MatteEntry entry = selects(spelling, manifest, id) ? spelling : MatteEntry::raw_id(id);
+    add(entry);
+    return entry;
+}
+
+MatteEntry MatteList::remove_id(Id id, const Manifest* manifest) {
+    MatteEntry spelling = entry_for(id, manifest);
+    if (!resolve(manifest).count(id)) return spelling;
+    const bool had_inclusion = has_inclusion(entries_);
+    // Every inclusion that names exactly this ID goes, whichever way it is written.
+    std::erase_if(entries_, [&](const MatteEntry& e) {
+        return !e.exclude && e.kind != MatteEntry::Kind::Pattern && selects(e, manifest, id);
+    });
+    // Exclusions left without inclusions would start from every name: they trimmed only
+    // what was just removed, so they go too.
+    if (had_inclusion && !has_inclusion(entries_)) entries_.clear();
+    if (!resolve(manifest).count(id)) return spelling;
+
+    // Still selected through a pattern, or as one of every name: exclude it.
+    if (!selects(spelling, manifest, id)) spelling = MatteEntry::raw_id(id);
+    spelling.exclude = true;
+    add(spelling);
+    return spelling;
 }
 
 MatteList MatteList::expanded(const Manifest& manifest) const {

@@ -162,24 +162,20 @@ void ImageModel::refresh_selection() {
 
 std::optional<MatteEntry> ImageModel::pick(int x, int y, Keyer::PickAction action) {
     if (!frame_ || !layer()) return std::nullopt;
+    const std::string before = matte_list();
     auto entry = keyer_.pick(*frame_, x, y, action);
-    if (entry) refresh_selection();
+    // Single selection clears the list even when the pick finds only background.
+    if (entry || matte_list() != before) refresh_selection();
     return entry;
 }
 
 void ImageModel::set_name_selected(const std::string& name, bool selected) {
     MatteList list = MatteList::parse(matte_list());
-    MatteEntry entry = MatteEntry::name(name);
-    MatteEntry excluded = MatteEntry::name(name, true);
-    if (selected) {
-        list.remove(excluded);
-        const Manifest* manifest = layer() ? &layer()->manifest : nullptr;
-        if (!list.resolve(manifest).count(manifest && manifest->find(name) ? *manifest->find(name)
-                                                                           : id_from_name(name)))
-            list.add(entry);
-    } else if (!list.remove(entry)) {
-        list.add(excluded);
-    }
+    const Manifest* manifest = layer() ? &layer()->manifest : nullptr;
+    const auto found = manifest ? manifest->find(name) : std::nullopt;
+    const Id id = found ? *found : id_from_name(name);
+    if (selected) list.add_id(id, manifest);
+    else list.remove_id(id, manifest);
     keyer_.parameters().set("matte_list", list.format());
     refresh_selection();
 }

@@ -26,7 +26,8 @@ struct OpenOptions {
 enum class ManifestSource { None, Embedded, Sidecar };
 
 // What kind of problem makes a type unusable, for tools that grade them (lint).
-enum class TypeProblem { None, UnsupportedHash, RankLayout, HalfRanks, Window, Manifest };
+// (An unreadable manifest is no problem: the type goes on without names, with a warning.)
+enum class TypeProblem { None, UnsupportedHash, RankLayout, HalfRanks, Window, SidecarPath };
 const char* to_string(ManifestSource source) noexcept;
 
 struct CryptomatteType {
@@ -38,7 +39,9 @@ struct CryptomatteType {
 
     ManifestSource manifest_source = ManifestSource::None;
     std::filesystem::path sidecar_path;  // resolved, for ManifestSource::Sidecar
-    std::shared_ptr<const Manifest> manifest;  // never null; empty when there is none
+    // Never null; empty when there is none, or when it could not be read (then
+    // manifest->unreadable_reason() says why, and `warnings` has code manifest-unreadable).
+    std::shared_ptr<const Manifest> manifest;
 
     Warnings warnings;
     // Why this type cannot be decoded (unsupported hash, missing ranks, half ranks

@@ -37,6 +37,13 @@ public:
     static Manifest parse(std::string_view json, const std::string& file,
                           const std::string& layer, Warnings* warnings = nullptr);
 
+    // The manifest of a type whose manifest could not be read (broken JSON, a missing
+    // sidecar): empty, with the reason, so the type stays usable without names, as in the
+    // gizmo, and selections by name can say why they match nothing.
+    static Manifest unreadable(std::string reason);
+    // Empty unless made by unreadable().
+    const std::string& unreadable_reason() const noexcept { return unreadable_; }
+
     // Adds a name; a name seen before keeps its first ID.
     void add(std::string name, Id id);
 
@@ -63,6 +70,7 @@ public:
 private:
     std::vector<ManifestEntry> entries_;
     std::size_t exponent_fixed_ = 0;
+    std::string unreadable_;
     // Open-addressing tables of entry positions (see manifest.cpp): no allocation per
     // name, so a million-name manifest indexes in a fraction of the time of node maps.
     std::vector<std::uint64_t> by_name_;

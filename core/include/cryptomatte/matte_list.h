@@ -63,8 +63,20 @@ public:
     // names and IDs kept. What the gizmo shows after "expand wildcards".
     MatteList expanded(const Manifest& manifest) const;
 
-    // Picking helpers: add or remove a literal name or an unnamed ID. ID entries compare
-    // by their bits, so picking 123.45f finds a typed <123.45>.
+    // Picking, as the gizmo's eyedropper does it: the list afterwards selects exactly what
+    // it selected before, plus (add_id) or minus (remove_id) `id`. A name and its <ID> are
+    // one entry: removing drops whichever spelling selects the ID, adding lifts an exclusion
+    // of it instead of writing a second spelling. Only an ID that a pattern (or a list of
+    // only exclusions) still selects gets an exclusion of its own. Returns the entry that
+    // names the ID (its manifest name, else <ID>), with `exclude` set when one was added.
+    MatteEntry add_id(Id id, const Manifest* manifest);
+    MatteEntry remove_id(Id id, const Manifest* manifest);
+    // How picking writes an ID: its first manifest name, else <ID> as the gizmo prints it.
+    static MatteEntry entry_for(Id id, const Manifest* manifest);
+
+    // Appends an entry unless an equal one is there; removes every equal one. ID entries
+    // compare by their bits, so 123.45f finds a typed <123.45>. Textual: see add_id for
+    // what a pick does.
     void add(MatteEntry entry);
     bool remove(const MatteEntry& entry);
 

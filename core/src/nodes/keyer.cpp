@@ -14,7 +14,7 @@ std::vector<ParamSpec> keyer_parameters() {
         string_param("matte_list", "", "selection, in the matte-list grammar"),
         string_param("output_channel", "A", "channel that receives the matte"),
         choice_param("preview", {"colors", "edges", "none"}, "preview in R, G, B"),
-        bool_param("matte_only", false, "the matte in R, G, B and the output channel"),
+        bool_param("matte_only", false, "the matte in R, G, B, A and the output channel"),
         bool_param("single_selection", false, "a pick replaces the selection"),
         bool_param("remove_channels", false, "drop the Cryptomatte data from the output"),
         bool_param("unpremultiply", false, "divide the matte by alpha where alpha is not 0"),
@@ -63,7 +63,8 @@ Frame Keyer::evaluate(std::span<const Frame* const> inputs, const std::optional<
 
     const std::string& preview = p.get_string("preview");
     if (p.get_bool("matte_only")) {
-        for (const char* c : {"R", "G", "B"}) std::copy_n(m, n, output.image.channel(c));
+        // The gizmo's matte only: the matte in R, G, B and A, whatever the output channel.
+        for (const char* c : {"R", "G", "B", "A"}) std::copy_n(m, n, output.image.channel(c));
     } else if (preview != "none") {
         const FloatImage colours = compute_preview(
             layer.ranks, preview == "edges" ? PreviewMode::Edges : PreviewMode::Colors, &selected,
@@ -79,27 +80,28 @@ Frame Keyer::evaluate(std::span<const Frame* const> inputs, const std::optional<
 std::optional<MatteEntry> Keyer::pick(const Frame& input, int x, int y, PickAction action) {
     const CryptomatteLayer& layer = input.cryptomatte(parameters().get_string("layer"));
     const RankImage& ranks = layer.ranks;
+    // Single selection clears the list first, as the gizmo does, so a pick on the background
+    // deselects everything and repeated picks at one pixel always take the same rank.
+    const bool replace = action == PickAction::Add && parameters().get_bool("single_selection");
+    MatteList list = replace ? MatteList() : MatteList::parse(parameters().get_string("matte_list"));
+    if (replace) parameters().set("matte_list", std::string());
     if (!ranks.window.contains(x, y)) return std::nullopt;
-    MatteList list = MatteList::parse(parameters().get_string("matte_list"));
     const IdSet selected = list.resolve(&layer.manifest);
 
+    // The gizmo's walk: the first rank not yet selected (Add) or selected (Remove), so repeated
+    // clicks reach deeper ranks. Background (ID 0 or no coverage) is stepped over once; a
+    // second one ends the walk.
+    bool saw_background = false;
     for (std::size_t r = 0; r < ranks.rank_count; ++r) {
         const Id id = ranks.id_at(x, y, r);
-        if (id == kBackgroundId || ranks.coverage_at(x, y, r) == 0.0f) continue;
-        const bool is_selected = selected.count(id) != 0;
-        if (action == PickAction::Add && is_selected) continue;
-        if (action == PickAction::Remove && !is_selected) continue;
-
-        const auto names = layer.manifest.names_for(id);
-        MatteEntry entry = names.empty() ? MatteEntry::raw_id(id) : MatteEntry::name(std::string(names.front()));
-        if (action == PickAction::Add) {
-            if (parameters().get_bool("single_selection")) list = MatteList();
-            list.add(entry);
-        } else if (!list.remove(entry)) {
-            // Selected through a pattern: exclude it explicitly, as the gizmo does.
-            entry.exclude = true;
-            list.add(entry);
+        if (id_to_float(id) == 0.0f || ranks.coverage_at(x, y, r) == 0.0f) {
+            if (saw_background) break;
+            saw_background = true;
+            continue;
         }
+        if ((selected.count(id) != 0) == (action == PickAction::Add)) continue;
+        const MatteEntry entry = action == PickAction::Add ? list.add_id(id, &layer.manifest)
+                                                           : list.remove_id(id, &layer.manifest);
         parameters().set("matte_list", list.format());
         return entry;
     }

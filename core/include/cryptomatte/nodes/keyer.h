@@ -26,11 +26,12 @@ public:
     IdSet selection(const Frame& input, Warnings* warnings = nullptr) const;
 
     enum class PickAction { Add, Remove };
-    // The Nuke picker at (x, y), display coordinates: walks the ranks and takes the first
-    // with a non-zero ID and coverage that is not yet selected (Add) or is selected
-    // (Remove), so repeated clicks reach deeper ranks. Names come from the manifest, else
-    // the raw <float> ID. With single_selection, Add replaces the list. Updates the
-    // matte_list parameter and returns the entry added or removed.
+    // The Nuke picker at (x, y), display coordinates. It walks the ranks as the gizmo does
+    // and takes the first with an ID and coverage that is not yet selected (Add) or is
+    // selected (Remove), so repeated clicks reach deeper ranks; then MatteList::add_id or
+    // remove_id changes the list by exactly that ID. With single_selection, Add clears the
+    // list first, even when the pick finds only background. Updates the matte_list
+    // parameter and returns the entry added or removed.
     std::optional<MatteEntry> pick(const Frame& input, int x, int y, PickAction action);
 };
 
