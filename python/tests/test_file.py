@@ -1,4 +1,6 @@
 """Opening files: types, manifests, collisions, mattes as arrays, picking, ranks."""
+import shutil
+
 import numpy as np
 import pytest
 
@@ -60,6 +62,31 @@ def test_sidecar_manifest():
     # Without manifests, the type is still there and names are hashed.
     bare = cryptomatte.open(SIDECAR, load_manifests=False)
     assert len(bare.type("crypto_asset").manifest) == 0
+
+
+def test_a_missing_sidecar_degrades_to_no_names(tmp_path):
+    # As in the gizmo: the type stays usable, without names, and says why.
+    lone = tmp_path / "sidecar_manifest.exr"
+    shutil.copyfile(SIDECAR, lone)
+    t = cryptomatte.open(lone).type("crypto_asset")
+    assert len(t.manifest) == 0
+    assert len(t.warnings) == 1
+    assert t.warnings[0].startswith("sidecar manifest " + str(tmp_path / "sidecar_manifest.crypto_asset.json")
+                                    + ": cannot read sidecar manifest: No such file or directory")
+    assert t.warnings[0].endswith("; going on without names")
+    f = cryptomatte.open(lone)
+    # Names are hashed: "default" still selects its pixels, the same as with the sidecar.
+    with_names = cryptomatte.open(SIDECAR).matte("crypto_asset", "default")
+    with pytest.warns(cryptomatte.CryptomatteWarning,
+                      match=r"crypto_asset: default is not in the manifest \(it could not be read\); "
+                            r"selecting its hash <100.702384949>"):
+        without = f.matte("crypto_asset", "default")
+    assert without.sum(dtype=np.float64) == with_names.sum(dtype=np.float64) == pytest.approx(434.5075, abs=1e-4)
+    # A pick on "default" gives its <ID>, as the gizmo's would.
+    assert f.pick("crypto_asset", 20, 19)[0]["names"] == []
+    keyer = cryptomatte.Keyer()
+    assert keyer.pick(cryptomatte.load_frame(f), 20, 19) == ("id", "100.702384949", False)
+    assert keyer.get("matte_list") == "<100.702384949>"
 
 
 def test_manifest_parse_and_collisions():

@@ -112,6 +112,15 @@ private slots:
         QVERIFY(std::abs(m.matte().sum() - kSphereSum) < kSumTolerance);
         QCOMPARE(m.matte_list_for_clipboard(), std::string(kSphereList));
 
+        // A name and its <ID> are one entry: Ctrl+click drops the ID spelling, and a click
+        // lifts an exclusion instead of writing the name a second time.
+        QVERIFY(!m.set_matte_list(format_float_id(id_from_name("has_*_asterisk"))));
+        QVERIFY(m.pick(kAsteriskX, kPickY, Keyer::PickAction::Remove));
+        QCOMPARE(m.matte_list(), std::string());
+        QVERIFY(!m.set_matte_list(std::string(kAsteriskList) + ", -" + format_float_id(id_from_name("has_*_asterisk"))));
+        QVERIFY(m.pick(kAsteriskX, kPickY, Keyer::PickAction::Add));
+        QCOMPARE(m.matte_list(), std::string(kAsteriskList));
+
         // Outside the data window nothing is picked.
         QVERIFY(!m.pick(10, 10, Keyer::PickAction::Add));
     }
