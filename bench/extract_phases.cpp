@@ -8,6 +8,7 @@
 #include <cryptomatte/image_io.h>
 #include <cryptomatte/matte.h>
 #include <cryptomatte/matte_list.h>
+#include <cryptomatte/parallel.h>
 
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
@@ -34,6 +35,7 @@ int main(int argc, char** argv) {
     bool no_writing = false;
     app.add_flag("--no-writing", no_writing, "Only the decode + sum passes");
     CLI11_PARSE(app, argc, argv);
+    init_openexr_threads(threads);
 
     try {
         const CryptomatteFile file = CryptomatteFile::open(path);

@@ -1,5 +1,7 @@
 #include "batch.h"
 
+#include <cryptomatte/parallel.h>
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -155,13 +157,8 @@ BatchSummary run_batch_frames(const std::vector<SequenceFrame>& frames,
         const std::lock_guard lock(mutex);
         bar.update(0);
     }
-    if (summary.threads.workers == 1) {
-        worker();
-    } else {
-        std::vector<std::thread> pool;
-        for (int w = 0; w < summary.threads.workers; ++w) pool.emplace_back(worker);
-        for (std::thread& t : pool) t.join();
-    }
+    // Frames on core's shared pool; each worker takes the next frame until none are left.
+    parallel_chunks(0, summary.threads.workers, 1, summary.threads.workers, [&](int, int, int) { worker(); });
 
     // Frames are taken in order, so the ones that ran are a prefix; all have been printed.
     const std::size_t started = std::min(next_frame.load(), n);

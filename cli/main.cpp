@@ -2,6 +2,8 @@
 #include "commands.h"
 #include "console.h"
 
+#include <cryptomatte/parallel.h>
+
 #include <OpenEXR/OpenEXRConfig.h>
 #include <OpenImageIO/oiioversion.h>
 
@@ -51,6 +53,9 @@ int main(int argc, char** argv) {
         return kUsage;
     }
 
+    // OpenEXR's own pool (compression, and the reader core falls back to), once, for every core;
+    // --threads limits what each command takes from core's pool.
+    cryptomatte::init_openexr_threads();
     for (const Command& command : commands)
         if (command.app->parsed()) {
             try {

@@ -18,6 +18,7 @@ add_library(cryptomatte_core
   src/nodes/encryptomatte.cpp
   src/nodes/keyer.cpp
   src/nodes/preview_node.cpp
+  src/parallel.cpp
   src/parameters.cpp
   src/preview.cpp
   src/pick.cpp

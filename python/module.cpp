@@ -4,8 +4,11 @@
 // cryptomatte::core; errors are cryptomatte.Error with the CLI's message.
 #include "bindings.h"
 
+#include <cryptomatte/parallel.h>
+
 PYBIND11_MODULE(cryptomatte, m) {
     namespace cp = cryptomatte::python;
+    cryptomatte::init_openexr_threads();  // OpenEXR's own pool, once, for every core
     m.doc() =
         "Cryptomatte toolkit: read Cryptomatte EXRs, extract mattes as numpy arrays, pick, and "
         "run the Keyer, Decryptomatte, Encryptomatte and Preview nodes.\n\n"

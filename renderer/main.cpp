@@ -1,6 +1,7 @@
 // cryptomatte-render: renders a JSON scene into a beauty + Cryptomatte EXR.
 #include <cryptomatte/error.h>
 #include <cryptomatte/image_io.h>
+#include <cryptomatte/parallel.h>
 #include <cryptomatte/render/progress.h>
 #include <cryptomatte/render/render.h>
 #include <cryptomatte/render/scene_json.h>
@@ -221,6 +222,7 @@ int main(int argc, char** argv) {
         check_output_path(output, WriteOptions{scene.inputs});
         RenderOptions options;
         options.threads = threads;
+        init_openexr_threads(threads);  // the EXR writer's compression
         std::optional<ProgressBar> bar;
         if (!quiet && ::isatty(STDERR_FILENO)) {
             bar.emplace(stderr);

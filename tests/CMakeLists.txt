@@ -74,6 +74,8 @@ target_link_libraries(test_nodes PRIVATE cryptomatte_test_support)
 # Picking and matte lists exactly as the Nuke gizmo does them.
 cryptomatte_unit_test(test_picking)
 target_link_libraries(test_picking PRIVATE cryptomatte_test_support)
+# The execution model: the shared pool, and concurrent callers.
+cryptomatte_unit_test(test_parallel)
 
 # The Cryptomatte writer, read back through the decoder.
 cryptomatte_unit_test(test_writer)

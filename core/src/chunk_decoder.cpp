@@ -1,6 +1,6 @@
 #include "chunk_decoder.h"
 
-#include "parallel.h"
+#include <cryptomatte/parallel.h>
 
 #include <openexr.h>
 #include <libdeflate.h>

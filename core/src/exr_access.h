@@ -64,8 +64,4 @@ void check_header_sizes(const std::function<std::size_t(std::uint64_t, std::size
 // The file's own bytes when it was opened from memory, else its path.
 ExrInput open_exr(const CryptomatteFile& file);
 
-// OpenEXR's decoder threads; 0 means all hardware threads.
-int resolve_thread_count(int requested) noexcept;
-void use_exr_threads(int threads);
-
 }  // namespace cryptomatte::detail

@@ -23,9 +23,8 @@ bool is_cryptomatte_attribute(std::string_view name) {
 
 Box box_of(const Imath::Box2i& b) { return Box{b.min.x, b.min.y, b.max.x, b.max.y}; }
 
-FloatImage read_other_channels(const CryptomatteFile& file, int threads) {
+FloatImage read_other_channels(const CryptomatteFile& file) {
     auto exr = detail::open_exr(file);
-    detail::use_exr_threads(detail::resolve_thread_count(threads));
 
     // Rank and preview channels of every usable type stay out of the image; those of a type
     // that cannot be decoded stay in it, as plain channels.
@@ -136,7 +135,7 @@ Frame load_frame(const CryptomatteFile& file, const FrameLoadOptions& options) {
     }
     for (const std::string& name : options.types)
         if (!frame.find_cryptomatte(name)) file.type(name);  // names the missing type
-    if (options.image_channels) frame.image = read_other_channels(file, options.threads);
+    if (options.image_channels) frame.image = read_other_channels(file);
     else if (!frame.cryptomattes.empty())
         frame.image.display_window = frame.cryptomattes.front().ranks.display_window;
     return frame;

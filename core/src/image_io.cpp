@@ -1,5 +1,6 @@
 #include <cryptomatte/error.h>
 #include <cryptomatte/image_io.h>
+#include <cryptomatte/parallel.h>
 
 #include <ImfChannelList.h>
 #include <ImfFrameBuffer.h>
@@ -203,7 +204,7 @@ void write_image(const fs::path& path, const FloatImage& image, const WriteOptio
     const fs::path temporary = detail::temporary_sibling(path);
     try {
         if (ext == ".exr") write_exr(temporary, image, detail::lossless_compression(options.compression, name),
-                                    detail::resolve_thread_count(options.threads));
+                                    thread_count(options.threads));
         else write_with_oiio(temporary, image);
         fs::rename(temporary, path);
     } catch (const Error& e) {
@@ -244,7 +245,7 @@ ExrStreamWriter::ExrStreamWriter(const fs::path& path, const Box& window, const 
     try {
         // The thread count is fixed here: OpenEXR's global count may not be set yet.
         state_->out = std::make_unique<Imf::OutputFile>(state_->temporary.c_str(), header,
-                                                        detail::resolve_thread_count(options.threads));
+                                                        thread_count(options.threads));
     } catch (const std::exception& e) {
         throw Error(path.string(), {}, fmt::format("cannot write: {}", e.what()));
     }

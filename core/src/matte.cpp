@@ -1,7 +1,7 @@
 #include <cryptomatte/matte.h>
 
 #include "exr_access.h"
-#include "parallel.h"
+#include <cryptomatte/parallel.h>
 #include "rank_reader.h"
 
 #include <fmt/format.h>
@@ -106,7 +106,7 @@ void reserve_in_huge_pages(std::vector<float>& pixels, std::size_t floats) {
 // Calls row(y) for every row of `active`, over the threads.
 template <typename Row>
 void for_rows(int y0, int y1, int threads, Row&& row) {
-    detail::parallel_for(y0, y1 + 1, threads, [&](int from, int to) {
+    parallel_for(y0, y1 + 1, threads, [&](int from, int to) {
         for (int y = from; y < to; ++y) row(y);
     }, 8);
 }
@@ -125,7 +125,7 @@ void stream_mattes(const CryptomatteFile& file, const CryptomatteType& type,
     if (region.empty()) return;
     const Box active = region.intersect(type.data_window);
     const ChannelLookup lookup(sets);
-    const int threads = detail::resolve_thread_count(options.threads);
+    const int threads = thread_count(options.threads);
     constexpr int kBlockRows = 64;
 
     // One block buffer for the whole pass. Only the rows the last block touched are
@@ -167,7 +167,6 @@ void stream_mattes(const CryptomatteFile& file, const CryptomatteType& type,
     }
     emit_zeros(region.ymin, active.ymin - 1);
 
-    detail::use_exr_threads(threads);
     detail::RankReader reader(file, type, threads);
     const int column = active.xmin - reader.xmin();
     reader.for_each_block(active.ymin, active.ymax, [&](int y0, int y1) {
@@ -213,7 +212,7 @@ FloatImage compute_mattes(const RankImage& ranks, const std::vector<IdSet>& sets
     const ChannelLookup lookup(sets);
     if (active.empty() || lookup.empty()) return image;
 
-    for_rows(active.ymin, active.ymax, detail::resolve_thread_count(options.threads), [&](int y) {
+    for_rows(active.ymin, active.ymax, thread_count(options.threads), [&](int y) {
         const std::size_t out = image.index(active.xmin, y);
         const std::size_t in = ranks.index(active.xmin, y);
         for (std::size_t r = 0; r < ranks.rank_count; ++r)

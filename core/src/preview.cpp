@@ -1,7 +1,7 @@
 #include <cryptomatte/matte.h>
+#include <cryptomatte/parallel.h>
 #include <cryptomatte/preview.h>
 
-#include "parallel.h"
 #include "exr_access.h"
 
 #include <algorithm>
@@ -34,7 +34,7 @@ FloatImage compute_preview(const RankImage& ranks, PreviewMode mode, const IdSet
     }
     // The gizmo's palette sums the first four ranks.
     const std::size_t palette_ranks = std::min<std::size_t>(4, ranks.rank_count);
-    detail::parallel_for(active.ymin, active.ymax + 1, detail::resolve_thread_count(threads),
+    parallel_for(active.ymin, active.ymax + 1, thread_count(threads),
                          [&](int from, int to) {
         for (int y = from; y < to; ++y)
             for (int x = active.xmin; x <= active.xmax; ++x) {

@@ -1,4 +1,5 @@
 #include <cryptomatte/file.h>
+#include <cryptomatte/parallel.h>
 #include <cryptomatte/rank_image.h>
 
 #include "exr_access.h"
@@ -32,8 +33,7 @@ RankImage read_ranks(const CryptomatteFile& file, const CryptomatteType& type, c
     RankImage image(wanted, type.display_window, type.rank_count());
     if (wanted.empty()) return image;
 
-    const int workers = detail::resolve_thread_count(threads);
-    detail::use_exr_threads(workers);
+    const int workers = thread_count(threads);
     detail::RankReader reader(file, type, workers);
     const std::size_t width = static_cast<std::size_t>(wanted.width());
     const int column = wanted.xmin - reader.xmin();

@@ -281,15 +281,6 @@ ExrInput open_exr(const CryptomatteFile& file) {
     return file.memory() ? open_exr_memory(file.memory(), file.path().string()) : open_exr(file.path());
 }
 
-int resolve_thread_count(int requested) noexcept {
-    if (requested > 0) return requested;
-    return std::max(1u, std::thread::hardware_concurrency());
-}
-
-void use_exr_threads(int threads) {
-    if (Imf::globalThreadCount() != threads) Imf::setGlobalThreadCount(threads);
-}
-
 RankReader::RankReader(const CryptomatteFile& file, const CryptomatteType& type, int threads)
     : file_(file), type_(type), window_(type.data_window), ranks_(type.rank_count()) {
     // Lines per chunk: 16 for ZIP, 32 for PIZ/B44, 256 for DWAB; 64 keeps most whole.

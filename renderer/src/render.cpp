@@ -1,4 +1,5 @@
 #include <cryptomatte/error.h>
+#include <cryptomatte/parallel.h>
 #include <cryptomatte/render/camera.h>
 #include <cryptomatte/render/ranking.h>
 #include <cryptomatte/render/render.h>
@@ -9,10 +10,8 @@
 
 #include <atomic>
 #include <chrono>
-#include <condition_variable>
 #include <exception>
 #include <mutex>
-#include <thread>
 
 namespace cryptomatte::render {
 
@@ -246,51 +245,27 @@ RenderResult render(const Scene& scene, const RenderOptions& options) {
     // Pixel q's samples lie in [q, q + 1); they reach pixel p when |s - (p + ½)| <= r.
     job.margin = int(std::floor(filter_radius(scene.render.filter) + 0.5));
 
-    int threads = options.threads > 0 ? options.threads
-                                      : int(std::max(1u, std::thread::hardware_concurrency()));
-    threads = std::max(1, std::min<int>(threads, int(job.tiles.size())));
-
-    std::atomic<std::size_t> next{0};
+    // Tiles on the shared pool, each thread with scratch of its own. Every tile's pixels are
+    // its own, so the output is the same at any thread count.
+    const int threads = std::max(1, std::min(thread_count(options.threads), int(job.tiles.size())));
+    std::vector<Scratch> scratch(static_cast<std::size_t>(threads));
     std::atomic<std::size_t> done{0};
-    std::atomic<bool> failed{false};
-    std::vector<std::exception_ptr> errors(static_cast<std::size_t>(threads));
-    std::mutex mutex;
-    std::condition_variable finished_cv;
-    int finished = 0;
-    std::vector<std::thread> pool;
-    for (int t = 0; t < threads; ++t)
-        pool.emplace_back([&, t] {
-            try {
-                Scratch scratch;
-                std::visit(
-                    [&](const auto& kernel) {
-                        for (std::size_t i; !failed && (i = next++) < job.tiles.size();) {
-                            render_tile(job, kernel, i, scratch);
-                            ++done;
-                        }
-                    },
-                    scene.render.filter);
-            } catch (...) {
-                errors[std::size_t(t)] = std::current_exception();
-                failed = true;
-            }
-            {
-                std::lock_guard lock(mutex);
-                ++finished;
-            }
-            finished_cv.notify_all();
-        });
-    if (options.progress) {
-        std::unique_lock lock(mutex);
-        while (!finished_cv.wait_for(lock, std::chrono::milliseconds(100),
-                                     [&] { return finished == threads; }))
-            options.progress(double(done) / double(job.tiles.size()));
-        lock.unlock();
-        options.progress(1.0);
-    }
-    for (std::thread& t : pool) t.join();
-    for (const auto& e : errors)
-        if (e) std::rethrow_exception(e);
+    std::mutex progress_mutex;
+    auto last_report = std::chrono::steady_clock::now();
+    parallel_chunks(0, int(job.tiles.size()), 1, threads, [&](int from, int to, int slot) {
+        std::visit([&](const auto& kernel) {
+            for (int i = from; i < to; ++i) render_tile(job, kernel, std::size_t(i), scratch[std::size_t(slot)]);
+        }, scene.render.filter);
+        const std::size_t finished = done += std::size_t(to - from);
+        if (!options.progress) return;
+        // At most ten reports a second, from whichever thread finished a tile.
+        const std::lock_guard lock(progress_mutex);
+        const auto now = std::chrono::steady_clock::now();
+        if (now - last_report < std::chrono::milliseconds(100)) return;
+        last_report = now;
+        options.progress(double(finished) / double(job.tiles.size()));
+    });
+    if (options.progress) options.progress(1.0);
 
     // Stats summed in tile order, so they too are the same at any thread count.
     RenderStats& stats = result.stats;

@@ -3,6 +3,8 @@
 #include "app/main_window.h"
 #include "model/allocator.h"
 
+#include <cryptomatte/parallel.h>
+
 #include <QApplication>
 #include <QCommandLineParser>
 #include <QDir>
@@ -27,6 +29,7 @@ std::vector<std::filesystem::path> shipped_configs() {
 int main(int argc, char** argv) {
     keep_freed_memory();
     QApplication app(argc, argv);
+    cryptomatte::init_openexr_threads();  // OpenEXR's own pool, once, for every core
     QApplication::setOrganizationName(QStringLiteral("cryptomatte"));
     QApplication::setApplicationName(QStringLiteral("cryptomatte-viewer"));
     QApplication::setApplicationVersion(QStringLiteral(CRYPTOMATTE_VIEWER_VERSION));

@@ -1,31 +1,21 @@
 #include "model/display_image.h"
 
+#include <cryptomatte/parallel.h>
+
 #include <algorithm>
 #include <cmath>
 #include <optional>
-#include <thread>
 
 namespace cryptomatte::viewer {
 
 namespace {
 
-// Rows over the hardware threads; the display conversion is per row and independent.
+// Rows on core's shared pool; the display conversion is per row and independent.
 template <typename Row>
 void parallel_rows(int first, int last, Row&& row) {
-    const int rows = last - first + 1;
-    if (rows <= 0) return;
-    const int threads = std::clamp(static_cast<int>(std::thread::hardware_concurrency()), 1,
-                                   std::max(1, rows / 16));
-    if (threads == 1) {
-        for (int y = first; y <= last; ++y) row(y);
-        return;
-    }
-    std::vector<std::thread> pool;
-    for (int t = 0; t < threads; ++t)
-        pool.emplace_back([&, t] {
-            for (int y = first + t; y <= last; y += threads) row(y);
-        });
-    for (auto& thread : pool) thread.join();
+    parallel_for(first, last + 1, 0, [&](int from, int to) {
+        for (int y = from; y < to; ++y) row(y);
+    });
 }
 
 std::uint8_t quantise(float v) noexcept {

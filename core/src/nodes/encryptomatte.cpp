@@ -1,6 +1,6 @@
 #include <cryptomatte/nodes/encryptomatte.h>
+#include <cryptomatte/parallel.h>
 
-#include "../parallel.h"
 #include "../exr_access.h"
 
 #include <fmt/format.h>
@@ -52,7 +52,7 @@ Frame Encryptomatte::evaluate(std::span<const Frame* const> inputs, const std::o
     result.manifest.add(name, new_id);
     const RankImage* old = fresh ? nullptr : &existing->ranks;
 
-    detail::parallel_for(region.ymin, region.ymax + 1, detail::resolve_thread_count(threads),
+    parallel_for(region.ymin, region.ymax + 1, thread_count(threads),
                          [&](int from, int to) {
         std::vector<std::pair<Id, float>> entries;
         for (int y = from; y < to; ++y)

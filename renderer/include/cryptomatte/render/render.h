@@ -41,8 +41,9 @@ struct RenderStats {
 };
 
 struct RenderOptions {
-    int threads = 0;  // 0: every hardware thread
-    // Called on the calling thread about ten times a second with the fraction of tiles done.
+    int threads = 0;  // at most this many threads of the shared pool; 0: every core
+    // Called about ten times a second with the fraction of tiles done, one call at a time,
+    // from whichever thread finished a tile; last with 1.0 on the calling thread.
     std::function<void(double)> progress;
     // Keep each pixel's whole ranking, not only the top N: for checking what the ranks drop.
     bool keep_full_coverage = false;
