@@ -53,7 +53,7 @@ void add_extract_options(CLI::App* cmd, ExtractOptions& o, bool decrypt) {
                     "{name}, one file per matte")
         ->required();
     cmd->add_option("--compression", o.compression, "EXR output compression: none, rle, zips, zip or piz")
-        ->check(CLI::IsMember({"none", "rle", "zips", "zip", "piz"}))
+        ->check(CLI::IsMember(lossless_compressions()))
         ->capture_default_str();
     cmd->add_flag("--clamp", o.clamp, "Clamp mattes to [0, 1]");
     add_open_options(cmd, o.open);

@@ -2,12 +2,14 @@ add_library(cryptomatte_core
   src/chunk_decoder.cpp
   src/compression.cpp
   src/error.cpp
+  src/exr_access.cpp
   src/id.cpp
   src/image.cpp
   src/image_io.cpp
   src/layers.cpp
   src/lint.cpp
   src/manifest.cpp
+  src/manifest_parse.cpp
   src/matte.cpp
   src/matte_list.cpp
   src/metadata.cpp
@@ -25,6 +27,7 @@ add_library(cryptomatte_core
   src/rank_image.cpp
   src/rank_reader.cpp
   src/sequence.cpp
+  src/sidecar.cpp
   src/writer.cpp
 )
 add_library(cryptomatte::core ALIAS cryptomatte_core)

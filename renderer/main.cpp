@@ -185,7 +185,7 @@ int main(int argc, char** argv) {
     app.add_flag("--multi-part", o.multi_part, "Beauty in part 'rgba', each type in its own part");
     app.add_flag("--half-ranks", o.half_ranks, "Half-float ranks (for testing decoders' refusal)");
     app.add_option("--compression", o.compression, "EXR compression")
-        ->check(CLI::IsMember({"zip", "zips", "piz", "rle", "none"}));
+        ->check(CLI::IsMember(lossless_compressions()));
 
     if (argc < 2) {
         std::cerr << app.help();

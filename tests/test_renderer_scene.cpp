@@ -134,8 +134,8 @@ TEST(SceneFormat, ErrorsNameTheFileAndTheField) {
     EXPECT_EQ(error_text(R"({"render": {"types": ["CryptoObject", "CryptoObject"]}})"),
               "scene.json: /render/types/1: type CryptoObject is given twice");
     EXPECT_EQ(error_text(R"({"output": {"compression": "dwaa"}})"),
-              "scene.json: /output/compression: 'dwaa' is not one of 'zip', 'zips', 'piz', 'rle', "
-              "'none'");
+              "scene.json: /output/compression: 'dwaa' is not one of 'none', 'rle', 'zips', 'zip', "
+              "'piz'");
     EXPECT_EQ(error_text(R"({"camera": {"position": [0, 0, 0], "look_at": [0, 0, 0]}})"),
               "scene.json: /camera: position and look_at are the same point");
     EXPECT_EQ(error_text(R"({"materials": [{"name": "m"}, {"name": "m", "opacity": 0.5}]})"),

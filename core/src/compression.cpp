@@ -2,7 +2,10 @@
 
 #include <cryptomatte/error.h>
 
+#include <cryptomatte/image_io.h>
+
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 namespace cryptomatte::detail {
 
@@ -12,16 +15,29 @@ struct Known {
     const char* name;
     Imf::Compression compression;
     bool lossy;
+    int lines;  // scanlines per chunk
 };
 
 constexpr Known kCompressions[] = {
-    {"none", Imf::NO_COMPRESSION, false},   {"rle", Imf::RLE_COMPRESSION, false},
-    {"zips", Imf::ZIPS_COMPRESSION, false}, {"zip", Imf::ZIP_COMPRESSION, false},
-    {"piz", Imf::PIZ_COMPRESSION, false},   {"pxr24", Imf::PXR24_COMPRESSION, true},
-    {"b44", Imf::B44_COMPRESSION, true},    {"b44a", Imf::B44A_COMPRESSION, true},
-    {"dwaa", Imf::DWAA_COMPRESSION, true},  {"dwab", Imf::DWAB_COMPRESSION, true}};
+    {"none", Imf::NO_COMPRESSION, false, 1},    {"rle", Imf::RLE_COMPRESSION, false, 1},
+    {"zips", Imf::ZIPS_COMPRESSION, false, 1},  {"zip", Imf::ZIP_COMPRESSION, false, 16},
+    {"piz", Imf::PIZ_COMPRESSION, false, 32},   {"pxr24", Imf::PXR24_COMPRESSION, true, 16},
+    {"b44", Imf::B44_COMPRESSION, true, 32},    {"b44a", Imf::B44A_COMPRESSION, true, 32},
+    {"dwaa", Imf::DWAA_COMPRESSION, true, 32},  {"dwab", Imf::DWAB_COMPRESSION, true, 256}};
 
 }  // namespace
+
+int lines_per_chunk(Imf::Compression compression) noexcept {
+    for (const Known& k : kCompressions)
+        if (k.compression == compression) return k.lines;
+    return 0;
+}
+
+int lines_per_chunk(const std::string& name) noexcept {
+    for (const Known& k : kCompressions)
+        if (name == k.name) return k.lines;
+    return 0;
+}
 
 const char* compression_name(Imf::Compression compression) noexcept {
     for (const Known& k : kCompressions)
@@ -42,14 +58,29 @@ bool is_lossy(const std::string& name) noexcept {
 }
 
 Imf::Compression lossless_compression(const std::string& name, const std::string& file) {
+    const std::string choices = fmt::format("{}", fmt::join(lossless_compressions(), ", "));
     for (const Known& k : kCompressions) {
         if (name != k.name) continue;
         if (k.lossy)
             throw Error(file, {}, fmt::format("compression '{}' is lossy and would corrupt the IDs; "
-                                              "use none, rle, zips, zip or piz", name));
+                                              "use one of {}", name, choices));
         return k.compression;
     }
-    throw Error(file, {}, fmt::format("unknown compression '{}'; use none, rle, zips, zip or piz", name));
+    throw Error(file, {}, fmt::format("unknown compression '{}'; use one of {}", name, choices));
 }
 
 }  // namespace cryptomatte::detail
+
+namespace cryptomatte {
+
+const std::vector<std::string>& lossless_compressions() {
+    static const std::vector<std::string> names = [] {
+        std::vector<std::string> out;
+        for (const detail::Known& k : detail::kCompressions)
+            if (!k.lossy) out.emplace_back(k.name);
+        return out;
+    }();
+    return names;
+}
+
+}  // namespace cryptomatte

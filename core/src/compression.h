@@ -13,6 +13,9 @@ const char* compression_name(Imf::Compression compression) noexcept;
 // Lossy compressions round floats, so IDs stored with them no longer match their names.
 bool is_lossy(Imf::Compression compression) noexcept;
 bool is_lossy(const std::string& name) noexcept;
+// Scanlines per chunk of a scanline part; 0 for an unknown compression.
+int lines_per_chunk(Imf::Compression compression) noexcept;
+int lines_per_chunk(const std::string& name) noexcept;
 // The lossless compression called `name`; an Error naming `file` for a lossy or unknown one.
 Imf::Compression lossless_compression(const std::string& name, const std::string& file);
 

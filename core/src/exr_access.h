@@ -2,7 +2,11 @@
 #pragma once
 
 #include <cryptomatte/error.h>
+#include <cryptomatte/image.h>
+#include <cryptomatte/layers.h>
 
+#include <ImfCompression.h>
+#include <ImfHeader.h>
 #include <ImfIO.h>
 #include <ImfMultiPartInputFile.h>
 
@@ -11,6 +15,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace cryptomatte {
 class CryptomatteFile;
@@ -63,5 +68,17 @@ void check_header_sizes(const std::function<std::size_t(std::uint64_t, std::size
                         std::uint64_t size, const std::string& name);
 // The file's own bytes when it was opened from memory, else its path.
 ExrInput open_exr(const CryptomatteFile& file);
+
+// Reads rows [y0, y1] of `channels` into `planes` (one per channel, each `window.width()`
+// floats a row, row y0 first). Pixels a part does not hold are left as they are.
+// Errors name `file` and `layer`.
+void read_channel_rows(Imf::MultiPartInputFile& exr, const std::vector<ChannelRef>& channels,
+                       const Box& window, int y0, int y1, const std::vector<float*>& planes,
+                       const std::string& file, const std::string& layer);
+
+// EXR windows and ours.
+inline Box to_box(const Imath::Box2i& b) noexcept { return Box{b.min.x, b.min.y, b.max.x, b.max.y}; }
+// A header with these windows and compression, for every writer.
+Imf::Header exr_header(const Box& display, const Box& window, Imf::Compression compression);
 
 }  // namespace cryptomatte::detail

@@ -29,13 +29,6 @@ bool is_cryptomatte_key(std::string_view name) {
     return name.starts_with("cryptomatte/") || name.starts_with("exr/cryptomatte/");
 }
 
-Box to_box(const Imath::Box2i& b) { return Box{b.min.x, b.min.y, b.max.x, b.max.y}; }
-
-Box unite(const Box& a, const Box& b) {
-    if (a.empty()) return b;
-    return Box{std::min(a.xmin, b.xmin), std::min(a.ymin, b.ymin), std::max(a.xmax, b.xmax),
-               std::max(a.ymax, b.ymax)};
-}
 
 // A manifest that cannot be read leaves the type usable without names (a warning, code
 // manifest-unreadable), as in the gizmo and Fusion. A sidecar path that leaves the image's
@@ -104,15 +97,17 @@ CryptomatteFile CryptomatteFile::open_memory(std::string bytes, const std::files
     return result;
 }
 
-void CryptomatteFile::read_headers(const detail::ExrInput& exr, const OpenOptions& options) {
-    const std::filesystem::path& path = path_;
-    const std::string file = path.string();
-    CryptomatteFile& result = *this;
-    result.part_count_ = exr->parts();
+namespace {
 
+// Every part's string attributes (the first of each name) and channels.
+struct Headers {
     std::vector<std::pair<std::string, std::string>> attributes;
-    std::map<std::string, std::string> seen;
     std::vector<PartChannels> parts;
+};
+
+Headers read_part_headers(const detail::ExrInput& exr, const std::string& file, Warnings& warnings) {
+    Headers out;
+    std::map<std::string, std::string> seen;
     for (int p = 0; p < exr->parts(); ++p) {
         const Imf::Header& header = exr->header(p);
         for (auto it = header.begin(); it != header.end(); ++it) {
@@ -120,81 +115,91 @@ void CryptomatteFile::read_headers(const detail::ExrInput& exr, const OpenOption
             if (!text) continue;
             // Multi-part writers repeat the metadata in every part: keep the first.
             const auto [where, inserted] = seen.emplace(it.name(), text->value());
-            if (inserted) attributes.emplace_back(it.name(), text->value());
+            if (inserted) out.attributes.emplace_back(it.name(), text->value());
             // Each part has its own name, type and view; only Cryptomatte metadata must agree.
             else if (where->second != text->value() && is_cryptomatte_key(it.name()))
-                result.warnings_.push_back({file, {}, fmt::format("attribute '{}' differs between "
-                                                                  "parts; using part 0's", it.name())});
+                warnings.push_back({file, {}, fmt::format("attribute '{}' differs between parts; using part 0's",
+                                                          it.name())});
         }
         PartChannels channels{p, header.hasName() ? header.name() : std::string(), {}};
         for (auto c = header.channels().begin(); c != header.channels().end(); ++c)
             channels.channels.emplace_back(c.name(), channel_type(c.channel().type));
-        parts.push_back(std::move(channels));
+        out.parts.push_back(std::move(channels));
     }
+    return out;
+}
 
-    for (TypeMetadata& meta : scan_metadata(attributes, file, &result.warnings_)) {
-        CryptomatteType type;
-        type.metadata = std::move(meta);
-        type.manifest = std::make_shared<const Manifest>();
-        // The first problem found is the one reported.
-        const auto fail = [&type](TypeProblem kind, std::string reason) {
-            if (!type.problem.empty()) return;
-            type.problem = std::move(reason);
-            type.problem_kind = kind;
-        };
-        if (auto reason = type.metadata.unsupported_reason(); !reason.empty())
-            fail(TypeProblem::UnsupportedHash, std::move(reason));
-        try {
-            type.layout = find_rank_layout(parts, type.name(), file);
-        } catch (const Error& e) {
-            fail(TypeProblem::RankLayout, e.reason());
-        }
+// The first problem found is the one reported.
+void fail(CryptomatteType& type, TypeProblem kind, std::string reason) {
+    if (!type.problem.empty()) return;
+    type.problem = std::move(reason);
+    type.problem_kind = kind;
+}
 
-        if (!type.layout.ranks.empty()) {
-            const Imf::Header& first = exr->header(type.layout.ranks.front().id.part);
-            type.display_window = to_box(first.displayWindow());
-            type.compression = detail::compression_name(first.compression());
-            // Multi-part files may compress each part differently: any lossy one corrupts IDs.
-            std::optional<Imf::Compression> lossy;
-            for (const Rank& rank : type.layout.ranks)
-                for (const ChannelRef* ref : {&rank.id, &rank.coverage}) {
-                    const Imf::Header& header = exr->header(ref->part);
-                    if (!lossy && detail::is_lossy(header.compression())) lossy = header.compression();
-                    type.data_window = unite(type.data_window, to_box(header.dataWindow()));
-                    if (to_box(header.displayWindow()) != type.display_window)
-                        fail(TypeProblem::Window, "rank channels lie in parts with different display windows");
-                    for (auto c = header.channels().begin(); c != header.channels().end(); ++c)
-                        if (c.name() == ref->name &&
-                            (c.channel().xSampling != 1 || c.channel().ySampling != 1))
-                            fail(TypeProblem::RankLayout, fmt::format("rank channel {} is subsampled", ref->name));
-                }
-            if (lossy)
-                type.warnings.push_back({file, type.name(),
-                                         fmt::format("rank channels use lossy {} compression, "
-                                                     "which corrupts IDs",
-                                                     detail::compression_name(*lossy)),
-                                         "lossy-compression"});
-            const long long pixels =
-                static_cast<long long>(type.data_window.width()) * type.data_window.height();
-            if (pixels > detail::kMaxPixels)
-                fail(TypeProblem::Window, fmt::format("data window {}x{} is too large to decode",
-                                                      type.data_window.width(), type.data_window.height()));
+// Windows, compression and sampling of the parts that hold the type's rank channels.
+void check_rank_parts(CryptomatteType& type, const detail::ExrInput& exr, const std::string& file) {
+    const Imf::Header& first = exr->header(type.layout.ranks.front().id.part);
+    type.display_window = detail::to_box(first.displayWindow());
+    type.compression = detail::compression_name(first.compression());
+    // Multi-part files may compress each part differently: any lossy one corrupts IDs.
+    std::optional<Imf::Compression> lossy;
+    for (const Rank& rank : type.layout.ranks)
+        for (const ChannelRef* ref : {&rank.id, &rank.coverage}) {
+            const Imf::Header& header = exr->header(ref->part);
+            if (!lossy && detail::is_lossy(header.compression())) lossy = header.compression();
+            type.data_window = type.data_window.united(detail::to_box(header.dataWindow()));
+            if (detail::to_box(header.displayWindow()) != type.display_window)
+                fail(type, TypeProblem::Window, "rank channels lie in parts with different display windows");
+            for (auto c = header.channels().begin(); c != header.channels().end(); ++c)
+                if (c.name() == ref->name && (c.channel().xSampling != 1 || c.channel().ySampling != 1))
+                    fail(type, TypeProblem::RankLayout, fmt::format("rank channel {} is subsampled", ref->name));
         }
-        if (type.layout.has_half_ranks && type.problem.empty()) {
-            if (options.allow_half_ranks)
-                type.warnings.push_back({file, type.name(),
-                                         "rank channels are half float; IDs may not match "
-                                         "(decoding anyway, as asked)"});
-            else
-                fail(TypeProblem::HalfRanks, "rank channels are half float, so IDs cannot be matched "
-                                             "exactly (allow them explicitly to decode anyway)");
-        }
-        if (options.load_manifests) load_manifest(type, path);
-        result.types_.push_back(std::move(type));
+    if (lossy)
+        type.warnings.push_back({file, type.name(),
+                                 fmt::format("rank channels use lossy {} compression, which corrupts IDs",
+                                             detail::compression_name(*lossy)),
+                                 "lossy-compression"});
+    const long long pixels = static_cast<long long>(type.data_window.width()) * type.data_window.height();
+    if (pixels > detail::kMaxPixels)
+        fail(type, TypeProblem::Window, fmt::format("data window {}x{} is too large to decode",
+                                                    type.data_window.width(), type.data_window.height()));
+}
+
+CryptomatteType describe_type(TypeMetadata meta, const Headers& headers, const detail::ExrInput& exr,
+                              const OpenOptions& options, const std::filesystem::path& path) {
+    const std::string file = path.string();
+    CryptomatteType type;
+    type.metadata = std::move(meta);
+    type.manifest = std::make_shared<const Manifest>();
+    if (auto reason = type.metadata.unsupported_reason(); !reason.empty())
+        fail(type, TypeProblem::UnsupportedHash, std::move(reason));
+    try {
+        type.layout = find_rank_layout(headers.parts, type.name(), file);
+    } catch (const Error& e) {
+        fail(type, TypeProblem::RankLayout, e.reason());
     }
+    if (!type.layout.ranks.empty()) check_rank_parts(type, exr, file);
+    if (type.layout.has_half_ranks && type.problem.empty()) {
+        if (options.allow_half_ranks)
+            type.warnings.push_back({file, type.name(),
+                                     "rank channels are half float; IDs may not match (decoding anyway, as asked)"});
+        else
+            fail(type, TypeProblem::HalfRanks, "rank channels are half float, so IDs cannot be matched "
+                                               "exactly (allow them explicitly to decode anyway)");
+    }
+    if (options.load_manifests) load_manifest(type, path);
+    return type;
+}
 
-    if (result.types_.empty())
-        throw Error(file, {}, "no Cryptomatte metadata (cryptomatte/<key>/name) in any part");
+}  // namespace
+
+void CryptomatteFile::read_headers(const detail::ExrInput& exr, const OpenOptions& options) {
+    const std::string file = path_.string();
+    part_count_ = exr->parts();
+    const Headers headers = read_part_headers(exr, file, warnings_);
+    for (TypeMetadata& meta : scan_metadata(headers.attributes, file, &warnings_))
+        types_.push_back(describe_type(std::move(meta), headers, exr, options, path_));
+    if (types_.empty()) throw Error(file, {}, "no Cryptomatte metadata (cryptomatte/<key>/name) in any part");
 }
 
 const CryptomatteType& CryptomatteFile::type(std::string_view name) const {
@@ -229,8 +234,12 @@ const CryptomatteType& CryptomatteFile::type(std::string_view name) const {
         throw Error(path_.string(), std::string(name),
                     fmt::format("no such Cryptomatte type; available: {}", names));
     }
-    if (!found->usable()) throw Error(path_.string(), found->name(), found->problem);
+    require_usable(*this, *found);
     return *found;
+}
+
+void require_usable(const CryptomatteFile& file, const CryptomatteType& type) {
+    if (!type.usable()) throw Error(file.path().string(), type.name(), type.problem);
 }
 
 }  // namespace cryptomatte

@@ -21,7 +21,6 @@ bool is_cryptomatte_attribute(std::string_view name) {
     return name.starts_with("cryptomatte/") || name.starts_with("exr/cryptomatte/");
 }
 
-Box box_of(const Imath::Box2i& b) { return Box{b.min.x, b.min.y, b.max.x, b.max.y}; }
 
 FloatImage read_other_channels(const CryptomatteFile& file) {
     auto exr = detail::open_exr(file);
@@ -57,14 +56,11 @@ FloatImage read_other_channels(const CryptomatteFile& file) {
             used = true;
         }
         if (!used) continue;
-        const Box dw = box_of(header.dataWindow());
-        window = window.empty() ? dw
-                                : Box{std::min(window.xmin, dw.xmin), std::min(window.ymin, dw.ymin),
-                                      std::max(window.xmax, dw.xmax), std::max(window.ymax, dw.ymax)};
+        window = window.united(detail::to_box(header.dataWindow()));
     }
 
     const Imf::Header& first = exr->header(0);
-    FloatImage image(channels.empty() ? Box{} : window, box_of(first.displayWindow()), names);
+    FloatImage image(channels.empty() ? Box{} : window, detail::to_box(first.displayWindow()), names);
     for (auto it = first.begin(); it != first.end(); ++it)
         if (const auto* text = dynamic_cast<const Imf::StringAttribute*>(&it.attribute());
             text && !is_cryptomatte_attribute(it.name()))
@@ -153,9 +149,7 @@ void write_frame(const std::filesystem::path& path, Frame frame, const Cryptomat
     const bool with_image = !frame.image.channels.empty();
     Box window = with_image ? frame.image.window : frame.cryptomattes.front().ranks.window;
     for (const CryptomatteLayer& layer : frame.cryptomattes) {
-        const Box& w = layer.ranks.window;
-        window = Box{std::min(window.xmin, w.xmin), std::min(window.ymin, w.ymin),
-                     std::max(window.xmax, w.xmax), std::max(window.ymax, w.ymax)};
+        window = window.united(layer.ranks.window);
     }
     for (CryptomatteLayer& layer : frame.cryptomattes)
         if (layer.ranks.window != window) layer.ranks = layer.ranks.cropped(window);

@@ -10,6 +10,12 @@ Box Box::intersect(const Box& o) const noexcept {
                std::min(ymax, o.ymax)};
 }
 
+Box Box::united(const Box& o) const noexcept {
+    if (empty()) return o;
+    if (o.empty()) return *this;
+    return Box{std::min(xmin, o.xmin), std::min(ymin, o.ymin), std::max(xmax, o.xmax), std::max(ymax, o.ymax)};
+}
+
 FloatImage::FloatImage(Box window_, Box display_window_, std::vector<std::string> channel_names)
     : window(window_), display_window(display_window_), channels(std::move(channel_names)) {
     pixels.assign(window.empty() ? 0 : plane_size() * channels.size(), 0.0f);

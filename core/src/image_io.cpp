@@ -46,9 +46,7 @@ bool same_file(const fs::path& a, const fs::path& b) {
 void write_exr(const fs::path& path, const FloatImage& image, Imf::Compression compression, int threads) {
     const Box& w = image.window;
     const Box& d = image.display_window.empty() ? w : image.display_window;
-    Imf::Header header(Imath::Box2i({d.xmin, d.ymin}, {d.xmax, d.ymax}),
-                       Imath::Box2i({w.xmin, w.ymin}, {w.xmax, w.ymax}));
-    header.compression() = compression;
+    Imf::Header header = detail::exr_header(d, w, compression);
     for (const auto& [key, value] : image.metadata) header.insert(key, Imf::StringAttribute(value));
     Imf::FrameBuffer frame_buffer;
     for (std::size_t c = 0; c < image.channels.size(); ++c) {
@@ -237,9 +235,8 @@ ExrStreamWriter::ExrStreamWriter(const fs::path& path, const Box& window, const 
     state_->channels = std::move(channels);
     state_->window = window;
     state_->next_row = window.ymin;
-    Imf::Header header(Imath::Box2i({display.xmin, display.ymin}, {display.xmax, display.ymax}),
-                       Imath::Box2i({window.xmin, window.ymin}, {window.xmax, window.ymax}));
-    header.compression() = detail::lossless_compression(options.compression, path.string());
+    Imf::Header header =
+        detail::exr_header(display, window, detail::lossless_compression(options.compression, path.string()));
     for (const auto& [key, value] : metadata) header.insert(key, Imf::StringAttribute(value));
     for (const std::string& c : state_->channels) header.channels().insert(c, Imf::Channel(Imf::FLOAT));
     try {

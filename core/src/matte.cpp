@@ -117,7 +117,7 @@ void stream_mattes(const CryptomatteFile& file, const CryptomatteType& type,
                    const std::vector<IdSet>& sets, const MatteOptions& options,
                    const std::vector<std::string>& names,
                    const std::function<void(const FloatImage& block)>& consume) {
-    if (!type.usable()) throw Error(file.path().string(), type.name(), type.problem);
+    require_usable(file, type);
     if (!names.empty() && names.size() != sets.size())
         throw Error(file.path().string(), type.name(),
                     fmt::format("{} channel names given for {} mattes", names.size(), sets.size()));
@@ -192,7 +192,7 @@ void stream_mattes(const CryptomatteFile& file, const CryptomatteType& type,
 FloatImage compute_mattes(const CryptomatteFile& file, const CryptomatteType& type,
                           const std::vector<IdSet>& sets, const MatteOptions& options,
                           const std::vector<std::string>& names) {
-    if (!type.usable()) throw Error(file.path().string(), type.name(), type.problem);
+    require_usable(file, type);
     const Box region = options.region.value_or(type.display_window);
     FloatImage image = blank_mattes(region, type.display_window, sets.size(), names);
     stream_mattes(file, type, sets, options, names, [&](const FloatImage& block) {

@@ -9,7 +9,7 @@ int nuke_to_display_y(const Box& display_window, int nuke_y) noexcept {
 }
 
 PickResult pick(const CryptomatteFile& file, const CryptomatteType& type, int x, int y) {
-    if (!type.usable()) throw Error(file.path().string(), type.name(), type.problem);
+    require_usable(file, type);
     PickResult result;
     result.x = x;
     result.y = y;

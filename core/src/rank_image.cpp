@@ -28,7 +28,7 @@ RankImage RankImage::cropped(const Box& region) const {
 
 RankImage read_ranks(const CryptomatteFile& file, const CryptomatteType& type, const Box* region,
                      int threads) {
-    if (!type.usable()) throw Error(file.path().string(), type.name(), type.problem);
+    require_usable(file, type);
     const Box wanted = region ? region->intersect(type.data_window) : type.data_window;
     RankImage image(wanted, type.display_window, type.rank_count());
     if (wanted.empty()) return image;

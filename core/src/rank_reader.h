@@ -15,13 +15,6 @@
 
 namespace cryptomatte::detail {
 
-// Reads rows [y0, y1] of `channels` into `planes` (one per channel, each `window.width()`
-// floats a row, row y0 first). Pixels a part does not hold are left as they are.
-// Errors name `file` and `layer`.
-void read_channel_rows(Imf::MultiPartInputFile& exr, const std::vector<ChannelRef>& channels,
-                       const Box& window, int y0, int y1, const std::vector<float*>& planes,
-                       const std::string& file, const std::string& layer);
-
 class RankReader {
 public:
     // `threads` decode chunks in parallel (the fast path; OpenEXR's reader uses its own pool).

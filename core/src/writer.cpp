@@ -4,6 +4,7 @@
 
 #include "atomic_write.h"
 #include "compression.h"
+#include "exr_access.h"
 
 #include <ImfChannelList.h>
 #include <ImfFrameBuffer.h>
@@ -189,11 +190,7 @@ void write_cryptomatte_exr(const fs::path& path, const std::vector<CryptomatteLa
     std::vector<Part> parts;
     Planes planes;
     auto new_part = [&](const std::string& name) -> Part& {
-        Part& part = parts.emplace_back(Part{
-            Imf::Header(Imath::Box2i({display.xmin, display.ymin}, {display.xmax, display.ymax}),
-                        Imath::Box2i({window.xmin, window.ymin}, {window.xmax, window.ymax})),
-            {}});
-        part.header.compression() = compression;
+        Part& part = parts.emplace_back(Part{detail::exr_header(display, window, compression), {}});
         for (const auto& [key, value] : attributes)
             part.header.insert(key, Imf::StringAttribute(value));
         if (options.multi_part) {

@@ -95,7 +95,8 @@ public:
         return value_->get<std::string>();
     }
     // One of `choices`.
-    std::string choice(std::initializer_list<std::string_view> choices) const {
+    template <typename Choices = std::initializer_list<std::string_view>>
+    std::string choice(const Choices& choices) const {
         const std::string v = string();
         std::string list;
         for (std::string_view c : choices) {

@@ -207,25 +207,14 @@ void check(const Scene& scene) {
     if (scene.render.tile_size < 1) throw Error(file, "/render/tile_size", "must be at least 1");
 }
 
-}  // namespace
-
-RenderResult render(const Scene& scene, const RenderOptions& options) {
-    check(scene);
-    const auto start = std::chrono::steady_clock::now();
-    const Box data = scene.data_window();
-    const Box display = scene.display_window();
-
-    RenderResult result;
-    result.beauty = FloatImage(data, display, {"R", "G", "B", "A"});
+// Each object's ID in each type, and each type's manifest: every name the scene gives it.
+void name_objects(const Scene& scene, Job& job, RenderResult& result) {
     const std::size_t type_count = scene.render.types.size();
-    Job job(scene, options, result);
-
-    // Each object's ID in each type, and each type's manifest: every name the scene gives it.
     job.ids.resize(scene.objects.size() * type_count);
     for (const CryptoType& type : scene.render.types) {
         CryptomatteLayer& layer = result.layers.emplace_back();
         layer.name = type.name;
-        layer.ranks = RankImage(data, display, std::size_t(scene.render.ranks));
+        layer.ranks = RankImage(result.beauty.window, result.beauty.display_window, std::size_t(scene.render.ranks));
     }
     for (std::size_t o = 0; o < scene.objects.size(); ++o) {
         const Object& object = scene.objects[o];
@@ -236,17 +225,11 @@ RenderResult render(const Scene& scene, const RenderOptions& options) {
             result.layers[k].manifest.add(name, id_from_name(name));
         }
     }
-    if (options.keep_full_coverage)
-        result.full_coverage.assign(type_count, std::vector<std::vector<IdCoverage>>(
-                                                    data.width() * std::size_t(data.height())));
+}
 
-    job.tiles = split_tiles(data, scene.render.tile_size);
-    job.tile_stats.resize(job.tiles.size());
-    // Pixel q's samples lie in [q, q + 1); they reach pixel p when |s - (p + ½)| <= r.
-    job.margin = int(std::floor(filter_radius(scene.render.filter) + 0.5));
-
-    // Tiles on the shared pool, each thread with scratch of its own. Every tile's pixels are
-    // its own, so the output is the same at any thread count.
+// Tiles on the shared pool, each thread with scratch of its own. Every tile's pixels are its
+// own, so the output is the same at any thread count. Returns the threads used.
+int render_tiles(const Scene& scene, const RenderOptions& options, Job& job) {
     const int threads = std::max(1, std::min(thread_count(options.threads), int(job.tiles.size())));
     std::vector<Scratch> scratch(static_cast<std::size_t>(threads));
     std::atomic<std::size_t> done{0};
@@ -266,9 +249,13 @@ RenderResult render(const Scene& scene, const RenderOptions& options) {
         options.progress(double(finished) / double(job.tiles.size()));
     });
     if (options.progress) options.progress(1.0);
+    return threads;
+}
 
-    // Stats summed in tile order, so they too are the same at any thread count.
-    RenderStats& stats = result.stats;
+// Stats summed in tile order, so they too are the same at any thread count.
+RenderStats sum_stats(const Scene& scene, const Job& job, const RenderResult& result, int threads) {
+    const Box& data = result.beauty.window;
+    RenderStats stats;
     stats.width = scene.camera.width;
     stats.height = scene.camera.height;
     stats.data_window = data;
@@ -278,6 +265,7 @@ RenderResult render(const Scene& scene, const RenderOptions& options) {
     stats.background = scene.render.background;
     stats.threads = threads;
     stats.pixels = std::size_t(data.width()) * std::size_t(data.height());
+    const std::size_t type_count = scene.render.types.size();
     for (std::size_t k = 0; k < type_count; ++k) {
         TypeStats t;
         t.name = scene.render.types[k].name;
@@ -295,7 +283,31 @@ RenderResult render(const Scene& scene, const RenderOptions& options) {
             t.max_dropped = std::max(t.max_dropped, tile.types[k].max_dropped);
         }
     }
-    stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return stats;
+}
+
+}  // namespace
+
+RenderResult render(const Scene& scene, const RenderOptions& options) {
+    check(scene);
+    const auto start = std::chrono::steady_clock::now();
+    const Box data = scene.data_window();
+
+    RenderResult result;
+    result.beauty = FloatImage(data, scene.display_window(), {"R", "G", "B", "A"});
+    Job job(scene, options, result);
+    name_objects(scene, job, result);
+    if (options.keep_full_coverage)
+        result.full_coverage.assign(scene.render.types.size(), std::vector<std::vector<IdCoverage>>(
+                                                                   data.width() * std::size_t(data.height())));
+    job.tiles = split_tiles(data, scene.render.tile_size);
+    job.tile_stats.resize(job.tiles.size());
+    // Pixel q's samples lie in [q, q + 1); they reach pixel p when |s - (p + ½)| <= r.
+    job.margin = int(std::floor(filter_radius(scene.render.filter) + 0.5));
+
+    const int threads = render_tiles(scene, options, job);
+    result.stats = sum_stats(scene, job, result, threads);
+    result.stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return result;
 }
 

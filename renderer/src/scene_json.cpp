@@ -1,3 +1,4 @@
+#include <cryptomatte/image_io.h>
 #include <cryptomatte/render/sampler.h>
 #include <cryptomatte/render/scene_json.h>
 
@@ -178,7 +179,7 @@ private:
         if (auto p = f.find("multi_part")) o.multi_part = p->boolean();
         if (auto p = f.find("half_ranks")) o.half_ranks = p->boolean();
         if (auto p = f.find("compression"))
-            o.compression = p->choice({"zip", "zips", "piz", "rle", "none"});
+            o.compression = p->choice(lossless_compressions());
     }
 
     void read_light(const Field& f) {

@@ -90,4 +90,8 @@ private:
     Warnings warnings_;
 };
 
+// Throws Error(FILE, TYPE, problem) when `type` of `file` cannot be decoded; for every
+// operation that reads its pixels.
+void require_usable(const CryptomatteFile& file, const CryptomatteType& type);
+
 }  // namespace cryptomatte

@@ -25,6 +25,8 @@ struct Box {
         return x >= xmin && x <= xmax && y >= ymin && y <= ymax;
     }
     Box intersect(const Box& o) const noexcept;
+    // The smallest box holding both; an empty box adds nothing.
+    Box united(const Box& o) const noexcept;
     friend bool operator==(const Box&, const Box&) = default;
 };
 

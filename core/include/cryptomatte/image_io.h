@@ -17,6 +17,9 @@ namespace cryptomatte {
 // its windows and string attributes), anything else through OpenImageIO.
 FloatImage read_image(const std::filesystem::path& path);
 
+// The EXR compressions writers take: none, rle, zips, zip, piz. The lossy ones round IDs.
+const std::vector<std::string>& lossless_compressions();
+
 struct WriteOptions {
     // Outputs that must not be overwritten (the inputs); refused with an Error.
     std::vector<std::filesystem::path> inputs;
