@@ -1,5 +1,5 @@
-// The official Psyop sample images, with the values of INTEROP.md. Skipped with a
-// message when ../shared/conformance/psyop is absent (a bare clone).
+// The official Psyop sample images, bundled in samples/psyop, with their known values
+// (docs/conformance.md). Every clone runs them all: nothing here skips.
 #include <cryptomatte/file.h>
 #include <cryptomatte/matte.h>
 #include <cryptomatte/matte_list.h>
@@ -14,12 +14,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const fs::path kDir = CRYPTOMATTE_CONFORMANCE_DIR;
-
-#define REQUIRE_CONFORMANCE()                                                                   \
-    if (!fs::exists(kDir / "cornellBox_CryptoWildcard.0001.exr"))                              \
-    GTEST_SKIP() << "conformance images not found in " << kDir                                 \
-                 << " (they live in ../shared/conformance/psyop)"
+const fs::path kDir = fs::path(CRYPTOMATTE_SOURCE_DIR) / "samples/psyop";
 
 double named_sum(const CryptomatteFile& file, const CryptomatteType& type, const std::string& list) {
     return compute_matte(file, type, MatteList::parse(list).resolve(type.manifest.get())).sum();
@@ -28,8 +23,7 @@ double named_sum(const CryptomatteFile& file, const CryptomatteType& type, const
 }  // namespace
 
 TEST(Conformance, MultichannelTypes) {
-    REQUIRE_CONFORMANCE();
-    const auto file = CryptomatteFile::open(kDir / "debug_images/multichannel.exr");
+    const auto file = CryptomatteFile::open(kDir / "multichannel.exr");
     ASSERT_EQ(file.types().size(), 3u);
     EXPECT_EQ(file.type("crypto_asset").manifest->size(), 2u);
     EXPECT_EQ(file.type("crypto_material").manifest->size(), 4u);
@@ -49,8 +43,7 @@ TEST(Conformance, MultichannelTypes) {
 }
 
 TEST(Conformance, SidecarManifest) {
-    REQUIRE_CONFORMANCE();
-    const auto file = CryptomatteFile::open(kDir / "debug_images/sidecar_manifest.exr");
+    const auto file = CryptomatteFile::open(kDir / "sidecar_manifest.exr");
     const CryptomatteType& t = file.type("");
     EXPECT_EQ(t.name(), "crypto_asset");
     EXPECT_EQ(t.manifest_source, ManifestSource::Sidecar);
@@ -62,8 +55,7 @@ TEST(Conformance, SidecarManifest) {
 }
 
 TEST(Conformance, SpecialCharacters) {
-    REQUIRE_CONFORMANCE();
-    const auto file = CryptomatteFile::open(kDir / "debug_images/special_chars.exr");
+    const auto file = CryptomatteFile::open(kDir / "special_chars.exr");
     const CryptomatteType& t = file.type("");
     ASSERT_EQ(t.manifest->size(), 4u);
     // Each name, written through the matte-list grammar, selects exactly its own ID and
@@ -77,7 +69,6 @@ TEST(Conformance, SpecialCharacters) {
 }
 
 TEST(Conformance, CornellBoxCoverageSums) {
-    REQUIRE_CONFORMANCE();
     const auto file = CryptomatteFile::open(kDir / "cornellBox_CryptoWildcard.0001.exr");
     const CryptomatteType& t = file.type("");
     EXPECT_EQ(t.name(), "uCryptoWildcard");
@@ -108,7 +99,6 @@ TEST(Conformance, CornellBoxCoverageSums) {
 }
 
 TEST(Conformance, CornellBoxNukePickPositions) {
-    REQUIRE_CONFORMANCE();
     const auto file = CryptomatteFile::open(kDir / "cornellBox_CryptoWildcard.0001.exr");
     const CryptomatteType& t = file.type("");
     const int row = nuke_to_display_y(t.display_window, 150);
@@ -128,7 +118,6 @@ TEST(Conformance, CornellBoxNukePickPositions) {
 }
 
 TEST(Conformance, CornellBoxGizmoPairs) {
-    REQUIRE_CONFORMANCE();
     const auto file = CryptomatteFile::open(kDir / "cornellBox_CryptoWildcard.0001.exr");
     const CryptomatteType& t = file.type("");
     const auto expand = [&](const char* list) {
@@ -147,10 +136,20 @@ TEST(Conformance, CornellBoxGizmoPairs) {
 }
 
 TEST(Conformance, CornellBoxSecondFrame) {
-    REQUIRE_CONFORMANCE();
-    const auto file = CryptomatteFile::open(kDir / "cornellBox_CryptoWildcard.0002.exr");
+    // Frame 2 renames a sphere: sphere_?_2 is gone and sphere_*_1 (a literal star) is new.
+    const auto file = CryptomatteFile::open(kDir / "second_frame/cornellBox_CryptoWildcard.0002.exr");
     const CryptomatteType& t = file.type("");
     EXPECT_EQ(t.name(), "uCryptoWildcard");
-    EXPECT_GT(t.manifest->size(), 0u);
-    EXPECT_GT(named_sum(file, t, "*"), 0.0);
+    ASSERT_EQ(t.manifest->size(), 7u);
+    EXPECT_FALSE(t.manifest->find("sphere_?_2"));
+    const std::vector<std::pair<std::string, double>> sums = {
+        {"rect_[_top", 37839.8392},  {"has_*_asterisk", 37875.6155}, {"rect_][_bot", 30628.0339},
+        {"Rect_[]_right", 51437.1408}, {"has_n_asterisk", 101935.5088}, {"sphere_*_1", 15942.3540},
+        {"Rect_]_left", 60339.4777},
+    };
+    for (const auto& [name, sum] : sums)
+        EXPECT_NEAR(named_sum(file, t, MatteEntry::name(name).format()), sum, 1e-3) << name;
+    EXPECT_NEAR(named_sum(file, t, "*"), 335997.9698, 1e-2);
+    // The wildcard that meant the other sphere on frame 1 means this one now.
+    EXPECT_NEAR(named_sum(file, t, "sphere_*"), 15942.3540, 1e-3);
 }

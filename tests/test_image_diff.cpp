@@ -3,8 +3,9 @@
 //
 // A case fails when more than `fail_percent` of the pixels differ by more than
 // `fail_threshold`, or when any pixel differs by more than `hard_fail`, or when the
-// size or channels differ. References are regenerated only on purpose, with
-// CRYPTOMATTE_REGENERATE_REFERENCES=1 (see scripts/regenerate-references).
+// size or channels differ. References are rewritten only on purpose, by
+// `test_image_diff --regenerate-references` (scripts/regenerate-references): a mode of its
+// own that runs no test, so a test run can never pass by overwriting what it compares to.
 #include "support/run_command.h"
 #include "support/synthetic_exr.h"
 
@@ -13,8 +14,8 @@
 
 #include <gtest/gtest.h>
 
-#include <cstdlib>
 #include <filesystem>
+#include <iostream>
 
 using namespace cryptomatte::test;
 namespace fs = std::filesystem;
@@ -48,27 +49,26 @@ const DiffCase kCases[] = {
 
 class ImageDiff : public testing::TestWithParam<DiffCase> {};
 
+// Runs the case's extract into `output`; the exit code and stderr.
+CommandResult run_case(const DiffCase& c, const fs::path& output) {
+    std::vector<std::string> args = {"extract", (kSamples / c.sample).string()};
+    args.insert(args.end(), c.args.begin(), c.args.end());
+    args.insert(args.end(), {"-o", output.string()});
+    return run_command(CRYPTOMATTE_CLI, args);
+}
+
 }  // namespace
 
 TEST_P(ImageDiff, MatchesReference) {
     const DiffCase& c = GetParam();
     TempDir dir;
     const fs::path output = dir / c.name;
-    std::vector<std::string> args = {"extract", (kSamples / c.sample).string()};
-    args.insert(args.end(), c.args.begin(), c.args.end());
-    args.insert(args.end(), {"-o", output.string()});
-    const CommandResult r = run_command(CRYPTOMATTE_CLI, args);
+    const CommandResult r = run_case(c, output);
     ASSERT_EQ(r.exit_code, 0) << r.err;
 
     const fs::path reference = kReferences / c.name;
-    const char* regenerate = std::getenv("CRYPTOMATTE_REGENERATE_REFERENCES");
-    if (regenerate && std::string(regenerate) == "1") {
-        fs::copy_file(output, reference, fs::copy_options::overwrite_existing);
-        GTEST_SKIP() << "regenerated " << reference;
-    }
     ASSERT_TRUE(fs::exists(reference)) << "missing reference " << reference
-                                       << "; regenerate on purpose with "
-                                          "CRYPTOMATTE_REGENERATE_REFERENCES=1";
+                                       << "; write it on purpose with scripts/regenerate-references";
 
     OIIO::ImageBuf actual(output.string());
     OIIO::ImageBuf expected(reference.string());
@@ -104,4 +104,23 @@ TEST(ImageDiffSelfCheck, DifferentMattesDiffer) {
     const auto result = OIIO::ImageBufAlgo::compare(a, b, 1e-6f, 1e-6f);
     EXPECT_GT(result.nfail, 1000u);
     EXPECT_GT(result.maxerror, 0.5);
+}
+
+// `--regenerate-references` rewrites tests/ref/ and runs no test; anything else runs the tests.
+int main(int argc, char** argv) {
+    if (argc == 2 && std::string(argv[1]) == "--regenerate-references") {
+        TempDir dir;
+        for (const DiffCase& c : kCases) {
+            const CommandResult r = run_case(c, dir / c.name);
+            if (r.exit_code != 0) {
+                std::cerr << c.name << ": " << r.err;
+                return 1;
+            }
+            fs::copy_file(dir / c.name, kReferences / c.name, fs::copy_options::overwrite_existing);
+            std::cout << "regenerated " << (kReferences / c.name).string() << "\n";
+        }
+        return 0;
+    }
+    testing::InitGoogleTest(&argc, argv);
+    return RUN_ALL_TESTS();
 }

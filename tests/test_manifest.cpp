@@ -11,15 +11,11 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const fs::path kConformance = CRYPTOMATTE_CONFORMANCE_DIR;
+const fs::path kConformance = fs::path(CRYPTOMATTE_SOURCE_DIR) / "samples/psyop";
 const fs::path kData = fs::path(CRYPTOMATTE_TEST_DATA_DIR) / "manifests";
 const std::string kFile = "shot.exr";
 const std::string kLayer = "CryptoObject";
 
-#define REQUIRE_CONFORMANCE()                                                             \
-    if (!fs::is_directory(kConformance))                                                  \
-    GTEST_SKIP() << "conformance samples not found at " << kConformance                  \
-                 << " (set CRYPTOMATTE_CONFORMANCE_DIR to the Psyop sample images)"
 
 cm::Manifest parse(std::string_view json, cm::Warnings* warnings = nullptr) {
     return cm::Manifest::parse(json, kFile, kLayer, warnings);
@@ -85,10 +81,9 @@ std::string refusal(const fs::path& exr, std::string_view manif_file) {
 // ---- conformance samples ------------------------------------------------------------------
 
 TEST(ManifestConformance, BunnySidecarHasOneRealCollision) {
-    REQUIRE_CONFORMANCE();
     cm::Warnings warnings;
     const cm::Manifest m = cm::load_sidecar_manifest(
-        kConformance / "sidecar_manifest/bunny_CryptoObject_manifest.json", kLayer, &warnings);
+        kConformance / "bunny_CryptoObject_manifest.json", kLayer, &warnings);
     EXPECT_TRUE(warnings.empty());
     EXPECT_EQ(m.size(), 32166u);
     const std::vector<cm::Collision> collisions = m.collisions();
@@ -103,8 +98,7 @@ TEST(ManifestConformance, BunnySidecarHasOneRealCollision) {
 }
 
 TEST(ManifestConformance, DebugImageSidecarThroughTheExrFolder) {
-    REQUIRE_CONFORMANCE();
-    const fs::path exr = kConformance / "debug_images/sidecar_manifest.exr";
+    const fs::path exr = kConformance / "sidecar_manifest.exr";
     const fs::path sidecar =
         cm::resolve_sidecar_path(exr, "sidecar_manifest.crypto_asset.json", "crypto_asset");
     const cm::Manifest m = cm::load_sidecar_manifest(sidecar, "crypto_asset");

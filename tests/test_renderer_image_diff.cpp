@@ -2,7 +2,8 @@
 // tests/ref/renderer/, in the style of OpenImageIO's testsuite. Beauty is compared per
 // channel with OIIO; rank channels per pixel as ID→coverage maps (tests/support/rank_compare),
 // never channel by channel, so a layout variant must match the plain reference.
-// References are regenerated only on purpose: CRYPTOMATTE_REGENERATE_REFERENCES=1.
+// References are rewritten only on purpose, by `test_renderer_image_diff
+// --regenerate-references` (scripts/regenerate-references), a mode that runs no test.
 #include "support/rank_compare.h"
 #include "support/run_command.h"
 #include "support/synthetic_exr.h"
@@ -14,7 +15,7 @@
 
 #include <gtest/gtest.h>
 
-#include <cstdlib>
+#include <iostream>
 
 using namespace cryptomatte;
 using namespace cryptomatte::test;
@@ -57,29 +58,25 @@ void PrintTo(const RenderCase& c, std::ostream* os) { *os << c.name; }
 
 class RendererImageDiff : public testing::TestWithParam<RenderCase> {};
 
+// Renders the case into `output`.
+CommandResult run_case(const RenderCase& c, const fs::path& output) {
+    std::vector<std::string> args = {(kScenes / c.scene).string(), "-o", output.string(), "--quiet"};
+    args.insert(args.end(), c.args.begin(), c.args.end());
+    return run_command(CRYPTOMATTE_RENDER, args);
+}
+
 }  // namespace
 
 TEST_P(RendererImageDiff, MatchesReference) {
     const RenderCase& c = GetParam();
     TempDir dir;
     const fs::path output = dir / c.reference;
-    std::vector<std::string> args = {(kScenes / c.scene).string(), "-o", output.string(),
-                                     "--quiet"};
-    args.insert(args.end(), c.args.begin(), c.args.end());
-    const CommandResult r = run_command(CRYPTOMATTE_RENDER, args);
+    const CommandResult r = run_case(c, output);
     ASSERT_EQ(r.exit_code, 0) << r.err;
 
     const fs::path reference = kReferences / c.reference;
-    const char* regenerate = std::getenv("CRYPTOMATTE_REGENERATE_REFERENCES");
-    if (regenerate && std::string(regenerate) == "1" &&
-        std::string(c.name) == fs::path(c.reference).stem()) {
-        fs::create_directories(kReferences);
-        fs::copy_file(output, reference, fs::copy_options::overwrite_existing);
-        GTEST_SKIP() << "regenerated " << reference;
-    }
     ASSERT_TRUE(fs::exists(reference)) << "missing reference " << reference
-                                       << "; regenerate on purpose with "
-                                          "CRYPTOMATTE_REGENERATE_REFERENCES=1";
+                                       << "; write it on purpose with scripts/regenerate-references";
 
     // Beauty: float rounding only.
     OIIO::ImageBuf actual(output.string());
@@ -140,4 +137,26 @@ TEST(RankCompare, MapsIgnoreRankOrderButNotCoverage) {
     EXPECT_TRUE(compare_ranks(a, b, RankDiffOptions{1e-6, 50.0, 0.3}).passed);
     RankImage c(Box{0, 0, 2, 0}, Box{0, 0, 2, 0}, 2);
     EXPECT_FALSE(compare_ranks(a, c).comparable);
+}
+
+// `--regenerate-references` rewrites tests/ref/renderer/ from the cases that own a reference
+// (a variant compares to another case's) and runs no test; anything else runs the tests.
+int main(int argc, char** argv) {
+    if (argc == 2 && std::string(argv[1]) == "--regenerate-references") {
+        TempDir dir;
+        fs::create_directories(kReferences);
+        for (const RenderCase& c : kCases) {
+            if (std::string(c.name) != fs::path(c.reference).stem()) continue;
+            const CommandResult r = run_case(c, dir / c.reference);
+            if (r.exit_code != 0) {
+                std::cerr << c.name << ": " << r.err;
+                return 1;
+            }
+            fs::copy_file(dir / c.reference, kReferences / c.reference, fs::copy_options::overwrite_existing);
+            std::cout << "regenerated " << (kReferences / c.reference).string() << "\n";
+        }
+        return 0;
+    }
+    testing::InitGoogleTest(&argc, argv);
+    return RUN_ALL_TESTS();
 }
