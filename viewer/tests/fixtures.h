@@ -25,7 +25,7 @@ inline const std::filesystem::path kCornell = kSamples / "cornellBox_CryptoWildc
 inline const std::filesystem::path kMultichannel = kSamples / "multichannel.exr";
 inline const std::filesystem::path kShippedConfig = CRYPTOMATTE_VIEWER_SOURCE_OCIO;
 
-// From ../shared/design/INTEROP.md: Nuke (600,150) and (350,150) on cornellBox frame 1 are
+// From docs/conformance.md: Nuke (600,150) and (350,150) on cornellBox frame 1 are
 // display rows 389 from the top; per-name matte sums over the image.
 inline constexpr int kAsteriskX = 600, kSphereX = 350, kPickY = 389;
 inline constexpr double kAsteriskSum = 37868.6224;

@@ -3,16 +3,18 @@
 // the CLI. A case fails when more than `fail_percent` of the pixels differ by more than
 // `fail_threshold` code values in some channel, or when any channel of any pixel differs by
 // more than `hard_fail`. Smooth down-scaling may move a code value or two between Qt builds;
-// a changed palette, matte or transform moves far more. References are regenerated only on
-// purpose, with CRYPTOMATTE_REGENERATE_REFERENCES=1.
+// a changed palette, matte or transform moves far more. References are rewritten only on
+// purpose, by `test_viewer_render --regenerate-references`, which ctest never passes.
 // moc reads this file: no raw string literals here (Qt 6.4 moc misparses them).
 #include "window_helpers.h"
 
+#include <QApplication>
 #include <QImage>
 #include <QLineEdit>
 
 #include <algorithm>
-#include <cstdlib>
+#include <string>
+#include <vector>
 
 using namespace cryptomatte;
 using namespace cryptomatte::viewer;
@@ -21,6 +23,7 @@ using namespace cryptomatte::viewer::test;
 namespace {
 
 const QString kReferences = QStringLiteral(CRYPTOMATTE_VIEWER_REFERENCES);
+bool g_regenerate = false;  // --regenerate-references
 
 struct Diff {
     int max_difference = 0;
@@ -112,14 +115,14 @@ private slots:
         const QImage actual = draw(mode, matte_list, size, zoom);
         QCOMPARE(actual.size(), size);
         const QString reference = kReferences + "/" + QTest::currentDataTag() + ".png";
-        if (qgetenv("CRYPTOMATTE_REGENERATE_REFERENCES") == "1") {
+        if (g_regenerate) {
             QVERIFY(actual.save(reference));
             QSKIP(qPrintable("regenerated " + reference));
         }
         QImage expected(reference);
         QVERIFY2(!expected.isNull(),
                  qPrintable("missing reference " + reference +
-                            "; regenerate on purpose with CRYPTOMATTE_REGENERATE_REFERENCES=1"));
+                            "; write it on purpose with test_viewer_render --regenerate-references"));
         QCOMPARE(expected.size(), actual.size());
         const Diff d = compare(actual, expected, fail_threshold);
         QVERIFY2(d.percent_over_threshold <= fail_percent,
@@ -150,5 +153,18 @@ private slots:
     }
 };
 
-QTEST_MAIN(TestViewerRender)
+// --regenerate-references rewrites viewer/tests/ref/ instead of comparing: by hand only.
+int main(int argc, char** argv) {
+    std::vector<char*> args(argv, argv + argc);
+    const auto flag = std::find_if(args.begin(), args.end(),
+                                   [](const char* a) { return std::string(a) == "--regenerate-references"; });
+    if (flag != args.end()) {
+        g_regenerate = true;
+        args.erase(flag);
+    }
+    int count = static_cast<int>(args.size());
+    QApplication app(count, args.data());
+    TestViewerRender test;
+    return QTest::qExec(&test, count, args.data());
+}
 #include "test_viewer_render.moc"
