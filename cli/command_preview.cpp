@@ -5,7 +5,7 @@
 
 #include <cryptomatte/frame.h>
 #include <cryptomatte/image_io.h>
-#include <cryptomatte/nodes/preview.h>
+#include <cryptomatte/nodes/preview_node.h>
 
 namespace cryptomatte::cli {
 

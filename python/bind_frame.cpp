@@ -89,9 +89,7 @@ Frame frame_from_arrays(py::dict arrays, std::optional<BoxTuple> display_window,
 }
 
 ChannelSuffixes suffixes_from(const std::string& text) {
-    if (text == "RGBA") return ChannelSuffixes::RGBA;
-    if (text == "rgba") return ChannelSuffixes::rgba;
-    if (text == "redgreen" || text == "red_green") return ChannelSuffixes::RedGreen;
+    if (const auto suffixes = parse_channel_suffixes(text)) return *suffixes;
     throw py::value_error("channel suffixes '" + text + "' are not one of: RGBA, rgba, redgreen");
 }
 

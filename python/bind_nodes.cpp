@@ -6,7 +6,7 @@
 #include <cryptomatte/nodes/decryptomatte.h>
 #include <cryptomatte/nodes/encryptomatte.h>
 #include <cryptomatte/nodes/keyer.h>
-#include <cryptomatte/nodes/preview.h>
+#include <cryptomatte/nodes/preview_node.h>
 #include <cryptomatte/parameters.h>
 #include <cryptomatte/pick.h>
 

@@ -133,9 +133,7 @@ void apply(const Overrides& o, Scene& scene) {
     if (o.seed) r.seed = std::uint64_t(*o.seed);
     CryptomatteWriteOptions& out = scene.output;
     if (!o.suffixes.empty())
-        out.suffixes = o.suffixes == "RGBA"   ? ChannelSuffixes::RGBA
-                       : o.suffixes == "rgba" ? ChannelSuffixes::rgba
-                                              : ChannelSuffixes::RedGreen;
+        out.suffixes = *parse_channel_suffixes(o.suffixes);  // checked by IsMember
     if (!o.manifest_hex.empty())
         out.manifest_hex =
             o.manifest_hex == "float_bits" ? ManifestHex::FloatBits : ManifestHex::RawHash;

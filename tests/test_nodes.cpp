@@ -8,7 +8,7 @@
 #include <cryptomatte/nodes/decryptomatte.h>
 #include <cryptomatte/nodes/encryptomatte.h>
 #include <cryptomatte/nodes/keyer.h>
-#include <cryptomatte/nodes/preview.h>
+#include <cryptomatte/nodes/preview_node.h>
 #include <cryptomatte/preview.h>
 
 #include <gtest/gtest.h>

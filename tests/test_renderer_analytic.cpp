@@ -420,7 +420,7 @@ TEST(RoundTrip, CoresMatteEqualsTheRenderersCoverage) {
     for (const TypeStats& t : r.stats.types) ASSERT_EQ(t.pixels_with_drops, 0u) << t.name;
 
     int variant = 0;
-    for (ChannelSuffixes suffixes : {ChannelSuffixes::RGBA, ChannelSuffixes::RedGreen})
+    for (ChannelSuffixes suffixes : {ChannelSuffixes::UpperLetters, ChannelSuffixes::Words})
         for (bool sidecar : {false, true})
             for (bool multi_part : {false, true}) {
                 s.output.suffixes = suffixes;

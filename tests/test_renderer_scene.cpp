@@ -68,7 +68,7 @@ TEST(SceneFormat, ReadsEverySection) {
     ASSERT_EQ(scene.render.types.size(), 2u);
     EXPECT_EQ(scene.render.types[1].name, "crypto_asset");
     EXPECT_EQ(scene.render.types[1].rule, NameRule::Asset);
-    EXPECT_EQ(scene.output.suffixes, ChannelSuffixes::RedGreen);
+    EXPECT_EQ(scene.output.suffixes, ChannelSuffixes::Words);
     EXPECT_EQ(scene.output.manifest_hex, ManifestHex::RawHash);
     EXPECT_TRUE(scene.output.sidecar_manifests && scene.output.multi_part &&
                 scene.output.half_ranks);
@@ -94,7 +94,7 @@ TEST(SceneFormat, DefaultsAreArnoldLike) {
     ASSERT_EQ(scene.render.types.size(), 3u);
     EXPECT_EQ(scene.render.types[0].name, "CryptoObject");
     EXPECT_EQ(scene.output.compression, "zip");
-    EXPECT_EQ(scene.output.suffixes, ChannelSuffixes::RGBA);
+    EXPECT_EQ(scene.output.suffixes, ChannelSuffixes::UpperLetters);
     EXPECT_EQ(scene.data_window(), scene.display_window());
 }
 

@@ -91,9 +91,9 @@ std::string header_string(const fs::path& file, int part, const std::string& att
 
 const char* suffix_text(ChannelSuffixes s) {
     switch (s) {
-        case ChannelSuffixes::RGBA: return "R";
-        case ChannelSuffixes::rgba: return "r";
-        case ChannelSuffixes::RedGreen: return "red";
+        case ChannelSuffixes::UpperLetters: return "R";
+        case ChannelSuffixes::LowerLetters: return "r";
+        case ChannelSuffixes::Words: return "red";
     }
     return "?";
 }
@@ -113,7 +113,7 @@ TEST(Writer, EveryVariantReadsBackExactly) {
     const char* compressions[] = {"zip", "none", "piz", "zips", "rle"};
     int variant = 0;
     for (ChannelSuffixes suffixes :
-         {ChannelSuffixes::RGBA, ChannelSuffixes::rgba, ChannelSuffixes::RedGreen})
+         {ChannelSuffixes::UpperLetters, ChannelSuffixes::LowerLetters, ChannelSuffixes::Words})
         for (ManifestHex hex : {ManifestHex::FloatBits, ManifestHex::RawHash})
             for (bool sidecar : {false, true})
                 for (bool multi_part : {false, true}) {

@@ -2,7 +2,7 @@
 #include <cryptomatte/nodes/decryptomatte.h>
 #include <cryptomatte/nodes/encryptomatte.h>
 #include <cryptomatte/nodes/keyer.h>
-#include <cryptomatte/nodes/preview.h>
+#include <cryptomatte/nodes/preview_node.h>
 
 #include <fmt/format.h>
 
@@ -22,13 +22,37 @@ void Node::check_inputs(std::span<const Frame* const> inputs) const {
                                 names.size() == 1 ? "" : "s", fmt::join(names, ", "), inputs.size()));
 }
 
-std::vector<std::string> node_types() { return {"Keyer", "Decryptomatte", "Encryptomatte", "Preview"}; }
+namespace {
+
+// The registry: every node type once, by the name hosts and parameter files use.
+struct Registered {
+    const char* name;
+    std::unique_ptr<Node> (*make)();
+};
+
+template <typename T>
+std::unique_ptr<Node> make() {
+    return std::make_unique<T>();
+}
+
+constexpr Registered kNodes[] = {
+    {"Keyer", make<Keyer>},
+    {"Decryptomatte", make<Decryptomatte>},
+    {"Encryptomatte", make<Encryptomatte>},
+    {"Preview", make<PreviewNode>},
+};
+
+}  // namespace
+
+std::vector<std::string> node_types() {
+    std::vector<std::string> names;
+    for (const Registered& r : kNodes) names.emplace_back(r.name);
+    return names;
+}
 
 std::unique_ptr<Node> create_node(std::string_view type_name) {
-    if (type_name == "Keyer") return std::make_unique<Keyer>();
-    if (type_name == "Decryptomatte") return std::make_unique<Decryptomatte>();
-    if (type_name == "Encryptomatte") return std::make_unique<Encryptomatte>();
-    if (type_name == "Preview") return std::make_unique<PreviewNode>();
+    for (const Registered& r : kNodes)
+        if (type_name == r.name) return r.make();
     throw Error(fmt::format("unknown node type '{}' (known: {})", type_name, fmt::join(node_types(), ", ")));
 }
 

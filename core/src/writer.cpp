@@ -35,9 +35,9 @@ constexpr std::size_t kMaxRanks = 200;
 
 std::array<const char*, 4> suffix_names(ChannelSuffixes suffixes) {
     switch (suffixes) {
-        case ChannelSuffixes::rgba: return {"r", "g", "b", "a"};
-        case ChannelSuffixes::RedGreen: return {"red", "green", "blue", "alpha"};
-        case ChannelSuffixes::RGBA: break;
+        case ChannelSuffixes::LowerLetters: return {"r", "g", "b", "a"};
+        case ChannelSuffixes::Words: return {"red", "green", "blue", "alpha"};
+        case ChannelSuffixes::UpperLetters: break;
     }
     return {"R", "G", "B", "A"};
 }
@@ -135,6 +135,13 @@ void write_text(const fs::path& path, const std::string& text) {
 }
 
 }  // namespace
+
+std::optional<ChannelSuffixes> parse_channel_suffixes(std::string_view text) noexcept {
+    if (text == "RGBA") return ChannelSuffixes::UpperLetters;
+    if (text == "rgba") return ChannelSuffixes::LowerLetters;
+    if (text == "red/green/blue/alpha" || text == "redgreen" || text == "red_green") return ChannelSuffixes::Words;
+    return std::nullopt;
+}
 
 void write_cryptomatte_exr(const fs::path& path, const std::vector<CryptomatteLayer>& layers,
                            const FloatImage* beauty, const CryptomatteWriteOptions& options) {

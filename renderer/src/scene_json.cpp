@@ -166,10 +166,7 @@ private:
             {"suffixes", "manifest_hex", "sidecar", "multi_part", "half_ranks", "compression"});
         CryptomatteWriteOptions& o = scene_.output;
         if (auto p = f.find("suffixes")) {
-            const std::string s = p->choice({"RGBA", "rgba", "red/green/blue/alpha"});
-            o.suffixes = s == "RGBA"   ? ChannelSuffixes::RGBA
-                         : s == "rgba" ? ChannelSuffixes::rgba
-                                       : ChannelSuffixes::RedGreen;
+            o.suffixes = *parse_channel_suffixes(p->choice({"RGBA", "rgba", "red/green/blue/alpha"}));
         }
         if (auto p = f.find("manifest_hex"))
             o.manifest_hex = p->choice({"float_bits", "raw_hash"}) == "float_bits"

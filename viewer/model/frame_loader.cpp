@@ -73,6 +73,12 @@ bool FrameLoader::busy() const {
 bool FrameLoader::publish(LoadUpdate update) {
     std::lock_guard publishing(publish_mutex_);
     if (!current(update.request)) return false;
+    if (update.kind == LoadUpdate::Kind::Complete || update.kind == LoadUpdate::Kind::Failed) {
+        // The last word on this request: idle from here on, before the host hears of it, so
+        // a host that asks busy() on that word never sees the thread still winding down.
+        std::lock_guard lock(mutex_);
+        running_ = false;
+    }
     publish_(std::move(update));
     return true;
 }

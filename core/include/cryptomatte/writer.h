@@ -8,7 +8,9 @@
 #include <cryptomatte/rank_image.h>
 
 #include <filesystem>
+#include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace cryptomatte {
@@ -20,10 +22,14 @@ struct CryptomatteLayer {
 };
 
 enum class ChannelSuffixes {
-    RGBA,       // .R .G .B .A (Arnold, V-Ray, Karma); the default
-    rgba,       // .r .g .b .a (Blender 3+)
-    RedGreen,   // .red .green .blue .alpha (Nuke, Clarisse)
+    UpperLetters,  // .R .G .B .A (Arnold, V-Ray, Karma); the default
+    LowerLetters,  // .r .g .b .a (Blender 3+)
+    Words,         // .red .green .blue .alpha (Nuke, Clarisse)
 };
+
+// The spellings hosts take: "RGBA", "rgba", and "red/green/blue/alpha" (or "redgreen");
+// nullopt for anything else.
+std::optional<ChannelSuffixes> parse_channel_suffixes(std::string_view text) noexcept;
 
 enum class ManifestHex {
     FloatBits,  // the spec: the bits of the pixel value (Arnold, Nuke)
@@ -31,7 +37,7 @@ enum class ManifestHex {
 };
 
 struct CryptomatteWriteOptions {
-    ChannelSuffixes suffixes = ChannelSuffixes::RGBA;
+    ChannelSuffixes suffixes = ChannelSuffixes::UpperLetters;
     ManifestHex manifest_hex = ManifestHex::FloatBits;
     // Manifests as sidecars "<exr stem>.<type>.json" beside the EXR (Arnold's naming),
     // referenced by manif_file, instead of embedded.
