@@ -375,6 +375,28 @@ private slots:
         QVERIFY2(std::find(warnings.begin(), warnings.end(), expected) != warnings.end(), expected.c_str());
     }
 
+    void a_type_whose_manifest_cannot_be_read_is_shown_without_names() {
+        // The sidecar sample without its sidecar: as in the gizmo, the type is offered, its
+        // pixels show, picks give <ID>, and the warnings say why.
+        QTemporaryDir dir;
+        const std::filesystem::path lone = dir.filePath("sidecar_manifest.exr").toStdString();
+        std::filesystem::copy_file(kSamples / "sidecar_manifest.exr", lone);
+        ImageModel m;
+        QCOMPARE(loader_.load(m, {lone, {}, {}}).back(), Kind::Complete);
+        QCOMPARE(m.type_names(), std::vector<std::string>{"crypto_asset"});
+        QVERIFY(m.layer());
+        const auto warnings = m.warnings();
+        QVERIFY(std::any_of(warnings.begin(), warnings.end(), [](const std::string& w) {
+            return w.find("cannot read sidecar manifest: No such file or directory; going on without names") !=
+                   std::string::npos;
+        }));
+        const auto entry = m.pick(20, 19, Keyer::PickAction::Add);
+        QVERIFY(entry);
+        QCOMPARE(entry->kind, MatteEntry::Kind::Id);
+        QCOMPARE(m.matte_list(), std::string("<100.702384949>"));
+        QVERIFY(std::abs(m.matte().sum() - 434.5075) < 1e-3);
+    }
+
     void sequences_resolve_wildcards_per_frame() {
         QTemporaryDir dir;
         const std::filesystem::path folder = dir.path().toStdString();
