@@ -202,6 +202,14 @@ int main(int argc, char** argv) {
         return kUsage;
     }
 
+    try {
+        // An output format that cannot hold a render is a usage error, found before any work.
+        check_output_format(output, "cryptomatte-render", {0, true});
+    } catch (const Error& e) {
+        print_error(fmt::format("{}; see 'cryptomatte-render --help'", e.what()));
+        return kUsage;
+    }
+
     Scene scene;
     try {
         scene = load_scene(scene_path);

@@ -114,6 +114,21 @@ TEST(RenderCommand, QuietPrintsNothing) {
     EXPECT_EQ(r.out, "");
 }
 
+TEST(RenderCommand, AnOutputThatIsNotExrIsRefusedBeforeRendering) {
+    TempDir dir;
+    const fs::path scene = write_scene(dir);
+    for (const char* name : {"x.png", "x.foo"}) {
+        const std::string out = (dir / name).string();
+        const CommandResult r = run_command(kRender, {scene.string(), "-o", out});
+        EXPECT_EQ(r.exit_code, 2);
+        EXPECT_EQ(r.err, "cryptomatte-render: error: " + out +
+                             (name[2] == 'p' ? ": cryptomatte-render writes Cryptomatte ranks and manifests; only .exr holds them"
+                                             : ": unknown output extension .foo (use .exr, .png, .tif)") +
+                             "; see 'cryptomatte-render --help'\n");
+    }
+    EXPECT_EQ(listing(dir.path()), (std::set<std::string>{"scene.json"}));
+}
+
 TEST(RenderCommand, ErrorsAreOneLineNamingFileAndField) {
     TempDir dir;
     const std::string out = (dir / "out.exr").string();
@@ -151,10 +166,11 @@ TEST(RenderCommand, ErrorsAreOneLineNamingFileAndField) {
 TEST(RenderCommand, NeverOverwritesTheSceneOrLeavesAPartialOutput) {
     TempDir dir;
     const fs::path scene = write_scene(dir);
+    // The scene is never an .exr, so its extension alone refuses it now.
     CommandResult r = run_command(kRender, {scene.string(), "-o", scene.string()});
-    EXPECT_EQ(r.exit_code, 1);
+    EXPECT_EQ(r.exit_code, 2);
     EXPECT_EQ(r.err, "cryptomatte-render: error: " + scene.string() +
-                         ": the output would overwrite an input; choose another path\n");
+                         ": unknown output extension .json (use .exr, .png, .tif); see 'cryptomatte-render --help'\n");
     EXPECT_EQ(read_file(scene), kScene);
 
     r = run_command(kRender, {scene.string(), "-o", (dir / "no" / "out.exr").string()});

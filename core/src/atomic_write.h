@@ -6,6 +6,8 @@
 
 #include <atomic>
 #include <filesystem>
+#include <string>
+#include <utility>
 #include <unistd.h>
 
 namespace cryptomatte::detail {
@@ -18,6 +20,20 @@ inline std::filesystem::path temporary_sibling(const std::filesystem::path& targ
         fmt::format(".{}.tmp{}-{}{}", target.stem().string(), ::getpid(), counter++,
                     target.extension().string());
     return target.parent_path() / name;
+}
+
+// `text` (a writer library's message) with the temporary's name replaced by the target's:
+// the temporary is an implementation detail nobody asked for.
+inline std::string hide_temporary(std::string text, const std::filesystem::path& temporary,
+                                  const std::filesystem::path& target) {
+    const std::pair<std::string, std::string> names[] = {
+        {temporary.string(), target.string()},
+        {temporary.filename().string(), target.filename().string()}};
+    for (const auto& [from, to] : names)
+        for (auto at = text.find(from); !from.empty() && at != std::string::npos;
+             at = text.find(from, at + to.size()))
+            text.replace(at, from.size(), to);
+    return text;
 }
 
 }  // namespace cryptomatte::detail

@@ -182,6 +182,31 @@ FloatImage read_image(const fs::path& path) {
     return lower_extension(path) == ".exr" ? read_exr(path) : read_with_oiio(path);
 }
 
+ImageFormat output_format(const fs::path& path) {
+    const std::string ext = lower_extension(path);
+    if (ext == ".exr") return ImageFormat::Exr;
+    if (ext == ".png") return ImageFormat::Png;
+    if (ext == ".tif" || ext == ".tiff") return ImageFormat::Tiff;
+    throw Error(path.string(), {},
+                ext.empty() ? std::string("no output extension (use .exr, .png, .tif)")
+                            : fmt::format("unknown output extension {} (use .exr, .png, .tif)",
+                                          path.extension().string()));
+}
+
+ImageFormat check_output_format(const fs::path& path, std::string_view what, const OutputContent& content) {
+    const ImageFormat format = output_format(path);
+    const std::string channels =
+        fmt::format("{} writes {} channel{}", what, content.channels, content.channels == 1 ? "" : "s");
+    if (format != ImageFormat::Exr && content.cryptomatte)
+        throw Error(path.string(), {},
+                    content.channels == 0
+                        ? fmt::format("{} writes Cryptomatte ranks and manifests; only .exr holds them", what)
+                        : channels + "; only .exr holds them");
+    if (format == ImageFormat::Png && content.channels > 4)
+        throw Error(path.string(), {}, channels + "; only .exr and .tif hold them");
+    return format;
+}
+
 void check_output_path(const fs::path& path, const WriteOptions& options) {
     const std::string name = path.string();
     for (const fs::path& input : options.inputs)
@@ -199,19 +224,19 @@ void write_image(const fs::path& path, const FloatImage& image, const WriteOptio
     check_output_path(path, options);
     std::error_code ec;
 
-    const std::string ext = lower_extension(path);
+    const ImageFormat format = check_output_format(path, "the image", {image.channels.size()});
     const fs::path temporary = detail::temporary_sibling(path);
     try {
-        if (ext == ".exr") write_exr(temporary, image, detail::lossless_compression(options.compression, name),
+        if (format == ImageFormat::Exr) write_exr(temporary, image, detail::lossless_compression(options.compression, name),
                                     detail::resolve_thread_count(options.threads));
         else write_with_oiio(temporary, image);
         fs::rename(temporary, path);
     } catch (const Error& e) {
         fs::remove(temporary, ec);
-        throw Error(name, e.layer(), e.reason());
+        throw Error(name, e.layer(), detail::hide_temporary(e.reason(), temporary, path));
     } catch (const std::exception& e) {
         fs::remove(temporary, ec);
-        throw Error(name, {}, fmt::format("cannot write: {}", e.what()));
+        throw Error(name, {}, detail::hide_temporary(fmt::format("cannot write: {}", e.what()), temporary, path));
     }
 }
 
@@ -231,6 +256,8 @@ ExrStreamWriter::ExrStreamWriter(const fs::path& path, const Box& window, const 
                                  const WriteOptions& options)
     : state_(std::make_unique<State>()) {
     check_output_path(path, options);
+    if (output_format(path) != ImageFormat::Exr)
+        throw Error(path.string(), {}, "a streamed image is written as EXR only; use .exr");
     state_->target = path;
     state_->temporary = detail::temporary_sibling(path);
     state_->channels = std::move(channels);
@@ -246,7 +273,8 @@ ExrStreamWriter::ExrStreamWriter(const fs::path& path, const Box& window, const 
         state_->out = std::make_unique<Imf::OutputFile>(state_->temporary.c_str(), header,
                                                         detail::resolve_thread_count(options.threads));
     } catch (const std::exception& e) {
-        throw Error(path.string(), {}, fmt::format("cannot write: {}", e.what()));
+        throw Error(path.string(), {},
+                    detail::hide_temporary(fmt::format("cannot write: {}", e.what()), state_->temporary, path));
     }
 }
 
@@ -272,7 +300,8 @@ void ExrStreamWriter::write(const FloatImage& block) {
         s.out->setFrameBuffer(frame_buffer);
         s.out->writePixels(block.window.height());
     } catch (const std::exception& e) {
-        throw Error(s.target.string(), {}, fmt::format("cannot write: {}", e.what()));
+        throw Error(s.target.string(), {},
+                    detail::hide_temporary(fmt::format("cannot write: {}", e.what()), s.temporary, s.target));
     }
     s.next_row = block.window.ymax + 1;
 }

@@ -139,6 +139,9 @@ void write_cryptomatte_exr(const fs::path& path, const std::vector<CryptomatteLa
                            const FloatImage* beauty, const CryptomatteWriteOptions& options) {
     const std::string file = path.string();
     check_output_path(path, WriteOptions{options.inputs});
+    // An EXR under another extension is an output nobody asked for.
+    if (output_format(path) != ImageFormat::Exr)
+        throw Error(file, {}, "a Cryptomatte image is written as EXR only; use .exr");
     check_inputs(file, layers, beauty, options);
     const Imf::Compression compression = detail::lossless_compression(options.compression, file);
     const auto suffixes = suffix_names(options.suffixes);
@@ -245,10 +248,14 @@ void write_cryptomatte_exr(const fs::path& path, const std::vector<CryptomatteLa
         for (const Output& output : outputs) fs::rename(output.temporary, output.target);
     } catch (const std::exception& e) {
         for (const Output& output : outputs) fs::remove(output.temporary, ec);
-        if (const auto* error = dynamic_cast<const Error*>(&e))
-            throw Error(error->file().empty() ? file : error->file(), error->layer(),
-                        error->reason());
-        throw Error(file, {}, fmt::format("cannot write: {}", e.what()));
+        const auto* error = dynamic_cast<const Error*>(&e);
+        std::string reason = error ? error->reason() : fmt::format("cannot write: {}", e.what());
+        for (const Output& output : outputs) reason = detail::hide_temporary(reason, output.temporary, output.target);
+        if (error)
+            throw Error(error->file().empty() || error->file() == outputs.back().temporary.string() ? file
+                                                                                                  : error->file(),
+                        error->layer(), reason);
+        throw Error(file, {}, reason);
     }
 }
 

@@ -9,6 +9,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace cryptomatte {
@@ -27,11 +28,32 @@ struct WriteOptions {
     int threads = 0;
 };
 
+// The output formats, chosen by extension (any case): .exr, .png, .tif/.tiff.
+enum class ImageFormat { Exr, Png, Tiff };
+
+// The format `path`'s extension names; throws Error(path, {}, "unknown output extension .foo
+// (use .exr, .png, .tif)") for any other, so a host never writes a format nobody asked for.
+ImageFormat output_format(const std::filesystem::path& path);
+
+// What an output will hold, to check before any work that its format can hold it.
+struct OutputContent {
+    std::size_t channels = 1;  // 0: not known yet
+    bool cryptomatte = false;  // rank channels and manifests: only EXR holds them
+};
+
+// The format of `path` (as output_format), or the Error saying why it cannot hold what
+// `what` (the command or node, e.g. "key") writes: "key writes 44 channels; only .exr holds
+// them", or "... writes Cryptomatte ranks and manifests; only .exr holds them" when the count
+// is not known yet. PNG holds 1 to 4 channels; TIFF any number; Cryptomatte types only EXR.
+ImageFormat check_output_format(const std::filesystem::path& path, std::string_view what,
+                                const OutputContent& content);
+
 // Throws the Error write_image() would for an output that cannot be written (an input,
 // a directory, a missing folder), so hosts can refuse it before doing the work.
 void check_output_path(const std::filesystem::path& path, const WriteOptions& options = {});
 
-// The whole display window is written; pixels outside `image.window` are 0.
+// The whole display window is written; pixels outside `image.window` are 0. The format
+// is the extension's (check_output_format); errors name `path`, never the temporary file.
 void write_image(const std::filesystem::path& path, const FloatImage& image,
                  const WriteOptions& options = {});
 
