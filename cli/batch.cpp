@@ -34,7 +34,23 @@ void FrameContext::out(std::string_view text) { chunks_.push_back({false, std::s
 void FrameContext::err(std::string_view text) { chunks_.push_back({true, std::string(text)}); }
 
 void FrameContext::warn(const Warnings& warnings) {
-    for (const Warning& w : warnings) err(fmt::format("cryptomatte: warning: {}\n", w.text()));
+    if (strict && !warnings.empty()) {
+        const Warning& w = warnings.front();
+        throw Error(w.file.empty() ? input.path.string() : w.file, w.layer, w.message);
+    }
+    for (const Warning& w : warnings) {
+        if (w.code == kNoMatch) matched_nothing_ = true;
+        err(fmt::format("cryptomatte: warning: {}\n", w.text()));
+    }
+}
+
+void FrameContext::warn_selection(Warnings warnings, const std::string& layer) {
+    for (Warning& w : warnings) {
+        if (w.file.empty()) w.file = input.path.string();
+        if (w.layer.empty()) w.layer = layer;
+        if (w.code.empty()) w.code = kNoMatch;
+    }
+    warn(warnings);
 }
 
 int batch_exit_code(const BatchSummary& summary) { return summary.ok() ? 0 : 1; }
@@ -52,6 +68,16 @@ std::string failure_listing(const BatchSummary& summary) {
         else
             text += fmt::format("  {}\n", f.error.what());
     }
+    return text;
+}
+
+std::string matched_nothing_listing(const BatchSummary& summary) {
+    if (summary.matched_nothing.empty()) return {};
+    std::string text = fmt::format("cryptomatte: warning: {} of {} frame{}: a selection entry matched nothing:\n",
+                                   summary.matched_nothing.size(), summary.total, summary.total == 1 ? "" : "s");
+    for (const SequenceFrame& f : summary.matched_nothing)
+        text += f.frame ? fmt::format("  frame {}: {}\n", *f.frame, f.path.string())
+                        : fmt::format("  {}\n", f.path.string());
     return text;
 }
 
@@ -73,6 +99,7 @@ struct Slot {
     bool done = false;
     std::vector<FrameContext::Chunk> chunks;
     std::optional<Error> error;
+    bool matched_nothing = false;
 };
 
 }  // namespace
@@ -129,7 +156,7 @@ BatchSummary run_batch_frames(const std::vector<SequenceFrame>& frames,
         while (!stop.load()) {
             const std::size_t i = next_frame.fetch_add(1);
             if (i >= n) return;
-            FrameContext context(frames[i], i, summary.threads.threads_per_frame);
+            FrameContext context(frames[i], i, summary.threads.threads_per_frame, options.strict);
             std::optional<Error> error;
             try {
                 fn(context);
@@ -140,6 +167,7 @@ BatchSummary run_batch_frames(const std::vector<SequenceFrame>& frames,
             Slot& slot = slots[i];
             slot.done = true;
             slot.chunks = std::move(context.chunks());
+            slot.matched_nothing = context.matched_nothing();
             ++completed;
             if (error) {
                 ++failed;
@@ -172,7 +200,10 @@ BatchSummary run_batch_frames(const std::vector<SequenceFrame>& frames,
             summary.failures.push_back({frames[i].frame, frames[i].path, *slots[i].error});
         else
             ++summary.succeeded;
+        if (!slots[i].error && slots[i].matched_nothing) summary.matched_nothing.push_back(frames[i]);
     }
+    if (options.print_failures && is_sequence && !summary.matched_nothing.empty())
+        console.err(matched_nothing_listing(summary));
     if (options.print_failures && is_sequence && !summary.failures.empty())
         console.err(failure_listing(summary));
     return summary;

@@ -34,6 +34,7 @@ struct BatchOptions {
     // The whole thread budget, shared by the frames in flight (-j); 0: every core.
     int threads = 0;
     bool fail_fast = false;  // start no new frame after the first failure
+    bool strict = false;     // every warning fails its frame (--strict)
     bool quiet = false;      // no progress bar
     std::string label;       // the progress bar's label, e.g. "extract"
     // Print "N of M frames failed:" and one line per failure after the batch. Only ever
@@ -60,17 +61,24 @@ BatchThreads plan_batch_threads(std::size_t frames, int parallel_frames, int thr
 // write through here, never to stdout/stderr directly.
 class FrameContext {
 public:
-    FrameContext(const SequenceFrame& input, std::size_t index, int threads)
-        : input(input), index(index), threads(threads) {}
+    FrameContext(const SequenceFrame& input, std::size_t index, int threads, bool strict = false)
+        : input(input), index(index), threads(threads), strict(strict) {}
 
     const SequenceFrame& input;  // frame number (for a sequence) and path
     const std::size_t index;     // position in the batch
     const int threads;           // threads this frame may use itself
+    const bool strict;           // warnings are errors
 
     void out(std::string_view text);  // to stdout
     void err(std::string_view text);  // to stderr
-    // "cryptomatte: warning: FILE: LAYER: message" lines on stderr.
+    // "cryptomatte: warning: FILE: LAYER: message" lines on stderr. With --strict, the
+    // first warning is thrown as the frame's Error instead: commands warn before they write,
+    // so a strict frame never leaves an output.
     void warn(const Warnings& warnings);
+    // The warnings of resolving a selection (entries that match nothing), with the file
+    // and type filled in and the code kNoMatch, so the batch can list the frame at the end.
+    void warn_selection(Warnings warnings, const std::string& layer);
+    bool matched_nothing() const noexcept { return matched_nothing_; }
 
     // What was written, in order; the runner takes it to print.
     struct Chunk {
@@ -81,7 +89,11 @@ public:
 
 private:
     std::vector<Chunk> chunks_;
+    bool matched_nothing_ = false;
 };
+
+// The code of a selection warning: an entry that matched no name in the manifest.
+inline constexpr std::string_view kNoMatch = "no-match";
 
 struct FrameFailure {
     std::optional<int> frame;
@@ -94,6 +106,8 @@ struct BatchSummary {
     std::size_t succeeded = 0;
     std::size_t not_run = 0;             // left out by fail_fast
     std::vector<FrameFailure> failures;  // in frame order
+    // Frames that succeeded although an entry of their selection matched nothing.
+    std::vector<SequenceFrame> matched_nothing;
     BatchThreads threads;                // how the batch ran
 
     bool ok() const noexcept { return failures.empty() && not_run == 0; }
@@ -107,6 +121,11 @@ int batch_exit_code(const BatchSummary& summary);
 //     frame 1003: shot.1003.exr: CryptoObject: reason
 // with ", 6 not run (fail-fast)" before the colon when frames were left out.
 std::string failure_listing(const BatchSummary& summary);
+
+// The end-of-batch listing of frames where a selection entry matched nothing, "" without:
+//   cryptomatte: warning: 2 of 10 frames: a selection entry matched nothing:
+//     frame 1003: shot.1003.exr
+std::string matched_nothing_listing(const BatchSummary& summary);
 
 // The untyped core of run_batch: `fn` runs once per frame; a throw fails that frame.
 BatchSummary run_batch_frames(const std::vector<SequenceFrame>& frames,

@@ -2,6 +2,7 @@
 // through the Encryptomatte node.
 #include "commands.h"
 #include "console.h"
+#include "inputs.h"
 #include "node_options.h"
 
 #include <cryptomatte/frame.h>
@@ -58,6 +59,7 @@ Command add_encrypt_command(CLI::App& app) {
                                                   std::vector<std::string>{"name"});
 
     return {cmd, [options] {
+        check_output_option(options->output, "encrypt", {0, true});
         Encryptomatte node;
         options->node->apply(node);
         CryptomatteWriteOptions write;

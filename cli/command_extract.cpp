@@ -43,10 +43,10 @@ std::filesystem::path with_name(const std::filesystem::path& pattern, const std:
 void add_extract_options(CLI::App* cmd, ExtractOptions& o, bool decrypt) {
     cmd->add_option("FILE", o.file, "Cryptomatte EXR or sequence pattern")->required();
     cmd->add_option("-l,--layer", o.layer, "Cryptomatte type (may be left out when the file holds only one)");
-    cmd->add_option("-s,--select", o.select,
+    CLI::Option* select = cmd->add_option("-s,--select", o.select,
                                    "Matte list, as in the Nuke gizmo: names, wildcards, -exclusions, "
                                    "<float> IDs (docs/matte-list.md)");
-    cmd->add_flag("--all", o.all, "One matte per manifest name (Decryptomatte)");
+    cmd->add_flag("--all", o.all, "One matte per manifest name (Decryptomatte)")->excludes(select);
     if (!decrypt) cmd->add_flag("--split", o.split, "One matte per selected name (Decryptomatte)");
     cmd->add_option("-o,--output", o.output,
                     "Output image or pattern: .exr (float), .png (16-bit), .tif (float); with "
@@ -60,7 +60,7 @@ void add_extract_options(CLI::App* cmd, ExtractOptions& o, bool decrypt) {
     add_input_options(cmd, o.input);
 }
 
-void extract_frame(const ExtractOptions& o, bool decrypt, FrameContext& context,
+void extract_frame(const ExtractOptions& o, bool decrypt, const std::string& label, FrameContext& context,
                    const std::filesystem::path& output) {
     const CryptomatteFile file = CryptomatteFile::open(context.input.path, o.open);
     const CryptomatteType& type = file.type(o.layer);
@@ -77,13 +77,6 @@ void extract_frame(const ExtractOptions& o, bool decrypt, FrameContext& context,
     matte_options.threads = context.threads;
     const std::string source = context.input.path.string();
     Warnings warnings;
-    const auto tag = [&](Warnings& list) {
-        for (Warning& w : list) {
-            w.file = source;
-            w.layer = type.name();
-        }
-        context.warn(list);
-    };
 
     if (!decrypt) {
         check_output_path(output, write);
@@ -94,7 +87,7 @@ void extract_frame(const ExtractOptions& o, bool decrypt, FrameContext& context,
             throw e.with_context(source, type.name());
         }
         const IdSet ids = selection.resolve(type.manifest.get(), &warnings);
-        tag(warnings);
+        context.warn_selection(warnings, type.name());
         FloatImage matte = compute_matte(file, type, ids, matte_options);
         matte.metadata["cryptomatteMatte/source"] = source;
         matte.metadata["cryptomatteMatte/layer"] = type.name();
@@ -113,12 +106,16 @@ void extract_frame(const ExtractOptions& o, bool decrypt, FrameContext& context,
     } catch (const Error& e) {
         throw e.with_context(source, type.name());
     }
-    tag(warnings);
+    context.warn_selection(warnings, type.name());
+    // An empty selection would write a file without channels.
+    if (channels.empty()) throw Error(source, type.name(), "nothing selected");
     const bool split = output.string().find(kNameToken) != std::string::npos;
-    if (split)
+    if (split) {
         for (const DecryptChannel& c : channels) check_output_path(with_name(output, c.channel), write);
-    else
+    } else {
+        check_output_format(output, label, {channels.size()});
         check_output_path(output, write);
+    }
 
     std::vector<IdSet> sets;
     std::vector<std::string> names;
@@ -163,11 +160,15 @@ Command add_extract_like(CLI::App& app, const char* name, const char* help, bool
         const bool decrypt = decrypt_only || o.all || o.split ||
                              o.output.find(kNameToken) != std::string::npos;
         if (!decrypt && o.select.empty())
-            throw UsageError("extract: give a selection with --select, or --all for every name");
+            throw UsageError("give a selection with --select, or --all for every name");
+        // One channel per file unless every name goes into one multichannel file (checked
+        // per frame, once the names are known).
+        const bool one_channel = !decrypt || o.output.find(kNameToken) != std::string::npos;
+        check_output_option(o.output, label, {one_channel ? 1u : 0u});
         const Inputs inputs = resolve_inputs({o.file}, o.input);
         const auto outputs = resolve_outputs(o.output, inputs);
         const auto batch = run_batch(inputs.frames, [&](FrameContext& context) {
-            extract_frame(o, decrypt, context, outputs[context.index]);
+            extract_frame(o, decrypt, label, context, outputs[context.index]);
         }, batch_options(o.input, inputs, label));
         return batch_exit_code(batch);
     }};

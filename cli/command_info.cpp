@@ -128,6 +128,19 @@ Command add_info_command(CLI::App& app) {
             const CryptomatteFile file = CryptomatteFile::open(context.input.path, open);
             FileInfo info;
             for (const CryptomatteType& t : file.types()) info.problem |= !t.usable();
+            // Problems also on stderr, in the one-line forms, so a script sees them without parsing.
+            const std::string path = context.input.path.string();
+            const auto located = [&](Warnings list, const std::string& layer) {
+                for (Warning& w : list) {
+                    if (w.file.empty()) w.file = path;
+                    if (w.layer.empty()) w.layer = layer;
+                }
+                return list;
+            };
+            context.warn(located(file.warnings(), {}));
+            for (const CryptomatteType& t : file.types()) context.warn(located(t.warnings, t.name()));
+            for (const CryptomatteType& t : file.types())
+                if (!t.usable()) context.err(fmt::format("cryptomatte: error: {}\n", join_location(path, t.name(), t.problem)));
             if (options->json) {
                 ordered_json types = ordered_json::array();
                 for (const CryptomatteType& t : file.types()) types.push_back(type_json(t));

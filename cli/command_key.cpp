@@ -12,10 +12,13 @@ namespace cryptomatte::cli {
 Command add_key_command(CLI::App& app) {
     return add_node_command<Keyer>(
         app, "key", "The Cryptomatte keyer: the image plus the matte, preview and so on, as the gizmo",
-        "Output EXR or pattern",
+        "Output image or pattern: .exr; .png or .tif with --remove-channels",
         [](const Keyer& keyer, FrameContext& context, const std::filesystem::path& output,
            const OpenOptions& open) {
             const CryptomatteFile file = CryptomatteFile::open(context.input.path, open);
+            // Refused from the header, before decoding; the exact count is checked below.
+            const bool keeps_cryptomatte = !keyer.parameters().get_bool("remove_channels") && !file.types().empty();
+            check_output_format(output, "key", {0, keeps_cryptomatte});
             CryptomatteWriteOptions write;
             write.inputs = {file.path()};
             check_output_path(output, WriteOptions{write.inputs});
@@ -23,10 +26,16 @@ Command add_key_command(CLI::App& app) {
             load.threads = context.threads;
             const Frame frame = load_frame(file, load);
             Warnings warnings = frame.warnings;
-            keyer.selection(frame, &warnings);
             for (Warning& w : warnings) w.file = context.input.path.string();
             context.warn(warnings);
-            write_frame(output, keyer.evaluate(frame, std::nullopt, context.threads), write);
+            Warnings selection;
+            keyer.selection(frame, &selection);
+            context.warn_selection(selection, frame.cryptomatte(keyer.parameters().get_string("layer")).name);
+            Frame keyed = keyer.evaluate(frame, std::nullopt, context.threads);
+            std::size_t channels = keyed.image.channels.size();
+            for (const CryptomatteLayer& layer : keyed.cryptomattes) channels += 2 * layer.ranks.rank_count;
+            check_output_format(output, "key", {channels, !keyed.cryptomattes.empty()});
+            write_frame(output, std::move(keyed), write);
         });
 }
 

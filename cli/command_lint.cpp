@@ -98,7 +98,8 @@ Command add_lint_command(CLI::App& app) {
                              {{"sequence", sequence},
                               {"summary", {{"errors", counts[2]}, {"warnings", counts[1]}, {"infos", counts[0]}}}});
         if (counts[2] > 0 || !batch.summary.ok()) return static_cast<int>(kFailure);
-        return counts[1] > 0 ? kWarningsOnly : static_cast<int>(kSuccess);
+        if (counts[1] > 0) return options->input.strict ? static_cast<int>(kFailure) : kWarningsOnly;
+        return static_cast<int>(kSuccess);
     }};
 }
 

@@ -1,4 +1,5 @@
 // cryptomatte names FILE [PATTERN...]: the manifest names a selection matches, with IDs.
+// Like grep, exit 1 when a given pattern matches nothing.
 #include "commands.h"
 #include "console.h"
 #include "inputs.h"
@@ -9,8 +10,16 @@
 
 #include <fmt/format.h>
 
-
 namespace cryptomatte::cli {
+
+namespace {
+
+struct Matched {
+    const CryptomatteType* type;
+    const ManifestEntry* entry;
+};
+
+}  // namespace
 
 Command add_names_command(CLI::App& app) {
     struct Options {
@@ -18,6 +27,7 @@ Command add_names_command(CLI::App& app) {
         std::string layer;
         std::vector<std::string> patterns;
         bool count = false;
+        bool quoted = false;
         bool json = false;
         InputOptions input;
     };
@@ -26,8 +36,11 @@ Command add_names_command(CLI::App& app) {
     cmd->add_option("FILE", options->file, "Cryptomatte EXR or sequence pattern")->required();
     cmd->add_option("PATTERN", options->patterns,
                     "Matte lists (names, wildcards, -exclusions); default: every name");
-    cmd->add_option("-l,--layer", options->layer, "Cryptomatte type");
-    cmd->add_flag("--count", options->count, "Print only how many names match");
+    cmd->add_option("-l,--layer", options->layer, "Cryptomatte type (default: every type)");
+    CLI::Option* count = cmd->add_flag("--count", options->count, "Print only how many names match");
+    cmd->add_flag("--quoted", options->quoted,
+                  "Print each name as a matte-list entry (quoted, escaped), to paste into --select")
+        ->excludes(count);
     cmd->add_flag("--json", options->json, "Print JSON (schema in docs/cli.md)");
     add_input_options(cmd, options->input);
 
@@ -38,41 +51,79 @@ Command add_names_command(CLI::App& app) {
             const MatteList list = MatteList::parse(text);
             entries.insert(entries.end(), list.entries().begin(), list.entries().end());
         }
-        if (entries.empty()) entries.push_back(MatteEntry::pattern("*"));
+        const bool given = !entries.empty();
+        if (!given) entries.push_back(MatteEntry::pattern("*"));
         const MatteList selection(entries);
 
         const Inputs inputs = resolve_inputs({options->file}, options->input);
         auto batch = run_batch(inputs.frames, [&](FrameContext& context) {
             const CryptomatteFile file = CryptomatteFile::open(context.input.path);
-            const CryptomatteType& type = file.type(options->layer);
-            const IdSet ids = selection.resolve(type.manifest.get());
-            std::vector<const ManifestEntry*> matched;
-            for (const ManifestEntry& e : type.manifest->entries())
-                if (ids.count(e.id)) matched.push_back(&e);
+            context.warn(file.warnings());
+            // Without -l, every type of a file that holds several (the CLI's own default).
+            std::vector<const CryptomatteType*> types;
+            if (!options->layer.empty() || file.types().size() == 1) {
+                types.push_back(&file.type(options->layer));
+            } else {
+                for (const CryptomatteType& t : file.types())
+                    if (t.usable()) types.push_back(&t);
+            }
+            std::vector<Matched> matched;
+            for (const CryptomatteType* type : types) {
+                context.warn(type->warnings);
+                const IdSet ids = selection.resolve(type->manifest.get());
+                for (const ManifestEntry& e : type->manifest->entries())
+                    if (ids.count(e.id)) matched.push_back({type, &e});
+            }
+            // An entry that matches nothing in any of the types: warned once, as extract does.
+            if (given) {
+                for (const MatteEntry& entry : entries) {
+                    Warnings first;
+                    bool found = false;
+                    for (const CryptomatteType* type : types) {
+                        Warnings w;
+                        MatteList({entry}).resolve(type->manifest.get(), &w);
+                        if (w.empty()) found = true;
+                        if (first.empty()) first = std::move(w);
+                    }
+                    if (!found) context.warn_selection(first, types.size() == 1 ? types.front()->name() : "");
+                }
+            }
 
+            const bool one_type = types.size() == 1;
             nlohmann::ordered_json json = {{"file", context.input.path.string()},
                                            {"frame", frame_json(context.input)},
-                                           {"layer", type.name()}, {"count", matched.size()}};
+                                           {"layer", one_type ? nlohmann::ordered_json(types.front()->name())
+                                                              : nlohmann::ordered_json(nullptr)},
+                                           {"count", matched.size()}};
+            const auto shown = [&](const ManifestEntry& e) {
+                return options->quoted ? MatteEntry::name(e.name).format() : e.name;
+            };
             if (options->json) {
                 nlohmann::ordered_json names = nlohmann::ordered_json::array();
                 if (!options->count)
-                    for (const ManifestEntry* e : matched)
-                        names.push_back({{"name", e->name}, {"hex", id_to_hex(e->id)},
-                                         {"id", static_cast<double>(id_to_float(e->id))}});
+                    for (const Matched& m : matched)
+                        names.push_back({{"name", m.entry->name}, {"hex", id_to_hex(m.entry->id)},
+                                         {"id", static_cast<double>(id_to_float(m.entry->id))},
+                                         {"type", m.type->name()}, {"entry", MatteEntry::name(m.entry->name).format()}});
                 json["names"] = names;
             } else if (options->count) {
                 context.out(inputs.any_sequence ? fmt::format("{} {}\n", context.input.path.string(), matched.size())
                                                 : fmt::format("{}\n", matched.size()));
             } else {
                 std::string text;
-                for (const ManifestEntry* e : matched) text += fmt::format("{}  {}\n", id_to_hex(e->id), e->name);
+                for (const Matched& m : matched) {
+                    if (options->quoted) text += shown(*m.entry) + "\n";
+                    else if (one_type) text += fmt::format("{}  {}\n", id_to_hex(m.entry->id), m.entry->name);
+                    else text += fmt::format("{}  {}  {}\n", id_to_hex(m.entry->id), m.type->name(), m.entry->name);
+                }
                 context.out(text);
             }
             return json;
         }, batch_options(options->input, inputs, "names"));
 
         if (options->json) print_files_json(inputs.frames, batch.results, batch.summary);
-        return batch_exit_code(batch.summary);
+        if (batch_exit_code(batch.summary) != 0) return batch_exit_code(batch.summary);
+        return batch.summary.matched_nothing.empty() ? static_cast<int>(kSuccess) : static_cast<int>(kFailure);
     }};
 }
 

@@ -39,6 +39,8 @@ Command add_pick_command(CLI::App& app) {
         auto batch = run_batch(inputs.frames, [&](FrameContext& context) {
             const CryptomatteFile file = CryptomatteFile::open(context.input.path, options->open);
             const CryptomatteType& type = file.type(options->layer);
+            context.warn(file.warnings());
+            context.warn(type.warnings);
             const int y = options->nuke ? nuke_to_display_y(type.display_window, options->y) : options->y;
             const PickResult result = pick(file, type, options->x, y);
 

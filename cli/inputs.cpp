@@ -1,11 +1,23 @@
 #include "inputs.h"
 
+#include "console.h"
+
 namespace cryptomatte::cli {
 
 void add_input_options(CLI::App* cmd, InputOptions& options) {
     cmd->add_option("--frames", options.frames,
                     "Frames of a sequence pattern (name.####.exr, name.%04d.exr): 1001-1100, "
-                    "1001-1100x2, 1,5,10-20; default: the frames on disk");
+                    "1001-1100x2, 1,5,10-20; default: the frames on disk")
+        ->check(CLI::Validator(
+            [](std::string& text) -> std::string {
+                try {
+                    FrameRange::parse(text);
+                    return {};
+                } catch (const Error& e) {
+                    return e.reason();
+                }
+            },
+            "", "frame range"));
     cmd->add_option("-j,--threads", options.threads, "Threads (0: all cores)")
         ->check(CLI::NonNegativeNumber);
     cmd->add_option("--parallel-frames", options.parallel_frames,
@@ -13,6 +25,8 @@ void add_input_options(CLI::App* cmd, InputOptions& options) {
         ->check(CLI::NonNegativeNumber);
     cmd->add_flag("--fail-fast", options.fail_fast, "Stop at the first bad frame");
     cmd->add_flag("-q,--quiet", options.quiet, "No progress bar");
+    cmd->add_flag("--strict", options.strict,
+                  "Any warning is an error: exit 1 and no output (the farm setting)");
 }
 
 void add_open_options(CLI::App* cmd, OpenOptions& options) {
@@ -40,6 +54,7 @@ BatchOptions batch_options(const InputOptions& options, const Inputs& inputs, st
     batch.parallel_frames = options.parallel_frames;
     batch.fail_fast = options.fail_fast;
     batch.quiet = options.quiet;
+    batch.strict = options.strict;
     batch.label = std::move(label);
     batch.print_failures = inputs.any_sequence;
     return batch;
@@ -47,6 +62,15 @@ BatchOptions batch_options(const InputOptions& options, const Inputs& inputs, st
 
 std::vector<std::filesystem::path> resolve_outputs(const std::string& output, const Inputs& inputs) {
     return output_paths(SequencePattern::parse(output), inputs.frames);
+}
+
+ImageFormat check_output_option(const std::string& output, std::string_view what,
+                                const OutputContent& content) {
+    try {
+        return check_output_format(output, what, content);
+    } catch (const Error& e) {
+        throw UsageError(e.what());
+    }
 }
 
 std::string frame_label(const SequenceFrame& frame) { return frame.path.string(); }

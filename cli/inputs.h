@@ -7,6 +7,7 @@
 #include <CLI/CLI.hpp>
 
 #include <cryptomatte/file.h>
+#include <cryptomatte/image_io.h>
 #include <cryptomatte/sequence.h>
 
 #include <filesystem>
@@ -22,6 +23,7 @@ struct InputOptions {
     int parallel_frames = 0;
     bool fail_fast = false;
     bool quiet = false;
+    bool strict = false;  // --strict: warnings are errors
 };
 
 void add_input_options(CLI::App* cmd, InputOptions& options);
@@ -41,6 +43,11 @@ BatchOptions batch_options(const InputOptions& options, const Inputs& inputs, st
 
 // The output path for each input frame, for an output pattern with the same syntax.
 std::vector<std::filesystem::path> resolve_outputs(const std::string& output, const Inputs& inputs);
+
+// Refuses, as a usage error (exit 2, before any work), an output option whose extension is
+// unknown or whose format cannot hold what `what` writes (core's check_output_format).
+ImageFormat check_output_option(const std::string& output, std::string_view what,
+                                const OutputContent& content = {});
 
 // Error context: the frame's path.
 std::string frame_label(const SequenceFrame& frame);

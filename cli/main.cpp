@@ -17,6 +17,40 @@ std::string version_text() {
                        OPENEXR_VERSION_STRING, OIIO_VERSION_STRING);
 }
 
+// One line naming the command and its own --help.
+std::string usage_text(const std::string& command, const std::string& message) {
+    if (command.empty()) return fmt::format("{}; see 'cryptomatte --help'", message);
+    return fmt::format("{}: {}; see 'cryptomatte {} --help'", command, message, command);
+}
+
+// CLI11's texts, reworded to say which option is wrong and what is wrong with it.
+std::string parse_error_text(const CLI::ParseError& e) {
+    std::string text = e.what();
+    if (dynamic_cast<const CLI::ExcludesError*>(&e)) {
+        const auto at = text.find(" excludes ");
+        if (at != std::string::npos)
+            return fmt::format("{} and {} cannot be used together", text.substr(0, at), text.substr(at + 10));
+    }
+    if (dynamic_cast<const CLI::ArgumentMismatch*>(&e)) {
+        const auto at = text.find(": At Most 1 required but received ");
+        if (at != std::string::npos) return fmt::format("{} may be given only once", text.substr(0, at));
+    }
+    if (dynamic_cast<const CLI::ConversionError*>(&e) || dynamic_cast<const CLI::ValidationError*>(&e)) {
+        // "--ranks: Value abc not in range ..." and "Could not convert: --ranks = abc" alike.
+        const std::string could_not = "Could not convert: ";
+        if (text.starts_with(could_not)) text = text.substr(could_not.size());
+    }
+    return text;
+}
+
+// The footer of a command's --help: its own exit codes.
+std::string exit_code_footer(const std::string& command) {
+    if (command == "lint") return "Exit codes: 0 clean (infos only), 3 warnings only, 1 errors, 2 usage error.";
+    if (command == "names")
+        return "Exit codes: 0 success, 1 failure or a pattern that matches nothing, 2 usage error.";
+    return "Exit codes: 0 success, 1 failure, 2 usage error.";
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -33,6 +67,8 @@ int main(int argc, char** argv) {
         add_lint_command(app),    add_key_command(app),     add_encrypt_command(app),
     };
 
+    for (const Command& command : commands) command.app->footer(exit_code_footer(command.app->get_name()));
+
     if (argc < 2) {
         std::cerr << app.help();
         return kUsage;
@@ -46,8 +82,14 @@ int main(int argc, char** argv) {
     } catch (const CLI::CallForVersion& e) {
         return app.exit(e);
     } catch (const CLI::ParseError& e) {
-        print_error(e.what());
-        std::cerr << "Run 'cryptomatte --help' for usage.\n";
+        std::string name;
+        for (const Command& command : commands)
+            if (command.app->parsed()) name = command.app->get_name();
+        const std::string first = argv[1];
+        if (name.empty() && !first.starts_with("-"))
+            print_error(usage_text(name, fmt::format("unknown command '{}'", first)));
+        else
+            print_error(usage_text(name, parse_error_text(e)));
         return kUsage;
     }
 
@@ -56,8 +98,7 @@ int main(int argc, char** argv) {
             try {
                 return command.run();
             } catch (const UsageError& e) {
-                print_error(e.what());
-                std::cerr << "Run 'cryptomatte " << command.app->get_name() << " --help' for usage.\n";
+                print_error(usage_text(command.app->get_name(), e.what()));
                 return kUsage;
             } catch (const cryptomatte::Error& e) {
                 print_error(e);

@@ -36,6 +36,7 @@ Command add_node_command(CLI::App& app, const std::string& name, const std::stri
     add_input_options(cmd, options->input);
 
     return {cmd, [options, name, run_frame] {
+        check_output_option(options->output, name);  // the extension; the content per frame
         NodeType node;
         options->node->apply(node);
         const Inputs inputs = resolve_inputs({options->file}, options->input);

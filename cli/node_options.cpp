@@ -24,7 +24,20 @@ NodeOptions::NodeOptions(CLI::App* cmd, const Node& prototype, std::map<std::str
             value->flag = true;
             value->option = cmd->add_flag(flag, value->flag_value, help);
         } else {
-            value->option = cmd->add_option(flag, value->text, help);
+            // Checked while parsing, by the parameters' own rules, so a bad value is a usage error.
+            const std::string name = spec.name;
+            value->option = cmd->add_option(flag, value->text, help)->check(CLI::Validator(
+                [parameters = prototype.parameters(), name](std::string& text) -> std::string {
+                    try {
+                        Parameters copy = parameters;
+                        copy.set_from_text(name, text);
+                        return {};
+                    } catch (const Error& e) {
+                        const std::string prefix = fmt::format("parameter '{}': ", name);
+                        return e.reason().starts_with(prefix) ? e.reason().substr(prefix.size()) : e.reason();
+                    }
+                },
+                "", "parameter"));
         }
         values_.push_back(std::move(value));
     }

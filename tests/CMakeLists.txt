@@ -37,7 +37,7 @@ target_link_libraries(test_chunk_decoder PRIVATE cryptomatte_test_support)
 target_include_directories(test_chunk_decoder PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
 
 if(TARGET cryptomatte_cli)
-  cryptomatte_unit_test(test_cli)
+  cryptomatte_unit_test(test_cli test_cli_no_silent.cpp)
   target_link_libraries(test_cli PRIVATE cryptomatte_test_support)
   target_compile_definitions(test_cli PRIVATE CRYPTOMATTE_CLI="$<TARGET_FILE:cryptomatte_cli>")
   add_dependencies(test_cli cryptomatte_cli)

@@ -65,8 +65,8 @@ TEST(Cli, UsageHelpVersion) {
 
     const CommandResult no_select = cli({"extract", kSpecial, "-o", "x.exr"});
     EXPECT_EQ(no_select.exit_code, 2);
-    EXPECT_EQ(no_select.err.rfind("cryptomatte: error: extract: give a selection with --select, or "
-                                  "--all for every name\n", 0), 0u) << no_select.err;
+    EXPECT_EQ(no_select.err, "cryptomatte: error: extract: give a selection with --select, or --all for every "
+                             "name; see 'cryptomatte extract --help'\n");
 }
 
 TEST(Cli, InfoText) {

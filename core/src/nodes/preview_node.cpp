@@ -11,13 +11,18 @@ PreviewNode::PreviewNode()
           string_param("matte_list", "", "selection to highlight"),
       }) {}
 
+IdSet PreviewNode::selection(const Frame& input, Warnings* warnings) const {
+    const CryptomatteLayer& layer = input.cryptomatte(parameters().get_string("layer"));
+    return MatteList::parse(parameters().get_string("matte_list")).resolve(&layer.manifest, warnings);
+}
+
 Frame PreviewNode::evaluate(std::span<const Frame* const> inputs, const std::optional<Box>& region,
                             int threads) const {
     check_inputs(inputs);
     const Frame& input = *inputs[0];
     const CryptomatteLayer& layer = input.cryptomatte(parameters().get_string("layer"));
     const std::string& list = parameters().get_string("matte_list");
-    const IdSet selected = MatteList::parse(list).resolve(&layer.manifest);
+    const IdSet selected = selection(input);
     Frame output;
     output.image = compute_preview(
         layer.ranks, parameters().get_string("mode") == "edges" ? PreviewMode::Edges : PreviewMode::Colors,

@@ -1,0 +1,249 @@
+// Issue 14, "no silent wrong result": every command does what was asked, or says why and
+// exits non-zero. Exact exit codes and exact message texts.
+#include "support/run_command.h"
+#include "support/synthetic_exr.h"
+
+#include <cryptomatte/id.h>
+
+#include <OpenImageIO/imagebuf.h>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <fstream>
+
+using namespace cryptomatte;
+using namespace cryptomatte::test;
+namespace fs = std::filesystem;
+
+namespace {
+
+const fs::path kSamples = fs::path(CRYPTOMATTE_SOURCE_DIR) / "samples/psyop";
+const std::string kCornell = (kSamples / "cornellBox_CryptoWildcard.0001.exr").string();
+const std::string kSpecial = (kSamples / "special_chars.exr").string();
+const std::string kMulti = (kSamples / "multichannel.exr").string();
+
+CommandResult cli(const std::vector<std::string>& args) { return run_command(CRYPTOMATTE_CLI, args); }
+
+std::size_t file_count(const fs::path& dir) {
+    return static_cast<std::size_t>(std::distance(fs::directory_iterator(dir), fs::directory_iterator()));
+}
+
+std::string see(const std::string& command) { return "; see 'cryptomatte " + command + " --help'\n"; }
+
+}  // namespace
+
+TEST(CliOutputs, EveryImageWriterPicksTheFormatFromTheExtension) {
+    TempDir dir;
+    const std::string png = (dir / "keyed.png").string();
+    // key keeps the Cryptomatte channels: only an EXR holds them.
+    const CommandResult key = cli({"key", kSpecial, "-o", png});
+    EXPECT_EQ(key.exit_code, 1);
+    EXPECT_EQ(key.err, "cryptomatte: error: " + png + ": key writes Cryptomatte ranks and manifests; only .exr holds them\n");
+    EXPECT_FALSE(fs::exists(png));
+
+    // Without them, the PNG is a real PNG, not an EXR under another name.
+    const CommandResult removed = cli({"key", kSpecial, "--remove-channels", "-o", png});
+    ASSERT_EQ(removed.exit_code, 0) << removed.err;
+    std::ifstream in(png, std::ios::binary);
+    char magic[4] = {};
+    in.read(magic, 4);
+    EXPECT_EQ(std::string(magic + 1, 3), "PNG");
+    EXPECT_EQ(OIIO::ImageBuf(png).spec().nchannels, 4);
+
+    const std::string tif = (dir / "preview.tif").string();
+    const CommandResult preview = cli({"preview", kSpecial, "-o", tif});
+    ASSERT_EQ(preview.exit_code, 0) << preview.err;
+    EXPECT_EQ(OIIO::ImageBuf(tif).spec().nchannels, 3);
+    EXPECT_EQ(std::string(OIIO::ImageBuf(tif).file_format_name()), "tiff");
+}
+
+TEST(CliOutputs, OutputsAFormatCannotHoldAreRefusedBeforeAnyWork) {
+    TempDir dir;
+    const std::string foo = (dir / "x.foo").string();
+    const std::string bare = (dir / "x").string();
+    const std::string png = (dir / "x.png").string();
+    const std::pair<std::vector<std::string>, std::string> usage[] = {
+        {{"extract", kSpecial, "-s", "*", "-o", foo},
+         "cryptomatte: error: extract: " + foo + ": unknown output extension .foo (use .exr, .png, .tif)" + see("extract")},
+        {{"extract", kSpecial, "-s", "*", "-o", bare},
+         "cryptomatte: error: extract: " + bare + ": no output extension (use .exr, .png, .tif)" + see("extract")},
+        {{"decrypt", kSpecial, "--all", "-o", foo},
+         "cryptomatte: error: decrypt: " + foo + ": unknown output extension .foo (use .exr, .png, .tif)" + see("decrypt")},
+        {{"key", kSpecial, "-o", foo},
+         "cryptomatte: error: key: " + foo + ": unknown output extension .foo (use .exr, .png, .tif)" + see("key")},
+        {{"preview", kSpecial, "-o", foo},
+         "cryptomatte: error: preview: " + foo + ": unknown output extension .foo (use .exr, .png, .tif)" + see("preview")},
+        {{"encrypt", "--add", "a=missing.png", "-o", png},
+         "cryptomatte: error: encrypt: " + png + ": encrypt writes Cryptomatte ranks and manifests; only .exr holds them" +
+             see("encrypt")},
+    };
+    for (const auto& [args, expected] : usage) {
+        const CommandResult r = cli(args);
+        EXPECT_EQ(r.exit_code, 2) << args[0];
+        EXPECT_EQ(r.err, expected);
+    }
+    // Known only once the manifest is read, still before any pixel.
+    const CommandResult many = cli({"extract", kMulti, "-l", "crypto_object", "--all", "-o", png});
+    EXPECT_EQ(many.exit_code, 1);
+    EXPECT_EQ(many.err, "cryptomatte: error: " + png + ": extract writes 407 channels; only .exr and .tif hold them\n");
+    // Nothing written, and no temporary name in any message.
+    EXPECT_EQ(file_count(dir.path()), 0u);
+}
+
+TEST(CliOutputs, SplitWithNothingSelectedSaysSo) {
+    TempDir dir;
+    const std::string out = (dir / "s.exr").string();
+    const CommandResult r = cli({"extract", kSpecial, "--split", "-s", "nope*", "-o", out});
+    EXPECT_EQ(r.exit_code, 1);
+    EXPECT_EQ(r.err, "cryptomatte: warning: " + kSpecial + ": special_chars: nope* matches no name in the manifest\n" +
+                         "cryptomatte: error: " + kSpecial + ": special_chars: nothing selected\n");
+    EXPECT_EQ(file_count(dir.path()), 0u);
+}
+
+TEST(CliUsage, ContradictionsAndBadValuesAreUsageErrors) {
+    TempDir dir;
+    const std::string out = (dir / "x.exr").string();
+    const std::pair<std::vector<std::string>, std::string> cases[] = {
+        {{"extract", kSpecial, "--all", "-s", "a", "-o", out},
+         "cryptomatte: error: extract: --select and --all cannot be used together" + see("extract")},
+        {{"preview", kSpecial, "--mode", "edge", "-o", out},
+         "cryptomatte: error: preview: --mode: 'edge' is not one of: colors, edges" + see("preview")},
+        {{"key", kSpecial, "--preview", "sepia", "-o", out},
+         "cryptomatte: error: key: --preview: 'sepia' is not one of: colors, edges, none" + see("key")},
+        {{"encrypt", "--ranks", "abc", "--add", "a=b.png", "-o", out},
+         "cryptomatte: error: encrypt: --ranks: 'abc' is not an integer" + see("encrypt")},
+        {{"extract", kSpecial, "-s", "a", "--frames", "1005-1001", "-o", out},
+         "cryptomatte: error: extract: --frames: frame range: the range ends before it starts in \"1005-1001\" at "
+         "column 1" + see("extract")},
+        {{"extract", kSpecial, "-s", "a", "-o", out, "-o", out},
+         "cryptomatte: error: extract: --output may be given only once" + see("extract")},
+        {{"extract", kSpecial, "-s", "a"}, "cryptomatte: error: extract: --output is required" + see("extract")},
+        {{"names", kSpecial, "--count", "--quoted"},
+         "cryptomatte: error: names: --count and --quoted cannot be used together" + see("names")},
+        {{"extract", kSpecial, "-o", out},
+         "cryptomatte: error: extract: give a selection with --select, or --all for every name" + see("extract")},
+        {{"frobnicate"}, "cryptomatte: error: unknown command 'frobnicate'; see 'cryptomatte --help'\n"},
+    };
+    for (const auto& [args, expected] : cases) {
+        const CommandResult r = cli(args);
+        EXPECT_EQ(r.exit_code, 2) << args[0];
+        EXPECT_EQ(r.err, expected);
+        EXPECT_TRUE(r.out.empty());
+    }
+    EXPECT_EQ(file_count(dir.path()), 0u);
+}
+
+TEST(CliUsage, EveryHelpFooterListsItsOwnExitCodes) {
+    for (const char* command : {"info", "pick", "extract", "decrypt", "preview", "key", "encrypt"}) {
+        const CommandResult help = cli({command, "--help"});
+        EXPECT_EQ(help.exit_code, 0);
+        EXPECT_NE(help.out.find("Exit codes: 0 success, 1 failure, 2 usage error.\n"), std::string::npos) << command;
+    }
+    EXPECT_NE(cli({"lint", "--help"}).out.find("Exit codes: 0 clean (infos only), 3 warnings only, 1 errors, 2 usage error.\n"),
+              std::string::npos);
+    EXPECT_NE(cli({"names", "--help"}).out.find(
+                  "Exit codes: 0 success, 1 failure or a pattern that matches nothing, 2 usage error.\n"),
+              std::string::npos);
+}
+
+TEST(CliStrict, AnyWarningIsAnErrorAndNothingIsWritten) {
+    TempDir dir;
+    const std::string out = (dir / "m.exr").string();
+    const std::string warning = kSpecial + ": special_chars: sphere* matches no name in the manifest\n";
+    // The gizmo's behaviour stays the default: a warning, an all-zero matte, exit 0.
+    const CommandResult lenient = cli({"extract", kSpecial, "-s", "sphere*", "-o", out});
+    EXPECT_EQ(lenient.exit_code, 0);
+    EXPECT_EQ(lenient.err, "cryptomatte: warning: " + warning);
+    EXPECT_TRUE(fs::exists(out));
+    fs::remove(out);
+
+    for (const char* command : {"extract", "key", "preview"}) {
+        SCOPED_TRACE(command);
+        const CommandResult strict = cli({command, kSpecial, "-s", "sphere*", "--strict", "-o", out});
+        EXPECT_EQ(strict.exit_code, 1);
+        EXPECT_EQ(strict.err, "cryptomatte: error: " + warning);
+        EXPECT_EQ(file_count(dir.path()), 0u);
+    }
+    const CommandResult names = cli({"names", kSpecial, "sphere*", "--strict"});
+    EXPECT_EQ(names.exit_code, 1);
+    EXPECT_EQ(names.err, "cryptomatte: error: " + warning);
+}
+
+TEST(CliStrict, PreviewAndKeyWarnWithTheTypeNamed) {
+    TempDir dir;
+    for (const char* command : {"key", "preview"}) {
+        const CommandResult r = cli({command, kSpecial, "-s", "box*", "-o", (dir / "o.exr").string()});
+        EXPECT_EQ(r.exit_code, 0) << command;
+        EXPECT_EQ(r.err, "cryptomatte: warning: " + kSpecial + ": special_chars: box* matches no name in the manifest\n");
+    }
+}
+
+TEST(CliStrict, ABatchListsTheFramesWhereAnEntryMatchedNothing) {
+    TempDir dir;
+    fs::copy_file(kSpecial, dir / "shot.1001.exr");
+    fs::copy_file(kSpecial, dir / "shot.1002.exr");
+    const std::string pattern = (dir / "shot.####.exr").string();
+    const CommandResult r = cli({"extract", pattern, "-s", "nope*", "-j", "1", "-o", (dir / "m.####.exr").string()});
+    EXPECT_EQ(r.exit_code, 0);
+    const std::string f1 = (dir / "shot.1001.exr").string(), f2 = (dir / "shot.1002.exr").string();
+    EXPECT_EQ(r.err, "cryptomatte: warning: " + f1 + ": special_chars: nope* matches no name in the manifest\n"
+                     "cryptomatte: warning: " + f2 + ": special_chars: nope* matches no name in the manifest\n"
+                     "cryptomatte: warning: 2 of 2 frames: a selection entry matched nothing:\n"
+                     "  frame 1001: " + f1 + "\n"
+                     "  frame 1002: " + f2 + "\n");
+    EXPECT_TRUE(fs::exists(dir / "m.1001.exr"));
+    EXPECT_TRUE(fs::exists(dir / "m.1002.exr"));
+}
+
+TEST(CliNames, APatternThatMatchesNothingWarnsAndExitsOne) {
+    const CommandResult none = cli({"names", kSpecial, "box*"});
+    EXPECT_EQ(none.exit_code, 1);
+    EXPECT_TRUE(none.out.empty());
+    EXPECT_EQ(none.err, "cryptomatte: warning: " + kSpecial + ": special_chars: box* matches no name in the manifest\n");
+    // One pattern matching is not enough, as with grep -e.
+    const CommandResult some = cli({"names", kSpecial, "равнина", "box*"});
+    EXPECT_EQ(some.exit_code, 1);
+    EXPECT_EQ(some.out, "9623511e  равнина\n");
+    const CommandResult all = cli({"names", kSpecial, "равнина"});
+    EXPECT_EQ(all.exit_code, 0);
+    EXPECT_TRUE(all.err.empty());
+}
+
+TEST(CliNames, QuotedPrintsEntriesThatSelectExactlyThatName) {
+    const CommandResult r = cli({"names", kCornell, "--quoted", "has*"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(r.out, "\"has_\\*_asterisk\"\nhas_n_asterisk\n");
+    // Pasted back, the first selects only itself (not has_n_asterisk).
+    const CommandResult back = cli({"names", kCornell, "\"has_\\*_asterisk\""});
+    EXPECT_EQ(back.exit_code, 0) << back.err;
+    EXPECT_EQ(back.out, "5def0d04  has_*_asterisk\n");
+}
+
+TEST(CliNames, WithoutLayerEveryTypeIsListed) {
+    const CommandResult r = cli({"names", kMulti, "ball*"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(r.out, "79b62f5e  crypto_asset  ball_asset\n");
+    const CommandResult json = cli({"names", kMulti, "--json"});
+    ASSERT_EQ(json.exit_code, 0) << json.err;
+    const auto files = nlohmann::json::parse(json.out)["files"];
+    EXPECT_TRUE(files[0]["layer"].is_null());
+    EXPECT_EQ(files[0]["names"][0]["type"], "crypto_asset");
+    EXPECT_EQ(files[0]["names"][0]["name"], "ball_asset");
+    EXPECT_EQ(files[0]["names"].back()["type"], "crypto_object");
+}
+
+TEST(CliInfo, ProblemsAlsoGoToStderrInTheOneLineForm) {
+    TempDir dir;
+    SyntheticExr spec;
+    spec.rank_type = Imf::HALF;
+    spec.with_metadata(R"({"a": "3f800000"})");
+    const std::string half = (dir / "half.exr").string();
+    write_exr(half, spec);
+    const CommandResult r = cli({"info", half});
+    EXPECT_EQ(r.exit_code, 1);
+    EXPECT_NE(r.out.find("    error: "), std::string::npos) << r.out;
+    const std::string line = r.out.substr(r.out.find("    error: ") + 11);
+    EXPECT_EQ(r.err, "cryptomatte: error: " + half + ": CryptoObject: " + line);
+}
