@@ -247,3 +247,35 @@ TEST(CliInfo, ProblemsAlsoGoToStderrInTheOneLineForm) {
     const std::string line = r.out.substr(r.out.find("    error: ") + 11);
     EXPECT_EQ(r.err, "cryptomatte: error: " + half + ": CryptoObject: " + line);
 }
+
+TEST(CliEncrypt, MattesOfAnotherSizeOrWindowAreRefused) {
+    TempDir dir;
+    const std::string small = (dir / "small.png").string(), large = (dir / "large.png").string();
+    ASSERT_EQ(cli({"extract", kSpecial, "-s", "*", "-o", small}).exit_code, 0);
+    ASSERT_EQ(cli({"extract", kCornell, "-s", "*", "-o", large}).exit_code, 0);
+    const std::string out = (dir / "e.exr").string();
+    const CommandResult two = cli({"encrypt", "--add", "hero=" + small, "--add", "box=" + large, "-o", out});
+    EXPECT_EQ(two.exit_code, 1);
+    EXPECT_EQ(two.err, "cryptomatte: error: " + large +
+                           ": CryptoObject: Encryptomatte: the matte is 960x540 but the image is 64x64; every "
+                           "matte must have the image's size\n");
+    const CommandResult into = cli({"encrypt", "--into", kSpecial, "-l", "special_chars", "--add", "box=" + large, "-o", out});
+    EXPECT_EQ(into.exit_code, 1);
+    EXPECT_EQ(into.err, "cryptomatte: error: " + large +
+                            ": special_chars: Encryptomatte: the matte is 960x540 but the image is 64x64; every "
+                            "matte must have the image's size\n");
+    // The same size elsewhere: the windows are named.
+    SyntheticExr at_origin;
+    at_origin.with_metadata(R"({"a": "3f800000"})");
+    write_exr(dir / "origin.exr", at_origin);
+    SyntheticExr shifted = at_origin;
+    shifted.display = shifted.data = Box{2, 2, 9, 7};
+    write_exr(dir / "shifted.exr", shifted);
+    const CommandResult moved = cli({"encrypt", "--add", "a=" + (dir / "origin.exr").string() + ":CryptoObject00.G",
+                                     "--add", "b=" + (dir / "shifted.exr").string() + ":CryptoObject00.G", "-o", out});
+    EXPECT_EQ(moved.exit_code, 1);
+    EXPECT_EQ(moved.err, "cryptomatte: error: " + (dir / "shifted.exr").string() +
+                             ": CryptoObject: Encryptomatte: the matte's display window (2, 2) - (9, 7) is not the "
+                             "image's (0, 0) - (7, 5)\n");
+    EXPECT_FALSE(fs::exists(out));
+}

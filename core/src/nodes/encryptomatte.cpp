@@ -33,8 +33,22 @@ Frame Encryptomatte::evaluate(std::span<const Frame* const> inputs, const std::o
                                                 p.get_string("matte_channel")));
     const FloatImage& matte = matte_frame.image;
 
+    const Box matte_display = matte.display_window.empty() ? matte.window : matte.display_window;
     Box display = base.display_window();
-    if (display.empty()) display = matte.display_window.empty() ? matte.window : matte.display_window;
+    // A matte of another size or placement would land in a corner of the image, silently.
+    if (!display.empty() && matte_display != display) {
+        if (matte_display.width() != display.width() || matte_display.height() != display.height())
+            throw Error({}, layer_name,
+                        fmt::format("Encryptomatte: the matte is {}x{} but the image is {}x{}; every matte "
+                                    "must have the image's size",
+                                    matte_display.width(), matte_display.height(), display.width(), display.height()));
+        throw Error({}, layer_name,
+                    fmt::format("Encryptomatte: the matte's display window ({}, {}) - ({}, {}) is not the image's "
+                                "({}, {}) - ({}, {})",
+                                matte_display.xmin, matte_display.ymin, matte_display.xmax, matte_display.ymax,
+                                display.xmin, display.ymin, display.xmax, display.ymax));
+    }
+    if (display.empty()) display = matte_display;
     const Box region = region_.value_or(display);
     const bool over = p.get_string("merge") == "over";
     const auto depth = static_cast<std::size_t>(p.get_int("ranks"));
