@@ -1,5 +1,7 @@
 #include "batch.h"
 
+#include <cryptomatte/type_name.h>
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -86,6 +88,9 @@ namespace {
 Error frame_error(const SequenceFrame& input) {
     try {
         throw;
+    } catch (const UnknownType& e) {
+        // Core names no flags; here the way to choose a type is -l.
+        return Error(e.file(), e.layer(), e.reason() + " (with -l)").with_context(input.path.string());
     } catch (const Error& e) {
         return e.with_context(input.path.string());
     } catch (const std::exception& e) {

@@ -24,6 +24,7 @@ add_library(cryptomatte_core
   src/rank_image.cpp
   src/rank_reader.cpp
   src/sequence.cpp
+  src/type_name.cpp
   src/writer.cpp
 )
 add_library(cryptomatte::core ALIAS cryptomatte_core)

@@ -136,11 +136,11 @@ TEST(Cli, ExtractErrors) {
         {{"extract", kMulti, "-s", "a", "-o", out},
          "cryptomatte: error: " + kMulti +
              ": the file holds 3 Cryptomatte types; choose one of: crypto_asset, crypto_material, "
-             "crypto_object\n"},
+             "crypto_object (with -l)\n"},
         {{"extract", kMulti, "--layer", "crypto_thing", "-s", "a", "-o", out},
          "cryptomatte: error: " + kMulti +
              ": crypto_thing: no such Cryptomatte type; available: crypto_asset, crypto_material, "
-             "crypto_object\n"},
+             "crypto_object (with -l)\n"},
         {{"extract", kSpecial, "-s", "\"unclosed", "-o", out},
          "cryptomatte: error: " + kSpecial +
              ": special_chars: matte list: unterminated quote at column 1\n"},

@@ -279,3 +279,23 @@ TEST(CliEncrypt, MattesOfAnotherSizeOrWindowAreRefused) {
                              "image's (0, 0) - (7, 5)\n");
     EXPECT_FALSE(fs::exists(out));
 }
+
+TEST(CliTypes, LooseTypeNamesAndDidYouMeanNamingL) {
+    TempDir dir;
+    SyntheticExr spec;
+    spec.type_name = "ViewLayer.CryptoObject";
+    spec.with_metadata(R"({"a": "3f800000"})");
+    spec.pixel = [](int, int) { return RankList{{0x3f800000u, 1.0f}}; };
+    const std::string path = (dir / "blender.exr").string();
+    write_exr(path, spec);
+    const std::string out = (dir / "a.exr").string();
+    const CommandResult loose = cli({"extract", path, "-l", "crypto_object", "-s", "a", "-o", out});
+    EXPECT_EQ(loose.exit_code, 0) << loose.err;
+    EXPECT_TRUE(loose.err.empty());
+    const CommandResult typo = cli({"extract", path, "-l", "CryptoObjct", "-s", "a", "-o", (dir / "b.exr").string()});
+    EXPECT_EQ(typo.exit_code, 1);
+    EXPECT_EQ(typo.err, "cryptomatte: error: " + path +
+                            ": CryptoObjct: no such Cryptomatte type; did you mean ViewLayer.CryptoObject? (with -l)\n");
+    const CommandResult key = cli({"key", path, "-l", "CryptoObject", "-s", "a", "-o", (dir / "k.exr").string()});
+    EXPECT_EQ(key.exit_code, 0) << key.err;
+}

@@ -3,12 +3,14 @@
 #include "support/synthetic_exr.h"
 
 #include <cryptomatte/file.h>
+#include <cryptomatte/frame.h>
 #include <cryptomatte/image_io.h>
 #include <cryptomatte/layers.h>
 #include <cryptomatte/lint.h>
 #include <cryptomatte/matte.h>
 #include <cryptomatte/pick.h>
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -486,4 +488,35 @@ TEST(File, StreamedMattesAndStreamedWrites) {
     }
     EXPECT_FALSE(fs::exists(dir / "abandoned.exr"));
     EXPECT_EQ(std::distance(fs::directory_iterator(dir.path()), fs::directory_iterator()), 2);
+}
+
+// CryptoObject (Blender, Karma), crypto_object (Arnold), ViewLayer.CryptoObject (Blender
+// multilayer): the exact name first, else the one type that matches loosely.
+TEST(File, TypeNamesAcrossRenderers) {
+    TempDir dir;
+    SyntheticExr spec;
+    spec.type_name = "ViewLayer.CryptoObject";
+    spec.with_metadata(R"({"a": "3f800000"})");
+    for (const auto& [key, name] : {std::pair{"bad0000", "ViewLayer.CryptoMaterial"}, std::pair{"bad0001", "Other.CryptoMaterial"}}) {
+        spec.attributes.emplace_back(fmt::format("cryptomatte/{}/name", key), name);
+        spec.attributes.emplace_back(fmt::format("cryptomatte/{}/hash", key), "md5");
+        spec.attributes.emplace_back(fmt::format("cryptomatte/{}/conversion", key), "uint32_to_float32");
+    }
+    const std::string path = (dir / "s.exr").string();
+    write_exr(path, spec);
+    const auto file = CryptomatteFile::open(path);
+    for (const char* asked : {"ViewLayer.CryptoObject", "CryptoObject", "crypto_object", "cryptoobject", "viewlayer_cryptoobject"})
+        EXPECT_EQ(file.type(asked).name(), "ViewLayer.CryptoObject") << asked;
+    // Exact names first: this one is found (and is unusable), not reported as ambiguous.
+    EXPECT_EQ(error_text([&] { file.type("Other.CryptoMaterial"); }),
+              path + ": Other.CryptoMaterial: unsupported hash 'md5' (only 'MurmurHash3_32' is defined)");
+    EXPECT_EQ(error_text([&] { file.type("crypto_material"); }),
+              path + ": crypto_material: matches several types: did you mean ViewLayer.CryptoMaterial or "
+                     "Other.CryptoMaterial?");
+    EXPECT_EQ(error_text([&] { file.type("CryptoObjct"); }),
+              path + ": CryptoObjct: no such Cryptomatte type; did you mean ViewLayer.CryptoObject?");
+    EXPECT_THROW(file.type("CryptoObjct"), UnknownType);
+    // Frame::cryptomatte looks up the same way.
+    const Frame frame = load_frame(file);
+    EXPECT_EQ(frame.cryptomatte("crypto_object").name, "ViewLayer.CryptoObject");
 }

@@ -191,14 +191,17 @@ const CryptomatteType& CryptomatteFile::type(std::string_view name) const {
     } else {
         for (const CryptomatteType& t : types_)
             if (t.metadata.key == name) found = &t;
-        for (const CryptomatteType& t : types_)
-            if (!found && t.name() == name) {
-                if (named(t.name()) > 1)
-                    throw Error(path_.string(), std::string(name),
-                                fmt::format("{} types have this name; choose one by its metadata key",
-                                            named(t.name())));
-                found = &t;
+        if (!found) {
+            std::vector<std::string> names;
+            for (const CryptomatteType& t : types_) names.push_back(t.name());
+            if (const auto at = match_type_name(name, names, path_.string())) {
+                found = &types_[*at];
+                if (named(found->name()) > 1)
+                    throw UnknownType(path_.string(), std::string(name),
+                                      fmt::format("{} types have this name; choose one by its metadata key",
+                                                  named(found->name())));
             }
+        }
     }
     if (!found) {
         std::string names;
@@ -206,11 +209,12 @@ const CryptomatteType& CryptomatteFile::type(std::string_view name) const {
             names += (names.empty() ? "" : ", ") +
                      (named(t.name()) > 1 ? fmt::format("{} (key {})", t.name(), t.metadata.key) : t.name());
         if (name.empty())
-            throw Error(path_.string(), {},
-                        fmt::format("the file holds {} Cryptomatte types; choose one of: {}",
-                                    types_.size(), names));
-        throw Error(path_.string(), std::string(name),
-                    fmt::format("no such Cryptomatte type; available: {}", names));
+            throw UnknownType(path_.string(), {},
+                              fmt::format("the file holds {} Cryptomatte types; choose one of: {}",
+                                          types_.size(), names));
+        std::vector<std::string> plain;
+        for (const CryptomatteType& t : types_) plain.push_back(t.name());
+        throw no_such_type(path_.string(), name, plain, names);
     }
     if (!found->usable()) throw Error(path_.string(), found->name(), found->problem);
     return *found;

@@ -87,21 +87,27 @@ FloatImage read_other_channels(const CryptomatteFile& file, int threads) {
 const CryptomatteLayer& Frame::cryptomatte(std::string_view name) const {
     const CryptomatteLayer* found = nullptr;
     if (name.empty() && cryptomattes.size() == 1 && unloaded.empty()) found = &cryptomattes.front();
-    for (const CryptomatteLayer& layer : cryptomattes)
-        if (!name.empty() && layer.name == name) found = &layer;
+    // Loaded and unloaded types are one list of names, so a loose name finds either.
+    std::vector<std::string> all;
+    for (const CryptomatteLayer& layer : cryptomattes) all.push_back(layer.name);
+    for (const UnloadedType& u : unloaded) all.push_back(u.name);
+    if (!name.empty())
+        if (const auto at = match_type_name(name, all)) {
+            if (*at < cryptomattes.size()) return cryptomattes[*at];
+            throw Error({}, unloaded[*at - cryptomattes.size()].name, unloaded[*at - cryptomattes.size()].reason);
+        }
     if (found) return *found;
-    // An unloaded type asked for, or the only type there is: say why it is not here.
+    // The only type there is, unloaded: say why it is not here.
     for (const UnloadedType& u : unloaded)
-        if (u.name == name || (name.empty() && cryptomattes.empty() && unloaded.size() == 1))
-            throw Error({}, u.name, u.reason);
+        if (name.empty() && cryptomattes.empty() && unloaded.size() == 1) throw Error({}, u.name, u.reason);
     std::string names;
     for (const CryptomatteLayer& layer : cryptomattes) names += (names.empty() ? "" : ", ") + layer.name;
     for (const UnloadedType& u : unloaded) names += (names.empty() ? "" : ", ") + u.name + " (not loaded)";
     const std::size_t count = cryptomattes.size() + unloaded.size();
-    if (count == 0) throw Error({}, std::string(name), "the image holds no Cryptomatte types");
+    if (count == 0) throw UnknownType({}, std::string(name), "the image holds no Cryptomatte types");
     if (name.empty())
-        throw Error(fmt::format("the image holds {} Cryptomatte types; choose one of: {}", count, names));
-    throw Error({}, std::string(name), fmt::format("no such Cryptomatte type; available: {}", names));
+        throw UnknownType({}, {}, fmt::format("the image holds {} Cryptomatte types; choose one of: {}", count, names));
+    throw no_such_type({}, name, all, names);
 }
 
 CryptomatteLayer* Frame::find_cryptomatte(std::string_view name) noexcept {

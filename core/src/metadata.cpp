@@ -79,7 +79,7 @@ std::vector<TypeMetadata> scan_metadata(
             if (other.name == meta.name && warnings)
                 warnings->push_back({file, meta.name,
                                      fmt::format("metadata keys '{}' and '{}' both name the type '{}'; "
-                                                 "choose one by its key with --layer",
+                                                 "choose one by its key",
                                                  other.key, key, meta.name)});
         types.push_back(std::move(meta));
     }

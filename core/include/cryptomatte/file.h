@@ -8,6 +8,7 @@
 #include <cryptomatte/layers.h>
 #include <cryptomatte/manifest.h>
 #include <cryptomatte/metadata.h>
+#include <cryptomatte/type_name.h>
 
 #include <filesystem>
 #include <memory>
@@ -73,8 +74,10 @@ public:
     int part_count() const noexcept { return part_count_; }
     const Warnings& warnings() const noexcept { return warnings_; }  // file-level
 
-    // The type named `name`, or the only type when `name` is empty. Throws Error
-    // listing the available types otherwise, or the type's problem if it is unusable.
+    // The type named `name` (its metadata key, its exact name, or the one name that matches
+    // it as match_type_name does), or the only type when `name` is empty. Throws UnknownType
+    // listing the available types (or "did you mean") otherwise, or Error with the type's
+    // problem if it is unusable.
     const CryptomatteType& type(std::string_view name) const;
 
 private:

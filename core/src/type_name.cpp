@@ -1,0 +1,91 @@
+#include <cryptomatte/type_name.h>
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cctype>
+
+namespace cryptomatte {
+
+namespace {
+
+// Lower case, without '_' and '.'.
+std::string loose(std::string_view name) {
+    std::string out;
+    for (const char c : name)
+        if (c != '_' && c != '.') out += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    return out;
+}
+
+// The name without a view-layer prefix: what follows the last '.'.
+std::string_view without_view_layer(std::string_view name) {
+    const auto dot = name.rfind('.');
+    return dot == std::string_view::npos ? name : name.substr(dot + 1);
+}
+
+bool loosely_equal(std::string_view a, std::string_view b) {
+    const std::string la = loose(a), lb = loose(b);
+    return la == lb || loose(without_view_layer(a)) == lb || la == loose(without_view_layer(b)) ||
+           loose(without_view_layer(a)) == loose(without_view_layer(b));
+}
+
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+    std::vector<std::size_t> row(b.size() + 1);
+    for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+    for (std::size_t i = 1; i <= a.size(); ++i) {
+        std::size_t diagonal = row[0];
+        row[0] = i;
+        for (std::size_t j = 1; j <= b.size(); ++j) {
+            const std::size_t above = row[j];
+            row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+            diagonal = above;
+        }
+    }
+    return row[b.size()];
+}
+
+std::string or_list(const std::vector<std::string>& names) {
+    std::string out;
+    for (std::size_t i = 0; i < names.size(); ++i)
+        out += (i == 0 ? "" : i + 1 == names.size() ? " or " : ", ") + names[i];
+    return out;
+}
+
+}  // namespace
+
+std::optional<std::size_t> match_type_name(std::string_view wanted, const std::vector<std::string>& names,
+                                           const std::string& file) {
+    for (std::size_t i = 0; i < names.size(); ++i)
+        if (names[i] == wanted) return i;
+    std::vector<std::size_t> loose_matches;
+    for (std::size_t i = 0; i < names.size(); ++i)
+        if (loosely_equal(wanted, names[i])) loose_matches.push_back(i);
+    if (loose_matches.empty()) return std::nullopt;
+    if (loose_matches.size() == 1) return loose_matches.front();
+    std::vector<std::string> candidates;
+    for (const std::size_t i : loose_matches) candidates.push_back(names[i]);
+    throw UnknownType(file, std::string(wanted),
+                      fmt::format("matches several types: did you mean {}?", or_list(candidates)));
+}
+
+std::vector<std::string> similar_type_names(std::string_view wanted, const std::vector<std::string>& names) {
+    const std::string w = loose(without_view_layer(wanted));
+    std::vector<std::string> out;
+    for (const std::string& name : names) {
+        const std::string n = loose(without_view_layer(name));
+        // A typo or two, never most of the word.
+        if (edit_distance(w, n) <= std::min<std::size_t>(2, std::max(w.size(), n.size()) / 3)) out.push_back(name);
+    }
+    return out;
+}
+
+UnknownType no_such_type(const std::string& file, std::string_view wanted, const std::vector<std::string>& names,
+                         const std::string& available) {
+    const std::vector<std::string> similar = similar_type_names(wanted, names);
+    if (!similar.empty())
+        return UnknownType(file, std::string(wanted),
+                           fmt::format("no such Cryptomatte type; did you mean {}?", or_list(similar)));
+    return UnknownType(file, std::string(wanted), fmt::format("no such Cryptomatte type; available: {}", available));
+}
+
+}  // namespace cryptomatte
