@@ -16,6 +16,13 @@ namespace {
 
 using nlohmann::ordered_json;
 
+ordered_json incomplete_json(const CryptomatteFile& file) {
+    ordered_json list = ordered_json::array();
+    for (const IncompletePart& p : file.incomplete_parts())
+        list.push_back({{"part", p.part}, {"missing_chunks", p.missing_chunks}, {"chunks", p.chunks}});
+    return list;
+}
+
 ordered_json warnings_json(const Warnings& warnings) {
     ordered_json list = ordered_json::array();
     for (const Warning& w : warnings) list.push_back(w.message);
@@ -128,6 +135,7 @@ Command add_info_command(CLI::App& app) {
             const CryptomatteFile file = CryptomatteFile::open(context.input.path, open);
             FileInfo info;
             for (const CryptomatteType& t : file.types()) info.problem |= !t.usable();
+            info.problem |= !file.incomplete_parts().empty();
             // Problems also on stderr, in the one-line forms, so a script sees them without parsing.
             const std::string path = context.input.path.string();
             const auto located = [&](Warnings list, const std::string& layer) {
@@ -139,6 +147,8 @@ Command add_info_command(CLI::App& app) {
             };
             context.warn(located(file.warnings(), {}));
             for (const CryptomatteType& t : file.types()) context.warn(located(t.warnings, t.name()));
+            for (const IncompletePart& part : file.incomplete_parts())
+                context.err(fmt::format("cryptomatte: error: {}: {}\n", path, incomplete_part_message(part)));
             for (const CryptomatteType& t : file.types())
                 if (!t.usable()) context.err(fmt::format("cryptomatte: error: {}\n", join_location(path, t.name(), t.problem)));
             if (options->json) {
@@ -146,6 +156,7 @@ Command add_info_command(CLI::App& app) {
                 for (const CryptomatteType& t : file.types()) types.push_back(type_json(t));
                 info.json = {{"file", context.input.path.string()}, {"frame", frame_json(context.input)},
                              {"parts", file.part_count()}, {"warnings", warnings_json(file.warnings())},
+                             {"incomplete_parts", incomplete_json(file)},
                              {"types", types}};
                 return info;
             }
@@ -154,6 +165,8 @@ Command add_info_command(CLI::App& app) {
                                            file.part_count() == 1 ? "" : "s", file.types().size(),
                                            file.types().size() == 1 ? "" : "s");
             for (const Warning& w : file.warnings()) text += fmt::format("  warning: {}\n", w.message);
+            for (const IncompletePart& part : file.incomplete_parts())
+                text += fmt::format("  error: {}\n", incomplete_part_message(part));
             for (const CryptomatteType& t : file.types()) text += type_text(t);
             context.out(text);
             return info;

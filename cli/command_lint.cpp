@@ -8,6 +8,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <map>
 
 namespace cryptomatte::cli {
@@ -31,6 +32,7 @@ Command add_lint_command(CLI::App& app) {
     struct Options {
         std::vector<std::string> files;
         bool json = false;
+        LintOptions lint;
         InputOptions input;
     };
     auto options = std::make_shared<Options>();
@@ -38,6 +40,11 @@ Command add_lint_command(CLI::App& app) {
         "lint", "Validate files; exit 0 clean, 3 warnings only, 1 errors (docs/cli.md)");
     cmd->add_option("FILE", options->files, "Cryptomatte EXRs or sequence patterns")->required();
     cmd->add_flag("--json", options->json, "Print JSON (schema in docs/cli.md)");
+    cmd->add_option("--ignore", options->lint.ignore, "Leave out findings with this code (repeatable)");
+    cmd->add_option("--coverage-tolerance", options->lint.coverage_tolerance,
+                    "How far above 1 coverage may sum before coverage-above-one (Blender: 0.2)")
+        ->check(CLI::NonNegativeNumber)
+        ->capture_default_str();
     add_input_options(cmd, options->input);
 
     return {cmd, [options] {
@@ -49,12 +56,19 @@ Command add_lint_command(CLI::App& app) {
         BatchOptions batch_opts = batch_options(options->input, inputs, "lint");
         auto batch = run_batch(inputs.frames, [&](FrameContext& context) {
             const CryptomatteFile file = CryptomatteFile::open(context.input.path);
-            Linted linted{lint_file(file, context.threads), {}};
+            LintOptions lint = options->lint;
+            lint.threads = context.threads;
+            Linted linted{lint_file(file, lint), {}};
             for (const CryptomatteType& t : file.types()) linted.ranks[t.name()] = t.rank_count();
             if (!options->json) {
                 std::string text;
-                for (const Finding& f : linted.findings) text += finding_text(context.input.path.string(), f);
-                if (linted.findings.empty()) text = fmt::format("{}: clean\n", context.input.path.string());
+                bool clean = true;
+                for (const Finding& f : linted.findings) {
+                    text += finding_text(context.input.path.string(), f);
+                    clean = clean && f.severity == Severity::Info;
+                }
+                // Infos are said, and do not stop a file from being clean.
+                if (clean) text += fmt::format("{}: clean\n", context.input.path.string());
                 context.out(text);
             }
             return linted;
@@ -68,7 +82,16 @@ Command add_lint_command(CLI::App& app) {
                 frames.push_back(*inputs.frames[i].frame);
                 ranks.push_back(batch.results[i]->ranks);
             }
-        const std::vector<Finding> across = lint_rank_counts(frames, ranks);
+        std::vector<Finding> across = lint_rank_counts(frames, ranks);
+        // Frames of a sequence on disk with gaps; with --frames, a missing frame already fails.
+        if (inputs.any_sequence && options->input.frames.empty() && options->files.size() == 1) {
+            std::vector<int> found;
+            for (const SequenceFrame& f : inputs.frames)
+                if (f.frame) found.push_back(*f.frame);
+            for (Finding& f : lint_missing_frames(found))
+                if (std::find(options->lint.ignore.begin(), options->lint.ignore.end(), f.code) == options->lint.ignore.end())
+                    across.push_back(std::move(f));
+        }
 
         std::size_t counts[3] = {0, 0, 0};
         std::vector<std::optional<nlohmann::ordered_json>> results;

@@ -1,5 +1,6 @@
 add_library(cryptomatte_core
   src/chunk_decoder.cpp
+  src/chunk_table.cpp
   src/compression.cpp
   src/error.cpp
   src/id.cpp

@@ -78,6 +78,25 @@ PreviewMode preview_mode(const std::string& mode) {
     throw py::value_error("preview mode '" + mode + "' is not one of: colors, edges");
 }
 
+py::array file_matte(const CryptomatteFile& f, const CryptomatteType& type, py::handle matte_list, bool clamp,
+                     int threads, const std::optional<BoxTuple>& region) {
+    const IdSet ids = resolve_for(f, type, matte_list);
+    const MatteOptions options = matte_options(clamp, threads, region);
+    FloatImage image;
+    {
+        py::gil_scoped_release release;
+        image = compute_matte(f, type, ids, options);
+    }
+    return image_to_array(std::move(image), true);
+}
+
+// The Type object for `t`, owned by (and knowing) its File.
+py::object type_object(const CryptomatteType& t, py::object file) {
+    py::object type = py::cast(&t, py::return_value_policy::reference_internal, file);
+    type.attr("_file") = file;
+    return type;
+}
+
 const char* kRegionDoc =
     " `region` is (xmin, ymin, xmax, ymax) in display coordinates (default: the display "
     "window); pixels outside the data window are 0. threads=0 uses every core.";
@@ -85,7 +104,8 @@ const char* kRegionDoc =
 }  // namespace
 
 void bind_file(py::module_& m) {
-    py::class_<CryptomatteType>(m, "Type",
+    // dynamic_attr: each Type keeps its File as _file, for Type.matte().
+    py::class_<CryptomatteType>(m, "Type", py::dynamic_attr(),
                                 "One Cryptomatte type (layer) of a file: its metadata, rank "
                                 "channels, windows and manifest.")
         .def_property_readonly("name", &CryptomatteType::name)
@@ -129,6 +149,16 @@ void bind_file(py::module_& m) {
                                "Why the type cannot be decoded; '' when it can.")
         .def_property_readonly("warnings", [](const CryptomatteType& t) { return warning_texts(t.warnings); },
                                "Warnings about this type (repaired manifest, ...), as text.")
+        .def(
+            "matte",
+            [](py::object self, py::object matte_list, bool clamp, int threads, std::optional<BoxTuple> region) {
+                const auto& file = self.attr("_file").cast<const CryptomatteFile&>();
+                // By key: the same type, with its problem raised when it is unusable.
+                const CryptomatteType& type = file.type(self.cast<const CryptomatteType&>().metadata.key);
+                return file_matte(file, type, matte_list, clamp, threads, region);
+            },
+            py::arg("matte_list"), py::arg("clamp") = false, py::arg("threads") = 0, py::arg("region") = py::none(),
+            "The matte of a selection in this type, as File.matte(type.name, matte_list).")
         .def("__repr__", [](const CryptomatteType& t) {
             return "<cryptomatte.Type '" + t.name() + "': " + std::to_string(t.rank_count()) + " ranks, " +
                    std::to_string(t.manifest->size()) + " names>";
@@ -234,8 +264,17 @@ void bind_file(py::module_& m) {
         OpenOptions options;
         options.allow_half_ranks = allow_half;
         options.load_manifests = load_manifests;
-        py::gil_scoped_release release;
-        return CryptomatteFile::open(path, options);
+        CryptomatteFile file = [&] {
+            py::gil_scoped_release release;
+            return CryptomatteFile::open(path, options);
+        }();
+        // As the CLI: decoding half ranks anyway is said out loud.
+        Warnings half;
+        for (const CryptomatteType& t : file.types())
+            for (const Warning& w : t.warnings)
+                if (w.code == "half-ranks") half.push_back(w);
+        issue_warnings(half);
+        return file;
     };
     const char* open_doc =
         "Opens a Cryptomatte EXR: reads the headers and manifests of every type in every part; "
@@ -255,33 +294,34 @@ void bind_file(py::module_& m) {
             [](py::object self) {
                 py::list out;
                 for (const CryptomatteType& t : self.cast<const CryptomatteFile&>().types())
-                    out.append(py::cast(&t, py::return_value_policy::reference_internal, self));
+                    out.append(type_object(t, self));
                 return out;
             },
             "Every Cryptomatte type, in key order, usable or not.")
         .def(
-            "type", [](const CryptomatteFile& f, const std::string& name) -> const CryptomatteType& { return f.type(name); },
-            py::arg("name") = "", py::return_value_policy::reference_internal,
+            "type",
+            [](py::object self, const std::string& name) {
+                return type_object(self.cast<const CryptomatteFile&>().type(name), self);
+            },
+            py::arg("name") = "",
             "The type named `name`, or the only type when `name` is ''. Raises cryptomatte.Error "
             "listing the types otherwise, or with the type's problem when it is unusable.")
         .def(
             "matte",
-            [](const CryptomatteFile& f, const std::string& layer, py::object matte_list, bool clamp, int threads,
+            [](const CryptomatteFile& f, py::object layer, py::object matte_list, bool clamp, int threads,
                std::optional<BoxTuple> region) {
-                const CryptomatteType& type = f.type(layer);
-                const IdSet ids = resolve_for(f, type, matte_list);
-                const MatteOptions options = matte_options(clamp, threads, region);
-                FloatImage image;
-                {
-                    py::gil_scoped_release release;
-                    image = compute_matte(f, type, ids, options);
-                }
-                return image_to_array(std::move(image), true);
+                // matte(matte_list) on a file with one type, as the CLI leaves out -l.
+                if (matte_list.is_none()) return file_matte(f, f.type(""), layer, clamp, threads, region);
+                if (!py::isinstance<py::str>(layer))
+                    throw py::type_error("layer: expected the type's name (str), got " +
+                                         py::str(py::type::of(layer).attr("__name__")).cast<std::string>());
+                return file_matte(f, f.type(layer.cast<std::string>()), matte_list, clamp, threads, region);
             },
-            py::arg("layer"), py::arg("matte_list"), py::arg("clamp") = false, py::arg("threads") = 0,
+            py::arg("layer"), py::arg("matte_list") = py::none(), py::arg("clamp") = false, py::arg("threads") = 0,
             py::arg("region") = py::none(),
             (std::string("The matte of a selection, float32 (height, width) over the display window, "
-                         "top row first. `layer` is the type ('' when there is one), `matte_list` "
+                         "top row first: matte(layer, matte_list), or matte(matte_list) on a file with one "
+                         "type. `layer` is the type ('' when there is one), `matte_list` "
                          "matte-list text, a MatteList or entries. Only the type's rank channels are "
                          "decoded, streamed on every core.") + kRegionDoc)
                 .c_str())

@@ -245,8 +245,9 @@ void bind_frame(py::module_& m) {
         "write_frame",
         [](const std::filesystem::path& path, const Frame& frame, const std::string& compression, bool sidecar_manifests,
            bool multi_part, const std::string& suffixes, const std::string& manifest_hex,
-           std::vector<std::filesystem::path> inputs) {
+           std::vector<std::filesystem::path> inputs, bool half_ranks) {
             CryptomatteWriteOptions options;
+            options.half_ranks = half_ranks;
             options.compression = compression;
             options.sidecar_manifests = sidecar_manifests;
             options.multi_part = multi_part;
@@ -259,11 +260,12 @@ void bind_frame(py::module_& m) {
         },
         py::arg("path"), py::arg("frame"), py::arg("compression") = "zip", py::arg("sidecar_manifests") = false,
         py::arg("multi_part") = false, py::arg("suffixes") = "RGBA", py::arg("manifest_hex") = "float_bits",
-        py::arg("inputs") = std::vector<std::filesystem::path>{},
+        py::arg("inputs") = std::vector<std::filesystem::path>{}, py::arg("half_ranks") = false,
         "Writes a Frame. With Cryptomatte types: a Cryptomatte EXR (keys and manifests "
         "regenerated; suffixes 'RGBA', 'rgba' or 'redgreen'; manifest_hex 'float_bits' or "
-        "'raw_hash'); without, a plain image by extension (.exr, .png, .tif, ...). Written "
-        "through a temporary file; `inputs` are paths that must not be overwritten.");
+        "'raw_hash'); without, a plain image by extension (.exr, .png, .tif; any other is refused). Written "
+        "through a temporary file; `inputs` are paths that must not be overwritten; half_ranks stores ranks as half floats (only to test that "
+        "readers refuse them).");
 }
 
 }  // namespace cryptomatte::python

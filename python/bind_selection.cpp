@@ -102,6 +102,10 @@ MatteEntry entry_from_py(py::handle value) {
 MatteList matte_list_from_py(py::handle value) {
     if (py::isinstance<py::str>(value)) return MatteList::parse(value.cast<std::string>());
     if (py::isinstance<MatteList>(value)) return value.cast<MatteList>();
+    // Say what was expected rather than "'int' object is not iterable".
+    if (!py::isinstance<py::iterable>(value))
+        throw py::type_error("matte_list: expected matte-list text, a MatteList or entries (kind, text[, exclude]), "
+                             "got " + py::str(py::type::of(value).attr("__name__")).cast<std::string>());
     return list_from_entries(value);
 }
 

@@ -299,3 +299,76 @@ TEST(CliTypes, LooseTypeNamesAndDidYouMeanNamingL) {
     const CommandResult key = cli({"key", path, "-l", "CryptoObject", "-s", "a", "-o", (dir / "k.exr").string()});
     EXPECT_EQ(key.exit_code, 0) << key.err;
 }
+
+TEST(CliInfo, ATruncatedFileIsIncompleteForInfoAndLint) {
+    TempDir dir;
+    SyntheticExr spec;
+    spec.display = spec.data = Box{0, 0, 63, 63};
+    spec.compression = Imf::NO_COMPRESSION;
+    spec.write_preview = false;
+    spec.with_metadata(R"({"a": "3f800000"})");
+    spec.pixel = [](int, int) { return RankList{{0x3f800000u, 1.0f}}; };
+    const fs::path path = dir / "died.exr";
+    write_exr(path, spec);
+    fs::resize_file(path, fs::file_size(path) / 2);
+    const std::string reason = "part 0 is incomplete: 33 of 64 chunks are missing (a render that died?)";
+
+    const CommandResult info = cli({"info", path.string()});
+    EXPECT_EQ(info.exit_code, 1);
+    EXPECT_EQ(info.err, "cryptomatte: error: " + path.string() + ": " + reason + "\n");
+    EXPECT_NE(info.out.find("  error: " + reason + "\n"), std::string::npos) << info.out;
+
+    const CommandResult lint = cli({"lint", path.string(), "--ignore", "manifest-id-mismatch"});
+    EXPECT_EQ(lint.exit_code, 1);
+    EXPECT_EQ(lint.out, path.string() + ": error: " + reason + " [incomplete]\n");
+    // extract still fails clearly.
+    EXPECT_EQ(cli({"extract", path.string(), "-s", "a", "-o", (dir / "m.exr").string()}).exit_code, 1);
+}
+
+TEST(CliLint, UnknownIdsAlsoWithAnEmptyManifest) {
+    TempDir dir;
+    SyntheticExr spec;
+    spec.with_metadata("{}");
+    spec.write_preview = false;
+    spec.pixel = [](int, int) { return RankList{{0x3f800000u, 1.0f}}; };
+    const std::string path = (dir / "empty.exr").string();
+    write_exr(path, spec);
+    const CommandResult r = cli({"lint", path});
+    EXPECT_EQ(r.exit_code, 3);
+    EXPECT_EQ(r.out, path + ": CryptoObject: warning: 1 IDs in the pixels are not in the manifest: 3f800000 [unknown-ids]\n");
+    const CommandResult ignored = cli({"lint", path, "--ignore", "unknown-ids"});
+    EXPECT_EQ(ignored.exit_code, 0);
+    EXPECT_EQ(ignored.out, path + ": clean\n");
+    const CommandResult strict = cli({"lint", path, "--strict"});
+    EXPECT_EQ(strict.exit_code, 1);
+}
+
+TEST(CliLint, CoverageToleranceAndInfosStayClean) {
+    TempDir dir;
+    SyntheticExr spec;
+    spec.with_metadata(R"({"a": "3f800000", "b": "40000000"})");
+    spec.pixel = [](int x, int) { return x == 0 ? RankList{{0x3f800000u, 0.6f}, {0x40000000u, 0.5f}} : RankList{{0x3f800000u, 1.0f}}; };
+    const std::string path = (dir / "blender.exr").string();
+    write_exr(path, spec);
+    const CommandResult r = cli({"lint", path, "--ignore", "manifest-id-mismatch"});
+    EXPECT_EQ(r.exit_code, 3);
+    EXPECT_NE(r.out.find(": CryptoObject: warning: 6 pixels have coverage summing above 1 (up to 1.1000) [coverage-above-one]\n"),
+              std::string::npos) << r.out;
+    const CommandResult tolerant = cli({"lint", path, "--coverage-tolerance", "0.2", "--ignore", "manifest-id-mismatch"});
+    EXPECT_EQ(tolerant.exit_code, 0) << tolerant.out;
+    // The preview layer is an info: said, and the file is still clean.
+    EXPECT_EQ(tolerant.out.substr(tolerant.out.rfind('\n', tolerant.out.size() - 2) + 1), path + ": clean\n");
+    EXPECT_NE(tolerant.out.find("[preview-layer]\n"), std::string::npos) << tolerant.out;
+    EXPECT_EQ(cli({"lint", path, "--coverage-tolerance", "-1"}).exit_code, 2);
+}
+
+TEST(CliLint, ASequenceReportsItsMissingFrames) {
+    TempDir dir;
+    fs::copy_file(kSpecial, dir / "shot.1001.exr");
+    fs::copy_file(kSpecial, dir / "shot.1004.exr");
+    const std::string pattern = (dir / "shot.####.exr").string();
+    const CommandResult r = cli({"lint", pattern});
+    EXPECT_EQ(r.exit_code, 1);
+    EXPECT_NE(r.out.find(pattern + ": error: 2 frames missing in 1001-1004: 1002-1003 [missing-frames]\n"), std::string::npos)
+        << r.out;
+}

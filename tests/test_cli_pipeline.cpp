@@ -64,10 +64,10 @@ TEST(CliNames, TextCountAndJson) {
     EXPECT_EQ(j["files"][0]["names"][0]["hex"], "5def0d04");
     EXPECT_EQ(j["files"][0]["layer"], "uCryptoWildcard");
     EXPECT_TRUE(j["files"][0]["frame"].is_null());
-    const CommandResult needs_layer = cli({"names", kMulti});
-    EXPECT_EQ(needs_layer.exit_code, 1);
-    EXPECT_NE(needs_layer.err.find("choose one of: crypto_asset, crypto_material, crypto_object"),
-              std::string::npos);
+    // Without -l, every type is listed (issue 14; test_cli_no_silent.cpp has the details).
+    const CommandResult every_type = cli({"names", kMulti, "--count"});
+    EXPECT_EQ(every_type.exit_code, 0) << every_type.err;
+    EXPECT_EQ(every_type.out, "413\n");
 }
 
 TEST(CliPick, NukeAndDisplayCoordinates) {
@@ -138,8 +138,9 @@ TEST(CliPreviewAndKey, NodesFromTheCommandLine) {
     EXPECT_NEAR(channel_sum(dir / "r.exr", "R"), channel_sum(dir / "r.exr", "A"), 1e-6);
 
     const CommandResult bad = cli({"key", kCornell, "--preview", "sepia", "-o", (dir / "x.exr").string()});
-    EXPECT_EQ(bad.exit_code, 1);
-    EXPECT_EQ(bad.err, "cryptomatte: error: parameter 'preview': 'sepia' is not one of: colors, edges, none\n");
+    EXPECT_EQ(bad.exit_code, 2);
+    EXPECT_EQ(bad.err, "cryptomatte: error: key: --preview: 'sepia' is not one of: colors, edges, none; see "
+                       "'cryptomatte key --help'\n");
 }
 
 TEST(CliPreviewAndKey, TypesThatCannotBeDecodedAreNotDroppedSilently) {
@@ -220,7 +221,8 @@ TEST(CliEncrypt, RoundTripThroughExtract) {
     EXPECT_EQ(lint.exit_code, 0) << lint.out;
     const CommandResult bad = cli({"encrypt", "--add", "nomatte", "-o", (dir / "x.exr").string()});
     EXPECT_EQ(bad.exit_code, 2);
-    EXPECT_EQ(bad.err.rfind("cryptomatte: error: --add 'nomatte': expected NAME=MATTE[:CHANNEL]\n", 0), 0u);
+    EXPECT_EQ(bad.err, "cryptomatte: error: encrypt: --add 'nomatte': expected NAME=MATTE[:CHANNEL]; see "
+                       "'cryptomatte encrypt --help'\n");
 }
 
 TEST(CliLint, ExitCodesAndFindings) {

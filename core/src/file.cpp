@@ -1,5 +1,6 @@
 #include <cryptomatte/file.h>
 
+#include "chunk_table.h"
 #include "compression.h"
 #include "exr_access.h"
 
@@ -62,6 +63,11 @@ void load_manifest(CryptomatteType& type, const std::filesystem::path& path) {
 
 }  // namespace
 
+std::string incomplete_part_message(const IncompletePart& part) {
+    return fmt::format("part {} is incomplete: {} of {} chunks are missing (a render that died?)", part.part,
+                       part.missing_chunks, part.chunks);
+}
+
 const char* to_string(ManifestSource source) noexcept {
     switch (source) {
         case ManifestSource::None: return "none";
@@ -75,6 +81,7 @@ CryptomatteFile CryptomatteFile::open(const std::filesystem::path& path, const O
     CryptomatteFile result;
     result.path_ = path;
     result.read_headers(detail::open_exr(path), options);
+    result.incomplete_parts_ = detail::incomplete_parts(path);
     return result;
 }
 
@@ -167,7 +174,8 @@ void CryptomatteFile::read_headers(const detail::ExrInput& exr, const OpenOption
             if (options.allow_half_ranks)
                 type.warnings.push_back({file, type.name(),
                                          "rank channels are half float; IDs may not match "
-                                         "(decoding anyway, as asked)"});
+                                         "(decoding anyway, as asked)",
+                                         "half-ranks"});
             else
                 fail(TypeProblem::HalfRanks, "rank channels are half float, so IDs cannot be matched "
                                              "exactly (allow them explicitly to decode anyway)");

@@ -1,9 +1,11 @@
 #include <cryptomatte/lint.h>
 #include <cryptomatte/rank_image.h>
+#include <cryptomatte/sequence.h>
 
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 
@@ -58,16 +60,17 @@ void lint_manifest(const CryptomatteType& type, std::vector<Finding>& out) {
                        fmt::format("{} is shared by {}", id_to_hex(c.id), fmt::join(c.names, ", "))});
 }
 
-void lint_pixels(const CryptomatteFile& file, const CryptomatteType& type, int threads,
+void lint_pixels(const CryptomatteFile& file, const CryptomatteType& type, const LintOptions& options,
                  std::vector<Finding>& out) {
-    const RankImage ranks = read_ranks(file, type, nullptr, threads);
+    const RankImage ranks = read_ranks(file, type, nullptr, options.threads);
     const std::string& layer = type.name();
     std::set<Id> unknown;
     std::size_t over_one = 0;
     std::size_t non_finite = 0;
     std::size_t bad_exponent = 0;
     double worst = 0.0;
-    const bool check_manifest = !type.manifest->empty();
+    // An empty manifest ({}) is still a manifest: IDs in the pixels that it lacks are unknown.
+    const bool check_manifest = type.manifest_source != ManifestSource::None;
     for (std::size_t i = 0; i < ranks.plane_size(); ++i) {
         double sum = 0.0;
         for (std::size_t r = 0; r < ranks.rank_count; ++r) {
@@ -83,7 +86,7 @@ void lint_pixels(const CryptomatteFile& file, const CryptomatteType& type, int t
             if (exponent == 0) ++bad_exponent;
             if (check_manifest && !type.manifest->contains(id)) unknown.insert(id);
         }
-        if (sum > 1.0 + 1e-3) {
+        if (sum > 1.0 + options.coverage_tolerance) {
             ++over_one;
             worst = std::max(worst, sum);
         }
@@ -123,7 +126,15 @@ const char* to_string(Severity severity) noexcept {
 }
 
 std::vector<Finding> lint_file(const CryptomatteFile& file, int threads) {
+    LintOptions options;
+    options.threads = threads;
+    return lint_file(file, options);
+}
+
+std::vector<Finding> lint_file(const CryptomatteFile& file, const LintOptions& options) {
     std::vector<Finding> out;
+    for (const IncompletePart& part : file.incomplete_parts())
+        out.push_back({Severity::Error, "incomplete", {}, incomplete_part_message(part)});
     for (const Warning& w : file.warnings()) out.push_back({Severity::Warning, "metadata", w.layer, w.message});
     for (const CryptomatteType& type : file.types()) {
         const std::string& layer = type.name();
@@ -139,9 +150,30 @@ std::vector<Finding> lint_file(const CryptomatteFile& file, int threads) {
                            fmt::format("{} preview channels (deprecated by the spec; never read as ranks)",
                                        type.layout.preview.size())});
         if (type.problem_kind != TypeProblem::Manifest) lint_manifest(type, out);
-        if (type.usable()) lint_pixels(file, type, threads, out);
+        // Rows of an incomplete part cannot be read; "incomplete" has said so.
+        bool complete = true;
+        for (const Rank& r : type.layout.ranks)
+            for (const IncompletePart& p : file.incomplete_parts())
+                complete = complete && r.id.part != p.part && r.coverage.part != p.part;
+        if (type.usable() && complete) lint_pixels(file, type, options, out);
     }
+    std::erase_if(out, [&](const Finding& f) {
+        return std::find(options.ignore.begin(), options.ignore.end(), f.code) != options.ignore.end();
+    });
     return out;
+}
+
+std::vector<Finding> lint_missing_frames(const std::vector<int>& frames) {
+    if (frames.empty()) return {};
+    const auto [low, high] = std::minmax_element(frames.begin(), frames.end());
+    const std::set<int> present(frames.begin(), frames.end());
+    std::vector<int> missing;
+    for (long long f = *low; f <= *high; ++f)
+        if (!present.count(static_cast<int>(f))) missing.push_back(static_cast<int>(f));
+    if (missing.empty()) return {};
+    return {{Severity::Error, "missing-frames", {},
+             fmt::format("{} frame{} missing in {}-{}: {}", missing.size(), missing.size() == 1 ? "" : "s", *low,
+                         *high, FrameRange::of(missing).format())}};
 }
 
 std::vector<Finding> lint_rank_counts(const std::vector<int>& frames,

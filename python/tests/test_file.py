@@ -157,3 +157,42 @@ def test_objects_keep_their_owners_alive():
     assert t.name == "uCryptoWildcard" and len(t.manifest) == 7
     assert len(manifest.names()) == 7
     assert ids[389, 600 - 167] == np.float32(cryptomatte.hash_name("has_*_asterisk"))
+
+
+# Issue 14: as in the CLI, the layer may be left out, wrong arguments say what was expected,
+# a Type computes its own matte, and decoding half ranks anyway warns.
+def test_matte_needs_no_layer_on_a_one_type_file(cornell):
+    np.testing.assert_array_equal(cornell.matte("sphere*"), cornell.matte("", "sphere*"))
+    assert cornell.matte("sphere*").sum(dtype=np.float64) == pytest.approx(CORNELL_SUMS["sphere_?_2"], abs=1e-3)
+    with pytest.raises(cryptomatte.Error, match=r": the file holds 3 Cryptomatte types; choose one of: "):
+        cryptomatte.open(MULTICHANNEL).matte("*")
+
+
+def test_matte_says_what_it_expected(cornell):
+    with pytest.raises(TypeError, match=r"^matte_list: expected matte-list text, a MatteList or entries "
+                                        r"\(kind, text\[, exclude\]\), got int$"):
+        cornell.matte("uCryptoWildcard", 5)
+    with pytest.raises(TypeError, match=r"^layer: expected the type's name \(str\), got int$"):
+        cornell.matte(5, "sphere*")
+
+
+def test_a_type_has_matte(cornell):
+    for t in (cornell.type("uCryptoWildcard"), cornell.types[0]):
+        np.testing.assert_array_equal(t.matte("has_n_asterisk"), cornell.matte("uCryptoWildcard", "has_n_asterisk"))
+    assert cornell.type().matte("has_n_asterisk", clamp=True).max() == pytest.approx(1.0)
+
+
+def test_allow_half_warns_as_the_cli_does(tmp_path):
+    matte = np.zeros((4, 6), dtype=np.float32)
+    matte[:, 3:] = 1.0
+    frame = cryptomatte.Encryptomatte(name="hero").evaluate(
+        [cryptomatte.Frame(), cryptomatte.Frame.from_arrays({"A": matte})])
+    path = tmp_path / "half.exr"
+    cryptomatte.write_frame(path, frame, half_ranks=True)
+    with pytest.raises(cryptomatte.Error, match=r": CryptoObject: rank channels are half float, so IDs cannot be matched"):
+        cryptomatte.open(path).type()
+    with pytest.warns(cryptomatte.CryptomatteWarning) as caught:
+        f = cryptomatte.open(path, allow_half=True)
+    assert [str(w.message) for w in caught] == [
+        f"{path}: CryptoObject: rank channels are half float; IDs may not match (decoding anyway, as asked)"]
+    assert f.type().usable

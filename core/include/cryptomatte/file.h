@@ -52,6 +52,15 @@ struct CryptomatteType {
     bool usable() const noexcept { return problem.empty(); }
 };
 
+// A part of a truncated file: how many of its chunks are missing.
+struct IncompletePart {
+    int part = 0;
+    int missing_chunks = 0;
+    int chunks = 0;
+};
+// "part 0 is incomplete: 2 of 4 chunks are missing (a render that died?)", as info and lint say it.
+std::string incomplete_part_message(const IncompletePart& part);
+
 namespace detail {
 class ExrInput;
 }
@@ -73,6 +82,10 @@ public:
     const std::vector<CryptomatteType>& types() const noexcept { return types_; }
     int part_count() const noexcept { return part_count_; }
     const Warnings& warnings() const noexcept { return warnings_; }  // file-level
+    // Parts whose chunk offset table lacks chunks (a render that died): found from the tables
+    // and chunk headers, without decoding; reading their missing rows fails. Files opened from
+    // memory are not checked.
+    const std::vector<IncompletePart>& incomplete_parts() const noexcept { return incomplete_parts_; }
 
     // The type named `name` (its metadata key, its exact name, or the one name that matches
     // it as match_type_name does), or the only type when `name` is empty. Throws UnknownType
@@ -88,6 +101,7 @@ private:
     std::vector<CryptomatteType> types_;
     int part_count_ = 0;
     Warnings warnings_;
+    std::vector<IncompletePart> incomplete_parts_;
 };
 
 }  // namespace cryptomatte
