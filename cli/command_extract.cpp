@@ -28,6 +28,7 @@ struct ExtractOptions {
     bool clamp = false;
     OpenOptions open;
     std::string compression = "zip";
+    std::string prefix;
     InputOptions input;
 };
 
@@ -56,6 +57,17 @@ void add_extract_options(CLI::App* cmd, ExtractOptions& o, bool decrypt) {
         ->check(CLI::IsMember({"none", "rle", "zips", "zip", "piz"}))
         ->capture_default_str();
     cmd->add_flag("--clamp", o.clamp, "Clamp mattes to [0, 1]");
+    cmd->add_option("--prefix", o.prefix, "Put before every Decryptomatte channel name, e.g. 'matte.'")
+        ->check(CLI::Validator(
+            [](std::string& text) -> std::string {
+                try {
+                    check_channel_prefix(text);
+                    return {};
+                } catch (const Error& e) {
+                    return e.reason();
+                }
+            },
+            "", "prefix"));
     add_open_options(cmd, o.open);
     add_input_options(cmd, o.input);
 }
@@ -100,6 +112,7 @@ void extract_frame(const ExtractOptions& o, bool decrypt, const std::string& lab
     node.parameters().set("layer", type.name());
     node.parameters().set("matte_list", o.select);
     node.parameters().set("all", o.all);
+    node.parameters().set("prefix", o.prefix);
     std::vector<DecryptChannel> channels;
     try {
         channels = node.plan(*type.manifest, &warnings);
@@ -111,7 +124,7 @@ void extract_frame(const ExtractOptions& o, bool decrypt, const std::string& lab
     if (channels.empty()) throw Error(source, type.name(), "nothing selected");
     const bool split = output.string().find(kNameToken) != std::string::npos;
     if (split) {
-        for (const DecryptChannel& c : channels) check_output_path(with_name(output, c.channel), write);
+        for (const DecryptChannel& c : channels) check_output_path(with_name(output, c.stem), write);
     } else {
         check_output_format(output, label, {channels.size()});
         check_output_path(output, write);
@@ -147,7 +160,7 @@ void extract_frame(const ExtractOptions& o, bool decrypt, const std::string& lab
         one.metadata["cryptomatteMatte/source"] = source;
         one.metadata["cryptomatteMatte/layer"] = type.name();
         one.metadata["cryptomatteMatte/name"] = channels[c].name;
-        write_image(with_name(output, channels[c].channel), one, write);
+        write_image(with_name(output, channels[c].stem), one, write);
     }
 }
 

@@ -12,6 +12,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <set>
 
 using namespace cryptomatte;
 using namespace cryptomatte::test;
@@ -371,4 +372,27 @@ TEST(CliLint, ASequenceReportsItsMissingFrames) {
     EXPECT_EQ(r.exit_code, 1);
     EXPECT_NE(r.out.find(pattern + ": error: 2 frames missing in 1001-1004: 1002-1003 [missing-frames]\n"), std::string::npos)
         << r.out;
+}
+
+TEST(CliExtract, NamesAsFileAndChannelNamesNeverCollide) {
+    TempDir dir;
+    const CommandResult split = cli({"extract", kSpecial, "--all", "-o", (dir / "{name}.png").string()});
+    ASSERT_EQ(split.exit_code, 0) << split.err;
+    std::set<std::string> files;
+    for (const auto& e : fs::directory_iterator(dir.path())) files.insert(e.path().filename().string());
+    // равнина sanitises to underscores only: its ID tells it apart.
+    EXPECT_EQ(files, (std::set<std::string>{"_9623511e.png", "name_containing_a__quote___.png", "name_containing_slash.png",
+                                            "name__with__comma.png"}));
+    const std::string all = (dir / "all.exr").string();
+    const CommandResult prefixed = cli({"extract", kSpecial, "--all", "--prefix", "matte.", "-o", all});
+    ASSERT_EQ(prefixed.exit_code, 0) << prefixed.err;
+    const OIIO::ImageSpec spec = OIIO::ImageBuf(all).spec();
+    EXPECT_EQ(std::set<std::string>(spec.channelnames.begin(), spec.channelnames.end()),
+              (std::set<std::string>{"matte._9623511e", "matte.name_containing_a__quote___", "matte.name_containing_slash",
+                                     "matte.name__with__comma"}));
+    EXPECT_EQ(spec.get_string_attribute("decryptomatte/channel/matte._9623511e"), "равнина");
+    const CommandResult bad = cli({"extract", kSpecial, "--all", "--prefix", "a b", "-o", all});
+    EXPECT_EQ(bad.exit_code, 2);
+    EXPECT_EQ(bad.err, "cryptomatte: error: extract: --prefix: Decryptomatte: the channel prefix 'a b' may hold only letters, "
+                       "digits, '_' and '.'" + see("extract"));
 }

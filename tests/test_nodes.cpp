@@ -218,9 +218,10 @@ TEST(Decryptomatte, PlanAndChannels) {
     d.parameters().set("matte_list", std::string("has_*, -has_n*, <123.45>"));
     const auto channels = d.plan(manifest);
     ASSERT_EQ(channels.size(), 3u);
-    EXPECT_EQ(channels[0].channel, "has___asterisk");
+    // Sanitised names that collide both get their ID.
+    EXPECT_EQ(channels[0].channel, "has___asterisk_" + id_to_hex(id_from_name("has_*_asterisk")));
     EXPECT_EQ(channels[0].name, "has_*_asterisk");
-    EXPECT_EQ(channels[1].channel, "has___asterisk_2");  // sanitised names collide
+    EXPECT_EQ(channels[1].channel, "has___asterisk_" + id_to_hex(id_from_name("has_?_asterisk")));
     EXPECT_EQ(channels[1].name, "has_?_asterisk");
     EXPECT_EQ(channels[2].channel, "id_" + id_to_hex(id_from_float(123.45f)));
     EXPECT_EQ(channels[2].ids, IdSet{id_from_float(123.45f)});
@@ -229,6 +230,20 @@ TEST(Decryptomatte, PlanAndChannels) {
               "Decryptomatte: nothing selected; give a matte list or all");
     d.parameters().set("all", true);
     EXPECT_EQ(d.plan(manifest).size(), 4u);
+
+    // A name that sanitises to no letter or digit is told apart by its ID; a prefix goes first.
+    Manifest cyrillic;
+    cyrillic.add("кролик", id_from_name("кролик"));
+    cyrillic.add("box", id_from_name("box"));
+    d.parameters().set("prefix", std::string("matte."));
+    const auto named = d.plan(cyrillic);
+    ASSERT_EQ(named.size(), 2u);
+    EXPECT_EQ(named[0].stem, "_" + id_to_hex(id_from_name("кролик")));
+    EXPECT_EQ(named[0].channel, "matte._" + id_to_hex(id_from_name("кролик")));
+    EXPECT_EQ(named[1].channel, "matte.box");
+    d.parameters().set("prefix", std::string("a b"));
+    EXPECT_EQ(error_text([&] { d.plan(cyrillic); }),
+              "Decryptomatte: the channel prefix 'a b' may hold only letters, digits, '_' and '.'");
 }
 
 TEST(Decryptomatte, EveryNameOnCornellBox) {

@@ -62,7 +62,7 @@ def test_same_message_as_the_cli(tmp_path, layer, select):
     with pytest.raises(cryptomatte.Error) as error:
         cryptomatte.open(MULTICHANNEL).matte(layer, select)
     # The same text; for a type that is not there the CLI adds how to choose one (its -l flag).
-    hint = " (with -l)" if isinstance(error.value, cryptomatte.Error) and layer == "nope" else ""
+    hint = " (with -l)" if layer == "nope" else ""
     assert result.stderr == f"cryptomatte: error: {error.value}{hint}\n"
 
 

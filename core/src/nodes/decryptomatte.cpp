@@ -4,6 +4,8 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <map>
 #include <set>
 
 namespace cryptomatte {
@@ -14,7 +16,15 @@ Decryptomatte::Decryptomatte()
           string_param("matte_list", "", "names to extract, one channel each"),
           bool_param("all", false, "one channel for every manifest name"),
           bool_param("clamp", false, "clamp the mattes to [0, 1]"),
+          string_param("prefix", "", "put before every channel name, e.g. 'matte.'"),
       }) {}
+
+void check_channel_prefix(std::string_view prefix) {
+    for (const char c : prefix)
+        if (!((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' || c == '.'))
+            throw Error(fmt::format("Decryptomatte: the channel prefix '{}' may hold only letters, digits, '_' and '.'",
+                                    prefix));
+}
 
 std::string sanitize_channel_name(std::string_view name) {
     std::string out;
@@ -61,16 +71,30 @@ std::vector<DecryptChannel> Decryptomatte::plan(const Manifest& manifest, Warnin
         std::erase_if(named, [&](const auto& n) { return excluded.count(n.second) != 0; });
     }
 
-    std::vector<DecryptChannel> channels;
+    const std::string& prefix = parameters().get_string("prefix");
+    check_channel_prefix(prefix);
     std::set<std::string> used_names;
-    std::set<std::string> used_channels;
+    std::vector<std::pair<std::string, std::string>> bases;  // (base, name) of each new name
+    std::map<std::string, int> base_count;
     for (auto& [name, id] : named) {
         if (!used_names.insert(name).second) continue;
-        const std::string base =
-            name.starts_with('<') ? "id_" + id_to_hex(id) : sanitize_channel_name(name);
-        std::string channel = base;
-        for (int n = 2; !used_channels.insert(channel).second; ++n) channel = fmt::format("{}_{}", base, n);
-        channels.push_back({channel, name, {id}});
+        std::string base = name.starts_with('<') ? "id_" + id_to_hex(id) : sanitize_channel_name(name);
+        // "кролик" would be "____________": the ID tells such names apart.
+        if (std::none_of(base.begin(), base.end(), [](char c) { return c != '_'; })) base.clear();
+        ++base_count[base];
+        bases.emplace_back(std::move(base), name);
+    }
+    std::vector<DecryptChannel> channels;
+    std::set<std::string> used_channels;
+    std::size_t b = 0;
+    for (auto& [name, id] : named) {
+        if (b == bases.size() || bases[b].second != name) continue;  // a repeated name
+        const std::string& base = bases[b++].first;
+        // Names that would collide all get their ID, so each keeps its channel whatever else is selected.
+        std::string stem = base.empty() || base_count[base] > 1 ? fmt::format("{}_{}", base, id_to_hex(id)) : base;
+        const std::string unique = stem;
+        for (int n = 2; !used_channels.insert(stem).second; ++n) stem = fmt::format("{}_{}", unique, n);
+        channels.push_back({prefix + stem, name, {id}, stem});
     }
     return channels;
 }

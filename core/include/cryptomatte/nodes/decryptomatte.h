@@ -14,14 +14,18 @@
 namespace cryptomatte {
 
 struct DecryptChannel {
-    std::string channel;  // sanitised and unique
+    std::string channel;  // the prefix, then `stem`
     std::string name;     // as in the manifest, or the <float> ID
     IdSet ids;
+    // Sanitised and unique: when sanitising leaves no letter or digit, or two names would
+    // collide, the ID is appended ("_9623511e"). Also what {name} becomes in file names.
+    std::string stem;
 };
 
 class Decryptomatte : public Node {
 public:
-    // layer (""), matte_list (""), all (false), clamp (false).
+    // layer (""), matte_list (""), all (false), clamp (false), prefix ("", e.g. "matte.":
+    // put before every channel name).
     Decryptomatte();
 
     std::string_view type_name() const noexcept override { return "Decryptomatte"; }
@@ -37,6 +41,9 @@ public:
 
 // [A-Za-z0-9_] kept, anything else '_'; a leading digit gets a '_' in front.
 std::string sanitize_channel_name(std::string_view name);
+
+// Throws Error unless `prefix` is a usable channel prefix: [A-Za-z0-9_.] only, e.g. "matte.".
+void check_channel_prefix(std::string_view prefix);
 
 // The metadata Decryptomatte records for its channels.
 void record_decrypt_metadata(FloatImage& image, std::string_view layer,
