@@ -70,6 +70,7 @@ void add_extract_options(CLI::App* cmd, ExtractOptions& o, bool decrypt) {
             "", "prefix"));
     add_open_options(cmd, o.open);
     add_input_options(cmd, o.input);
+    add_skip_existing_option(cmd, o.input);
 }
 
 void extract_frame(const ExtractOptions& o, bool decrypt, const std::string& label, FrameContext& context,
@@ -91,6 +92,7 @@ void extract_frame(const ExtractOptions& o, bool decrypt, const std::string& lab
     Warnings warnings;
 
     if (!decrypt) {
+        if (skip_finished(context, o.input, {output})) return;
         check_output_path(output, write);
         MatteList selection;
         try {
@@ -123,6 +125,11 @@ void extract_frame(const ExtractOptions& o, bool decrypt, const std::string& lab
     // An empty selection would write a file without channels.
     if (channels.empty()) throw Error(source, type.name(), "nothing selected");
     const bool split = output.string().find(kNameToken) != std::string::npos;
+    std::vector<std::filesystem::path> written;
+    for (const DecryptChannel& c : channels)
+        if (split) written.push_back(with_name(output, c.stem));
+    if (!split) written.push_back(output);
+    if (skip_finished(context, o.input, written)) return;
     if (split) {
         for (const DecryptChannel& c : channels) check_output_path(with_name(output, c.stem), write);
     } else {

@@ -6,6 +6,8 @@
 
 #include <cryptomatte/file.h>
 
+#include <cryptomatte/lint.h>
+
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
@@ -20,6 +22,22 @@ ordered_json incomplete_json(const CryptomatteFile& file) {
     ordered_json list = ordered_json::array();
     for (const IncompletePart& p : file.incomplete_parts())
         list.push_back({{"part", p.part}, {"missing_chunks", p.missing_chunks}, {"chunks", p.chunks}});
+    return list;
+}
+
+// Every problem of a file with a machine-readable code, as lint's findings are.
+ordered_json diagnostics_json(const CryptomatteFile& file) {
+    ordered_json list = ordered_json::array();
+    const auto add = [&](const char* severity, const std::string& code, const std::string& layer,
+                         const std::string& message) {
+        list.push_back({{"severity", severity}, {"code", code}, {"layer", layer}, {"message", message}});
+    };
+    for (const IncompletePart& p : file.incomplete_parts()) add("error", "incomplete", "", incomplete_part_message(p));
+    for (const Warning& w : file.warnings()) add("warning", w.code.empty() ? "warning" : w.code, w.layer, w.message);
+    for (const CryptomatteType& t : file.types()) {
+        for (const Warning& w : t.warnings) add("warning", w.code.empty() ? "warning" : w.code, t.name(), w.message);
+        if (!t.usable()) add("error", problem_code(t.problem_kind), t.name(), t.problem);
+    }
     return list;
 }
 
@@ -156,7 +174,7 @@ Command add_info_command(CLI::App& app) {
                 for (const CryptomatteType& t : file.types()) types.push_back(type_json(t));
                 info.json = {{"file", context.input.path.string()}, {"frame", frame_json(context.input)},
                              {"parts", file.part_count()}, {"warnings", warnings_json(file.warnings())},
-                             {"incomplete_parts", incomplete_json(file)},
+                             {"incomplete_parts", incomplete_json(file)}, {"diagnostics", diagnostics_json(file)},
                              {"types", types}};
                 return info;
             }

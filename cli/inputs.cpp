@@ -2,6 +2,8 @@
 
 #include "console.h"
 
+#include <fmt/format.h>
+
 namespace cryptomatte::cli {
 
 void add_input_options(CLI::App* cmd, InputOptions& options) {
@@ -34,6 +36,22 @@ void add_open_options(CLI::App* cmd, OpenOptions& options) {
                   "Decode half-float rank channels anyway (IDs may not match)");
     cmd->add_flag_callback("--no-manifest", [&options] { options.load_manifests = false; },
                            "Ignore the manifest: names are hashed, wildcards match nothing");
+}
+
+void add_skip_existing_option(CLI::App* cmd, InputOptions& options) {
+    cmd->add_flag("--skip-existing", options.skip_existing,
+                  "Leave alone a frame whose outputs exist and read back complete (a retried farm task); "
+                  "partial files are redone");
+}
+
+bool skip_finished(FrameContext& context, const InputOptions& options,
+                   const std::vector<std::filesystem::path>& outputs) {
+    if (!options.skip_existing || outputs.empty()) return false;
+    for (const std::filesystem::path& p : outputs)
+        if (!output_complete(p)) return false;
+    for (const std::filesystem::path& p : outputs)
+        context.err(fmt::format("cryptomatte: {}: exists and is complete; skipped (--skip-existing)\n", p.string()));
+    return true;
 }
 
 Inputs resolve_inputs(const std::vector<std::string>& texts, const InputOptions& options) {

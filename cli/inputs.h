@@ -24,7 +24,15 @@ struct InputOptions {
     bool fail_fast = false;
     bool quiet = false;
     bool strict = false;  // --strict: warnings are errors
+    bool skip_existing = false;  // --skip-existing, on commands that write images
 };
+
+// --skip-existing, for the commands that write one or more images per frame.
+void add_skip_existing_option(CLI::App* cmd, InputOptions& options);
+// With --skip-existing, true (and a note on stderr) when every output of the frame is
+// finished (output_complete); the frame is then left alone.
+bool skip_finished(FrameContext& context, const InputOptions& options,
+                   const std::vector<std::filesystem::path>& outputs);
 
 void add_input_options(CLI::App* cmd, InputOptions& options);
 

@@ -21,7 +21,7 @@ void print_files_json(const std::vector<SequenceFrame>& frames,
     nlohmann::ordered_json files = nlohmann::ordered_json::array();
     for (std::size_t i = 0; i < frames.size(); ++i)
         files.push_back(results[i] ? *results[i] : failure_json(frames[i], summary));
-    nlohmann::ordered_json out = {{"files", files}};
+    nlohmann::ordered_json out = {{"schema_version", kJsonSchemaVersion}, {"files", files}};
     if (extra.is_object())
         for (auto& [key, value] : extra.items()) out[key] = value;
     // Names and paths are bytes: invalid UTF-8 is shown as U+FFFD rather than failing the dump.

@@ -16,7 +16,11 @@ nlohmann::ordered_json frame_json(const SequenceFrame& frame);
 nlohmann::ordered_json failure_json(const SequenceFrame& frame, const BatchSummary& summary);
 nlohmann::ordered_json box_json(const Box& box);
 
-// Prints {"files": [...]} to stdout: each frame's result, or its failure, in frame order.
+// The version of every --json schema; raised only when a field changes meaning (fields are
+// only ever added).
+inline constexpr int kJsonSchemaVersion = 1;
+
+// Prints {"schema_version": 1, "files": [...]} to stdout: each frame's result, or its failure, in frame order.
 void print_files_json(const std::vector<SequenceFrame>& frames,
                       const std::vector<std::optional<nlohmann::ordered_json>>& results,
                       const BatchSummary& summary, nlohmann::ordered_json extra = {});

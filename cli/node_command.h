@@ -34,6 +34,7 @@ Command add_node_command(CLI::App& app, const std::string& name, const std::stri
         cmd, NodeType(), std::map<std::string, std::string>{{"layer", "-l,--layer"}, {"matte_list", "-s,--select"}});
     add_open_options(cmd, options->open);
     add_input_options(cmd, options->input);
+    add_skip_existing_option(cmd, options->input);
 
     return {cmd, [options, name, run_frame] {
         check_output_option(options->output, name);  // the extension; the content per frame
@@ -42,6 +43,7 @@ Command add_node_command(CLI::App& app, const std::string& name, const std::stri
         const Inputs inputs = resolve_inputs({options->file}, options->input);
         const std::vector<std::filesystem::path> outputs = resolve_outputs(options->output, inputs);
         const BatchSummary batch = run_batch(inputs.frames, [&](FrameContext& context) {
+            if (skip_finished(context, options->input, {outputs[context.index]})) return;
             run_frame(node, context, outputs[context.index], options->open);
         }, batch_options(options->input, inputs, name));
         return batch_exit_code(batch);

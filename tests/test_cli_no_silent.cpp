@@ -396,3 +396,47 @@ TEST(CliExtract, NamesAsFileAndChannelNamesNeverCollide) {
     EXPECT_EQ(bad.err, "cryptomatte: error: extract: --prefix: Decryptomatte: the channel prefix 'a b' may hold only letters, "
                        "digits, '_' and '.'" + see("extract"));
 }
+
+TEST(CliFarm, SkipExistingLeavesFinishedOutputsAndRedoesPartialOnes) {
+    TempDir dir;
+    const fs::path out = dir / "m.exr";
+    ASSERT_EQ(cli({"extract", kCornell, "-s", "*", "-o", out.string()}).exit_code, 0);
+    const auto size = fs::file_size(out);
+    const auto written = fs::last_write_time(out);
+    const CommandResult skipped = cli({"extract", kCornell, "-s", "*", "--skip-existing", "-o", out.string()});
+    EXPECT_EQ(skipped.exit_code, 0);
+    EXPECT_EQ(skipped.err, "cryptomatte: " + out.string() + ": exists and is complete; skipped (--skip-existing)\n");
+    EXPECT_EQ(fs::last_write_time(out), written);
+    // A partial file (a task killed while copying) is redone.
+    fs::resize_file(out, size / 2);
+    const CommandResult redone = cli({"extract", kCornell, "-s", "*", "--skip-existing", "-o", out.string()});
+    EXPECT_EQ(redone.exit_code, 0);
+    EXPECT_TRUE(redone.err.empty()) << redone.err;
+    EXPECT_EQ(fs::file_size(out), size);
+
+    const fs::path keyed = dir / "k.png";
+    ASSERT_EQ(cli({"key", kSpecial, "--remove-channels", "-o", keyed.string()}).exit_code, 0);
+    const CommandResult key = cli({"key", kSpecial, "--remove-channels", "--skip-existing", "-o", keyed.string()});
+    EXPECT_EQ(key.exit_code, 0);
+    EXPECT_EQ(key.err, "cryptomatte: " + keyed.string() + ": exists and is complete; skipped (--skip-existing)\n");
+}
+
+TEST(CliFarm, JsonCarriesASchemaVersionAndCodes) {
+    TempDir dir;
+    SyntheticExr spec;
+    spec.rank_type = Imf::HALF;
+    spec.with_metadata(R"({"a": "3f800000"})");
+    const std::string half = (dir / "half.exr").string();
+    write_exr(half, spec);
+    const CommandResult r = cli({"info", "--json", half});
+    EXPECT_EQ(r.exit_code, 1);
+    const auto json = nlohmann::json::parse(r.out);
+    EXPECT_EQ(json["schema_version"], 1);
+    const auto& diagnostics = json["files"][0]["diagnostics"];
+    ASSERT_EQ(diagnostics.size(), 1u) << diagnostics;
+    EXPECT_EQ(diagnostics[0]["severity"], "error");
+    EXPECT_EQ(diagnostics[0]["code"], "half-ranks");
+    EXPECT_EQ(diagnostics[0]["layer"], "CryptoObject");
+    for (const char* command : {"names", "lint"})
+        EXPECT_EQ(nlohmann::json::parse(cli({command, kSpecial, "--json"}).out)["schema_version"], 1) << command;
+}

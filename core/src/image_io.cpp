@@ -9,6 +9,7 @@
 #include <ImfMultiPartInputFile.h>
 
 #include "atomic_write.h"
+#include "chunk_table.h"
 #include "compression.h"
 #include "exr_access.h"
 #include "oiio_plugin.h"
@@ -205,6 +206,21 @@ ImageFormat check_output_format(const fs::path& path, std::string_view what, con
     if (format == ImageFormat::Png && content.channels > 4)
         throw Error(path.string(), {}, channels + "; only .exr and .tif hold them");
     return format;
+}
+
+bool output_complete(const fs::path& path) {
+    std::error_code ec;
+    if (!fs::is_regular_file(path, ec)) return false;
+    try {
+        if (output_format(path) == ImageFormat::Exr) {
+            detail::open_exr(path);  // every header readable
+            return detail::incomplete_parts(path).empty();
+        }
+        read_image(path);
+        return true;
+    } catch (const std::exception&) {
+        return false;
+    }
 }
 
 void check_output_path(const fs::path& path, const WriteOptions& options) {

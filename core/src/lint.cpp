@@ -15,7 +15,9 @@ namespace {
 
 constexpr std::size_t kExamples = 3;
 
-const char* problem_code(TypeProblem kind) {
+}  // namespace
+
+const char* problem_code(TypeProblem kind) noexcept {
     switch (kind) {
         case TypeProblem::UnsupportedHash: return "unsupported-hash";
         case TypeProblem::RankLayout: return "incomplete-ranks";
@@ -26,6 +28,8 @@ const char* problem_code(TypeProblem kind) {
     }
     return "unusable";
 }
+
+namespace {
 
 std::string examples(const std::vector<std::string>& items, std::size_t total) {
     std::string out = fmt::format("{}", fmt::join(items, ", "));

@@ -48,6 +48,11 @@ struct OutputContent {
 ImageFormat check_output_format(const std::filesystem::path& path, std::string_view what,
                                 const OutputContent& content);
 
+// Whether `path` is a finished output: it exists and reads back whole (an EXR by its headers
+// and chunk tables, every chunk present, without decoding; other formats by decoding them).
+// A partial file is not; for farms that retry a task and keep what is done (--skip-existing).
+bool output_complete(const std::filesystem::path& path);
+
 // Throws the Error write_image() would for an output that cannot be written (an input,
 // a directory, a missing folder), so hosts can refuse it before doing the work.
 void check_output_path(const std::filesystem::path& path, const WriteOptions& options = {});

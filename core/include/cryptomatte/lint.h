@@ -20,6 +20,9 @@ struct Finding {
     std::string message;
 };
 
+// The finding code of a type's problem: "half-ranks", "unsupported-hash", ...
+const char* problem_code(TypeProblem kind) noexcept;
+
 struct LintOptions {
     int threads = 0;
     // How far above 1 a pixel's coverage may sum before "coverage-above-one" (Blender writes
