@@ -237,9 +237,9 @@ void truncated(Corpus& c, const Bases& bases) {
                 c.add("truncated", name, file, "1111", "iepl", ": it is truncated", description);
             else if (at < pixels)
                 c.add("truncated", name, file, "1111", "iepl", "the file is truncated or corrupt", description);
-            else  // The header reads, so info may succeed and pick may find its row; extract
-                  // and lint read every row.
-                c.add("truncated", name, file, "*1*1", "el", "cannot read pixels", description);
+            else  // The header reads, so pick may find its row; info and lint see the missing
+                  // chunks in the offset table, extract fails reading the rows.
+                c.add("truncated", name, file, "11*1", "il", "is incomplete", description);
         }
     }
 }

@@ -256,10 +256,11 @@ TEST(CorruptCorpus, OutputsNeverOverwriteInputsNorStayHalfWritten) {
             << r.err;
         EXPECT_TRUE(r.err.ends_with(" input; choose another path\n")) << r.err;
     }
+    // A sidecar is never an image: its extension alone refuses it, before any work.
     const CommandResult sidecar = cli(corpus, {"extract", "sidecars/shot/valid.exr", "-s", "a", "-o",
                                                 "sidecars/shot/manifest.json"});
-    EXPECT_EQ(sidecar.exit_code, 1);
-    EXPECT_NE(sidecar.err.find("sidecars/shot/manifest.json: the output would overwrite an input"),
+    EXPECT_EQ(sidecar.exit_code, 2);
+    EXPECT_NE(sidecar.err.find("sidecars/shot/manifest.json: unknown output extension .json"),
               std::string::npos) << sidecar.err;
 
     // A format nothing can write: the error names the output, and no temporary file stays.
@@ -267,9 +268,10 @@ TEST(CorruptCorpus, OutputsNeverOverwriteInputsNorStayHalfWritten) {
     fs::create_directories(out);
     const CommandResult bad = cli(corpus, {"extract", "valid/scanline.exr", "-s", "a", "-o",
                                            (out / "matte.nosuchformat").string()});
-    EXPECT_EQ(bad.exit_code, 1);
-    EXPECT_NE(bad.err.find("cryptomatte: error: " + (out / "matte.nosuchformat").string() + ": "), std::string::npos)
-        << bad.err;
+    EXPECT_EQ(bad.exit_code, 2);
+    EXPECT_EQ(bad.err, "cryptomatte: error: extract: " + (out / "matte.nosuchformat").string() +
+                           ": unknown output extension .nosuchformat (use .exr, .png, .tif); see 'cryptomatte "
+                           "extract --help'\n");
     EXPECT_TRUE(listing(out).empty());
     // The output folder missing: refused before any work.
     const CommandResult missing = cli(corpus, {"extract", "valid/scanline.exr", "-s", "a", "-o",
@@ -315,7 +317,9 @@ TEST(CorruptCorpus, SequenceWithBadFrames) {
 
     const CommandResult lint = cli(dir.path(), {"lint", "shot/s.#.exr", "--frames", "1-6"});
     EXPECT_EQ(lint.exit_code, 1);
-    EXPECT_NE(lint.err.find("cryptomatte: error: 2 of 6 frames failed:\n"), std::string::npos) << lint.err;
+    // The truncated frame is a finding (incomplete), the missing one a failed frame.
+    EXPECT_NE(lint.err.find("cryptomatte: error: 1 of 6 frames failed:\n"), std::string::npos) << lint.err;
+    EXPECT_NE(lint.out.find("shot/s.2.exr: error: part 0 is incomplete: "), std::string::npos) << lint.out;
 
     for (const auto& entry : fs::directory_iterator(out)) fs::remove(entry.path());
     const CommandResult fast = cli(dir.path(), {"extract", "shot/s.#.exr", "--frames", "1-6", "-s", "a", "-o",
@@ -362,7 +366,7 @@ TEST(CorruptCorpus, DuplicateTypeNamesAreChosenByKey) {
     ASSERT_EQ(file.warnings().size(), 1u);
     EXPECT_EQ(file.warnings()[0].message,
               "metadata keys 'abc1234' and 'def5678' both name the type 'CryptoObject'; choose one by its "
-              "key with --layer");
+              "key");
     try {
         file.type("CryptoObject");
         ADD_FAILURE() << "an ambiguous name was accepted";
