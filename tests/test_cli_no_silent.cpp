@@ -440,3 +440,22 @@ TEST(CliFarm, JsonCarriesASchemaVersionAndCodes) {
     for (const char* command : {"names", "lint"})
         EXPECT_EQ(nlohmann::json::parse(cli({command, kSpecial, "--json"}).out)["schema_version"], 1) << command;
 }
+
+TEST(CliEncrypt, ALooseLayerNameExtendsTheTypeItMatches) {
+    TempDir dir;
+    SyntheticExr spec;
+    spec.type_name = "ViewLayer.CryptoObject";
+    spec.with_metadata(R"({"a": "3f800000"})");
+    spec.pixel = [](int, int) { return RankList{{0x3f800000u, 1.0f}}; };
+    const std::string path = (dir / "blender.exr").string();
+    write_exr(path, spec);
+    const std::string matte = (dir / "m.png").string();
+    ASSERT_EQ(cli({"extract", path, "-s", "a", "-o", matte}).exit_code, 0);
+    const std::string out = (dir / "e.exr").string();
+    const CommandResult r = cli({"encrypt", "--into", path, "-l", "crypto_object", "--add", "hero=" + matte, "-o", out});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const CommandResult names = cli({"names", out});
+    EXPECT_EQ(names.exit_code, 0) << names.err;
+    // One type, extended: its name and the new name, not a second type "crypto_object".
+    EXPECT_EQ(names.out, "3f800000  a\n" + id_to_hex(id_from_name("hero")) + "  hero\n");
+}

@@ -24,7 +24,15 @@ Frame Encryptomatte::evaluate(std::span<const Frame* const> inputs, const std::o
     const Frame& base = *inputs[0];
     const Frame& matte_frame = *inputs[1];
     const Parameters& p = parameters();
-    const std::string& layer_name = p.get_string("layer");
+    // The type to extend as Frame::cryptomatte finds it (crypto_object is ViewLayer.CryptoObject
+    // when no other type matches), so a loose name never adds a second type beside the first.
+    std::string layer_name = p.get_string("layer");
+    {
+        std::vector<std::string> names;
+        for (const CryptomatteLayer& l : base.cryptomattes) names.push_back(l.name);
+        for (const UnloadedType& u : base.unloaded) names.push_back(u.name);
+        if (const auto at = match_type_name(layer_name, names)) layer_name = names[*at];
+    }
     const std::string& name = p.get_string("name");
     if (name.empty()) throw Error({}, layer_name, "Encryptomatte: the matte needs a name");
     const auto matte_channel = matte_frame.image.find_channel(p.get_string("matte_channel"));
