@@ -64,8 +64,13 @@ Command add_names_command(CLI::App& app) {
             if (!options->layer.empty() || file.types().size() == 1) {
                 types.push_back(&file.type(options->layer));
             } else {
-                for (const CryptomatteType& t : file.types())
+                // A type that cannot be decoded is said, never dropped silently.
+                Warnings skipped;
+                for (const CryptomatteType& t : file.types()) {
                     if (t.usable()) types.push_back(&t);
+                    else skipped.push_back({context.input.path.string(), t.name(), "not listed: " + t.problem, "type-not-loaded"});
+                }
+                context.warn(skipped);
             }
             std::vector<Matched> matched;
             for (const CryptomatteType* type : types) {

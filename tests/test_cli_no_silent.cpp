@@ -459,3 +459,18 @@ TEST(CliEncrypt, ALooseLayerNameExtendsTheTypeItMatches) {
     // One type, extended: its name and the new name, not a second type "crypto_object".
     EXPECT_EQ(names.out, "3f800000  a\n" + id_to_hex(id_from_name("hero")) + "  hero\n");
 }
+
+TEST(CliNames, ATypeThatCannotBeDecodedIsSaidNotDropped) {
+    TempDir dir;
+    SyntheticExr spec;
+    spec.with_metadata(R"({"a": "3f800000"})");
+    add_undecodable_type(spec);
+    const std::string path = (dir / "two.exr").string();
+    write_exr(path, spec);
+    const CommandResult r = cli({"names", path});
+    EXPECT_EQ(r.exit_code, 0);
+    EXPECT_EQ(r.out, "3f800000  a\n");
+    EXPECT_EQ(r.err, "cryptomatte: warning: " + path +
+                         ": CryptoMaterial: not listed: unsupported hash 'md5' (only 'MurmurHash3_32' is defined)\n");
+    EXPECT_EQ(cli({"names", path, "--strict"}).exit_code, 1);
+}
