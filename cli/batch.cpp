@@ -1,5 +1,7 @@
 #include "batch.h"
 
+#include <cryptomatte/file.h>
+#include <cryptomatte/lint.h>
 #include <cryptomatte/type_name.h>
 
 #include <fmt/format.h>
@@ -38,7 +40,7 @@ void FrameContext::err(std::string_view text) { chunks_.push_back({true, std::st
 void FrameContext::warn(const Warnings& warnings) {
     if (strict && !warnings.empty()) {
         const Warning& w = warnings.front();
-        throw Error(w.file.empty() ? input.path.string() : w.file, w.layer, w.message);
+        throw CodedError(w, w.file.empty() ? input.path.string() : w.file);
     }
     for (const Warning& w : warnings) {
         if (w.code == kNoMatch) matched_nothing_ = true;
@@ -100,10 +102,26 @@ Error frame_error(const SequenceFrame& input) {
     }
 }
 
+// The code of the exception being handled (see FrameFailure::code).
+std::string current_error_code() {
+    try {
+        throw;
+    } catch (const UnknownType&) {
+        return "unknown-type";
+    } catch (const UnusableType& e) {
+        return problem_code(e.kind);
+    } catch (const CodedError& e) {
+        return e.code;
+    } catch (...) {
+        return "error";
+    }
+}
+
 struct Slot {
     bool done = false;
     std::vector<FrameContext::Chunk> chunks;
     std::optional<Error> error;
+    std::string code;
     bool matched_nothing = false;
 };
 
@@ -163,10 +181,12 @@ BatchSummary run_batch_frames(const std::vector<SequenceFrame>& frames,
             if (i >= n) return;
             FrameContext context(frames[i], i, summary.threads.threads_per_frame, options.strict);
             std::optional<Error> error;
+            std::string code;
             try {
                 fn(context);
             } catch (...) {
                 error = frame_error(frames[i]);
+                code = current_error_code();
             }
             const std::lock_guard lock(mutex);
             Slot& slot = slots[i];
@@ -178,6 +198,7 @@ BatchSummary run_batch_frames(const std::vector<SequenceFrame>& frames,
                 ++failed;
                 if (options.fail_fast) stop = true;
                 slot.error = std::move(error);
+                slot.code = std::move(code);
             }
             print_ready();
             bar.update(completed, failed);
@@ -202,7 +223,7 @@ BatchSummary run_batch_frames(const std::vector<SequenceFrame>& frames,
     summary.not_run = n - started;
     for (std::size_t i = 0; i < started; ++i) {
         if (slots[i].error)
-            summary.failures.push_back({frames[i].frame, frames[i].path, *slots[i].error});
+            summary.failures.push_back({frames[i].frame, frames[i].path, *slots[i].error, slots[i].code});
         else
             ++summary.succeeded;
         if (!slots[i].error && slots[i].matched_nothing) summary.matched_nothing.push_back(frames[i]);

@@ -99,6 +99,16 @@ struct FrameFailure {
     std::optional<int> frame;
     std::filesystem::path path;
     Error error;  // its file filled in with the frame's path when it was empty
+    // Machine-readable: "unknown-type", a type problem's code ("half-ranks", ...), a warning's
+    // code under --strict ("no-match", ...), else "error".
+    std::string code = "error";
+};
+
+// An Error with a code: what a warning becomes under --strict.
+struct CodedError : Error {
+    CodedError(const Warning& w, std::string file)
+        : Error(std::move(file), w.layer, w.message), code(w.code.empty() ? "warning" : w.code) {}
+    std::string code;
 };
 
 struct BatchSummary {

@@ -10,9 +10,13 @@ nlohmann::ordered_json frame_json(const SequenceFrame& frame) {
 
 nlohmann::ordered_json failure_json(const SequenceFrame& frame, const BatchSummary& summary) {
     std::string reason = "not run (fail-fast)";
+    std::string code = "not-run";
     for (const FrameFailure& f : summary.failures)
-        if (f.path == frame.path && f.frame == frame.frame) reason = f.error.reason();
-    return {{"file", frame.path.string()}, {"frame", frame_json(frame)}, {"error", reason}};
+        if (f.path == frame.path && f.frame == frame.frame) {
+            reason = f.error.reason();
+            code = f.code;
+        }
+    return {{"file", frame.path.string()}, {"frame", frame_json(frame)}, {"error", reason}, {"error_code", code}};
 }
 
 void print_files_json(const std::vector<SequenceFrame>& frames,

@@ -439,6 +439,21 @@ TEST(CliFarm, JsonCarriesASchemaVersionAndCodes) {
     EXPECT_EQ(diagnostics[0]["layer"], "CryptoObject");
     for (const char* command : {"names", "lint"})
         EXPECT_EQ(nlohmann::json::parse(cli({command, kSpecial, "--json"}).out)["schema_version"], 1) << command;
+
+    // A frame that failed carries a code too.
+    const std::pair<std::vector<std::string>, std::string> failures[] = {
+        {{"pick", half, "0", "0", "--json"}, "half-ranks"},
+        {{"names", kMulti, "-l", "nope", "--json"}, "unknown-type"},
+        {{"names", kSpecial, "box*", "--strict", "--json"}, "no-match"},
+        {{"names", (dir / "missing.exr").string(), "--json"}, "error"},
+    };
+    for (const auto& [args, code] : failures) {
+        const CommandResult failed = cli(args);
+        EXPECT_EQ(failed.exit_code, 1) << code;
+        const auto file = nlohmann::json::parse(failed.out)["files"][0];
+        EXPECT_EQ(file["error_code"], code) << file;
+        EXPECT_TRUE(file["error"].is_string());
+    }
 }
 
 TEST(CliEncrypt, ALooseLayerNameExtendsTheTypeItMatches) {

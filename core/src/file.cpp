@@ -224,7 +224,7 @@ const CryptomatteType& CryptomatteFile::type(std::string_view name) const {
         for (const CryptomatteType& t : types_) plain.push_back(t.name());
         throw no_such_type(path_.string(), name, plain, names);
     }
-    if (!found->usable()) throw Error(path_.string(), found->name(), found->problem);
+    if (!found->usable()) throw UnusableType(path_.string(), found->name(), found->problem, found->problem_kind);
     return *found;
 }
 

@@ -30,6 +30,15 @@ enum class ManifestSource { None, Embedded, Sidecar };
 enum class TypeProblem { None, UnsupportedHash, RankLayout, HalfRanks, Window, Manifest };
 const char* to_string(ManifestSource source) noexcept;
 
+// A type asked for that cannot be decoded: the Error CryptomatteFile::type throws, with the kind
+// of problem for tools that classify failures.
+class UnusableType : public Error {
+public:
+    UnusableType(std::string file, std::string layer, std::string reason, TypeProblem kind)
+        : Error(std::move(file), std::move(layer), std::move(reason)), kind(kind) {}
+    TypeProblem kind;
+};
+
 struct CryptomatteType {
     TypeMetadata metadata;
     RankLayout layout;
@@ -89,8 +98,8 @@ public:
 
     // The type named `name` (its metadata key, its exact name, or the one name that matches
     // it as match_type_name does), or the only type when `name` is empty. Throws UnknownType
-    // listing the available types (or "did you mean") otherwise, or Error with the type's
-    // problem if it is unusable.
+    // listing the available types (or "did you mean") otherwise, or UnusableType with the
+    // type's problem if it is unusable.
     const CryptomatteType& type(std::string_view name) const;
 
 private:
