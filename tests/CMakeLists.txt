@@ -75,6 +75,8 @@ target_link_libraries(test_nodes PRIVATE cryptomatte_test_support)
 # The Cryptomatte writer, read back through the decoder.
 cryptomatte_unit_test(test_writer)
 target_link_libraries(test_writer PRIVATE cryptomatte_test_support)
+# White-box for one helper: messages never name the temporary file (core/src/atomic_write.h).
+target_include_directories(test_writer PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
 
 # The reference renderer: its parts, scenes, analytic coverage and invariants, the command,
 # and image diffs of small renders against tests/ref/renderer/.

@@ -3,7 +3,10 @@
 // manifests written; half ranks must be refused; failures must leave nothing behind.
 #include "support/synthetic_exr.h"
 
+#include "atomic_write.h"
+
 #include <cryptomatte/file.h>
+#include <cryptomatte/image_io.h>
 #include <cryptomatte/matte.h>
 #include <cryptomatte/metadata.h>
 #include <cryptomatte/rank_image.h>
@@ -16,6 +19,8 @@
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
+
+#include <functional>
 #include <nlohmann/json.hpp>
 
 #include <fstream>
@@ -411,4 +416,39 @@ TEST(Writer, BeautyOnlyFilesHoldNoCryptomatte) {
     EXPECT_NE(in.header(0).channels().findChannel("A"), nullptr);
     EXPECT_NE(error_text([&] { CryptomatteFile::open(path); }).find("no Cryptomatte metadata"),
               std::string::npos);
+}
+
+// Issue 14: the format is the extension's, refused before any work when it cannot hold the
+// output, and no message names the temporary file.
+TEST(Writer, OutputFormatsByExtension) {
+    EXPECT_EQ(output_format("a/b.EXR"), ImageFormat::Exr);
+    EXPECT_EQ(output_format("b.png"), ImageFormat::Png);
+    EXPECT_EQ(output_format("b.tiff"), ImageFormat::Tiff);
+    const auto reason = [](const std::function<void()>& f) {
+        try {
+            f();
+        } catch (const Error& e) {
+            return std::string(e.what());
+        }
+        return std::string("no error");
+    };
+    EXPECT_EQ(reason([] { output_format("x.foo"); }), "x.foo: unknown output extension .foo (use .exr, .png, .tif)");
+    EXPECT_EQ(reason([] { check_output_format("k.png", "key", {44, true}); }), "k.png: key writes 44 channels; only .exr holds them");
+    EXPECT_EQ(reason([] { check_output_format("a.png", "extract", {5}); }),
+              "a.png: extract writes 5 channels; only .exr and .tif hold them");
+    EXPECT_EQ(check_output_format("a.tif", "extract", {5}), ImageFormat::Tiff);
+    EXPECT_EQ(reason([] {
+                  write_cryptomatte_exr("c.png", {CryptomatteLayer{"CryptoObject", RankImage(Box{0, 0, 1, 1}, Box{0, 0, 1, 1}, 1), {}}});
+              }),
+              "c.png: a Cryptomatte image is written as EXR only; use .exr");
+}
+
+TEST(Writer, MessagesNeverNameTheTemporaryFile) {
+    const std::filesystem::path target = "out/matte.foo";
+    const std::filesystem::path temporary = detail::temporary_sibling(target);
+    EXPECT_TRUE(temporary.filename().string().starts_with(".matte.tmp")) << temporary;
+    const std::string raw = fmt::format("Could not find a format writer for \"{}\" (or \"{}\")", temporary.string(),
+                                        temporary.filename().string());
+    EXPECT_EQ(detail::hide_temporary(raw, temporary, target),
+              "Could not find a format writer for \"out/matte.foo\" (or \"matte.foo\")");
 }
