@@ -1,6 +1,9 @@
 #include "batch.h"
 
+#include <cryptomatte/file.h>
+#include <cryptomatte/lint.h>
 #include <cryptomatte/parallel.h>
+#include <cryptomatte/type_name.h>
 
 #include <fmt/format.h>
 
@@ -36,7 +39,23 @@ void FrameContext::out(std::string_view text) { chunks_.push_back({false, std::s
 void FrameContext::err(std::string_view text) { chunks_.push_back({true, std::string(text)}); }
 
 void FrameContext::warn(const Warnings& warnings) {
-    for (const Warning& w : warnings) err(fmt::format("cryptomatte: warning: {}\n", w.text()));
+    if (strict && !warnings.empty()) {
+        const Warning& w = warnings.front();
+        throw CodedError(w, w.file.empty() ? input.path.string() : w.file);
+    }
+    for (const Warning& w : warnings) {
+        if (w.code == kNoMatch) matched_nothing_ = true;
+        err(fmt::format("cryptomatte: warning: {}\n", w.text()));
+    }
+}
+
+void FrameContext::warn_selection(Warnings warnings, const std::string& layer) {
+    for (Warning& w : warnings) {
+        if (w.file.empty()) w.file = input.path.string();
+        if (w.layer.empty()) w.layer = layer;
+        if (w.code.empty()) w.code = kNoMatch;
+    }
+    warn(warnings);
 }
 
 int batch_exit_code(const BatchSummary& summary) { return summary.ok() ? 0 : 1; }
@@ -57,11 +76,24 @@ std::string failure_listing(const BatchSummary& summary) {
     return text;
 }
 
+std::string matched_nothing_listing(const BatchSummary& summary) {
+    if (summary.matched_nothing.empty()) return {};
+    std::string text = fmt::format("cryptomatte: warning: {} of {} frame{}: a selection entry matched nothing:\n",
+                                   summary.matched_nothing.size(), summary.total, summary.total == 1 ? "" : "s");
+    for (const SequenceFrame& f : summary.matched_nothing)
+        text += f.frame ? fmt::format("  frame {}: {}\n", *f.frame, f.path.string())
+                        : fmt::format("  {}\n", f.path.string());
+    return text;
+}
+
 namespace {
 
 Error frame_error(const SequenceFrame& input) {
     try {
         throw;
+    } catch (const UnknownType& e) {
+        // Core names no flags; here the way to choose a type is -l.
+        return Error(e.file(), e.layer(), e.reason() + " (with -l)").with_context(input.path.string());
     } catch (const Error& e) {
         return e.with_context(input.path.string());
     } catch (const std::exception& e) {
@@ -71,10 +103,27 @@ Error frame_error(const SequenceFrame& input) {
     }
 }
 
+// The code of the exception being handled (see FrameFailure::code).
+std::string current_error_code() {
+    try {
+        throw;
+    } catch (const UnknownType&) {
+        return "unknown-type";
+    } catch (const UnusableType& e) {
+        return problem_code(e.kind);
+    } catch (const CodedError& e) {
+        return e.code;
+    } catch (...) {
+        return "error";
+    }
+}
+
 struct Slot {
     bool done = false;
     std::vector<FrameContext::Chunk> chunks;
     std::optional<Error> error;
+    std::string code;
+    bool matched_nothing = false;
 };
 
 }  // namespace
@@ -131,22 +180,26 @@ BatchSummary run_batch_frames(const std::vector<SequenceFrame>& frames,
         while (!stop.load()) {
             const std::size_t i = next_frame.fetch_add(1);
             if (i >= n) return;
-            FrameContext context(frames[i], i, summary.threads.threads_per_frame);
+            FrameContext context(frames[i], i, summary.threads.threads_per_frame, options.strict);
             std::optional<Error> error;
+            std::string code;
             try {
                 fn(context);
             } catch (...) {
                 error = frame_error(frames[i]);
+                code = current_error_code();
             }
             const std::lock_guard lock(mutex);
             Slot& slot = slots[i];
             slot.done = true;
             slot.chunks = std::move(context.chunks());
+            slot.matched_nothing = context.matched_nothing();
             ++completed;
             if (error) {
                 ++failed;
                 if (options.fail_fast) stop = true;
                 slot.error = std::move(error);
+                slot.code = std::move(code);
             }
             print_ready();
             bar.update(completed, failed);
@@ -166,10 +219,13 @@ BatchSummary run_batch_frames(const std::vector<SequenceFrame>& frames,
     summary.not_run = n - started;
     for (std::size_t i = 0; i < started; ++i) {
         if (slots[i].error)
-            summary.failures.push_back({frames[i].frame, frames[i].path, *slots[i].error});
+            summary.failures.push_back({frames[i].frame, frames[i].path, *slots[i].error, slots[i].code});
         else
             ++summary.succeeded;
+        if (!slots[i].error && slots[i].matched_nothing) summary.matched_nothing.push_back(frames[i]);
     }
+    if (options.print_failures && is_sequence && !summary.matched_nothing.empty())
+        console.err(matched_nothing_listing(summary));
     if (options.print_failures && is_sequence && !summary.failures.empty())
         console.err(failure_listing(summary));
     return summary;

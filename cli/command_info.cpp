@@ -6,6 +6,8 @@
 
 #include <cryptomatte/file.h>
 
+#include <cryptomatte/lint.h>
+
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
@@ -15,6 +17,29 @@ namespace cryptomatte::cli {
 namespace {
 
 using nlohmann::ordered_json;
+
+ordered_json incomplete_json(const CryptomatteFile& file) {
+    ordered_json list = ordered_json::array();
+    for (const IncompletePart& p : file.incomplete_parts())
+        list.push_back({{"part", p.part}, {"missing_chunks", p.missing_chunks}, {"chunks", p.chunks}});
+    return list;
+}
+
+// Every problem of a file with a machine-readable code, as lint's findings are.
+ordered_json diagnostics_json(const CryptomatteFile& file) {
+    ordered_json list = ordered_json::array();
+    const auto add = [&](const char* severity, const std::string& code, const std::string& layer,
+                         const std::string& message) {
+        list.push_back({{"severity", severity}, {"code", code}, {"layer", layer}, {"message", message}});
+    };
+    for (const IncompletePart& p : file.incomplete_parts()) add("error", "incomplete", "", incomplete_part_message(p));
+    for (const Warning& w : file.warnings()) add("warning", w.code.empty() ? "warning" : w.code, w.layer, w.message);
+    for (const CryptomatteType& t : file.types()) {
+        for (const Warning& w : t.warnings) add("warning", w.code.empty() ? "warning" : w.code, t.name(), w.message);
+        if (!t.usable()) add("error", problem_code(t.problem_kind), t.name(), t.problem);
+    }
+    return list;
+}
 
 ordered_json warnings_json(const Warnings& warnings) {
     ordered_json list = ordered_json::array();
@@ -128,11 +153,28 @@ Command add_info_command(CLI::App& app) {
             const CryptomatteFile file = CryptomatteFile::open(context.input.path, open);
             FileInfo info;
             for (const CryptomatteType& t : file.types()) info.problem |= !t.usable();
+            info.problem |= !file.incomplete_parts().empty();
+            // Problems also on stderr, in the one-line forms, so a script sees them without parsing.
+            const std::string path = context.input.path.string();
+            const auto located = [&](Warnings list, const std::string& layer) {
+                for (Warning& w : list) {
+                    if (w.file.empty()) w.file = path;
+                    if (w.layer.empty()) w.layer = layer;
+                }
+                return list;
+            };
+            context.warn(located(file.warnings(), {}));
+            for (const CryptomatteType& t : file.types()) context.warn(located(t.warnings, t.name()));
+            for (const IncompletePart& part : file.incomplete_parts())
+                context.err(fmt::format("cryptomatte: error: {}: {}\n", path, incomplete_part_message(part)));
+            for (const CryptomatteType& t : file.types())
+                if (!t.usable()) context.err(fmt::format("cryptomatte: error: {}\n", join_location(path, t.name(), t.problem)));
             if (options->json) {
                 ordered_json types = ordered_json::array();
                 for (const CryptomatteType& t : file.types()) types.push_back(type_json(t));
                 info.json = {{"file", context.input.path.string()}, {"frame", frame_json(context.input)},
                              {"parts", file.part_count()}, {"warnings", warnings_json(file.warnings())},
+                             {"incomplete_parts", incomplete_json(file)}, {"diagnostics", diagnostics_json(file)},
                              {"types", types}};
                 return info;
             }
@@ -141,6 +183,8 @@ Command add_info_command(CLI::App& app) {
                                            file.part_count() == 1 ? "" : "s", file.types().size(),
                                            file.types().size() == 1 ? "" : "s");
             for (const Warning& w : file.warnings()) text += fmt::format("  warning: {}\n", w.message);
+            for (const IncompletePart& part : file.incomplete_parts())
+                text += fmt::format("  error: {}\n", incomplete_part_message(part));
             for (const CryptomatteType& t : file.types()) text += type_text(t);
             context.out(text);
             return info;

@@ -1,11 +1,25 @@
 #include "inputs.h"
 
+#include "console.h"
+
+#include <fmt/format.h>
+
 namespace cryptomatte::cli {
 
 void add_input_options(CLI::App* cmd, InputOptions& options) {
     cmd->add_option("--frames", options.frames,
                     "Frames of a sequence pattern (name.####.exr, name.%04d.exr): 1001-1100, "
-                    "1001-1100x2, 1,5,10-20; default: the frames on disk");
+                    "1001-1100x2, 1,5,10-20; default: the frames on disk")
+        ->check(CLI::Validator(
+            [](std::string& text) -> std::string {
+                try {
+                    FrameRange::parse(text);
+                    return {};
+                } catch (const Error& e) {
+                    return e.reason();
+                }
+            },
+            "", "frame range"));
     cmd->add_option("-j,--threads", options.threads, "Threads (0: all cores)")
         ->check(CLI::NonNegativeNumber);
     cmd->add_option("--parallel-frames", options.parallel_frames,
@@ -13,6 +27,8 @@ void add_input_options(CLI::App* cmd, InputOptions& options) {
         ->check(CLI::NonNegativeNumber);
     cmd->add_flag("--fail-fast", options.fail_fast, "Stop at the first bad frame");
     cmd->add_flag("-q,--quiet", options.quiet, "No progress bar");
+    cmd->add_flag("--strict", options.strict,
+                  "Any warning is an error: exit 1 and no output (the farm setting)");
 }
 
 void add_open_options(CLI::App* cmd, OpenOptions& options) {
@@ -20,6 +36,22 @@ void add_open_options(CLI::App* cmd, OpenOptions& options) {
                   "Decode half-float rank channels anyway (IDs may not match)");
     cmd->add_flag_callback("--no-manifest", [&options] { options.load_manifests = false; },
                            "Ignore the manifest: names are hashed, wildcards match nothing");
+}
+
+void add_skip_existing_option(CLI::App* cmd, InputOptions& options) {
+    cmd->add_flag("--skip-existing", options.skip_existing,
+                  "Leave alone a frame whose outputs exist and read back complete (a retried farm task); "
+                  "partial files are redone");
+}
+
+bool skip_finished(FrameContext& context, const InputOptions& options,
+                   const std::vector<std::filesystem::path>& outputs) {
+    if (!options.skip_existing || outputs.empty()) return false;
+    for (const std::filesystem::path& p : outputs)
+        if (!output_complete(p)) return false;
+    for (const std::filesystem::path& p : outputs)
+        context.err(fmt::format("cryptomatte: {}: exists and is complete; skipped (--skip-existing)\n", p.string()));
+    return true;
 }
 
 Inputs resolve_inputs(const std::vector<std::string>& texts, const InputOptions& options) {
@@ -40,6 +72,7 @@ BatchOptions batch_options(const InputOptions& options, const Inputs& inputs, st
     batch.parallel_frames = options.parallel_frames;
     batch.fail_fast = options.fail_fast;
     batch.quiet = options.quiet;
+    batch.strict = options.strict;
     batch.label = std::move(label);
     batch.print_failures = inputs.any_sequence;
     return batch;
@@ -47,6 +80,15 @@ BatchOptions batch_options(const InputOptions& options, const Inputs& inputs, st
 
 std::vector<std::filesystem::path> resolve_outputs(const std::string& output, const Inputs& inputs) {
     return output_paths(SequencePattern::parse(output), inputs.frames);
+}
+
+ImageFormat check_output_option(const std::string& output, std::string_view what,
+                                const OutputContent& content) {
+    try {
+        return check_output_format(output, what, content);
+    } catch (const Error& e) {
+        throw UsageError(e.what());
+    }
 }
 
 std::string frame_label(const SequenceFrame& frame) { return frame.path.string(); }

@@ -10,9 +10,13 @@ nlohmann::ordered_json frame_json(const SequenceFrame& frame) {
 
 nlohmann::ordered_json failure_json(const SequenceFrame& frame, const BatchSummary& summary) {
     std::string reason = "not run (fail-fast)";
+    std::string code = "not-run";
     for (const FrameFailure& f : summary.failures)
-        if (f.path == frame.path && f.frame == frame.frame) reason = f.error.reason();
-    return {{"file", frame.path.string()}, {"frame", frame_json(frame)}, {"error", reason}};
+        if (f.path == frame.path && f.frame == frame.frame) {
+            reason = f.error.reason();
+            code = f.code;
+        }
+    return {{"file", frame.path.string()}, {"frame", frame_json(frame)}, {"error", reason}, {"error_code", code}};
 }
 
 void print_files_json(const std::vector<SequenceFrame>& frames,
@@ -21,7 +25,7 @@ void print_files_json(const std::vector<SequenceFrame>& frames,
     nlohmann::ordered_json files = nlohmann::ordered_json::array();
     for (std::size_t i = 0; i < frames.size(); ++i)
         files.push_back(results[i] ? *results[i] : failure_json(frames[i], summary));
-    nlohmann::ordered_json out = {{"files", files}};
+    nlohmann::ordered_json out = {{"schema_version", kJsonSchemaVersion}, {"files", files}};
     if (extra.is_object())
         for (auto& [key, value] : extra.items()) out[key] = value;
     // Names and paths are bytes: invalid UTF-8 is shown as U+FFFD rather than failing the dump.

@@ -1,5 +1,6 @@
 add_library(cryptomatte_core
   src/chunk_decoder.cpp
+  src/chunk_table.cpp
   src/compression.cpp
   src/error.cpp
   src/exr_access.cpp
@@ -28,6 +29,7 @@ add_library(cryptomatte_core
   src/rank_reader.cpp
   src/sequence.cpp
   src/sidecar.cpp
+  src/type_name.cpp
   src/writer.cpp
 )
 add_library(cryptomatte::core ALIAS cryptomatte_core)

@@ -30,7 +30,7 @@ target_link_libraries(test_chunk_decoder PRIVATE cryptomatte_test_support)
 target_include_directories(test_chunk_decoder PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
 
 if(TARGET cryptomatte_cli)
-  cryptomatte_unit_test(test_cli)
+  cryptomatte_unit_test(test_cli test_cli_no_silent.cpp)
   target_link_libraries(test_cli PRIVATE cryptomatte_test_support)
   target_compile_definitions(test_cli PRIVATE CRYPTOMATTE_CLI="$<TARGET_FILE:cryptomatte_cli>")
   add_dependencies(test_cli cryptomatte_cli)
@@ -73,6 +73,8 @@ cryptomatte_unit_test(test_parallel)
 # The Cryptomatte writer, read back through the decoder.
 cryptomatte_unit_test(test_writer)
 target_link_libraries(test_writer PRIVATE cryptomatte_test_support)
+# White-box for one helper: messages never name the temporary file (core/src/atomic_write.h).
+target_include_directories(test_writer PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
 
 # The reference renderer: its parts, scenes, analytic coverage and invariants, the command,
 # and image diffs of small renders against tests/ref/renderer/.

@@ -65,8 +65,8 @@ TEST(Cli, UsageHelpVersion) {
 
     const CommandResult no_select = cli({"extract", kSpecial, "-o", "x.exr"});
     EXPECT_EQ(no_select.exit_code, 2);
-    EXPECT_EQ(no_select.err.rfind("cryptomatte: error: extract: give a selection with --select, or "
-                                  "--all for every name\n", 0), 0u) << no_select.err;
+    EXPECT_EQ(no_select.err, "cryptomatte: error: extract: give a selection with --select, or --all for every "
+                             "name; see 'cryptomatte extract --help'\n");
 }
 
 TEST(Cli, InfoText) {
@@ -136,11 +136,11 @@ TEST(Cli, ExtractErrors) {
         {{"extract", kMulti, "-s", "a", "-o", out},
          "cryptomatte: error: " + kMulti +
              ": the file holds 3 Cryptomatte types; choose one of: crypto_asset, crypto_material, "
-             "crypto_object\n"},
+             "crypto_object (with -l)\n"},
         {{"extract", kMulti, "--layer", "crypto_thing", "-s", "a", "-o", out},
          "cryptomatte: error: " + kMulti +
              ": crypto_thing: no such Cryptomatte type; available: crypto_asset, crypto_material, "
-             "crypto_object\n"},
+             "crypto_object (with -l)\n"},
         {{"extract", kSpecial, "-s", "\"unclosed", "-o", out},
          "cryptomatte: error: " + kSpecial +
              ": special_chars: matte list: unterminated quote at column 1\n"},

@@ -1,5 +1,6 @@
 #include <cryptomatte/file.h>
 
+#include "chunk_table.h"
 #include "compression.h"
 #include "exr_access.h"
 
@@ -72,6 +73,11 @@ void load_manifest(CryptomatteType& type, const std::filesystem::path& path) {
 
 }  // namespace
 
+std::string incomplete_part_message(const IncompletePart& part) {
+    return fmt::format("part {} is incomplete: {} of {} chunks are missing (a render that died?)", part.part,
+                       part.missing_chunks, part.chunks);
+}
+
 const char* to_string(ManifestSource source) noexcept {
     switch (source) {
         case ManifestSource::None: return "none";
@@ -85,6 +91,7 @@ CryptomatteFile CryptomatteFile::open(const std::filesystem::path& path, const O
     CryptomatteFile result;
     result.path_ = path;
     result.read_headers(detail::open_exr(path), options);
+    result.incomplete_parts_ = detail::incomplete_parts(path);
     return result;
 }
 
@@ -182,7 +189,8 @@ CryptomatteType describe_type(TypeMetadata meta, const Headers& headers, const d
     if (type.layout.has_half_ranks && type.problem.empty()) {
         if (options.allow_half_ranks)
             type.warnings.push_back({file, type.name(),
-                                     "rank channels are half float; IDs may not match (decoding anyway, as asked)"});
+                                     "rank channels are half float; IDs may not match (decoding anyway, as asked)",
+                                     "half-ranks"});
         else
             fail(type, TypeProblem::HalfRanks, "rank channels are half float, so IDs cannot be matched "
                                                "exactly (allow them explicitly to decode anyway)");
@@ -213,14 +221,17 @@ const CryptomatteType& CryptomatteFile::type(std::string_view name) const {
     } else {
         for (const CryptomatteType& t : types_)
             if (t.metadata.key == name) found = &t;
-        for (const CryptomatteType& t : types_)
-            if (!found && t.name() == name) {
-                if (named(t.name()) > 1)
-                    throw Error(path_.string(), std::string(name),
-                                fmt::format("{} types have this name; choose one by its metadata key",
-                                            named(t.name())));
-                found = &t;
+        if (!found) {
+            std::vector<std::string> names;
+            for (const CryptomatteType& t : types_) names.push_back(t.name());
+            if (const auto at = match_type_name(name, names, path_.string())) {
+                found = &types_[*at];
+                if (named(found->name()) > 1)
+                    throw UnknownType(path_.string(), std::string(name),
+                                      fmt::format("{} types have this name; choose one by its metadata key",
+                                                  named(found->name())));
             }
+        }
     }
     if (!found) {
         std::string names;
@@ -228,18 +239,19 @@ const CryptomatteType& CryptomatteFile::type(std::string_view name) const {
             names += (names.empty() ? "" : ", ") +
                      (named(t.name()) > 1 ? fmt::format("{} (key {})", t.name(), t.metadata.key) : t.name());
         if (name.empty())
-            throw Error(path_.string(), {},
-                        fmt::format("the file holds {} Cryptomatte types; choose one of: {}",
-                                    types_.size(), names));
-        throw Error(path_.string(), std::string(name),
-                    fmt::format("no such Cryptomatte type; available: {}", names));
+            throw UnknownType(path_.string(), {},
+                              fmt::format("the file holds {} Cryptomatte types; choose one of: {}",
+                                          types_.size(), names));
+        std::vector<std::string> plain;
+        for (const CryptomatteType& t : types_) plain.push_back(t.name());
+        throw no_such_type(path_.string(), name, plain, names);
     }
     require_usable(*this, *found);
     return *found;
 }
 
 void require_usable(const CryptomatteFile& file, const CryptomatteType& type) {
-    if (!type.usable()) throw Error(file.path().string(), type.name(), type.problem);
+    if (!type.usable()) throw UnusableType(file.path().string(), type.name(), type.problem, type.problem_kind);
 }
 
 }  // namespace cryptomatte

@@ -8,6 +8,7 @@
 #include <cryptomatte/layers.h>
 #include <cryptomatte/manifest.h>
 #include <cryptomatte/metadata.h>
+#include <cryptomatte/type_name.h>
 
 #include <filesystem>
 #include <memory>
@@ -29,6 +30,15 @@ enum class ManifestSource { None, Embedded, Sidecar };
 // (An unreadable manifest is no problem: the type goes on without names, with a warning.)
 enum class TypeProblem { None, UnsupportedHash, RankLayout, HalfRanks, Window, SidecarPath };
 const char* to_string(ManifestSource source) noexcept;
+
+// A type asked for that cannot be decoded: the Error CryptomatteFile::type throws, with the kind
+// of problem for tools that classify failures.
+class UnusableType : public Error {
+public:
+    UnusableType(std::string file, std::string layer, std::string reason, TypeProblem kind)
+        : Error(std::move(file), std::move(layer), std::move(reason)), kind(kind) {}
+    TypeProblem kind;
+};
 
 struct CryptomatteType {
     TypeMetadata metadata;
@@ -54,6 +64,15 @@ struct CryptomatteType {
     bool usable() const noexcept { return problem.empty(); }
 };
 
+// A part of a truncated file: how many of its chunks are missing.
+struct IncompletePart {
+    int part = 0;
+    int missing_chunks = 0;
+    int chunks = 0;
+};
+// "part 0 is incomplete: 2 of 4 chunks are missing (a render that died?)", as info and lint say it.
+std::string incomplete_part_message(const IncompletePart& part);
+
 namespace detail {
 class ExrInput;
 }
@@ -75,9 +94,15 @@ public:
     const std::vector<CryptomatteType>& types() const noexcept { return types_; }
     int part_count() const noexcept { return part_count_; }
     const Warnings& warnings() const noexcept { return warnings_; }  // file-level
+    // Parts whose chunk offset table lacks chunks (a render that died): found from the tables
+    // and chunk headers, without decoding; reading their missing rows fails. Files opened from
+    // memory are not checked.
+    const std::vector<IncompletePart>& incomplete_parts() const noexcept { return incomplete_parts_; }
 
-    // The type named `name`, or the only type when `name` is empty. Throws Error
-    // listing the available types otherwise, or the type's problem if it is unusable.
+    // The type named `name` (its metadata key, its exact name, or the one name that matches
+    // it as match_type_name does), or the only type when `name` is empty. Throws UnknownType
+    // listing the available types (or "did you mean") otherwise, or UnusableType with the
+    // type's problem if it is unusable.
     const CryptomatteType& type(std::string_view name) const;
 
 private:
@@ -88,6 +113,7 @@ private:
     std::vector<CryptomatteType> types_;
     int part_count_ = 0;
     Warnings warnings_;
+    std::vector<IncompletePart> incomplete_parts_;
 };
 
 // Throws Error(FILE, TYPE, problem) when `type` of `file` cannot be decoded; for every
