@@ -44,7 +44,7 @@ void FrameContext::warn(const Warnings& warnings) {
         throw CodedError(w, w.file.empty() ? input.path.string() : w.file);
     }
     for (const Warning& w : warnings) {
-        if (w.code == kNoMatch) matched_nothing_ = true;
+        if (w.code == kMatchesNothing || w.code == kNotInManifest) matched_nothing_ = true;
         err(fmt::format("cryptomatte: warning: {}\n", w.text()));
     }
 }

@@ -6,6 +6,7 @@
 #include "progress.h"
 
 #include <cryptomatte/error.h>
+#include <cryptomatte/matte_list.h>
 #include <cryptomatte/sequence.h>
 
 #include <cstddef>
@@ -75,8 +76,9 @@ public:
     // first warning is thrown as the frame's Error instead: commands warn before they write,
     // so a strict frame never leaves an output.
     void warn(const Warnings& warnings);
-    // The warnings of resolving a selection (entries that match nothing), with the file
-    // and type filled in and the code kNoMatch, so the batch can list the frame at the end.
+    // The warnings of resolving a selection (entries that match nothing, names hashed because
+    // the manifest lacks them), with the file and type filled in, so the batch can list the
+    // frame at the end.
     void warn_selection(Warnings warnings, const std::string& layer);
     bool matched_nothing() const noexcept { return matched_nothing_; }
 
@@ -92,8 +94,8 @@ private:
     bool matched_nothing_ = false;
 };
 
-// The code of a selection warning: an entry that matched no name in the manifest.
-inline constexpr std::string_view kNoMatch = "no-match";
+// A selection warning's code when resolving gave it none.
+inline constexpr std::string_view kNoMatch = kMatchesNothing;
 
 struct FrameFailure {
     std::optional<int> frame;

@@ -201,6 +201,17 @@ TEST(CliOpenOptions, ABrokenManifestDegradesToAWarning) {
     EXPECT_EQ(star.exit_code, 0);
     EXPECT_NE(star.err.find("CryptoObject: a* matches no name (the manifest could not be read)"), std::string::npos)
         << star.err;
+    // The farm setting makes it an error, and writes nothing.
+    const CommandResult strict = cli({"extract", in, "-s", "a", "--strict", "-o", (dir / "strict.exr").string()});
+    EXPECT_EQ(strict.exit_code, 1);
+    EXPECT_EQ(strict.err.rfind("cryptomatte: error: " + in + ": CryptoObject: manifest is not valid JSON at byte 10", 0), 0u)
+        << strict.err;
+    EXPECT_FALSE(fs::exists(dir / "strict.exr"));
+    // info says it on stderr too, as a warning, and exits 0.
+    const CommandResult info = cli({"info", in});
+    EXPECT_EQ(info.exit_code, 0);
+    EXPECT_EQ(info.err.rfind("cryptomatte: warning: " + in + ": CryptoObject: manifest is not valid JSON", 0), 0u)
+        << info.err;
     // --no-manifest, which every reading command takes, ignores it on purpose: no warning.
     const CommandResult picked = cli({"pick", in, "1", "1", "--no-manifest"});
     EXPECT_EQ(picked.err, "");

@@ -325,7 +325,7 @@ void entry_ids(const MatteEntry& e, const Manifest* manifest, IdSet& out, Warnin
             if (!found && (have_names || unreadable))
                 warn(fmt::format("{} is not in the manifest{}; selecting its hash {}", e.format(),
                                  unreadable ? " (it could not be read)" : "", format_float_id(id)),
-                     "not-in-manifest");
+                     kNotInManifest);
             break;
         }
         case MatteEntry::Kind::Pattern: {
@@ -341,7 +341,7 @@ void entry_ids(const MatteEntry& e, const Manifest* manifest, IdSet& out, Warnin
                                  have_names   ? " in the manifest"
                                  : unreadable ? " (the manifest could not be read)"
                                               : " (the type has no manifest)"),
-                     "matches-nothing");
+                     kMatchesNothing);
             break;
         }
     }

@@ -38,6 +38,11 @@ struct MatteEntry {
     friend bool operator==(const MatteEntry&, const MatteEntry&) = default;
 };
 
+// The codes of resolve()'s warnings: a pattern that matched no name, and a name that is not
+// in the manifest (so its hash is selected, which may match no pixel).
+inline constexpr const char* kMatchesNothing = "no-match";
+inline constexpr const char* kNotInManifest = "not-in-manifest";
+
 class MatteList {
 public:
     MatteList() = default;
