@@ -113,6 +113,8 @@ std::string current_error_code() {
         return problem_code(e.kind);
     } catch (const CodedError& e) {
         return e.code;
+    } catch (const Error& e) {
+        return e.code().empty() ? "error" : e.code();
     } catch (...) {
         return "error";
     }

@@ -1,6 +1,7 @@
 // cryptomatte: inspect Cryptomatte EXRs and extract mattes by name pattern.
 #include "commands.h"
 #include "console.h"
+#include "usage.h"
 
 #include <cryptomatte/parallel.h>
 
@@ -17,32 +18,6 @@ namespace {
 std::string version_text() {
     return fmt::format("cryptomatte {} (OpenEXR {}, OpenImageIO {})", CRYPTOMATTE_VERSION,
                        OPENEXR_VERSION_STRING, OIIO_VERSION_STRING);
-}
-
-// One line naming the command and its own --help.
-std::string usage_text(const std::string& command, const std::string& message) {
-    if (command.empty()) return fmt::format("{}; see 'cryptomatte --help'", message);
-    return fmt::format("{}: {}; see 'cryptomatte {} --help'", command, message, command);
-}
-
-// CLI11's texts, reworded to say which option is wrong and what is wrong with it.
-std::string parse_error_text(const CLI::ParseError& e) {
-    std::string text = e.what();
-    if (dynamic_cast<const CLI::ExcludesError*>(&e)) {
-        const auto at = text.find(" excludes ");
-        if (at != std::string::npos)
-            return fmt::format("{} and {} cannot be used together", text.substr(0, at), text.substr(at + 10));
-    }
-    if (dynamic_cast<const CLI::ArgumentMismatch*>(&e)) {
-        const auto at = text.find(": At Most 1 required but received ");
-        if (at != std::string::npos) return fmt::format("{} may be given only once", text.substr(0, at));
-    }
-    if (dynamic_cast<const CLI::ConversionError*>(&e) || dynamic_cast<const CLI::ValidationError*>(&e)) {
-        // "--ranks: Value abc not in range ..." and "Could not convert: --ranks = abc" alike.
-        const std::string could_not = "Could not convert: ";
-        if (text.starts_with(could_not)) text = text.substr(could_not.size());
-    }
-    return text;
 }
 
 // The footer of a command's --help: its own exit codes.
@@ -71,29 +46,12 @@ int main(int argc, char** argv) {
 
     for (const Command& command : commands) command.app->footer(exit_code_footer(command.app->get_name()));
 
-    if (argc < 2) {
-        std::cerr << app.help();
-        return kUsage;
-    }
-    try {
-        app.parse(argc, argv);
-    } catch (const CLI::CallForHelp& e) {
-        return app.exit(e);
-    } catch (const CLI::CallForAllHelp& e) {
-        return app.exit(e);
-    } catch (const CLI::CallForVersion& e) {
-        return app.exit(e);
-    } catch (const CLI::ParseError& e) {
-        std::string name;
+    const auto parsed_command = [&commands] {
         for (const Command& command : commands)
-            if (command.app->parsed()) name = command.app->get_name();
-        const std::string first = argv[1];
-        if (name.empty() && !first.starts_with("-"))
-            print_error(usage_text(name, fmt::format("unknown command '{}'", first)));
-        else
-            print_error(usage_text(name, parse_error_text(e)));
-        return kUsage;
-    }
+            if (command.app->parsed()) return command.app->get_name();
+        return std::string();
+    };
+    if (const auto stop = parse_command_line(app, argc, argv, "cryptomatte", parsed_command)) return *stop;
 
     // OpenEXR's own pool (compression, and the reader core falls back to), once, for every core;
     // --threads limits what each command takes from core's pool.
@@ -103,7 +61,7 @@ int main(int argc, char** argv) {
             try {
                 return command.run();
             } catch (const UsageError& e) {
-                print_error(usage_text(command.app->get_name(), e.what()));
+                print_usage_error("cryptomatte", command.app->get_name(), e.what());
                 return kUsage;
             } catch (const cryptomatte::Error& e) {
                 print_error(e);

@@ -6,6 +6,8 @@
 #include <cryptomatte/render/render.h>
 #include <cryptomatte/render/scene_json.h>
 
+#include "usage.h"
+
 #include <CLI/CLI.hpp>
 #include <OpenEXR/OpenEXRConfig.h>
 #include <fmt/format.h>
@@ -185,27 +187,13 @@ int main(int argc, char** argv) {
     app.add_option("--compression", o.compression, "EXR compression")
         ->check(CLI::IsMember(lossless_compressions()));
 
-    if (argc < 2) {
-        std::cerr << app.help();
-        return kUsage;
-    }
-    try {
-        app.parse(argc, argv);
-    } catch (const CLI::CallForHelp& e) {
-        return app.exit(e);
-    } catch (const CLI::CallForVersion& e) {
-        return app.exit(e);
-    } catch (const CLI::ParseError& e) {
-        print_error(e.what());
-        std::cerr << "Run 'cryptomatte-render --help' for usage.\n";
-        return kUsage;
-    }
+    if (const auto stop = cli::parse_command_line(app, argc, argv, "cryptomatte-render")) return *stop;
 
     try {
         // An output format that cannot hold a render is a usage error, found before any work.
         check_output_format(output, "cryptomatte-render", {0, true});
     } catch (const Error& e) {
-        print_error(fmt::format("{}; see 'cryptomatte-render --help'", e.what()));
+        cli::print_usage_error("cryptomatte-render", {}, e.what());
         return kUsage;
     }
 

@@ -445,7 +445,9 @@ TEST(CliFarm, JsonCarriesASchemaVersionAndCodes) {
         {{"pick", half, "0", "0", "--json"}, "half-ranks"},
         {{"names", kMulti, "-l", "nope", "--json"}, "unknown-type"},
         {{"names", kSpecial, "box*", "--strict", "--json"}, "no-match"},
-        {{"names", (dir / "missing.exr").string(), "--json"}, "error"},
+        {{"names", (dir / "missing.exr").string(), "--json"}, "not-found"},
+        {{"names", dir.path().string(), "--json"}, "not-a-file"},
+        {{"pick", (fs::path(CRYPTOMATTE_SOURCE_DIR) / "README.md").string(), "0", "0", "--json"}, "not-exr"},
     };
     for (const auto& [args, code] : failures) {
         const CommandResult failed = cli(args);

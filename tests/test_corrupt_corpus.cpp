@@ -425,6 +425,29 @@ TEST(FuzzRegressions, ShortUncompressedChunksAreErrorsFromMemoryToo) {
     EXPECT_EQ(from_memory.rfind("cannot read pixels in rows 0..11: ", 0), 0u) << from_memory;
 }
 
+TEST(FuzzRegressions, CompressionBytesOutOfRangeAreNeverCastToTheEnum) {
+    // The sidecar sample with its compression byte mutated to a value no compression has. The
+    // header-size check looked its lines per chunk up by casting the byte to Imf::Compression
+    // first (UBSan: not a valid value for the type); it compares the byte now, and the file
+    // opens the same way from memory and from disk (OpenEXR decides about the part later).
+    const fs::path seed = fs::path(CRYPTOMATTE_SOURCE_DIR) /
+                          "tests/fuzz/corpus/fuzz_exr/regression_compression_byte_out_of_range.exr";
+    std::ifstream in(seed, std::ios::binary);
+    const std::string bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+    ASSERT_EQ(bytes.size(), 17529u);
+    const auto open_error = [&](bool memory) -> std::string {
+        try {
+            if (memory) (void)CryptomatteFile::open_memory(bytes, seed.string());
+            else (void)CryptomatteFile::open(seed);
+        } catch (const Error& e) {
+            return e.reason();
+        }
+        return "opened";
+    };
+    EXPECT_EQ(open_error(true), open_error(false));
+    EXPECT_EQ(open_error(true), "opened");
+}
+
 #if CRYPTOMATTE_HAVE_RENDERER
 TEST(FuzzRegressions, SceneNumbersTooLargeAreErrors) {
     // nlohmann throws out_of_range, not parse_error, for a number beyond a double: it escaped

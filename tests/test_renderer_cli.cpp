@@ -114,6 +114,20 @@ TEST(RenderCommand, QuietPrintsNothing) {
     EXPECT_EQ(r.out, "");
 }
 
+TEST(RenderCommand, UsageErrorsAreOneLineNamingTheOption) {
+    TempDir dir;
+    const fs::path scene = write_scene(dir);
+    const std::string out = (dir / "x.exr").string();
+    const CommandResult bad = run_command(kRender, {scene.string(), "-o", out, "--compression", "dwaa"});
+    EXPECT_EQ(bad.exit_code, 2);
+    EXPECT_EQ(bad.err, "cryptomatte-render: error: --compression: dwaa not in {none,rle,zips,zip,piz}; "
+                       "see 'cryptomatte-render --help'\n");
+    const CommandResult twice = run_command(kRender, {scene.string(), "-o", out, "-o", out});
+    EXPECT_EQ(twice.exit_code, 2);
+    EXPECT_EQ(twice.err, "cryptomatte-render: error: --output may be given only once; see 'cryptomatte-render --help'\n");
+    EXPECT_EQ(listing(dir.path()), (std::set<std::string>{"scene.json"}));
+}
+
 TEST(RenderCommand, AnOutputThatIsNotExrIsRefusedBeforeRendering) {
     TempDir dir;
     const fs::path scene = write_scene(dir);

@@ -27,9 +27,11 @@ constexpr Known kCompressions[] = {
 
 }  // namespace
 
-int lines_per_chunk(Imf::Compression compression) noexcept {
+int lines_per_chunk(Imf::Compression compression) noexcept { return lines_per_chunk_of_code(compression); }
+
+int lines_per_chunk_of_code(int code) noexcept {
     for (const Known& k : kCompressions)
-        if (k.compression == compression) return k.lines;
+        if (static_cast<int>(k.compression) == code) return k.lines;
     return 0;
 }
 

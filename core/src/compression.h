@@ -15,6 +15,8 @@ bool is_lossy(Imf::Compression compression) noexcept;
 bool is_lossy(const std::string& name) noexcept;
 // Scanlines per chunk of a scanline part; 0 for an unknown compression.
 int lines_per_chunk(Imf::Compression compression) noexcept;
+// The same for the byte a header holds, which may be any value: never cast to the enum first.
+int lines_per_chunk_of_code(int code) noexcept;
 int lines_per_chunk(const std::string& name) noexcept;
 // The lossless compression called `name`; an Error naming `file` for a lossy or unknown one.
 Imf::Compression lossless_compression(const std::string& name, const std::string& file);

@@ -13,14 +13,15 @@ std::string join_location(const std::string& file, const std::string& layer,
     return out;
 }
 
-Error::Error(std::string file, std::string layer, std::string reason)
+Error::Error(std::string file, std::string layer, std::string reason, std::string code)
     : std::runtime_error(join_location(file, layer, reason)),
       file_(std::move(file)),
       layer_(std::move(layer)),
-      reason_(std::move(reason)) {}
+      reason_(std::move(reason)),
+      code_(std::move(code)) {}
 
 Error Error::with_context(const std::string& file, const std::string& layer) const {
-    return Error(file_.empty() ? file : file_, layer_.empty() ? layer : layer_, reason_);
+    return Error(file_.empty() ? file : file_, layer_.empty() ? layer : layer_, reason_, code_);
 }
 
 std::string Warning::text() const { return join_location(file, layer, message); }

@@ -25,7 +25,7 @@ namespace {
 
 void check_magic(const unsigned char* magic, std::size_t size, const std::string& name) {
     if (size < 4 || magic[0] != 0x76 || magic[1] != 0x2f || magic[2] != 0x31 || magic[3] != 0x01)
-        throw Error(name, {}, "not an OpenEXR file");
+        throw Error(name, {}, "not an OpenEXR file", "not-exr");
 }
 
 // The bytes OpenEXR reads for an attribute of a fixed-size type, whatever its size field says;
@@ -52,7 +52,7 @@ public:
     void bytes(char* out, std::size_t n) {
         if (read_(at_, n, out) != n)
             throw Error(name_, {}, fmt::format("the file ends inside its header, at byte {}: it is "
-                                               "truncated", std::min(at_ + n, size_)));
+                                               "truncated", std::min(at_ + n, size_)), "bad-header");
         at_ += n;
     }
     template <typename T>
@@ -102,7 +102,7 @@ std::uint64_t window_pixels(const std::optional<std::array<std::int32_t, 4>>& bo
     if (w <= 0 || h <= 0) return 0;
     if (w > kMaxPixels / h)  // w * h > kMaxPixels, without overflowing
         throw Error(name, {}, fmt::format("{} window {}x{} is too large (over {} pixels); refused", what,
-                                          w, h, kMaxPixels));
+                                          w, h, kMaxPixels), "bad-header");
     return static_cast<std::uint64_t>(w * h);
 }
 
@@ -120,7 +120,7 @@ std::uint64_t chunk_count(const PartSizes& part) {
         const std::uint64_t ty = (*part.tile_size)[1];
         return ((std::uint64_t(w) + tx - 1) / tx) * ((std::uint64_t(h) + ty - 1) / ty);
     }
-    const auto lines = static_cast<std::uint64_t>(lines_per_chunk(static_cast<Imf::Compression>(part.compression)));
+    const auto lines = static_cast<std::uint64_t>(lines_per_chunk_of_code(part.compression));
     return lines ? (std::uint64_t(h) + lines - 1) / lines : 0;
 }
 
@@ -147,7 +147,7 @@ void check_header_sizes(const std::function<std::size_t(std::uint64_t, std::size
             if (!fixed && static_cast<std::uint64_t>(bytes) > in.left())
                 throw Error(name, {}, fmt::format("header attribute \"{}\" claims {} bytes, but only {} "
                                                   "are left in the file: it is truncated or corrupt",
-                                                  attribute, bytes, in.left()));
+                                                  attribute, bytes, in.left()), "bad-header");
             const auto is = [&](const char* n, const char* t) { return attribute == n && type == t; };
             if (is("dataWindow", "box2i") || is("displayWindow", "box2i")) {
                 std::array<std::int32_t, 4> box{};
@@ -171,7 +171,7 @@ void check_header_sizes(const std::function<std::size_t(std::uint64_t, std::size
                 if (w != 0 && h > in.left() / 4 / w)  // w * h * 4 > left, without overflowing
                     throw Error(name, {}, fmt::format("header attribute \"{}\" claims a {}x{} preview, but "
                                                       "only {} bytes are left in the file: it is corrupt",
-                                                      attribute, w, h, in.left()));
+                                                      attribute, w, h, in.left()), "bad-header");
                 in.skip(w * h * 4);
             } else if (type == "stringvector") {
                 // Each string's length is allocated before it is read.
@@ -181,7 +181,7 @@ void check_header_sizes(const std::function<std::size_t(std::uint64_t, std::size
                     if (length < 0 || length > left)
                         throw Error(name, {}, fmt::format("header attribute \"{}\" holds a string "
                                                           "longer than the attribute: it is corrupt",
-                                                          attribute));
+                                                          attribute), "bad-header");
                     in.skip(static_cast<std::uint64_t>(length));
                     left -= length;
                 }
@@ -204,7 +204,7 @@ void check_header_sizes(const std::function<std::size_t(std::uint64_t, std::size
         throw Error(name, {}, fmt::format("the offset table{} of {} chunk{} need{} {} bytes, but only {} "
                                           "are left after the header: the file is truncated or corrupt",
                                           multipart ? "s" : "", chunks, chunks == 1 ? "" : "s",
-                                          multipart ? "" : "s", chunks * 8, in.left()));
+                                          multipart ? "" : "s", chunks * 8, in.left()), "bad-header");
 }
 
 MemoryStream::MemoryStream(std::shared_ptr<const std::string> bytes, const std::string& name)
@@ -222,12 +222,12 @@ ExrInput open_exr(const std::filesystem::path& path) {
     const std::string name = path.string();
     std::error_code ec;
     const auto status = std::filesystem::status(path, ec);
-    if (!std::filesystem::exists(status)) throw Error(name, {}, "no such file");
-    if (std::filesystem::is_directory(status)) throw Error(name, {}, "is a directory, not an EXR file");
-    if (!std::filesystem::is_regular_file(status)) throw Error(name, {}, "is not a regular file");
+    if (!std::filesystem::exists(status)) throw Error(name, {}, "no such file", "not-found");
+    if (std::filesystem::is_directory(status)) throw Error(name, {}, "is a directory, not an EXR file", "not-a-file");
+    if (!std::filesystem::is_regular_file(status)) throw Error(name, {}, "is not a regular file", "not-a-file");
 
     std::ifstream in(path, std::ios::binary);
-    if (!in) throw Error(name, {}, fmt::format("cannot open: {}", std::strerror(errno)));
+    if (!in) throw Error(name, {}, fmt::format("cannot open: {}", std::strerror(errno)), "unreadable");
     unsigned char magic[4] = {};
     in.read(reinterpret_cast<char*>(magic), 4);
     check_magic(magic, static_cast<std::size_t>(in.gcount()), name);
@@ -242,7 +242,7 @@ ExrInput open_exr(const std::filesystem::path& path) {
     try {
         input.file_ = std::make_unique<Imf::MultiPartInputFile>(name.c_str(), Imf::globalThreadCount());
     } catch (const std::exception& e) {
-        throw Error(name, {}, fmt::format("cannot read EXR header: {}", e.what()));
+        throw Error(name, {}, fmt::format("cannot read EXR header: {}", e.what()), "bad-header");
     }
     return input;
 }
@@ -261,7 +261,7 @@ ExrInput open_exr_memory(std::shared_ptr<const std::string> bytes, const std::st
     try {
         input.file_ = std::make_unique<Imf::MultiPartInputFile>(*input.stream_, Imf::globalThreadCount());
     } catch (const std::exception& e) {
-        throw Error(name, {}, fmt::format("cannot read EXR header: {}", e.what()));
+        throw Error(name, {}, fmt::format("cannot read EXR header: {}", e.what()), "bad-header");
     }
     return input;
 }
@@ -300,7 +300,7 @@ void read_channel_rows(Imf::MultiPartInputFile& exr, const std::vector<ChannelRe
             part.setFrameBuffer(frame_buffer);
             part.readPixels(from, to);
         } catch (const std::exception& e) {
-            throw Error(file, layer, fmt::format("cannot read pixels in rows {}..{}: {}", y0, y1, e.what()));
+            throw Error(file, layer, fmt::format("cannot read pixels in rows {}..{}: {}", y0, y1, e.what()), "bad-pixels");
         }
     }
 }

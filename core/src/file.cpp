@@ -207,7 +207,7 @@ void CryptomatteFile::read_headers(const detail::ExrInput& exr, const OpenOption
     const Headers headers = read_part_headers(exr, file, warnings_);
     for (TypeMetadata& meta : scan_metadata(headers.attributes, file, &warnings_))
         types_.push_back(describe_type(std::move(meta), headers, exr, options, path_));
-    if (types_.empty()) throw Error(file, {}, "no Cryptomatte metadata (cryptomatte/<key>/name) in any part");
+    if (types_.empty()) throw Error(file, {}, "no Cryptomatte metadata (cryptomatte/<key>/name) in any part", "no-cryptomatte");
 }
 
 const CryptomatteType& CryptomatteFile::type(std::string_view name) const {

@@ -11,12 +11,15 @@ namespace cryptomatte {
 
 class Error : public std::runtime_error {
 public:
-    Error(std::string file, std::string layer, std::string reason);
+    // `code`: a stable name of the kind of failure, for pipelines (`not-found`, `not-exr`,
+    // `bad-header`, ...); empty for most.
+    Error(std::string file, std::string layer, std::string reason, std::string code = {});
     explicit Error(std::string reason) : Error({}, {}, std::move(reason)) {}
 
     const std::string& file() const noexcept { return file_; }
     const std::string& layer() const noexcept { return layer_; }
     const std::string& reason() const noexcept { return reason_; }
+    const std::string& code() const noexcept { return code_; }
 
     // A copy with the file and layer filled in where they were still empty, for
     // callers that know the context a lower layer did not.
@@ -26,6 +29,7 @@ private:
     std::string file_;
     std::string layer_;
     std::string reason_;
+    std::string code_;
 };
 
 // Something recoverable that a person should still hear about (a repaired manifest,
