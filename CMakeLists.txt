@@ -14,23 +14,31 @@ option(CRYPTOMATTE_BUILD_TESTS "Build the test suite (GoogleTest, ctest)" ON)
 option(CRYPTOMATTE_BUILD_RENDERER "Build the reference renderer cryptomatte-render" ON)
 option(CRYPTOMATTE_BUILD_BENCHMARKS "Build the benchmarks (not run by ctest)" ON)
 option(CRYPTOMATTE_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
-# Hostile input (docs/robustness.md): sanitizers on every target (scripts/test-sanitized), and
-# the libFuzzer targets of tests/fuzz, built with clang (scripts/fuzz).
+# Hostile input (docs/robustness.md): sanitizers on every target, and the libFuzzer targets of
+# tests/fuzz (clang only). One build holds both, the test suite and the fuzzers
+# (scripts/build-sanitized), so the library is compiled once for them.
 set(CRYPTOMATTE_SANITIZE "" CACHE STRING "Sanitizers for every target, e.g. address,undefined")
 option(CRYPTOMATTE_FUZZ "Build the libFuzzer targets in tests/fuzz (needs clang)" OFF)
+if(CRYPTOMATTE_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "CRYPTOMATTE_FUZZ needs clang: -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  if(NOT CRYPTOMATTE_SANITIZE)
+    set(CRYPTOMATTE_SANITIZE address,undefined)  # fuzzing finds memory errors through ASan
+  endif()
+endif()
 if(CRYPTOMATTE_SANITIZE)
   add_compile_options(-fsanitize=${CRYPTOMATTE_SANITIZE} -fno-omit-frame-pointer
                       -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=${CRYPTOMATTE_SANITIZE})
 endif()
-if(CRYPTOMATTE_FUZZ)
-  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
-    message(FATAL_ERROR "CRYPTOMATTE_FUZZ needs clang: -DCMAKE_CXX_COMPILER=clang++")
+# Coverage feedback for libFuzzer, only in the libraries the fuzzers drive: tests and tools
+# built beside them need none (it costs a third more compile time).
+function(cryptomatte_fuzz_coverage target)
+  if(CRYPTOMATTE_FUZZ)
+    target_compile_options(${target} PRIVATE -fsanitize=fuzzer-no-link)
   endif()
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
-                      -fno-omit-frame-pointer)
-  add_link_options(-fsanitize=address,undefined)
-endif()
+endfunction()
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)

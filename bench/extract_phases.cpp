@@ -47,18 +47,17 @@ int main(int argc, char** argv) {
             all.push_back(IdSet{entry.id});
             names.push_back(fmt::format("m{}", names.size()));
         }
-        MatteOptions options;
-        options.threads = threads;
+        const MatteOptions options;
         const auto discard = [](const FloatImage&) {};
 
         for (const char* decoder : {"core", "openexr"}) {
             if (decoder == std::string("openexr")) setenv("CRYPTOMATTE_DECODER", "openexr", 1);
             else unsetenv("CRYPTOMATTE_DECODER");
             fmt::print("compute_one_{} {:.4f}\n", decoder, median_seconds(runs, [&] {
-                stream_mattes(file, type, {one}, options, {}, discard);
+                stream_mattes(file, type, {one}, options, {}, discard, std::nullopt, threads);
             }));
             fmt::print("compute_all_{} {:.4f}\n", decoder, median_seconds(runs, [&] {
-                stream_mattes(file, type, all, options, names, discard);
+                stream_mattes(file, type, all, options, names, discard, std::nullopt, threads);
             }));
         }
         unsetenv("CRYPTOMATTE_DECODER");
@@ -69,16 +68,17 @@ int main(int argc, char** argv) {
         }
         // Writing alone: the same passes writing as extract does, less the passes discarding.
         // (Holding every matte to time the writer alone would need 33 GB for 1000 names at 4K.)
-        const double one_pass = median_seconds(runs, [&] { stream_mattes(file, type, {one}, options, {}, discard); });
-        const double all_pass = median_seconds(runs, [&] { stream_mattes(file, type, all, options, names, discard); });
+        const double one_pass = median_seconds(runs, [&] { stream_mattes(file, type, {one}, options, {}, discard, std::nullopt, threads); });
+        const double all_pass = median_seconds(runs, [&] { stream_mattes(file, type, all, options, names, discard, std::nullopt, threads); });
         const std::filesystem::path target = std::filesystem::path(out) / "extract_phases.exr";
         const auto written = [&](const std::vector<IdSet>& sets, const std::vector<std::string>& channels,
                                  const char* compression) {
             WriteOptions write;
             write.compression = compression;
             return median_seconds(runs, [&] {
-                ExrStreamWriter writer(target, type.display_window, type.display_window, channels, {}, write);
-                stream_mattes(file, type, sets, options, channels, [&](const FloatImage& b) { writer.write(b); });
+                ExrStreamWriter writer(target, type.display_window, type.display_window, channels, {}, write, threads);
+                stream_mattes(file, type, sets, options, channels, [&](const FloatImage& b) { writer.write(b); },
+                              std::nullopt, threads);
                 writer.commit();
             });
         };

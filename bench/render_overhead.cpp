@@ -64,14 +64,13 @@ int main(int argc, char** argv) {
         }
         Scene beauty_only = scene;
         beauty_only.render.types.clear();
-        RenderOptions options;
-        options.threads = threads;
+        const RenderOptions options;
 
         Timing beauty, crypto;
         RenderStats stats;
         const auto time = [&](const Scene& s, Timing& best) {
             const double cpu = cpu_seconds();
-            const RenderStats st = render(s, options).stats;
+            const RenderStats st = render(s, options, threads).stats;
             best.cpu = std::min(best.cpu, cpu_seconds() - cpu);
             best.wall = std::min(best.wall, st.seconds);
             return st;

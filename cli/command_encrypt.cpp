@@ -67,7 +67,7 @@ Command add_encrypt_command(CLI::App& app) {
         if (!options->into.empty()) {
             const CryptomatteFile file = CryptomatteFile::open(options->into);
             write.inputs.push_back(file.path());
-            frame = load_frame(file);
+            frame = load_frame(file, {}, options->threads);
             print_warnings(frame.warnings);
         }
         std::vector<MatteSpec> specs;
@@ -91,7 +91,7 @@ Command add_encrypt_command(CLI::App& app) {
                 throw e.with_context(spec.path);
             }
         }
-        write_frame(options->output, std::move(frame), write);
+        write_frame(options->output, std::move(frame), write, options->threads);
         return static_cast<int>(kSuccess);
     }};
 }

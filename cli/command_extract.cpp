@@ -6,13 +6,7 @@
 #include "console.h"
 #include "inputs.h"
 
-#include <cryptomatte/file.h>
-#include <cryptomatte/image_io.h>
-#include <cryptomatte/matte.h>
-#include <cryptomatte/matte_list.h>
-#include <cryptomatte/nodes/decryptomatte.h>
-
-#include <fmt/format.h>
+#include <cryptomatte/extract.h>
 
 namespace cryptomatte::cli {
 
@@ -31,15 +25,6 @@ struct ExtractOptions {
     std::string prefix;
     InputOptions input;
 };
-
-constexpr std::string_view kNameToken = "{name}";
-
-std::filesystem::path with_name(const std::filesystem::path& pattern, const std::string& channel) {
-    std::string text = pattern.string();
-    for (auto at = text.find(kNameToken); at != std::string::npos; at = text.find(kNameToken))
-        text.replace(at, kNameToken.size(), channel);
-    return text;
-}
 
 void add_extract_options(CLI::App* cmd, ExtractOptions& o, bool decrypt) {
     cmd->add_option("FILE", o.file, "Cryptomatte EXR or sequence pattern")->required();
@@ -79,34 +64,21 @@ void extract_frame(const ExtractOptions& o, bool decrypt, const std::string& lab
     const CryptomatteType& type = file.type(o.layer);
     context.warn(file.warnings());
     context.warn(type.warnings);
+    const Location where{file.path().string(), type.name()};
 
     WriteOptions write;
-    write.inputs = {file.path()};
     write.compression = o.compression;
-    write.threads = context.threads;
-    if (type.manifest_source == ManifestSource::Sidecar) write.inputs.push_back(type.sidecar_path);
     MatteOptions matte_options;
     matte_options.clamp = o.clamp;
-    matte_options.threads = context.threads;
-    const std::string source = context.input.path.string();
     Warnings warnings;
 
     if (!decrypt) {
         if (skip_finished(context, o.input, {output})) return;
-        check_output_path(output, write);
-        MatteList selection;
-        try {
-            selection = MatteList::parse(o.select);
-        } catch (const Error& e) {
-            throw e.with_context(source, type.name());
-        }
-        const IdSet ids = selection.resolve(type.manifest.get(), &warnings);
-        context.warn_selection(warnings, type.name());
-        FloatImage matte = compute_matte(file, type, ids, matte_options);
-        matte.metadata["cryptomatteMatte/source"] = source;
-        matte.metadata["cryptomatteMatte/layer"] = type.name();
-        matte.metadata["cryptomatteMatte/selection"] = selection.format();
-        write_image(output, matte, write);
+        const MatteList selection = MatteList::parse(o.select, where);
+        const IdSet ids = selection.resolve(type.manifest.get(), &warnings, where);
+        context.warn(warnings);  // before any output: --strict makes them errors
+        extract_matte(file, type, ids, selection.format(), output, matte_options, write, std::nullopt,
+                      context.threads);
         return;
     }
 
@@ -115,60 +87,10 @@ void extract_frame(const ExtractOptions& o, bool decrypt, const std::string& lab
     node.parameters().set("matte_list", o.select);
     node.parameters().set("all", o.all);
     node.parameters().set("prefix", o.prefix);
-    std::vector<DecryptChannel> channels;
-    try {
-        channels = node.plan(*type.manifest, &warnings);
-    } catch (const Error& e) {
-        throw e.with_context(source, type.name());
-    }
-    context.warn_selection(warnings, type.name());
-    // An empty selection would write a file without channels.
-    if (channels.empty()) throw Error(source, type.name(), "nothing selected");
-    const bool split = output.string().find(kNameToken) != std::string::npos;
-    std::vector<std::filesystem::path> written;
-    for (const DecryptChannel& c : channels)
-        if (split) written.push_back(with_name(output, c.stem));
-    if (!split) written.push_back(output);
-    if (skip_finished(context, o.input, written)) return;
-    if (split) {
-        for (const DecryptChannel& c : channels) check_output_path(with_name(output, c.stem), write);
-    } else {
-        check_output_format(output, label, {channels.size()});
-        check_output_path(output, write);
-    }
-
-    std::vector<IdSet> sets;
-    std::vector<std::string> names;
-    for (const DecryptChannel& c : channels) {
-        sets.push_back(c.ids);
-        names.push_back(c.channel);
-    }
-    const bool exr = output.extension() == ".exr" || output.extension() == ".EXR";
-    if (!split && exr) {
-        // Hundreds of full-size channels need not fit in memory: stream them to the file.
-        FloatImage metadata;
-        metadata.metadata["cryptomatteMatte/source"] = source;
-        record_decrypt_metadata(metadata, type.name(), channels);
-        ExrStreamWriter writer(output, type.display_window, type.display_window, names, metadata.metadata, write);
-        stream_mattes(file, type, sets, matte_options, names, [&](const FloatImage& block) { writer.write(block); });
-        writer.commit();
-        return;
-    }
-    FloatImage mattes = compute_mattes(file, type, sets, matte_options, names);
-    if (!split) {
-        mattes.metadata["cryptomatteMatte/source"] = source;
-        record_decrypt_metadata(mattes, type.name(), channels);
-        write_image(output, mattes, write);
-        return;
-    }
-    for (std::size_t c = 0; c < channels.size(); ++c) {
-        FloatImage one(mattes.window, mattes.display_window, {"A"});
-        std::copy_n(mattes.plane(c), mattes.plane_size(), one.plane(0));
-        one.metadata["cryptomatteMatte/source"] = source;
-        one.metadata["cryptomatteMatte/layer"] = type.name();
-        one.metadata["cryptomatteMatte/name"] = channels[c].name;
-        write_image(with_name(output, channels[c].stem), one, write);
-    }
+    const std::vector<DecryptChannel> channels = node.plan(*type.manifest, &warnings, where);
+    context.warn(warnings);
+    if (skip_finished(context, o.input, decrypt_outputs(output, channels))) return;
+    write_decrypt(file, type, channels, output, matte_options, write, label, std::nullopt, context.threads);
 }
 
 Command add_extract_like(CLI::App& app, const char* name, const char* help, bool decrypt_only) {
@@ -177,13 +99,13 @@ Command add_extract_like(CLI::App& app, const char* name, const char* help, bool
     add_extract_options(cmd, *options, decrypt_only);
     return {cmd, [options, decrypt_only, label = std::string(name)] {
         const ExtractOptions& o = *options;
-        const bool decrypt = decrypt_only || o.all || o.split ||
-                             o.output.find(kNameToken) != std::string::npos;
+        const bool per_channel = is_per_channel_pattern(o.output);
+        const bool decrypt = decrypt_only || o.all || o.split || per_channel;
         if (!decrypt && o.select.empty())
             throw UsageError("give a selection with --select, or --all for every name");
         // One channel per file unless every name goes into one multichannel file (checked
         // per frame, once the names are known).
-        const bool one_channel = !decrypt || o.output.find(kNameToken) != std::string::npos;
+        const bool one_channel = !decrypt || per_channel;
         check_output_option(o.output, label, {one_channel ? 1u : 0u});
         const Inputs inputs = resolve_inputs({o.file}, o.input);
         const auto outputs = resolve_outputs(o.output, inputs);

@@ -22,9 +22,7 @@ Command add_key_command(CLI::App& app) {
             CryptomatteWriteOptions write;
             write.inputs = {file.path()};
             check_output_path(output, WriteOptions{write.inputs});
-            FrameLoadOptions load;
-            load.threads = context.threads;
-            const Frame frame = load_frame(file, load);
+            const Frame frame = load_frame(file, {}, context.threads);
             Warnings warnings = frame.warnings;
             for (Warning& w : warnings) w.file = context.input.path.string();
             context.warn(warnings);
@@ -35,7 +33,7 @@ Command add_key_command(CLI::App& app) {
             std::size_t channels = keyed.image.channels.size();
             for (const CryptomatteLayer& layer : keyed.cryptomattes) channels += 2 * layer.ranks.rank_count;
             check_output_format(output, "key", {channels, !keyed.cryptomattes.empty()});
-            write_frame(output, std::move(keyed), write);
+            write_frame(output, std::move(keyed), write, context.threads);
         });
 }
 

@@ -15,7 +15,6 @@ namespace cryptomatte::cli {
 
 namespace {
 
-constexpr int kWarningsOnly = 3;
 
 nlohmann::ordered_json finding_json(const Finding& f) {
     return {{"severity", to_string(f.severity)}, {"code", f.code}, {"layer", f.layer}, {"message", f.message}};
@@ -56,9 +55,7 @@ Command add_lint_command(CLI::App& app) {
         BatchOptions batch_opts = batch_options(options->input, inputs, "lint");
         auto batch = run_batch(inputs.frames, [&](FrameContext& context) {
             const CryptomatteFile file = CryptomatteFile::open(context.input.path);
-            LintOptions lint = options->lint;
-            lint.threads = context.threads;
-            Linted linted{lint_file(file, lint), {}};
+            Linted linted{lint_file(file, options->lint, context.threads), {}};
             for (const CryptomatteType& t : file.types()) linted.ranks[t.name()] = t.rank_count();
             if (!options->json) {
                 std::string text;

@@ -72,10 +72,11 @@ Command add_names_command(CLI::App& app) {
                 }
                 context.warn(skipped);
             }
+            const bool one_type = types.size() == 1;
             std::vector<Matched> matched;
             for (const CryptomatteType* type : types) {
                 context.warn(type->warnings);
-                const IdSet ids = selection.resolve(type->manifest.get());
+                const IdSet ids = selection.resolve(type->manifest.get());  // warned below, once
                 for (const ManifestEntry& e : type->manifest->entries())
                     if (ids.count(e.id)) matched.push_back({type, &e});
             }
@@ -86,15 +87,15 @@ Command add_names_command(CLI::App& app) {
                     bool found = false;
                     for (const CryptomatteType* type : types) {
                         Warnings w;
-                        MatteList({entry}).resolve(type->manifest.get(), &w);
+                        MatteList({entry}).resolve(type->manifest.get(), &w,
+                                                   {context.input.path.string(), one_type ? type->name() : ""});
                         if (w.empty()) found = true;
                         if (first.empty()) first = std::move(w);
                     }
-                    if (!found) context.warn_selection(first, types.size() == 1 ? types.front()->name() : "");
+                    if (!found) context.warn(first);
                 }
             }
 
-            const bool one_type = types.size() == 1;
             nlohmann::ordered_json json = {{"file", context.input.path.string()},
                                            {"frame", frame_json(context.input)},
                                            {"layer", one_type ? nlohmann::ordered_json(types.front()->name())

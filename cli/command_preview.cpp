@@ -21,15 +21,14 @@ Command add_preview_command(CLI::App& app) {
             FrameLoadOptions load;
             load.image_channels = false;
             load.types = {file.type(node.parameters().get_string("layer")).name()};
-            load.threads = context.threads;
-            const Frame frame = load_frame(file, load);
+            const Frame frame = load_frame(file, load, context.threads);
             Warnings warnings = frame.warnings;
             for (Warning& w : warnings) w.file = context.input.path.string();
             context.warn(warnings);
             Warnings selection;
             node.selection(frame, &selection);
             context.warn_selection(selection, load.types.front());
-            write_image(output, node.evaluate(frame, std::nullopt, context.threads).image, write);
+            write_image(output, node.evaluate(frame, std::nullopt, context.threads).image, write, context.threads);
         });
 }
 

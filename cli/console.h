@@ -1,14 +1,14 @@
 // How the CLI talks to people: one error line per failure, graded exit codes.
 #pragma once
 
+#include "exit_code.h"
+
 #include <cryptomatte/error.h>
 
 #include <stdexcept>
 #include <string>
 
 namespace cryptomatte::cli {
-
-enum ExitCode : int { kSuccess = 0, kFailure = 1, kUsage = 2 };
 
 // A command line that parses but asks for something impossible: exit code 2.
 struct UsageError : std::runtime_error {

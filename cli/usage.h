@@ -4,6 +4,8 @@
 // builds without the rest of the CLI, shares it.
 #pragma once
 
+#include "exit_code.h"
+
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
@@ -14,8 +16,6 @@
 #include <string>
 
 namespace cryptomatte::cli {
-
-inline constexpr int kUsageExitCode = 2;
 
 // "[COMMAND: ]MESSAGE; see 'PROGRAM [COMMAND ]--help'".
 inline std::string usage_text(const std::string& program, const std::string& command, const std::string& message) {
@@ -54,7 +54,7 @@ inline std::optional<int> parse_command_line(CLI::App& app, int argc, char** arg
                                              const std::function<std::string()>& command = {}) {
     if (argc < 2) {
         std::cerr << app.help();
-        return kUsageExitCode;
+        return kUsage;
     }
     try {
         app.parse(argc, argv);
@@ -71,7 +71,7 @@ inline std::optional<int> parse_command_line(CLI::App& app, int argc, char** arg
             print_usage_error(program, name, fmt::format("unknown command '{}'", first));
         else
             print_usage_error(program, name, parse_error_text(e));
-        return kUsageExitCode;
+        return kUsage;
     }
     return std::nullopt;
 }

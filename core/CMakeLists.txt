@@ -3,6 +3,7 @@ add_library(cryptomatte_core
   src/chunk_table.cpp
   src/compression.cpp
   src/error.cpp
+  src/extract.cpp
   src/exr_access.cpp
   src/id.cpp
   src/image.cpp
@@ -41,6 +42,7 @@ target_include_directories(cryptomatte_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(cryptomatte_core PUBLIC cxx_std_20)
+cryptomatte_fuzz_coverage(cryptomatte_core)
 target_compile_options(cryptomatte_core PRIVATE -Wall -Wextra -Wpedantic
   $<$<BOOL:${CRYPTOMATTE_WARNINGS_AS_ERRORS}>:-Werror>)
 target_link_libraries(cryptomatte_core

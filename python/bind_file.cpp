@@ -22,29 +22,19 @@ std::vector<std::string> warning_texts(const Warnings& warnings) {
     return out;
 }
 
-// The IDs a matte list selects in `type`, with the CLI's context on errors and warnings.
+// The IDs a matte list selects in `type`; its errors and warnings name the file and type.
 IdSet resolve_for(const CryptomatteFile& file, const CryptomatteType& type, py::handle matte_list) {
-    MatteList list;
-    try {
-        list = matte_list_from_py(matte_list);
-    } catch (const Error& e) {
-        throw e.with_context(file.path().string(), type.name());
-    }
+    const Location where{file.path().string(), type.name()};
+    const MatteList list = matte_list_from_py(matte_list, where);
     Warnings warnings;
-    IdSet ids = list.resolve(type.manifest.get(), &warnings);
-    for (Warning& w : warnings) {
-        w.file = file.path().string();
-        w.layer = type.name();
-    }
+    IdSet ids = list.resolve(type.manifest.get(), &warnings, where);
     issue_warnings(warnings);
     return ids;
 }
 
-MatteOptions matte_options(bool clamp, int threads, const std::optional<BoxTuple>& region) {
+MatteOptions matte_options(bool clamp) {
     MatteOptions options;
-    options.region = to_box(region);
     options.clamp = clamp;
-    options.threads = threads;
     return options;
 }
 
@@ -79,13 +69,13 @@ PreviewMode preview_mode(const std::string& mode) {
 }
 
 py::array file_matte(const CryptomatteFile& f, const CryptomatteType& type, py::handle matte_list, bool clamp,
-                     int threads, const std::optional<BoxTuple>& region) {
+                     const std::optional<BoxTuple>& region, int threads) {
     const IdSet ids = resolve_for(f, type, matte_list);
-    const MatteOptions options = matte_options(clamp, threads, region);
+    const std::optional<Box> box = to_box(region);
     FloatImage image;
     {
         py::gil_scoped_release release;
-        image = compute_matte(f, type, ids, options);
+        image = compute_matte(f, type, ids, matte_options(clamp), box, threads);
     }
     return image_to_array(std::move(image), true);
 }
@@ -151,13 +141,13 @@ void bind_file(py::module_& m) {
                                "Warnings about this type (repaired manifest, ...), as text.")
         .def(
             "matte",
-            [](py::object self, py::object matte_list, bool clamp, int threads, std::optional<BoxTuple> region) {
+            [](py::object self, py::object matte_list, bool clamp, std::optional<BoxTuple> region, int threads) {
                 const auto& file = self.attr("_file").cast<const CryptomatteFile&>();
                 // By key: the same type, with its problem raised when it is unusable.
                 const CryptomatteType& type = file.type(self.cast<const CryptomatteType&>().metadata.key);
-                return file_matte(file, type, matte_list, clamp, threads, region);
+                return file_matte(file, type, matte_list, clamp, region, threads);
             },
-            py::arg("matte_list"), py::arg("clamp") = false, py::arg("threads") = 0, py::arg("region") = py::none(),
+            py::arg("matte_list"), py::arg("clamp") = false, py::arg("region") = py::none(), py::arg("threads") = 0,
             "The matte of a selection in this type, as File.matte(type.name, matte_list).")
         .def("__repr__", [](const CryptomatteType& t) {
             return "<cryptomatte.Type '" + t.name() + "': " + std::to_string(t.rank_count()) + " ranks, " +
@@ -206,34 +196,34 @@ void bind_file(py::module_& m) {
             py::arg("x"), py::arg("y"), py::arg("rank"))
         .def(
             "matte",
-            [](const RankImage& ranks, py::object ids, bool clamp, int threads, std::optional<BoxTuple> region) {
+            [](const RankImage& ranks, py::object ids, bool clamp, std::optional<BoxTuple> region, int threads) {
                 const std::vector<IdSet> sets{id_set_from_py(ids)};
-                const MatteOptions options = matte_options(clamp, threads, region);
+                const std::optional<Box> box = to_box(region);
                 FloatImage image;
                 {
                     py::gil_scoped_release release;
-                    image = compute_mattes(ranks, sets, options);
+                    image = compute_mattes(ranks, sets, matte_options(clamp), {}, box, threads);
                 }
                 return image_to_array(std::move(image), true);
             },
-            py::arg("ids"), py::arg("clamp") = false, py::arg("threads") = 0, py::arg("region") = py::none(),
+            py::arg("ids"), py::arg("clamp") = false, py::arg("region") = py::none(), py::arg("threads") = 0,
             (std::string("The matte of a set of IDs (hex strings, floats or bits, e.g. from "
                          "MatteList.resolve), float32 (h, w).") + kRegionDoc)
                 .c_str())
         .def(
             "mattes",
-            [](const RankImage& ranks, py::iterable id_sets, bool clamp, int threads, std::optional<BoxTuple> region) {
+            [](const RankImage& ranks, py::iterable id_sets, bool clamp, std::optional<BoxTuple> region, int threads) {
                 std::vector<IdSet> sets;
                 for (py::handle s : id_sets) sets.push_back(id_set_from_py(s));
-                const MatteOptions options = matte_options(clamp, threads, region);
+                const std::optional<Box> box = to_box(region);
                 FloatImage image;
                 {
                     py::gil_scoped_release release;
-                    image = compute_mattes(ranks, sets, options);
+                    image = compute_mattes(ranks, sets, matte_options(clamp), {}, box, threads);
                 }
                 return image_to_array(std::move(image), false);
             },
-            py::arg("id_sets"), py::arg("clamp") = false, py::arg("threads") = 0, py::arg("region") = py::none(),
+            py::arg("id_sets"), py::arg("clamp") = false, py::arg("region") = py::none(), py::arg("threads") = 0,
             (std::string("One matte per set of IDs in one pass, float32 (n, h, w).") + kRegionDoc).c_str())
         .def(
             "preview",
@@ -308,17 +298,17 @@ void bind_file(py::module_& m) {
             "listing the types otherwise, or with the type's problem when it is unusable.")
         .def(
             "matte",
-            [](const CryptomatteFile& f, py::object layer, py::object matte_list, bool clamp, int threads,
-               std::optional<BoxTuple> region) {
+            [](const CryptomatteFile& f, py::object layer, py::object matte_list, bool clamp,
+               std::optional<BoxTuple> region, int threads) {
                 // matte(matte_list) on a file with one type, as the CLI leaves out -l.
-                if (matte_list.is_none()) return file_matte(f, f.type(""), layer, clamp, threads, region);
+                if (matte_list.is_none()) return file_matte(f, f.type(""), layer, clamp, region, threads);
                 if (!py::isinstance<py::str>(layer))
                     throw py::type_error("layer: expected the type's name (str), got " +
                                          py::str(py::type::of(layer).attr("__name__")).cast<std::string>());
-                return file_matte(f, f.type(layer.cast<std::string>()), matte_list, clamp, threads, region);
+                return file_matte(f, f.type(layer.cast<std::string>()), matte_list, clamp, region, threads);
             },
-            py::arg("layer"), py::arg("matte_list") = py::none(), py::arg("clamp") = false, py::arg("threads") = 0,
-            py::arg("region") = py::none(),
+            py::arg("layer"), py::arg("matte_list") = py::none(), py::arg("clamp") = false, py::arg("region") = py::none(),
+            py::arg("threads") = 0,
             (std::string("The matte of a selection, float32 (height, width) over the display window, "
                          "top row first: matte(layer, matte_list), or matte(matte_list) on a file with one "
                          "type. `layer` is the type ('' when there is one), `matte_list` "
@@ -327,21 +317,21 @@ void bind_file(py::module_& m) {
                 .c_str())
         .def(
             "mattes",
-            [](const CryptomatteFile& f, const std::string& layer, py::iterable matte_lists, bool clamp, int threads,
-               std::optional<BoxTuple> region) {
+            [](const CryptomatteFile& f, const std::string& layer, py::iterable matte_lists, bool clamp,
+               std::optional<BoxTuple> region, int threads) {
                 const CryptomatteType& type = f.type(layer);
                 std::vector<IdSet> sets;
                 for (py::handle list : matte_lists) sets.push_back(resolve_for(f, type, list));
-                const MatteOptions options = matte_options(clamp, threads, region);
+                const std::optional<Box> box = to_box(region);
                 FloatImage image;
                 {
                     py::gil_scoped_release release;
-                    image = compute_mattes(f, type, sets, options);
+                    image = compute_mattes(f, type, sets, matte_options(clamp), {}, box, threads);
                 }
                 return image_to_array(std::move(image), false);
             },
-            py::arg("layer"), py::arg("matte_lists"), py::arg("clamp") = false, py::arg("threads") = 0,
-            py::arg("region") = py::none(),
+            py::arg("layer"), py::arg("matte_lists"), py::arg("clamp") = false, py::arg("region") = py::none(),
+            py::arg("threads") = 0,
             (std::string("One matte per matte list, computed in a single pass: float32 (n, height, "
                          "width).") + kRegionDoc)
                 .c_str())
@@ -377,11 +367,11 @@ void bind_file(py::module_& m) {
                 const CryptomatteType& type = f.type(layer);
                 const std::optional<Box> box = to_box(region);
                 py::gil_scoped_release release;
-                return read_ranks(f, type, box ? &*box : nullptr, threads);
+                return read_ranks(f, type, box, threads);
             },
             py::arg("layer") = "", py::arg("region") = py::none(), py::arg("threads") = 0,
-            "Decodes the type's ranks over its data window (or `region`, clipped to it) into a "
-            "RankImage.")
+            "Decodes the type's ranks over `region` (default the display window), clipped to "
+            "the data window, into a RankImage.")
         .def("__repr__", [](const CryptomatteFile& f) {
             return "<cryptomatte.File '" + f.path().string() + "': " + std::to_string(f.types().size()) + " types>";
         });

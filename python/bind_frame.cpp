@@ -218,9 +218,8 @@ void bind_frame(py::module_& m) {
             FrameLoadOptions options;
             options.image_channels = image_channels;
             options.types = std::move(types);
-            options.threads = threads;
             py::gil_scoped_release release;
-            return load_frame(file, options);
+            return load_frame(file, options, threads);
         },
         py::arg("file"), py::arg("image_channels") = true, py::arg("types") = std::vector<std::string>{},
         py::arg("threads") = 0,
@@ -243,7 +242,7 @@ void bind_frame(py::module_& m) {
         "write_frame",
         [](const std::filesystem::path& path, const Frame& frame, const std::string& compression, bool sidecar_manifests,
            bool multi_part, const std::string& suffixes, const std::string& manifest_hex,
-           std::vector<std::filesystem::path> inputs, bool half_ranks) {
+           std::vector<std::filesystem::path> inputs, bool half_ranks, int threads) {
             CryptomatteWriteOptions options;
             options.half_ranks = half_ranks;
             options.compression = compression;
@@ -254,16 +253,17 @@ void bind_frame(py::module_& m) {
             options.inputs = std::move(inputs);
             Frame copy = frame;
             py::gil_scoped_release release;
-            write_frame(path, std::move(copy), options);
+            write_frame(path, std::move(copy), options, threads);
         },
         py::arg("path"), py::arg("frame"), py::arg("compression") = "zip", py::arg("sidecar_manifests") = false,
         py::arg("multi_part") = false, py::arg("suffixes") = "RGBA", py::arg("manifest_hex") = "float_bits",
         py::arg("inputs") = std::vector<std::filesystem::path>{}, py::arg("half_ranks") = false,
+        py::arg("threads") = 0,
         "Writes a Frame. With Cryptomatte types: a Cryptomatte EXR (keys and manifests "
         "regenerated; suffixes 'RGBA', 'rgba' or 'redgreen'; manifest_hex 'float_bits' or "
         "'raw_hash'); without, a plain image by extension (.exr, .png, .tif; any other is refused). Written "
         "through a temporary file; `inputs` are paths that must not be overwritten; half_ranks stores ranks as half floats (only to test that "
-        "readers refuse them).");
+        "readers refuse them); an EXR compresses on `threads` threads (0: every core).");
 }
 
 }  // namespace cryptomatte::python

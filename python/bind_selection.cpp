@@ -99,8 +99,8 @@ MatteEntry entry_from_py(py::handle value) {
     throw py::value_error("matte-list entry kind '" + kind + "' is not one of: name, pattern, id");
 }
 
-MatteList matte_list_from_py(py::handle value) {
-    if (py::isinstance<py::str>(value)) return MatteList::parse(value.cast<std::string>());
+MatteList matte_list_from_py(py::handle value, const Location& where) {
+    if (py::isinstance<py::str>(value)) return MatteList::parse(value.cast<std::string>(), where);
     if (py::isinstance<MatteList>(value)) return value.cast<MatteList>();
     // Say what was expected rather than "'int' object is not iterable".
     if (!py::isinstance<py::iterable>(value))

@@ -45,7 +45,8 @@ Id id_from_py(py::handle value);
 IdSet id_set_from_py(py::handle iterable);
 
 // A MatteList from a str (parsed) or a MatteList object.
-MatteList matte_list_from_py(py::handle value);
+// `where`: the file and type the list is for, named in its parse errors.
+MatteList matte_list_from_py(py::handle value, const Location& where = {});
 // The entry tuple (kind, text, exclude), a cryptomatte.MatteEntry named tuple.
 py::object entry_to_py(const MatteEntry& entry);
 MatteEntry entry_from_py(py::handle value);

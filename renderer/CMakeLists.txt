@@ -19,6 +19,7 @@ add_library(cryptomatte_renderer STATIC
 )
 target_include_directories(cryptomatte_renderer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_features(cryptomatte_renderer PUBLIC cxx_std_20)
+cryptomatte_fuzz_coverage(cryptomatte_renderer)
 target_compile_options(cryptomatte_renderer PRIVATE -Wall -Wextra -Wpedantic
   $<$<BOOL:${CRYPTOMATTE_WARNINGS_AS_ERRORS}>:-Werror>)
 target_link_libraries(cryptomatte_renderer

@@ -6,6 +6,7 @@
 #include <cryptomatte/render/render.h>
 #include <cryptomatte/render/scene_json.h>
 
+#include "exit_code.h"
 #include "usage.h"
 
 #include <CLI/CLI.hpp>
@@ -21,8 +22,9 @@ namespace {
 
 using namespace cryptomatte;
 using namespace cryptomatte::render;
-
-enum ExitCode : int { kSuccess = 0, kFailure = 1, kUsage = 2 };
+using cli::kFailure;
+using cli::kSuccess;
+using cli::kUsage;
 
 void print_error(const std::string& message) {
     fmt::print(stderr, "cryptomatte-render: error: {}\n", message);
@@ -215,16 +217,15 @@ int main(int argc, char** argv) {
         // Refuse a bad output before spending the render on it.
         check_output_path(output, WriteOptions{scene.inputs});
         RenderOptions options;
-        options.threads = threads;
         init_openexr_threads(threads);  // the EXR writer's compression
         std::optional<ProgressBar> bar;
         if (!quiet && ::isatty(STDERR_FILENO)) {
             bar.emplace(stderr);
             options.progress = [&](double fraction) { bar->update(fraction); };
         }
-        const RenderResult result = cryptomatte::render::render(scene, options);
+        const RenderResult result = cryptomatte::render::render(scene, options, threads);
         if (bar) bar->finish();
-        write_render(output, scene, result);
+        write_render(output, scene, result, threads);
         if (!quiet) fmt::print(stderr, "{}wrote {}\n", format_stats(result.stats), output);
     } catch (const Error& e) {
         print_error(e.what());

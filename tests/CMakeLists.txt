@@ -49,6 +49,7 @@ add_test(NAME consumer_find_package
     -DBUILD_DIR=${PROJECT_BINARY_DIR}
     -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
     -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer
+    -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
     -DSAMPLE=${PROJECT_SOURCE_DIR}/samples/psyop/cornellBox_CryptoWildcard.0001.exr
     "-DEXPECTED=uCryptoWildcard 111733.5225"
     -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
@@ -64,6 +65,9 @@ endif()
 
 cryptomatte_unit_test(test_nodes)
 target_link_libraries(test_nodes PRIVATE cryptomatte_test_support)
+# Extraction straight from a file to images (extract.h), and errors that name their file and type.
+cryptomatte_unit_test(test_extract)
+target_link_libraries(test_extract PRIVATE cryptomatte_test_support)
 # Picking and matte lists exactly as the Nuke gizmo does them.
 cryptomatte_unit_test(test_picking)
 target_link_libraries(test_picking PRIVATE cryptomatte_test_support)

@@ -54,7 +54,7 @@ SyntheticExr varied(Box data, Imf::Compression compression) {
 RankImage read_all(const fs::path& path, const char* decoder, int threads = 2) {
     DecoderChoice choice(decoder);
     const CryptomatteFile file = CryptomatteFile::open(path);
-    return read_ranks(file, file.type("CryptoObject"), nullptr, threads);
+    return read_ranks(file, file.type("CryptoObject"), std::nullopt, threads);
 }
 
 bool fast_path_taken(const fs::path& path) {
@@ -160,7 +160,7 @@ TEST(ChunkDecoder, FilesInMemory) {
     const CryptomatteFile file = CryptomatteFile::open_memory(bytes, "ranks.exr");
     const CryptomatteType& type = file.type("CryptoObject");
     EXPECT_NE(detail::ChunkDecoder::open(file, {type.layout.ranks[0].id}, type.data_window, 1), nullptr);
-    expect_identical(read_ranks(file, type, nullptr, 2), read_all(dir / "ranks.exr", "openexr"));
+    expect_identical(read_ranks(file, type, std::nullopt, 2), read_all(dir / "ranks.exr", "openexr"));
 }
 
 TEST(ChunkDecoder, DamagedChunksGiveOpenExrsError) {
@@ -197,9 +197,9 @@ TEST(ChunkDecoder, PsyopSamplesBitIdentical) {
             const CryptomatteFile file = CryptomatteFile::open(entry.path());
             for (const CryptomatteType& type : file.types()) {
                 if (!type.usable()) continue;
-                fast = read_ranks(file, type, nullptr, 2);
+                fast = read_ranks(file, type, std::nullopt, 2);
                 DecoderChoice::set("openexr");
-                reference = read_ranks(file, type, nullptr, 2);
+                reference = read_ranks(file, type, std::nullopt, 2);
                 DecoderChoice::set(nullptr);
                 expect_identical(fast, reference);
                 ++compared;

@@ -259,9 +259,7 @@ TEST(File, DataWindowInsideDisplayWindow) {
     EXPECT_FLOAT_EQ(matte.at(9, 4), 0.0f);
     EXPECT_FLOAT_EQ(matte.at(0, 0), 0.0f);
     // A region asks for part of it only.
-    MatteOptions region;
-    region.region = Box{8, 3, 11, 5};
-    const FloatImage part = compute_matte(file, t, {kA}, region);
+    const FloatImage part = compute_matte(file, t, {kA}, {}, Box{8, 3, 11, 5});
     EXPECT_EQ(part.window.width(), 4);
     EXPECT_DOUBLE_EQ(part.sum(), 4 * 0.75);
 
@@ -351,9 +349,7 @@ TEST(File, ManyMattesInOnePassEqualSingleMattes) {
     const auto file = CryptomatteFile::open(dir / "s.exr");
     const CryptomatteType& t = file.type("");
     const std::vector<IdSet> sets = {{kA}, {kB}, {kC}, {kA, kC}, {kB}};
-    MatteOptions threaded;
-    threaded.threads = 2;
-    const FloatImage all = compute_mattes(file, t, sets, threaded, {"a", "b", "c", "ac", "b2"});
+    const FloatImage all = compute_mattes(file, t, sets, {}, {"a", "b", "c", "ac", "b2"}, std::nullopt, 2);
     ASSERT_EQ(all.channels.size(), 5u);
     for (std::size_t c = 0; c < sets.size(); ++c) {
         const FloatImage one = compute_matte(file, t, sets[c]);
@@ -413,7 +409,7 @@ TEST(File, LossyCompressionWarns) {
               "rank channels use lossy dwaa compression, which corrupts IDs");
     EXPECT_EQ(file.type("").warnings[0].code, "lossy-compression");
     // lint reports the same warning once, as an error.
-    const std::vector<Finding> findings = lint_file(file, 1);
+    const std::vector<Finding> findings = lint_file(file, {}, 1);
     std::vector<const Finding*> lossy;
     for (const Finding& f : findings)
         if (f.message.find("lossy") != std::string::npos) lossy.push_back(&f);
@@ -459,7 +455,7 @@ TEST(File, RanksInMemoryGiveTheSameMattes) {
     EXPECT_EQ(from_memory.pixels, from_file.pixels);
     // A region read only holds that region.
     const Box region{12, 5, 13, 6};
-    EXPECT_EQ(read_ranks(file, t, &region).plane_size(), 4u);
+    EXPECT_EQ(read_ranks(file, t, region).plane_size(), 4u);
 }
 
 TEST(File, OpenFromMemoryReadsHeadersAndPixels) {
@@ -501,7 +497,7 @@ TEST(File, StreamedMattesMatchTheInMemoryPath) {
         MatteOptions options;
         options.clamp = clamp;
         const FloatImage streamed = compute_mattes(file, t, sets, options);
-        const FloatImage in_memory = compute_mattes(read_ranks(file, t).cropped(t.display_window), sets, options);
+        const FloatImage in_memory = compute_mattes(read_ranks(file, t, t.data_window).cropped(t.display_window), sets, options);
         ASSERT_EQ(streamed.window, in_memory.window);
         EXPECT_EQ(streamed.pixels, in_memory.pixels);
         double sum = 0;

@@ -92,9 +92,8 @@ TEST(Parallel, ConcurrentMattesWithDifferentThreadCountsEqualTheSerialOnes) {
                      "/obj/instance1:instances:1*", {}});
     const auto matte = [](const Case& c, int threads) {
         const CryptomatteType& type = c.file.type(c.type);
-        MatteOptions options;
-        options.threads = threads;
-        return compute_matte(c.file, type, MatteList::parse(c.list).resolve(type.manifest.get()), options);
+        return compute_matte(c.file, type, MatteList::parse(c.list).resolve(type.manifest.get()), {}, std::nullopt,
+                             threads);
     };
     for (Case& c : cases) {
         c.serial = matte(c, 1);

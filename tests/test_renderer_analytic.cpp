@@ -65,9 +65,8 @@ void add_rect(Scene& s, const std::string& name, std::size_t material, double x0
 
 RenderResult render_full(const Scene& s, int threads = 2) {
     RenderOptions options;
-    options.threads = threads;
     options.keep_full_coverage = true;
-    return cryptomatte::render::render(s, options);
+    return cryptomatte::render::render(s, options, threads);
 }
 
 // Coverage of `name` at (x, y) of type k, from the full ranking.

@@ -116,7 +116,7 @@ Box Frame::display_window() const noexcept {
     return cryptomattes.front().ranks.display_window;
 }
 
-Frame load_frame(const CryptomatteFile& file, const FrameLoadOptions& options) {
+Frame load_frame(const CryptomatteFile& file, const FrameLoadOptions& options, int threads) {
     Frame frame;
     frame.warnings = file.warnings();
     for (const CryptomatteType& t : file.types()) {
@@ -132,7 +132,7 @@ Frame load_frame(const CryptomatteFile& file, const FrameLoadOptions& options) {
         }
         const CryptomatteType& type = file.type(t.name());  // throws for an unusable type asked for
         frame.warnings.insert(frame.warnings.end(), type.warnings.begin(), type.warnings.end());
-        frame.cryptomattes.push_back({type.name(), read_ranks(file, type, nullptr, options.threads),
+        frame.cryptomattes.push_back({type.name(), read_ranks(file, type, type.data_window, threads),
                                       *type.manifest});
     }
     for (const std::string& name : options.types)
@@ -143,12 +143,13 @@ Frame load_frame(const CryptomatteFile& file, const FrameLoadOptions& options) {
     return frame;
 }
 
-void write_frame(const std::filesystem::path& path, Frame frame, const CryptomatteWriteOptions& options) {
+void write_frame(const std::filesystem::path& path, Frame frame, const CryptomatteWriteOptions& options,
+                 int threads) {
     if (frame.cryptomattes.empty()) {
         if (frame.image.channels.empty()) throw Error(path.string(), {}, "nothing to write: no channels");
         WriteOptions write;
         write.inputs = options.inputs;
-        write_image(path, frame.image, write);
+        write_image(path, frame.image, write, threads);
         return;
     }
     // One EXR has one data window: bring the image and every type onto their union.
@@ -160,7 +161,7 @@ void write_frame(const std::filesystem::path& path, Frame frame, const Cryptomat
     for (CryptomatteLayer& layer : frame.cryptomattes)
         if (layer.ranks.window != window) layer.ranks = layer.ranks.cropped(window);
     if (with_image && frame.image.window != window) frame.image = frame.image.cropped(window);
-    write_cryptomatte_exr(path, frame.cryptomattes, with_image ? &frame.image : nullptr, options);
+    write_cryptomatte_exr(path, frame.cryptomattes, with_image ? &frame.image : nullptr, options, threads);
 }
 
 }  // namespace cryptomatte

@@ -234,7 +234,7 @@ void check_output_path(const fs::path& path, const WriteOptions& options) {
         throw Error(name, {}, fmt::format("the output folder {} does not exist", parent.string()));
 }
 
-void write_image(const fs::path& path, const FloatImage& image, const WriteOptions& options) {
+void write_image(const fs::path& path, const FloatImage& image, const WriteOptions& options, int threads) {
     const std::string name = path.string();
     check_output_path(path, options);
     std::error_code ec;
@@ -243,7 +243,7 @@ void write_image(const fs::path& path, const FloatImage& image, const WriteOptio
     const fs::path temporary = detail::temporary_sibling(path);
     try {
         if (format == ImageFormat::Exr) write_exr(temporary, image, detail::lossless_compression(options.compression, name),
-                                                  thread_count(options.threads));
+                                                  thread_count(threads));
         else write_with_oiio(temporary, image);
         fs::rename(temporary, path);
     } catch (const Error& e) {
@@ -268,7 +268,7 @@ struct ExrStreamWriter::State {
 ExrStreamWriter::ExrStreamWriter(const fs::path& path, const Box& window, const Box& display,
                                  std::vector<std::string> channels,
                                  const std::map<std::string, std::string>& metadata,
-                                 const WriteOptions& options)
+                                 const WriteOptions& options, int threads)
     : state_(std::make_unique<State>()) {
     check_output_path(path, options);
     if (output_format(path) != ImageFormat::Exr)
@@ -285,7 +285,7 @@ ExrStreamWriter::ExrStreamWriter(const fs::path& path, const Box& window, const 
     try {
         // The thread count is fixed here: OpenEXR's global count may not be set yet.
         state_->out = std::make_unique<Imf::OutputFile>(state_->temporary.c_str(), header,
-                                                        thread_count(options.threads));
+                                                        thread_count(threads));
     } catch (const std::exception& e) {
         throw Error(path.string(), {},
                     detail::hide_temporary(fmt::format("cannot write: {}", e.what()), state_->temporary, path));

@@ -65,8 +65,8 @@ void lint_manifest(const CryptomatteType& type, std::vector<Finding>& out) {
 }
 
 void lint_pixels(const CryptomatteFile& file, const CryptomatteType& type, const LintOptions& options,
-                 std::vector<Finding>& out) {
-    const RankImage ranks = read_ranks(file, type, nullptr, options.threads);
+                 int threads, std::vector<Finding>& out) {
+    const RankImage ranks = read_ranks(file, type, type.data_window, threads);
     const std::string& layer = type.name();
     std::set<Id> unknown;
     std::size_t over_one = 0;
@@ -129,13 +129,7 @@ const char* to_string(Severity severity) noexcept {
     return "unknown";
 }
 
-std::vector<Finding> lint_file(const CryptomatteFile& file, int threads) {
-    LintOptions options;
-    options.threads = threads;
-    return lint_file(file, options);
-}
-
-std::vector<Finding> lint_file(const CryptomatteFile& file, const LintOptions& options) {
+std::vector<Finding> lint_file(const CryptomatteFile& file, const LintOptions& options, int threads) {
     std::vector<Finding> out;
     for (const IncompletePart& part : file.incomplete_parts())
         out.push_back({Severity::Error, "incomplete", {}, incomplete_part_message(part)});
@@ -164,7 +158,7 @@ std::vector<Finding> lint_file(const CryptomatteFile& file, const LintOptions& o
         for (const Rank& r : type.layout.ranks)
             for (const IncompletePart& p : file.incomplete_parts())
                 complete = complete && r.id.part != p.part && r.coverage.part != p.part;
-        if (type.usable() && complete) lint_pixels(file, type, options, out);
+        if (type.usable() && complete) lint_pixels(file, type, options, threads, out);
     }
     std::erase_if(out, [&](const Finding& f) {
         return std::find(options.ignore.begin(), options.ignore.end(), f.code) != options.ignore.end();

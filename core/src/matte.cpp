@@ -116,16 +116,17 @@ void for_rows(int y0, int y1, int threads, Row&& row) {
 void stream_mattes(const CryptomatteFile& file, const CryptomatteType& type,
                    const std::vector<IdSet>& sets, const MatteOptions& options,
                    const std::vector<std::string>& names,
-                   const std::function<void(const FloatImage& block)>& consume) {
+                   const std::function<void(const FloatImage& block)>& consume,
+                   const std::optional<Box>& requested, int threads_asked) {
     require_usable(file, type);
     if (!names.empty() && names.size() != sets.size())
         throw Error(file.path().string(), type.name(),
                     fmt::format("{} channel names given for {} mattes", names.size(), sets.size()));
-    const Box region = options.region.value_or(type.display_window);
+    const Box region = requested.value_or(type.display_window);
     if (region.empty()) return;
     const Box active = region.intersect(type.data_window);
     const ChannelLookup lookup(sets);
-    const int threads = thread_count(options.threads);
+    const int threads = thread_count(threads_asked);
     constexpr int kBlockRows = 64;
 
     // One block buffer for the whole pass. Only the rows the last block touched are
@@ -191,28 +192,30 @@ void stream_mattes(const CryptomatteFile& file, const CryptomatteType& type,
 
 FloatImage compute_mattes(const CryptomatteFile& file, const CryptomatteType& type,
                           const std::vector<IdSet>& sets, const MatteOptions& options,
-                          const std::vector<std::string>& names) {
+                          const std::vector<std::string>& names, const std::optional<Box>& requested,
+                          int threads) {
     require_usable(file, type);
-    const Box region = options.region.value_or(type.display_window);
+    const Box region = requested.value_or(type.display_window);
     FloatImage image = blank_mattes(region, type.display_window, sets.size(), names);
     stream_mattes(file, type, sets, options, names, [&](const FloatImage& block) {
         for (std::size_t c = 0; c < block.channels.size(); ++c)
             std::copy_n(block.plane(c), block.plane_size(), image.plane(c) + image.index(region.xmin, block.window.ymin));
-    });
+    }, region, threads);
     return image;
 }
 
 FloatImage compute_mattes(const RankImage& ranks, const std::vector<IdSet>& sets,
-                          const MatteOptions& options, const std::vector<std::string>& names) {
+                          const MatteOptions& options, const std::vector<std::string>& names,
+                          const std::optional<Box>& requested, int threads) {
     if (!names.empty() && names.size() != sets.size())
         throw Error(fmt::format("{} channel names given for {} mattes", names.size(), sets.size()));
-    const Box region = options.region.value_or(ranks.display_window);
+    const Box region = requested.value_or(ranks.display_window);
     FloatImage image = blank_mattes(region, ranks.display_window, sets.size(), names);
     const Box active = region.intersect(ranks.window);
     const ChannelLookup lookup(sets);
     if (active.empty() || lookup.empty()) return image;
 
-    for_rows(active.ymin, active.ymax, thread_count(options.threads), [&](int y) {
+    for_rows(active.ymin, active.ymax, thread_count(threads), [&](int y) {
         const std::size_t out = image.index(active.xmin, y);
         const std::size_t in = ranks.index(active.xmin, y);
         for (std::size_t r = 0; r < ranks.rank_count; ++r)
@@ -222,9 +225,9 @@ FloatImage compute_mattes(const RankImage& ranks, const std::vector<IdSet>& sets
     return image;
 }
 
-FloatImage compute_matte(const CryptomatteFile& file, const CryptomatteType& type,
-                         const IdSet& set, const MatteOptions& options) {
-    return compute_mattes(file, type, {set}, options, {"A"});
+FloatImage compute_matte(const CryptomatteFile& file, const CryptomatteType& type, const IdSet& set,
+                         const MatteOptions& options, const std::optional<Box>& region, int threads) {
+    return compute_mattes(file, type, {set}, options, {"A"}, region, threads);
 }
 
 }  // namespace cryptomatte

@@ -48,9 +48,6 @@ bool same_entry(const MatteEntry& a, const MatteEntry& b) {
     return a == b;
 }
 
-[[noreturn]] void fail(std::string_view what, std::size_t pos) {
-    throw Error(fmt::format("matte list: {} at column {}", what, pos + 1));
-}
 
 // An entry's text built both ways at once: it becomes a Pattern if any wildcard was left
 // unescaped, a Name otherwise.
@@ -76,7 +73,7 @@ struct Body {
 
 class Parser {
 public:
-    explicit Parser(std::string_view text) : text_(text) {}
+    Parser(std::string_view text, const Location& where) : text_(text), where_(where) {}
 
     std::vector<MatteEntry> parse() {
         std::vector<MatteEntry> entries;
@@ -91,6 +88,10 @@ public:
     }
 
 private:
+    [[noreturn]] void fail(std::string_view what, std::size_t pos) const {
+        throw Error(where_.file, where_.type, fmt::format("matte list: {} at column {}", what, pos + 1));
+    }
+
     bool at_end() const noexcept { return pos_ == text_.size(); }
     char peek() const noexcept { return text_[pos_]; }
 
@@ -190,6 +191,7 @@ private:
     }
 
     std::string_view text_;
+    const Location& where_;
     std::size_t pos_ = 0;
 };
 
@@ -296,7 +298,9 @@ std::string MatteEntry::format() const {
     return quote ? fmt::format("{}\"{}\"", prefix, body) : prefix + body;
 }
 
-MatteList MatteList::parse(std::string_view text) { return MatteList(Parser(text).parse()); }
+MatteList MatteList::parse(std::string_view text, const Location& where) {
+    return MatteList(Parser(text, where).parse());
+}
 
 std::string MatteList::format() const {
     std::string out;
@@ -310,11 +314,12 @@ std::string MatteList::format() const {
 namespace {
 
 // The IDs one entry selects (or, excluded, removes), reporting what it could not find.
-void entry_ids(const MatteEntry& e, const Manifest* manifest, IdSet& out, Warnings* warnings) {
+void entry_ids(const MatteEntry& e, const Manifest* manifest, IdSet& out, Warnings* warnings,
+               const Location& where) {
     const bool have_names = manifest && !manifest->empty();
     const bool unreadable = manifest && !manifest->unreadable_reason().empty();
-    const auto warn = [warnings](std::string message, const char* code) {
-        if (warnings) warnings->push_back({{}, {}, std::move(message), code});
+    const auto warn = [&](std::string message, const char* code) {
+        if (warnings) warnings->push_back({where.file, where.type, std::move(message), code});
     };
     switch (e.kind) {
         case MatteEntry::Kind::Id: out.insert(e.id); break;
@@ -349,7 +354,7 @@ void entry_ids(const MatteEntry& e, const Manifest* manifest, IdSet& out, Warnin
 
 bool selects(const MatteEntry& e, const Manifest* manifest, Id id) {
     IdSet ids;
-    entry_ids(e, manifest, ids, nullptr);
+    entry_ids(e, manifest, ids, nullptr, {});
     return ids.count(id) != 0;
 }
 
@@ -359,10 +364,11 @@ bool has_inclusion(const std::vector<MatteEntry>& entries) {
 
 }  // namespace
 
-IdSet MatteList::resolve(const Manifest* manifest, Warnings* warnings) const {
+IdSet MatteList::resolve(const Manifest* manifest, Warnings* warnings, const Location& where) const {
     IdSet included;
     IdSet excluded;
-    for (const MatteEntry& e : entries_) entry_ids(e, manifest, e.exclude ? excluded : included, warnings);
+    for (const MatteEntry& e : entries_)
+        entry_ids(e, manifest, e.exclude ? excluded : included, warnings, where);
     if (!has_inclusion(entries_) && !excluded.empty() && manifest)
         for (const ManifestEntry& m : manifest->entries()) included.insert(m.id);
     for (Id id : excluded) included.erase(id);

@@ -26,12 +26,7 @@ FloatImage compute_preview(const RankImage& ranks, PreviewMode mode, const IdSet
     if (active.empty()) return image;
 
     FloatImage matte;
-    if (highlight) {
-        MatteOptions options;
-        options.region = region;
-        options.threads = threads;
-        matte = compute_mattes(ranks, {*highlight}, options);
-    }
+    if (highlight) matte = compute_mattes(ranks, {*highlight}, {}, {}, region, threads);
     // The gizmo's palette sums the first four ranks.
     const std::size_t palette_ranks = std::min<std::size_t>(4, ranks.rank_count);
     parallel_for(active.ymin, active.ymax + 1, thread_count(threads),

@@ -26,10 +26,10 @@ RankImage RankImage::cropped(const Box& region) const {
     return out;
 }
 
-RankImage read_ranks(const CryptomatteFile& file, const CryptomatteType& type, const Box* region,
-                     int threads) {
+RankImage read_ranks(const CryptomatteFile& file, const CryptomatteType& type,
+                     const std::optional<Box>& region, int threads) {
     require_usable(file, type);
-    const Box wanted = region ? region->intersect(type.data_window) : type.data_window;
+    const Box wanted = region.value_or(type.display_window).intersect(type.data_window);
     RankImage image(wanted, type.display_window, type.rank_count());
     if (wanted.empty()) return image;
 

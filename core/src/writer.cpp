@@ -1,5 +1,6 @@
 #include <cryptomatte/image_io.h>
 #include <cryptomatte/metadata.h>
+#include <cryptomatte/parallel.h>
 #include <cryptomatte/writer.h>
 
 #include "atomic_write.h"
@@ -144,7 +145,7 @@ std::optional<ChannelSuffixes> parse_channel_suffixes(std::string_view text) noe
 }
 
 void write_cryptomatte_exr(const fs::path& path, const std::vector<CryptomatteLayer>& layers,
-                           const FloatImage* beauty, const CryptomatteWriteOptions& options) {
+                           const FloatImage* beauty, const CryptomatteWriteOptions& options, int threads) {
     const std::string file = path.string();
     check_output_path(path, WriteOptions{options.inputs});
     // An EXR under another extension is an output nobody asked for.
@@ -237,14 +238,14 @@ void write_cryptomatte_exr(const fs::path& path, const std::vector<CryptomatteLa
             std::vector<Imf::Header> headers;
             for (const Part& part : parts) headers.push_back(part.header);
             Imf::MultiPartOutputFile out(temporary.c_str(), headers.data(),
-                                         static_cast<int>(headers.size()));
+                                         static_cast<int>(headers.size()), false, thread_count(threads));
             for (std::size_t p = 0; p < parts.size(); ++p) {
                 Imf::OutputPart part(out, static_cast<int>(p));
                 part.setFrameBuffer(parts[p].frame_buffer);
                 part.writePixels(window.height());
             }
         } else {
-            Imf::OutputFile out(temporary.c_str(), parts.front().header);
+            Imf::OutputFile out(temporary.c_str(), parts.front().header, thread_count(threads));
             out.setFrameBuffer(parts.front().frame_buffer);
             out.writePixels(window.height());
         }

@@ -229,8 +229,8 @@ void name_objects(const Scene& scene, Job& job, RenderResult& result) {
 
 // Tiles on the shared pool, each thread with scratch of its own. Every tile's pixels are its
 // own, so the output is the same at any thread count. Returns the threads used.
-int render_tiles(const Scene& scene, const RenderOptions& options, Job& job) {
-    const int threads = std::max(1, std::min(thread_count(options.threads), int(job.tiles.size())));
+int render_tiles(const Scene& scene, const RenderOptions& options, Job& job, int threads_asked) {
+    const int threads = std::max(1, std::min(thread_count(threads_asked), int(job.tiles.size())));
     std::vector<Scratch> scratch(static_cast<std::size_t>(threads));
     std::atomic<std::size_t> done{0};
     std::mutex progress_mutex;
@@ -288,7 +288,7 @@ RenderStats sum_stats(const Scene& scene, const Job& job, const RenderResult& re
 
 }  // namespace
 
-RenderResult render(const Scene& scene, const RenderOptions& options) {
+RenderResult render(const Scene& scene, const RenderOptions& options, int threads_asked) {
     check(scene);
     const auto start = std::chrono::steady_clock::now();
     const Box data = scene.data_window();
@@ -305,7 +305,7 @@ RenderResult render(const Scene& scene, const RenderOptions& options) {
     // Pixel q's samples lie in [q, q + 1); they reach pixel p when |s - (p + ½)| <= r.
     job.margin = int(std::floor(filter_radius(scene.render.filter) + 0.5));
 
-    const int threads = render_tiles(scene, options, job);
+    const int threads = render_tiles(scene, options, job, threads_asked);
     result.stats = sum_stats(scene, job, result, threads);
     result.stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return result;
@@ -352,12 +352,12 @@ std::string format_stats(const RenderStats& stats) {
 }
 
 void write_render(const std::filesystem::path& path, const Scene& scene,
-                  const RenderResult& result) {
+                  const RenderResult& result, int threads) {
     CryptomatteWriteOptions options = scene.output;
     options.inputs.insert(options.inputs.end(), scene.inputs.begin(), scene.inputs.end());
     const auto stats = stats_attributes(result.stats);
     options.attributes.insert(options.attributes.end(), stats.begin(), stats.end());
-    write_cryptomatte_exr(path, result.layers, &result.beauty, options);
+    write_cryptomatte_exr(path, result.layers, &result.beauty, options, threads);
 }
 
 }  // namespace cryptomatte::render

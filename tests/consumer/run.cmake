@@ -1,6 +1,6 @@
 # ctest driver: install the built toolkit into a scratch prefix, build the consumer
 # against it with find_package(cryptomatte CONFIG), run it and check its answer.
-foreach(var BUILD_DIR SOURCE_DIR WORK_DIR SAMPLE EXPECTED)
+foreach(var BUILD_DIR SOURCE_DIR WORK_DIR CXX_COMPILER SAMPLE EXPECTED)
   if(NOT DEFINED ${var})
     message(FATAL_ERROR "run.cmake needs -D${var}=...")
   endif()
@@ -16,8 +16,9 @@ function(run)
 endfunction()
 
 run(${CMAKE_COMMAND} --install "${BUILD_DIR}" --prefix "${WORK_DIR}/prefix")
+# The toolkit's own compiler: a sanitized build's library needs that compiler's runtime.
 run(${CMAKE_COMMAND} -S "${SOURCE_DIR}" -B "${WORK_DIR}/build" -DCMAKE_BUILD_TYPE=Release
-    "-DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix")
+    "-DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix" "-DCMAKE_CXX_COMPILER=${CXX_COMPILER}")
 run(${CMAKE_COMMAND} --build "${WORK_DIR}/build" -j 2)
 run("${WORK_DIR}/build/consumer" "${SAMPLE}" "*Rect*")
 string(STRIP "${last_output}" answer)

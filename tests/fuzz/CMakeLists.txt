@@ -1,7 +1,7 @@
 # libFuzzer targets (CRYPTOMATTE_FUZZ=ON, clang only): scripts/fuzz builds them into
-# build-fuzz/ and runs each on a copy of corpus/<target>/. See docs/robustness.md.
-# Everything else in this build is compiled with -fsanitize=fuzzer-no-link,address,undefined
-# (top-level CMakeLists.txt); the targets add the libFuzzer driver.
+# build-sanitized/ and runs each on a copy of corpus/<target>/. See docs/robustness.md.
+# The libraries they drive have coverage instrumentation (cryptomatte_fuzz_coverage); the
+# targets add the libFuzzer driver.
 set(_fuzz_flags -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
                 -fno-omit-frame-pointer -g)
 add_custom_target(cryptomatte_fuzzers)

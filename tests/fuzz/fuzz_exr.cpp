@@ -41,13 +41,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
                 IdSet ids;
                 for (const ManifestEntry& entry : type.manifest->entries()) ids.insert(entry.id);
                 ids.insert(0);
-                MatteOptions matte;
-                matte.threads = 1;
-                (void)compute_matte(file, type, ids, matte);
+                (void)compute_matte(file, type, ids, {}, std::nullopt, 1);
             } catch (const Error&) {
             }
         }
-        (void)lint_file(file, 1);
+        (void)lint_file(file, {}, 1);
     } catch (const Error&) {
     }
     return 0;

@@ -156,7 +156,7 @@ void FrameLoader::load_one(std::uint64_t id, const LoadRequest& request) {
             const int y0 = data.ymin + runs[k].first * kBandRows;
             const int y1 = std::min(data.ymax, data.ymin + (runs[k].second + 1) * kBandRows - 1);
             const Box rows{display.xmin, y0, display.xmax, y1};
-            decoded[k] = read_ranks(*file, *chosen, &rows, 0);
+            decoded[k] = read_ranks(*file, *chosen, rows, 0);
             done += runs[k].second - runs[k].first + 1;
 
             LoadUpdate update = opened;

@@ -225,9 +225,7 @@ PixelReadout ImageModel::readout(int x, int y) const {
             reading.names.emplace_back(name);
         r.ranks.push_back(std::move(reading));
     }
-    MatteOptions one_pixel;
-    one_pixel.region = Box{x, y, x, y};
-    r.matte = compute_mattes(ranks, {selection_}, one_pixel).at(x, y);
+    r.matte = compute_mattes(ranks, {selection_}, {}, {}, Box{x, y, x, y}).at(x, y);
     return r;
 }
 

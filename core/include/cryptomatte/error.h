@@ -9,6 +9,13 @@
 
 namespace cryptomatte {
 
+// Where a failure is: the file and the Cryptomatte type, as far as they are known. Functions
+// that work on something from a file take one, so that what they report is complete when made.
+struct Location {
+    std::string file;
+    std::string type;
+};
+
 class Error : public std::runtime_error {
 public:
     // `code`: a stable name of the kind of failure, for pipelines (`not-found`, `not-exr`,

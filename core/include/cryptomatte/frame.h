@@ -42,14 +42,14 @@ struct Frame {
 struct FrameLoadOptions {
     bool image_channels = true;      // also read the non-Cryptomatte channels
     std::vector<std::string> types;  // names to load (Error for an unusable one); empty: every usable type
-    int threads = 0;
 };
 
-Frame load_frame(const CryptomatteFile& file, const FrameLoadOptions& options = {});
+// The ranks of each type are its whole data window, overscan included.
+Frame load_frame(const CryptomatteFile& file, const FrameLoadOptions& options = {}, int threads = 0);
 
 // With Cryptomatte types, writes through write_cryptomatte_exr (keys and manifests
 // regenerated); without, as a plain image through write_image.
 void write_frame(const std::filesystem::path& path, Frame frame,
-                 const CryptomatteWriteOptions& options = {});
+                 const CryptomatteWriteOptions& options = {}, int threads = 0);
 
 }  // namespace cryptomatte

@@ -27,9 +27,9 @@ struct WriteOptions {
     // EXR outputs: none, rle, zips, zip or piz (lossy ones are refused). Mattes of many
     // names are mostly zero, which rle writes several times faster than zip.
     std::string compression = "zip";
-    // EXR outputs compress on this many threads; 0 means every core.
-    int threads = 0;
 };
+
+// Writers end with `threads`, the threads an EXR output compresses on (0: every core).
 
 // The output formats, chosen by extension (any case): .exr, .png, .tif/.tiff.
 enum class ImageFormat { Exr, Png, Tiff };
@@ -63,7 +63,7 @@ void check_output_path(const std::filesystem::path& path, const WriteOptions& op
 // The whole display window is written; pixels outside `image.window` are 0. The format
 // is the extension's (check_output_format); errors name `path`, never the temporary file.
 void write_image(const std::filesystem::path& path, const FloatImage& image,
-                 const WriteOptions& options = {});
+                 const WriteOptions& options = {}, int threads = 0);
 
 // A float EXR written block by block of rows, for images too large to hold: rows arrive
 // in order (as stream_mattes() gives them) and go straight to the file. The file appears
@@ -73,7 +73,8 @@ public:
     // `window` is the data window the blocks will cover; `channels` their names.
     ExrStreamWriter(const std::filesystem::path& path, const Box& window, const Box& display_window,
                     std::vector<std::string> channels,
-                    const std::map<std::string, std::string>& metadata, const WriteOptions& options = {});
+                    const std::map<std::string, std::string>& metadata, const WriteOptions& options = {},
+                    int threads = 0);
     ~ExrStreamWriter();
     ExrStreamWriter(const ExrStreamWriter&) = delete;
     ExrStreamWriter& operator=(const ExrStreamWriter&) = delete;

@@ -24,16 +24,15 @@ struct Finding {
 const char* problem_code(TypeProblem kind) noexcept;
 
 struct LintOptions {
-    int threads = 0;
     // How far above 1 a pixel's coverage may sum before "coverage-above-one" (Blender writes
     // sums up to 1.16 from its filter).
     double coverage_tolerance = 1e-3;
     std::vector<std::string> ignore;  // finding codes left out
 };
 
-// Header checks, manifest checks and a scan of every rank pixel of each usable type.
-std::vector<Finding> lint_file(const CryptomatteFile& file, const LintOptions& options);
-std::vector<Finding> lint_file(const CryptomatteFile& file, int threads = 0);
+// Header checks, manifest checks and a scan of every rank pixel of each usable type (the whole
+// data window, overscan included), on up to `threads` threads (0: every core).
+std::vector<Finding> lint_file(const CryptomatteFile& file, const LintOptions& options = {}, int threads = 0);
 
 // Across a sequence on disk: the frames missing between its first and last ("missing-frames",
 // an error). `frames` are the frames found.

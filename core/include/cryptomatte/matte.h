@@ -13,19 +13,20 @@
 
 namespace cryptomatte {
 
+// Every operation ends with `region` and `threads`, as ImageBufAlgo's do (docs/architecture.md):
+// `region` is the pixels to produce, in display coordinates, by default the display window
+// (pixels outside the data window are 0); `threads` limits the call (0: every core).
+
 struct MatteOptions {
-    // The pixels to produce, in display coordinates; default the display window.
-    // Pixels outside the data window are 0.
-    std::optional<Box> region;
     bool clamp = false;  // clamp to [0, 1]; off by default, like Nuke
-    int threads = 0;     // 0: all hardware threads
 };
 
 // One channel per set, computed in a single streaming pass over the rank channels of
 // `type` (extract-all). Channel c is named `names[c]` when given, else "matte<c>".
 FloatImage compute_mattes(const CryptomatteFile& file, const CryptomatteType& type,
                           const std::vector<IdSet>& sets, const MatteOptions& options = {},
-                          const std::vector<std::string>& names = {});
+                          const std::vector<std::string>& names = {},
+                          const std::optional<Box>& region = std::nullopt, int threads = 0);
 
 // The same, handed over block by block of rows (in order, covering the whole region,
 // rows outside the data window as zeros) instead of held whole: for outputs too large to
@@ -33,14 +34,17 @@ FloatImage compute_mattes(const CryptomatteFile& file, const CryptomatteType& ty
 void stream_mattes(const CryptomatteFile& file, const CryptomatteType& type,
                    const std::vector<IdSet>& sets, const MatteOptions& options,
                    const std::vector<std::string>& names,
-                   const std::function<void(const FloatImage& block)>& consume);
+                   const std::function<void(const FloatImage& block)>& consume,
+                   const std::optional<Box>& region = std::nullopt, int threads = 0);
 
 // The same over ranks already in memory.
 FloatImage compute_mattes(const RankImage& ranks, const std::vector<IdSet>& sets,
-                          const MatteOptions& options = {}, const std::vector<std::string>& names = {});
+                          const MatteOptions& options = {}, const std::vector<std::string>& names = {},
+                          const std::optional<Box>& region = std::nullopt, int threads = 0);
 
 // A single matte in channel "A".
-FloatImage compute_matte(const CryptomatteFile& file, const CryptomatteType& type,
-                         const IdSet& set, const MatteOptions& options = {});
+FloatImage compute_matte(const CryptomatteFile& file, const CryptomatteType& type, const IdSet& set,
+                         const MatteOptions& options = {}, const std::optional<Box>& region = std::nullopt,
+                         int threads = 0);
 
 }  // namespace cryptomatte

@@ -3,6 +3,7 @@
 // The grammar is documented in docs/matte-list.md.
 #pragma once
 
+#include <cryptomatte/error.h>
 #include <cryptomatte/id.h>
 #include <cryptomatte/id_set.h>
 #include <cryptomatte/manifest.h>
@@ -48,9 +49,10 @@ public:
     MatteList() = default;
     explicit MatteList(std::vector<MatteEntry> entries) : entries_(std::move(entries)) {}
 
-    // Throws Error("matte list: <reason> at column N") on unbalanced quotes, a dangling
-    // escape, an empty entry, or a bad <float>.
-    static MatteList parse(std::string_view text);
+    // Throws Error("matte list: <reason> at column N") on an unterminated quote, text after a
+    // closing quote, an empty entry, or a bad <float>; the Error names `where`, the file and
+    // type the list is for, when given.
+    static MatteList parse(std::string_view text, const Location& where = {});
 
     // Comma-and-space separated, the form the gizmo's knob holds.
     std::string format() const;
@@ -61,8 +63,9 @@ public:
     // Inclusions, then exclusions removed. A list of only exclusions starts from every
     // name in the manifest. Names missing from the manifest are hashed, so a file
     // without a manifest still works; patterns match manifest names only. Names that
-    // had to be hashed and patterns that matched nothing are reported in `warnings`.
-    IdSet resolve(const Manifest* manifest, Warnings* warnings = nullptr) const;
+    // had to be hashed and patterns that matched nothing are reported in `warnings`, naming
+    // `where` (the file and type of the manifest).
+    IdSet resolve(const Manifest* manifest, Warnings* warnings = nullptr, const Location& where = {}) const;
 
     // Each pattern replaced by the manifest names it matches, in manifest order;
     // names and IDs kept. What the gizmo shows after "expand wildcards".

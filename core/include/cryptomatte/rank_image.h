@@ -7,6 +7,7 @@
 #include <cryptomatte/image.h>
 
 #include <cstddef>
+#include <optional>
 #include <vector>
 
 namespace cryptomatte {
@@ -47,8 +48,10 @@ struct RankImage {
     float coverage_at(int x, int y, std::size_t r) const noexcept { return coverages(r)[index(x, y)]; }
 };
 
-// Decodes the rank channels of `type` over its data window (or `region`, clipped to it).
+// Decodes the rank channels of `type` over `region` (default the display window), clipped to
+// the data window: only pixels the file holds are kept. Pass the data window for all of them,
+// overscan included.
 RankImage read_ranks(const CryptomatteFile& file, const CryptomatteType& type,
-                     const Box* region = nullptr, int threads = 0);
+                     const std::optional<Box>& region = std::nullopt, int threads = 0);
 
 }  // namespace cryptomatte

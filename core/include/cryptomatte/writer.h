@@ -56,10 +56,11 @@ struct CryptomatteWriteOptions {
 
 // Writes `layers` (all with the same windows) and, when given, `beauty` (channels R, G,
 // B, A; same windows) into one EXR. Metadata keys are the first 7 hex digits of each type
-// name's ID. Written through a temporary file and renamed; throws Error.
+// name's ID. Written through a temporary file and renamed; throws Error. Compresses on
+// `threads` threads (0: every core).
 void write_cryptomatte_exr(const std::filesystem::path& path,
                            const std::vector<CryptomatteLayer>& layers,
                            const FloatImage* beauty = nullptr,
-                           const CryptomatteWriteOptions& options = {});
+                           const CryptomatteWriteOptions& options = {}, int threads = 0);
 
 }  // namespace cryptomatte

@@ -42,13 +42,14 @@ void record_decrypt_metadata(FloatImage& image, std::string_view layer,
     for (const DecryptChannel& c : channels) image.metadata["decryptomatte/channel/" + c.channel] = c.name;
 }
 
-std::vector<DecryptChannel> Decryptomatte::plan(const Manifest& manifest, Warnings* warnings) const {
+std::vector<DecryptChannel> Decryptomatte::plan(const Manifest& manifest, Warnings* warnings,
+                                                const Location& where) const {
     std::vector<std::pair<std::string, Id>> named;  // (name, id), in output order
     if (parameters().get_bool("all")) {
         for (const ManifestEntry& e : manifest.entries()) named.emplace_back(e.name, e.id);
     } else {
-        const MatteList list = MatteList::parse(parameters().get_string("matte_list"));
-        if (list.empty()) throw Error("Decryptomatte: nothing selected; give a matte list or all");
+        const MatteList list = MatteList::parse(parameters().get_string("matte_list"), where);
+        if (list.empty()) throw Error(where.file, where.type, "Decryptomatte: nothing selected; give a matte list or all");
         std::vector<MatteEntry> exclusions;
         for (const MatteEntry& e : list.entries())
             if (e.exclude) exclusions.push_back(e);
@@ -58,7 +59,7 @@ std::vector<DecryptChannel> Decryptomatte::plan(const Manifest& manifest, Warnin
             return MatteList(as_inclusions).resolve(&manifest);
         }();
         // Expand patterns to names, then warn about what matched nothing.
-        list.resolve(&manifest, warnings);
+        list.resolve(&manifest, warnings, where);
         const MatteList expanded = list.expanded(manifest);
         for (const MatteEntry& e : expanded.entries()) {
             if (e.exclude) continue;
@@ -111,11 +112,9 @@ Frame Decryptomatte::evaluate(std::span<const Frame* const> inputs, const std::o
         names.push_back(c.channel);
     }
     MatteOptions options;
-    options.region = region;
-    options.threads = threads;
     options.clamp = parameters().get_bool("clamp");
     Frame output;
-    output.image = compute_mattes(layer.ranks, sets, options, names);
+    output.image = compute_mattes(layer.ranks, sets, options, names, region, threads);
     record_decrypt_metadata(output.image, layer.name, channels);
     return output;
 }

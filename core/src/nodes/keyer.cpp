@@ -45,10 +45,7 @@ Frame Keyer::evaluate(std::span<const Frame* const> inputs, const std::optional<
     output.image.display_window = input.display_window();
     if (!p.get_bool("remove_channels")) output.cryptomattes = input.cryptomattes;
 
-    MatteOptions options;
-    options.region = region;
-    options.threads = threads;
-    FloatImage matte = compute_mattes(layer.ranks, {selected}, options);
+    FloatImage matte = compute_mattes(layer.ranks, {selected}, {}, {}, region, threads);
     float* m = matte.plane(0);
     const std::size_t n = matte.plane_size();
     if (p.get_bool("unpremultiply")) {

@@ -34,9 +34,11 @@ public:
                    int threads = 0) const override;
 
     // The channels for a manifest: patterns expanded to the names they match, exclusions
-    // applied, raw IDs as their own channel; with `all`, every manifest name. Shared by the
-    // streaming CLI path, which computes the same mattes straight from the file.
-    std::vector<DecryptChannel> plan(const Manifest& manifest, Warnings* warnings = nullptr) const;
+    // applied, raw IDs as their own channel; with `all`, every manifest name. Errors (a bad
+    // matte list, nothing selected) and warnings name `where`, the manifest's file and type.
+    // What evaluate() computes, and what extract.h streams straight from a file.
+    std::vector<DecryptChannel> plan(const Manifest& manifest, Warnings* warnings = nullptr,
+                                     const Location& where = {}) const;
 };
 
 // [A-Za-z0-9_] kept, anything else '_'; a leading digit gets a '_' in front.

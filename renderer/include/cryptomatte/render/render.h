@@ -41,7 +41,6 @@ struct RenderStats {
 };
 
 struct RenderOptions {
-    int threads = 0;  // at most this many threads of the shared pool; 0: every core
     // Called about ten times a second with the fraction of tiles done, one call at a time,
     // from whichever thread finished a tile; last with 1.0 on the calling thread.
     std::function<void(double)> progress;
@@ -62,8 +61,9 @@ struct RenderResult {
     std::vector<std::vector<std::vector<IdCoverage>>> full_coverage;
 };
 
-// Throws Error for settings that cannot be rendered.
-RenderResult render(const Scene& scene, const RenderOptions& options = {});
+// Throws Error for settings that cannot be rendered. Renders on at most `threads` threads of
+// core's pool (0: every core), with the same pixels at any count.
+RenderResult render(const Scene& scene, const RenderOptions& options = {}, int threads = 0);
 
 // The stats as "render/..." string attributes for the EXR header.
 std::vector<std::pair<std::string, std::string>> stats_attributes(const RenderStats& stats);
@@ -73,6 +73,6 @@ std::string format_stats(const RenderStats& stats);
 // Writes `result` with the scene's output variants; the scene's input files are never
 // overwritten. Atomic (see write_cryptomatte_exr).
 void write_render(const std::filesystem::path& path, const Scene& scene,
-                  const RenderResult& result);
+                  const RenderResult& result, int threads = 0);
 
 }  // namespace cryptomatte::render

@@ -1,0 +1,69 @@
+// Extraction: mattes computed straight from one type's rank channels in a file and written to
+// image files, with where they came from in the metadata. What `cryptomatte extract` and
+// `cryptomatte decrypt` do for each frame; the nodes (Keyer, Decryptomatte) do the same on
+// whole frames in memory, for the viewer and Python.
+//
+// Provenance metadata:
+//   cryptomatteMatte/source     the file read
+//   cryptomatteMatte/layer      the type
+//   cryptomatteMatte/selection  the matte list (extract_matte)
+//   cryptomatteMatte/name       the manifest name (one file per Decryptomatte channel)
+//   decryptomatte/layer, decryptomatte/channel/<channel> = <name>  (record_decrypt_metadata)
+#pragma once
+
+#include <cryptomatte/error.h>
+#include <cryptomatte/file.h>
+#include <cryptomatte/image.h>
+#include <cryptomatte/image_io.h>
+#include <cryptomatte/matte.h>
+#include <cryptomatte/matte_list.h>
+#include <cryptomatte/nodes/decryptomatte.h>
+
+#include <filesystem>
+#include <functional>
+#include <string_view>
+#include <vector>
+
+namespace cryptomatte {
+
+// The outputs of extraction never overwrite what they read: the EXR and a sidecar manifest are
+// added to `write.inputs`. Every output is checked (format, path) before any pixel is computed.
+
+// The matte of `ids` in channel "A", written to `output`; `selection` is the matte list they
+// were resolved from (MatteList::resolve, whose warnings a host shows first), for the metadata.
+void extract_matte(const CryptomatteFile& file, const CryptomatteType& type, const IdSet& ids,
+                   std::string_view selection, const std::filesystem::path& output,
+                   const MatteOptions& options = {}, const WriteOptions& write = {},
+                   const std::optional<Box>& region = std::nullopt, int threads = 0);
+
+// An output pattern holding this token gets one file per Decryptomatte channel, the token
+// replaced by the channel's stem: "mattes/{name}.png".
+inline constexpr std::string_view kDecryptNameToken = "{name}";
+
+bool is_per_channel_pattern(const std::filesystem::path& output);
+
+// The files write_decrypt() writes: `output` itself, or one per channel for a {name} pattern.
+std::vector<std::filesystem::path> decrypt_outputs(const std::filesystem::path& output,
+                                                   const std::vector<DecryptChannel>& channels);
+
+// Decryptomatte's `channels` of `type`, handed to `sink` a band of rows at a time (in order,
+// covering the region; see stream_mattes), never whole in memory. Channels are named
+// DecryptChannel::channel.
+void stream_decrypt(const CryptomatteFile& file, const CryptomatteType& type,
+                    const std::vector<DecryptChannel>& channels, const MatteOptions& options,
+                    const std::function<void(const FloatImage& band)>& sink,
+                    const std::optional<Box>& region = std::nullopt, int threads = 0);
+
+// Writes Decryptomatte's `channels`: into one image (an EXR is streamed band by band, so
+// hundreds of full-size channels need not fit in memory), or one single-channel image per
+// channel when `output` is a {name} pattern. Throws Error naming the file and type when there is
+// no channel ("nothing selected"), or, before any work, when the format cannot hold them;
+// `what` names the caller in that message ("decrypt writes 44 channels; only .exr and .tif
+// hold them").
+void write_decrypt(const CryptomatteFile& file, const CryptomatteType& type,
+                   const std::vector<DecryptChannel>& channels, const std::filesystem::path& output,
+                   const MatteOptions& options = {}, const WriteOptions& write = {},
+                   std::string_view what = "Decryptomatte", const std::optional<Box>& region = std::nullopt,
+                   int threads = 0);
+
+}  // namespace cryptomatte
