@@ -135,42 +135,27 @@ void write_text(const fs::path& path, const std::string& text) {
     if (!out) throw Error(path.string(), {}, "cannot write the file");
 }
 
-}  // namespace
-
-std::optional<ChannelSuffixes> parse_channel_suffixes(std::string_view text) noexcept {
-    if (text == "RGBA") return ChannelSuffixes::UpperLetters;
-    if (text == "rgba") return ChannelSuffixes::LowerLetters;
-    if (text == "red/green/blue/alpha" || text == "redgreen" || text == "red_green") return ChannelSuffixes::Words;
-    return std::nullopt;
-}
-
-void write_cryptomatte_exr(const fs::path& path, const std::vector<CryptomatteLayer>& layers,
-                           const FloatImage* beauty, const CryptomatteWriteOptions& options, int threads) {
-    const std::string file = path.string();
-    check_output_path(path, WriteOptions{options.inputs});
-    // An EXR under another extension is an output nobody asked for.
-    if (output_format(path) != ImageFormat::Exr)
-        throw Error(file, {}, "a Cryptomatte image is written as EXR only; use .exr");
-    check_inputs(file, layers, beauty, options);
-    const Imf::Compression compression = detail::lossless_compression(options.compression, file);
-    const auto suffixes = suffix_names(options.suffixes);
-
-    const Box window = layers.empty() ? beauty->window : layers.front().ranks.window;
-    const Box display_raw =
-        layers.empty() ? beauty->display_window : layers.front().ranks.display_window;
-    const Box display = display_raw.empty() ? window : display_raw;
-
-    // Metadata first: it names the sidecars, which must be refused before anything is written.
-    std::vector<std::pair<std::string, std::string>> attributes = options.attributes;
-    if (beauty)
-        for (const auto& [key, value] : beauty->metadata) attributes.emplace_back(key, value);
-    std::vector<Output> outputs;
+// The header attributes (options', the beauty's, each type's name, hash, conversion and manifest
+// or manif_file), and the sidecar manifests to write beside the EXR. Sidecar paths are checked
+// here, before anything is written.
+struct Metadata {
+    std::vector<std::pair<std::string, std::string>> attributes;
+    std::vector<Output> sidecars;
     std::vector<std::string> sidecar_texts;
+};
+
+Metadata type_metadata(const fs::path& path, const std::vector<CryptomatteLayer>& layers,
+                       const FloatImage* beauty, const CryptomatteWriteOptions& options) {
+    const std::string file = path.string();
+    Metadata out;
+    out.attributes = options.attributes;
+    if (beauty)
+        for (const auto& [key, value] : beauty->metadata) out.attributes.emplace_back(key, value);
     for (const CryptomatteLayer& layer : layers) {
         const std::string base = "cryptomatte/" + metadata_key_for(layer.name) + "/";
-        attributes.emplace_back(base + "name", layer.name);
-        attributes.emplace_back(base + "hash", kSupportedHash);
-        attributes.emplace_back(base + "conversion", kSupportedConversion);
+        out.attributes.emplace_back(base + "name", layer.name);
+        out.attributes.emplace_back(base + "hash", kSupportedHash);
+        out.attributes.emplace_back(base + "conversion", kSupportedConversion);
         std::string json;
         try {
             json = manifest_json(layer.manifest, options.manifest_hex);
@@ -178,7 +163,7 @@ void write_cryptomatte_exr(const fs::path& path, const std::vector<CryptomatteLa
             throw Error(file, layer.name, e.reason());
         }
         if (!options.sidecar_manifests) {
-            attributes.emplace_back(base + "manifest", std::move(json));
+            out.attributes.emplace_back(base + "manifest", std::move(json));
             continue;
         }
         // Arnold's naming, "<exr stem>.<type>.json", always beside the EXR.
@@ -187,22 +172,29 @@ void write_cryptomatte_exr(const fs::path& path, const std::vector<CryptomatteLa
             throw Error(file, layer.name, "a type name with '/' cannot name a sidecar manifest");
         const fs::path sidecar = path.parent_path() / sidecar_name;
         check_output_path(sidecar, WriteOptions{options.inputs});
-        attributes.emplace_back(base + "manif_file", sidecar_name);
-        outputs.push_back({detail::temporary_sibling(sidecar), sidecar});
-        sidecar_texts.push_back(std::move(json));
+        out.attributes.emplace_back(base + "manif_file", sidecar_name);
+        out.sidecars.push_back({detail::temporary_sibling(sidecar), sidecar});
+        out.sidecar_texts.push_back(std::move(json));
     }
-    outputs.push_back({detail::temporary_sibling(path), path});
+    return out;
+}
 
-    // One part, or the beauty in "rgba" and each type in a part named after it.
-    struct Part {
-        Imf::Header header;
-        Imf::FrameBuffer frame_buffer;
-    };
+// The parts to write, headers and frame buffers: one part, or the beauty in "rgba" and each type
+// in a part named after it. The frame buffers point into the images (or into `planes`).
+struct Part {
+    Imf::Header header;
+    Imf::FrameBuffer frame_buffer;
+};
+
+std::vector<Part> exr_parts(const std::vector<CryptomatteLayer>& layers, const FloatImage* beauty,
+                            const CryptomatteWriteOptions& options, const Metadata& metadata,
+                            const Box& display, const Box& window, Imf::Compression compression,
+                            Planes& planes) {
+    const auto suffixes = suffix_names(options.suffixes);
     std::vector<Part> parts;
-    Planes planes;
     auto new_part = [&](const std::string& name) -> Part& {
         Part& part = parts.emplace_back(Part{detail::exr_header(display, window, compression), {}});
-        for (const auto& [key, value] : attributes)
+        for (const auto& [key, value] : metadata.attributes)
             part.header.insert(key, Imf::StringAttribute(value));
         if (options.multi_part) {
             part.header.setName(name);
@@ -228,28 +220,34 @@ void write_cryptomatte_exr(const fs::path& path, const std::vector<CryptomatteLa
                           layer.ranks.coverages(r), window, options.half_ranks);
         }
     }
+    return parts;
+}
 
+// Writes the sidecars and the EXR to their temporary files, then renames them into place, the EXR
+// last, so it never points at a sidecar that is not there yet. On failure nothing is left, and the
+// error names `file`, never a temporary.
+void write_atomically(const std::string& file, const std::vector<Output>& outputs,
+                      const std::vector<std::string>& sidecar_texts, const std::vector<Part>& parts,
+                      bool multi_part, int rows, int threads) {
     std::error_code ec;
     try {
-        for (std::size_t i = 0; i < sidecar_texts.size(); ++i)
-            write_text(outputs[i].temporary, sidecar_texts[i]);
+        for (std::size_t i = 0; i < sidecar_texts.size(); ++i) write_text(outputs[i].temporary, sidecar_texts[i]);
         const fs::path& temporary = outputs.back().temporary;
-        if (options.multi_part) {
+        if (multi_part) {
             std::vector<Imf::Header> headers;
             for (const Part& part : parts) headers.push_back(part.header);
-            Imf::MultiPartOutputFile out(temporary.c_str(), headers.data(),
-                                         static_cast<int>(headers.size()), false, thread_count(threads));
+            Imf::MultiPartOutputFile out(temporary.c_str(), headers.data(), static_cast<int>(headers.size()), false,
+                                         thread_count(threads));
             for (std::size_t p = 0; p < parts.size(); ++p) {
                 Imf::OutputPart part(out, static_cast<int>(p));
                 part.setFrameBuffer(parts[p].frame_buffer);
-                part.writePixels(window.height());
+                part.writePixels(rows);
             }
         } else {
             Imf::OutputFile out(temporary.c_str(), parts.front().header, thread_count(threads));
             out.setFrameBuffer(parts.front().frame_buffer);
-            out.writePixels(window.height());
+            out.writePixels(rows);
         }
-        // The EXR last, so it never points at a sidecar that is not there yet.
         for (const Output& output : outputs) fs::rename(output.temporary, output.target);
     } catch (const std::exception& e) {
         for (const Output& output : outputs) fs::remove(output.temporary, ec);
@@ -262,6 +260,38 @@ void write_cryptomatte_exr(const fs::path& path, const std::vector<CryptomatteLa
                         error->layer(), reason);
         throw Error(file, {}, reason);
     }
+}
+
+}  // namespace
+
+std::optional<ChannelSuffixes> parse_channel_suffixes(std::string_view text) noexcept {
+    if (text == "RGBA") return ChannelSuffixes::UpperLetters;
+    if (text == "rgba") return ChannelSuffixes::LowerLetters;
+    if (text == "red/green/blue/alpha" || text == "redgreen" || text == "red_green") return ChannelSuffixes::Words;
+    return std::nullopt;
+}
+
+void write_cryptomatte_exr(const fs::path& path, const std::vector<CryptomatteLayer>& layers,
+                           const FloatImage* beauty, const CryptomatteWriteOptions& options, int threads) {
+    const std::string file = path.string();
+    check_output_path(path, WriteOptions{options.inputs});
+    // An EXR under another extension is an output nobody asked for.
+    if (output_format(path) != ImageFormat::Exr)
+        throw Error(file, {}, "a Cryptomatte image is written as EXR only; use .exr");
+    check_inputs(file, layers, beauty, options);
+    const Imf::Compression compression = detail::lossless_compression(options.compression, file);
+    const Box window = layers.empty() ? beauty->window : layers.front().ranks.window;
+    const Box display_raw = layers.empty() ? beauty->display_window : layers.front().ranks.display_window;
+    const Box display = display_raw.empty() ? window : display_raw;
+
+    // Metadata first: it names the sidecars, which must be refused before anything is written.
+    Metadata metadata = type_metadata(path, layers, beauty, options);
+    std::vector<Output> outputs = std::move(metadata.sidecars);
+    outputs.push_back({detail::temporary_sibling(path), path});
+    Planes planes;
+    const std::vector<Part> parts =
+        exr_parts(layers, beauty, options, metadata, display, window, compression, planes);
+    write_atomically(file, outputs, metadata.sidecar_texts, parts, options.multi_part, window.height(), threads);
 }
 
 }  // namespace cryptomatte
