@@ -54,16 +54,17 @@ target_link_libraries(cryptomatte_core
 add_library(cryptomatte_oiio MODULE src/oiio_plugin.cpp)
 set_target_properties(cryptomatte_oiio PROPERTIES
   PREFIX ""
-  LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/plugins
+  LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}/cryptomatte
   CXX_VISIBILITY_PRESET hidden)
 target_link_libraries(cryptomatte_oiio PRIVATE PkgConfig::OIIO)
 add_dependencies(cryptomatte_core cryptomatte_oiio)
-set(_plugin_install_dir ${CMAKE_INSTALL_LIBDIR}/cryptomatte)
-file(RELATIVE_PATH _plugin_from_bindir ${CMAKE_INSTALL_FULL_BINDIR}
-     ${CMAKE_INSTALL_FULL_LIBDIR}/cryptomatte)
+# Relocatable: the build and the install put the plugin at <libdir>/cryptomatte under their top
+# folder, and core looks for it relative to the program holding it (or where the installed
+# package says), never at a path of this machine (image_io.cpp, plugin_folders).
+set(CRYPTOMATTE_PLUGIN_INSTALL_DIR ${CMAKE_INSTALL_LIBDIR}/cryptomatte)
 set_source_files_properties(src/image_io.cpp PROPERTIES COMPILE_DEFINITIONS
-  "CRYPTOMATTE_PLUGIN_FILE=\"cryptomatte_oiio.so\";CRYPTOMATTE_PLUGIN_BUILD_DIR=\"${PROJECT_BINARY_DIR}/plugins\";CRYPTOMATTE_PLUGIN_INSTALL_DIR=\"${CMAKE_INSTALL_FULL_LIBDIR}/cryptomatte\";CRYPTOMATTE_PLUGIN_DIR_FROM_BINDIR=\"${_plugin_from_bindir}\"")
-install(TARGETS cryptomatte_oiio LIBRARY DESTINATION ${_plugin_install_dir})
+  "CRYPTOMATTE_PLUGIN_FILE=\"cryptomatte_oiio.so\";CRYPTOMATTE_PLUGIN_SUBDIR=\"${CRYPTOMATTE_PLUGIN_INSTALL_DIR}\"")
+install(TARGETS cryptomatte_oiio LIBRARY DESTINATION ${CRYPTOMATTE_PLUGIN_INSTALL_DIR})
 
 install(TARGETS cryptomatte_core EXPORT cryptomatteTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
@@ -74,7 +75,8 @@ include(CMakePackageConfigHelpers)
 set(_cfgdir ${CMAKE_INSTALL_LIBDIR}/cmake/cryptomatte)
 install(EXPORT cryptomatteTargets NAMESPACE cryptomatte:: DESTINATION ${_cfgdir})
 configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/cryptomatteConfig.cmake.in
-  ${CMAKE_CURRENT_BINARY_DIR}/cryptomatteConfig.cmake INSTALL_DESTINATION ${_cfgdir})
+  ${CMAKE_CURRENT_BINARY_DIR}/cryptomatteConfig.cmake INSTALL_DESTINATION ${_cfgdir}
+  PATH_VARS CRYPTOMATTE_PLUGIN_INSTALL_DIR)
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/cryptomatteConfigVersion.cmake
   COMPATIBILITY SameMajorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/cryptomatteConfig.cmake

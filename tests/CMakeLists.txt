@@ -50,8 +50,9 @@ add_test(NAME consumer_find_package
     -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
     -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer
     -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
+    "-DBUILD_TYPE=${CMAKE_BUILD_TYPE}"
     -DSAMPLE=${PROJECT_SOURCE_DIR}/samples/psyop/cornellBox_CryptoWildcard.0001.exr
-    "-DEXPECTED=uCryptoWildcard 111733.5225"
+    "-DEXPECTED=uCryptoWildcard 111733.5225\npng 111733.5"
     -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
 set_tests_properties(consumer_find_package PROPERTIES TIMEOUT 600)
 

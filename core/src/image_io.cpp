@@ -67,17 +67,38 @@ struct OiioPlugin {
     CryptomatteOiioRead read = nullptr;
 };
 
+// Where the plugin may be, first to last. Nothing here is an absolute path of the machine that
+// built the library, so an install (or a build tree) works wherever it is moved:
+//   - $CRYPTOMATTE_PLUGIN_DIR;
+//   - the folder the installed CMake package names for a consumer (cryptomatteConfig.cmake
+//     compiles it into the consumer as cryptomatte_package_plugin_dir());
+//   - <folder>/<libdir>/cryptomatte for the folder above the program (or module) holding this
+//     code, and the two above that: <prefix>/bin/cryptomatte finds <prefix>/lib/cryptomatte, and
+//     build/tests/test_x finds build/lib/cryptomatte, where the build puts it.
+std::vector<fs::path> plugin_folders() {
+    std::vector<fs::path> folders;
+    if (const char* dir = std::getenv("CRYPTOMATTE_PLUGIN_DIR")) folders.emplace_back(dir);
+    if (cryptomatte_package_plugin_dir)
+        if (const char* dir = cryptomatte_package_plugin_dir()) folders.emplace_back(dir);
+    static const char anchor = 0;  // an object in whichever program or module holds core
+    Dl_info info{};
+    if (::dladdr(&anchor, &info) && info.dli_fname) {
+        std::error_code ec;
+        fs::path here = fs::weakly_canonical(fs::path(info.dli_fname), ec).parent_path();
+        for (int up = 0; up < 3 && !here.empty(); ++up, here = here.parent_path()) {
+            folders.push_back(here.parent_path() / CRYPTOMATTE_PLUGIN_SUBDIR);
+            if (here == here.parent_path()) break;
+        }
+    }
+    return folders;
+}
+
 // Finds and loads the OpenImageIO plugin once (see oiio_plugin.h).
 const OiioPlugin& oiio_plugin() {
     static const std::pair<OiioPlugin, std::string> loaded = []() -> std::pair<OiioPlugin, std::string> {
-        std::vector<fs::path> folders;
-        if (const char* dir = std::getenv("CRYPTOMATTE_PLUGIN_DIR")) folders.emplace_back(dir);
         std::error_code ec;
-        const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-        if (!ec) folders.push_back(exe.parent_path() / CRYPTOMATTE_PLUGIN_DIR_FROM_BINDIR);
-        folders.emplace_back(CRYPTOMATTE_PLUGIN_INSTALL_DIR);
-        folders.emplace_back(CRYPTOMATTE_PLUGIN_BUILD_DIR);
         std::string tried;
+        const std::vector<fs::path> folders = plugin_folders();
         for (const fs::path& folder : folders) {
             const fs::path candidate = folder / CRYPTOMATTE_PLUGIN_FILE;
             if (!fs::exists(candidate, ec)) {

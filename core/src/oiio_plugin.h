@@ -5,6 +5,11 @@
 
 #include <cstddef>
 
+// The plugin folder of the installed package, for its consumers: cryptomatteConfig.cmake
+// compiles a definition into every target that links cryptomatte::core. Weak, so elsewhere it
+// is null.
+extern "C" const char* cryptomatte_package_plugin_dir() __attribute__((weak));
+
 extern "C" {
 
 struct CryptomatteOiioImage {

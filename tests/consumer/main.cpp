@@ -1,20 +1,26 @@
-// Prints the coverage sum of a matte list, through the installed cryptomatte::core.
+// Uses the installed cryptomatte::core as a studio's tool would: prints the coverage sum of a
+// matte list, then writes the matte as a 16-bit PNG (through the installed OpenImageIO plugin)
+// and prints the sum read back from it.
 #include <cryptomatte/file.h>
+#include <cryptomatte/image_io.h>
 #include <cryptomatte/matte.h>
 #include <cryptomatte/matte_list.h>
 
 #include <cstdio>
 
 int main(int argc, char** argv) {
-    if (argc != 3) {
-        std::fprintf(stderr, "usage: consumer FILE MATTE_LIST\n");
+    if (argc != 4) {
+        std::fprintf(stderr, "usage: consumer FILE MATTE_LIST OUT.png\n");
         return 2;
     }
     try {
         const auto file = cryptomatte::CryptomatteFile::open(argv[1]);
         const auto& type = file.type("");
         const auto set = cryptomatte::MatteList::parse(argv[2]).resolve(type.manifest.get());
-        std::printf("%s %.4f\n", type.name().c_str(), cryptomatte::compute_matte(file, type, set).sum());
+        const cryptomatte::FloatImage matte = cryptomatte::compute_matte(file, type, set);
+        std::printf("%s %.4f\n", type.name().c_str(), matte.sum());
+        cryptomatte::write_image(argv[3], matte);
+        std::printf("png %.1f\n", cryptomatte::read_image(argv[3]).sum());
     } catch (const cryptomatte::Error& e) {
         std::fprintf(stderr, "consumer: error: %s\n", e.what());
         return 1;
