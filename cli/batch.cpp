@@ -49,10 +49,10 @@ void FrameContext::warn(const Warnings& warnings) {
     }
 }
 
-void FrameContext::warn_selection(Warnings warnings, const std::string& layer) {
+void FrameContext::warn_selection(Warnings warnings, const std::string& type) {
     for (Warning& w : warnings) {
         if (w.file.empty()) w.file = input.path.string();
-        if (w.layer.empty()) w.layer = layer;
+        if (w.type.empty()) w.type = type;
         if (w.code.empty()) w.code = kNoMatch;
     }
     warn(warnings);
@@ -93,7 +93,7 @@ Error frame_error(const SequenceFrame& input) {
         throw;
     } catch (const UnknownType& e) {
         // Core names no flags; here the way to choose a type is -l.
-        return Error(e.file(), e.layer(), e.reason() + " (with -l)").with_context(input.path.string());
+        return Error(e.file(), e.type(), e.reason() + " (with -l)").with_context(input.path.string());
     } catch (const Error& e) {
         return e.with_context(input.path.string());
     } catch (const std::exception& e) {

@@ -72,14 +72,14 @@ public:
 
     void out(std::string_view text);  // to stdout
     void err(std::string_view text);  // to stderr
-    // "cryptomatte: warning: FILE: LAYER: message" lines on stderr. With --strict, the
+    // "cryptomatte: warning: FILE: TYPE: message" lines on stderr. With --strict, the
     // first warning is thrown as the frame's Error instead: commands warn before they write,
     // so a strict frame never leaves an output.
     void warn(const Warnings& warnings);
     // The warnings of resolving a selection (entries that match nothing, names hashed because
     // the manifest lacks them), with the file and type filled in, so the batch can list the
     // frame at the end.
-    void warn_selection(Warnings warnings, const std::string& layer);
+    void warn_selection(Warnings warnings, const std::string& type);
     bool matched_nothing() const noexcept { return matched_nothing_; }
 
     // What was written, in order; the runner takes it to print.
@@ -109,7 +109,7 @@ struct FrameFailure {
 // An Error with a code: what a warning becomes under --strict.
 struct CodedError : Error {
     CodedError(const Warning& w, std::string file)
-        : Error(std::move(file), w.layer, w.message), code(w.code.empty() ? "warning" : w.code) {}
+        : Error(std::move(file), w.type, w.message), code(w.code.empty() ? "warning" : w.code) {}
     std::string code;
 };
 

@@ -28,12 +28,13 @@ ordered_json incomplete_json(const CryptomatteFile& file) {
 // Every problem of a file with a machine-readable code, as lint's findings are.
 ordered_json diagnostics_json(const CryptomatteFile& file) {
     ordered_json list = ordered_json::array();
-    const auto add = [&](const char* severity, const std::string& code, const std::string& layer,
+    // The key "layer" holds the type's name: kept for the scripts that read it (docs/cli.md).
+    const auto add = [&](const char* severity, const std::string& code, const std::string& type,
                          const std::string& message) {
-        list.push_back({{"severity", severity}, {"code", code}, {"layer", layer}, {"message", message}});
+        list.push_back({{"severity", severity}, {"code", code}, {"layer", type}, {"message", message}});
     };
     for (const IncompletePart& p : file.incomplete_parts()) add("error", "incomplete", "", incomplete_part_message(p));
-    for (const Warning& w : file.warnings()) add("warning", w.code.empty() ? "warning" : w.code, w.layer, w.message);
+    for (const Warning& w : file.warnings()) add("warning", w.code.empty() ? "warning" : w.code, w.type, w.message);
     for (const CryptomatteType& t : file.types()) {
         for (const Warning& w : t.warnings) add("warning", w.code.empty() ? "warning" : w.code, t.name(), w.message);
         if (!t.usable()) add("error", problem_code(t.problem_kind), t.name(), t.problem);
@@ -156,10 +157,10 @@ Command add_info_command(CLI::App& app) {
             info.problem |= !file.incomplete_parts().empty();
             // Problems also on stderr, in the one-line forms, so a script sees them without parsing.
             const std::string path = context.input.path.string();
-            const auto located = [&](Warnings list, const std::string& layer) {
+            const auto located = [&](Warnings list, const std::string& type) {
                 for (Warning& w : list) {
                     if (w.file.empty()) w.file = path;
-                    if (w.layer.empty()) w.layer = layer;
+                    if (w.type.empty()) w.type = type;
                 }
                 return list;
             };

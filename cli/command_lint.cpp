@@ -17,12 +17,13 @@ namespace {
 
 constexpr int kWarningsOnly = 3;
 
+// The key "layer" holds the type's name: kept for the scripts that read it (docs/cli.md).
 nlohmann::ordered_json finding_json(const Finding& f) {
-    return {{"severity", to_string(f.severity)}, {"code", f.code}, {"layer", f.layer}, {"message", f.message}};
+    return {{"severity", to_string(f.severity)}, {"code", f.code}, {"layer", f.type}, {"message", f.message}};
 }
 
 std::string finding_text(const std::string& file, const Finding& f) {
-    return fmt::format("{}: {}{}: {} [{}]\n", file, f.layer.empty() ? "" : f.layer + ": ",
+    return fmt::format("{}: {}{}: {} [{}]\n", file, f.type.empty() ? "" : f.type + ": ",
                        to_string(f.severity), f.message, f.code);
 }
 

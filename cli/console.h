@@ -15,10 +15,10 @@ struct UsageError : std::runtime_error {
     using std::runtime_error::runtime_error;
 };
 
-// "cryptomatte: error: FILE: LAYER: reason" on stderr.
+// "cryptomatte: error: FILE: TYPE: reason" on stderr.
 void print_error(const Error& error);
 void print_error(const std::string& message);
-// "cryptomatte: warning: FILE: LAYER: message" on stderr.
+// "cryptomatte: warning: FILE: TYPE: message" on stderr.
 void print_warnings(const Warnings& warnings);
 
 }  // namespace cryptomatte::cli

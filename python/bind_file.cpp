@@ -34,7 +34,7 @@ IdSet resolve_for(const CryptomatteFile& file, const CryptomatteType& type, py::
     IdSet ids = list.resolve(type.manifest.get(), &warnings);
     for (Warning& w : warnings) {
         w.file = file.path().string();
-        w.layer = type.name();
+        w.type = type.name();
     }
     issue_warnings(warnings);
     return ids;

@@ -195,7 +195,7 @@ void bind_frame(py::module_& m) {
                                    for (const Warning& w : f.warnings) out.push_back(w.text());
                                    return out;
                                },
-                               "What load_frame noticed, as 'FILE: LAYER: message' texts: the file's and "
+                               "What load_frame noticed, as 'FILE: TYPE: message' texts: the file's and "
                                "each loaded type's warnings, and 'not loaded: <reason>' per unloaded type.")
         .def("cryptomatte", &Frame::cryptomatte, py::arg("name") = "", py::return_value_policy::reference_internal,
              "The Layer named `name`, or the only one when `name` is ''. Raises cryptomatte.Error otherwise.")

@@ -36,7 +36,7 @@ Box to_box(const BoxTuple& t);
 std::optional<Box> to_box(const std::optional<BoxTuple>& t);
 
 // Issues each warning as a cryptomatte.CryptomatteWarning (a UserWarning) with its
-// "FILE: LAYER: message" text. Needs the GIL.
+// "FILE: TYPE: message" text. Needs the GIL.
 void issue_warnings(const Warnings& warnings);
 
 // One ID from Python: an 8-digit hex string (as manifests store it), a float (as pixels

@@ -19,9 +19,10 @@ void bind_errors(py::module_& m) {
     g_error = PyErr_NewExceptionWithDoc(
         "cryptomatte.Error",
         "A failure reported by the Cryptomatte library.\n\n"
-        "str(e) is the library's message, \"FILE: LAYER: reason\" with empty parts left out: "
+        "str(e) is the library's message, \"FILE: TYPE: reason\" with empty parts left out: "
         "the text the CLI prints after 'cryptomatte: error: '. The parts are also available as "
-        "e.file, e.layer and e.reason.",
+        "e.file, e.type (the Cryptomatte type's name; e.layer is the same, the older name) and "
+        "e.reason.",
         PyExc_RuntimeError, nullptr);
     if (!g_error) throw py::error_already_set();
     m.add_object("Error", py::handle(g_error));
@@ -30,7 +31,7 @@ void bind_errors(py::module_& m) {
         "cryptomatte.CryptomatteWarning",
         "Something recoverable a person should hear about: a matte-list name that had to be "
         "hashed because the manifest lacks it, a pattern that matched nothing, a repaired "
-        "manifest. The text is \"FILE: LAYER: message\".",
+        "manifest. The text is \"FILE: TYPE: message\".",
         PyExc_UserWarning, nullptr);
     if (!g_warning) throw py::error_already_set();
     m.add_object("CryptomatteWarning", py::handle(g_warning));
@@ -41,7 +42,8 @@ void bind_errors(py::module_& m) {
         } catch (const Error& e) {
             py::object error = py::reinterpret_borrow<py::object>(g_error)(e.what());
             error.attr("file") = e.file();
-            error.attr("layer") = e.layer();
+            error.attr("type") = e.type();
+            error.attr("layer") = e.type();  // the older name of `type`, kept for existing scripts
             error.attr("reason") = e.reason();
             PyErr_SetObject(g_error, error.ptr());
         }

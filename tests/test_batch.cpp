@@ -79,7 +79,7 @@ TEST(Batch, FailuresAreCollectedAndListedWithoutStopping) {
     EXPECT_EQ(summary.failures[0].path, "shot.1003.exr");
     // The frame's path fills the file the Error left empty.
     EXPECT_EQ(summary.failures[0].error.file(), "shot.1003.exr");
-    EXPECT_EQ(summary.failures[0].error.layer(), "CryptoObject");
+    EXPECT_EQ(summary.failures[0].error.type(), "CryptoObject");
     EXPECT_EQ(summary.failures[0].error.reason(), "rank 2 is missing");
     EXPECT_EQ(summary.failures[1].frame, 1007);
     EXPECT_STREQ(summary.failures[1].error.what(), "shot.1007.exr: out of memory");

@@ -420,7 +420,7 @@ TEST(File, LossyCompressionWarns) {
     ASSERT_EQ(lossy.size(), 1u);
     EXPECT_EQ(lossy[0]->severity, Severity::Error);
     EXPECT_EQ(lossy[0]->code, "lossy-compression");
-    EXPECT_EQ(lossy[0]->layer, "CryptoObject");
+    EXPECT_EQ(lossy[0]->type, "CryptoObject");
 }
 
 TEST(File, LossyCompressionInAnyPartWarns) {

@@ -14,11 +14,11 @@ namespace {
 const fs::path kConformance = fs::path(CRYPTOMATTE_SOURCE_DIR) / "samples/psyop";
 const fs::path kData = fs::path(CRYPTOMATTE_TEST_DATA_DIR) / "manifests";
 const std::string kFile = "shot.exr";
-const std::string kLayer = "CryptoObject";
+const std::string kType = "CryptoObject";
 
 
 cm::Manifest parse(std::string_view json, cm::Warnings* warnings = nullptr) {
-    return cm::Manifest::parse(json, kFile, kLayer, warnings);
+    return cm::Manifest::parse(json, kFile, kType, warnings);
 }
 
 std::vector<std::string> messages(const cm::Warnings& warnings) {
@@ -33,7 +33,7 @@ std::string parse_error(std::string_view json) {
         parse(json);
     } catch (const cm::Error& e) {
         EXPECT_EQ(e.file(), kFile);
-        EXPECT_EQ(e.layer(), kLayer);
+        EXPECT_EQ(e.type(), kType);
         return e.reason();
     }
     return "(no error)";
@@ -67,10 +67,10 @@ struct TempDir {
 
 std::string refusal(const fs::path& exr, std::string_view manif_file) {
     try {
-        cm::resolve_sidecar_path(exr, manif_file, kLayer);
+        cm::resolve_sidecar_path(exr, manif_file, kType);
     } catch (const cm::Error& e) {
         EXPECT_EQ(e.file(), exr.string());
-        EXPECT_EQ(e.layer(), kLayer);
+        EXPECT_EQ(e.type(), kType);
         return e.reason();
     }
     return "(accepted)";
@@ -83,7 +83,7 @@ std::string refusal(const fs::path& exr, std::string_view manif_file) {
 TEST(ManifestConformance, BunnySidecarHasOneRealCollision) {
     cm::Warnings warnings;
     const cm::Manifest m = cm::load_sidecar_manifest(
-        kConformance / "bunny_CryptoObject_manifest.json", kLayer, &warnings);
+        kConformance / "bunny_CryptoObject_manifest.json", kType, &warnings);
     EXPECT_TRUE(warnings.empty());
     EXPECT_EQ(m.size(), 32166u);
     const std::vector<cm::Collision> collisions = m.collisions();
@@ -132,7 +132,7 @@ TEST(ManifestParse, RawHashManifestGetsTheExponentFix) {
     ASSERT_EQ(cm::murmur3_32("obj45"), 0x00734d5cu);
     ASSERT_EQ(cm::murmur3_32("obj520"), 0x7fbb01edu);
     cm::Warnings warnings;
-    const cm::Manifest m = cm::load_sidecar_manifest(kData / "raw_hash.json", kLayer, &warnings);
+    const cm::Manifest m = cm::load_sidecar_manifest(kData / "raw_hash.json", kType, &warnings);
     EXPECT_TRUE(warnings.empty());
     EXPECT_EQ(m.find("obj45"), 0x00f34d5cu);
     EXPECT_EQ(m.find("obj520"), 0x7f3b01edu);
@@ -154,7 +154,7 @@ TEST(ManifestParse, WrongValuesAreSkippedWithAWarning) {
     const cm::Manifest m = cm::Manifest::parse(
         R"({"a":1,"b":"12","good":"00000001","c":null,"d":"0000000g","e":{"x":"00000002"},)"
         R"("f":[1,"00000003"],"g":true,"h":1.5e3,"i":"000000001","also good":"00000004"})",
-        kFile, kLayer, &warnings);
+        kFile, kType, &warnings);
     EXPECT_EQ(names(m), (std::vector<std::string>{"good", "also good"}));
     EXPECT_EQ(messages(warnings),
               (std::vector<std::string>{
@@ -170,7 +170,7 @@ TEST(ManifestParse, WrongValuesAreSkippedWithAWarning) {
               }));
     ASSERT_FALSE(warnings.empty());
     EXPECT_EQ(warnings[0].file, kFile);
-    EXPECT_EQ(warnings[0].layer, kLayer);
+    EXPECT_EQ(warnings[0].type, kType);
     EXPECT_EQ(warnings[0].text(),
               "shot.exr: CryptoObject: manifest entry \"a\": value 1 is not 8 hex digits; skipped");
 }
@@ -221,7 +221,7 @@ const std::string kLoneBraceWarning =
 TEST(ManifestRepair, ArnoldTrailingComma) {
     cm::Warnings warnings;
     const cm::Manifest m =
-        cm::load_sidecar_manifest(kData / "arnold_trailing_comma.json", kLayer, &warnings);
+        cm::load_sidecar_manifest(kData / "arnold_trailing_comma.json", kType, &warnings);
     EXPECT_EQ(names(m), (std::vector<std::string>{"zeta", "alpha", "mid"}));
     EXPECT_EQ(messages(warnings), std::vector<std::string>{kTrailingCommaWarning});
     EXPECT_EQ(warnings[0].file, (kData / "arnold_trailing_comma.json").string());
@@ -238,14 +238,14 @@ TEST(ManifestRepair, CyclesLoneBrace) {
         EXPECT_EQ(messages(warnings), std::vector<std::string>{kLoneBraceWarning});
     }
     cm::Warnings warnings;
-    EXPECT_TRUE(cm::load_sidecar_manifest(kData / "cycles_empty.json", kLayer, &warnings).empty());
+    EXPECT_TRUE(cm::load_sidecar_manifest(kData / "cycles_empty.json", kType, &warnings).empty());
     EXPECT_EQ(messages(warnings), std::vector<std::string>{kLoneBraceWarning});
 }
 
 TEST(ManifestRepair, UnescapedQuotesInNames) {
     cm::Warnings warnings;
     const cm::Manifest m =
-        cm::load_sidecar_manifest(kData / "unescaped_quotes.json", kLayer, &warnings);
+        cm::load_sidecar_manifest(kData / "unescaped_quotes.json", kType, &warnings);
     EXPECT_EQ(names(m), (std::vector<std::string>{"say \"hi\"", "plain", "the \"end\""}));
     EXPECT_EQ(m.find("say \"hi\""), 0x0a1b2c3du);
     EXPECT_EQ(m.find("the \"end\""), 0x4000000au);
@@ -473,18 +473,18 @@ TEST(SidecarPath, AcceptsPathsInsideTheImageFolder) {
     const TempDir dir;
     const fs::path exr = dir.path / "shot.1001.exr";
     const fs::path real = fs::canonical(dir.path);
-    EXPECT_EQ(cm::resolve_sidecar_path(exr, "x.json", kLayer), real / "x.json");
-    EXPECT_EQ(cm::resolve_sidecar_path(exr, "sub/x.json", kLayer), real / "sub/x.json");
-    EXPECT_EQ(cm::resolve_sidecar_path(exr, "sub\\x.json", kLayer), real / "sub/x.json");
-    EXPECT_EQ(cm::resolve_sidecar_path(exr, "./x.json", kLayer), real / "x.json");
+    EXPECT_EQ(cm::resolve_sidecar_path(exr, "x.json", kType), real / "x.json");
+    EXPECT_EQ(cm::resolve_sidecar_path(exr, "sub/x.json", kType), real / "sub/x.json");
+    EXPECT_EQ(cm::resolve_sidecar_path(exr, "sub\\x.json", kType), real / "sub/x.json");
+    EXPECT_EQ(cm::resolve_sidecar_path(exr, "./x.json", kType), real / "x.json");
     // A symlink that stays inside is fine.
     dir.write("data/real.json", "{}");
     fs::create_symlink("data/real.json", dir.path / "link.json");
-    EXPECT_EQ(cm::resolve_sidecar_path(exr, "link.json", kLayer), real / "data/real.json");
+    EXPECT_EQ(cm::resolve_sidecar_path(exr, "link.json", kType), real / "data/real.json");
 }
 
 TEST(SidecarPath, BareExrNameMeansTheCurrentFolder) {
-    EXPECT_EQ(cm::resolve_sidecar_path("shot.exr", "x.json", kLayer),
+    EXPECT_EQ(cm::resolve_sidecar_path("shot.exr", "x.json", kType),
               fs::canonical(fs::current_path()) / "x.json");
 }
 
@@ -537,7 +537,7 @@ TEST(SidecarPath, FolderReachedThroughASymlinkIsFine) {
     const TempDir dir;
     dir.write("renders/x.json", "{}");
     fs::create_symlink(dir.path / "renders", dir.path / "alias");
-    EXPECT_EQ(cm::resolve_sidecar_path(dir.path / "alias/shot.exr", "x.json", kLayer),
+    EXPECT_EQ(cm::resolve_sidecar_path(dir.path / "alias/shot.exr", "x.json", kType),
               fs::canonical(dir.path / "renders/x.json"));
 }
 
@@ -547,10 +547,10 @@ TEST(SidecarLoad, ReportsMissingAndDirectories) {
     const TempDir dir;
     const auto load_error = [](const fs::path& path) -> std::string {
         try {
-            cm::load_sidecar_manifest(path, kLayer);
+            cm::load_sidecar_manifest(path, kType);
         } catch (const cm::Error& e) {
             EXPECT_EQ(e.file(), path.string());
-            EXPECT_EQ(e.layer(), kLayer);
+            EXPECT_EQ(e.type(), kType);
             return e.what();
         }
         return "(no error)";
@@ -569,7 +569,7 @@ TEST(SidecarLoad, ErrorsAndWarningsNameTheSidecar) {
     const TempDir dir;
     const fs::path broken = dir.write("broken.json", "{\"a\":\"00000001\"\n\"b\"}");
     try {
-        cm::load_sidecar_manifest(broken, kLayer);
+        cm::load_sidecar_manifest(broken, kType);
         FAIL() << "no error";
     } catch (const cm::Error& e) {
         EXPECT_EQ(e.file(), broken.string());
@@ -579,15 +579,15 @@ TEST(SidecarLoad, ErrorsAndWarningsNameTheSidecar) {
     }
     const fs::path empty = dir.write("empty.json", "");
     try {
-        cm::load_sidecar_manifest(empty, kLayer);
+        cm::load_sidecar_manifest(empty, kType);
         FAIL() << "no error";
     } catch (const cm::Error& e) {
         EXPECT_EQ(e.reason(), "manifest is empty");
     }
     cm::Warnings warnings;
     const fs::path odd = dir.write("odd.json", R"({"a":"1"})");
-    EXPECT_TRUE(cm::load_sidecar_manifest(odd, kLayer, &warnings).empty());
+    EXPECT_TRUE(cm::load_sidecar_manifest(odd, kType, &warnings).empty());
     ASSERT_EQ(warnings.size(), 1u);
     EXPECT_EQ(warnings[0].file, odd.string());
-    EXPECT_EQ(warnings[0].layer, kLayer);
+    EXPECT_EQ(warnings[0].type, kType);
 }

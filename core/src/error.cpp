@@ -2,10 +2,10 @@
 
 namespace cryptomatte {
 
-std::string join_location(const std::string& file, const std::string& layer,
+std::string join_location(const std::string& file, const std::string& type,
                           const std::string& message) {
     std::string out;
-    for (const std::string* part : {&file, &layer, &message}) {
+    for (const std::string* part : {&file, &type, &message}) {
         if (part->empty()) continue;
         if (!out.empty()) out += ": ";
         out += *part;
@@ -13,17 +13,17 @@ std::string join_location(const std::string& file, const std::string& layer,
     return out;
 }
 
-Error::Error(std::string file, std::string layer, std::string reason, std::string code)
-    : std::runtime_error(join_location(file, layer, reason)),
+Error::Error(std::string file, std::string type, std::string reason, std::string code)
+    : std::runtime_error(join_location(file, type, reason)),
       file_(std::move(file)),
-      layer_(std::move(layer)),
+      type_(std::move(type)),
       reason_(std::move(reason)),
       code_(std::move(code)) {}
 
-Error Error::with_context(const std::string& file, const std::string& layer) const {
-    return Error(file_.empty() ? file : file_, layer_.empty() ? layer : layer_, reason_, code_);
+Error Error::with_context(const std::string& file, const std::string& type) const {
+    return Error(file_.empty() ? file : file_, type_.empty() ? type : type_, reason_, code_);
 }
 
-std::string Warning::text() const { return join_location(file, layer, message); }
+std::string Warning::text() const { return join_location(file, type, message); }
 
 }  // namespace cryptomatte

@@ -279,7 +279,7 @@ Imf::Header exr_header(const Box& display, const Box& window, Imf::Compression c
 
 void read_channel_rows(Imf::MultiPartInputFile& exr, const std::vector<ChannelRef>& channels,
                        const Box& window, int y0, int y1, const std::vector<float*>& planes,
-                       const std::string& file, const std::string& layer) {
+                       const std::string& file, const std::string& type) {
     const std::size_t row_floats = static_cast<std::size_t>(window.width());
     const auto rows = static_cast<int64_t>(y1 - y0 + 1);
     // One frame buffer per part.
@@ -300,7 +300,7 @@ void read_channel_rows(Imf::MultiPartInputFile& exr, const std::vector<ChannelRe
             part.setFrameBuffer(frame_buffer);
             part.readPixels(from, to);
         } catch (const std::exception& e) {
-            throw Error(file, layer, fmt::format("cannot read pixels in rows {}..{}: {}", y0, y1, e.what()), "bad-pixels");
+            throw Error(file, type, fmt::format("cannot read pixels in rows {}..{}: {}", y0, y1, e.what()), "bad-pixels");
         }
     }
 }

@@ -71,10 +71,10 @@ ExrInput open_exr(const CryptomatteFile& file);
 
 // Reads rows [y0, y1] of `channels` into `planes` (one per channel, each `window.width()`
 // floats a row, row y0 first). Pixels a part does not hold are left as they are.
-// Errors name `file` and `layer`.
+// Errors name `file` and `type` (the Cryptomatte type).
 void read_channel_rows(Imf::MultiPartInputFile& exr, const std::vector<ChannelRef>& channels,
                        const Box& window, int y0, int y1, const std::vector<float*>& planes,
-                       const std::string& file, const std::string& layer);
+                       const std::string& file, const std::string& type);
 
 // EXR windows and ours.
 inline Box to_box(const Imath::Box2i& b) noexcept { return Box{b.min.x, b.min.y, b.max.x, b.max.y}; }

@@ -248,7 +248,7 @@ void write_image(const fs::path& path, const FloatImage& image, const WriteOptio
         fs::rename(temporary, path);
     } catch (const Error& e) {
         fs::remove(temporary, ec);
-        throw Error(name, e.layer(), detail::hide_temporary(e.reason(), temporary, path));
+        throw Error(name, e.type(), detail::hide_temporary(e.reason(), temporary, path));
     } catch (const std::exception& e) {
         fs::remove(temporary, ec);
         throw Error(name, {}, detail::hide_temporary(fmt::format("cannot write: {}", e.what()), temporary, path));

@@ -39,13 +39,13 @@ std::string examples(const std::vector<std::string>& items, std::size_t total) {
 
 void lint_manifest(const CryptomatteType& type, std::vector<Finding>& out) {
     const Manifest& manifest = *type.manifest;
-    const std::string& layer = type.name();
+    const std::string& name = type.name();
     if (type.manifest_source == ManifestSource::None) {
-        out.push_back({Severity::Info, "no-manifest", layer, "no manifest: names cannot be shown"});
+        out.push_back({Severity::Info, "no-manifest", name, "no manifest: names cannot be shown"});
         return;
     }
     if (manifest.exponent_fixed_count() > 0)
-        out.push_back({Severity::Warning, "raw-hash-manifest", layer,
+        out.push_back({Severity::Warning, "raw-hash-manifest", name,
                        fmt::format("{} manifest values are raw hashes, not float bits (Blender "
                                    "style); decoded with the exponent fix",
                                    manifest.exponent_fixed_count())});
@@ -56,18 +56,18 @@ void lint_manifest(const CryptomatteType& type, std::vector<Finding>& out) {
             mismatched.push_back(fmt::format("\"{}\" is {} but hashes to {}", e.name, id_to_hex(e.id),
                                              id_to_hex(id_from_name(e.name))));
     if (mismatches > 0)
-        out.push_back({Severity::Warning, "manifest-id-mismatch", layer,
+        out.push_back({Severity::Warning, "manifest-id-mismatch", name,
                        fmt::format("{} names have a manifest ID that is not their hash: {}", mismatches,
                                    examples(mismatched, mismatches))});
     for (const Collision& c : manifest.collisions())
-        out.push_back({Severity::Warning, "collision", layer,
+        out.push_back({Severity::Warning, "collision", name,
                        fmt::format("{} is shared by {}", id_to_hex(c.id), fmt::join(c.names, ", "))});
 }
 
 void lint_pixels(const CryptomatteFile& file, const CryptomatteType& type, const LintOptions& options,
                  std::vector<Finding>& out) {
     const RankImage ranks = read_ranks(file, type, nullptr, options.threads);
-    const std::string& layer = type.name();
+    const std::string& name = type.name();
     std::set<Id> unknown;
     std::size_t over_one = 0;
     std::size_t non_finite = 0;
@@ -96,10 +96,10 @@ void lint_pixels(const CryptomatteFile& file, const CryptomatteType& type, const
         }
     }
     if (non_finite > 0)
-        out.push_back({Severity::Error, "non-finite", layer,
+        out.push_back({Severity::Error, "non-finite", name,
                        fmt::format("{} rank samples hold a NaN or infinite ID or coverage", non_finite)});
     if (bad_exponent > 0)
-        out.push_back({Severity::Warning, "denormal-id", layer,
+        out.push_back({Severity::Warning, "denormal-id", name,
                        fmt::format("{} rank samples hold an ID with exponent 0, which no hash "
                                    "produces after the exponent fix", bad_exponent)});
     if (!unknown.empty()) {
@@ -108,12 +108,12 @@ void lint_pixels(const CryptomatteFile& file, const CryptomatteType& type, const
             if (shown.size() == kExamples) break;
             shown.push_back(id_to_hex(id));
         }
-        out.push_back({Severity::Warning, "unknown-ids", layer,
+        out.push_back({Severity::Warning, "unknown-ids", name,
                        fmt::format("{} IDs in the pixels are not in the manifest: {}", unknown.size(),
                                    examples(shown, unknown.size()))});
     }
     if (over_one > 0)
-        out.push_back({Severity::Warning, "coverage-above-one", layer,
+        out.push_back({Severity::Warning, "coverage-above-one", name,
                        fmt::format("{} pixels have coverage summing above 1 (up to {:.4f})", over_one,
                                    worst)});
 }
@@ -139,22 +139,22 @@ std::vector<Finding> lint_file(const CryptomatteFile& file, const LintOptions& o
     std::vector<Finding> out;
     for (const IncompletePart& part : file.incomplete_parts())
         out.push_back({Severity::Error, "incomplete", {}, incomplete_part_message(part)});
-    for (const Warning& w : file.warnings()) out.push_back({Severity::Warning, "metadata", w.layer, w.message});
+    for (const Warning& w : file.warnings()) out.push_back({Severity::Warning, "metadata", w.type, w.message});
     for (const CryptomatteType& type : file.types()) {
-        const std::string& layer = type.name();
+        const std::string& name = type.name();
         if (!type.usable())
-            out.push_back({Severity::Error, problem_code(type.problem_kind), layer, type.problem});
+            out.push_back({Severity::Error, problem_code(type.problem_kind), name, type.problem});
         // Lossy ranks and an unreadable manifest decode, with a warning, but the IDs are wrong
         // or nameless: for lint that is an error.
         for (const Warning& w : type.warnings)
             if (w.code == "lossy-compression")
-                out.push_back({Severity::Error, w.code, layer, w.message});
+                out.push_back({Severity::Error, w.code, name, w.message});
             else if (w.code == "manifest-unreadable")
-                out.push_back({Severity::Error, "bad-manifest", layer, w.message});
+                out.push_back({Severity::Error, "bad-manifest", name, w.message});
             else
-                out.push_back({Severity::Warning, "warning", layer, w.message});
+                out.push_back({Severity::Warning, "warning", name, w.message});
         if (!type.layout.preview.empty())
-            out.push_back({Severity::Info, "preview-layer", layer,
+            out.push_back({Severity::Info, "preview-layer", name,
                            fmt::format("{} preview channels (deprecated by the spec; never read as ranks)",
                                        type.layout.preview.size())});
         if (type.problem_kind != TypeProblem::SidecarPath && type.manifest->unreadable_reason().empty())

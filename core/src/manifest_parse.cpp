@@ -205,7 +205,7 @@ std::optional<QuoteRepair> escape_quotes_in_names(std::string_view text) {
 }  // namespace
 
 Manifest Manifest::parse(std::string_view json_text, const std::string& file,
-                         const std::string& layer, Warnings* warnings) {
+                         const std::string& type, Warnings* warnings) {
     std::vector<std::string> repairs;
     const auto finish = [&](ManifestSax& sax) {
         Manifest manifest;
@@ -215,7 +215,7 @@ Manifest Manifest::parse(std::string_view json_text, const std::string& file,
         if (warnings) {
             for (auto* list : {&repairs, &sax.warnings})
                 for (std::string& message : *list)
-                    warnings->push_back({file, layer, std::move(message)});
+                    warnings->push_back({file, type, std::move(message)});
         }
         reserve_slots(manifest.by_id_, manifest.entries_.size());
         for (std::size_t i = 0; i < manifest.entries_.size(); ++i)
@@ -224,7 +224,7 @@ Manifest Manifest::parse(std::string_view json_text, const std::string& file,
     };
 
     const std::string_view trimmed = trim(json_text);
-    if (trimmed.empty()) throw Error(file, layer, "manifest is empty");
+    if (trimmed.empty()) throw Error(file, type, "manifest is empty");
     if (trimmed == "}") {
         repairs.push_back("manifest is a lone \"}\", as Cycles writes for an empty manifest; "
                           "read as an empty manifest");
@@ -257,8 +257,8 @@ Manifest Manifest::parse(std::string_view json_text, const std::string& file,
 
     // Report what is wrong with the text as given, not with a repair of it.
     const auto error_of = [&](const ManifestSax& sax) {
-        if (!sax.syntax_error()) return Error(file, layer, sax.error);
-        return Error(file, layer,
+        if (!sax.syntax_error()) return Error(file, type, sax.error);
+        return Error(file, type,
                      fmt::format("manifest is not valid JSON at {}: {}",
                                  position_text(json_text, *sax.error_byte), sax.error));
     };

@@ -23,13 +23,13 @@ constexpr std::uintmax_t kMaxSidecarBytes = std::uintmax_t(1) << 30;
 }  // namespace
 
 fs::path resolve_sidecar_path(const fs::path& exr_path, std::string_view manif_file,
-                              const std::string& layer) {
+                              const std::string& type) {
     const std::string file = exr_path.string();
     const auto refuse = [&](std::string_view why) {
-        return Error(file, layer, fmt::format("sidecar manifest path {} {}; refused",
+        return Error(file, type, fmt::format("sidecar manifest path {} {}; refused",
                                               as_literal(manif_file), why));
     };
-    if (manif_file.empty()) throw Error(file, layer, "sidecar manifest path is empty; refused");
+    if (manif_file.empty()) throw Error(file, type, "sidecar manifest path is empty; refused");
     if (manif_file.find('\0') != std::string_view::npos) throw refuse("contains a NUL byte");
 
     // Windows writers use backslashes; read them as separators for the checks and the path.
@@ -49,7 +49,7 @@ fs::path resolve_sidecar_path(const fs::path& exr_path, std::string_view manif_f
     const fs::path folder = exr_path.has_parent_path() ? exr_path.parent_path() : fs::path(".");
     std::error_code ec;
     const fs::path real_folder = fs::weakly_canonical(folder, ec);
-    if (ec) throw Error(file, layer, "cannot resolve the image's folder: " + ec.message());
+    if (ec) throw Error(file, type, "cannot resolve the image's folder: " + ec.message());
     const fs::path target = fs::weakly_canonical(folder / relative, ec);
     if (ec) throw refuse("cannot be resolved (" + ec.message() + ")");
     // A symlink on the way can still lead out; compare the real locations.
@@ -59,10 +59,10 @@ fs::path resolve_sidecar_path(const fs::path& exr_path, std::string_view manif_f
     return target;
 }
 
-Manifest load_sidecar_manifest(const fs::path& sidecar, const std::string& layer,
+Manifest load_sidecar_manifest(const fs::path& sidecar, const std::string& type,
                                Warnings* warnings) {
     const std::string file = sidecar.string();
-    const auto fail = [&](const std::string& reason) { return Error(file, layer, reason); };
+    const auto fail = [&](const std::string& reason) { return Error(file, type, reason); };
     const auto os_error = [&](int code) {
         return fail("cannot read sidecar manifest: " + std::generic_category().message(code));
     };
@@ -87,7 +87,7 @@ Manifest load_sidecar_manifest(const fs::path& sidecar, const std::string& layer
     // A file that shrank meanwhile gives fewer bytes; one that grew is read up to `size`.
     const std::size_t read = std::fread(text.get(), 1, static_cast<std::size_t>(size), in.get());
     if (std::ferror(in.get())) throw os_error(errno);
-    return Manifest::parse(std::string_view(text.get(), read), file, layer, warnings);
+    return Manifest::parse(std::string_view(text.get(), read), file, type, warnings);
 }
 
 }  // namespace cryptomatte

@@ -258,7 +258,7 @@ void write_cryptomatte_exr(const fs::path& path, const std::vector<CryptomatteLa
         if (error)
             throw Error(error->file().empty() || error->file() == outputs.back().temporary.string() ? file
                                                                                                   : error->file(),
-                        error->layer(), reason);
+                        error->type(), reason);
         throw Error(file, {}, reason);
     }
 }

@@ -19,7 +19,7 @@ def test_missing_file(tmp_path):
         cryptomatte.open(path)
     assert str(error.value) == f"{path}: no such file"
     assert error.value.file == str(path)
-    assert error.value.layer == ""
+    assert error.value.type == ""
     assert error.value.reason == "no such file"
 
 
@@ -38,10 +38,11 @@ def test_unknown_type_and_bad_matte_list(multichannel):
     with pytest.raises(cryptomatte.Error) as error:
         multichannel.matte("crypto_asset", '"abc')
     assert str(error.value) == f"{MULTICHANNEL}: crypto_asset: matte list: unterminated quote at column 1"
-    assert error.value.layer == "crypto_asset"
+    assert error.value.type == "crypto_asset"
+    assert error.value.layer == "crypto_asset"  # the older name, kept as an alias
 
 
-def test_resolve_warnings_name_file_and_layer(multichannel):
+def test_resolve_warnings_name_file_and_type(multichannel):
     with pytest.warns(cryptomatte.CryptomatteWarning) as record:
         matte = multichannel.matte("crypto_asset", "nothing*, unknown_name")
     assert matte.sum() == 0.0

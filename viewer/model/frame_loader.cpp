@@ -99,7 +99,7 @@ void FrameLoader::run() {
         try {
             load_one(job.first, job.second);
         } catch (const std::exception& e) {
-            // cryptomatte::Error's what() is already "FILE: LAYER: reason".
+            // cryptomatte::Error's what() is already "FILE: TYPE: reason".
             LoadUpdate failed;
             failed.kind = LoadUpdate::Kind::Failed;
             failed.request = job.first;

@@ -1,6 +1,6 @@
 // One error convention for the whole library: functions that fail throw
-// cryptomatte::Error, which carries the file, the layer and the reason, so every
-// host can print the same actionable "FILE: LAYER: reason" line.
+// cryptomatte::Error, which carries the file, the Cryptomatte type and the reason, so
+// every host can print the same actionable "FILE: TYPE: reason" line.
 #pragma once
 
 #include <stdexcept>
@@ -13,21 +13,22 @@ class Error : public std::runtime_error {
 public:
     // `code`: a stable name of the kind of failure, for pipelines (`not-found`, `not-exr`,
     // `bad-header`, ...); empty for most.
-    Error(std::string file, std::string layer, std::string reason, std::string code = {});
+    Error(std::string file, std::string type, std::string reason, std::string code = {});
     explicit Error(std::string reason) : Error({}, {}, std::move(reason)) {}
 
     const std::string& file() const noexcept { return file_; }
-    const std::string& layer() const noexcept { return layer_; }
+    // The name of the Cryptomatte type, e.g. "CryptoObject"; empty when none applies.
+    const std::string& type() const noexcept { return type_; }
     const std::string& reason() const noexcept { return reason_; }
     const std::string& code() const noexcept { return code_; }
 
-    // A copy with the file and layer filled in where they were still empty, for
-    // callers that know the context a lower layer did not.
-    Error with_context(const std::string& file, const std::string& layer = {}) const;
+    // A copy with the file and type filled in where they were still empty, for
+    // callers that know the context a lower level did not.
+    Error with_context(const std::string& file, const std::string& type = {}) const;
 
 private:
     std::string file_;
-    std::string layer_;
+    std::string type_;
     std::string reason_;
     std::string code_;
 };
@@ -36,19 +37,19 @@ private:
 // a suspicious channel). Collected, never printed by the library itself.
 struct Warning {
     std::string file;
-    std::string layer;
+    std::string type;  // the Cryptomatte type's name; empty for file-level warnings
     std::string message;
     // A stable name for tools that classify warnings (lint's finding codes); empty for most.
     std::string code = {};
 
-    // "FILE: LAYER: message", leaving out empty parts.
+    // "FILE: TYPE: message", leaving out empty parts.
     std::string text() const;
 };
 
 using Warnings = std::vector<Warning>;
 
 // Joins the non-empty parts with ": ".
-std::string join_location(const std::string& file, const std::string& layer,
+std::string join_location(const std::string& file, const std::string& type,
                           const std::string& message);
 
 }  // namespace cryptomatte

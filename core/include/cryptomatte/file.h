@@ -35,8 +35,8 @@ const char* to_string(ManifestSource source) noexcept;
 // of problem for tools that classify failures.
 class UnusableType : public Error {
 public:
-    UnusableType(std::string file, std::string layer, std::string reason, TypeProblem kind)
-        : Error(std::move(file), std::move(layer), std::move(reason)), kind(kind) {}
+    UnusableType(std::string file, std::string type, std::string reason, TypeProblem kind)
+        : Error(std::move(file), std::move(type), std::move(reason)), kind(kind) {}
     TypeProblem kind;
 };
 

@@ -16,7 +16,7 @@ const char* to_string(Severity severity) noexcept;
 struct Finding {
     Severity severity = Severity::Info;
     std::string code;   // stable, kebab-case: "half-ranks", "coverage-above-one", ...
-    std::string layer;  // empty for file-level findings
+    std::string type;  // the Cryptomatte type; empty for file-level findings
     std::string message;
 };
 

@@ -32,10 +32,10 @@ public:
     // Parses a manifest JSON object {"name": "8 hex digits", ...}. The hex values get
     // the exponent fix, so raw-hash manifests (Blender, Cycles) match the pixels.
     // Known field breakages are repaired and reported in `warnings` (see
-    // docs/manifest.md); anything else throws Error naming `file`, `layer` and the
+    // docs/manifest.md); anything else throws Error naming `file`, `type` and the
     // byte position, line and column of the problem.
     static Manifest parse(std::string_view json, const std::string& file,
-                          const std::string& layer, Warnings* warnings = nullptr);
+                          const std::string& type, Warnings* warnings = nullptr);
 
     // The manifest of a type whose manifest could not be read (broken JSON, a missing
     // sidecar): empty, with the reason, so the type stays usable without names, as in the
@@ -84,10 +84,10 @@ private:
 // symlinks) lies outside the EXR's folder.
 std::filesystem::path resolve_sidecar_path(const std::filesystem::path& exr_path,
                                            std::string_view manif_file,
-                                           const std::string& layer);
+                                           const std::string& type);
 
 // Reads and parses a sidecar manifest; errors name the sidecar file.
-Manifest load_sidecar_manifest(const std::filesystem::path& sidecar, const std::string& layer,
+Manifest load_sidecar_manifest(const std::filesystem::path& sidecar, const std::string& type,
                                Warnings* warnings = nullptr);
 
 }  // namespace cryptomatte
