@@ -72,7 +72,7 @@ ordered_json type_json(const CryptomatteType& type) {
         {"hash", type.metadata.hash},
         {"conversion", type.metadata.conversion},
         {"rank_count", type.rank_count()},
-        {"layers", type.layout.layers},
+        {"layers", type.layout.rank_layers},
         {"ranks", ranks},
         {"preview_channels", preview},
         {"compression", type.compression},
@@ -97,7 +97,7 @@ std::string type_text(const CryptomatteType& type) {
     fmt::format_to(out, "  type {} (key {})\n", type.name(), type.metadata.key);
     fmt::format_to(out, "    hash: {}, conversion: {}\n", type.metadata.hash, type.metadata.conversion);
     if (!type.layout.ranks.empty()) {
-        fmt::format_to(out, "    ranks: {} in layers {}\n", type.rank_count(), fmt::join(type.layout.layers, ", "));
+        fmt::format_to(out, "    ranks: {} in layers {}\n", type.rank_count(), fmt::join(type.layout.rank_layers, ", "));
         std::vector<std::string> channels;
         for (const Rank& rank : type.layout.ranks) {
             channels.push_back(rank.id.name);

@@ -114,8 +114,11 @@ void bind_file(py::module_& m) {
         .def_property_readonly("hash", [](const CryptomatteType& t) { return t.metadata.hash; })
         .def_property_readonly("conversion", [](const CryptomatteType& t) { return t.metadata.conversion; })
         .def_property_readonly("rank_count", &CryptomatteType::rank_count)
-        .def_property_readonly("layers", [](const CryptomatteType& t) { return t.layout.layers; },
-                               "The rank layers as found, e.g. ['CryptoObject00', 'CryptoObject01'].")
+        .def_property_readonly("rank_layers", [](const CryptomatteType& t) { return t.layout.rank_layers; },
+                               "The EXR layers holding the ranks, as found, e.g. ['CryptoObject00', "
+                               "'CryptoObject01'].")
+        .def_property_readonly("layers", [](const CryptomatteType& t) { return t.layout.rank_layers; },
+                               "The same as rank_layers, the older name.")
         .def_property_readonly(
             "rank_channels",
             [](const CryptomatteType& t) {

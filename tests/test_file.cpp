@@ -160,7 +160,7 @@ TEST(File, TypesWhoseLayersNukeRenamedAreFound) {
         const auto file = CryptomatteFile::open(dir / "s.exr");
         const CryptomatteType& type = file.type(name);
         EXPECT_EQ(type.rank_count(), 6u);
-        EXPECT_EQ(type.layout.layers.front(), legal + "00");
+        EXPECT_EQ(type.layout.rank_layers.front(), legal + "00");
         EXPECT_EQ(type.layout.ranks.front().id.name, legal + "00.red");
         EXPECT_DOUBLE_EQ(matte_sum(file, name, {kB}), 25.0);
     }

@@ -119,13 +119,13 @@ std::vector<std::string> nuke_layer_names(std::string_view name) {
 
 RankLayout find_rank_layout(const std::vector<PartChannels>& parts, std::string_view type_name,
                             const std::string& file) {
-    const std::string layer_name(type_name);
+    const std::string name(type_name);
     // The exact name first, then the forms Nuke gives it when it writes the file again.
-    Found found = find_channels(parts, type_name, file, layer_name);
-    std::string channel_name = layer_name;
+    Found found = find_channels(parts, type_name, file, name);
+    std::string channel_name = name;
     if (found.layers.empty())
         for (const std::string& legal : nuke_layer_names(type_name)) {
-            Found again = find_channels(parts, legal, file, layer_name);
+            Found again = find_channels(parts, legal, file, name);
             if (again.layers.empty()) continue;
             found = std::move(again);
             channel_name = legal;
@@ -143,14 +143,14 @@ RankLayout find_rank_layout(const std::vector<PartChannels>& parts, std::string_
     if (layers.empty()) {
         std::string tried;
         for (const std::string& legal : nuke_layer_names(type_name)) tried += fmt::format(" or {}00.R", legal);
-        throw Error(file, layer_name, fmt::format("no rank channels ({}00.R{}, ...) found", layer_name, tried));
+        throw Error(file, name, fmt::format("no rank channels ({}00.R{}, ...) found", name, tried));
     }
 
     int expected = 0;
     for (const auto& [number, components] : layers) {
         const std::string layer = fmt::format("{}{:02d}", channel_name, number);
         if (number != expected)
-            throw Error(file, layer_name,
+            throw Error(file, name,
                         fmt::format("rank layer {}{:02d} is missing (found {})", channel_name,
                                     expected, layer));
         const bool last = std::next(layers.find(number)) == layers.end();
@@ -160,23 +160,23 @@ RankLayout find_rank_layout(const std::vector<PartChannels>& parts, std::string_
             if (!id && !coverage) {
                 // Only the last layer may stop after its first rank.
                 if (pair == 1 && last) break;
-                throw Error(file, layer_name,
+                throw Error(file, name,
                             fmt::format("rank layer {} has no channels for rank {}", layer,
                                         2 * number + pair));
             }
             if (!id || !coverage)
-                throw Error(file, layer_name,
+                throw Error(file, name,
                             fmt::format("rank layer {} has no {} channel for rank {}", layer,
                                         id ? "coverage" : "ID", 2 * number + pair));
             for (const ChannelRef* ref : {&*id, &*coverage}) {
                 if (ref->type == ChannelType::UInt)
-                    throw Error(file, layer_name,
+                    throw Error(file, name,
                                 fmt::format("rank channel {} is uint; it must be float", ref->name));
                 if (ref->type == ChannelType::Half) layout.has_half_ranks = true;
             }
             layout.ranks.push_back({*id, *coverage});
         }
-        layout.layers.push_back(layer);
+        layout.rank_layers.push_back(layer);
         ++expected;
     }
     return layout;

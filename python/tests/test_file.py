@@ -15,6 +15,8 @@ def test_cornell_types(cornell):
     assert t is not None and t.name == "uCryptoWildcard"
     assert cornell.type("uCryptoWildcard").key == t.key
     assert t.rank_count == 6
+    assert t.rank_layers == ["uCryptoWildcard00", "uCryptoWildcard01", "uCryptoWildcard02"]
+    assert t.layers == t.rank_layers  # the older name
     assert t.usable and t.problem == ""
     assert t.warnings == []
     assert t.manifest_source == "embedded"

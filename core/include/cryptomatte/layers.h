@@ -33,7 +33,7 @@ struct Rank {
 
 struct RankLayout {
     std::vector<Rank> ranks;                  // rank 0 first
-    std::vector<std::string> layers;          // e.g. "CryptoObject00", as found
+    std::vector<std::string> rank_layers;     // EXR layers of the ranks, e.g. "CryptoObject00"
     std::vector<ChannelRef> preview;          // the un-numbered <name>.rgb(a), never a rank
     bool has_half_ranks = false;
 };
