@@ -33,7 +33,7 @@ Command add_key_command(CLI::App& app) {
             context.warn_selection(selection, frame.cryptomatte(keyer.parameters().get_string("layer")).name);
             Frame keyed = keyer.evaluate(frame, std::nullopt, context.threads);
             std::size_t channels = keyed.image.channels.size();
-            for (const CryptomatteLayer& layer : keyed.cryptomattes) channels += 2 * layer.ranks.rank_count;
+            for (const LoadedType& type : keyed.cryptomattes) channels += 2 * type.ranks->rank_count;
             check_output_format(output, "key", {channels, !keyed.cryptomattes.empty()});
             write_frame(output, std::move(keyed), write);
         });

@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <map>
+#include <memory>
 #include <vector>
 
 namespace cryptomatte::python {
@@ -99,6 +100,14 @@ ManifestHex manifest_hex_from(const std::string& text) {
     throw py::value_error("manifest_hex '" + text + "' is not one of: float_bits, raw_hash");
 }
 
+// A Frame whose ranks are its own, as Python's copies are: the rank arrays are views a script
+// may write to. (Manifests cannot be changed from Python; they stay shared.)
+Frame deep_copy(const Frame& frame) {
+    Frame copy = frame;
+    for (LoadedType& type : copy.cryptomattes) type.ranks = std::make_shared<const RankImage>(*type.ranks);
+    return copy;
+}
+
 }  // namespace
 
 void bind_frame(py::module_& m) {
@@ -137,17 +146,20 @@ void bind_frame(py::module_& m) {
         .def("__repr__", [](const MetadataView& v) { return py::repr(py::cast(*v.map)).cast<std::string>(); });
     py::module_::import("collections.abc").attr("MutableMapping").attr("register")(m.attr("Metadata"));
 
-    py::class_<CryptomatteLayer>(m, "Layer", "A Cryptomatte type held in a Frame: its name, ranks and manifest.")
-        .def_property_readonly("name", [](const CryptomatteLayer& l) { return l.name; })
+    py::class_<LoadedType>(m, "LoadedType",
+                           "A Cryptomatte type held in a Frame: its name, ranks and manifest. A node's output "
+                           "shares them with its input: read its rank arrays, do not write to them.")
+        .def_property_readonly("name", [](const LoadedType& t) { return t.name; })
         .def_property_readonly(
-            "ranks", [](const CryptomatteLayer& l) { return &l.ranks; }, py::return_value_policy::reference_internal)
+            "ranks", [](const LoadedType& t) { return t.ranks.get(); }, py::return_value_policy::reference_internal)
         .def_property_readonly(
-            "manifest", [](const CryptomatteLayer& l) { return &l.manifest; }, py::return_value_policy::reference_internal)
-        .def_property_readonly("rank_count", [](const CryptomatteLayer& l) { return l.ranks.rank_count; })
-        .def("__repr__", [](const CryptomatteLayer& l) {
-            return "<cryptomatte.Layer '" + l.name + "': " + std::to_string(l.ranks.rank_count) + " ranks, " +
-                   std::to_string(l.manifest.size()) + " names>";
+            "manifest", [](const LoadedType& t) { return t.manifest.get(); }, py::return_value_policy::reference_internal)
+        .def_property_readonly("rank_count", [](const LoadedType& t) { return t.ranks->rank_count; })
+        .def("__repr__", [](const LoadedType& t) {
+            return "<cryptomatte.LoadedType '" + t.name + "': " + std::to_string(t.ranks->rank_count) + " ranks, " +
+                   std::to_string(t.manifest->size()) + " names>";
         });
+    m.attr("Layer") = m.attr("LoadedType");  // the older name
 
     py::class_<Frame>(m, "Frame",
                       "An image with named float channels and metadata, plus the Cryptomatte "
@@ -177,7 +189,7 @@ void bind_frame(py::module_& m) {
         .def_property_readonly("cryptomattes",
                                [](const Frame& f) {
                                    std::vector<std::string> names;
-                                   for (const CryptomatteLayer& l : f.cryptomattes) names.push_back(l.name);
+                                   for (const LoadedType& t : f.cryptomattes) names.push_back(t.name);
                                    return names;
                                },
                                "The names of the Cryptomatte types in the frame.")
@@ -198,13 +210,13 @@ void bind_frame(py::module_& m) {
                                "What load_frame noticed, as 'FILE: TYPE: message' texts: the file's and "
                                "each loaded type's warnings, and 'not loaded: <reason>' per unloaded type.")
         .def("cryptomatte", &Frame::cryptomatte, py::arg("name") = "", py::return_value_policy::reference_internal,
-             "The Layer named `name`, or the only one when `name` is ''. Raises cryptomatte.Error otherwise.")
+             "The LoadedType named `name`, or the only one when `name` is ''. Raises cryptomatte.Error otherwise.")
         .def_property_readonly("display_window", [](const Frame& f) { return to_tuple(f.display_window()); })
         .def_property_readonly("window", [](const Frame& f) { return to_tuple(f.image.window); },
                                "The pixels the image channels hold (the data window).")
-        .def("copy", [](const Frame& f) { return Frame(f); }, "A deep copy.")
-        .def("__copy__", [](const Frame& f) { return Frame(f); })
-        .def("__deepcopy__", [](const Frame& f, py::dict) { return Frame(f); }, py::arg("memo"))
+        .def("copy", &deep_copy, "A deep copy.")
+        .def("__copy__", &deep_copy)
+        .def("__deepcopy__", [](const Frame& f, py::dict) { return deep_copy(f); }, py::arg("memo"))
         .def("__repr__", [](const Frame& f) {
             const Box d = f.display_window();
             return "<cryptomatte.Frame " + std::to_string(d.empty() ? 0 : d.width()) + "x" +

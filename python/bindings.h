@@ -26,7 +26,7 @@ void bind_errors(py::module_& m);
 void bind_ids(py::module_& m);
 void bind_selection(py::module_& m);  // Manifest, MatteList, wildcards
 void bind_file(py::module_& m);       // File, Type, RankImage, matte, pick
-void bind_frame(py::module_& m);      // Frame, Layer, load_frame, write_frame
+void bind_frame(py::module_& m);      // Frame, LoadedType, load_frame, write_frame
 void bind_nodes(py::module_& m);      // Parameters, Node and the four nodes
 
 // (xmin, ymin, xmax, ymax), inclusive, display coordinates, y down.

@@ -112,7 +112,7 @@ TEST(Preview, NukePalette) {
 
     TempDir dir;
     const Frame frame = standard_frame(dir);
-    const RankImage& ranks = frame.cryptomatte("").ranks;
+    const RankImage& ranks = *frame.cryptomatte("").ranks;
     const FloatImage colours = compute_preview(ranks, PreviewMode::Colors);
     EXPECT_NEAR(colours.at(1, 1, 0), 0.75 * a[0] + 0.25 * b[0], 1e-6);
     EXPECT_NEAR(colours.at(5, 1, 2), b[2], 1e-6);
@@ -124,6 +124,41 @@ TEST(Preview, NukePalette) {
     EXPECT_FLOAT_EQ(highlighted.at(5, 1, 0), 1.0f);  // fully selected: R and G at 1
     EXPECT_FLOAT_EQ(highlighted.at(5, 1, 1), 1.0f);
     EXPECT_NEAR(highlighted.at(5, 1, 2), b[2], 1e-6);
+}
+
+// Issue 16: ranks and manifests are loaded once and shared read-only; nothing in between copies them.
+TEST(Frame, TypesShareTheirRanksAndManifests) {
+    TempDir dir;
+    SyntheticExr spec;
+    spec.pixel = [](int x, int) -> RankList { return {{x < 4 ? kA : kB, 1.0f}}; };
+    spec.with_metadata(R"({"a":")" + id_to_hex(kA) + R"(","b":")" + id_to_hex(kB) + R"("})");
+    write_exr(dir / "s.exr", spec);
+    const CryptomatteFile file = CryptomatteFile::open(dir / "s.exr");
+    const Frame frame = load_frame(file);
+    const LoadedType& loaded = frame.cryptomatte("");
+    ASSERT_TRUE(loaded.ranks && loaded.manifest);
+    EXPECT_EQ(loaded.manifest, file.type("").manifest);  // the file's, not a copy
+
+    const Frame copy = frame;
+    EXPECT_EQ(copy.cryptomatte("").ranks, loaded.ranks);
+    Keyer keyer;
+    keyer.parameters().set("matte_list", std::string("a"));
+    const Frame keyed = keyer.evaluate(frame);
+    EXPECT_EQ(keyed.cryptomatte("").ranks, loaded.ranks);
+    EXPECT_EQ(keyed.cryptomatte("").manifest, loaded.manifest);
+
+    // Encryptomatte makes new ranks and a new manifest, and leaves the input's as they were.
+    Frame matte;
+    matte.image = FloatImage(frame.display_window(), frame.display_window(), {"A"});
+    Encryptomatte encrypt;
+    encrypt.parameters().set("layer", loaded.name);
+    encrypt.parameters().set("name", std::string("hero"));
+    const Frame* inputs[] = {&frame, &matte};
+    const Frame encrypted = encrypt.evaluate(inputs);
+    EXPECT_NE(encrypted.cryptomatte("").ranks, loaded.ranks);
+    EXPECT_NE(encrypted.cryptomatte("").manifest, loaded.manifest);
+    EXPECT_EQ(loaded.manifest->size(), 2u);
+    EXPECT_EQ(encrypted.cryptomatte("").manifest->size(), 3u);
 }
 
 TEST(Keyer, MatteIntoChannelWithPreview) {
@@ -159,7 +194,7 @@ TEST(Keyer, MatteIntoChannelWithPreview) {
 TEST(Keyer, UnpremultiplyAndClamp) {
     TempDir dir;
     Frame frame = standard_frame(dir);
-    frame.image = FloatImage(frame.cryptomatte("").ranks.window, frame.display_window(), {"A"});
+    frame.image = FloatImage(frame.cryptomatte("").ranks->window, frame.display_window(), {"A"});
     std::fill(frame.image.pixels.begin(), frame.image.pixels.end(), 0.5f);
     frame.image.pixels[frame.image.index(7, 0)] = 0.0f;
     Keyer keyer;
@@ -325,14 +360,14 @@ TEST(Encryptomatte, NewTypeRoundTrip) {
     const Frame empty;
     const Frame* inputs[] = {&empty, &matte};
     const Frame out = e.evaluate(inputs);
-    const CryptomatteLayer& layer = out.cryptomatte("CryptoObject");
-    EXPECT_EQ(layer.manifest.find("hero"), id_from_name("hero"));
-    EXPECT_EQ(layer.ranks.rank_count, 6u);
+    const LoadedType& type = out.cryptomatte("CryptoObject");
+    EXPECT_EQ(type.manifest->find("hero"), id_from_name("hero"));
+    EXPECT_EQ(type.ranks->rank_count, 6u);
     // Over a fresh type: hero m, background 1 - m, sorted by coverage.
-    EXPECT_EQ(layer.ranks.id_at(9, 0, 0), id_from_name("hero"));
-    EXPECT_EQ(layer.ranks.id_at(0, 0, 0), kBackgroundId);
-    EXPECT_FLOAT_EQ(layer.ranks.coverage_at(0, 0, 0), 1.0f);
-    EXPECT_FLOAT_EQ(layer.ranks.coverage_at(3, 0, 1), 3 / 9.0f);
+    EXPECT_EQ(type.ranks->id_at(9, 0, 0), id_from_name("hero"));
+    EXPECT_EQ(type.ranks->id_at(0, 0, 0), kBackgroundId);
+    EXPECT_FLOAT_EQ(type.ranks->coverage_at(0, 0, 0), 1.0f);
+    EXPECT_FLOAT_EQ(type.ranks->coverage_at(3, 0, 1), 3 / 9.0f);
 
     Keyer keyer;
     keyer.parameters().set("matte_list", std::string("hero"));
@@ -354,34 +389,34 @@ TEST(Encryptomatte, OverAndUnderAnExistingType) {
     {
         // The frame must outlive the reference (a temporary's layer dangled: ASan).
         const Frame over_frame = e.evaluate(inputs);
-        const CryptomatteLayer& over = over_frame.cryptomatte("CryptoObject");
+        const LoadedType& over = over_frame.cryptomatte("CryptoObject");
         // (1,1): a 0.75, b 0.25 -> a 0.45, d 0.4, b 0.15.
-        EXPECT_EQ(over.ranks.id_at(1, 1, 0), kA);
-        EXPECT_FLOAT_EQ(over.ranks.coverage_at(1, 1, 0), 0.75f * 0.6f);
-        EXPECT_EQ(over.ranks.id_at(1, 1, 1), kD);
-        EXPECT_FLOAT_EQ(over.ranks.coverage_at(1, 1, 1), 0.4f);
-        EXPECT_FLOAT_EQ(over.ranks.coverage_at(1, 1, 2), 0.25f * 0.6f);
-        EXPECT_EQ(over.manifest.size(), 4u);
+        EXPECT_EQ(over.ranks->id_at(1, 1, 0), kA);
+        EXPECT_FLOAT_EQ(over.ranks->coverage_at(1, 1, 0), 0.75f * 0.6f);
+        EXPECT_EQ(over.ranks->id_at(1, 1, 1), kD);
+        EXPECT_FLOAT_EQ(over.ranks->coverage_at(1, 1, 1), 0.4f);
+        EXPECT_FLOAT_EQ(over.ranks->coverage_at(1, 1, 2), 0.25f * 0.6f);
+        EXPECT_EQ(over.manifest->size(), 4u);
     }
     e.parameters().set("merge", std::string("under"));
     {
         const Frame under_frame = e.evaluate(inputs);
-        const CryptomatteLayer& under = under_frame.cryptomatte("CryptoObject");
+        const LoadedType& under = under_frame.cryptomatte("CryptoObject");
         // (1,1) is fully covered: d gets nothing and the pixel is unchanged.
-        EXPECT_EQ(under.ranks.id_at(1, 1, 0), kA);
-        EXPECT_FLOAT_EQ(under.ranks.coverage_at(1, 1, 0), 0.75f);
-        EXPECT_FLOAT_EQ(under.ranks.coverage_at(1, 1, 2), 0.0f);
+        EXPECT_EQ(under.ranks->id_at(1, 1, 0), kA);
+        EXPECT_FLOAT_EQ(under.ranks->coverage_at(1, 1, 0), 0.75f);
+        EXPECT_FLOAT_EQ(under.ranks->coverage_at(1, 1, 2), 0.0f);
         // Bottom row: c 0.5, background 0.5 -> c 0.5, d 0.2, background 0.3.
-        EXPECT_EQ(under.ranks.id_at(1, 5, 1), kBackgroundId);
-        EXPECT_FLOAT_EQ(under.ranks.coverage_at(1, 5, 1), 0.3f);
-        EXPECT_EQ(under.ranks.id_at(1, 5, 2), kD);
-        EXPECT_FLOAT_EQ(under.ranks.coverage_at(1, 5, 2), 0.2f);
+        EXPECT_EQ(under.ranks->id_at(1, 5, 1), kBackgroundId);
+        EXPECT_FLOAT_EQ(under.ranks->coverage_at(1, 5, 1), 0.3f);
+        EXPECT_EQ(under.ranks->id_at(1, 5, 2), kD);
+        EXPECT_FLOAT_EQ(under.ranks->coverage_at(1, 5, 2), 0.2f);
     }
     // Cutting to 2 ranks drops the smallest.
     e.parameters().set("merge", std::string("over"));
     e.parameters().set("ranks", 2);
     const Frame cut_frame = e.evaluate(inputs);
-    const CryptomatteLayer& cut = cut_frame.cryptomatte("CryptoObject");
-    EXPECT_EQ(cut.ranks.rank_count, 2u);
-    EXPECT_EQ(cut.ranks.id_at(1, 1, 1), kD);
+    const LoadedType& cut = cut_frame.cryptomatte("CryptoObject");
+    EXPECT_EQ(cut.ranks->rank_count, 2u);
+    EXPECT_EQ(cut.ranks->id_at(1, 1, 1), kD);
 }

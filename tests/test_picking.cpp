@@ -259,7 +259,7 @@ TEST(Picking, APickChangesTheSelectionByExactlyOneId) {
     std::size_t checked = 0;
     for (const std::string manifest : {full_manifest(), std::string("{}")}) {
         const Frame frame = gizmo_frame(dir, manifest);
-        const Manifest& names = frame.cryptomatte("").manifest;
+        const Manifest& names = *frame.cryptomatte("").manifest;
         for (int round = 0; round < 400; ++round) {
             std::string text;
             const int n = static_cast<int>(random() % 4);

@@ -142,13 +142,13 @@ void expect_identical(const RenderResult& a, const RenderResult& b) {
     EXPECT_EQ(std::memcmp(a.beauty.pixels.data(), b.beauty.pixels.data(),
                           a.beauty.pixels.size() * sizeof(float)),
               0);
-    ASSERT_EQ(a.layers.size(), b.layers.size());
-    for (std::size_t k = 0; k < a.layers.size(); ++k) {
-        ASSERT_EQ(a.layers[k].ranks.planes.size(), b.layers[k].ranks.planes.size());
-        EXPECT_EQ(std::memcmp(a.layers[k].ranks.planes.data(), b.layers[k].ranks.planes.data(),
-                              a.layers[k].ranks.planes.size() * sizeof(float)),
+    ASSERT_EQ(a.types.size(), b.types.size());
+    for (std::size_t k = 0; k < a.types.size(); ++k) {
+        ASSERT_EQ(a.types[k].ranks->planes.size(), b.types[k].ranks->planes.size());
+        EXPECT_EQ(std::memcmp(a.types[k].ranks->planes.data(), b.types[k].ranks->planes.data(),
+                              a.types[k].ranks->planes.size() * sizeof(float)),
                   0)
-            << a.layers[k].name;
+            << a.types[k].name;
     }
 }
 
@@ -186,7 +186,7 @@ TEST(Analytic, FullyCoveredPixelIsOne) {
         Scene s = flat_scene(8, 8, 4, filter);
         add_rect(s, "wall", add_material(s, "m", 1.0), -100, -100, 100, 100, 4.0);
         const RenderResult r = render_full(s);
-        const RankImage& ranks = r.layers[0].ranks;
+        const RankImage& ranks = *r.types[0].ranks;
         EXPECT_EQ(ranks.id_at(3, 5, 0), id_from_name("wall"));
         EXPECT_NEAR(ranks.coverage_at(3, 5, 0), 1.0, 1e-6);
         EXPECT_EQ(ranks.coverage_at(3, 5, 1), 0.0f);
@@ -199,7 +199,7 @@ TEST(Analytic, TransparencyOverAnOpaqueObject) {
     add_rect(s, "veil", add_material(s, "veil_mat", 0.3, {1, 0, 0}), -50, -50, 50, 50, 2.0);
     add_rect(s, "wall", add_material(s, "wall_mat", 1.0, {0, 0, 1}), -50, -50, 50, 50, 3.0);
     const RenderResult r = render_full(s);
-    const RankImage& ranks = r.layers[0].ranks;
+    const RankImage& ranks = *r.types[0].ranks;
     EXPECT_EQ(ranks.id_at(1, 2, 0), id_from_name("wall"));
     EXPECT_NEAR(ranks.coverage_at(1, 2, 0), 0.7, 1e-6);
     EXPECT_EQ(ranks.id_at(1, 2, 1), id_from_name("veil"));
@@ -218,7 +218,7 @@ TEST(Analytic, TwoTransparentLayersOverTheBackground) {
         add_rect(s, "front", add_material(s, "a", 0.3, {1, 0, 0}), -50, -50, 50, 50, 2.0);
         add_rect(s, "back", add_material(s, "b", 0.7, {0, 1, 0}), -50, -50, 50, 50, 3.0);
         const RenderResult r = render_full(s);
-        const RankImage& ranks = r.layers[0].ranks;
+        const RankImage& ranks = *r.types[0].ranks;
         EXPECT_EQ(ranks.id_at(2, 2, 0), id_from_name("back"));
         EXPECT_NEAR(ranks.coverage_at(2, 2, 0), 0.49, 1e-6);
         EXPECT_EQ(ranks.id_at(2, 2, 1), id_from_name("front"));
@@ -250,7 +250,7 @@ TEST(Analytic, ThreePlanesAtArnoldsReferenceOpacity) {
     EXPECT_NEAR(coverage(r, "plane1", 1, 1), 0.2486, 1e-4);
     EXPECT_NEAR(coverage(r, "plane2", 1, 1), 0.1148, 1e-4);
     EXPECT_NEAR(coverage(r, "", 1, 1), 0.0986, 1e-4);
-    const RankImage& ranks = r.layers[0].ranks;
+    const RankImage& ranks = *r.types[0].ranks;
     EXPECT_EQ(ranks.id_at(1, 1, 0), id_from_name("plane0"));
     EXPECT_EQ(ranks.id_at(1, 1, 3), kBackgroundId);
 }
@@ -325,7 +325,7 @@ TEST(Analytic, DroppedIdsKeepTheirWeightInTheDenominator) {
     }
     const RenderResult r = render_full(s);
     std::sort(ids.begin(), ids.end());
-    const RankImage& ranks = r.layers[0].ranks;
+    const RankImage& ranks = *r.types[0].ranks;
     for (std::size_t k = 0; k < 4; ++k) {
         // Equal weights: the smaller IDs win, in order.
         EXPECT_EQ(ranks.id_at(0, 0, k), ids[k]);
@@ -351,10 +351,10 @@ TEST(Invariants, HoldOnEveryBundledScene) {
         s.objects.back().name = "obj520";
         const RenderResult r = render_full(s);
         const RankImage* first = nullptr;
-        for (std::size_t k = 0; k < r.layers.size(); ++k) {
-            const CryptomatteLayer& layer = r.layers[k];
-            SCOPED_TRACE(layer.name);
-            const RankImage& ranks = layer.ranks;
+        for (std::size_t k = 0; k < r.types.size(); ++k) {
+            const LoadedType& type = r.types[k];
+            SCOPED_TRACE(type.name);
+            const RankImage& ranks = *type.ranks;
             if (!first) first = &ranks;
             const bool drops = r.stats.types[k].pixels_with_drops > 0;
             for (std::size_t i = 0; i < ranks.plane_size(); ++i) {
@@ -369,14 +369,14 @@ TEST(Invariants, HoldOnEveryBundledScene) {
                     const std::uint32_t exponent = (id >> 23) & 0xff;
                     ASSERT_NE(exponent, 0u);
                     ASSERT_NE(exponent, 255u);
-                    ASSERT_TRUE(layer.manifest.contains(id)) << format_float_id(id);
+                    ASSERT_TRUE(type.manifest->contains(id)) << format_float_id(id);
                 }
                 ASSERT_LE(sum, 1.0 + 1e-5);
                 if (!drops) ASSERT_NEAR(sum, 1.0, 1e-5) << "pixel " << i;  // explicit background
             }
         }
-        EXPECT_TRUE(r.layers[0].manifest.find("obj45").has_value());
-        EXPECT_EQ(*r.layers[0].manifest.find("obj45"), 0x00f34d5cu);
+        EXPECT_TRUE(r.types[0].manifest->find("obj45").has_value());
+        EXPECT_EQ(*r.types[0].manifest->find("obj45"), 0x00f34d5cu);
         // Alpha is one minus the background's coverage.
         for (int y = 0; y < 32; ++y)
             for (int x = 0; x < 48; ++x)
@@ -400,12 +400,12 @@ TEST(Determinism, SameOutputAtAnyThreadCountTileSizeAndCrop) {
         for (int x = 7; x <= 30; ++x) {
             for (std::size_t c = 0; c < 4; ++c)
                 ASSERT_EQ(crop.beauty.at(x, y, c), one.beauty.at(x, y, c));
-            for (std::size_t k = 0; k < crop.layers.size(); ++k)
-                for (std::size_t rank = 0; rank < crop.layers[k].ranks.rank_count; ++rank) {
-                    ASSERT_EQ(crop.layers[k].ranks.id_at(x, y, rank),
-                              one.layers[k].ranks.id_at(x, y, rank));
-                    ASSERT_EQ(crop.layers[k].ranks.coverage_at(x, y, rank),
-                              one.layers[k].ranks.coverage_at(x, y, rank));
+            for (std::size_t k = 0; k < crop.types.size(); ++k)
+                for (std::size_t rank = 0; rank < crop.types[k].ranks->rank_count; ++rank) {
+                    ASSERT_EQ(crop.types[k].ranks->id_at(x, y, rank),
+                              one.types[k].ranks->id_at(x, y, rank));
+                    ASSERT_EQ(crop.types[k].ranks->coverage_at(x, y, rank),
+                              one.types[k].ranks->coverage_at(x, y, rank));
                 }
         }
     EXPECT_EQ(crop.stats.pixels, 24u * 18u);
@@ -430,17 +430,17 @@ TEST(RoundTrip, CoresMatteEqualsTheRenderersCoverage) {
                 const fs::path path = dir / fmt::format("round{}.exr", variant++);
                 write_render(path, s, r);
                 const CryptomatteFile file = CryptomatteFile::open(path);
-                for (std::size_t k = 0; k < r.layers.size(); ++k) {
-                    const CryptomatteType& type = file.type(r.layers[k].name);
+                for (std::size_t k = 0; k < r.types.size(); ++k) {
+                    const CryptomatteType& type = file.type(r.types[k].name);
                     ASSERT_EQ(type.data_window, (Box{3, 2, 36, 20}));
-                    ASSERT_EQ(type.manifest->size(), r.layers[k].manifest.size());
-                    for (const ManifestEntry& entry : r.layers[k].manifest.entries()) {
+                    ASSERT_EQ(type.manifest->size(), r.types[k].manifest->size());
+                    for (const ManifestEntry& entry : r.types[k].manifest->entries()) {
                         const FloatImage matte =
                             compute_matte(file, type, IdSet{*type.manifest->find(entry.name)});
                         for (int y = 2; y <= 20; ++y)
                             for (int x = 3; x <= 36; ++x)
                                 ASSERT_EQ(matte.at(x, y), float(coverage(r, entry.name, x, y, k)))
-                                    << r.layers[k].name << " " << entry.name << " at " << x << ","
+                                    << r.types[k].name << " " << entry.name << " at " << x << ","
                                     << y;
                     }
                 }

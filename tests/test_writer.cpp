@@ -61,8 +61,8 @@ Manifest make_manifest() {
     return m;
 }
 
-CryptomatteLayer make_layer(const std::string& name, std::size_t rank_count) {
-    return CryptomatteLayer{name, make_ranks(rank_count), make_manifest()};
+LoadedType make_type(const std::string& name, std::size_t rank_count) {
+    return make_loaded_type(name, make_ranks(rank_count), make_manifest());
 }
 
 FloatImage make_beauty(const Box& window = kData) {
@@ -135,36 +135,36 @@ TEST(Writer, EveryVariantReadsBackExactly) {
                     TempDir dir;
                     const fs::path path = dir / "shot.1001.exr";
                     // An odd rank count leaves the last layer with only R and G.
-                    const std::vector<CryptomatteLayer> layers = {make_layer("CryptoObject", 3),
-                                                                  make_layer("CryptoMaterial", 4)};
+                    const std::vector<LoadedType> written = {make_type("CryptoObject", 3),
+                                                             make_type("CryptoMaterial", 4)};
                     const FloatImage beauty = make_beauty();
-                    write_cryptomatte_exr(path, layers, &beauty, options);
+                    write_cryptomatte_exr(path, written, &beauty, options);
 
                     const CryptomatteFile file = CryptomatteFile::open(path);
                     EXPECT_EQ(file.part_count(), multi_part ? 3 : 1);
                     ASSERT_EQ(file.types().size(), 2u);
-                    for (const CryptomatteLayer& layer : layers) {
-                        SCOPED_TRACE(layer.name);
-                        const CryptomatteType& type = file.type(layer.name);
-                        EXPECT_EQ(type.metadata.key, metadata_key_for(layer.name));
+                    for (const LoadedType& source : written) {
+                        SCOPED_TRACE(source.name);
+                        const CryptomatteType& type = file.type(source.name);
+                        EXPECT_EQ(type.metadata.key, metadata_key_for(source.name));
                         EXPECT_EQ(type.metadata.hash, "MurmurHash3_32");
                         EXPECT_EQ(type.metadata.conversion, "uint32_to_float32");
                         EXPECT_EQ(type.compression, options.compression);
                         EXPECT_EQ(type.data_window, kData);
                         EXPECT_EQ(type.display_window, kDisplay);
-                        ASSERT_EQ(type.rank_count(), layer.ranks.rank_count);
+                        ASSERT_EQ(type.rank_count(), source.ranks->rank_count);
                         const std::string suffix = suffix_text(suffixes);
                         EXPECT_EQ(type.layout.ranks[0].id.name,
-                                  fmt::format("{}00.{}", layer.name, suffix));
-                        expect_same_ranks(read_ranks(file, type), layer.ranks);
+                                  fmt::format("{}00.{}", source.name, suffix));
+                        expect_same_ranks(read_ranks(file, type), *source.ranks);
 
                         EXPECT_EQ(type.manifest_source,
                                   sidecar ? ManifestSource::Sidecar : ManifestSource::Embedded);
                         if (sidecar) {
                             EXPECT_EQ(type.sidecar_path.filename(),
-                                      fmt::format("shot.1001.{}.json", layer.name));
+                                      fmt::format("shot.1001.{}.json", source.name));
                             EXPECT_EQ(*type.metadata.manif_file,
-                                      fmt::format("shot.1001.{}.json", layer.name));
+                                      fmt::format("shot.1001.{}.json", source.name));
                         }
                         ASSERT_EQ(type.manifest->size(), kNames.size());
                         for (const std::string& name : kNames)
@@ -175,10 +175,10 @@ TEST(Writer, EveryVariantReadsBackExactly) {
                             const FloatImage matte =
                                 compute_matte(file, type, IdSet{*type.manifest->find(name)});
                             double expected = 0.0;
-                            for (std::size_t r = 0; r < layer.ranks.rank_count; ++r)
-                                for (std::size_t i = 0; i < layer.ranks.plane_size(); ++i)
-                                    if (id_from_float(layer.ranks.ids(r)[i]) == id_from_name(name))
-                                        expected += layer.ranks.coverages(r)[i];
+                            for (std::size_t r = 0; r < source.ranks->rank_count; ++r)
+                                for (std::size_t i = 0; i < source.ranks->plane_size(); ++i)
+                                    if (id_from_float(source.ranks->ids(r)[i]) == id_from_name(name))
+                                        expected += source.ranks->coverages(r)[i];
                             EXPECT_DOUBLE_EQ(matte.sum(), expected) << name;
                         }
                     }
@@ -194,7 +194,7 @@ TEST(Writer, EveryVariantReadsBackExactly) {
 TEST(Writer, OddRankCountLeavesTheLastLayerIncomplete) {
     TempDir dir;
     const fs::path path = dir / "odd.exr";
-    write_cryptomatte_exr(path, {make_layer("CryptoObject", 5)});
+    write_cryptomatte_exr(path, {make_type("CryptoObject", 5)});
     Imf::MultiPartInputFile in(path.c_str());
     std::vector<std::string> channels;
     for (auto c = in.header(0).channels().begin(); c != in.header(0).channels().end(); ++c)
@@ -216,7 +216,7 @@ TEST(Writer, RawHashManifestsHoldTheHashAndDecodeToThePixelIds) {
         const fs::path path = dir / (raw ? "raw.exr" : "float.exr");
         CryptomatteWriteOptions options;
         options.manifest_hex = hex;
-        write_cryptomatte_exr(path, {make_layer("CryptoObject", 2)}, nullptr, options);
+        write_cryptomatte_exr(path, {make_type("CryptoObject", 2)}, nullptr, options);
 
         const auto manifest = nlohmann::json::parse(header_string(
             path, 0, "cryptomatte/" + metadata_key_for("CryptoObject") + "/manifest"));
@@ -240,7 +240,7 @@ TEST(Writer, SidecarsAreValidManifestsBesideTheExr) {
     const fs::path path = dir / "beauty.0042.exr";
     CryptomatteWriteOptions options;
     options.sidecar_manifests = true;
-    write_cryptomatte_exr(path, {make_layer("CryptoAsset", 2)}, nullptr, options);
+    write_cryptomatte_exr(path, {make_type("CryptoAsset", 2)}, nullptr, options);
     const fs::path sidecar = dir / "beauty.0042.CryptoAsset.json";
     ASSERT_TRUE(fs::exists(sidecar));
     std::ifstream in(sidecar);
@@ -258,7 +258,7 @@ TEST(Writer, HalfRanksAreWrittenAndRefusedByTheDecoder) {
     const fs::path path = dir / "half.exr";
     CryptomatteWriteOptions options;
     options.half_ranks = true;
-    write_cryptomatte_exr(path, {make_layer("CryptoObject", 2)}, nullptr, options);
+    write_cryptomatte_exr(path, {make_type("CryptoObject", 2)}, nullptr, options);
 
     const CryptomatteFile file = CryptomatteFile::open(path);
     ASSERT_EQ(file.types().size(), 1u);
@@ -282,7 +282,7 @@ TEST(Writer, MultiPartPutsBeautyAndEachTypeInItsOwnPart) {
     CryptomatteWriteOptions options;
     options.multi_part = true;
     const FloatImage beauty = make_beauty();
-    write_cryptomatte_exr(path, {make_layer("CryptoObject", 2), make_layer("CryptoAsset", 1)},
+    write_cryptomatte_exr(path, {make_type("CryptoObject", 2), make_type("CryptoAsset", 1)},
                           &beauty, options);
     Imf::MultiPartInputFile in(path.c_str());
     ASSERT_EQ(in.parts(), 3);
@@ -316,7 +316,7 @@ TEST(Writer, BeautyWindowsAndExtraAttributesAreKept) {
     CryptomatteWriteOptions options;
     options.attributes = {{"render/samples", "4x4"}};
     const FloatImage beauty = make_beauty();
-    write_cryptomatte_exr(path, {make_layer("CryptoObject", 2)}, &beauty, options);
+    write_cryptomatte_exr(path, {make_type("CryptoObject", 2)}, &beauty, options);
     EXPECT_EQ(header_string(path, 0, "render/samples"), "4x4");
     Imf::MultiPartInputFile in(path.c_str());
     EXPECT_EQ(in.header(0).dataWindow(), Imath::Box2i({1, 2}, {6, 4}));
@@ -329,7 +329,7 @@ TEST(Writer, LossyAndUnknownCompressionsAreRefused) {
         CryptomatteWriteOptions options;
         options.compression = lossy;
         const std::string text = error_text([&] {
-            write_cryptomatte_exr(dir / "lossy.exr", {make_layer("CryptoObject", 2)}, nullptr,
+            write_cryptomatte_exr(dir / "lossy.exr", {make_type("CryptoObject", 2)}, nullptr,
                                   options);
         });
         EXPECT_NE(
@@ -340,7 +340,7 @@ TEST(Writer, LossyAndUnknownCompressionsAreRefused) {
     CryptomatteWriteOptions options;
     options.compression = "lzma";
     EXPECT_NE(error_text([&] {
-                  write_cryptomatte_exr(dir / "x.exr", {make_layer("CryptoObject", 2)}, nullptr,
+                  write_cryptomatte_exr(dir / "x.exr", {make_type("CryptoObject", 2)}, nullptr,
                                         options);
               }).find("unknown compression 'lzma'"),
               std::string::npos);
@@ -354,7 +354,7 @@ TEST(Writer, InputsAreNeverOverwritten) {
     CryptomatteWriteOptions options;
     options.inputs = {input};
     EXPECT_EQ(error_text([&] {
-                  write_cryptomatte_exr(input, {make_layer("CryptoObject", 2)}, nullptr, options);
+                  write_cryptomatte_exr(input, {make_type("CryptoObject", 2)}, nullptr, options);
               }),
               input.string() + ": the output would overwrite an input; choose another path");
 
@@ -364,7 +364,7 @@ TEST(Writer, InputsAreNeverOverwritten) {
     options.inputs = {sidecar_input};
     options.sidecar_manifests = true;
     EXPECT_NE(error_text([&] {
-                  write_cryptomatte_exr(dir / "x.exr", {make_layer("CryptoObject", 2)}, nullptr,
+                  write_cryptomatte_exr(dir / "x.exr", {make_type("CryptoObject", 2)}, nullptr,
                                         options);
               }).find("would overwrite an input"),
               std::string::npos);
@@ -377,29 +377,29 @@ TEST(Writer, FailuresLeaveTheOldFileAndNoTemporaries) {
     TempDir dir;
     const fs::path path = dir / "out.exr";
     std::ofstream(path) << "old";
-    CryptomatteLayer small = make_layer("CryptoMaterial", 2);
-    small.ranks = make_ranks(2, Box{0, 0, 1, 1});
+    LoadedType small = make_type("CryptoMaterial", 2);
+    small.ranks = std::make_shared<const RankImage>(make_ranks(2, Box{0, 0, 1, 1}));
     CryptomatteWriteOptions options;
     options.sidecar_manifests = true;
     EXPECT_EQ(
         error_text([&] {
-            write_cryptomatte_exr(path, {make_layer("CryptoObject", 2), small}, nullptr, options);
+            write_cryptomatte_exr(path, {make_type("CryptoObject", 2), small}, nullptr, options);
         }),
         path.string() + ": CryptoMaterial: the layers' windows differ");
     const FloatImage other_beauty = make_beauty(Box{0, 0, 7, 5});
     EXPECT_EQ(error_text([&] {
-                  write_cryptomatte_exr(path, {make_layer("CryptoObject", 2)}, &other_beauty);
+                  write_cryptomatte_exr(path, {make_type("CryptoObject", 2)}, &other_beauty);
               }),
               path.string() + ": beauty: the beauty's windows differ from the Cryptomatte layers'");
     EXPECT_EQ(error_text([&] {
                   write_cryptomatte_exr(
-                      path, {make_layer("CryptoObject", 2), make_layer("CryptoObject", 2)});
+                      path, {make_type("CryptoObject", 2), make_type("CryptoObject", 2)});
               }),
               path.string() + ": CryptoObject: the type is given twice");
     EXPECT_EQ(error_text([&] { write_cryptomatte_exr(path, {}); }),
               path.string() + ": nothing to write: no Cryptomatte layers and no beauty");
     EXPECT_EQ(error_text([&] {
-                  write_cryptomatte_exr(dir / "missing" / "x.exr", {make_layer("CryptoObject", 2)});
+                  write_cryptomatte_exr(dir / "missing" / "x.exr", {make_type("CryptoObject", 2)});
               }).find("does not exist") != std::string::npos,
               true);
     EXPECT_EQ(folder_listing(dir.path()), std::set<std::string>{"out.exr"});
@@ -438,7 +438,7 @@ TEST(Writer, OutputFormatsByExtension) {
               "a.png: extract writes 5 channels; only .exr and .tif hold them");
     EXPECT_EQ(check_output_format("a.tif", "extract", {5}), ImageFormat::Tiff);
     EXPECT_EQ(reason([] {
-                  write_cryptomatte_exr("c.png", {CryptomatteLayer{"CryptoObject", RankImage(Box{0, 0, 1, 1}, Box{0, 0, 1, 1}, 1), {}}});
+                  write_cryptomatte_exr("c.png", {make_loaded_type("CryptoObject", RankImage(Box{0, 0, 1, 1}, Box{0, 0, 1, 1}, 1))});
               }),
               "c.png: a Cryptomatte image is written as EXR only; use .exr");
 }

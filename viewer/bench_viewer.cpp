@@ -53,14 +53,13 @@ double cpu_ms() {
 // channels compress like a render's rather than like a constant.
 void write_bench_file(const std::filesystem::path& path) {
     const Box box{0, 0, kWidth - 1, kHeight - 1};
-    CryptomatteLayer layer;
-    layer.name = "CryptoObject";
-    layer.ranks = RankImage(box, box, kRanks);
+    RankImage ranks(box, box, kRanks);
+    Manifest manifest;
     std::vector<Id> ids;
     for (int i = 0; i < kCellsX * kCellsY; ++i) {
         const std::string name = fmt::format("/set/object_{:03d}", i);
         ids.push_back(id_from_name(name));
-        layer.manifest.add(name, ids.back());
+        manifest.add(name, ids.back());
     }
     FloatImage beauty(box, box, {"R", "G", "B", "A"});
     const float cell_w = static_cast<float>(kWidth) / kCellsX,
@@ -88,11 +87,11 @@ void write_bench_file(const std::filesystem::path& path) {
                 coverage[5] = 0.002f;
                 coverage[0] -= 0.017f;
             }
-            const std::size_t i = layer.ranks.index(x, y);
+            const std::size_t i = ranks.index(x, y);
             for (int r = 0; r < kRanks; ++r)
                 if (coverage[r] > 0.0f) {
-                    layer.ranks.ids(r)[i] = id_to_float(rank_ids[r]);
-                    layer.ranks.coverages(r)[i] = coverage[r];
+                    ranks.ids(r)[i] = id_to_float(rank_ids[r]);
+                    ranks.coverages(r)[i] = coverage[r];
                 }
             beauty.plane(0)[i] = 0.05f + 0.6f * static_cast<float>(c % 7) / 7.0f;
             beauty.plane(1)[i] = 0.05f + 0.4f * static_cast<float>(c % 5) / 5.0f + 0.05f * dx;
@@ -101,7 +100,8 @@ void write_bench_file(const std::filesystem::path& path) {
         }
     CryptomatteWriteOptions options;
     options.compression = "zip";
-    write_cryptomatte_exr(path, {layer}, &beauty, options);
+    write_cryptomatte_exr(path, {make_loaded_type("CryptoObject", std::move(ranks), std::move(manifest))}, &beauty,
+                          options);
 }
 
 struct Stats {

@@ -11,6 +11,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <memory>
 #include <set>
 
 namespace cryptomatte {
@@ -79,12 +80,12 @@ FloatImage read_other_channels(const CryptomatteFile& file) {
 
 }  // namespace
 
-const CryptomatteLayer& Frame::cryptomatte(std::string_view name) const {
-    const CryptomatteLayer* found = nullptr;
+const LoadedType& Frame::cryptomatte(std::string_view name) const {
+    const LoadedType* found = nullptr;
     if (name.empty() && cryptomattes.size() == 1 && unloaded.empty()) found = &cryptomattes.front();
     // Loaded and unloaded types are one list of names, so a loose name finds either.
     std::vector<std::string> all;
-    for (const CryptomatteLayer& layer : cryptomattes) all.push_back(layer.name);
+    for (const LoadedType& type : cryptomattes) all.push_back(type.name);
     for (const UnloadedType& u : unloaded) all.push_back(u.name);
     if (!name.empty())
         if (const auto at = match_type_name(name, all)) {
@@ -96,7 +97,7 @@ const CryptomatteLayer& Frame::cryptomatte(std::string_view name) const {
     for (const UnloadedType& u : unloaded)
         if (name.empty() && cryptomattes.empty() && unloaded.size() == 1) throw Error({}, u.name, u.reason);
     std::string names;
-    for (const CryptomatteLayer& layer : cryptomattes) names += (names.empty() ? "" : ", ") + layer.name;
+    for (const LoadedType& type : cryptomattes) names += (names.empty() ? "" : ", ") + type.name;
     for (const UnloadedType& u : unloaded) names += (names.empty() ? "" : ", ") + u.name + " (not loaded)";
     const std::size_t count = cryptomattes.size() + unloaded.size();
     if (count == 0) throw UnknownType({}, std::string(name), "the image holds no Cryptomatte types");
@@ -105,15 +106,15 @@ const CryptomatteLayer& Frame::cryptomatte(std::string_view name) const {
     throw no_such_type({}, name, all, names);
 }
 
-CryptomatteLayer* Frame::find_cryptomatte(std::string_view name) noexcept {
-    for (CryptomatteLayer& layer : cryptomattes)
-        if (layer.name == name) return &layer;
+LoadedType* Frame::find_cryptomatte(std::string_view name) noexcept {
+    for (LoadedType& type : cryptomattes)
+        if (type.name == name) return &type;
     return nullptr;
 }
 
 Box Frame::display_window() const noexcept {
     if (!image.display_window.empty() || cryptomattes.empty()) return image.display_window;
-    return cryptomattes.front().ranks.display_window;
+    return cryptomattes.front().ranks->display_window;
 }
 
 Frame load_frame(const CryptomatteFile& file, const FrameLoadOptions& options) {
@@ -132,14 +133,16 @@ Frame load_frame(const CryptomatteFile& file, const FrameLoadOptions& options) {
         }
         const CryptomatteType& type = file.type(t.name());  // throws for an unusable type asked for
         frame.warnings.insert(frame.warnings.end(), type.warnings.begin(), type.warnings.end());
-        frame.cryptomattes.push_back({type.name(), read_ranks(file, type, nullptr, options.threads),
-                                      *type.manifest});
+        // The manifest is the file's, shared, not copied; the ranks are decoded once, and shared
+        // by every frame made from this one.
+        auto ranks = std::make_shared<const RankImage>(read_ranks(file, type, nullptr, options.threads));
+        frame.cryptomattes.push_back({type.name(), std::move(ranks), type.manifest});
     }
     for (const std::string& name : options.types)
         if (!frame.find_cryptomatte(name)) file.type(name);  // names the missing type
     if (options.image_channels) frame.image = read_other_channels(file);
     else if (!frame.cryptomattes.empty())
-        frame.image.display_window = frame.cryptomattes.front().ranks.display_window;
+        frame.image.display_window = frame.cryptomattes.front().ranks->display_window;
     return frame;
 }
 
@@ -153,12 +156,14 @@ void write_frame(const std::filesystem::path& path, Frame frame, const Cryptomat
     }
     // One EXR has one data window: bring the image and every type onto their union.
     const bool with_image = !frame.image.channels.empty();
-    Box window = with_image ? frame.image.window : frame.cryptomattes.front().ranks.window;
-    for (const CryptomatteLayer& layer : frame.cryptomattes) {
-        window = window.united(layer.ranks.window);
+    Box window = with_image ? frame.image.window : frame.cryptomattes.front().ranks->window;
+    for (const LoadedType& type : frame.cryptomattes) {
+        window = window.united(type.ranks->window);
     }
-    for (CryptomatteLayer& layer : frame.cryptomattes)
-        if (layer.ranks.window != window) layer.ranks = layer.ranks.cropped(window);
+    // `frame` is this function's copy: cropping replaces its pointers, never the shared ranks.
+    for (LoadedType& type : frame.cryptomattes)
+        if (type.ranks->window != window)
+            type.ranks = std::make_shared<const RankImage>(type.ranks->cropped(window));
     if (with_image && frame.image.window != window) frame.image = frame.image.cropped(window);
     write_cryptomatte_exr(path, frame.cryptomattes, with_image ? &frame.image : nullptr, options);
 }

@@ -22,6 +22,7 @@
 #include <deque>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <set>
 
 namespace cryptomatte {
@@ -80,38 +81,38 @@ private:
     std::deque<std::vector<half>> halves_;  // a deque: growing it never moves a plane
 };
 
-void check_inputs(const std::string& file, const std::vector<CryptomatteLayer>& layers,
+void check_inputs(const std::string& file, const std::vector<LoadedType>& types,
                   const FloatImage* beauty, const CryptomatteWriteOptions& options) {
-    if (layers.empty() && !beauty)
+    if (types.empty() && !beauty)
         throw Error(file, {}, "nothing to write: no Cryptomatte layers and no beauty");
-    const Box window = layers.empty() ? beauty->window : layers.front().ranks.window;
+    const Box window = types.empty() ? beauty->window : types.front().ranks->window;
     const Box display =
-        layers.empty() ? beauty->display_window : layers.front().ranks.display_window;
+        types.empty() ? beauty->display_window : types.front().ranks->display_window;
     if (window.empty()) throw Error(file, {}, "the data window is empty");
 
     std::set<std::string> names;
     std::map<std::string, std::string> keys;
-    for (const CryptomatteLayer& layer : layers) {
-        const RankImage& ranks = layer.ranks;
-        if (layer.name.empty()) throw Error(file, {}, "a Cryptomatte layer has no name");
-        if (!names.insert(layer.name).second)
-            throw Error(file, layer.name, "the type is given twice");
-        if (options.multi_part && beauty && layer.name == "rgba")
-            throw Error(file, layer.name,
+    for (const LoadedType& type : types) {
+        const RankImage& ranks = *type.ranks;
+        if (type.name.empty()) throw Error(file, {}, "a Cryptomatte layer has no name");
+        if (!names.insert(type.name).second)
+            throw Error(file, type.name, "the type is given twice");
+        if (options.multi_part && beauty && type.name == "rgba")
+            throw Error(file, type.name,
                         "a type cannot be named 'rgba' in a multi-part file: that "
                         "is the beauty's part");
-        const std::string key = metadata_key_for(layer.name);
-        if (const auto [it, inserted] = keys.emplace(key, layer.name); !inserted)
-            throw Error(file, layer.name,
+        const std::string key = metadata_key_for(type.name);
+        if (const auto [it, inserted] = keys.emplace(key, type.name); !inserted)
+            throw Error(file, type.name,
                         fmt::format("its metadata key {} is also {}'s", key, it->second));
         if (ranks.window != window || ranks.display_window != display)
-            throw Error(file, layer.name, "the layers' windows differ");
+            throw Error(file, type.name, "the layers' windows differ");
         if (ranks.rank_count == 0 || ranks.rank_count > kMaxRanks)
-            throw Error(file, layer.name,
+            throw Error(file, type.name,
                         fmt::format("{} ranks; between 1 and {} can be written", ranks.rank_count,
                                     kMaxRanks));
         if (ranks.planes.size() != 2 * ranks.rank_count * ranks.plane_size())
-            throw Error(file, layer.name, "the rank planes do not match the window and rank count");
+            throw Error(file, type.name, "the rank planes do not match the window and rank count");
     }
     if (beauty) {
         if (beauty->window != window || beauty->display_window != display)
@@ -136,6 +137,11 @@ void write_text(const fs::path& path, const std::string& text) {
 
 }  // namespace
 
+LoadedType make_loaded_type(std::string name, RankImage ranks, Manifest manifest) {
+    return {std::move(name), std::make_shared<const RankImage>(std::move(ranks)),
+            std::make_shared<const Manifest>(std::move(manifest))};
+}
+
 std::optional<ChannelSuffixes> parse_channel_suffixes(std::string_view text) noexcept {
     if (text == "RGBA") return ChannelSuffixes::UpperLetters;
     if (text == "rgba") return ChannelSuffixes::LowerLetters;
@@ -143,20 +149,20 @@ std::optional<ChannelSuffixes> parse_channel_suffixes(std::string_view text) noe
     return std::nullopt;
 }
 
-void write_cryptomatte_exr(const fs::path& path, const std::vector<CryptomatteLayer>& layers,
+void write_cryptomatte_exr(const fs::path& path, const std::vector<LoadedType>& types,
                            const FloatImage* beauty, const CryptomatteWriteOptions& options) {
     const std::string file = path.string();
     check_output_path(path, WriteOptions{options.inputs});
     // An EXR under another extension is an output nobody asked for.
     if (output_format(path) != ImageFormat::Exr)
         throw Error(file, {}, "a Cryptomatte image is written as EXR only; use .exr");
-    check_inputs(file, layers, beauty, options);
+    check_inputs(file, types, beauty, options);
     const Imf::Compression compression = detail::lossless_compression(options.compression, file);
     const auto suffixes = suffix_names(options.suffixes);
 
-    const Box window = layers.empty() ? beauty->window : layers.front().ranks.window;
+    const Box window = types.empty() ? beauty->window : types.front().ranks->window;
     const Box display_raw =
-        layers.empty() ? beauty->display_window : layers.front().ranks.display_window;
+        types.empty() ? beauty->display_window : types.front().ranks->display_window;
     const Box display = display_raw.empty() ? window : display_raw;
 
     // Metadata first: it names the sidecars, which must be refused before anything is written.
@@ -165,25 +171,25 @@ void write_cryptomatte_exr(const fs::path& path, const std::vector<CryptomatteLa
         for (const auto& [key, value] : beauty->metadata) attributes.emplace_back(key, value);
     std::vector<Output> outputs;
     std::vector<std::string> sidecar_texts;
-    for (const CryptomatteLayer& layer : layers) {
-        const std::string base = "cryptomatte/" + metadata_key_for(layer.name) + "/";
-        attributes.emplace_back(base + "name", layer.name);
+    for (const LoadedType& type : types) {
+        const std::string base = "cryptomatte/" + metadata_key_for(type.name) + "/";
+        attributes.emplace_back(base + "name", type.name);
         attributes.emplace_back(base + "hash", kSupportedHash);
         attributes.emplace_back(base + "conversion", kSupportedConversion);
         std::string json;
         try {
-            json = manifest_json(layer.manifest, options.manifest_hex);
+            json = manifest_json(*type.manifest, options.manifest_hex);
         } catch (const Error& e) {
-            throw Error(file, layer.name, e.reason());
+            throw Error(file, type.name, e.reason());
         }
         if (!options.sidecar_manifests) {
             attributes.emplace_back(base + "manifest", std::move(json));
             continue;
         }
         // Arnold's naming, "<exr stem>.<type>.json", always beside the EXR.
-        const std::string sidecar_name = path.stem().string() + "." + layer.name + ".json";
+        const std::string sidecar_name = path.stem().string() + "." + type.name + ".json";
         if (sidecar_name.find('/') != std::string::npos)
-            throw Error(file, layer.name, "a type name with '/' cannot name a sidecar manifest");
+            throw Error(file, type.name, "a type name with '/' cannot name a sidecar manifest");
         const fs::path sidecar = path.parent_path() / sidecar_name;
         check_output_path(sidecar, WriteOptions{options.inputs});
         attributes.emplace_back(base + "manif_file", sidecar_name);
@@ -215,16 +221,16 @@ void write_cryptomatte_exr(const fs::path& path, const std::vector<CryptomatteLa
             planes.insert(part.header, part.frame_buffer, beauty->channels[c], beauty->plane(c),
                           window, false);
     }
-    for (const CryptomatteLayer& layer : layers) {
-        Part& part = options.multi_part || parts.empty() ? new_part(layer.name) : parts.front();
-        for (std::size_t r = 0; r < layer.ranks.rank_count; ++r) {
+    for (const LoadedType& type : types) {
+        Part& part = options.multi_part || parts.empty() ? new_part(type.name) : parts.front();
+        for (std::size_t r = 0; r < type.ranks->rank_count; ++r) {
             // Layer r/2 holds rank r in R, G (even r) or B, A (odd r).
             const std::size_t component = 2 * (r % 2);
-            const std::string prefix = fmt::format("{}{:02d}.", layer.name, r / 2);
+            const std::string prefix = fmt::format("{}{:02d}.", type.name, r / 2);
             planes.insert(part.header, part.frame_buffer, prefix + suffixes[component],
-                          layer.ranks.ids(r), window, options.half_ranks);
+                          type.ranks->ids(r), window, options.half_ranks);
             planes.insert(part.header, part.frame_buffer, prefix + suffixes[component + 1],
-                          layer.ranks.coverages(r), window, options.half_ranks);
+                          type.ranks->coverages(r), window, options.half_ranks);
         }
     }
 

@@ -55,6 +55,9 @@ struct Job {
     Vec3 light;
     std::size_t type_count = 0;
     std::vector<Id> ids;  // [object * type_count + type]
+    // [type]: the manifests, and the ranks the tiles write; then moved into result.types.
+    std::vector<Manifest> manifests;
+    std::vector<RankImage> ranks;
     std::vector<Box> tiles;
     int margin = 0;
     RenderResult& result;
@@ -163,10 +166,10 @@ void render_tile(Job& job, const Kernel& kernel, std::size_t tile_index, Scratch
             for (std::size_t k = 0; k < types; ++k) {
                 std::vector<IdWeight>& entries = s.maps[p * types + k].entries();
                 const double dropped =
-                    write_ranks(entries, total, explicit_background, out.layers[k].ranks, at);
+                    write_ranks(entries, total, explicit_background, job.ranks[k], at);
                 TypeStats& t = stats.types[k];
                 t.max_ids = std::max(t.max_ids, entries.size());
-                if (entries.size() > out.layers[k].ranks.rank_count) {
+                if (entries.size() > job.ranks[k].rank_count) {
                     ++t.pixels_with_drops;
                     t.dropped_coverage += dropped;
                     t.max_dropped = std::max(t.max_dropped, dropped);
@@ -208,21 +211,19 @@ void check(const Scene& scene) {
 }
 
 // Each object's ID in each type, and each type's manifest: every name the scene gives it.
-void name_objects(const Scene& scene, Job& job, RenderResult& result) {
+void name_objects(const Scene& scene, Job& job) {
     const std::size_t type_count = scene.render.types.size();
     job.ids.resize(scene.objects.size() * type_count);
-    for (const CryptoType& type : scene.render.types) {
-        CryptomatteLayer& layer = result.layers.emplace_back();
-        layer.name = type.name;
-        layer.ranks = RankImage(result.beauty.window, result.beauty.display_window, std::size_t(scene.render.ranks));
-    }
+    job.manifests.resize(type_count);
+    job.ranks.assign(type_count, RankImage(job.result.beauty.window, job.result.beauty.display_window,
+                                           std::size_t(scene.render.ranks)));
     for (std::size_t o = 0; o < scene.objects.size(); ++o) {
         const Object& object = scene.objects[o];
         for (std::size_t k = 0; k < type_count; ++k) {
             const std::string name = name_for(scene.render.types[k].rule, object.name,
                                               scene.materials[object.material].name);
             job.ids[o * type_count + k] = id_from_name(name);
-            result.layers[k].manifest.add(name, id_from_name(name));
+            job.manifests[k].add(name, id_from_name(name));
         }
     }
 }
@@ -269,7 +270,7 @@ RenderStats sum_stats(const Scene& scene, const Job& job, const RenderResult& re
     for (std::size_t k = 0; k < type_count; ++k) {
         TypeStats t;
         t.name = scene.render.types[k].name;
-        t.manifest_size = result.layers[k].manifest.size();
+        t.manifest_size = result.types[k].manifest->size();
         stats.types.push_back(t);
     }
     for (const TileStats& tile : job.tile_stats) {
@@ -296,7 +297,7 @@ RenderResult render(const Scene& scene, const RenderOptions& options) {
     RenderResult result;
     result.beauty = FloatImage(data, scene.display_window(), {"R", "G", "B", "A"});
     Job job(scene, options, result);
-    name_objects(scene, job, result);
+    name_objects(scene, job);
     if (options.keep_full_coverage)
         result.full_coverage.assign(scene.render.types.size(), std::vector<std::vector<IdCoverage>>(
                                                                    data.width() * std::size_t(data.height())));
@@ -306,6 +307,9 @@ RenderResult render(const Scene& scene, const RenderOptions& options) {
     job.margin = int(std::floor(filter_radius(scene.render.filter) + 0.5));
 
     const int threads = render_tiles(scene, options, job);
+    for (std::size_t k = 0; k < scene.render.types.size(); ++k)
+        result.types.push_back(make_loaded_type(scene.render.types[k].name, std::move(job.ranks[k]),
+                                                std::move(job.manifests[k])));
     result.stats = sum_stats(scene, job, result, threads);
     result.stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return result;
@@ -357,7 +361,7 @@ void write_render(const std::filesystem::path& path, const Scene& scene,
     options.inputs.insert(options.inputs.end(), scene.inputs.begin(), scene.inputs.end());
     const auto stats = stats_attributes(result.stats);
     options.attributes.insert(options.attributes.end(), stats.begin(), stats.end());
-    write_cryptomatte_exr(path, result.layers, &result.beauty, options);
+    write_cryptomatte_exr(path, result.types, &result.beauty, options);
 }
 
 }  // namespace cryptomatte::render

@@ -406,8 +406,8 @@ void MainWindow::on_update(const LoadUpdate& update) {
 void MainWindow::refresh_after_frame() {
     refresh_type_chooser();
     // A new frame or type: its manifest (rare enough to rebuild the list every time).
-    const CryptomatteLayer* layer = model_.layer();
-    manifest_->set_manifest(layer ? &layer->manifest : nullptr);
+    const LoadedType* type = model_.loaded_type();
+    manifest_->set_manifest(type ? type->manifest.get() : nullptr);
     if (model_.state() != ImageModel::State::Failed) canvas_->set_message(QString());
     refresh_selection_views();
 }

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <memory>
 
 namespace cryptomatte::viewer {
 
@@ -179,7 +180,8 @@ void FrameLoader::load_one(std::uint64_t id, const LoadRequest& request) {
         }
         auto frame = std::make_shared<Frame>();
         frame->image.display_window = chosen->display_window;
-        frame->cryptomattes.push_back({chosen->name(), std::move(ranks), *chosen->manifest});
+        frame->cryptomattes.push_back(
+            {chosen->name(), std::make_shared<const RankImage>(std::move(ranks)), chosen->manifest});
         LoadUpdate update = opened;
         update.kind = LoadUpdate::Kind::Ranks;
         update.bands_done = bands;

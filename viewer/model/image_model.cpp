@@ -31,7 +31,7 @@ bool ImageModel::apply(const LoadUpdate& update) {
             frame_ = update.frame;
             bands_.clear();
             state_ = State::Ready;
-            if (!layer() && !frame_->cryptomattes.empty())
+            if (!loaded_type() && !frame_->cryptomattes.empty())
                 set_type(frame_->cryptomattes.front().name);
             refresh_selection();
             break;
@@ -70,7 +70,7 @@ void ImageModel::reset_for(const LoadUpdate& update) {
     if (update.bands_total > 0) frame_.reset();
     type_ = update.type;
     keyer_.parameters().set("layer", type_);
-    if (frame_ && !layer()) frame_.reset();
+    if (frame_ && !loaded_type()) frame_.reset();
     refresh_selection();
 }
 
@@ -85,7 +85,7 @@ Box ImageModel::display_window() const noexcept {
 }
 
 Box ImageModel::data_window() const noexcept {
-    if (const CryptomatteLayer* l = layer()) return l->ranks.window;
+    if (const LoadedType* t = loaded_type()) return t->ranks->window;
     if (file_)
         for (const CryptomatteType& t : file_->types())
             if (t.name() == type_) return t.data_window;
@@ -116,18 +116,18 @@ std::vector<std::string> ImageModel::type_names() const {
 }
 
 bool ImageModel::set_type(const std::string& name) {
-    if (name == type_ && layer()) return true;
+    if (name == type_ && loaded_type()) return true;
     type_ = name;
     keyer_.parameters().set("layer", type_);
     refresh_selection();
     ++frame_revision_;
-    return layer() != nullptr;
+    return loaded_type() != nullptr;
 }
 
-const CryptomatteLayer* ImageModel::layer() const noexcept {
+const LoadedType* ImageModel::loaded_type() const noexcept {
     if (!frame_) return nullptr;
-    for (const CryptomatteLayer& l : frame_->cryptomattes)
-        if (l.name == type_) return &l;
+    for (const LoadedType& t : frame_->cryptomattes)
+        if (t.name == type_) return &t;
     return nullptr;
 }
 
@@ -150,7 +150,7 @@ std::optional<std::string> ImageModel::set_matte_list(const std::string& text) {
 void ImageModel::refresh_selection() {
     selection_.clear();
     selection_warnings_.clear();
-    if (frame_ && layer()) {
+    if (frame_ && loaded_type()) {
         try {
             selection_ = keyer_.selection(*frame_, &selection_warnings_);
         } catch (const Error& e) {
@@ -161,7 +161,7 @@ void ImageModel::refresh_selection() {
 }
 
 std::optional<MatteEntry> ImageModel::pick(int x, int y, Keyer::PickAction action) {
-    if (!frame_ || !layer()) return std::nullopt;
+    if (!frame_ || !loaded_type()) return std::nullopt;
     const std::string before = matte_list();
     auto entry = keyer_.pick(*frame_, x, y, action);
     // Single selection clears the list even when the pick finds only background.
@@ -171,7 +171,7 @@ std::optional<MatteEntry> ImageModel::pick(int x, int y, Keyer::PickAction actio
 
 void ImageModel::set_name_selected(const std::string& name, bool selected) {
     MatteList list = MatteList::parse(matte_list());
-    const Manifest* manifest = layer() ? &layer()->manifest : nullptr;
+    const Manifest* manifest = loaded_type() ? loaded_type()->manifest.get() : nullptr;
     const auto found = manifest ? manifest->find(name) : std::nullopt;
     const Id id = found ? *found : id_from_name(name);
     if (selected) list.add_id(id, manifest);
@@ -204,15 +204,15 @@ PixelReadout ImageModel::readout(int x, int y) const {
                 if (const auto index = image.find_channel(c))
                     r.channels.emplace_back(c, image.at(x, y, *index));
     }
-    const CryptomatteLayer* l = layer();
-    if (!l) {
+    const LoadedType* loaded = loaded_type();
+    if (!loaded) {
         // Still loading: the data window is known from the header.
         if (file_)
             for (const CryptomatteType& t : file_->types())
                 if (t.name() == type_) r.inside_data = t.data_window.contains(x, y);
         return r;
     }
-    const RankImage& ranks = l->ranks;
+    const RankImage& ranks = *loaded->ranks;
     r.inside_data = ranks.window.contains(x, y);
     r.decoded = true;
     if (!r.inside_data) return r;
@@ -221,7 +221,7 @@ PixelReadout ImageModel::readout(int x, int y) const {
         reading.rank = static_cast<int>(k);
         reading.id = ranks.id_at(x, y, k);
         reading.coverage = ranks.coverage_at(x, y, k);
-        for (std::string_view name : l->manifest.names_for(reading.id))
+        for (std::string_view name : loaded->manifest->names_for(reading.id))
             reading.names.emplace_back(name);
         r.ranks.push_back(std::move(reading));
     }
@@ -232,19 +232,19 @@ PixelReadout ImageModel::readout(int x, int y) const {
 }
 
 FloatImage ImageModel::matte() const {
-    const CryptomatteLayer* l = layer();
-    if (!l) return FloatImage(display_window(), display_window(), {"A"});
-    return compute_mattes(l->ranks, {selection_}, {}, {"A"});
+    const LoadedType* t = loaded_type();
+    if (!t) return FloatImage(display_window(), display_window(), {"A"});
+    return compute_mattes(*t->ranks, {selection_}, {}, {"A"});
 }
 
 FloatImage ImageModel::preview(PreviewMode mode) const {
-    const CryptomatteLayer* l = layer();
-    if (!l) return FloatImage(display_window(), display_window(), {"R", "G", "B"});
-    return compute_preview(l->ranks, mode, selection_.empty() ? nullptr : &selection_);
+    const LoadedType* t = loaded_type();
+    if (!t) return FloatImage(display_window(), display_window(), {"R", "G", "B"});
+    return compute_preview(*t->ranks, mode, selection_.empty() ? nullptr : &selection_);
 }
 
 void ImageModel::export_matte(const std::filesystem::path& path) const {
-    if (!layer())
+    if (!loaded_type())
         throw Error(path.string(), {}, "nothing to export: no Cryptomatte type is loaded");
     WriteOptions options;
     options.inputs = {path_};

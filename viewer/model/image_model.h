@@ -63,7 +63,8 @@ public:
     const std::string& type() const noexcept { return type_; }
     // False when the frame does not hold `name` (yet); the type is remembered anyway.
     bool set_type(const std::string& name);
-    const CryptomatteLayer* layer() const noexcept;
+    // The chosen type's ranks and manifest, once they are in memory; else null.
+    const LoadedType* loaded_type() const noexcept;
 
     // ---- The selection: the Keyer's matte_list parameter, in the CLI's grammar.
     const Keyer& keyer() const noexcept { return keyer_; }

@@ -40,21 +40,20 @@ inline const char* const kSphereList = R"("sphere_\?_2")";
 inline void write_sequence(const std::filesystem::path& dir) {
     const Box box{0, 0, 15, 7};
     for (int frame : {1, 2}) {
-        CryptomatteLayer layer;
-        layer.name = "CryptoObject";
-        layer.ranks = RankImage(box, box, 2);
+        RankImage ranks(box, box, 2);
+        Manifest manifest;
         const std::string left = "obj_a" + std::to_string(frame);
-        layer.manifest.add(left, id_from_name(left));
-        layer.manifest.add("other", id_from_name("other"));
+        manifest.add(left, id_from_name(left));
+        manifest.add("other", id_from_name("other"));
         for (int y = box.ymin; y <= box.ymax; ++y)
             for (int x = box.xmin; x <= box.xmax; ++x) {
-                const std::size_t i = layer.ranks.index(x, y);
-                layer.ranks.ids(0)[i] = id_to_float(id_from_name(x < 8 ? left : "other"));
-                layer.ranks.coverages(0)[i] = 1.0f;
+                const std::size_t i = ranks.index(x, y);
+                ranks.ids(0)[i] = id_to_float(id_from_name(x < 8 ? left : "other"));
+                ranks.coverages(0)[i] = 1.0f;
             }
         char name[32];
         std::snprintf(name, sizeof name, "shot.%04d.exr", frame);
-        write_cryptomatte_exr(dir / name, {layer});
+        write_cryptomatte_exr(dir / name, {make_loaded_type("CryptoObject", std::move(ranks), std::move(manifest))});
     }
 }
 

@@ -56,9 +56,9 @@ private slots:
         QCOMPARE(model_.type_names(), std::vector<std::string>{"uCryptoWildcard"});
         QCOMPARE(model_.display_window(), (Box{0, 0, 959, 539}));
         QCOMPARE(model_.data_window(), (Box{167, 0, 792, 539}));
-        QVERIFY(model_.layer() != nullptr);
-        QCOMPARE(model_.layer()->ranks.rank_count, std::size_t{6});
-        QCOMPARE(model_.layer()->manifest.size(), std::size_t{7});
+        QVERIFY(model_.loaded_type() != nullptr);
+        QCOMPARE(model_.loaded_type()->ranks->rank_count, std::size_t{6});
+        QCOMPARE(model_.loaded_type()->manifest->size(), std::size_t{7});
         QVERIFY(model_.has_beauty());
     }
 
@@ -341,11 +341,11 @@ private slots:
         QCOMPARE(m.type_names(),
                  (std::vector<std::string>{"crypto_asset", "crypto_material", "crypto_object"}));
         QCOMPARE(m.type(), std::string("crypto_material"));
-        QCOMPARE(m.layer()->manifest.size(), std::size_t{4});
+        QCOMPARE(m.loaded_type()->manifest->size(), std::size_t{4});
         QVERIFY(m.set_type("crypto_object"));
-        QCOMPARE(m.layer()->manifest.size(), std::size_t{407});
+        QCOMPARE(m.loaded_type()->manifest->size(), std::size_t{407});
         QVERIFY(!m.set_type("no_such_type"));
-        QVERIFY(m.layer() == nullptr);
+        QVERIFY(m.loaded_type() == nullptr);
         QVERIFY(m.set_type("crypto_asset"));
     }
 
@@ -384,7 +384,7 @@ private slots:
         ImageModel m;
         QCOMPARE(loader_.load(m, {lone, {}, {}}).back(), Kind::Complete);
         QCOMPARE(m.type_names(), std::vector<std::string>{"crypto_asset"});
-        QVERIFY(m.layer());
+        QVERIFY(m.loaded_type());
         const auto warnings = m.warnings();
         QVERIFY(std::any_of(warnings.begin(), warnings.end(), [](const std::string& w) {
             return w.find("cannot read sidecar manifest: No such file or directory; going on without names") !=

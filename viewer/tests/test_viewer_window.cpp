@@ -40,18 +40,17 @@ double matte_sum(const MainWindow& w) { return w.model().matte().sum(); }
 // One ID shared by two names, so the manifest has a collision.
 void write_collision(const std::filesystem::path& path) {
     const Box box{0, 0, 7, 7};
-    CryptomatteLayer layer;
-    layer.name = "CryptoObject";
-    layer.ranks = RankImage(box, box, 2);
+    RankImage ranks(box, box, 2);
+    Manifest manifest;
     const Id shared = id_from_name("flowerA.flowerA_stem.:2841");
-    layer.manifest.add("flowerA.flowerA_stem.:2841", shared);
-    layer.manifest.add("plant.smallLeaf2.:133", shared);
-    layer.manifest.add("ground", id_from_name("ground"));
-    for (std::size_t i = 0; i < layer.ranks.plane_size(); ++i) {
-        layer.ranks.ids(0)[i] = id_to_float(i % 2 ? shared : id_from_name("ground"));
-        layer.ranks.coverages(0)[i] = 1.0f;
+    manifest.add("flowerA.flowerA_stem.:2841", shared);
+    manifest.add("plant.smallLeaf2.:133", shared);
+    manifest.add("ground", id_from_name("ground"));
+    for (std::size_t i = 0; i < ranks.plane_size(); ++i) {
+        ranks.ids(0)[i] = id_to_float(i % 2 ? shared : id_from_name("ground"));
+        ranks.coverages(0)[i] = 1.0f;
     }
-    write_cryptomatte_exr(path, {layer});
+    write_cryptomatte_exr(path, {make_loaded_type("CryptoObject", std::move(ranks), std::move(manifest))});
 }
 
 }  // namespace

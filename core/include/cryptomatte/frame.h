@@ -14,7 +14,7 @@
 namespace cryptomatte {
 
 // A type of the file that load_frame could not decode, and why (half-float ranks, an
-// unsupported hash, an unreadable manifest, ...).
+// unsupported hash, an unreadable manifest, ...); a decoded one is a LoadedType (writer.h).
 struct UnloadedType {
     std::string name;
     std::string reason;
@@ -25,7 +25,8 @@ struct Frame {
     // AOVs, and the channels of unloaded types, so that nothing is lost), and the header's
     // other string attributes.
     FloatImage image;
-    std::vector<CryptomatteLayer> cryptomattes;
+    // The decoded types. Copying a Frame shares their ranks and manifests (see LoadedType).
+    std::vector<LoadedType> cryptomattes;
     // Filled by load_frame: the types it left out, and what a host should show: the file's
     // warnings, each loaded type's, and one per unloaded type (code "type-not-loaded").
     std::vector<UnloadedType> unloaded;
@@ -33,8 +34,8 @@ struct Frame {
 
     // The type named `name`, or the only one when `name` is empty; throws Error listing
     // the types otherwise (like CryptomatteFile::type), or an unloaded type's reason.
-    const CryptomatteLayer& cryptomatte(std::string_view name) const;
-    CryptomatteLayer* find_cryptomatte(std::string_view name) noexcept;
+    const LoadedType& cryptomatte(std::string_view name) const;
+    LoadedType* find_cryptomatte(std::string_view name) noexcept;
     // The display window of the image, or of the first type when there is no image.
     Box display_window() const noexcept;
 };

@@ -8,6 +8,7 @@
 #include <cryptomatte/rank_image.h>
 
 #include <filesystem>
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -15,11 +16,19 @@
 
 namespace cryptomatte {
 
-struct CryptomatteLayer {
-    std::string name;  // the type name, e.g. "CryptoObject"; the channel prefix too
-    RankImage ranks;
-    Manifest manifest;
+// A Cryptomatte type decoded into memory (Frame::cryptomattes; UnloadedType in frame.h is a
+// type that could not be): its name, ranks and manifest. The ranks and manifest are loaded
+// once and shared read-only, so copying a LoadedType (a node passing its input through, a
+// copied Frame) copies two pointers; whatever makes new ranks or a new manifest makes new
+// shared objects. Neither pointer is ever null.
+struct LoadedType {
+    std::string name;  // the type name, e.g. "CryptoObject"; the prefix of its rank layers too
+    std::shared_ptr<const RankImage> ranks;
+    std::shared_ptr<const Manifest> manifest;
 };
+
+// A LoadedType of new ranks and a new manifest, moved into shared objects: for encoders.
+LoadedType make_loaded_type(std::string name, RankImage ranks, Manifest manifest = {});
 
 enum class ChannelSuffixes {
     UpperLetters,  // .R .G .B .A (Arnold, V-Ray, Karma); the default
@@ -54,11 +63,11 @@ struct CryptomatteWriteOptions {
     std::vector<std::filesystem::path> inputs;
 };
 
-// Writes `layers` (all with the same windows) and, when given, `beauty` (channels R, G,
+// Writes `types` (all with the same windows) and, when given, `beauty` (channels R, G,
 // B, A; same windows) into one EXR. Metadata keys are the first 7 hex digits of each type
 // name's ID. Written through a temporary file and renamed; throws Error.
 void write_cryptomatte_exr(const std::filesystem::path& path,
-                           const std::vector<CryptomatteLayer>& layers,
+                           const std::vector<LoadedType>& types,
                            const FloatImage* beauty = nullptr,
                            const CryptomatteWriteOptions& options = {});
 

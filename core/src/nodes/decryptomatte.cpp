@@ -102,8 +102,8 @@ std::vector<DecryptChannel> Decryptomatte::plan(const Manifest& manifest, Warnin
 Frame Decryptomatte::evaluate(std::span<const Frame* const> inputs, const std::optional<Box>& region,
                               int threads) const {
     check_inputs(inputs);
-    const CryptomatteLayer& layer = inputs[0]->cryptomatte(parameters().get_string("layer"));
-    const std::vector<DecryptChannel> channels = plan(layer.manifest);
+    const LoadedType& type = inputs[0]->cryptomatte(parameters().get_string("layer"));
+    const std::vector<DecryptChannel> channels = plan(*type.manifest);
     std::vector<IdSet> sets;
     std::vector<std::string> names;
     for (const DecryptChannel& c : channels) {
@@ -115,8 +115,8 @@ Frame Decryptomatte::evaluate(std::span<const Frame* const> inputs, const std::o
     options.threads = threads;
     options.clamp = parameters().get_bool("clamp");
     Frame output;
-    output.image = compute_mattes(layer.ranks, sets, options, names);
-    record_decrypt_metadata(output.image, layer.name, channels);
+    output.image = compute_mattes(*type.ranks, sets, options, names);
+    record_decrypt_metadata(output.image, type.name, channels);
     return output;
 }
 

@@ -11,6 +11,7 @@ namespace cryptomatte {
 
 Encryptomatte::Encryptomatte()
     : Node({
+          // "layer" is the type's name; the parameter keeps the name saved node graphs use.
           string_param("layer", "CryptoObject", "type to create or extend"),
           string_param("name", "", "name of the matte (required)"),
           string_param("matte_channel", "A", "channel of the matte input"),
@@ -26,19 +27,19 @@ Frame Encryptomatte::evaluate(std::span<const Frame* const> inputs, const std::o
     const Parameters& p = parameters();
     // The type to extend as Frame::cryptomatte finds it (crypto_object is ViewLayer.CryptoObject
     // when no other type matches), so a loose name never adds a second type beside the first.
-    std::string layer_name = p.get_string("layer");
+    std::string type_name = p.get_string("layer");
     {
         std::vector<std::string> names;
-        for (const CryptomatteLayer& l : base.cryptomattes) names.push_back(l.name);
+        for (const LoadedType& t : base.cryptomattes) names.push_back(t.name);
         for (const UnloadedType& u : base.unloaded) names.push_back(u.name);
-        if (const auto at = match_type_name(layer_name, names)) layer_name = names[*at];
+        if (const auto at = match_type_name(type_name, names)) type_name = names[*at];
     }
     const std::string& name = p.get_string("name");
-    if (name.empty()) throw Error({}, layer_name, "Encryptomatte: the matte needs a name");
+    if (name.empty()) throw Error({}, type_name, "Encryptomatte: the matte needs a name");
     const auto matte_channel = matte_frame.image.find_channel(p.get_string("matte_channel"));
     if (!matte_channel)
-        throw Error({}, layer_name, fmt::format("Encryptomatte: the matte input has no channel '{}'",
-                                                p.get_string("matte_channel")));
+        throw Error({}, type_name, fmt::format("Encryptomatte: the matte input has no channel '{}'",
+                                               p.get_string("matte_channel")));
     const FloatImage& matte = matte_frame.image;
 
     const Box matte_display = matte.display_window.empty() ? matte.window : matte.display_window;
@@ -46,11 +47,11 @@ Frame Encryptomatte::evaluate(std::span<const Frame* const> inputs, const std::o
     // A matte of another size or placement would land in a corner of the image, silently.
     if (!display.empty() && matte_display != display) {
         if (matte_display.width() != display.width() || matte_display.height() != display.height())
-            throw Error({}, layer_name,
+            throw Error({}, type_name,
                         fmt::format("Encryptomatte: the matte is {}x{} but the image is {}x{}; every matte "
                                     "must have the image's size",
                                     matte_display.width(), matte_display.height(), display.width(), display.height()));
-        throw Error({}, layer_name,
+        throw Error({}, type_name,
                     fmt::format("Encryptomatte: the matte's display window ({}, {}) - ({}, {}) is not the image's "
                                 "({}, {}) - ({}, {})",
                                 matte_display.xmin, matte_display.ymin, matte_display.xmax, matte_display.ymax,
@@ -64,15 +65,16 @@ Frame Encryptomatte::evaluate(std::span<const Frame* const> inputs, const std::o
 
     // A type the input could not decode must not be replaced by a fresh one of the same name.
     for (const UnloadedType& u : base.unloaded)
-        if (u.name == layer_name)
-            throw Error({}, layer_name, fmt::format("Encryptomatte: cannot extend this type: {}", u.reason));
+        if (u.name == type_name)
+            throw Error({}, type_name, fmt::format("Encryptomatte: cannot extend this type: {}", u.reason));
     Frame output = base;
-    CryptomatteLayer* existing = output.find_cryptomatte(layer_name);
+    LoadedType* existing = output.find_cryptomatte(type_name);
     const bool fresh = existing == nullptr;
-    CryptomatteLayer result{layer_name, RankImage(region, display, depth),
-                            fresh ? Manifest() : existing->manifest};
-    result.manifest.add(name, new_id);
-    const RankImage* old = fresh ? nullptr : &existing->ranks;
+    // New ranks and manifest (the input's names plus the matte's); the input's shared ones are untouched.
+    RankImage ranks(region, display, depth);
+    Manifest manifest = fresh ? Manifest() : *existing->manifest;
+    manifest.add(name, new_id);
+    const RankImage* old = fresh ? nullptr : existing->ranks.get();
 
     parallel_for(region.ymin, region.ymax + 1, thread_count(threads),
                          [&](int from, int to) {
@@ -108,14 +110,15 @@ Frame Encryptomatte::evaluate(std::span<const Frame* const> inputs, const std::o
                 std::sort(entries.begin(), entries.end(), [](const auto& a, const auto& b) {
                     return a.second != b.second ? a.second > b.second : a.first < b.first;
                 });
-                const std::size_t at = result.ranks.index(x, y);
+                const std::size_t at = ranks.index(x, y);
                 for (std::size_t r = 0; r < std::min(depth, entries.size()); ++r) {
-                    result.ranks.ids(r)[at] = id_to_float(entries[r].first);
-                    result.ranks.coverages(r)[at] = entries[r].second;
+                    ranks.ids(r)[at] = id_to_float(entries[r].first);
+                    ranks.coverages(r)[at] = entries[r].second;
                 }
             }
     }, 8);
 
+    LoadedType result = make_loaded_type(type_name, std::move(ranks), std::move(manifest));
     if (fresh) output.cryptomattes.push_back(std::move(result));
     else *existing = std::move(result);
     return output;

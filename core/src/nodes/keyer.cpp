@@ -10,6 +10,7 @@ namespace {
 
 std::vector<ParamSpec> keyer_parameters() {
     return {
+        // "layer" is the type's name; the parameter keeps the name saved node graphs use.
         string_param("layer", "", "Cryptomatte type; empty when there is one"),
         string_param("matte_list", "", "selection, in the matte-list grammar"),
         string_param("output_channel", "A", "channel that receives the matte"),
@@ -27,8 +28,8 @@ std::vector<ParamSpec> keyer_parameters() {
 Keyer::Keyer() : Node(keyer_parameters()) {}
 
 IdSet Keyer::selection(const Frame& input, Warnings* warnings) const {
-    const CryptomatteLayer& layer = input.cryptomatte(parameters().get_string("layer"));
-    return MatteList::parse(parameters().get_string("matte_list")).resolve(&layer.manifest, warnings);
+    const LoadedType& type = input.cryptomatte(parameters().get_string("layer"));
+    return MatteList::parse(parameters().get_string("matte_list")).resolve(type.manifest.get(), warnings);
 }
 
 Frame Keyer::evaluate(std::span<const Frame* const> inputs, const std::optional<Box>& region_,
@@ -36,24 +37,24 @@ Frame Keyer::evaluate(std::span<const Frame* const> inputs, const std::optional<
     check_inputs(inputs);
     const Frame& input = *inputs[0];
     const Parameters& p = parameters();
-    const CryptomatteLayer& layer = input.cryptomatte(p.get_string("layer"));
+    const LoadedType& type = input.cryptomatte(p.get_string("layer"));
     const Box region = region_.value_or(input.display_window());
     const IdSet selected = selection(input);
 
     Frame output;
     output.image = input.image.cropped(region);
     output.image.display_window = input.display_window();
-    if (!p.get_bool("remove_channels")) output.cryptomattes = input.cryptomattes;
+    if (!p.get_bool("remove_channels")) output.cryptomattes = input.cryptomattes;  // shares the ranks
 
     MatteOptions options;
     options.region = region;
     options.threads = threads;
-    FloatImage matte = compute_mattes(layer.ranks, {selected}, options);
+    FloatImage matte = compute_mattes(*type.ranks, {selected}, options);
     float* m = matte.plane(0);
     const std::size_t n = matte.plane_size();
     if (p.get_bool("unpremultiply")) {
         const auto alpha = output.image.find_channel("A");
-        if (!alpha) throw Error({}, layer.name, "unpremultiply needs an alpha channel A in the input");
+        if (!alpha) throw Error({}, type.name, "unpremultiply needs an alpha channel A in the input");
         const float* a = output.image.plane(*alpha);
         for (std::size_t i = 0; i < n; ++i)
             if (a[i] != 0.0f) m[i] /= a[i];
@@ -67,7 +68,7 @@ Frame Keyer::evaluate(std::span<const Frame* const> inputs, const std::optional<
         for (const char* c : {"R", "G", "B", "A"}) std::copy_n(m, n, output.image.channel(c));
     } else if (preview != "none") {
         const FloatImage colours = compute_preview(
-            layer.ranks, preview == "edges" ? PreviewMode::Edges : PreviewMode::Colors, &selected,
+            *type.ranks, preview == "edges" ? PreviewMode::Edges : PreviewMode::Colors, &selected,
             region, threads);
         for (std::size_t c = 0; c < 3; ++c)
             std::copy_n(colours.plane(c), n, output.image.channel(colours.channels[c]));
@@ -78,15 +79,15 @@ Frame Keyer::evaluate(std::span<const Frame* const> inputs, const std::optional<
 }
 
 std::optional<MatteEntry> Keyer::pick(const Frame& input, int x, int y, PickAction action) {
-    const CryptomatteLayer& layer = input.cryptomatte(parameters().get_string("layer"));
-    const RankImage& ranks = layer.ranks;
+    const LoadedType& type = input.cryptomatte(parameters().get_string("layer"));
+    const RankImage& ranks = *type.ranks;
     // Single selection clears the list first, as the gizmo does, so a pick on the background
     // deselects everything and repeated picks at one pixel always take the same rank.
     const bool replace = action == PickAction::Add && parameters().get_bool("single_selection");
     MatteList list = replace ? MatteList() : MatteList::parse(parameters().get_string("matte_list"));
     if (replace) parameters().set("matte_list", std::string());
     if (!ranks.window.contains(x, y)) return std::nullopt;
-    const IdSet selected = list.resolve(&layer.manifest);
+    const IdSet selected = list.resolve(type.manifest.get());
 
     // The gizmo's walk: the first rank not yet selected (Add) or selected (Remove), so repeated
     // clicks reach deeper ranks. Background (ID 0 or no coverage) is stepped over once; a
@@ -100,8 +101,8 @@ std::optional<MatteEntry> Keyer::pick(const Frame& input, int x, int y, PickActi
             continue;
         }
         if ((selected.count(id) != 0) == (action == PickAction::Add)) continue;
-        const MatteEntry entry = action == PickAction::Add ? list.add_id(id, &layer.manifest)
-                                                           : list.remove_id(id, &layer.manifest);
+        const MatteEntry entry = action == PickAction::Add ? list.add_id(id, type.manifest.get())
+                                                           : list.remove_id(id, type.manifest.get());
         parameters().set("matte_list", list.format());
         return entry;
     }

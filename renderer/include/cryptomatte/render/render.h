@@ -56,7 +56,7 @@ struct IdCoverage {
 
 struct RenderResult {
     FloatImage beauty;                     // R, G, B, A, premultiplied, over the data window
-    std::vector<CryptomatteLayer> layers;  // one per scene type, with its manifest
+    std::vector<LoadedType> types;         // one per scene type, with its manifest
     RenderStats stats;
     // [type][pixel index in the data window, row-major], sorted, when keep_full_coverage.
     std::vector<std::vector<std::vector<IdCoverage>>> full_coverage;
