@@ -106,8 +106,8 @@ const char* kRegionDoc =
 void bind_file(py::module_& m) {
     // dynamic_attr: each Type keeps its File as _file, for Type.matte().
     py::class_<CryptomatteType>(m, "Type", py::dynamic_attr(),
-                                "One Cryptomatte type (layer) of a file: its metadata, rank "
-                                "channels, windows and manifest.")
+                                "One Cryptomatte type of a file: its metadata, rank channels (in the "
+                                "layers {name}00, {name}01, ...), windows and manifest.")
         .def_property_readonly("name", &CryptomatteType::name)
         .def_property_readonly("key", [](const CryptomatteType& t) { return t.metadata.key; },
                                "The metadata key, e.g. '2ae4678' in cryptomatte/2ae4678/name.")
@@ -311,28 +311,28 @@ void bind_file(py::module_& m) {
             "listing the types otherwise, or with the type's problem when it is unusable.")
         .def(
             "matte",
-            [](const CryptomatteFile& f, py::object layer, py::object matte_list, bool clamp, int threads,
+            [](const CryptomatteFile& f, py::object type_name, py::object matte_list, bool clamp, int threads,
                std::optional<BoxTuple> region) {
                 // matte(matte_list) on a file with one type, as the CLI leaves out -l.
-                if (matte_list.is_none()) return file_matte(f, f.type(""), layer, clamp, threads, region);
-                if (!py::isinstance<py::str>(layer))
-                    throw py::type_error("layer: expected the type's name (str), got " +
-                                         py::str(py::type::of(layer).attr("__name__")).cast<std::string>());
-                return file_matte(f, f.type(layer.cast<std::string>()), matte_list, clamp, threads, region);
+                if (matte_list.is_none()) return file_matte(f, f.type(""), type_name, clamp, threads, region);
+                if (!py::isinstance<py::str>(type_name))
+                    throw py::type_error("type: expected the type's name (str), got " +
+                                         py::str(py::type::of(type_name).attr("__name__")).cast<std::string>());
+                return file_matte(f, f.type(type_name.cast<std::string>()), matte_list, clamp, threads, region);
             },
-            py::arg("layer"), py::arg("matte_list") = py::none(), py::arg("clamp") = false, py::arg("threads") = 0,
+            py::arg("type"), py::arg("matte_list") = py::none(), py::arg("clamp") = false, py::arg("threads") = 0,
             py::arg("region") = py::none(),
             (std::string("The matte of a selection, float32 (height, width) over the display window, "
-                         "top row first: matte(layer, matte_list), or matte(matte_list) on a file with one "
-                         "type. `layer` is the type ('' when there is one), `matte_list` "
+                         "top row first: matte(type, matte_list), or matte(matte_list) on a file with one "
+                         "type. `type` is the type's name ('' when there is one), `matte_list` "
                          "matte-list text, a MatteList or entries. Only the type's rank channels are "
                          "decoded, streamed on every core.") + kRegionDoc)
                 .c_str())
         .def(
             "mattes",
-            [](const CryptomatteFile& f, const std::string& layer, py::iterable matte_lists, bool clamp, int threads,
+            [](const CryptomatteFile& f, const std::string& type_name, py::iterable matte_lists, bool clamp, int threads,
                std::optional<BoxTuple> region) {
-                const CryptomatteType& type = f.type(layer);
+                const CryptomatteType& type = f.type(type_name);
                 std::vector<IdSet> sets;
                 for (py::handle list : matte_lists) sets.push_back(resolve_for(f, type, list));
                 const MatteOptions options = matte_options(clamp, threads, region);
@@ -343,15 +343,15 @@ void bind_file(py::module_& m) {
                 }
                 return image_to_array(std::move(image), false);
             },
-            py::arg("layer"), py::arg("matte_lists"), py::arg("clamp") = false, py::arg("threads") = 0,
+            py::arg("type"), py::arg("matte_lists"), py::arg("clamp") = false, py::arg("threads") = 0,
             py::arg("region") = py::none(),
             (std::string("One matte per matte list, computed in a single pass: float32 (n, height, "
                          "width).") + kRegionDoc)
                 .c_str())
         .def(
             "pick",
-            [](const CryptomatteFile& f, const std::string& layer, int x, int y, bool nuke) {
-                const CryptomatteType& type = f.type(layer);
+            [](const CryptomatteFile& f, const std::string& type_name, int x, int y, bool nuke) {
+                const CryptomatteType& type = f.type(type_name);
                 if (nuke) y = nuke_to_display_y(type.display_window, y);
                 PickResult result;
                 {
@@ -370,19 +370,19 @@ void bind_file(py::module_& m) {
                 }
                 return out;
             },
-            py::arg("layer"), py::arg("x"), py::arg("y"), py::arg("nuke") = false,
+            py::arg("type"), py::arg("x"), py::arg("y"), py::arg("nuke") = false,
             "Every rank at one pixel, reading one row: a list of dicts {rank, id (float), hex, "
             "coverage, names}, empty outside the data window. (x, y) are display coordinates, y "
             "down; with nuke=True y counts from the bottom, as in Nuke.")
         .def(
             "ranks",
-            [](const CryptomatteFile& f, const std::string& layer, std::optional<BoxTuple> region, int threads) {
-                const CryptomatteType& type = f.type(layer);
+            [](const CryptomatteFile& f, const std::string& type_name, std::optional<BoxTuple> region, int threads) {
+                const CryptomatteType& type = f.type(type_name);
                 const std::optional<Box> box = to_box(region);
                 py::gil_scoped_release release;
                 return read_ranks(f, type, box ? &*box : nullptr, threads);
             },
-            py::arg("layer") = "", py::arg("region") = py::none(), py::arg("threads") = 0,
+            py::arg("type") = "", py::arg("region") = py::none(), py::arg("threads") = 0,
             "Decodes the type's ranks over its data window (or `region`, clipped to it) into a "
             "RankImage.")
         .def("__repr__", [](const CryptomatteFile& f) {

@@ -171,7 +171,7 @@ void bind_nodes(py::module_& m) {
         });
 
     py::class_<Keyer, Node>(m, "Keyer",
-                            "The Cryptomatte keyer, at parity with the Nuke gizmo. Parameters: layer, "
+                            "The Cryptomatte keyer, at parity with the Nuke gizmo. Parameters: layer (the type), "
                             "matte_list, output_channel ('A'), preview ('colors' | 'edges' | 'none'), "
                             "matte_only, single_selection, remove_channels, unpremultiply, clamp.")
         .def(py::init(&make_node<Keyer>), "A Keyer; keyword arguments set parameters.")
@@ -195,7 +195,7 @@ void bind_nodes(py::module_& m) {
 
     py::class_<Decryptomatte, Node>(m, "Decryptomatte",
                                     "One matte channel per selected name, or per every name (all=True), "
-                                    "in one pass. Parameters: layer, matte_list, all, clamp. Channel names "
+                                    "in one pass. Parameters: layer (the type), matte_list, all, clamp. Channel names "
                                     "are sanitised; the real names are in the metadata as "
                                     "decryptomatte/channel/<channel>.")
         .def(py::init(&make_node<Decryptomatte>), "A Decryptomatte; keyword arguments set parameters.")
@@ -217,13 +217,13 @@ void bind_nodes(py::module_& m) {
 
     py::class_<Encryptomatte, Node>(m, "Encryptomatte",
                                     "Builds a Cryptomatte type from a matte and a name, or adds a named "
-                                    "matte to an existing type. Inputs: [image, matte]. Parameters: layer "
-                                    "('CryptoObject'), name (required), matte_channel ('A'), merge ('over' "
+                                    "matte to an existing type. Inputs: [image, matte]. Parameters: layer (the "
+                                    "type, 'CryptoObject'), name (required), matte_channel ('A'), merge ('over' "
                                     "| 'under'), ranks (6).")
         .def(py::init(&make_node<Encryptomatte>), "An Encryptomatte; keyword arguments set parameters.");
 
     py::class_<PreviewNode, Node>(m, "Preview",
-                                  "The keyable colour image (R, G, B) alone. Parameters: layer, mode "
+                                  "The keyable colour image (R, G, B) alone. Parameters: layer (the type), mode "
                                   "('colors' | 'edges'), matte_list (highlighted).")
         .def(py::init(&make_node<PreviewNode>), "A Preview node; keyword arguments set parameters.");
 

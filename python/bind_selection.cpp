@@ -129,16 +129,16 @@ void bind_selection(py::module_& m) {
         .def(py::init<>(), "An empty manifest.")
         .def_static(
             "parse",
-            [](const std::string& json, const std::string& file, const std::string& layer) {
+            [](const std::string& json, const std::string& file, const std::string& type) {
                 Warnings warnings;
-                Manifest manifest = Manifest::parse(json, file, layer, &warnings);
+                Manifest manifest = Manifest::parse(json, file, type, &warnings);
                 issue_warnings(warnings);
                 return manifest;
             },
-            py::arg("json"), py::arg("file") = "", py::arg("layer") = "",
+            py::arg("json"), py::arg("file") = "", py::arg("type") = "",
             "Parses a manifest JSON object {\"name\": \"8 hex digits\", ...}, repairing the "
             "known field breakages (each reported as a CryptomatteWarning). Raises "
-            "cryptomatte.Error naming `file` and `layer` otherwise.")
+            "cryptomatte.Error naming `file` and `type` (the type's name) otherwise.")
         .def("__len__", &Manifest::size)
         .def(
             "__contains__", [](const Manifest& mf, const std::string& name) { return mf.find(name).has_value(); },

@@ -188,9 +188,9 @@ def test_objects_keep_their_owners_alive():
     assert ids[389, 600 - 167] == np.float32(cryptomatte.hash_name("has_*_asterisk"))
 
 
-# Issue 14: as in the CLI, the layer may be left out, wrong arguments say what was expected,
+# Issue 14: as in the CLI, the type may be left out, wrong arguments say what was expected,
 # a Type computes its own matte, and decoding half ranks anyway warns.
-def test_matte_needs_no_layer_on_a_one_type_file(cornell):
+def test_matte_needs_no_type_on_a_one_type_file(cornell):
     np.testing.assert_array_equal(cornell.matte("sphere*"), cornell.matte("", "sphere*"))
     assert cornell.matte("sphere*").sum(dtype=np.float64) == pytest.approx(CORNELL_SUMS["sphere_?_2"], abs=1e-3)
     with pytest.raises(cryptomatte.Error, match=r": the file holds 3 Cryptomatte types; choose one of: "):
@@ -201,7 +201,7 @@ def test_matte_says_what_it_expected(cornell):
     with pytest.raises(TypeError, match=r"^matte_list: expected matte-list text, a MatteList or entries "
                                         r"\(kind, text\[, exclude\]\), got int$"):
         cornell.matte("uCryptoWildcard", 5)
-    with pytest.raises(TypeError, match=r"^layer: expected the type's name \(str\), got int$"):
+    with pytest.raises(TypeError, match=r"^type: expected the type's name \(str\), got int$"):
         cornell.matte(5, "sphere*")
 
 

@@ -19,9 +19,14 @@ def test_load_frame(cornell, cornell_frame):
     assert red.shape == (540, 960) and red.dtype == np.float32
     with pytest.raises(KeyError, match="no channel 'nope'"):
         frame.channel("nope")
-    layer = frame.cryptomatte()
-    assert layer.name == "uCryptoWildcard" and len(layer.manifest) == 7
-    np.testing.assert_array_equal(layer.ranks.planes, cornell.ranks().planes)
+    loaded = frame.cryptomatte()
+    assert loaded.name == "uCryptoWildcard" and len(loaded.manifest) == 7
+    np.testing.assert_array_equal(loaded.ranks.planes, cornell.ranks().planes)
+    assert isinstance(loaded, cryptomatte.LoadedType) and cryptomatte.Layer is cryptomatte.LoadedType
+    # A copy's ranks are its own: writing to its rank arrays leaves the original as it was.
+    copied = frame.copy()
+    copied.cryptomatte().ranks.ids(0)[:] = 0.0
+    np.testing.assert_array_equal(loaded.ranks.planes, cornell.ranks().planes)
     ranks_only = cryptomatte.load_frame(cornell, image_channels=False, types=["uCryptoWildcard"])
     assert ranks_only.channels == [] and ranks_only.display_window == (0, 0, 959, 539)
     with pytest.raises(cryptomatte.Error, match=r": nope: no such Cryptomatte type"):

@@ -153,10 +153,10 @@ def test_encryptomatte_round_trips_through_the_keyer(tmp_path):
     encrypt = cryptomatte.Encryptomatte(name="hero")
     out = encrypt.evaluate([cryptomatte.Frame(), cryptomatte.Frame.from_arrays({"A": matte})])
     assert out.cryptomattes == ["CryptoObject"]
-    layer = out.cryptomatte("CryptoObject")
-    assert layer.rank_count == 6
-    assert layer.manifest.find("hero") == cryptomatte.name_to_hex("hero")
-    assert layer.ranks.id_at(9, 0, 0) == cryptomatte.hash_name("hero")
+    loaded = out.cryptomatte("CryptoObject")
+    assert loaded.rank_count == 6
+    assert loaded.manifest.find("hero") == cryptomatte.name_to_hex("hero")
+    assert loaded.ranks.id_at(9, 0, 0) == cryptomatte.hash_name("hero")
     keyed = cryptomatte.Keyer(matte_list="hero").evaluate(out).channel("A")
     np.testing.assert_allclose(keyed, matte.astype(np.float32), atol=1e-6)
 
@@ -174,8 +174,8 @@ def test_encryptomatte_over_an_existing_type(cornell, cornell_frame):
     matte[100:200, 400:500] = 0.4
     encrypt = cryptomatte.Encryptomatte(layer="uCryptoWildcard", name="box", ranks=7, matte_channel="M")
     out = encrypt.evaluate([cornell_frame, cryptomatte.Frame.from_arrays({"M": matte})])
-    layer = out.cryptomatte("uCryptoWildcard")
-    assert len(layer.manifest) == 8
+    loaded = out.cryptomatte("uCryptoWildcard")
+    assert len(loaded.manifest) == 8
     keyed = cryptomatte.Keyer(matte_list="box").evaluate(out).channel("A")
     np.testing.assert_allclose(keyed, matte, atol=1e-6)
     # Over: the others are scaled by (1 - m).
