@@ -55,7 +55,7 @@ Command add_encrypt_command(CLI::App& app) {
     cmd->add_option("-o,--output", options->output, "Output EXR")->required();
     cmd->add_option("-j,--threads", options->threads, "Threads (0: all cores)")->check(CLI::NonNegativeNumber);
     options->node = std::make_unique<NodeOptions>(cmd, Encryptomatte(),
-                                                  std::map<std::string, std::string>{{"layer", "-l,--layer"}},
+                                                  std::map<std::string, std::string>{{"layer", "-l,--layer,--type"}},
                                                   std::vector<std::string>{"name"});
 
     return {cmd, [options] {

@@ -24,7 +24,7 @@ struct Matched {
 Command add_names_command(CLI::App& app) {
     struct Options {
         std::string file;
-        std::string layer;
+        std::string type;  // -l, --layer, --type
         std::vector<std::string> patterns;
         bool count = false;
         bool quoted = false;
@@ -36,7 +36,7 @@ Command add_names_command(CLI::App& app) {
     cmd->add_option("FILE", options->file, "Cryptomatte EXR or sequence pattern")->required();
     cmd->add_option("PATTERN", options->patterns,
                     "Matte lists (names, wildcards, -exclusions); default: every name");
-    cmd->add_option("-l,--layer", options->layer, "Cryptomatte type (default: every type)");
+    cmd->add_option("-l,--layer,--type", options->type, "Cryptomatte type (default: every type)");
     CLI::Option* count = cmd->add_flag("--count", options->count, "Print only how many names match");
     cmd->add_flag("--quoted", options->quoted,
                   "Print each name as a matte-list entry (quoted, escaped), to paste into --select")
@@ -61,8 +61,8 @@ Command add_names_command(CLI::App& app) {
             context.warn(file.warnings());
             // Without -l, every type of a file that holds several (the CLI's own default).
             std::vector<const CryptomatteType*> types;
-            if (!options->layer.empty() || file.types().size() == 1) {
-                types.push_back(&file.type(options->layer));
+            if (!options->type.empty() || file.types().size() == 1) {
+                types.push_back(&file.type(options->type));
             } else {
                 // A type that cannot be decoded is said, never dropped silently.
                 Warnings skipped;

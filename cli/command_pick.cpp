@@ -17,7 +17,7 @@ Command add_pick_command(CLI::App& app) {
         std::string file;
         int x = 0;
         int y = 0;
-        std::string layer;
+        std::string type;  // -l, --layer, --type
         bool nuke = false;
         bool json = false;
         OpenOptions open;
@@ -28,7 +28,7 @@ Command add_pick_command(CLI::App& app) {
     cmd->add_option("FILE", options->file, "Cryptomatte EXR or sequence pattern")->required();
     cmd->add_option("X", options->x, "Column, display window")->required();
     cmd->add_option("Y", options->y, "Row, display window, counted from the top")->required();
-    cmd->add_option("-l,--layer", options->layer, "Cryptomatte type");
+    cmd->add_option("-l,--layer,--type", options->type, "Cryptomatte type");
     cmd->add_flag("--nuke", options->nuke, "Y counts from the bottom, as in Nuke");
     cmd->add_flag("--json", options->json, "Print JSON (schema in docs/cli.md)");
     add_open_options(cmd, options->open);
@@ -38,7 +38,7 @@ Command add_pick_command(CLI::App& app) {
         const Inputs inputs = resolve_inputs({options->file}, options->input);
         auto batch = run_batch(inputs.frames, [&](FrameContext& context) {
             const CryptomatteFile file = CryptomatteFile::open(context.input.path, options->open);
-            const CryptomatteType& type = file.type(options->layer);
+            const CryptomatteType& type = file.type(options->type);
             context.warn(file.warnings());
             context.warn(type.warnings);  // an unreadable manifest, among others
             const int y = options->nuke ? nuke_to_display_y(type.display_window, options->y) : options->y;

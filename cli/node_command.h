@@ -31,7 +31,7 @@ Command add_node_command(CLI::App& app, const std::string& name, const std::stri
     cmd->add_option("FILE", options->file, "Cryptomatte EXR or sequence pattern")->required();
     cmd->add_option("-o,--output", options->output, output_help)->required();
     options->node = std::make_unique<NodeOptions>(
-        cmd, NodeType(), std::map<std::string, std::string>{{"layer", "-l,--layer"}, {"matte_list", "-s,--select"}});
+        cmd, NodeType(), std::map<std::string, std::string>{{"layer", "-l,--layer,--type"}, {"matte_list", "-s,--select"}});
     add_open_options(cmd, options->open);
     add_input_options(cmd, options->input);
     add_skip_existing_option(cmd, options->input);

@@ -64,6 +64,10 @@ TEST(CliNames, TextCountAndJson) {
     EXPECT_EQ(j["files"][0]["names"][0]["hex"], "5def0d04");
     EXPECT_EQ(j["files"][0]["layer"], "uCryptoWildcard");
     EXPECT_TRUE(j["files"][0]["frame"].is_null());
+    // --type is --layer by the spec's name (issue 16).
+    const CommandResult by_type = cli({"names", kMulti, "--type", "crypto_asset", "--count"});
+    EXPECT_EQ(by_type.exit_code, 0) << by_type.err;
+    EXPECT_EQ(by_type.out, cli({"names", kMulti, "--layer", "crypto_asset", "--count"}).out);
     // Without -l, every type is listed (issue 14; test_cli_no_silent.cpp has the details).
     const CommandResult every_type = cli({"names", kMulti, "--count"});
     EXPECT_EQ(every_type.exit_code, 0) << every_type.err;

@@ -45,7 +45,7 @@ int main(int argc, char** argv) {
     const QCommandLineOption mode({"m", "mode"}, "beauty, colors, edges, matte or highlight.",
                                   "mode");
     const QCommandLineOption select({"s", "select"}, "The matte list to start with.", "list");
-    const QCommandLineOption type({"l", "layer"}, "The Cryptomatte type to show.", "type");
+    const QCommandLineOption type({"l", "layer", "type"}, "The Cryptomatte type to show.", "type");
     const QCommandLineOption exposure("exposure", "Exposure in stops.", "stops");
     const QCommandLineOption screenshot(
         "screenshot", "Save the window to this PNG once the file is loaded, then quit.", "png");
