@@ -11,8 +11,8 @@ namespace cryptomatte {
 
 class Encryptomatte : public Node {
 public:
-    // layer ("CryptoObject"), name (required), matte_channel ("A"), merge ("over" |
-    // "under"), ranks (6, 1..64).
+    // layer (the Cryptomatte type's name, "CryptoObject"), name (required), matte_channel
+    // ("A"), merge ("over" | "under"), ranks (6, 1..64).
     Encryptomatte();
 
     std::string_view type_name() const noexcept override { return "Encryptomatte"; }

@@ -12,9 +12,9 @@ namespace cryptomatte {
 
 class Keyer : public Node {
 public:
-    // layer (""), matte_list (""), output_channel ("A"), preview ("colors" | "edges" |
-    // "none"), matte_only (false), single_selection (false), remove_channels (false),
-    // unpremultiply (false), clamp (false).
+    // layer (the Cryptomatte type's name, ""), matte_list (""), output_channel ("A"), preview
+    // ("colors" | "edges" | "none"), matte_only (false), single_selection (false),
+    // remove_channels (false), unpremultiply (false), clamp (false).
     Keyer();
 
     std::string_view type_name() const noexcept override { return "Keyer"; }

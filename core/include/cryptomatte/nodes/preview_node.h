@@ -8,7 +8,8 @@ namespace cryptomatte {
 
 class PreviewNode : public Node {
 public:
-    // layer (""), mode ("colors" | "edges"), matte_list ("", highlighted).
+    // layer (the Cryptomatte type's name, ""), mode ("colors" | "edges"), matte_list ("",
+    // highlighted).
     PreviewNode();
 
     std::string_view type_name() const noexcept override { return "Preview"; }
