@@ -20,7 +20,7 @@ namespace {
 
 struct ExtractOptions {
     std::string file;
-    std::string layer;
+    std::string type;  // -l, --layer, --type
     std::string select;
     std::string output;
     bool all = false;
@@ -43,7 +43,7 @@ std::filesystem::path with_name(const std::filesystem::path& pattern, const std:
 
 void add_extract_options(CLI::App* cmd, ExtractOptions& o, bool decrypt) {
     cmd->add_option("FILE", o.file, "Cryptomatte EXR or sequence pattern")->required();
-    cmd->add_option("-l,--layer", o.layer, "Cryptomatte type (may be left out when the file holds only one)");
+    cmd->add_option("-l,--layer,--type", o.type, "Cryptomatte type (may be left out when the file holds only one)");
     CLI::Option* select = cmd->add_option("-s,--select", o.select,
                                    "Matte list, as in the Nuke gizmo: names, wildcards, -exclusions, "
                                    "<float> IDs (docs/matte-list.md)");
@@ -76,7 +76,7 @@ void add_extract_options(CLI::App* cmd, ExtractOptions& o, bool decrypt) {
 void extract_frame(const ExtractOptions& o, bool decrypt, const std::string& label, FrameContext& context,
                    const std::filesystem::path& output) {
     const CryptomatteFile file = CryptomatteFile::open(context.input.path, o.open);
-    const CryptomatteType& type = file.type(o.layer);
+    const CryptomatteType& type = file.type(o.type);
     context.warn(file.warnings());
     context.warn(type.warnings);
 

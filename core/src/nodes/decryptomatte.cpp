@@ -12,6 +12,7 @@ namespace cryptomatte {
 
 Decryptomatte::Decryptomatte()
     : Node({
+          // "layer" is the type's name; the parameter keeps the name saved node graphs use.
           string_param("layer", "", "Cryptomatte type; empty when there is one"),
           string_param("matte_list", "", "names to extract, one channel each"),
           bool_param("all", false, "one channel for every manifest name"),
@@ -36,9 +37,9 @@ std::string sanitize_channel_name(std::string_view name) {
     return out;
 }
 
-void record_decrypt_metadata(FloatImage& image, std::string_view layer,
+void record_decrypt_metadata(FloatImage& image, std::string_view type,
                              const std::vector<DecryptChannel>& channels) {
-    image.metadata["decryptomatte/layer"] = std::string(layer);
+    image.metadata["decryptomatte/layer"] = std::string(type);  // the key keeps its old name
     for (const DecryptChannel& c : channels) image.metadata["decryptomatte/channel/" + c.channel] = c.name;
 }
 

@@ -24,8 +24,8 @@ struct DecryptChannel {
 
 class Decryptomatte : public Node {
 public:
-    // layer (""), matte_list (""), all (false), clamp (false), prefix ("", e.g. "matte.":
-    // put before every channel name).
+    // layer (the Cryptomatte type's name, ""), matte_list (""), all (false), clamp (false),
+    // prefix ("", e.g. "matte.": put before every channel name).
     Decryptomatte();
 
     std::string_view type_name() const noexcept override { return "Decryptomatte"; }
@@ -46,7 +46,7 @@ std::string sanitize_channel_name(std::string_view name);
 void check_channel_prefix(std::string_view prefix);
 
 // The metadata Decryptomatte records for its channels.
-void record_decrypt_metadata(FloatImage& image, std::string_view layer,
+void record_decrypt_metadata(FloatImage& image, std::string_view type,
                              const std::vector<DecryptChannel>& channels);
 
 }  // namespace cryptomatte
