@@ -138,6 +138,9 @@ TEST(Frame, TypesShareTheirRanksAndManifests) {
     const LoadedType& loaded = frame.cryptomatte("");
     ASSERT_TRUE(loaded.ranks && loaded.manifest);
     EXPECT_EQ(loaded.manifest, file.type("").manifest);  // the file's, not a copy
+    FrameLoadOptions again;
+    again.decoded = {loaded};
+    EXPECT_EQ(load_frame(file, again).cryptomatte("").ranks, loaded.ranks);  // not decoded again
 
     const Frame copy = frame;
     EXPECT_EQ(copy.cryptomatte("").ranks, loaded.ranks);

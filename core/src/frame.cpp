@@ -133,9 +133,12 @@ Frame load_frame(const CryptomatteFile& file, const FrameLoadOptions& options) {
         }
         const CryptomatteType& type = file.type(t.name());  // throws for an unusable type asked for
         frame.warnings.insert(frame.warnings.end(), type.warnings.begin(), type.warnings.end());
-        // The manifest is the file's, shared, not copied; the ranks are decoded once, and shared
-        // by every frame made from this one.
-        auto ranks = std::make_shared<const RankImage>(read_ranks(file, type, nullptr, options.threads));
+        // The manifest is the file's, shared, not copied; the ranks are decoded once (here, or
+        // by the host), and shared by every frame made from this one.
+        std::shared_ptr<const RankImage> ranks;
+        for (const LoadedType& done : options.decoded)
+            if (done.name == type.name()) ranks = done.ranks;
+        if (!ranks) ranks = std::make_shared<const RankImage>(read_ranks(file, type, nullptr, options.threads));
         frame.cryptomattes.push_back({type.name(), std::move(ranks), type.manifest});
     }
     for (const std::string& name : options.types)

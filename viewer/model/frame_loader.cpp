@@ -144,6 +144,7 @@ void FrameLoader::load_one(std::uint64_t id, const LoadRequest& request) {
     opened.bands_total = bands;
     if (!publish(opened)) return;
 
+    FrameLoadOptions whole;  // the complete frame, at the end
     if (bands > 0) {
         const auto runs = band_runs(bands);
         const auto first_pass = static_cast<std::size_t>(coarse_runs(bands));
@@ -182,6 +183,7 @@ void FrameLoader::load_one(std::uint64_t id, const LoadRequest& request) {
         frame->image.display_window = chosen->display_window;
         frame->cryptomattes.push_back(
             {chosen->name(), std::make_shared<const RankImage>(std::move(ranks)), chosen->manifest});
+        whole.decoded.push_back(frame->cryptomattes.front());  // decoded once: the whole frame shares it
         LoadUpdate update = opened;
         update.kind = LoadUpdate::Kind::Ranks;
         update.bands_done = bands;
@@ -190,7 +192,7 @@ void FrameLoader::load_one(std::uint64_t id, const LoadRequest& request) {
     }
 
     if (!current(id)) return;
-    auto frame = std::make_shared<const Frame>(load_frame(*file));
+    auto frame = std::make_shared<const Frame>(load_frame(*file, whole));
     LoadUpdate complete = opened;
     complete.kind = LoadUpdate::Kind::Complete;
     complete.bands_done = bands;

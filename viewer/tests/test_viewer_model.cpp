@@ -197,10 +197,12 @@ private slots:
         bool coarse_seen = false;
         m.expect(loader_.loader().load(request));
         std::vector<Kind> kinds;
+        std::shared_ptr<const RankImage> banded;  // the ranks the bands were joined into
         for (;;) {
             const auto kind = loader_.next(m, std::chrono::seconds(120));
             QVERIFY(kind);
             kinds.push_back(*kind);
+            if (*kind == Kind::Ranks && m.loaded_type()) banded = m.loaded_type()->ranks;
             if (m.frame() == nullptr && !m.bands().empty()) {
                 progressive = renderer.render(m, ViewMode::Beauty, transform);
                 updates = static_cast<int>(m.bands().size());
@@ -228,6 +230,8 @@ private slots:
         QCOMPARE(band_runs(1), (std::vector<std::pair<int, int>>{{0, 0}}));
         QVERIFY(std::find(kinds.begin(), kinds.end(), Kind::Ranks) != kinds.end());
         QVERIFY(progressive && progressive->complete());
+        // The whole frame shares the ranks the bands made: they are decoded once (issue 16).
+        QVERIFY(banded && m.loaded_type()->ranks == banded);
 
         // Every band pasted gives exactly the palette of the whole ranks.
         const DisplayImage whole = to_display(m.preview(PreviewMode::Colors), transform);

@@ -44,6 +44,9 @@ struct FrameLoadOptions {
     bool image_channels = true;      // also read the non-Cryptomatte channels
     std::vector<std::string> types;  // names to load (Error for an unusable one); empty: every usable type
     int threads = 0;
+    // Types whose ranks a host has decoded already from this file (the viewer's progressive
+    // load): their ranks are shared, not decoded again.
+    std::vector<LoadedType> decoded;
 };
 
 Frame load_frame(const CryptomatteFile& file, const FrameLoadOptions& options = {});
