@@ -390,7 +390,7 @@ TEST(Encryptomatte, OverAndUnderAnExistingType) {
     const Frame* inputs[] = {&frame, &matte};
     const Id kD = id_from_name("d");
     {
-        // The frame must outlive the reference (a temporary's layer dangled: ASan).
+        // The frame must outlive the reference (a temporary's type dangled: ASan).
         const Frame over_frame = e.evaluate(inputs);
         const LoadedType& over = over_frame.cryptomatte("CryptoObject");
         // (1,1): a 0.75, b 0.25 -> a 0.45, d 0.4, b 0.15.
