@@ -55,7 +55,7 @@ Command add_encrypt_command(CLI::App& app) {
     cmd->add_option("-o,--output", options->output, "Output EXR")->required();
     cmd->add_option("-j,--threads", options->threads, "Threads (0: all cores)")->check(CLI::NonNegativeNumber);
     options->node = std::make_unique<NodeOptions>(cmd, Encryptomatte(),
-                                                  std::map<std::string, std::string>{{"layer", "-l,--layer"}},
+                                                  std::map<std::string, std::string>{{"layer", "-l,--layer,--type"}},
                                                   std::vector<std::string>{"name"});
 
     return {cmd, [options] {
@@ -79,17 +79,14 @@ Command add_encrypt_command(CLI::App& app) {
         for (const MatteSpec& spec : specs) {
             Frame matte;
             matte.image = read_image(spec.path);
+            matte.source = spec.path;
             node.parameters().set("name", spec.name);
             node.parameters().set("matte_channel", spec.channel.empty() ? default_channel : spec.channel);
             if (!matte.image.find_channel(node.parameters().get_string("matte_channel")) &&
                 matte.image.channels.size() == 1 && spec.channel.empty())
                 node.parameters().set("matte_channel", matte.image.channels.front());  // a grey image
             const Frame* inputs[] = {&frame, &matte};
-            try {
-                frame = node.evaluate(inputs, std::nullopt, options->threads);
-            } catch (const Error& e) {
-                throw e.with_context(spec.path);
-            }
+            frame = node.evaluate(inputs, std::nullopt, options->threads);
         }
         write_frame(options->output, std::move(frame), write, options->threads);
         return static_cast<int>(kSuccess);

@@ -23,15 +23,13 @@ Command add_key_command(CLI::App& app) {
             write.inputs = {file.path()};
             check_output_path(output, WriteOptions{write.inputs});
             const Frame frame = load_frame(file, {}, context.threads);
-            Warnings warnings = frame.warnings;
-            for (Warning& w : warnings) w.file = context.input.path.string();
-            context.warn(warnings);
+            context.warn(frame.warnings);
             Warnings selection;
             keyer.selection(frame, &selection);
-            context.warn_selection(selection, frame.cryptomatte(keyer.parameters().get_string("layer")).name);
+            context.warn(selection);
             Frame keyed = keyer.evaluate(frame, std::nullopt, context.threads);
             std::size_t channels = keyed.image.channels.size();
-            for (const CryptomatteLayer& layer : keyed.cryptomattes) channels += 2 * layer.ranks.rank_count;
+            for (const LoadedType& type : keyed.cryptomattes) channels += 2 * type.ranks->rank_count;
             check_output_format(output, "key", {channels, !keyed.cryptomattes.empty()});
             write_frame(output, std::move(keyed), write, context.threads);
         });

@@ -22,12 +22,10 @@ Command add_preview_command(CLI::App& app) {
             load.image_channels = false;
             load.types = {file.type(node.parameters().get_string("layer")).name()};
             const Frame frame = load_frame(file, load, context.threads);
-            Warnings warnings = frame.warnings;
-            for (Warning& w : warnings) w.file = context.input.path.string();
-            context.warn(warnings);
+            context.warn(frame.warnings);
             Warnings selection;
             node.selection(frame, &selection);
-            context.warn_selection(selection, load.types.front());
+            context.warn(selection);
             write_image(output, node.evaluate(frame, std::nullopt, context.threads).image, write, context.threads);
         });
 }

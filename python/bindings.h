@@ -26,7 +26,7 @@ void bind_errors(py::module_& m);
 void bind_ids(py::module_& m);
 void bind_selection(py::module_& m);  // Manifest, MatteList, wildcards
 void bind_file(py::module_& m);       // File, Type, RankImage, matte, pick
-void bind_frame(py::module_& m);      // Frame, Layer, load_frame, write_frame
+void bind_frame(py::module_& m);      // Frame, LoadedType, load_frame, write_frame
 void bind_nodes(py::module_& m);      // Parameters, Node and the four nodes
 
 // (xmin, ymin, xmax, ymax), inclusive, display coordinates, y down.
@@ -36,7 +36,7 @@ Box to_box(const BoxTuple& t);
 std::optional<Box> to_box(const std::optional<BoxTuple>& t);
 
 // Issues each warning as a cryptomatte.CryptomatteWarning (a UserWarning) with its
-// "FILE: LAYER: message" text. Needs the GIL.
+// "FILE: TYPE: message" text. Needs the GIL.
 void issue_warnings(const Warnings& warnings);
 
 // One ID from Python: an 8-digit hex string (as manifests store it), a float (as pixels

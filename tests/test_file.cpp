@@ -160,7 +160,7 @@ TEST(File, TypesWhoseLayersNukeRenamedAreFound) {
         const auto file = CryptomatteFile::open(dir / "s.exr");
         const CryptomatteType& type = file.type(name);
         EXPECT_EQ(type.rank_count(), 6u);
-        EXPECT_EQ(type.layout.layers.front(), legal + "00");
+        EXPECT_EQ(type.layout.rank_layers.front(), legal + "00");
         EXPECT_EQ(type.layout.ranks.front().id.name, legal + "00.red");
         EXPECT_DOUBLE_EQ(matte_sum(file, name, {kB}), 25.0);
     }
@@ -416,7 +416,7 @@ TEST(File, LossyCompressionWarns) {
     ASSERT_EQ(lossy.size(), 1u);
     EXPECT_EQ(lossy[0]->severity, Severity::Error);
     EXPECT_EQ(lossy[0]->code, "lossy-compression");
-    EXPECT_EQ(lossy[0]->layer, "CryptoObject");
+    EXPECT_EQ(lossy[0]->type, "CryptoObject");
 }
 
 TEST(File, LossyCompressionInAnyPartWarns) {

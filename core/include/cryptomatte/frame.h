@@ -14,7 +14,7 @@
 namespace cryptomatte {
 
 // A type of the file that load_frame could not decode, and why (half-float ranks, an
-// unsupported hash, an unreadable manifest, ...).
+// unsupported hash, an unreadable manifest, ...); a decoded one is a LoadedType (writer.h).
 struct UnloadedType {
     std::string name;
     std::string reason;
@@ -25,16 +25,23 @@ struct Frame {
     // AOVs, and the channels of unloaded types, so that nothing is lost), and the header's
     // other string attributes.
     FloatImage image;
-    std::vector<CryptomatteLayer> cryptomattes;
+    // The decoded types. Copying a Frame shares their ranks and manifests (see LoadedType).
+    std::vector<LoadedType> cryptomattes;
     // Filled by load_frame: the types it left out, and what a host should show: the file's
     // warnings, each loaded type's, and one per unloaded type (code "type-not-loaded").
     std::vector<UnloadedType> unloaded;
     Warnings warnings;
+    // The file the frame was read from (load_frame, read_image hosts), passed on by the nodes;
+    // named in the errors and warnings about the frame. Empty for a frame made in memory.
+    std::filesystem::path source;
 
     // The type named `name`, or the only one when `name` is empty; throws Error listing
-    // the types otherwise (like CryptomatteFile::type), or an unloaded type's reason.
-    const CryptomatteLayer& cryptomatte(std::string_view name) const;
-    CryptomatteLayer* find_cryptomatte(std::string_view name) noexcept;
+    // the types otherwise (like CryptomatteFile::type), or an unloaded type's reason; the
+    // Error names `source`.
+    const LoadedType& cryptomatte(std::string_view name) const;
+    // Where something about type `type` of this frame is: for errors and warnings.
+    Location where(std::string_view type) const { return {source.string(), std::string(type)}; }
+    LoadedType* find_cryptomatte(std::string_view name) noexcept;
     // The display window of the image, or of the first type when there is no image.
     Box display_window() const noexcept;
 };
@@ -42,6 +49,9 @@ struct Frame {
 struct FrameLoadOptions {
     bool image_channels = true;      // also read the non-Cryptomatte channels
     std::vector<std::string> types;  // names to load (Error for an unusable one); empty: every usable type
+    // Types whose ranks a host has decoded already from this file (the viewer's progressive
+    // load): their ranks are shared, not decoded again.
+    std::vector<LoadedType> decoded;
 };
 
 // The ranks of each type are its whole data window, overscan included.

@@ -12,6 +12,7 @@ namespace cryptomatte {
 
 Decryptomatte::Decryptomatte()
     : Node({
+          // "layer" is the type's name; the parameter keeps the name saved node graphs use.
           string_param("layer", "", "Cryptomatte type; empty when there is one"),
           string_param("matte_list", "", "names to extract, one channel each"),
           bool_param("all", false, "one channel for every manifest name"),
@@ -36,9 +37,9 @@ std::string sanitize_channel_name(std::string_view name) {
     return out;
 }
 
-void record_decrypt_metadata(FloatImage& image, std::string_view layer,
+void record_decrypt_metadata(FloatImage& image, std::string_view type,
                              const std::vector<DecryptChannel>& channels) {
-    image.metadata["decryptomatte/layer"] = std::string(layer);
+    image.metadata["decryptomatte/layer"] = std::string(type);  // the key keeps its old name
     for (const DecryptChannel& c : channels) image.metadata["decryptomatte/channel/" + c.channel] = c.name;
 }
 
@@ -103,8 +104,8 @@ std::vector<DecryptChannel> Decryptomatte::plan(const Manifest& manifest, Warnin
 Frame Decryptomatte::evaluate(std::span<const Frame* const> inputs, const std::optional<Box>& region,
                               int threads) const {
     check_inputs(inputs);
-    const CryptomatteLayer& layer = inputs[0]->cryptomatte(parameters().get_string("layer"));
-    const std::vector<DecryptChannel> channels = plan(layer.manifest);
+    const LoadedType& type = inputs[0]->cryptomatte(parameters().get_string("layer"));
+    const std::vector<DecryptChannel> channels = plan(*type.manifest, nullptr, inputs[0]->where(type.name));
     std::vector<IdSet> sets;
     std::vector<std::string> names;
     for (const DecryptChannel& c : channels) {
@@ -114,8 +115,9 @@ Frame Decryptomatte::evaluate(std::span<const Frame* const> inputs, const std::o
     MatteOptions options;
     options.clamp = parameters().get_bool("clamp");
     Frame output;
-    output.image = compute_mattes(layer.ranks, sets, options, names, region, threads);
-    record_decrypt_metadata(output.image, layer.name, channels);
+    output.source = inputs[0]->source;
+    output.image = compute_mattes(*type.ranks, sets, options, names, region, threads);
+    record_decrypt_metadata(output.image, type.name, channels);
     return output;
 }
 
