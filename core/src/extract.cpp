@@ -21,18 +21,6 @@ std::filesystem::path with_stem(const std::filesystem::path& pattern, const std:
     return text;
 }
 
-std::vector<IdSet> channel_sets(const std::vector<DecryptChannel>& channels) {
-    std::vector<IdSet> sets;
-    for (const DecryptChannel& c : channels) sets.push_back(c.ids);
-    return sets;
-}
-
-std::vector<std::string> channel_names(const std::vector<DecryptChannel>& channels) {
-    std::vector<std::string> names;
-    for (const DecryptChannel& c : channels) names.push_back(c.channel);
-    return names;
-}
-
 }  // namespace
 
 void extract_matte(const CryptomatteFile& file, const CryptomatteType& type, const IdSet& ids,
@@ -65,7 +53,7 @@ void stream_decrypt(const CryptomatteFile& file, const CryptomatteType& type,
                     const std::vector<DecryptChannel>& channels, const MatteOptions& options,
                     const std::function<void(const FloatImage& band)>& sink,
                     const std::optional<Box>& region, int threads) {
-    stream_mattes(file, type, channel_sets(channels), options, channel_names(channels), sink, region, threads);
+    stream_mattes(file, type, decrypt_id_sets(channels), options, decrypt_channel_names(channels), sink, region, threads);
 }
 
 void write_decrypt(const CryptomatteFile& file, const CryptomatteType& type,
@@ -86,7 +74,7 @@ void write_decrypt(const CryptomatteFile& file, const CryptomatteType& type,
         header.metadata["cryptomatteMatte/source"] = source;
         record_decrypt_metadata(header, type.name(), channels);
         const Box window = region.value_or(type.display_window);
-        ExrStreamWriter writer(output, window, type.display_window, channel_names(channels),
+        ExrStreamWriter writer(output, window, type.display_window, decrypt_channel_names(channels),
                                header.metadata, protected_write, threads);
         stream_decrypt(file, type, channels, options, [&](const FloatImage& band) { writer.write(band); },
                        window, threads);
@@ -94,7 +82,7 @@ void write_decrypt(const CryptomatteFile& file, const CryptomatteType& type,
         return;
     }
     FloatImage mattes =
-        compute_mattes(file, type, channel_sets(channels), options, channel_names(channels), region, threads);
+        compute_mattes(file, type, decrypt_id_sets(channels), options, decrypt_channel_names(channels), region, threads);
     if (!per_channel) {
         mattes.metadata["cryptomatteMatte/source"] = source;
         record_decrypt_metadata(mattes, type.name(), channels);

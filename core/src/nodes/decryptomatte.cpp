@@ -37,6 +37,18 @@ std::string sanitize_channel_name(std::string_view name) {
     return out;
 }
 
+std::vector<IdSet> decrypt_id_sets(const std::vector<DecryptChannel>& channels) {
+    std::vector<IdSet> sets;
+    for (const DecryptChannel& c : channels) sets.push_back(c.ids);
+    return sets;
+}
+
+std::vector<std::string> decrypt_channel_names(const std::vector<DecryptChannel>& channels) {
+    std::vector<std::string> names;
+    for (const DecryptChannel& c : channels) names.push_back(c.channel);
+    return names;
+}
+
 void record_decrypt_metadata(FloatImage& image, std::string_view type,
                              const std::vector<DecryptChannel>& channels) {
     image.metadata["decryptomatte/layer"] = std::string(type);  // the key keeps its old name
@@ -106,17 +118,11 @@ Frame Decryptomatte::evaluate(std::span<const Frame* const> inputs, const std::o
     check_inputs(inputs);
     const LoadedType& type = inputs[0]->cryptomatte(parameters().get_string("layer"));
     const std::vector<DecryptChannel> channels = plan(*type.manifest, nullptr, inputs[0]->where(type.name));
-    std::vector<IdSet> sets;
-    std::vector<std::string> names;
-    for (const DecryptChannel& c : channels) {
-        sets.push_back(c.ids);
-        names.push_back(c.channel);
-    }
     MatteOptions options;
     options.clamp = parameters().get_bool("clamp");
     Frame output;
     output.source = inputs[0]->source;
-    output.image = compute_mattes(*type.ranks, sets, options, names, region, threads);
+    output.image = compute_mattes(*type.ranks, decrypt_id_sets(channels), options, decrypt_channel_names(channels), region, threads);
     record_decrypt_metadata(output.image, type.name, channels);
     return output;
 }

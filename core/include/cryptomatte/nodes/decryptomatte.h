@@ -41,6 +41,10 @@ public:
                                      const Location& where = {}) const;
 };
 
+// The ID sets and channel names of `channels`, in order, as compute_mattes and stream_mattes take them.
+std::vector<IdSet> decrypt_id_sets(const std::vector<DecryptChannel>& channels);
+std::vector<std::string> decrypt_channel_names(const std::vector<DecryptChannel>& channels);
+
 // [A-Za-z0-9_] kept, anything else '_'; a leading digit gets a '_' in front.
 std::string sanitize_channel_name(std::string_view name);
 
