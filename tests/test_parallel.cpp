@@ -50,11 +50,15 @@ TEST(Parallel, NoTwoChunksShareASlotAtOnce) {
 }
 
 TEST(Parallel, TheFirstErrorComesBackAndLaterChunksDoNotStart) {
+    // The other chunks take 200 us each, so running all of them takes at least a second: far
+    // longer than the failure takes to be seen. With chunks that cost nothing, one thread could
+    // finish all of them while the other was still unwinding its first exception.
     std::atomic<int> ran{0};
     try {
         parallel_chunks(0, 10000, 1, 0, [&](int from, int, int) {
             ++ran;
             if (from == 3) throw std::runtime_error("chunk 3 failed");
+            std::this_thread::sleep_for(std::chrono::microseconds(200));
         });
         ADD_FAILURE() << "no error";
     } catch (const std::runtime_error& e) {
