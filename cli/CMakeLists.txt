@@ -7,6 +7,7 @@ target_link_libraries(cryptomatte_cli_support PUBLIC cryptomatte::core fmt::fmt 
 
 add_executable(cryptomatte_cli
   main.cpp
+  command_diff.cpp
   command_encrypt.cpp
   command_extract.cpp
   command_info.cpp

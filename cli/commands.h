@@ -22,5 +22,6 @@ Command add_preview_command(CLI::App& app);
 Command add_lint_command(CLI::App& app);
 Command add_key_command(CLI::App& app);
 Command add_encrypt_command(CLI::App& app);
+Command add_diff_command(CLI::App& app);
 
 }  // namespace cryptomatte::cli

@@ -6,9 +6,11 @@ namespace cryptomatte::cli {
 
 enum ExitCode : int {
     kSuccess = 0,       // the output is exactly what was asked for
-    kFailure = 1,       // a file could not be read or written, a frame failed, --strict
+    kFailure = 1,       // a file could not be read or written, a frame failed, --strict;
+                        // diff: fail-level differences
     kUsage = 2,         // the command line is wrong; nothing was done
-    kWarningsOnly = 3,  // lint: warnings, no errors
+    kWarningsOnly = 3,  // lint: warnings, no errors; diff: warn-level differences only
+    kNotCompared = 4,   // diff: a file or frame could not be compared (unreadable, missing)
 };
 
 }  // namespace cryptomatte::cli

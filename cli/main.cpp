@@ -23,6 +23,9 @@ std::string version_text() {
 // The footer of a command's --help: its own exit codes.
 std::string exit_code_footer(const std::string& command) {
     if (command == "lint") return "Exit codes: 0 clean (infos only), 3 warnings only, 1 errors, 2 usage error.";
+    if (command == "diff")
+        return "Exit codes: 0 within tolerance, 3 warn-level differences only, 1 fail-level differences, "
+               "4 could not compare, 2 usage error.";
     if (command == "names")
         return "Exit codes: 0 success, 1 failure or a pattern that matches nothing, 2 usage error.";
     return "Exit codes: 0 success, 1 failure, 2 usage error.";
@@ -42,6 +45,7 @@ int main(int argc, char** argv) {
         add_info_command(app),    add_names_command(app),   add_pick_command(app),
         add_extract_command(app), add_decrypt_command(app), add_preview_command(app),
         add_lint_command(app),    add_key_command(app),     add_encrypt_command(app),
+        add_diff_command(app),
     };
 
     for (const Command& command : commands) command.app->footer(exit_code_footer(command.app->get_name()));

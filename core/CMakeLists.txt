@@ -2,6 +2,7 @@ add_library(cryptomatte_core
   src/chunk_decoder.cpp
   src/chunk_table.cpp
   src/compression.cpp
+  src/diff.cpp
   src/error.cpp
   src/extract.cpp
   src/exr_access.cpp

@@ -8,6 +8,7 @@ pybind11_add_module(cryptomatte_python MODULE
   bind_file.cpp
   bind_frame.cpp
   bind_nodes.cpp
+  bind_diff.cpp
 )
 set_target_properties(cryptomatte_python PROPERTIES
   OUTPUT_NAME cryptomatte

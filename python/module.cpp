@@ -24,4 +24,5 @@ PYBIND11_MODULE(cryptomatte, m) {
     cp::bind_file(m);
     cp::bind_frame(m);
     cp::bind_nodes(m);
+    cp::bind_diff(m);
 }

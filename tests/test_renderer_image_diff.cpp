@@ -1,13 +1,14 @@
 // Image-diff tests of small renders of the bundled scenes against stored references in
 // tests/ref/renderer/, in the style of OpenImageIO's testsuite. Beauty is compared per
-// channel with OIIO; rank channels per pixel as ID→coverage maps (tests/support/rank_compare),
-// never channel by channel, so a layout variant must match the plain reference.
+// channel with OIIO; the Cryptomatte types by what they mean, with cryptomatte::diff (every
+// name's matte, the totals, the manifests), never channel by channel, so a layout variant must
+// match the plain reference.
 // References are rewritten only on purpose, by `test_renderer_image_diff
 // --regenerate-references` (scripts/regenerate-references), a mode that runs no test.
-#include "support/rank_compare.h"
 #include "support/run_command.h"
 #include "support/synthetic_exr.h"
 
+#include <cryptomatte/diff.h>
 #include <cryptomatte/file.h>
 
 #include <OpenImageIO/imagebuf.h>
@@ -92,19 +93,20 @@ TEST_P(RendererImageDiff, MatchesReference) {
     EXPECT_EQ(beauty.nfail, 0u) << "beauty: max error " << beauty.maxerror << " at " << beauty.maxx
                                 << "," << beauty.maxy;
 
-    // Ranks: the same coverage for the same IDs in every pixel, and the same manifests.
+    // Cryptomatte: every name's matte and the totals within 1e-6 (float rounding only), the same
+    // names with the same IDs, the same types.
     const CryptomatteFile got = CryptomatteFile::open(output);
     const CryptomatteFile want = CryptomatteFile::open(reference);
-    ASSERT_EQ(got.types().size(), want.types().size());
-    for (const CryptomatteType& type : want.types()) {
-        SCOPED_TRACE(type.name());
-        const RankDiff diff = compare_rank_files(output, reference, type.name());
-        EXPECT_TRUE(diff.passed) << diff.summary;
-        const CryptomatteType& mine = got.type(type.name());
-        EXPECT_EQ(mine.metadata.key, type.metadata.key);
-        ASSERT_EQ(mine.manifest->size(), type.manifest->size());
-        for (const ManifestEntry& entry : type.manifest->entries())
-            EXPECT_EQ(mine.manifest->find(entry.name), entry.id) << entry.name;
+    const DiffReport report = diff(got, want);
+    EXPECT_EQ(report.verdict, DiffVerdict::Pass) << to_json(report);
+    EXPECT_EQ(report.types.size(), want.types().size());
+    for (const TypeDiff& t : report.types) {
+        SCOPED_TRACE(t.type);
+        EXPECT_EQ(got.type(t.type).metadata.key, want.type(t.type).metadata.key);
+        EXPECT_EQ(t.names.size(), want.type(t.type).manifest->size());
+        EXPECT_GT(t.totals.sum_b, 0.0);
+        for (const CoverageDiff& d : t.names)
+            EXPECT_EQ(d.verdict, DiffVerdict::Pass) << d.name << ": max_abs " << d.max_abs;
     }
 }
 
@@ -112,32 +114,6 @@ INSTANTIATE_TEST_SUITE_P(Scenes, RendererImageDiff, testing::ValuesIn(kCases),
                          [](const testing::TestParamInfo<RenderCase>& info) {
                              return std::string(info.param.name);
                          });
-
-TEST(RankCompare, MapsIgnoreRankOrderButNotCoverage) {
-    RankImage a(Box{0, 0, 1, 0}, Box{0, 0, 1, 0}, 2);
-    RankImage b = a;
-    // Pixel 0: (1, 0.6), (2, 0.4) in a; swapped ranks in b.
-    a.ids(0)[0] = id_to_float(0x3f000001);
-    a.coverages(0)[0] = 0.6f;
-    a.ids(1)[0] = id_to_float(0x3f000002);
-    a.coverages(1)[0] = 0.4f;
-    b.ids(0)[0] = a.ids(1)[0];
-    b.coverages(0)[0] = 0.4f;
-    b.ids(1)[0] = a.ids(0)[0];
-    b.coverages(1)[0] = 0.6f;
-    EXPECT_TRUE(compare_ranks(a, b).passed);
-    // Pixel 1 of b names an ID a does not have.
-    b.ids(0)[1] = id_to_float(0x3f000003);
-    b.coverages(0)[1] = 0.25f;
-    const RankDiff diff = compare_ranks(a, b);
-    EXPECT_FALSE(diff.passed);
-    EXPECT_EQ(diff.failed_pixels, 1u);
-    EXPECT_EQ(diff.worst_x, 1);
-    EXPECT_DOUBLE_EQ(diff.max_difference, 0.25);
-    EXPECT_TRUE(compare_ranks(a, b, RankDiffOptions{1e-6, 50.0, 0.3}).passed);
-    RankImage c(Box{0, 0, 2, 0}, Box{0, 0, 2, 0}, 2);
-    EXPECT_FALSE(compare_ranks(a, c).comparable);
-}
 
 // `--regenerate-references` rewrites tests/ref/renderer/ from the cases that own a reference
 // (a variant compares to another case's) and runs no test; anything else runs the tests.

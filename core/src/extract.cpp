@@ -5,23 +5,18 @@
 
 namespace cryptomatte {
 
-namespace {
-
-// What was read must survive a mistyped -o: the EXR, and its sidecar manifest.
 WriteOptions protecting_inputs(const CryptomatteFile& file, const CryptomatteType& type, WriteOptions write) {
     write.inputs.push_back(file.path());
     if (type.manifest_source == ManifestSource::Sidecar) write.inputs.push_back(type.sidecar_path);
     return write;
 }
 
-std::filesystem::path with_stem(const std::filesystem::path& pattern, const std::string& stem) {
+std::filesystem::path output_for_stem(const std::filesystem::path& pattern, const std::string& stem) {
     std::string text = pattern.string();
     for (auto at = text.find(kDecryptNameToken); at != std::string::npos; at = text.find(kDecryptNameToken))
         text.replace(at, kDecryptNameToken.size(), stem);
     return text;
 }
-
-}  // namespace
 
 void extract_matte(const CryptomatteFile& file, const CryptomatteType& type, const IdSet& ids,
                    std::string_view selection, const std::filesystem::path& output,
@@ -45,7 +40,7 @@ std::vector<std::filesystem::path> decrypt_outputs(const std::filesystem::path& 
                                                    const std::vector<DecryptChannel>& channels) {
     if (!is_per_channel_pattern(output)) return {output};
     std::vector<std::filesystem::path> files;
-    for (const DecryptChannel& c : channels) files.push_back(with_stem(output, c.stem));
+    for (const DecryptChannel& c : channels) files.push_back(output_for_stem(output, c.stem));
     return files;
 }
 

@@ -41,6 +41,11 @@ void extract_matte(const CryptomatteFile& file, const CryptomatteType& type, con
 inline constexpr std::string_view kDecryptNameToken = "{name}";
 
 bool is_per_channel_pattern(const std::filesystem::path& output);
+// `pattern` with every {name} replaced by `stem` (a NamedStem's).
+std::filesystem::path output_for_stem(const std::filesystem::path& pattern, const std::string& stem);
+
+// `write` with the EXR of `type` and its sidecar manifest added to the inputs it must not overwrite.
+WriteOptions protecting_inputs(const CryptomatteFile& file, const CryptomatteType& type, WriteOptions write);
 
 // The files write_decrypt() writes: `output` itself, or one per channel for a {name} pattern.
 std::vector<std::filesystem::path> decrypt_outputs(const std::filesystem::path& output,

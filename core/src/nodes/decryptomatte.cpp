@@ -55,6 +55,33 @@ void record_decrypt_metadata(FloatImage& image, std::string_view type,
     for (const DecryptChannel& c : channels) image.metadata["decryptomatte/channel/" + c.channel] = c.name;
 }
 
+std::vector<NamedStem> unique_stems(const std::vector<std::pair<std::string, Id>>& named) {
+    std::set<std::string> used_names;
+    std::vector<std::pair<std::string, std::string>> bases;  // (base, name) of each new name
+    std::map<std::string, int> base_count;
+    for (const auto& [name, id] : named) {
+        if (!used_names.insert(name).second) continue;
+        std::string base = name.starts_with('<') ? "id_" + id_to_hex(id) : sanitize_channel_name(name);
+        // "кролик" would be "____________": the ID tells such names apart.
+        if (std::none_of(base.begin(), base.end(), [](char c) { return c != '_'; })) base.clear();
+        ++base_count[base];
+        bases.emplace_back(std::move(base), name);
+    }
+    std::vector<NamedStem> stems;
+    std::set<std::string> used_stems;
+    std::size_t b = 0;
+    for (const auto& [name, id] : named) {
+        if (b == bases.size() || bases[b].second != name) continue;  // a repeated name
+        const std::string& base = bases[b++].first;
+        // Names that would collide all get their ID, so each keeps its stem whatever else is selected.
+        std::string stem = base.empty() || base_count[base] > 1 ? fmt::format("{}_{}", base, id_to_hex(id)) : base;
+        const std::string unique = stem;
+        for (int n = 2; !used_stems.insert(stem).second; ++n) stem = fmt::format("{}_{}", unique, n);
+        stems.push_back({name, id, std::move(stem)});
+    }
+    return stems;
+}
+
 std::vector<DecryptChannel> Decryptomatte::plan(const Manifest& manifest, Warnings* warnings,
                                                 const Location& where) const {
     std::vector<std::pair<std::string, Id>> named;  // (name, id), in output order
@@ -87,29 +114,8 @@ std::vector<DecryptChannel> Decryptomatte::plan(const Manifest& manifest, Warnin
 
     const std::string& prefix = parameters().get_string("prefix");
     check_channel_prefix(prefix);
-    std::set<std::string> used_names;
-    std::vector<std::pair<std::string, std::string>> bases;  // (base, name) of each new name
-    std::map<std::string, int> base_count;
-    for (auto& [name, id] : named) {
-        if (!used_names.insert(name).second) continue;
-        std::string base = name.starts_with('<') ? "id_" + id_to_hex(id) : sanitize_channel_name(name);
-        // "кролик" would be "____________": the ID tells such names apart.
-        if (std::none_of(base.begin(), base.end(), [](char c) { return c != '_'; })) base.clear();
-        ++base_count[base];
-        bases.emplace_back(std::move(base), name);
-    }
     std::vector<DecryptChannel> channels;
-    std::set<std::string> used_channels;
-    std::size_t b = 0;
-    for (auto& [name, id] : named) {
-        if (b == bases.size() || bases[b].second != name) continue;  // a repeated name
-        const std::string& base = bases[b++].first;
-        // Names that would collide all get their ID, so each keeps its channel whatever else is selected.
-        std::string stem = base.empty() || base_count[base] > 1 ? fmt::format("{}_{}", base, id_to_hex(id)) : base;
-        const std::string unique = stem;
-        for (int n = 2; !used_channels.insert(stem).second; ++n) stem = fmt::format("{}_{}", unique, n);
-        channels.push_back({prefix + stem, name, {id}, stem});
-    }
+    for (NamedStem& n : unique_stems(named)) channels.push_back({prefix + n.stem, n.name, {n.id}, n.stem});
     return channels;
 }
 

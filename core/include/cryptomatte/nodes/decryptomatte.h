@@ -48,6 +48,17 @@ std::vector<std::string> decrypt_channel_names(const std::vector<DecryptChannel>
 // [A-Za-z0-9_] kept, anything else '_'; a leading digit gets a '_' in front.
 std::string sanitize_channel_name(std::string_view name);
 
+// A name with its stem: sanitised (sanitize_channel_name; "id_<hex>" for a <float> ID) and unique
+// among the names given. When sanitising leaves no letter or digit, or two names would collide,
+// the ID is appended ("_9623511e"). Decryptomatte's channel names and {name} in file names.
+struct NamedStem {
+    std::string name;
+    Id id = 0;
+    std::string stem;
+};
+// The stems of (name, ID) pairs, in order, each name once.
+std::vector<NamedStem> unique_stems(const std::vector<std::pair<std::string, Id>>& named);
+
 // Throws Error unless `prefix` is a usable channel prefix: [A-Za-z0-9_.] only, e.g. "matte.".
 void check_channel_prefix(std::string_view prefix);
 
