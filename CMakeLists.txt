@@ -12,7 +12,9 @@ endif()
 option(CRYPTOMATTE_BUILD_CLI "Build the cryptomatte command-line tool" ON)
 option(CRYPTOMATTE_BUILD_TESTS "Build the test suite (GoogleTest, ctest)" ON)
 option(CRYPTOMATTE_BUILD_RENDERER "Build the reference renderer cryptomatte-render" ON)
-option(CRYPTOMATTE_BUILD_BENCHMARKS "Build the benchmarks (not run by ctest)" ON)
+# Off by default: ctest never runs them, and the test build is faster without them; scripts/bench
+# turns them on.
+option(CRYPTOMATTE_BUILD_BENCHMARKS "Build the benchmarks in bench/ (not run by ctest)" OFF)
 option(CRYPTOMATTE_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
 # Hostile input (docs/robustness.md): sanitizers on every target, and the libFuzzer targets of
 # tests/fuzz (clang only). One build holds both, the test suite and the fuzzers

@@ -35,6 +35,13 @@ add_library(cryptomatte_core
   src/writer.cpp
 )
 add_library(cryptomatte::core ALIAS cryptomatte_core)
+# A unity build: most of core's files compile as one translation unit, so OpenEXR's, fmt's and
+# nlohmann-json's headers are parsed once, not 35 times (about a third of the CPU time). The hot
+# loops (decoding, summing, diffing) keep translation units of their own, so the optimiser sees
+# them as before and they build beside the rest on another core.
+set_target_properties(cryptomatte_core PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
+set_source_files_properties(src/chunk_decoder.cpp src/compression.cpp src/diff.cpp src/matte.cpp src/rank_reader.cpp
+  src/pick.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 set_target_properties(cryptomatte_core PROPERTIES
   EXPORT_NAME core
   OUTPUT_NAME cryptomatte

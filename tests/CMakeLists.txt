@@ -2,15 +2,23 @@ find_package(GTest CONFIG REQUIRED)
 include(GoogleTest)
 
 # One executable per concept, so a failing area is obvious from the test name.
+#   cryptomatte_unit_test(NAME [SOURCES...] [COST N])
+# COST: ctest starts costlier tests first. A fresh clone has no timings of earlier runs, so the
+# slow tests (the corrupt corpus) are marked, or they start last and run alone on one core.
 function(cryptomatte_unit_test name)
-  add_executable(${name} ${name}.cpp ${ARGN})
+  cmake_parse_arguments(PARSE_ARGV 1 ARG "" "COST" "")
+  add_executable(${name} ${name}.cpp ${ARG_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE cryptomatte::core GTest::gtest_main fmt::fmt
                         nlohmann_json::nlohmann_json OpenEXR::OpenEXR Imath::Imath PkgConfig::OIIO)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE
     CRYPTOMATTE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     CRYPTOMATTE_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  if(ARG_COST)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES COST ${ARG_COST})
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  endif()
 endfunction()
 
 foreach(t IN ITEMS test_id test_manifest test_matte_list)
@@ -54,7 +62,7 @@ add_test(NAME consumer_find_package
     -DSAMPLE=${PROJECT_SOURCE_DIR}/samples/psyop/cornellBox_CryptoWildcard.0001.exr
     "-DEXPECTED=uCryptoWildcard 111733.5225\npng 111733.5"
     -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
-set_tests_properties(consumer_find_package PROPERTIES TIMEOUT 600)
+set_tests_properties(consumer_find_package PROPERTIES TIMEOUT 600 COST 50)
 
 # Sequences and batches: patterns, frame ranges, discovery, outputs; the batch runner.
 cryptomatte_unit_test(test_sequence)
@@ -117,7 +125,7 @@ endif()
 add_executable(corrupt_corpus corrupt_corpus.cpp)
 target_link_libraries(corrupt_corpus PRIVATE cryptomatte_test_support fmt::fmt)
 if(TARGET cryptomatte_cli)
-  cryptomatte_unit_test(test_corrupt_corpus)
+  cryptomatte_unit_test(test_corrupt_corpus COST 100)
   target_link_libraries(test_corrupt_corpus PRIVATE cryptomatte_test_support)
   target_compile_definitions(test_corrupt_corpus PRIVATE
     CRYPTOMATTE_CLI="$<TARGET_FILE:cryptomatte_cli>"

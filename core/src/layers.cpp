@@ -1,4 +1,5 @@
 #include <cryptomatte/layers.h>
+#include "ascii.h"
 
 #include <fmt/format.h>
 
@@ -26,7 +27,6 @@ std::optional<int> component_index(std::string_view suffix) {
     return std::nullopt;
 }
 
-bool is_digit(char c) { return c >= '0' && c <= '9'; }
 
 // `base` without the part prefix, when it carries one.
 std::string_view strip_part_prefix(std::string_view base, const std::string& part_name) {
@@ -78,7 +78,7 @@ Found find_channels(const std::vector<PartChannels>& parts, std::string_view nam
                 }
                 // Exactly <name> + two digits: never the preview, never <name>1 or <name>001.
                 if (base.size() == name.size() + 2 && base.starts_with(name) &&
-                    is_digit(base[base.size() - 2]) && is_digit(base[base.size() - 1])) {
+                    detail::is_ascii_digit(base[base.size() - 2]) && detail::is_ascii_digit(base[base.size() - 1])) {
                     const int number = (base[base.size() - 2] - '0') * 10 + (base.back() - '0');
                     auto& slot = found.layers[number][*component];
                     if (slot && slot->name != channel)
@@ -103,14 +103,14 @@ std::vector<std::string> nuke_layer_names(std::string_view name) {
     std::string by_byte;
     for (std::size_t i = 0; i < name.size(); ++i) {
         const auto c = static_cast<unsigned char>(name[i]);
-        const bool legal = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || is_digit(name[i]) ||
+        const bool legal = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || detail::is_ascii_digit(name[i]) ||
                            c == '_' || c == '-';
         by_byte += legal ? name[i] : '_';
         if ((c & 0xc0) != 0x80) by_char += legal ? name[i] : '_';  // continuation bytes fold in
     }
     std::vector<std::string> out;
     for (std::string legal : {by_char, by_byte}) {
-        if (!name.empty() && is_digit(name[0])) legal.insert(legal.begin(), '_');
+        if (!name.empty() && detail::is_ascii_digit(name[0])) legal.insert(legal.begin(), '_');
         if (legal != name && std::find(out.begin(), out.end(), legal) == out.end())
             out.push_back(std::move(legal));
     }

@@ -1,4 +1,5 @@
 #include <cryptomatte/error.h>
+#include "ascii.h"
 #include <cryptomatte/sequence.h>
 
 #include <fmt/format.h>
@@ -21,7 +22,6 @@ namespace {
     throw Error(fmt::format("frame range: {} in \"{}\" at column {}", what, item, pos + 1));
 }
 
-bool is_digit(char c) noexcept { return c >= '0' && c <= '9'; }
 
 }  // namespace
 
@@ -65,7 +65,7 @@ SequencePattern SequencePattern::parse(std::string_view text) {
             const bool zero = j < text.size() && text[j] == '0';
             if (zero) ++j;
             std::size_t digits_end = j;
-            while (digits_end < text.size() && is_digit(text[digits_end])) ++digits_end;
+            while (digits_end < text.size() && detail::is_ascii_digit(text[digits_end])) ++digits_end;
             if (digits_end >= text.size())
                 pattern_error(text, "unfinished % token (use %% for a literal %)", i);
             if (text[digits_end] != 'd')
@@ -148,7 +148,7 @@ int parse_frame_number(std::string_view item, std::size_t& pos, std::size_t colu
     std::size_t end = pos;
     if (signed_ok && end < item.size() && item[end] == '-') ++end;
     const std::size_t digits = end;
-    while (end < item.size() && is_digit(item[end])) ++end;
+    while (end < item.size() && detail::is_ascii_digit(item[end])) ++end;
     if (end == digits) {
         if (start < item.size())
             range_error(item, fmt::format("expected {} but found \"{}\"", what, item[start]),
