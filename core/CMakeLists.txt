@@ -1,6 +1,7 @@
 add_library(cryptomatte_core
   src/chunk_decoder.cpp
   src/chunk_table.cpp
+  src/colour_layers.cpp
   src/compression.cpp
   src/diff.cpp
   src/error.cpp

@@ -29,6 +29,14 @@ add_library(cryptomatte_test_support STATIC support/synthetic_exr.cpp support/ru
 target_link_libraries(cryptomatte_test_support PUBLIC cryptomatte::core OpenEXR::OpenEXR Imath::Imath fmt::fmt)
 target_include_directories(cryptomatte_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
+# A unit test that also runs the `cryptomatte` program (CRYPTOMATTE_CLI is its path).
+function(cryptomatte_cli_test name)
+  cryptomatte_unit_test(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE cryptomatte_test_support)
+  target_compile_definitions(${name} PRIVATE CRYPTOMATTE_CLI="$<TARGET_FILE:cryptomatte_cli>")
+  add_dependencies(${name} cryptomatte_cli)
+endfunction()
+
 cryptomatte_unit_test(test_file)
 cryptomatte_unit_test(test_conformance)
 target_link_libraries(test_file PRIVATE cryptomatte_test_support)
@@ -38,17 +46,8 @@ target_link_libraries(test_chunk_decoder PRIVATE cryptomatte_test_support)
 target_include_directories(test_chunk_decoder PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
 
 if(TARGET cryptomatte_cli)
-  cryptomatte_unit_test(test_cli test_cli_no_silent.cpp)
-  target_link_libraries(test_cli PRIVATE cryptomatte_test_support)
-  target_compile_definitions(test_cli PRIVATE CRYPTOMATTE_CLI="$<TARGET_FILE:cryptomatte_cli>")
-  add_dependencies(test_cli cryptomatte_cli)
-endif()
-
-if(TARGET cryptomatte_cli)
-  cryptomatte_unit_test(test_image_diff)
-  target_link_libraries(test_image_diff PRIVATE cryptomatte_test_support)
-  target_compile_definitions(test_image_diff PRIVATE CRYPTOMATTE_CLI="$<TARGET_FILE:cryptomatte_cli>")
-  add_dependencies(test_image_diff cryptomatte_cli)
+  cryptomatte_cli_test(test_cli test_cli_no_silent.cpp)
+  cryptomatte_cli_test(test_image_diff)
 endif()
 
 # The installed package works for a separate project (find_package(cryptomatte CONFIG)).
@@ -107,17 +106,8 @@ endif()
 
 # The semantic diff (diff.h) and `cryptomatte diff`.
 if(TARGET cryptomatte_cli)
-  cryptomatte_unit_test(test_diff)
-  target_link_libraries(test_diff PRIVATE cryptomatte_test_support)
-  target_compile_definitions(test_diff PRIVATE CRYPTOMATTE_CLI="$<TARGET_FILE:cryptomatte_cli>")
-  add_dependencies(test_diff cryptomatte_cli)
-endif()
-
-if(TARGET cryptomatte_cli)
-  cryptomatte_unit_test(test_cli_pipeline)
-  target_link_libraries(test_cli_pipeline PRIVATE cryptomatte_test_support)
-  target_compile_definitions(test_cli_pipeline PRIVATE CRYPTOMATTE_CLI="$<TARGET_FILE:cryptomatte_cli>")
-  add_dependencies(test_cli_pipeline cryptomatte_cli)
+  cryptomatte_cli_test(test_diff)
+  cryptomatte_cli_test(test_cli_pipeline)
 endif()
 
 # Hostile input (docs/robustness.md): the corrupt-file corpus generator (scripts/corrupt-corpus),
@@ -125,12 +115,9 @@ endif()
 add_executable(corrupt_corpus corrupt_corpus.cpp)
 target_link_libraries(corrupt_corpus PRIVATE cryptomatte_test_support fmt::fmt)
 if(TARGET cryptomatte_cli)
-  cryptomatte_unit_test(test_corrupt_corpus COST 100)
-  target_link_libraries(test_corrupt_corpus PRIVATE cryptomatte_test_support)
-  target_compile_definitions(test_corrupt_corpus PRIVATE
-    CRYPTOMATTE_CLI="$<TARGET_FILE:cryptomatte_cli>"
-    CRYPTOMATTE_CORRUPT_CORPUS="$<TARGET_FILE:corrupt_corpus>")
-  add_dependencies(test_corrupt_corpus cryptomatte_cli corrupt_corpus)
+  cryptomatte_cli_test(test_corrupt_corpus COST 100)
+  target_compile_definitions(test_corrupt_corpus PRIVATE CRYPTOMATTE_CORRUPT_CORPUS="$<TARGET_FILE:corrupt_corpus>")
+  add_dependencies(test_corrupt_corpus corrupt_corpus)
   if(TARGET cryptomatte_renderer)  # regressions of the scene fuzzer
     target_link_libraries(test_corrupt_corpus PRIVATE cryptomatte_renderer)
     target_compile_definitions(test_corrupt_corpus PRIVATE CRYPTOMATTE_HAVE_RENDERER=1)

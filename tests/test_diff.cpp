@@ -71,6 +71,20 @@ float matte_at(const RankImage& r, Id id, int x, int y) {
     return sum;
 }
 
+// Every sample of `id`, in every pixel and rank, times `factor`.
+void scale_coverage(RankImage& ranks, Id id, float factor) {
+    for (std::size_t r = 0; r < ranks.rank_count; ++r)
+        for (std::size_t i = 0; i < ranks.plane_size(); ++i)
+            if (id_from_float(ranks.ids(r)[i]) == id) ranks.coverages(r)[i] *= factor;
+}
+
+// The cornell box with every sample of kName gone (ID kept, coverage 0), written to `path`.
+void write_without_name(const fs::path& path) {
+    Source s = load(kCornell, kType);
+    scale_coverage(s.ranks, *s.manifest.find(kName), 0.0f);
+    write(path, {s});
+}
+
 void expect_equal_everywhere(const DiffReport& report) {
     EXPECT_EQ(report.verdict, DiffVerdict::Pass);
     for (const TypeDiff& t : report.types) {
@@ -271,9 +285,7 @@ TEST(Diff, IdsThatNoManifestNamesAreComparedById) {
     s.manifest = Manifest();
     write(dir / "a.exr", {s});
     const Id id = *load(kCornell, kType).manifest.find(kName);
-    for (std::size_t r = 0; r < 6; ++r)
-        for (std::size_t i = 0; i < s.ranks.plane_size(); ++i)
-            if (id_from_float(s.ranks.ids(r)[i]) == id) s.ranks.coverages(r)[i] *= 0.5f;
+    scale_coverage(s.ranks, id, 0.5f);
     write(dir / "b.exr", {s});
     const TypeDiff t = compare(dir / "a.exr", dir / "b.exr").types[0];
     ASSERT_EQ(t.names.size(), 7u);  // the seven IDs the pixels hold
@@ -333,12 +345,7 @@ TEST(Diff, ThresholdsAndPercentThresholdsAsIdiff) {
 
 TEST(Diff, ASelectionComparesOnlyWhatItSelects) {
     TempDir dir;
-    Source s = load(kCornell, kType);
-    const Id id = *s.manifest.find(kName);
-    for (std::size_t r = 0; r < 6; ++r)
-        for (std::size_t i = 0; i < s.ranks.plane_size(); ++i)
-            if (id_from_float(s.ranks.ids(r)[i]) == id) s.ranks.coverages(r)[i] = 0.0f;
-    write(dir / "b.exr", {s});
+    write_without_name(dir / "b.exr");
     DiffOptions o;
     o.selection = "sphere*, has_*";
     const DiffReport r = compare(kCornell, dir / "b.exr", o);
@@ -359,12 +366,7 @@ TEST(Diff, ASelectionComparesOnlyWhatItSelects) {
 
 TEST(Diff, TheDiffImageHoldsTheLargestDifferenceAndWhoseItIs) {
     TempDir dir;
-    Source s = load(kCornell, kType);
-    const Id id = *s.manifest.find(kName);
-    for (std::size_t r = 0; r < 6; ++r)
-        for (std::size_t i = 0; i < s.ranks.plane_size(); ++i)
-            if (id_from_float(s.ranks.ids(r)[i]) == id) s.ranks.coverages(r)[i] = 0.0f;
-    write(dir / "b.exr", {s});
+    write_without_name(dir / "b.exr");
     DiffOptions o;
     o.image = true;
     const CryptomatteFile a = CryptomatteFile::open(kCornell);
@@ -432,13 +434,8 @@ CommandResult cli(const std::vector<std::string>& args) { return run_command(CRY
 
 TEST(CliDiff, ExitCodesAndTheReport) {
     TempDir dir;
-    Source s = load(kCornell, kType);
-    write(dir / "same.exr", {s});
-    const Id id = *s.manifest.find(kName);
-    for (std::size_t r = 0; r < 6; ++r)
-        for (std::size_t i = 0; i < s.ranks.plane_size(); ++i)
-            if (id_from_float(s.ranks.ids(r)[i]) == id) s.ranks.coverages(r)[i] = 0.0f;
-    write(dir / "lost.exr", {s});
+    write(dir / "same.exr", {load(kCornell, kType)});
+    write_without_name(dir / "lost.exr");
     const std::string a = kCornell.string();
 
     CommandResult same = cli({"diff", a, (dir / "same.exr").string()});

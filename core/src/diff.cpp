@@ -51,6 +51,16 @@ struct Subject {
     bool named = true;
 };
 
+// An ID no manifest names, compared as itself in both files.
+Subject unnamed_subject(Id id) {
+    Subject s;
+    s.name = id_entry(id);
+    s.id_a = id;
+    s.id_b = id;
+    s.named = false;
+    return s;
+}
+
 // The subjects one ID feeds, in one file: a span of subject indices.
 struct Hit {
     const std::uint32_t* subjects = nullptr;
@@ -87,12 +97,7 @@ public:
         auto it = index_.find(id);
         if (it == index_.end()) {
             const auto subject = static_cast<std::uint32_t>(subjects_.size());
-            Subject s;
-            s.name = id_entry(id);
-            s.id_a = id;
-            s.id_b = id;
-            s.named = false;
-            subjects_.push_back(std::move(s));
+            subjects_.push_back(unnamed_subject(id));
             it = index_.emplace(id, &slots_.emplace_back(subject)).first;
         }
         return Hit{it->second, 1};
@@ -336,14 +341,7 @@ private:
                 named.insert(*s.id_b);
             }
             for (Id id : ids)
-                if (!named.count(id)) {
-                    Subject s;
-                    s.name = id_entry(id);
-                    s.id_a = id;
-                    s.id_b = id;
-                    s.named = false;
-                    subjects_.push_back(std::move(s));
-                }
+                if (!named.count(id)) subjects_.push_back(unnamed_subject(id));
         }
         std::unordered_map<Id, std::vector<std::uint32_t>> a, b;
         for (std::uint32_t i = 0; i < subjects_.size(); ++i) {

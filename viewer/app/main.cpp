@@ -7,11 +7,16 @@
 
 #include <QApplication>
 #include <QCommandLineParser>
+#include <QCoreApplication>
+#include <QPoint>
+#include <QSize>
 #include <QDir>
 #include <QLineEdit>
 #include <QTimer>
 
 #include <cstdio>
+#include <optional>
+#include <variant>
 
 using namespace cryptomatte::viewer;
 
@@ -24,9 +29,107 @@ std::vector<std::filesystem::path> shipped_configs() {
             std::filesystem::path(CRYPTOMATTE_VIEWER_SOURCE_OCIO)};
 }
 
+// The command line, checked before any window exists: --help, --version and every bad
+// argument work without a display (a QCoreApplication parses; the QApplication comes after).
+struct Arguments {
+    std::optional<QString> file;
+    std::optional<ViewMode> mode;
+    std::optional<QString> select;
+    std::optional<QString> type;
+    std::optional<double> exposure;
+    std::optional<QString> screenshot;
+    std::optional<QSize> size;
+    std::optional<QPoint> hover;
+    bool no_settings = false;
+};
+
+int usage_error(const QString& message) {
+    std::fprintf(stderr, "cryptomatte-viewer: error: %s; see 'cryptomatte-viewer --help'\n", qPrintable(message));
+    return 2;
+}
+
+// The arguments, or the exit code: 0 after --help or --version, 2 for a bad argument.
+std::variant<Arguments, int> parse_arguments(int argc, char** argv) {
+    QCoreApplication app(argc, argv);
+    QCoreApplication::setApplicationName(QStringLiteral("cryptomatte-viewer"));
+    QCoreApplication::setApplicationVersion(QStringLiteral(CRYPTOMATTE_VIEWER_VERSION));
+    QCommandLineParser parser;
+    parser.setApplicationDescription(
+        QStringLiteral("Open Cryptomatte EXRs, click pixels to pick names, see the matte live.\n"
+                       "Exit codes: 0 success, 1 the file could not be loaded or the screenshot "
+                       "written (--screenshot), 2 usage error."));
+    const QCommandLineOption help = parser.addHelpOption();
+    const QCommandLineOption version = parser.addVersionOption();
+    parser.addPositionalArgument(QStringLiteral("file"),
+                                 QStringLiteral("An EXR, or a sequence: shot.####.exr, shot.%04d.exr"));
+    const QCommandLineOption mode({"m", "mode"}, "beauty, colors, edges, matte, highlight or outline.", "mode");
+    const QCommandLineOption select({"s", "select"}, "The matte list to start with.", "list");
+    const QCommandLineOption type({"l", "layer", "type"}, "The Cryptomatte type to show.", "type");
+    const QCommandLineOption exposure("exposure", "Exposure in stops.", "stops");
+    const QCommandLineOption screenshot(
+        "screenshot", "Save the window to this PNG once the file is loaded, then quit.", "png");
+    const QCommandLineOption size("size", "Window size, e.g. 1280x720.", "WxH");
+    const QCommandLineOption hover("hover", "Read out this pixel as if hovered, e.g. 600,389.", "x,y");
+    const QCommandLineOption no_settings("no-settings", "Neither read nor write saved settings.");
+    parser.addOptions({mode, select, type, exposure, screenshot, size, hover, no_settings});
+    if (!parser.parse(QCoreApplication::arguments())) return usage_error(parser.errorText());
+    if (parser.isSet(help)) {
+        std::fputs(qPrintable(parser.helpText()), stdout);
+        return 0;
+    }
+    if (parser.isSet(version)) {
+        std::printf("cryptomatte-viewer %s\n", CRYPTOMATTE_VIEWER_VERSION);
+        return 0;
+    }
+
+    Arguments a;
+    const QStringList files = parser.positionalArguments();
+    if (files.size() > 1) return usage_error(QStringLiteral("one file or sequence at a time, not %1").arg(files.size()));
+    if (!files.isEmpty()) a.file = files.front();
+    if (parser.isSet(mode)) {
+        a.mode = parse_view_mode(parser.value(mode).toStdString());
+        if (!a.mode)
+            return usage_error(QStringLiteral("--mode: unknown mode '%1' (beauty, colors, edges, matte, highlight, outline)")
+                                   .arg(parser.value(mode)));
+    }
+    if (parser.isSet(select)) a.select = parser.value(select);
+    if (parser.isSet(type)) a.type = parser.value(type);
+    if (parser.isSet(exposure)) {
+        bool ok = false;
+        a.exposure = parser.value(exposure).toDouble(&ok);
+        if (!ok) return usage_error(QStringLiteral("--exposure: '%1' is not a number").arg(parser.value(exposure)));
+    }
+    if (parser.isSet(screenshot)) {
+        a.screenshot = parser.value(screenshot);
+        if (!a.screenshot->endsWith(QStringLiteral(".png"), Qt::CaseInsensitive))
+            return usage_error(QStringLiteral("--screenshot: %1: the screenshot is a PNG; end the name in .png").arg(*a.screenshot));
+    }
+    if (parser.isSet(size)) {
+        const QStringList wh = parser.value(size).split('x');
+        bool w_ok = false, h_ok = false;
+        const int w = wh.size() == 2 ? wh[0].toInt(&w_ok) : 0, h = wh.size() == 2 ? wh[1].toInt(&h_ok) : 0;
+        if (!w_ok || !h_ok || w <= 0 || h <= 0)
+            return usage_error(QStringLiteral("--size: '%1' is not WIDTHxHEIGHT, e.g. 1280x720").arg(parser.value(size)));
+        a.size = QSize(w, h);
+    }
+    if (parser.isSet(hover)) {
+        const QStringList xy = parser.value(hover).split(',');
+        bool x_ok = false, y_ok = false;
+        const int x = xy.size() == 2 ? xy[0].toInt(&x_ok) : 0, y = xy.size() == 2 ? xy[1].toInt(&y_ok) : 0;
+        if (!x_ok || !y_ok) return usage_error(QStringLiteral("--hover: '%1' is not X,Y, e.g. 600,389").arg(parser.value(hover)));
+        a.hover = QPoint(x, y);
+    }
+    a.no_settings = parser.isSet(no_settings);
+    return a;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+    const auto parsed = parse_arguments(argc, argv);
+    if (const int* code = std::get_if<int>(&parsed)) return *code;
+    const Arguments& args = std::get<Arguments>(parsed);
+
     keep_freed_memory();
     QApplication app(argc, argv);
     cryptomatte::init_openexr_threads();  // OpenEXR's own pool, once, for every core
@@ -34,48 +137,13 @@ int main(int argc, char** argv) {
     QApplication::setApplicationName(QStringLiteral("cryptomatte-viewer"));
     QApplication::setApplicationVersion(QStringLiteral(CRYPTOMATTE_VIEWER_VERSION));
 
-    QCommandLineParser parser;
-    parser.setApplicationDescription(
-        QStringLiteral("Open Cryptomatte EXRs, click pixels to pick names, see the matte live."));
-    parser.addHelpOption();
-    parser.addVersionOption();
-    parser.addPositionalArgument(
-        QStringLiteral("file"),
-        QStringLiteral("An EXR, or a sequence: shot.####.exr, shot.%04d.exr"));
-    const QCommandLineOption mode({"m", "mode"}, "beauty, colors, edges, matte or highlight.",
-                                  "mode");
-    const QCommandLineOption select({"s", "select"}, "The matte list to start with.", "list");
-    const QCommandLineOption type({"l", "layer", "type"}, "The Cryptomatte type to show.", "type");
-    const QCommandLineOption exposure("exposure", "Exposure in stops.", "stops");
-    const QCommandLineOption screenshot(
-        "screenshot", "Save the window to this PNG once the file is loaded, then quit.", "png");
-    const QCommandLineOption size("size", "Window size, e.g. 1280x720.", "WxH");
-    const QCommandLineOption hover("hover", "Read out this pixel as if hovered, e.g. 600,389.",
-                                   "x,y");
-    const QCommandLineOption no_settings("no-settings", "Neither read nor write saved settings.");
-    parser.addOptions({mode, select, type, exposure, screenshot, size, hover, no_settings});
-    parser.process(app);
-
-    std::optional<ViewMode> start_mode;
-    if (parser.isSet(mode)) {
-        start_mode = parse_view_mode(parser.value(mode).toStdString());
-        if (!start_mode) {
-            std::fprintf(stderr, "cryptomatte-viewer: error: unknown mode '%s'\n",
-                         qPrintable(parser.value(mode)));
-            return 2;
-        }
-    }
-
     MainWindow::Options options;
     options.ocio_configs = shipped_configs();
-    options.use_settings = !parser.isSet(no_settings) && !parser.isSet(screenshot);
+    options.use_settings = !args.no_settings && !args.screenshot;
     MainWindow window(options);
-    if (parser.isSet(size)) {
-        const QStringList wh = parser.value(size).split('x');
-        if (wh.size() == 2) window.resize(wh[0].toInt(), wh[1].toInt());
-    }
-    if (start_mode) window.set_mode(*start_mode);
-    if (parser.isSet(exposure)) window.set_exposure(parser.value(exposure).toDouble());
+    if (args.size) window.resize(*args.size);
+    if (args.mode) window.set_mode(*args.mode, true);
+    if (args.exposure) window.set_exposure(*args.exposure);
     window.show();
 
     // The first load finishing applies --layer and --select (a type needs the frame).
@@ -83,23 +151,31 @@ int main(int argc, char** argv) {
     QObject::connect(&window, &MainWindow::load_finished, &window, [&] {
         if (!applied) {
             applied = true;
-            if (parser.isSet(type)) window.set_type(parser.value(type));
-            if (parser.isSet(select)) {
-                window.matte_list_field()->setText(parser.value(select));
+            if (args.type && !window.model().file()) {
+                // Nothing loaded, so no type to choose: the load error says why.
+            } else if (args.type) {
+                if (const QString error = window.set_type(*args.type); !error.isEmpty()) {
+                    std::fprintf(stderr, "cryptomatte-viewer: error: --layer: %s\n", qPrintable(error));
+                    QApplication::exit(2);
+                    return;
+                }
+            }
+            if (args.select) {
+                window.matte_list_field()->setText(*args.select);
                 window.apply_matte_list();
             }
-            if (parser.isSet(hover)) {
-                const QStringList xy = parser.value(hover).split(',');
-                if (xy.size() == 2)
-                    window.canvas()->set_hovered_pixel(QPoint(xy[0].toInt(), xy[1].toInt()));
-            }
+            if (args.hover) window.canvas()->set_hovered_pixel(*args.hover);
         }
-        if (!parser.isSet(screenshot) || window.loading()) return;
+        if (!args.screenshot || window.loading()) return;
+        if (window.model().state() == ImageModel::State::Failed) {
+            std::fprintf(stderr, "cryptomatte-viewer: error: %s\n", window.model().error().c_str());
+            QApplication::exit(1);
+            return;
+        }
         QTimer::singleShot(200, &window, [&] {
-            const QString out = parser.value(screenshot);
+            const QString out = *args.screenshot;
             if (!window.grab().save(out)) {
-                std::fprintf(stderr, "cryptomatte-viewer: error: cannot write %s\n",
-                             qPrintable(out));
+                std::fprintf(stderr, "cryptomatte-viewer: error: %s: cannot write the screenshot\n", qPrintable(out));
                 QApplication::exit(1);
                 return;
             }
@@ -107,12 +183,10 @@ int main(int argc, char** argv) {
         });
     });
 
-    if (!parser.positionalArguments().isEmpty()) {
-        window.open(parser.positionalArguments().front());
-    } else if (parser.isSet(screenshot)) {
-        QTimer::singleShot(200, &window, [&] {
-            QApplication::exit(window.grab().save(parser.value(screenshot)) ? 0 : 1);
-        });
+    if (args.file) {
+        window.open(*args.file);
+    } else if (args.screenshot) {
+        QTimer::singleShot(200, &window, [&] { QApplication::exit(window.grab().save(*args.screenshot) ? 0 : 1); });
     }
     return QApplication::exec();
 }

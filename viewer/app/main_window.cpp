@@ -3,6 +3,8 @@
 #include "app/image_canvas.h"
 #include "app/manifest_panel.h"
 
+#include <cryptomatte/nodes/decryptomatte.h>
+
 #include <QAction>
 #include <QActionGroup>
 #include <QApplication>
@@ -155,9 +157,10 @@ void MainWindow::build_actions() {
     connect(previous_frame_action_, &QAction::triggered, this,
             [this] { show_frame(frame_index_ - 1); });
 
-    // One key per mode: B, C, E, M, H.
+    // One key per mode: B, C, E, M, H, O.
     mode_group_ = new QActionGroup(this);
-    const char* keys[] = {"B", "C", "E", "M", "H"};
+    const char* keys[] = {"B", "C", "E", "M", "H", "O"};
+    static_assert(std::size(keys) == std::size(kViewModes));
     for (std::size_t i = 0; i < std::size(kViewModes); ++i) {
         const ViewMode mode = kViewModes[i];
         auto* action = new QAction(tr(label(mode)), this);
@@ -232,6 +235,13 @@ void MainWindow::build_toolbars() {
     types_action_ = bar->addWidget(types_);
     types_action_->setVisible(false);
 
+    beauties_ = new QComboBox(this);
+    beauties_->setToolTip(tr("The colour layer shown as the beauty"));
+    beauties_->setSizeAdjustPolicy(QComboBox::AdjustToContents);
+    connect(beauties_, &QComboBox::activated, this, [this](int i) { set_beauty(beauties_->itemText(i)); });
+    beauties_action_ = bar->addWidget(beauties_);
+    beauties_action_->setVisible(false);
+
     frame_bar_ = new QToolBar(tr("Frames"), this);
     frame_bar_->setObjectName(QStringLiteral("frame_toolbar"));
     frame_slider_ = new QSlider(Qt::Horizontal, this);
@@ -292,6 +302,9 @@ void MainWindow::build_docks() {
     readout_->setAlignment(Qt::AlignTop | Qt::AlignLeft);
     readout_->setTextInteractionFlags(Qt::TextSelectableByMouse);
     readout_->setMinimumHeight(readout_->fontMetrics().lineSpacing() * 9);
+    // The text never sizes the dock: a hover would widen it and refit the image under the cursor.
+    readout_->setSizePolicy(QSizePolicy::Ignored, QSizePolicy::Preferred);
+    readout_->setMinimumWidth(readout_->fontMetrics().horizontalAdvance(QLatin1Char('0')) * 44);
     readout_->setMargin(4);
     connect(canvas_, &ImageCanvas::readout_changed, readout_, &QLabel::setText);
     auto* readout_dock = new QDockWidget(tr("Pixel"), this);
@@ -334,6 +347,7 @@ void MainWindow::open(const QString& text) {
         frame_slider_->setRange(0, std::max(0, frames - 1));
     }
     frame_index_ = -1;
+    first_view_ = true;
     show_frame(static_cast<int>(source_.initial));
 }
 
@@ -390,6 +404,7 @@ void MainWindow::on_update(const LoadUpdate& update) {
             const auto warnings = model_.warnings();
             show_status(warnings.empty() ? tr("Loaded %1").arg(qstr(update.path.string()))
                                          : tr("Warning: %1").arg(qstr(warnings.front())));
+            apply_first_view_rules();
             emit load_finished();
             break;
         }
@@ -405,11 +420,42 @@ void MainWindow::on_update(const LoadUpdate& update) {
 
 void MainWindow::refresh_after_frame() {
     refresh_type_chooser();
+    refresh_beauty_chooser();
     // A new frame or type: its manifest (rare enough to rebuild the list every time).
     const LoadedType* type = model_.loaded_type();
     manifest_->set_manifest(type ? type->manifest.get() : nullptr);
     if (model_.state() != ImageModel::State::Failed) canvas_->set_message(QString());
     refresh_selection_views();
+}
+
+// A file opens in a mode that shows something: over a beauty that is missing or black, the
+// preview colours, saying why (unless --mode asked for the mode).
+void MainWindow::apply_first_view_rules() {
+    if (!first_view_) return;
+    first_view_ = false;
+    const bool needs_beauty = mode_ == ViewMode::Beauty || mode_ == ViewMode::Highlight;
+    if (!needs_beauty || mode_from_command_line_ || model_.beauty_problem().empty()) return;
+    const ViewMode chosen = saved_mode_;
+    set_mode(ViewMode::Colors);
+    saved_mode_ = chosen;  // a fallback for this file, not the user's choice
+    show_status(tr("%1: %2, so it opens in %3 (%4 shows the beauty)")
+                    .arg(qstr(model_.path().filename().string()), qstr(model_.beauty_problem()),
+                         tr(label(ViewMode::Colors)), mode_actions_.at(ViewMode::Beauty)->shortcut().toString()));
+}
+
+void MainWindow::refresh_beauty_chooser() {
+    const QSignalBlocker block(beauties_);
+    beauties_->clear();
+    for (const ColourLayer& l : model_.colour_layers()) beauties_->addItem(qstr(l.label()));
+    if (model_.beauty()) beauties_->setCurrentText(qstr(model_.beauty()->label()));
+    beauties_action_->setVisible(model_.colour_layers().size() > 1);
+}
+
+bool MainWindow::set_beauty(const QString& label) {
+    if (!model_.set_beauty(label.toStdString())) return false;
+    refresh_beauty_chooser();
+    refresh_display();
+    return true;
 }
 
 void MainWindow::refresh_type_chooser() {
@@ -421,11 +467,11 @@ void MainWindow::refresh_type_chooser() {
     types_action_->setVisible(names.size() > 1);
 }
 
-void MainWindow::set_type(const QString& name) {
+QString MainWindow::set_type(const QString& name) {
     const std::string previous = model_.type();
     if (model_.set_type(name.toStdString())) {
         refresh_after_frame();
-        return;
+        return {};
     }
     if (model_.complete()) {
         // The whole frame is in and has no such type: core's error lists the ones it has.
@@ -438,7 +484,7 @@ void MainWindow::set_type(const QString& name) {
         model_.set_type(previous);
         refresh_after_frame();
         show_status(error);
-        return;
+        return error;
     }
     // The frame does not hold it yet (still loading): load again, preferring it.
     if (!source_.frames.empty()) {
@@ -446,6 +492,7 @@ void MainWindow::set_type(const QString& name) {
         frame_index_ = -1;
         show_frame(index);
     }
+    return {};
 }
 
 // ---- Display.
@@ -462,8 +509,10 @@ void MainWindow::refresh_display() {
     emit display_updated();
 }
 
-void MainWindow::set_mode(ViewMode mode) {
+void MainWindow::set_mode(ViewMode mode, bool from_command_line) {
     mode_ = mode;
+    saved_mode_ = mode;
+    mode_from_command_line_ = mode_from_command_line_ || from_command_line;
     mode_actions_.at(mode)->setChecked(true);
     refresh_display();
 }
@@ -550,10 +599,12 @@ void MainWindow::refresh_selection_views() {
     if (matte_list_->text() != text) matte_list_->setText(text);
     QStringList notes;
     for (const Warning& w : model_.selection_warnings()) notes << qstr(w.message);
-    matte_list_status_->setStyleSheet(QStringLiteral("color: palette(mid)"));
+    // A selection entry that matches nothing is a warning, as the CLI prints it, not a footnote.
+    matte_list_status_->setStyleSheet(notes.isEmpty() ? QStringLiteral("color: palette(mid)")
+                                                      : QStringLiteral("color: #e0a030; font-weight: bold"));
     const auto count = model_.selection().size();
     QString summary = count == 1 ? tr("1 ID selected") : tr("%1 IDs selected").arg(count);
-    if (!notes.isEmpty()) summary += "\n" + notes.join('\n');
+    for (const QString& note : notes) summary += "\n" + tr("Warning: %1").arg(note);
     matte_list_status_->setText(model_.frame() ? summary : QString());
     manifest_->refresh_checks();
     refresh_display();
@@ -575,9 +626,18 @@ QString MainWindow::export_matte(const QString& path) {
     return {};
 }
 
+QString MainWindow::suggested_export_path() const {
+    if (model_.path().empty()) return {};
+    const std::filesystem::path& file = model_.path();
+    std::string stem = file.stem().string();
+    if (!model_.type().empty()) stem.append("_").append(sanitize_channel_name(model_.type()));
+    return qstr((file.parent_path() / (stem + ".exr")).string());
+}
+
 void MainWindow::export_dialog() {
-    const QString path = QFileDialog::getSaveFileName(
-        this, tr("Export Matte"), QString(), tr("OpenEXR (*.exr);;PNG (*.png);;TIFF (*.tif)"));
+    const QString path =
+        QFileDialog::getSaveFileName(this, tr("Export Matte"), suggested_export_path(),
+                                     tr("OpenEXR (*.exr);;PNG (*.png);;TIFF (*.tif)"));
     if (path.isEmpty()) return;
     if (const QString error = export_matte(path); !error.isEmpty())
         QMessageBox::warning(this, tr("Export Matte"), error);
@@ -635,7 +695,7 @@ void MainWindow::restore_settings() {
     restoreState(settings.value(QStringLiteral("window_state")).toByteArray());
     if (const auto mode =
             parse_view_mode(settings.value(QStringLiteral("mode")).toString().toStdString()))
-        mode_ = *mode;
+        mode_ = saved_mode_ = *mode;
     set_exposure(settings.value(QStringLiteral("exposure"), 0.0).toDouble());
     recent_ = settings.value(QStringLiteral("recent_files")).toStringList();
     rebuild_recent_menu();
@@ -645,7 +705,7 @@ void MainWindow::save_settings() const {
     QSettings settings;
     settings.setValue(QStringLiteral("geometry"), saveGeometry());
     settings.setValue(QStringLiteral("window_state"), saveState());
-    settings.setValue(QStringLiteral("mode"), QString::fromLatin1(to_string(mode_)));
+    settings.setValue(QStringLiteral("mode"), QString::fromLatin1(to_string(saved_mode_)));
     settings.setValue(QStringLiteral("exposure"), static_cast<double>(transform_.exposure()));
     settings.setValue(QStringLiteral("recent_files"), recent_);
 }

@@ -59,10 +59,14 @@ public:
     int frame_index() const noexcept { return frame_index_; }
     const ImageSource& source() const noexcept { return source_; }
 
-    void set_mode(ViewMode mode);
+    // `from_command_line`: --mode, which the first view keeps even over a black beauty.
+    void set_mode(ViewMode mode, bool from_command_line = false);
     ViewMode mode() const noexcept { return mode_; }
     void set_exposure(double stops);
-    void set_type(const QString& name);
+    // Returns the error text (no such type; core's message lists the file's), empty on success.
+    QString set_type(const QString& name);
+    // A colour layer as the beauty, by its label ("R, G, B", "ViewLayer.Combined", "diffuse").
+    bool set_beauty(const QString& label);
     // Applies the matte-list field's text now, as Return does.
     void apply_matte_list();
     // Writes the matte; returns the error text, empty on success.
@@ -79,6 +83,11 @@ public:
     ManifestPanel* manifest_panel() const noexcept { return manifest_; }
     QLabel* readout_label() const noexcept { return readout_; }
     QComboBox* type_chooser() const noexcept { return types_; }
+    QComboBox* beauty_chooser() const noexcept { return beauties_; }
+    QAction* beauty_chooser_action() const noexcept { return beauties_action_; }
+    QLabel* mode_note() const noexcept { return mode_note_; }
+    // The name Export Matte suggests: the file's stem and the type, beside the file.
+    QString suggested_export_path() const;
     QSlider* frame_slider() const noexcept { return frame_slider_; }
     QAction* remove_action() const noexcept { return remove_action_; }
     QAction* mode_action(ViewMode mode) const { return mode_actions_.at(mode); }
@@ -113,6 +122,8 @@ private:
     void refresh_after_frame();
     void refresh_selection_views();
     void refresh_type_chooser();
+    void refresh_beauty_chooser();
+    void apply_first_view_rules();
     void refresh_display_menu();
     void show_status(const QString& text);
 
@@ -128,6 +139,9 @@ private:
     DisplayTransform transform_;
     DisplayRenderer renderer_;
     ViewMode mode_ = ViewMode::Highlight;
+    ViewMode saved_mode_ = ViewMode::Highlight;  // the last mode chosen, not a first view's fallback
+    bool mode_from_command_line_ = false;
+    bool first_view_ = false;  // a newly opened file's first complete frame is still to come
     ImageSource source_;
     int frame_index_ = 0;
     QStringList recent_;
@@ -140,6 +154,8 @@ private:
     QLabel* readout_ = nullptr;
     QComboBox* types_ = nullptr;
     QAction* types_action_ = nullptr;
+    QComboBox* beauties_ = nullptr;
+    QAction* beauties_action_ = nullptr;
     QDoubleSpinBox* exposure_ = nullptr;
     QToolBar* frame_bar_ = nullptr;
     QSlider* frame_slider_ = nullptr;

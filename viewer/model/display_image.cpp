@@ -28,14 +28,13 @@ struct ChannelMap {
     std::optional<std::size_t> rgb[3];
 };
 
-ChannelMap map_channels(const FloatImage& image) {
+ChannelMap map_channels(const FloatImage& image, const std::array<std::string, 3>& names = kRgb) {
     ChannelMap map;
     if (image.channels.size() == 1) {
         for (auto& c : map.rgb) c = 0;
         return map;
     }
-    const char* names[3] = {"R", "G", "B"};
-    for (int c = 0; c < 3; ++c) map.rgb[c] = image.find_channel(names[c]);
+    for (int c = 0; c < 3; ++c) map.rgb[c] = image.find_channel(names[static_cast<std::size_t>(c)]);
     return map;
 }
 
@@ -79,14 +78,15 @@ std::vector<std::pair<int, int>> DisplayImage::valid_ranges() const {
     return ranges;
 }
 
-DisplayImage to_display(const FloatImage& image, const DisplayTransform& transform) {
+DisplayImage to_display(const FloatImage& image, const DisplayTransform& transform,
+                        const std::array<std::string, 3>& rgb) {
     DisplayImage out;
     out.display_window = image.display_window;
     if (image.display_window.empty()) return out;
     out.pixels.assign(
         static_cast<std::size_t>(out.width()) * static_cast<std::size_t>(out.height()),
         0xff000000u);
-    const ChannelMap map = map_channels(image);
+    const ChannelMap map = map_channels(image, rgb);
     const Box& d = image.display_window;
     parallel_rows(d.ymin, d.ymax, [&](int y) {
         convert_row(image, map, d, transform, y,
@@ -112,6 +112,28 @@ DisplayImage tinted(const DisplayImage& base, const FloatImage& matte) {
                         b = (p & 0xff) / 255.0f;
             p = (p & 0xff000000u) | (std::uint32_t{quantise(r + (1.0f - r) * k)} << 16) |
                 (std::uint32_t{quantise(g + (1.0f - g) * k)} << 8) | quantise(b * (1.0f - k));
+        }
+    });
+    return out;
+}
+
+DisplayImage outlined(const DisplayImage& base, const FloatImage& matte) {
+    DisplayImage out = base;
+    const Box& d = base.display_window;
+    if (out.empty() || matte.channels.empty()) return out;
+    const auto inside = [&](int x, int y) {
+        return matte.window.contains(x, y) && matte.at(x, y) >= 0.5f;
+    };
+    parallel_rows(d.ymin, d.ymax, [&](int y) {
+        std::uint32_t* row = out.pixels.data() + static_cast<std::size_t>(y - d.ymin) * static_cast<std::size_t>(d.width());
+        for (int x = d.xmin; x <= d.xmax; ++x) {
+            const bool in = inside(x, y);
+            const bool edge = (x > d.xmin && inside(x - 1, y) != in) || (x < d.xmax && inside(x + 1, y) != in) ||
+                              (y > d.ymin && inside(x, y - 1) != in) || (y < d.ymax && inside(x, y + 1) != in);
+            if (!edge) continue;
+            std::uint32_t& p = row[x - d.xmin];
+            const float luminance = 0.2126f * ((p >> 16) & 0xff) + 0.7152f * ((p >> 8) & 0xff) + 0.0722f * (p & 0xff);
+            p = luminance > 127.5f ? 0xff000000u : 0xffffffffu;
         }
     });
     return out;

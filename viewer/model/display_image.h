@@ -7,7 +7,9 @@
 
 #include <cryptomatte/image.h>
 
+#include <array>
 #include <cstdint>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -34,9 +36,18 @@ struct DisplayImage {
 // How strongly Highlight tints the selection (0: not at all, 1: pure yellow).
 inline constexpr float kHighlightTint = 0.5f;
 
-// Channels R, G, B of `image` over its display window; a one-channel image shows grey.
-// Pixels outside image.window are black.
-DisplayImage to_display(const FloatImage& image, const DisplayTransform& transform);
+inline const std::array<std::string, 3> kRgb = {"R", "G", "B"};
+
+// Channels `rgb` of `image` over its display window (a layer's, e.g. "diffuse.R"); a
+// one-channel image shows grey. Pixels outside image.window are black.
+DisplayImage to_display(const FloatImage& image, const DisplayTransform& transform,
+                        const std::array<std::string, 3>& rgb = kRgb);
+
+// `base` with the edge of the selection drawn over it: the pixels on both sides of where the
+// matte (channel 0) crosses 0.5 between 4-neighbours, a line two pixels wide, each in black or
+// white, whichever differs more from the pixel beneath in luminance. Unlike the yellow tint it
+// reads on yellow palette colours too, and it leaves the pixels inside the selection as they are.
+DisplayImage outlined(const DisplayImage& base, const FloatImage& matte);
 
 // `base` with the selection shown: each display colour pushed toward yellow by
 // kHighlightTint x matte (channel 0 of `matte`, clamped to [0, 1]). Done on display values,

@@ -54,7 +54,7 @@ std::shared_ptr<const DisplayImage> DisplayRenderer::render(const ImageModel& mo
 
     DisplayImage image;
     switch (effective_) {
-        case ViewMode::Beauty: image = to_display(model.frame()->image, transform); break;
+        case ViewMode::Beauty: image = to_display(model.frame()->image, transform, model.beauty()->rgb); break;
         case ViewMode::Colors:
             image = to_display(model.preview(PreviewMode::Colors), transform);
             break;
@@ -66,12 +66,15 @@ std::shared_ptr<const DisplayImage> DisplayRenderer::render(const ImageModel& mo
             const Key beauty_key{static_cast<int>(ViewMode::Beauty), model.frame_revision(), 0,
                                  transform.revision()};
             if (beauty_key != beauty_key_ || beauty_.empty()) {
-                beauty_ = to_display(model.frame()->image, transform);
+                beauty_ = to_display(model.frame()->image, transform, model.beauty()->rgb);
                 beauty_key_ = beauty_key;
             }
             image = tinted(beauty_, model.matte());
             break;
         }
+        case ViewMode::Outline:
+            image = outlined(to_display(model.preview(PreviewMode::Colors, false), transform), model.matte());
+            break;
     }
     image_ = std::make_shared<DisplayImage>(std::move(image));
     key_ = key;

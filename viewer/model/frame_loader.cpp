@@ -5,6 +5,7 @@
 #include <cryptomatte/rank_image.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cstring>
 #include <memory>
 
@@ -114,16 +115,29 @@ void FrameLoader::run() {
     }
 }
 
+const CryptomatteType* choose_type(const CryptomatteFile& file, const std::string& preferred) {
+    for (const CryptomatteType& t : file.types())
+        if (t.usable() && t.name() == preferred) return &t;
+    const auto is_object = [](const CryptomatteType& t) {
+        std::string name = t.name();
+        for (char& c : name) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+        return name.find("object") != std::string::npos;
+    };
+    const bool any_object = std::any_of(file.types().begin(), file.types().end(),
+                                        [&](const CryptomatteType& t) { return t.usable() && is_object(t); });
+    const CryptomatteType* chosen = nullptr;
+    for (const CryptomatteType& t : file.types()) {
+        if (!t.usable() || (any_object && !is_object(t))) continue;
+        if (!chosen || t.manifest->size() > chosen->manifest->size()) chosen = &t;
+    }
+    return chosen;
+}
+
 void FrameLoader::load_one(std::uint64_t id, const LoadRequest& request) {
     auto file = std::make_shared<const CryptomatteFile>(CryptomatteFile::open(request.path));
 
-    // The preferred type when the file has it (a sequence keeps its type), else the first
-    // usable one; a file whose every type is unusable fails with the first one's problem.
-    const CryptomatteType* chosen = nullptr;
-    for (const CryptomatteType& t : file->types())
-        if (t.usable() && t.name() == request.type) chosen = &t;
-    for (const CryptomatteType& t : file->types())
-        if (!chosen && t.usable()) chosen = &t;
+    // A file whose every type is unusable fails with the first one's problem.
+    const CryptomatteType* chosen = choose_type(*file, request.type);
     if (!chosen) file->type(file->types().empty() ? std::string() : file->types().front().name());
     if (!chosen) throw Error(request.path.string(), {}, "no usable Cryptomatte type");
 

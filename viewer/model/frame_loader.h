@@ -32,9 +32,15 @@
 
 namespace cryptomatte::viewer {
 
+// The type a view opens on: `preferred` when the file has it usable (a sequence keeps its type);
+// else, among the usable types, the one with the most names, an *Object* type (any case) when
+// there is one: so an Arnold file opens on crypto_object, not on crypto_asset's one black name.
+// Null when no type is usable.
+const CryptomatteType* choose_type(const CryptomatteFile& file, const std::string& preferred);
+
 struct LoadRequest {
     std::filesystem::path path;
-    std::string type;  // preferred type; the first usable one when empty or absent
+    std::string type;  // preferred type; choose_type's when empty or absent
     enum class Progressive { Auto, Always, Never } progressive = Progressive::Auto;
 };
 

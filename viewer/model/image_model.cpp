@@ -25,6 +25,7 @@ bool ImageModel::apply(const LoadUpdate& update) {
         case LoadUpdate::Kind::Ranks:
             frame_ = update.frame;
             bands_.clear();
+            refresh_beauty();
             refresh_selection();
             break;
         case LoadUpdate::Kind::Complete:
@@ -33,6 +34,7 @@ bool ImageModel::apply(const LoadUpdate& update) {
             state_ = State::Ready;
             if (!loaded_type() && !frame_->cryptomattes.empty())
                 set_type(frame_->cryptomattes.front().name);
+            refresh_beauty();
             refresh_selection();
             break;
         case LoadUpdate::Kind::Failed:
@@ -42,6 +44,7 @@ bool ImageModel::apply(const LoadUpdate& update) {
             file_.reset();
             frame_.reset();
             bands_.clear();
+            refresh_beauty();
             refresh_selection();
             break;
     }
@@ -68,6 +71,7 @@ void ImageModel::reset_for(const LoadUpdate& update) {
     coarse_ = false;
     // A small file replaces the frame on screen in one go; a large one shows its bands.
     if (update.bands_total > 0) frame_.reset();
+    switch_matte_list(update.type);
     type_ = update.type;
     keyer_.parameters().set("layer", type_);
     if (frame_ && !loaded_type()) frame_.reset();
@@ -115,8 +119,17 @@ std::vector<std::string> ImageModel::type_names() const {
     return names;
 }
 
+void ImageModel::switch_matte_list(const std::string& type) {
+    // A list set before any type (--select) is the first type's.
+    if (type == type_ || type_.empty()) return;
+    matte_lists_[type_] = matte_list();
+    const auto kept = matte_lists_.find(type);
+    keyer_.parameters().set("matte_list", kept == matte_lists_.end() ? std::string() : kept->second);
+}
+
 bool ImageModel::set_type(const std::string& name) {
     if (name == type_ && loaded_type()) return true;
+    switch_matte_list(name);
     type_ = name;
     keyer_.parameters().set("layer", type_);
     refresh_selection();
@@ -184,10 +197,34 @@ std::string ImageModel::matte_list_for_clipboard() const {
     return MatteList::parse(matte_list()).format();
 }
 
-bool ImageModel::has_beauty() const noexcept {
-    if (!frame_) return false;
+void ImageModel::refresh_beauty() {
+    colour_layers_ = frame_ ? cryptomatte::colour_layers(frame_->image.channels) : std::vector<ColourLayer>{};
+    beauty_.reset();
+    for (const ColourLayer& l : colour_layers_)
+        if (!chosen_beauty_.empty() && l.label() == chosen_beauty_) beauty_ = l;
+    if (!beauty_) beauty_ = find_beauty(colour_layers_);
+    beauty_problem_.clear();
+    if (!frame_) return;
+    if (!beauty_) {
+        beauty_problem_ = "no beauty";
+        return;
+    }
     const FloatImage& image = frame_->image;
-    return image.find_channel("R") && image.find_channel("G") && image.find_channel("B");
+    for (const std::string& channel : beauty_->rgb) {
+        const float* plane = image.plane(*image.find_channel(channel));
+        if (std::any_of(plane, plane + image.plane_size(), [](float v) { return v != 0.0f; })) return;
+    }
+    beauty_problem_ = "the beauty (" + beauty_->label() + ") is black";
+}
+
+bool ImageModel::set_beauty(const std::string& label) {
+    const auto it = std::find_if(colour_layers_.begin(), colour_layers_.end(),
+                                 [&](const ColourLayer& l) { return l.label() == label; });
+    if (it == colour_layers_.end()) return false;
+    chosen_beauty_ = label;
+    refresh_beauty();
+    ++frame_revision_;
+    return true;
 }
 
 PixelReadout ImageModel::readout(int x, int y) const {
@@ -199,10 +236,13 @@ PixelReadout ImageModel::readout(int x, int y) const {
 
     if (frame_) {
         const FloatImage& image = frame_->image;
-        if (image.window.contains(x, y))
-            for (const char* c : {"R", "G", "B", "A"})
-                if (const auto index = image.find_channel(c))
-                    r.channels.emplace_back(c, image.at(x, y, *index));
+        // The beauty's channels, as R, G, B (and A).
+        if (image.window.contains(x, y) && beauty_) {
+            const std::pair<const char*, const std::string*> shown[] = {
+                {"R", &beauty_->rgb[0]}, {"G", &beauty_->rgb[1]}, {"B", &beauty_->rgb[2]}, {"A", &beauty_->alpha}};
+            for (const auto& [label, channel] : shown)
+                if (const auto index = image.find_channel(*channel)) r.channels.emplace_back(label, image.at(x, y, *index));
+        }
     }
     const LoadedType* loaded = loaded_type();
     if (!loaded) {
@@ -235,10 +275,10 @@ FloatImage ImageModel::matte() const {
     return compute_mattes(*t->ranks, {selection_}, {}, {"A"});
 }
 
-FloatImage ImageModel::preview(PreviewMode mode) const {
+FloatImage ImageModel::preview(PreviewMode mode, bool highlight) const {
     const LoadedType* t = loaded_type();
     if (!t) return FloatImage(display_window(), display_window(), {"R", "G", "B"});
-    return compute_preview(*t->ranks, mode, selection_.empty() ? nullptr : &selection_);
+    return compute_preview(*t->ranks, mode, selection_.empty() || !highlight ? nullptr : &selection_);
 }
 
 void ImageModel::export_matte(const std::filesystem::path& path) const {

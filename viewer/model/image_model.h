@@ -7,12 +7,14 @@
 #include "model/frame_loader.h"
 #include "model/pixel_readout.h"
 
+#include <cryptomatte/colour_layers.h>
 #include <cryptomatte/id_set.h>
 #include <cryptomatte/matte_list.h>
 #include <cryptomatte/nodes/keyer.h>
 #include <cryptomatte/preview.h>
 
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -61,7 +63,9 @@ public:
     // ---- The Cryptomatte type.
     std::vector<std::string> type_names() const;  // the usable types of the file
     const std::string& type() const noexcept { return type_; }
-    // False when the frame does not hold `name` (yet); the type is remembered anyway.
+    // False when the frame does not hold `name` (yet); the type is remembered anyway. Each type
+    // keeps its own matte list: switching type shows the list last used with that type (empty
+    // at first), never the other type's list hashed against this manifest.
     bool set_type(const std::string& name);
     // The chosen type's ranks and manifest, once they are in memory; else null.
     const LoadedType* loaded_type() const noexcept;
@@ -85,19 +89,33 @@ public:
     // The gizmo's knob text, normalised, for the clipboard.
     std::string matte_list_for_clipboard() const;
 
+    // ---- The beauty: one of the frame's colour layers (colour_layers.h).
+    const std::vector<ColourLayer>& colour_layers() const noexcept { return colour_layers_; }
+    // The layer shown as the beauty: the one chosen with set_beauty (kept across the frames that
+    // hold it), else find_beauty's; none when the frame has no colour layer that is a beauty.
+    const std::optional<ColourLayer>& beauty() const noexcept { return beauty_; }
+    // False, and nothing changes, when the frame has no colour layer of that name (label()).
+    bool set_beauty(const std::string& label);
+    bool has_beauty() const noexcept { return beauty_.has_value(); }
+    // Why the beauty is not worth showing first, or "": "no beauty" (no colour layer that is
+    // one), or "the beauty (R, G, B) is black" (every pixel 0, as in a render of mattes only).
+    const std::string& beauty_problem() const noexcept { return beauty_problem_; }
+
     // ---- Pixels.
     PixelReadout readout(int x, int y) const;
-    bool has_beauty() const noexcept;
     // The selection's matte in channel "A" over the display window.
     FloatImage matte() const;
-    // The palette with the selection highlighted (when there is one).
-    FloatImage preview(PreviewMode mode) const;
+    // The palette, with the selection highlighted (when there is one) unless `highlight` is off.
+    FloatImage preview(PreviewMode mode, bool highlight = true) const;
     // Writes matte() as EXR (float) or PNG/TIFF by extension; throws cryptomatte::Error.
     void export_matte(const std::filesystem::path& path) const;
 
 private:
     void reset_for(const LoadUpdate& update);
     void refresh_selection();
+    void refresh_beauty();
+    // Keeps the current type's matte list and takes up `type`'s.
+    void switch_matte_list(const std::string& type);
 
     std::uint64_t expected_ = 0;
     State state_ = State::Empty;
@@ -109,6 +127,11 @@ private:
     std::vector<FloatImage> bands_;
     bool coarse_ = false;
     std::string type_;
+    std::map<std::string, std::string> matte_lists_;  // per type, while another is shown
+    std::vector<ColourLayer> colour_layers_;
+    std::optional<ColourLayer> beauty_;
+    std::string chosen_beauty_;  // the label set_beauty chose, "" for find_beauty's
+    std::string beauty_problem_;
     Keyer keyer_;
     IdSet selection_;
     Warnings selection_warnings_;

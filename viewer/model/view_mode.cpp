@@ -9,6 +9,7 @@ const char* to_string(ViewMode mode) noexcept {
         case ViewMode::Edges: return "edges";
         case ViewMode::Matte: return "matte";
         case ViewMode::Highlight: return "highlight";
+        case ViewMode::Outline: return "outline";
     }
     return "beauty";
 }
@@ -20,6 +21,7 @@ const char* label(ViewMode mode) noexcept {
         case ViewMode::Edges: return "Edges";
         case ViewMode::Matte: return "Matte";
         case ViewMode::Highlight: return "Beauty + selection";
+        case ViewMode::Outline: return "Outline";
     }
     return "Beauty";
 }

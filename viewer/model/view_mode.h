@@ -13,12 +13,13 @@ enum class ViewMode {
     Edges,  // the palette brightened at edges (rank 1 coverage)
     Matte,  // the selection's matte, grey
     Highlight,  // the beauty with the selection tinted yellow
+    Outline,  // the preview colours with the selection's edge drawn, black or white
 };
 
 inline constexpr ViewMode kViewModes[] = {ViewMode::Beauty, ViewMode::Colors, ViewMode::Edges,
-                                          ViewMode::Matte, ViewMode::Highlight};
+                                          ViewMode::Matte, ViewMode::Highlight, ViewMode::Outline};
 
-// "beauty", "colors", "edges", "matte", "highlight": for settings and --mode.
+// "beauty", "colors", "edges", "matte", "highlight", "outline": for settings and --mode.
 const char* to_string(ViewMode mode) noexcept;
 // For menus: "Beauty", "Preview colours", ...
 const char* label(ViewMode mode) noexcept;

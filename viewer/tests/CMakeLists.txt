@@ -18,3 +18,14 @@ endfunction()
 cryptomatte_viewer_test(test_viewer_model)
 cryptomatte_viewer_test(test_viewer_window)
 cryptomatte_viewer_test(test_viewer_render)
+
+# The command line, run as a process: --help without a display, usage errors (exit 2), and
+# --screenshot's exit codes.
+add_test(NAME viewer_command_line
+  COMMAND ${CMAKE_COMMAND}
+    -DVIEWER=$<TARGET_FILE:cryptomatte_viewer>
+    -DSAMPLE=${PROJECT_SOURCE_DIR}/samples/psyop/cornellBox_CryptoWildcard.0001.exr
+    -DNOT_EXR=${PROJECT_SOURCE_DIR}/README.md
+    -DWORK=${CMAKE_CURRENT_BINARY_DIR}/command_line
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/command_line.cmake)
+set_tests_properties(viewer_command_line PROPERTIES TIMEOUT 300)

@@ -8,6 +8,7 @@
 #include <cryptomatte/id.h>
 #include <cryptomatte/writer.h>
 
+#include <algorithm>
 #include <chrono>
 #include <condition_variable>
 #include <deque>
@@ -55,6 +56,32 @@ inline void write_sequence(const std::filesystem::path& dir) {
         std::snprintf(name, sizeof name, "shot.%04d.exr", frame);
         write_cryptomatte_exr(dir / name, {make_loaded_type("CryptoObject", std::move(ranks), std::move(manifest))});
     }
+}
+
+// A Blender multilayer file, 16x8: the beauty in "ViewLayer.Combined.R/G/B/A" (0.5, 0.25, 0.125,
+// 1), a second colour layer "ViewLayer.DiffCol.R/G/B" (0.9), and "ViewLayer.CryptoObject" with
+// "cube" on the left half and "floor" on the right.
+inline void write_blender_multilayer(const std::filesystem::path& path) {
+    const Box box{0, 0, 15, 7};
+    RankImage ranks(box, box, 2);
+    Manifest manifest;
+    manifest.add("cube", id_from_name("cube"));
+    manifest.add("floor", id_from_name("floor"));
+    for (int y = box.ymin; y <= box.ymax; ++y)
+        for (int x = box.xmin; x <= box.xmax; ++x) {
+            ranks.ids(0)[ranks.index(x, y)] = id_to_float(id_from_name(x < 8 ? "cube" : "floor"));
+            ranks.coverages(0)[ranks.index(x, y)] = 1.0f;
+        }
+    FloatImage beauty(box, box, {"ViewLayer.Combined.R", "ViewLayer.Combined.G", "ViewLayer.Combined.B",
+                                 "ViewLayer.Combined.A", "ViewLayer.DiffCol.R", "ViewLayer.DiffCol.G",
+                                 "ViewLayer.DiffCol.B"});
+    const float values[] = {0.5f, 0.25f, 0.125f, 1.0f, 0.9f, 0.9f, 0.9f};
+    for (std::size_t c = 0; c < beauty.channels.size(); ++c)
+        std::fill_n(beauty.plane(c), beauty.plane_size(), values[c]);
+    CryptomatteWriteOptions options;
+    options.suffixes = ChannelSuffixes::LowerLetters;  // Blender 3+
+    write_cryptomatte_exr(path, {make_loaded_type("ViewLayer.CryptoObject", std::move(ranks), std::move(manifest))},
+                          &beauty, options);
 }
 
 // Runs a FrameLoader and applies its updates to `model` on this thread until the load

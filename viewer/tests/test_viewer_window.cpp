@@ -308,18 +308,161 @@ private slots:
         QVERIFY(open_and_wait(*w, QString::fromStdString(kMultichannel.string())));
         QVERIFY(w->type_chooser_action()->isVisible());
         QCOMPARE(w->type_chooser()->count(), 3);
-        QCOMPARE(w->type_chooser()->currentText(), QString("crypto_asset"));
-        w->set_type("crypto_object");
-        QCOMPARE(w->model().type(), std::string("crypto_object"));
-        QCOMPARE(w->manifest_panel()->list()->rowCount(), 407);
+        // The first view: the type with the most names, an *Object* one (not crypto_asset,
+        // whose one name has a black palette colour).
         QCOMPARE(w->type_chooser()->currentText(), QString("crypto_object"));
+        QCOMPARE(w->manifest_panel()->list()->rowCount(), 407);
+        QCOMPARE(w->set_type("crypto_asset"), QString());
+        QCOMPARE(w->model().type(), std::string("crypto_asset"));
+        QCOMPARE(w->type_chooser()->currentText(), QString("crypto_asset"));
+        QCOMPARE(w->set_type("crypto_object"), QString());
+        QCOMPARE(w->model().type(), std::string("crypto_object"));
         // An unknown type (--layer typo) keeps the current one and says what there is.
-        w->set_type("crypto_typo");
+        QVERIFY(w->set_type("crypto_typo").contains("crypto_asset, crypto_material, crypto_object"));
         QCOMPARE(w->model().type(), std::string("crypto_object"));
         QVERIFY(!w->loading());
         QVERIFY2(w->statusBar()->currentMessage().contains(
                      "crypto_asset, crypto_material, crypto_object"),
                  qPrintable(w->statusBar()->currentMessage()));
+    }
+
+    void each_type_keeps_its_own_matte_list() {
+        auto w = make_window();
+        QVERIFY(open_and_wait(*w, QString::fromStdString(kMultichannel.string())));
+        w->matte_list_field()->setText(QStringLiteral("/obj/instance1:instances:1*"));
+        w->apply_matte_list();
+        const auto object_ids = w->model().selection().size();
+        QVERIFY(object_ids > 10);
+        // Another type starts with its own (empty) list, never the other's hashed against it.
+        QCOMPARE(w->set_type("crypto_material"), QString());
+        QCOMPARE(w->matte_list_field()->text(), QString());
+        QCOMPARE(w->model().selection().size(), 0u);
+        w->matte_list_field()->setText(QStringLiteral("*"));
+        w->apply_matte_list();
+        QCOMPARE(w->model().selection().size(), 4u);
+        // Back: each list is where it was left.
+        QCOMPARE(w->set_type("crypto_object"), QString());
+        QCOMPARE(w->matte_list_field()->text(), QStringLiteral("/obj/instance1:instances:1*"));
+        QCOMPARE(w->model().selection().size(), object_ids);
+        QCOMPARE(w->set_type("crypto_material"), QString());
+        QCOMPARE(w->matte_list_field()->text(), QStringLiteral("*"));
+    }
+
+    void a_black_beauty_opens_in_the_preview_colours() {
+        // cornellBox's R, G, B are all 0: Highlight would show a black canvas.
+        auto w = make_window();
+        w->set_mode(ViewMode::Highlight);
+        QVERIFY(open_and_wait(*w, kCornellPath));
+        QCOMPARE(w->mode(), ViewMode::Colors);
+        QCOMPARE(w->model().beauty_problem(), std::string("the beauty (R, G, B) is black"));
+        QVERIFY2(w->statusBar()->currentMessage().startsWith(
+                     "cornellBox_CryptoWildcard.0001.exr: the beauty (R, G, B) is black, so it opens in Preview colours"),
+                 qPrintable(w->statusBar()->currentMessage()));
+        QVERIFY(w->canvas()->image().pixel(kSphereX, kPickY) != 0xff000000u);
+        // The beauty chooser offers the file's colour layers: R, G, B and its AOVs.
+        QVERIFY(w->beauty_chooser_action()->isVisible());
+        QCOMPARE(w->beauty_chooser()->itemText(0), QString("R, G, B"));
+        QCOMPARE(w->beauty_chooser()->count(), 10);  // R, G, B; DR, GI, SSS, diffuse, ...
+        QVERIFY(w->set_beauty("diffuse"));
+        QCOMPARE(w->model().beauty()->rgb[0], std::string("diffuse.R"));
+        w->set_mode(ViewMode::Beauty);
+        QVERIFY(w->canvas()->image().pixel(kAsteriskX, kPickY) != 0xff000000u);  // diffuse.R 0.3
+
+        // --mode beauty is kept, black or not.
+        auto asked = make_window();
+        asked->set_mode(ViewMode::Beauty, true);
+        QVERIFY(open_and_wait(*asked, kCornellPath));
+        QCOMPARE(asked->mode(), ViewMode::Beauty);
+    }
+
+    void blender_multilayer_beauty_is_found() {
+        QTemporaryDir dir;
+        const std::filesystem::path file = std::filesystem::path(dir.path().toStdString()) / "blender.exr";
+        write_blender_multilayer(file);
+        auto w = make_window();
+        w->set_mode(ViewMode::Beauty);
+        QVERIFY(open_and_wait(*w, QString::fromStdString(file.string())));
+        QCOMPARE(w->model().type(), std::string("ViewLayer.CryptoObject"));
+        QVERIFY(w->model().has_beauty());
+        QCOMPARE(w->model().beauty()->label(), std::string("ViewLayer.Combined"));
+        QCOMPARE(w->mode(), ViewMode::Beauty);  // a real beauty: no fallback
+        QVERIFY(w->mode_note()->text().isEmpty());
+        const QRgb combined = w->canvas()->image().pixel(2, 2);
+        QVERIFY(qRed(combined) > qGreen(combined) && qGreen(combined) > qBlue(combined));
+        const std::string readout = w->model().readout(2, 2).text();
+        QVERIFY2(readout.find("R 0.5000") != std::string::npos, readout.c_str());
+        QCOMPARE(w->beauty_chooser()->count(), 2);
+        QVERIFY(w->set_beauty("ViewLayer.DiffCol"));
+        const QRgb diffuse = w->canvas()->image().pixel(2, 2);
+        QCOMPARE(qRed(diffuse), qBlue(diffuse));
+        QVERIFY(!w->set_beauty("ViewLayer.Nothing"));
+    }
+
+    void outline_mode_draws_the_selection_edge() {
+        auto w = make_window();
+        QVERIFY(open_and_wait(*w, kCornellPath));
+        w->canvas()->setFixedSize(960, 540);
+        w->canvas()->fit();
+        w->matte_list_field()->setText(kSphereList);
+        w->apply_matte_list();
+        w->set_mode(ViewMode::Outline);
+        QCOMPARE(w->renderer().effective_mode(), ViewMode::Outline);
+        // Inside the sphere, the palette as Colors draws it without a selection; on its edge,
+        // black or white.
+        const FloatImage matte = w->model().matte();
+        int edge = kSphereX;
+        while (matte.at(edge + 1, kPickY) >= 0.5f) ++edge;
+        const QImage shown = w->canvas()->image();
+        const QRgb at_edge = shown.pixel(edge, kPickY);
+        QVERIFY2(at_edge == 0xff000000u || at_edge == 0xffffffffu, qPrintable(QString::number(at_edge, 16)));
+        const QRgb outside = shown.pixel(edge + 1, kPickY);
+        QVERIFY(outside == 0xff000000u || outside == 0xffffffffu);
+        const QRgb inside = shown.pixel(kSphereX, kPickY);
+        w->matte_list_field()->clear();
+        w->apply_matte_list();
+        w->set_mode(ViewMode::Colors);
+        QCOMPARE(w->canvas()->image().pixel(kSphereX, kPickY), inside);
+    }
+
+    void a_selection_that_matches_nothing_is_a_warning() {
+        window_->matte_list_field()->setText(QStringLiteral("nothing*"));
+        window_->apply_matte_list();
+        const QString status = window_->matte_list_status()->text();
+        QVERIFY2(status.contains("Warning: ") && status.contains("nothing*"), qPrintable(status));
+        QVERIFY(window_->matte_list_status()->styleSheet().contains("#e0a030"));
+        window_->matte_list_field()->clear();
+        window_->apply_matte_list();
+        QVERIFY(!window_->matte_list_status()->text().contains("Warning"));
+    }
+
+    void hovering_keeps_the_layout_still() {
+        auto w = make_window();
+        w->resize(1200, 800);
+        w->show();
+        QVERIFY(QTest::qWaitForWindowExposed(w.get()));
+        QVERIFY(open_and_wait(*w, QString::fromStdString(kMultichannel.string())));
+        QApplication::processEvents();
+        const QRect canvas_before = w->canvas()->geometry();
+        const QRect readout_before = w->readout_label()->geometry();
+        // The pixel with the longest readout: six ranks of long /obj/... names.
+        QPoint longest;
+        std::size_t length = 0;
+        for (int y = 0; y < 128; y += 4)
+            for (int x = 0; x < 128; x += 4)
+                if (const std::size_t n = w->model().readout(x, y).text().size(); n > length) {
+                    length = n;
+                    longest = QPoint(x, y);
+                }
+        w->canvas()->set_hovered_pixel(longest);  // as a hover does (the mouse is tested above)
+        QApplication::processEvents();
+        QVERIFY2(w->readout_label()->text().contains("/obj/"), qPrintable(w->readout_label()->text()));
+        QCOMPARE(w->canvas()->geometry(), canvas_before);
+        QCOMPARE(w->readout_label()->geometry(), readout_before);
+    }
+
+    void export_suggests_the_file_stem_and_type() {
+        QCOMPARE(window_->suggested_export_path(),
+                 QString::fromStdString((kSamples / "cornellBox_CryptoWildcard.0001_uCryptoWildcard.exr").string()));
     }
 
     void broken_files_show_the_error() {
