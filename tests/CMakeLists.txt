@@ -21,7 +21,7 @@ function(cryptomatte_unit_test name)
   endif()
 endfunction()
 
-foreach(t IN ITEMS test_id test_manifest test_matte_list)
+foreach(t IN ITEMS test_id test_manifest test_matte_list test_colour_layers)
   cryptomatte_unit_test(${t})
 endforeach()
 
