@@ -12,6 +12,7 @@ add_library(cryptomatte_viewer_model STATIC
   model/display_image.cpp
   model/display_renderer.cpp
   model/display_transform.cpp
+  model/frame_cache.cpp
   model/frame_loader.cpp
   model/image_model.cpp
   model/image_source.cpp
@@ -26,6 +27,7 @@ target_compile_options(cryptomatte_viewer_model PRIVATE ${_viewer_warnings})
 
 # The widgets, in a library so the tests drive the same window the executable shows.
 add_library(cryptomatte_viewer_ui STATIC
+  app/frame_slider.cpp app/frame_slider.h
   app/image_canvas.cpp app/image_canvas.h
   app/main_window.cpp app/main_window.h
   app/manifest_panel.cpp app/manifest_panel.h

@@ -1,5 +1,6 @@
 #include "app/main_window.h"
 
+#include "app/frame_slider.h"
 #include "app/image_canvas.h"
 #include "app/manifest_panel.h"
 
@@ -28,6 +29,7 @@
 #include <QPushButton>
 #include <QSettings>
 #include <QSlider>
+#include <QSpinBox>
 #include <QStatusBar>
 #include <QTimer>
 #include <QToolBar>
@@ -77,6 +79,7 @@ MainWindow::MainWindow(Options options, QWidget* parent)
     statusBar()->addPermanentWidget(progress_);
     statusBar()->addPermanentWidget(colour_note_);
 
+    cache_ = std::make_unique<FrameCache>(options_.cache_bytes);
     // The loader calls back on its own thread; the update is handed to this one.
     loader_ = std::make_unique<FrameLoader>([this](LoadUpdate update) {
         auto shared = std::make_shared<LoadUpdate>(std::move(update));
@@ -156,6 +159,25 @@ void MainWindow::build_actions() {
     previous_frame_action_->setShortcut(QKeySequence(Qt::Key_Left));
     connect(previous_frame_action_, &QAction::triggered, this,
             [this] { show_frame(frame_index_ - 1); });
+
+    play_action_ = new QAction(tr("&Play"), this);
+    play_action_->setCheckable(true);
+    play_action_->setShortcut(QKeySequence(Qt::Key_Space));
+    play_action_->setToolTip(tr("Play the sequence (Space)"));
+    connect(play_action_, &QAction::toggled, this, [this](bool on) { set_playing(on); });
+    loop_action_ = new QAction(tr("&Loop"), this);
+    loop_action_->setCheckable(true);
+    loop_action_->setChecked(true);
+    loop_action_->setToolTip(tr("Play the range over and over"));
+    connect(loop_action_, &QAction::toggled, this, [this](bool) {
+        if (source_.is_sequence()) cache_->look_ahead_from(static_cast<std::size_t>(std::max(0, frame_index_)), loop());
+    });
+    play_timer_ = new QTimer(this);
+    play_timer_->setTimerType(Qt::PreciseTimer);
+    connect(play_timer_, &QTimer::timeout, this, &MainWindow::play_tick);
+    marks_timer_ = new QTimer(this);
+    marks_timer_->setInterval(300);
+    connect(marks_timer_, &QTimer::timeout, this, &MainWindow::refresh_frame_marks);
 
     // One key per mode: B, C, E, M, H, O.
     mode_group_ = new QActionGroup(this);
@@ -244,17 +266,26 @@ void MainWindow::build_toolbars() {
 
     frame_bar_ = new QToolBar(tr("Frames"), this);
     frame_bar_->setObjectName(QStringLiteral("frame_toolbar"));
-    frame_slider_ = new QSlider(Qt::Horizontal, this);
+    frame_slider_ = new FrameSlider(this);
     frame_slider_->setMinimumWidth(240);
     frame_slider_->setTracking(true);
     frame_label_ = new QLabel(this);
     connect(frame_slider_, &QSlider::valueChanged, this, [this](int v) {
         if (v != frame_index_) show_frame(v);
     });
+    fps_ = new QSpinBox(this);
+    fps_->setRange(1, 120);
+    fps_->setValue(24);
+    fps_->setSuffix(tr(" fps"));
+    fps_->setToolTip(tr("Playback speed"));
+    connect(fps_, &QSpinBox::valueChanged, this, [this](int v) { set_fps(v); });
+    frame_bar_->addAction(play_action_);
     frame_bar_->addAction(previous_frame_action_);
     frame_bar_->addWidget(frame_slider_);
     frame_bar_->addAction(next_frame_action_);
     frame_bar_->addWidget(frame_label_);
+    frame_bar_->addWidget(fps_);
+    frame_bar_->addAction(loop_action_);
     addToolBarBreak();
     addToolBar(Qt::TopToolBarArea, frame_bar_);
     frame_bar_->setVisible(false);
@@ -342,10 +373,20 @@ void MainWindow::open(const QString& text) {
     add_recent(qstr(source_.text));
     const int frames = static_cast<int>(source_.frames.size());
     frame_bar_->setVisible(source_.is_sequence());
+    set_playing(false);
     {
         const QSignalBlocker block(frame_slider_);
         frame_slider_->setRange(0, std::max(0, frames - 1));
     }
+    std::vector<std::filesystem::path> paths;
+    if (source_.is_sequence())
+        for (std::size_t i = 0; i < source_.frames.size(); ++i)
+            paths.push_back(source_.is_missing(i) ? std::filesystem::path() : source_.frames[i].path);
+    cache_->set_frames(std::move(paths));
+    frame_slider_->set_missing(source_.missing);
+    frame_slider_->set_cached({});
+    if (source_.is_sequence()) marks_timer_->start();
+    else marks_timer_->stop();
     frame_index_ = -1;
     first_view_ = true;
     show_frame(static_cast<int>(source_.initial));
@@ -361,15 +402,25 @@ void MainWindow::show_frame(int index) {
         frame_slider_->setValue(index);
     }
     const auto& frame = source_.frames[static_cast<std::size_t>(index)];
-    frame_label_->setText(frame.frame ? QString::number(*frame.frame) : QString());
+    frame_label_->setText(frame.frame ? tr("%1 of %2%3")
+                                            .arg(*frame.frame)
+                                            .arg(qstr(source_.range_text()))
+                                            .arg(source_.is_missing(static_cast<std::size_t>(index)) ? tr(", missing") : QString())
+                                      : QString());
+    setWindowTitle(QStringLiteral("%1 - cryptomatte-viewer")
+                       .arg(qstr(source_.label(static_cast<std::size_t>(index)))));
+    if (source_.is_sequence()) cache_->look_ahead_from(static_cast<std::size_t>(index), loop());
+    if (source_.is_missing(static_cast<std::size_t>(index))) {
+        show_missing_frame(frame);
+        return;
+    }
+    if (show_cached_frame(static_cast<std::size_t>(index))) return;
 
     LoadRequest request;
     request.path = frame.path;
     request.type = model_.type();
     request.progressive = options_.progressive;
     model_.expect(loader_->load(std::move(request)));
-    setWindowTitle(QStringLiteral("%1 - cryptomatte-viewer")
-                       .arg(qstr(source_.label(static_cast<std::size_t>(index)))));
     progress_->setValue(0);
     progress_->setVisible(true);
     show_status(tr("Loading %1").arg(qstr(frame.path.string())));
@@ -400,6 +451,9 @@ void MainWindow::on_update(const LoadUpdate& update) {
             break;
         case LoadUpdate::Kind::Complete: {
             progress_->setVisible(false);
+            if (source_.is_sequence() && frame_index_ >= 0 && update.frame && update.file)
+                cache_->insert(static_cast<std::size_t>(frame_index_),
+                               {update.file, update.frame, frame_bytes(*update.frame)});
             refresh_after_frame();
             const auto warnings = model_.warnings();
             show_status(warnings.empty() ? tr("Loaded %1").arg(qstr(update.path.string()))
@@ -416,6 +470,92 @@ void MainWindow::on_update(const LoadUpdate& update) {
             emit load_finished();
             break;
     }
+}
+
+QSlider* MainWindow::frame_slider() const noexcept { return frame_slider_; }
+
+// A gap in the sequence is said, on the canvas and in the status bar, never skipped.
+void MainWindow::show_missing_frame(const SequenceFrame& frame) {
+    loader_->cancel();
+    const QString text = tr("frame %1 is missing: %2 is not on disk").arg(*frame.frame).arg(qstr(frame.path.string()));
+    model_.fail(frame.path, text.toStdString());
+    progress_->setVisible(false);
+    refresh_after_frame();
+    refresh_display();
+    canvas_->set_message(text);
+    show_status(text);
+    emit load_finished();
+}
+
+// A frame decoded ahead goes straight to the model, as a load of it would end.
+bool MainWindow::show_cached_frame(std::size_t index) {
+    const auto cached = cache_->find(index);
+    if (!cached) return false;
+    const CryptomatteType* type = choose_type(*cached->file, model_.type());
+    if (!type) return false;
+    loader_->cancel();
+    LoadUpdate opened;
+    opened.kind = LoadUpdate::Kind::Opened;
+    opened.request = (std::uint64_t(1) << 62) + ++cached_requests_;  // never one of the loader's
+    opened.path = source_.frames[index].path;
+    opened.file = cached->file;
+    opened.type = type->name();
+    model_.expect(opened.request);
+    on_update(opened);
+    LoadUpdate complete = opened;
+    complete.kind = LoadUpdate::Kind::Complete;
+    complete.frame = cached->frame;
+    on_update(complete);
+    return true;
+}
+
+void MainWindow::refresh_frame_marks() { frame_slider_->set_cached(cache_->cached()); }
+
+void MainWindow::set_playing(bool playing) {
+    playing = playing && source_.is_sequence() && source_.frames.size() > 1;
+    if (play_action_->isChecked() != playing) {
+        const QSignalBlocker block(play_action_);
+        play_action_->setChecked(playing);
+    }
+    if (playing == play_timer_->isActive()) return;
+    if (playing) {
+        frames_played_ = 0;
+        play_timer_->start(1000 / fps());
+    } else {
+        play_timer_->stop();
+    }
+}
+
+bool MainWindow::playing() const noexcept { return play_timer_->isActive(); }
+
+void MainWindow::set_fps(int fps) {
+    fps = std::clamp(fps, 1, 120);
+    if (fps_->value() != fps) {
+        const QSignalBlocker block(fps_);
+        fps_->setValue(fps);
+    }
+    if (play_timer_->isActive()) play_timer_->setInterval(1000 / fps);
+}
+
+int MainWindow::fps() const noexcept { return fps_->value(); }
+
+void MainWindow::set_loop(bool loop) { loop_action_->setChecked(loop); }
+
+bool MainWindow::loop() const noexcept { return loop_action_->isChecked(); }
+
+// The next frame, once the one shown is complete; at the end, the first again or a stop.
+void MainWindow::play_tick() {
+    if (loading()) return;
+    int next = frame_index_ + 1;
+    if (next >= static_cast<int>(source_.frames.size())) {
+        if (!loop()) {
+            set_playing(false);
+            return;
+        }
+        next = 0;
+    }
+    ++frames_played_;
+    show_frame(next);
 }
 
 void MainWindow::refresh_after_frame() {

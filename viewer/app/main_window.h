@@ -4,6 +4,7 @@
 #pragma once
 
 #include "model/display_renderer.h"
+#include "model/frame_cache.h"
 #include "model/display_transform.h"
 #include "model/frame_loader.h"
 #include "model/image_model.h"
@@ -28,11 +29,13 @@ class QLineEdit;
 class QMenu;
 class QProgressBar;
 class QSlider;
+class QSpinBox;
 class QTimer;
 class QToolBar;
 
 namespace cryptomatte::viewer {
 
+class FrameSlider;
 class ImageCanvas;
 class ManifestPanel;
 
@@ -42,6 +45,8 @@ struct MainWindowOptions {
     // Read and write the window state, mode, exposure and recent files (QSettings).
     bool use_settings = true;
     LoadRequest::Progressive progressive = LoadRequest::Progressive::Auto;
+    // Bytes of decoded frames a sequence keeps ahead of the frame shown (FrameCache).
+    std::size_t cache_bytes = default_cache_budget();
 };
 
 class MainWindow : public QMainWindow {
@@ -57,6 +62,17 @@ public:
     void open(const QString& text);
     void show_frame(int index);  // of a sequence
     int frame_index() const noexcept { return frame_index_; }
+    // Playback of a sequence: frames in order at fps(), looping over the range when loop() is
+    // on; a frame is shown once the one before is on screen, from the cache when decoded ahead.
+    void set_playing(bool playing);
+    bool playing() const noexcept;
+    void set_fps(int fps);
+    int fps() const noexcept;
+    void set_loop(bool loop);
+    bool loop() const noexcept;
+    const FrameCache& frame_cache() const noexcept { return *cache_; }
+    // Frames shown since playback last started: for the benchmark's frame rate.
+    int frames_played() const noexcept { return frames_played_; }
     const ImageSource& source() const noexcept { return source_; }
 
     // `from_command_line`: --mode, which the first view keeps even over a black beauty.
@@ -88,7 +104,10 @@ public:
     QLabel* mode_note() const noexcept { return mode_note_; }
     // The name Export Matte suggests: the file's stem and the type, beside the file.
     QString suggested_export_path() const;
-    QSlider* frame_slider() const noexcept { return frame_slider_; }
+    QSlider* frame_slider() const noexcept;
+    FrameSlider* frame_marks() const noexcept { return frame_slider_; }
+    QLabel* frame_label() const noexcept { return frame_label_; }
+    QAction* play_action() const noexcept { return play_action_; }
     QAction* remove_action() const noexcept { return remove_action_; }
     QAction* mode_action(ViewMode mode) const { return mode_actions_.at(mode); }
     QAction* type_chooser_action() const noexcept { return types_action_; }
@@ -123,6 +142,10 @@ private:
     void refresh_selection_views();
     void refresh_type_chooser();
     void refresh_beauty_chooser();
+    void refresh_frame_marks();
+    void show_missing_frame(const SequenceFrame& frame);
+    bool show_cached_frame(std::size_t index);
+    void play_tick();
     void apply_first_view_rules();
     void refresh_display_menu();
     void show_status(const QString& text);
@@ -158,7 +181,14 @@ private:
     QAction* beauties_action_ = nullptr;
     QDoubleSpinBox* exposure_ = nullptr;
     QToolBar* frame_bar_ = nullptr;
-    QSlider* frame_slider_ = nullptr;
+    FrameSlider* frame_slider_ = nullptr;
+    QAction* play_action_ = nullptr;
+    QAction* loop_action_ = nullptr;
+    QSpinBox* fps_ = nullptr;
+    QTimer* play_timer_ = nullptr;
+    QTimer* marks_timer_ = nullptr;
+    int frames_played_ = 0;
+    std::uint64_t cached_requests_ = 0;
     QLabel* frame_label_ = nullptr;
     QProgressBar* progress_ = nullptr;
     QLabel* mode_note_ = nullptr;
@@ -184,7 +214,8 @@ private:
     QMenu* recent_menu_ = nullptr;
     QMenu* display_menu_ = nullptr;
 
-    // Last, so it is destroyed first: its thread stops before the model goes.
+    // Last, so they are destroyed first: their threads stop before the model goes.
+    std::unique_ptr<FrameCache> cache_;
     std::unique_ptr<FrameLoader> loader_;
 };
 

@@ -29,17 +29,37 @@ std::string frame_pattern_for(const fs::path& path) {
     return (path.parent_path() / pattern).string();
 }
 
+// Every frame from the first to the last of `found`, and which of them are not on disk.
+void fill_range(ImageSource& source, const FrameRange& found) {
+    const int first = found.frames().front(), last = found.frames().back();
+    std::vector<int> all;
+    for (int f = first; f <= last; ++f) all.push_back(f);
+    source.frames = sequence_frames(source.pattern, FrameRange::of(all));
+    source.missing.assign(source.frames.size(), true);
+    for (int f : found.frames()) source.missing[static_cast<std::size_t>(f - first)] = false;
+}
+
 }  // namespace
+
+std::size_t ImageSource::missing_count() const noexcept {
+    return static_cast<std::size_t>(std::count(missing.begin(), missing.end(), true));
+}
+
+std::string ImageSource::range_text() const {
+    if (!is_sequence() || frames.empty()) return {};
+    return fmt::format("{}-{}", *frames.front().frame, *frames.back().frame);
+}
 
 ImageSource ImageSource::open(std::string_view text) {
     ImageSource source;
     source.text = std::string(text);
     source.pattern = SequencePattern::for_input(text);
     if (source.pattern.is_sequence()) {
-        source.frames = sequence_frames(source.pattern);
+        fill_range(source, discover_frames(source.pattern));
         return source;
     }
     source.frames = sequence_frames(source.pattern);  // the one file
+    source.missing.assign(1, false);
 
     const fs::path path(source.text);
     std::error_code ec;
@@ -52,14 +72,15 @@ ImageSource ImageSource::open(std::string_view text) {
         if (range.size() < 2) return source;
         const auto frame = pattern.match(path.filename().string());
         if (!frame) return source;
-        std::vector<SequenceFrame> frames = sequence_frames(pattern, range);
-        const auto it = std::find_if(frames.begin(), frames.end(),
+        ImageSource sequence;
+        sequence.text = pattern_text;
+        sequence.pattern = std::move(pattern);
+        fill_range(sequence, range);
+        const auto it = std::find_if(sequence.frames.begin(), sequence.frames.end(),
                                      [&](const SequenceFrame& f) { return f.frame == frame; });
-        if (it == frames.end()) return source;
-        source.initial = static_cast<std::size_t>(it - frames.begin());
-        source.frames = std::move(frames);
-        source.pattern = std::move(pattern);
-        source.text = pattern_text;
+        if (it == sequence.frames.end()) return source;
+        sequence.initial = static_cast<std::size_t>(it - sequence.frames.begin());
+        return sequence;
     } catch (const Error&) {
         // Not a sequence after all (a folder that cannot be listed, odd digits): one file.
     }
@@ -70,8 +91,8 @@ std::string ImageSource::label(std::size_t index) const {
     if (index >= frames.size()) return text;
     const std::string name = frames[index].path.filename().string();
     if (!is_sequence()) return name;
-    return fmt::format("{} (frame {}, {} of {})", name, *frames[index].frame, index + 1,
-                       frames.size());
+    return fmt::format("{} (frame {} of {}{})", name, *frames[index].frame, range_text(),
+                       is_missing(index) ? ", missing" : "");
 }
 
 }  // namespace cryptomatte::viewer

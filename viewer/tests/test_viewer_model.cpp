@@ -410,7 +410,7 @@ private slots:
         QVERIFY(source.is_sequence());
         QCOMPARE(source.frames.size(), std::size_t{2});
         QCOMPARE(*source.frames[1].frame, 2);
-        QCOMPARE(source.label(1), std::string("shot.0002.exr (frame 2, 2 of 2)"));
+        QCOMPARE(source.label(1), std::string("shot.0002.exr (frame 2 of 1-2)"));
         QCOMPARE(ImageSource::open((folder / "shot.%04d.exr").string()).frames.size(),
                  std::size_t{2});
         // One frame of it opens as the sequence, at that frame.

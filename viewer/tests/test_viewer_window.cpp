@@ -5,6 +5,7 @@
 // moc reads this file: no raw string literals here (Qt 6.4 moc misparses them).
 #include "window_helpers.h"
 
+#include "app/frame_slider.h"
 #include "app/manifest_panel.h"
 
 #include <cryptomatte/image_io.h>
@@ -508,13 +509,13 @@ private slots:
 
         QSignalSpy finished(w.get(), &MainWindow::load_finished);
         w->frame_slider()->setValue(1);
-        QVERIFY(finished.wait(60000));
+        QVERIFY(finished.count() > 0 || finished.wait(60000));  // at once when decoded ahead
         QCOMPARE(w->frame_index(), 1);
         QCOMPARE(w->model().path().filename().string(), std::string("shot.0002.exr"));
         QCOMPARE(w->matte_list_field()->text(), QString("obj_*"));
         QCOMPARE(w->model().selection(), IdSet{id_from_name("obj_a2")});
         QCOMPARE(matte_sum(*w), 64.0);
-        QVERIFY(w->windowTitle().startsWith("shot.0002.exr (frame 2, 2 of 2)"));
+        QVERIFY(w->windowTitle().startsWith("shot.0002.exr (frame 2 of 1-2)"));
 
         // Scrubbing supersedes: only the last frame asked for ends up shown.
         w->show_frame(0);
@@ -530,6 +531,78 @@ private slots:
         QCOMPARE(v->frame_index(), 1);
         QVERIFY(v->source().is_sequence());
         QVERIFY(!window_->frame_toolbar()->isVisibleTo(window_.get()));
+    }
+
+    void missing_frames_are_marked_and_said() {
+        QTemporaryDir dir;
+        const std::filesystem::path folder = dir.path().toStdString();
+        write_sequence(folder);
+        std::filesystem::copy_file(folder / "shot.0002.exr", folder / "shot.0004.exr");  // 3 is missing
+        auto w = make_window();
+        QVERIFY(open_and_wait(*w, QString::fromStdString((folder / "shot.####.exr").string())));
+        QCOMPARE(w->frame_slider()->maximum(), 3);  // frames 1 to 4, the gap included
+        QCOMPARE(w->frame_marks()->missing(), (std::vector<bool>{false, false, true, false}));
+        QCOMPARE(w->frame_label()->text(), QString("1 of 1-4"));
+
+        w->show_frame(2);
+        const QString missing = QString::fromStdString((folder / "shot.0003.exr").string());
+        QCOMPARE(w->canvas()->message(), "frame 3 is missing: " + missing + " is not on disk");
+        QCOMPARE(w->statusBar()->currentMessage(), w->canvas()->message());
+        QCOMPARE(w->frame_label()->text(), QString("3 of 1-4, missing"));
+        QVERIFY(w->windowTitle().startsWith("shot.0003.exr (frame 3 of 1-4, missing)"));
+        QCOMPARE(w->model().state(), ImageModel::State::Failed);
+
+        // The next frame loads as usual, with the type kept.
+        QSignalSpy finished(w.get(), &MainWindow::load_finished);
+        w->show_frame(3);
+        QVERIFY(finished.count() > 0 || finished.wait(60000));
+        QTRY_VERIFY_WITH_TIMEOUT(!w->loading(), 60000);
+        QCOMPARE(w->model().state(), ImageModel::State::Ready);
+        QVERIFY(w->canvas()->message().isEmpty());
+        QCOMPARE(w->model().type(), std::string("CryptoObject"));
+    }
+
+    void playback_advances_frames_from_the_cache_and_loops() {
+        QTemporaryDir dir;
+        const std::filesystem::path folder = dir.path().toStdString();
+        write_sequence(folder);
+        std::filesystem::copy_file(folder / "shot.0001.exr", folder / "shot.0003.exr");
+        std::filesystem::copy_file(folder / "shot.0002.exr", folder / "shot.0004.exr");
+        auto w = make_window();
+        w->show();
+        QVERIFY(open_and_wait(*w, QString::fromStdString((folder / "shot.####.exr").string())));
+        // Every frame is decoded ahead, in the background, and marked.
+        QTRY_COMPARE_WITH_TIMEOUT(w->frame_cache().cached(), (std::vector<bool>(4, true)), 60000);
+        QTRY_COMPARE_WITH_TIMEOUT(w->frame_marks()->cached(), (std::vector<bool>(4, true)), 5000);
+        QVERIFY(w->frame_cache().bytes() > 0);
+
+        w->set_fps(50);
+        QTest::keyClick(w.get(), Qt::Key_Space);  // play
+        QVERIFY(w->playing());
+        QVERIFY(w->play_action()->isChecked());
+        // Past the last frame and round again: at least 6 frames, so the loop wrapped.
+        QTRY_VERIFY_WITH_TIMEOUT(w->frames_played() >= 6, 20000);
+        QVERIFY(w->playing());
+        QTest::keyClick(w.get(), Qt::Key_Space);  // pause
+        QVERIFY(!w->playing());
+        const int paused_at = w->frame_index();
+        QTest::qWait(100);
+        QCOMPARE(w->frame_index(), paused_at);
+        // Each frame shown is its own: the matte list resolves per frame.
+        w->matte_list_field()->setText("obj_*");
+        w->apply_matte_list();
+        w->show_frame(0);
+        QCOMPARE(w->model().selection(), IdSet{id_from_name("obj_a1")});
+        w->show_frame(1);  // from the cache: no load
+        QVERIFY(!w->loading());
+        QCOMPARE(w->model().selection(), IdSet{id_from_name("obj_a2")});
+
+        // Without the loop, playback stops on the last frame.
+        w->set_loop(false);
+        w->show_frame(2);
+        w->set_playing(true);
+        QTRY_VERIFY_WITH_TIMEOUT(!w->playing(), 20000);
+        QCOMPARE(w->frame_index(), 3);
     }
 
     void drag_and_drop_opens() {
