@@ -1,6 +1,7 @@
-// bench_viewer: the viewer's two latency targets on a generated 4K, 6-rank file.
+// bench_viewer: the viewer's targets on generated 6-rank files.
 //   (a) picking at 4K, hover readout + Keyer::pick:       target <= 5 ms
 //   (b) opening the file to the first image on screen:    target <= 1 s
+//   (c) playback of a cached 1920x1080 sequence in the matte and highlight modes: target >= 24 fps
 // Not a test: run it by hand (see docs/viewer.md). The file is written once with core's
 // write_cryptomatte_exr (ZIP) and reused; pass --regenerate to write it again.
 #include "app/image_canvas.h"
@@ -12,6 +13,7 @@
 
 #include <QApplication>
 #include <QEventLoop>
+#include <QLineEdit>
 #include <QTimer>
 
 #include <fmt/format.h>
@@ -33,6 +35,7 @@ using Clock = std::chrono::steady_clock;
 namespace {
 
 constexpr int kWidth = 3840, kHeight = 2160, kRanks = 6;
+constexpr int kPlayWidth = 1920, kPlayHeight = 1080, kPlayFrames = 12;
 constexpr int kCellsX = 24, kCellsY = 15;  // 360 objects
 
 double ms_since(Clock::time_point t) {
@@ -48,11 +51,12 @@ double cpu_ms() {
     return ms(u.ru_utime) + ms(u.ru_stime);
 }
 
-// A grid of 360 objects, 160x144 pixels each, with soft edges shared between neighbours
-// (ranks 1 and 2) and a sprinkle of small deep-rank coverage (ranks 3 to 5), so rank
-// channels compress like a render's rather than like a constant.
-void write_bench_file(const std::filesystem::path& path) {
-    const Box box{0, 0, kWidth - 1, kHeight - 1};
+// A grid of 360 objects (160x144 pixels each at 4K), moved `shift` cells along for another
+// frame, with soft edges shared between neighbours (ranks 1 and 2) and a sprinkle of small
+// deep-rank coverage (ranks 3 to 5), so rank channels compress like a render's rather than
+// like a constant.
+void write_bench_file(const std::filesystem::path& path, int width = kWidth, int height = kHeight, int shift = 0) {
+    const Box box{0, 0, width - 1, height - 1};
     RankImage ranks(box, box, kRanks);
     Manifest manifest;
     std::vector<Id> ids;
@@ -62,14 +66,14 @@ void write_bench_file(const std::filesystem::path& path) {
         manifest.add(name, ids.back());
     }
     FloatImage beauty(box, box, {"R", "G", "B", "A"});
-    const float cell_w = static_cast<float>(kWidth) / kCellsX,
-                cell_h = static_cast<float>(kHeight) / kCellsY;
-    for (int y = 0; y < kHeight; ++y)
-        for (int x = 0; x < kWidth; ++x) {
+    const float cell_w = static_cast<float>(width) / kCellsX,
+                cell_h = static_cast<float>(height) / kCellsY;
+    for (int y = 0; y < height; ++y)
+        for (int x = 0; x < width; ++x) {
             const float fx = x / cell_w, fy = y / cell_h;
             const int cx = static_cast<int>(fx), cy = static_cast<int>(fy);
             const float dx = fx - cx - 0.5f, dy = fy - cy - 0.5f;
-            const int c = cy * kCellsX + cx;
+            const int c = (cy * kCellsX + cx + shift) % (kCellsX * kCellsY);
             const int right = cy * kCellsX + (cx + 1) % kCellsX,
                       below = ((cy + 1) % kCellsY) * kCellsX + cx;
             const float ex = std::max(0.0f, std::abs(dx) - 0.45f) * 10.0f;
@@ -95,7 +99,7 @@ void write_bench_file(const std::filesystem::path& path) {
                 }
             beauty.plane(0)[i] = 0.05f + 0.6f * static_cast<float>(c % 7) / 7.0f;
             beauty.plane(1)[i] = 0.05f + 0.4f * static_cast<float>(c % 5) / 5.0f + 0.05f * dx;
-            beauty.plane(2)[i] = 0.05f + 0.5f * static_cast<float>(y) / kHeight;
+            beauty.plane(2)[i] = 0.05f + 0.5f * static_cast<float>(y) / height;
             beauty.plane(3)[i] = 1.0f;
         }
     CryptomatteWriteOptions options;
@@ -268,6 +272,63 @@ int main(int argc, char** argv) {
         click_ms.push_back(ms_since(t));
     }
 
+    // (c) Playback: a 1080p sequence whose objects move one cell per frame, every frame decoded
+    // ahead into the cache first; then frames shown as fast as they can be (the timer at its
+    // fastest), in the matte and highlight modes, over a selection of a tenth of the names.
+    const std::filesystem::path sequence = std::filesystem::temp_directory_path() / "cryptomatte_bench_play";
+    std::filesystem::create_directories(sequence);
+    for (int f = 1; f <= kPlayFrames; ++f) {
+        const std::filesystem::path frame = sequence / fmt::format("play.{:04d}.exr", f);
+        if (regenerate || !std::filesystem::exists(frame)) write_bench_file(frame, kPlayWidth, kPlayHeight, f);
+    }
+    MainWindow player(options);
+    player.resize(1600, 1000);
+    player.show();
+    QApplication::processEvents();
+    {
+        QEventLoop wait;
+        const auto done = QObject::connect(&player, &MainWindow::load_finished, &wait, &QEventLoop::quit);
+        player.open(QString::fromStdString((sequence / "play.####.exr").string()));
+        QTimer::singleShot(120000, &wait, &QEventLoop::quit);
+        wait.exec();
+        QObject::disconnect(done);
+    }
+    const auto cache_start = Clock::now();
+    const auto all_cached = [&] {
+        const std::vector<bool> cached = player.frame_cache().cached();
+        return std::count(cached.begin(), cached.end(), true) == kPlayFrames;
+    };
+    while (!all_cached() && ms_since(cache_start) < 120000) QApplication::processEvents(QEventLoop::AllEvents, 50);
+    const double cache_ms = ms_since(cache_start);
+    player.matte_list_field()->setText(QStringLiteral("/set/object_0?0"));
+    player.apply_matte_list();
+    player.set_fps(120);  // as fast as frames can be shown: the timer never waits on them
+    // Frames per second over `loops` passes of the range, each frame painted once when shown.
+    // The first pass of a mode converts each frame's beauty (Highlight); later passes reuse it.
+    auto play_fps = [&](ViewMode mode, int loops) {
+        player.set_mode(mode);
+        QApplication::processEvents();
+        const int frames = loops * kPlayFrames;
+        const auto start = Clock::now();
+        player.set_playing(true);
+        int painted = player.frame_index();
+        while (player.frames_played() < frames && ms_since(start) < 60000) {
+            QApplication::processEvents(QEventLoop::AllEvents, 2);
+            if (player.frame_index() != painted) {
+                painted = player.frame_index();
+                player.canvas()->repaint();  // as the screen would show it
+            }
+        }
+        const double seconds = ms_since(start) / 1000.0;
+        const int played = player.frames_played();
+        player.set_playing(false);
+        return played / seconds;
+    };
+    const double matte_first = play_fps(ViewMode::Matte, 1);
+    const double matte_fps = play_fps(ViewMode::Matte, 3);
+    const double highlight_first = play_fps(ViewMode::Highlight, 1);
+    const double highlight_fps = play_fps(ViewMode::Highlight, 3);
+
     const Stats first = column(&OpenTimes::first), coarse = column(&OpenTimes::coarse);
     const Stats coarse_cpu = column(&OpenTimes::coarse_cpu);
     const Stats ranks = column(&OpenTimes::ranks), complete = column(&OpenTimes::complete);
@@ -294,5 +355,12 @@ int main(int argc, char** argv) {
         "    first band painted: median {:.0f} ms; every rank in memory: median {:.0f} ms; "
         "beauty and every type: median {:.0f} ms\n",
         first.p50, ranks.p50, complete.p50);
+    fmt::print(
+        "(c) playback at {}x{}, {} frames cached ({:.0f} MB, decoded ahead in {:.0f} ms), looping: matte {:.1f} fps, "
+        "highlight {:.1f} fps (target >= 24) {}\n",
+        kPlayWidth, kPlayHeight, kPlayFrames, static_cast<double>(player.frame_cache().bytes()) / 1e6, cache_ms,
+        matte_fps, highlight_fps, std::min(matte_fps, highlight_fps) >= 24.0 ? "OK" : "MISSED");
+    fmt::print("    the first pass of each mode: matte {:.1f} fps, highlight {:.1f} fps (each frame's beauty converted)\n",
+               matte_first, highlight_first);
     return 0;
 }

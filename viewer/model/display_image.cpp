@@ -24,14 +24,30 @@ std::uint8_t quantise(float v) noexcept {
     return static_cast<std::uint8_t>(std::lround(v * 255.0f));
 }
 
+std::uint32_t pack(const float* rgb) noexcept {
+    return 0xff000000u | (std::uint32_t{quantise(rgb[0])} << 16) | (std::uint32_t{quantise(rgb[1])} << 8) |
+           quantise(rgb[2]);
+}
+
 struct ChannelMap {
     std::optional<std::size_t> rgb[3];
+    // A one-channel image (a matte): grey, and mostly exactly 0 or 1, whose display colours are
+    // converted once; only the values between go through the transform per pixel.
+    bool grey = false;
+    std::uint32_t zero = 0;
+    std::uint32_t one = 0;
 };
 
-ChannelMap map_channels(const FloatImage& image, const std::array<std::string, 3>& names = kRgb) {
+ChannelMap map_channels(const FloatImage& image, const DisplayTransform& transform,
+                        const std::array<std::string, 3>& names = kRgb) {
     ChannelMap map;
     if (image.channels.size() == 1) {
         for (auto& c : map.rgb) c = 0;
+        map.grey = true;
+        float values[6] = {0, 0, 0, 1, 1, 1};
+        transform.apply(values, 2);
+        map.zero = pack(values);
+        map.one = pack(values + 3);
         return map;
     }
     for (int c = 0; c < 3; ++c) map.rgb[c] = image.find_channel(names[static_cast<std::size_t>(c)]);
@@ -39,8 +55,37 @@ ChannelMap map_channels(const FloatImage& image, const std::array<std::string, 3
 }
 
 // Converts display row y of `image` into `out` (display_window.width() pixels).
+void convert_grey_row(const FloatImage& image, const ChannelMap& map, const Box& display,
+                      const DisplayTransform& transform, int y, std::uint32_t* out) {
+    const auto width = static_cast<std::size_t>(display.width());
+    std::fill_n(out, width, map.zero);
+    const Box& w = image.window;
+    if (w.empty() || y < w.ymin || y > w.ymax) return;
+    std::vector<float> between;
+    std::vector<std::size_t> at;
+    const float* plane = image.plane(0);
+    for (int x = std::max(w.xmin, display.xmin), x1 = std::min(w.xmax, display.xmax); x <= x1; ++x) {
+        const float v = plane[image.index(x, y)];
+        const auto i = static_cast<std::size_t>(x - display.xmin);
+        if (v == 0.0f) continue;
+        if (v == 1.0f) {
+            out[i] = map.one;
+            continue;
+        }
+        between.insert(between.end(), {v, v, v});
+        at.push_back(i);
+    }
+    if (at.empty()) return;
+    transform.apply(between.data(), at.size());
+    for (std::size_t k = 0; k < at.size(); ++k) out[at[k]] = pack(&between[3 * k]);
+}
+
 void convert_row(const FloatImage& image, const ChannelMap& map, const Box& display,
                  const DisplayTransform& transform, int y, std::uint32_t* out) {
+    if (map.grey) {
+        convert_grey_row(image, map, display, transform, y, out);
+        return;
+    }
     const auto width = static_cast<std::size_t>(display.width());
     std::vector<float> rgb(3 * width, 0.0f);
     const Box& w = image.window;
@@ -54,11 +99,7 @@ void convert_row(const FloatImage& image, const ChannelMap& map, const Box& disp
         }
     }
     transform.apply(rgb.data(), width);
-    for (std::size_t i = 0; i < width; ++i) {
-        const float r = rgb[3 * i], g = rgb[3 * i + 1], b = rgb[3 * i + 2];
-        out[i] = 0xff000000u | (std::uint32_t{quantise(r)} << 16) |
-                 (std::uint32_t{quantise(g)} << 8) | quantise(b);
-    }
+    for (std::size_t i = 0; i < width; ++i) out[i] = pack(&rgb[3 * i]);
 }
 
 }  // namespace
@@ -86,7 +127,7 @@ DisplayImage to_display(const FloatImage& image, const DisplayTransform& transfo
     out.pixels.assign(
         static_cast<std::size_t>(out.width()) * static_cast<std::size_t>(out.height()),
         0xff000000u);
-    const ChannelMap map = map_channels(image, rgb);
+    const ChannelMap map = map_channels(image, transform, rgb);
     const Box& d = image.display_window;
     parallel_rows(d.ymin, d.ymax, [&](int y) {
         convert_row(image, map, d, transform, y,
@@ -164,7 +205,7 @@ void mark_rows_valid(DisplayImage& target, int first, int last) {
 void paste_rows(DisplayImage& target, const FloatImage& band, const DisplayTransform& transform) {
     if (target.empty() || band.window.empty()) return;
     const Box& d = target.display_window;
-    const ChannelMap map = map_channels(band);
+    const ChannelMap map = map_channels(band, transform);
     const int first = std::max(band.window.ymin, d.ymin), last = std::min(band.window.ymax, d.ymax);
     parallel_rows(first, last, [&](int y) {
         convert_row(band, map, d, transform, y,

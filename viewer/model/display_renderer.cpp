@@ -5,8 +5,7 @@ namespace cryptomatte::viewer {
 void DisplayRenderer::clear() {
     image_.reset();
     key_ = {};
-    beauty_ = {};
-    beauty_key_ = {};
+    beauties_.clear();
     bands_drawn_ = 0;
 }
 
@@ -29,6 +28,29 @@ void DisplayRenderer::render_bands(const ImageModel& model, const DisplayTransfo
     for (; bands_drawn_ < model.bands().size(); ++bands_drawn_)
         paste_rows(*image_, model.bands()[bands_drawn_], transform);
     key_ = Key{-2, static_cast<unsigned>(model.expected()), 0, transform.revision()};
+}
+
+const DisplayImage& DisplayRenderer::converted_beauty(const ImageModel& model, const DisplayTransform& transform) {
+    const std::string& layer = model.beauty()->label();
+    for (auto it = beauties_.begin(); it != beauties_.end(); ++it)
+        if (it->frame.lock() == model.shared_frame() && it->layer == layer && it->transform == transform.revision()) {
+            beauties_.splice(beauties_.begin(), beauties_, it);
+            return beauties_.front().image;
+        }
+    beauties_.push_front({model.shared_frame(), layer, transform.revision(),
+                          to_display(model.frame()->image, transform, model.beauty()->rgb)});
+    // Forget the least recently used, and the ones of frames that are gone.
+    std::size_t bytes = 0;
+    for (auto it = beauties_.begin(); it != beauties_.end();) {
+        const std::size_t size = it->image.pixels.size() * sizeof(std::uint32_t);
+        if (it != beauties_.begin() && (it->frame.expired() || bytes + size > kConvertedBeautyBytes)) {
+            it = beauties_.erase(it);
+            continue;
+        }
+        bytes += size;
+        ++it;
+    }
+    return beauties_.front().image;
 }
 
 std::shared_ptr<const DisplayImage> DisplayRenderer::render(const ImageModel& model, ViewMode mode,
@@ -54,7 +76,7 @@ std::shared_ptr<const DisplayImage> DisplayRenderer::render(const ImageModel& mo
 
     DisplayImage image;
     switch (effective_) {
-        case ViewMode::Beauty: image = to_display(model.frame()->image, transform, model.beauty()->rgb); break;
+        case ViewMode::Beauty: image = converted_beauty(model, transform); break;
         case ViewMode::Colors:
             image = to_display(model.preview(PreviewMode::Colors), transform);
             break;
@@ -62,16 +84,7 @@ std::shared_ptr<const DisplayImage> DisplayRenderer::render(const ImageModel& mo
             image = to_display(model.preview(PreviewMode::Edges), transform);
             break;
         case ViewMode::Matte: image = to_display(model.matte(), transform); break;
-        case ViewMode::Highlight: {
-            const Key beauty_key{static_cast<int>(ViewMode::Beauty), model.frame_revision(), 0,
-                                 transform.revision()};
-            if (beauty_key != beauty_key_ || beauty_.empty()) {
-                beauty_ = to_display(model.frame()->image, transform, model.beauty()->rgb);
-                beauty_key_ = beauty_key;
-            }
-            image = tinted(beauty_, model.matte());
-            break;
-        }
+        case ViewMode::Highlight: image = tinted(converted_beauty(model, transform), model.matte()); break;
         case ViewMode::Outline:
             image = outlined(to_display(model.preview(PreviewMode::Colors, false), transform), model.matte());
             break;

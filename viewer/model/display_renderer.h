@@ -7,7 +7,9 @@
 #include "model/image_model.h"
 #include "model/view_mode.h"
 
+#include <list>
 #include <memory>
+#include <string>
 
 namespace cryptomatte::viewer {
 
@@ -33,11 +35,23 @@ private:
     };
 
     void render_bands(const ImageModel& model, const DisplayTransform& transform);
+    // The model's beauty through `transform`, converted once per frame, layer and transform:
+    // playing a cached sequence in Beauty or Highlight converts each frame's beauty once, not
+    // once per loop (the conversion is the larger part of a 1080p Highlight frame).
+    const DisplayImage& converted_beauty(const ImageModel& model, const DisplayTransform& transform);
+
+    struct ConvertedBeauty {
+        std::weak_ptr<const Frame> frame;  // never keeps a frame alive
+        std::string layer;
+        unsigned transform = 0;
+        DisplayImage image;
+    };
+    // At most this many bytes of converted beauties: 32 frames at 1080p.
+    static constexpr std::size_t kConvertedBeautyBytes = std::size_t(256) << 20;
 
     std::shared_ptr<DisplayImage> image_;
     Key key_;
-    DisplayImage beauty_;  // Highlight: the converted beauty, before the tint
-    Key beauty_key_;
+    std::list<ConvertedBeauty> beauties_;  // the most recently used first
     std::size_t bands_drawn_ = 0;
     ViewMode effective_ = ViewMode::Beauty;
 };

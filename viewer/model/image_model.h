@@ -46,6 +46,7 @@ public:
     const CryptomatteFile* file() const noexcept { return file_.get(); }
     // Null until the chosen type's ranks are in memory.
     const Frame* frame() const noexcept { return frame_.get(); }
+    const std::shared_ptr<const Frame>& shared_frame() const noexcept { return frame_; }
     // The whole frame (beauty, every type) is in.
     bool complete() const noexcept { return state_ == State::Ready; }
     // Preview colours of the bands decoded so far, while a large file loads.
