@@ -156,8 +156,14 @@ Command add_diff_command(CLI::App& app) {
         }
         const Pairs& pairs = *paired;
         const Inputs inputs{pairs.frames, pairs.any_sequence};
-        const std::vector<std::filesystem::path> outputs =
-            o.output.empty() ? std::vector<std::filesystem::path>(inputs.frames.size()) : resolve_outputs(o.output, inputs);
+        std::vector<std::filesystem::path> outputs(inputs.frames.size());
+        if (!o.output.empty()) {
+            try {
+                outputs = resolve_outputs(o.output, inputs);
+            } catch (const Error& e) {  // -o without a frame token for a sequence, or an input
+                throw UsageError(e.what());
+            }
+        }
 
         auto batch = run_batch(inputs.frames, [&](FrameContext& context) {
             const std::filesystem::path b_path = context.input.frame ? pairs.b.path_for(*context.input.frame)

@@ -15,6 +15,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <limits>
 
 using namespace cryptomatte;
 using namespace cryptomatte::test;
@@ -290,7 +291,9 @@ TEST(Diff, IdsThatNoManifestNamesAreComparedById) {
     const TypeDiff t = compare(dir / "a.exr", dir / "b.exr").types[0];
     ASSERT_EQ(t.names.size(), 7u);  // the seven IDs the pixels hold
     EXPECT_EQ(t.differing_names(), 1u);
-    const CoverageDiff& halved = named(t, "<" + format_float_id(id) + ">");
+    const CoverageDiff& halved = named(t, format_float_id(id));
+    EXPECT_EQ(halved.name.front(), '<');
+    EXPECT_NE(halved.name[1], '<');
     EXPECT_EQ(halved.verdict, DiffVerdict::Fail);
     EXPECT_DOUBLE_EQ(halved.sum_b, halved.sum_a / 2.0);
     // Against the original, every name is only in A, and its hash finds its pixels in B.
@@ -390,6 +393,24 @@ TEST(Diff, TheDiffImageHoldsTheLargestDifferenceAndWhoseItIs) {
     const FloatImage one = read_image(per_name[0]);
     EXPECT_DOUBLE_EQ(one.sum(), lost.sum_a - lost.sum_b);
     EXPECT_THROW(write_diff(a, b, r, kCornell), Error);  // never over an input
+}
+
+TEST(Diff, ANanCoverageIsADifferenceNeverAPass) {
+    TempDir dir;
+    Source s = load(kCornell, kType);
+    const Id id = *s.manifest.find(kName);
+    std::size_t at = 0;
+    while (id_from_float(s.ranks.ids(0)[at]) != id) ++at;
+    s.ranks.coverages(0)[at] = std::numeric_limits<float>::quiet_NaN();
+    write(dir / "nan.exr", {s});
+    const TypeDiff t = compare(kCornell, dir / "nan.exr").types[0];
+    const CoverageDiff& d = named(t, kName);
+    EXPECT_EQ(d.verdict, DiffVerdict::Fail);
+    EXPECT_EQ(d.max_abs, std::numeric_limits<double>::infinity());
+    EXPECT_EQ(d.pixels_over_fail, 1u);
+    EXPECT_EQ(t.differing_names(), 1u);
+    // NaN against the same NaN: equal.
+    EXPECT_EQ(compare(dir / "nan.exr", dir / "nan.exr").verdict, DiffVerdict::Pass);
 }
 
 TEST(Diff, TypesOnlyInOneFileWarnAndNoCommonTypeIsAnError) {
@@ -501,4 +522,10 @@ TEST(CliDiff, ASequenceWithAFrameMissingInB) {
     const nlohmann::json j = nlohmann::json::parse(two.out);
     EXPECT_EQ(j["summary"]["pass"], 2);
     EXPECT_EQ(j["files"][1]["frame"], 1003);
+
+    // One diff image for several frames is a usage error, before any work.
+    CommandResult one = cli({"diff", (dir / "a.####.exr").string(), (dir / "b.####.exr").string(), "--frames",
+                             "1001,1003", "-o", (dir / "d.exr").string()});
+    EXPECT_EQ(one.exit_code, 2) << one.err;
+    EXPECT_FALSE(fs::exists(dir / "d.exr"));
 }

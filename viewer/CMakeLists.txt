@@ -53,7 +53,10 @@ install(FILES ocio/config.ocio DESTINATION ${CMAKE_INSTALL_DATADIR}/cryptomatte/
 if(CRYPTOMATTE_BUILD_BENCHMARKS)
   add_executable(bench_viewer bench_viewer.cpp)
   target_link_libraries(bench_viewer PRIVATE cryptomatte_viewer_ui fmt::fmt)
+  add_dependencies(bench_viewer decode_floor cryptomatte_viewer)
   target_compile_definitions(bench_viewer PRIVATE
+    CRYPTOMATTE_DECODE_FLOOR="$<TARGET_FILE:decode_floor>"
+    CRYPTOMATTE_VIEWER_EXE="$<TARGET_FILE:cryptomatte_viewer>"
     CRYPTOMATTE_VIEWER_SOURCE_OCIO="${CRYPTOMATTE_VIEWER_SOURCE_OCIO}")
   target_compile_options(bench_viewer PRIVATE ${_viewer_warnings})
 endif()

@@ -2,6 +2,9 @@
 //   (a) picking at 4K, hover readout + Keyer::pick:       target <= 5 ms
 //   (b) opening the file to the first image on screen:    target <= 1 s
 //   (c) playback of a cached 1920x1080 sequence in the matte and highlight modes: target >= 24 fps
+//   (d) the 4K load against the floor (bench/decode_floor: OpenEXR's reader decoding the type's
+//       rank channels, 2 threads), whole process: every rank in memory and drawn, and
+//       `cryptomatte-viewer --screenshot` from start to the written PNG: targets <= 0.5x
 // Not a test: run it by hand (see docs/viewer.md). The file is written once with core's
 // write_cryptomatte_exr (ZIP) and reused; pass --regenerate to write it again.
 #include "app/image_canvas.h"
@@ -21,6 +24,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <random>
@@ -162,6 +166,29 @@ OpenTimes time_open(MainWindow& window, const QString& path) {
     QObject::disconnect(shown);
     QObject::disconnect(done);
     return t;
+}
+
+// The median seconds a command prints on its last line of stdout (decode_floor), or -1.
+double command_seconds(const std::string& command) {
+    FILE* pipe = ::popen(command.c_str(), "r");
+    if (!pipe) return -1;
+    char line[256];
+    double seconds = -1;
+    while (std::fgets(line, sizeof line, pipe)) seconds = std::atof(line);
+    ::pclose(pipe);
+    return seconds;
+}
+
+// Wall seconds of a whole command, median of `runs`.
+double wall_seconds(const std::string& command, int runs) {
+    std::vector<double> v;
+    for (int i = 0; i < runs; ++i) {
+        const auto t = Clock::now();
+        if (std::system(command.c_str()) != 0) return -1;
+        v.push_back(ms_since(t) / 1000.0);
+    }
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
 }
 
 std::string load_average() {
@@ -355,6 +382,15 @@ int main(int argc, char** argv) {
         "    first band painted: median {:.0f} ms; every rank in memory: median {:.0f} ms; "
         "beauty and every type: median {:.0f} ms\n",
         first.p50, ranks.p50, complete.p50);
+    // (d) Against the floor, measured now: the 4K file's rank channels through OpenEXR.
+    const double floor_s = command_seconds(fmt::format("'{}' '{}' CryptoObject --threads 2 --runs 3 2>/dev/null",
+                                                       CRYPTOMATTE_DECODE_FLOOR, file.string()));
+    const double screenshot_s = wall_seconds(
+        fmt::format("QT_QPA_PLATFORM=offscreen '{}' '{}' --mode matte --select '/set/object_0?0' --screenshot '{}' "
+                    ">/dev/null 2>&1",
+                    CRYPTOMATTE_VIEWER_EXE, file.string(), (std::filesystem::temp_directory_path() / "bench_shot.png").string()),
+        runs);
+    const auto ratio = [&](double seconds) { return floor_s > 0 ? seconds / floor_s : -1.0; };
     fmt::print(
         "(c) playback at {}x{}, {} frames cached ({:.0f} MB, decoded ahead in {:.0f} ms), looping: matte {:.1f} fps, "
         "highlight {:.1f} fps (target >= 24) {}\n",
@@ -362,5 +398,10 @@ int main(int argc, char** argv) {
         matte_fps, highlight_fps, std::min(matte_fps, highlight_fps) >= 24.0 ? "OK" : "MISSED");
     fmt::print("    the first pass of each mode: matte {:.1f} fps, highlight {:.1f} fps (each frame's beauty converted)\n",
                matte_first, highlight_first);
+    fmt::print(
+        "(d) 4K against the floor (OpenEXR decoding the type's ranks, 2 threads: {:.2f} s): every rank in memory "
+        "{:.2f}x, --screenshot to the written PNG {:.2f} s = {:.2f}x (targets <= 0.5x) {}\n",
+        floor_s, ratio(ranks.p50 / 1000.0), screenshot_s, ratio(screenshot_s),
+        ratio(ranks.p50 / 1000.0) <= 0.5 && ratio(screenshot_s) <= 0.5 ? "OK" : "MISSED");
     return 0;
 }

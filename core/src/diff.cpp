@@ -15,6 +15,7 @@
 #include <cmath>
 #include <cstdint>
 #include <deque>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <set>
@@ -38,9 +39,6 @@ std::size_t TypeDiff::differing_names() const noexcept {
 
 namespace {
 
-// An ID as a matte-list entry, "<3.36000126251e-27>": the name of an ID no manifest names.
-std::string id_entry(Id id) { return fmt::format("<{}>", format_float_id(id)); }
-
 // What is compared: a name (with the ID it has in each file) or an ID no manifest names.
 struct Subject {
     std::string name;
@@ -54,7 +52,7 @@ struct Subject {
 // An ID no manifest names, compared as itself in both files.
 Subject unnamed_subject(Id id) {
     Subject s;
-    s.name = id_entry(id);
+    s.name = format_float_id(id);  // "<3.36000126251e-27>", as a matte list writes it
     s.id_a = id;
     s.id_b = id;
     s.named = false;
@@ -110,6 +108,14 @@ private:
     std::unordered_map<Id, const std::uint32_t*> index_;
 };
 
+// |a - b|, with NaN on one side as large as can be (a NaN coverage is a difference, never a
+// pass) and NaN on both as equal.
+double difference(float a, float b) {
+    const bool nan_a = std::isnan(a), nan_b = std::isnan(b);
+    if (nan_a || nan_b) return nan_a && nan_b ? 0.0 : std::numeric_limits<double>::infinity();
+    return std::abs(static_cast<double>(a) - static_cast<double>(b));
+}
+
 struct Stats {
     double max_abs = 0.0;
     double sum_abs = 0.0;
@@ -123,7 +129,7 @@ struct Stats {
     void add(float a, float b, int x, int y, const DiffThresholds& t) {
         sum_a += a;
         sum_b += b;
-        const double d = std::abs(static_cast<double>(a) - static_cast<double>(b));
+        const double d = difference(a, b);
         if (d == 0.0) return;
         sum_abs += d;
         if (d > max_abs) {
@@ -285,7 +291,7 @@ public:
     TypeDiff run(int threads) {
         if (options_.image) {
             result_.image = FloatImage(result_.region, result_.region, {"max_abs", "name"});
-            std::fill_n(result_.image.plane(1), result_.image.plane_size(), -1.0f);
+            best_subjects_.assign(result_.image.plane_size(), -1);
         }
         std::vector<Slot> slots(static_cast<std::size_t>(thread_count(threads)));
         for (Slot& s : slots) s.stats.resize(subjects_.size());
@@ -422,21 +428,21 @@ private:
                             if (in_a && gather<true>(a, slot, x, y, total_a, last_a, hit_a)) ++slot.unsorted_a;
                             if (in_b && gather<false>(b, slot, x, y, total_b, last_b, hit_b)) ++slot.unsorted_b;
                             slot.totals.add(total_a, total_b, x, y, t);
-                            float best = 0.0f;
-                            std::int64_t best_subject = -1;
+                            double best = 0.0;
+                            std::int32_t best_subject = -1;
                             for (const Slot::Entry& e : slot.entries) {
                                 if (e.subject >= slot.stats.size()) slot.stats.resize(e.subject + 1);
                                 slot.stats[e.subject].add(e.a, e.b, x, y, t);
-                                const float d = std::abs(e.a - e.b);
+                                const double d = difference(e.a, e.b);
                                 if (d > best) {
                                     best = d;
-                                    best_subject = e.subject;
+                                    best_subject = static_cast<std::int32_t>(e.subject);
                                 }
                             }
                             if (options_.image && best_subject >= 0) {
                                 const std::size_t i = result_.image.index(x, y);
-                                result_.image.plane(0)[i] = best;
-                                result_.image.plane(1)[i] = static_cast<float>(best_subject);
+                                result_.image.plane(0)[i] = static_cast<float>(best);
+                                best_subjects_[i] = best_subject;
                             }
                         }
                 });
@@ -466,7 +472,7 @@ private:
             if (a.named != b.named) return a.named;
             return a.named ? a.name < b.name : *a.id_a < *b.id_a;
         });
-        std::vector<float> rank_of(subjects_.size());
+        std::vector<std::int32_t> rank_of(subjects_.size());
         const DiffThresholds& t = options_.thresholds;
         for (std::uint32_t i = 0; i < order.size(); ++i) {
             const Subject& s = subjects_[order[i]];
@@ -475,15 +481,20 @@ private:
             d.id_b = s.id_b;
             result_.verdict = worst(result_.verdict, d.verdict);
             result_.names.push_back(std::move(d));
-            rank_of[order[i]] = static_cast<float>(i);
+            rank_of[order[i]] = static_cast<std::int32_t>(i);
         }
         result_.totals = finish("(total)", totals, result_.pixels, t);
         result_.verdict = worst(result_.verdict, result_.totals.verdict);
         if (!result_.only_in_a.empty() || !result_.only_in_b.empty() || !result_.manifest_differences.empty())
             result_.verdict = worst(result_.verdict, DiffVerdict::Warn);
-        if (options_.image)
-            for (float& v : std::span(result_.image.plane(1), result_.image.plane_size()))
-                if (v >= 0.0f) v = rank_of[static_cast<std::size_t>(v)];
+        // Subject numbers kept as integers through the pass, so the index is exact however many
+        // names there are (floats hold integers exactly only up to 2^24).
+        if (options_.image) {
+            float* names = result_.image.plane(1);
+            for (std::size_t i = 0; i < best_subjects_.size(); ++i)
+                names[i] = best_subjects_[i] < 0 ? -1.0f : static_cast<float>(rank_of[static_cast<std::size_t>(best_subjects_[i])]);
+            best_subjects_ = {};
+        }
     }
 
     const CryptomatteFile& fa_;
@@ -496,6 +507,7 @@ private:
     SubjectLookup lookup_b_;
     UnnamedRegistry registry_;
     TypeDiff result_;
+    std::vector<std::int32_t> best_subjects_;  // with DiffOptions::image: per pixel, during the pass
 };
 
 const CryptomatteType* find_type(const CryptomatteFile& file, const std::string& name) {
@@ -686,7 +698,8 @@ std::string to_json(const DiffReport& report) {
                                       {"types_only_in_a", report.types_only_in_a},
                                       {"types_only_in_b", report.types_only_in_b},
                                       {"warnings", warnings}};
-    return j.dump();
+    // Names and paths are bytes: invalid UTF-8 becomes U+FFFD rather than failing the report.
+    return j.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace);
 }
 
 }  // namespace cryptomatte

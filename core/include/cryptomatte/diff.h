@@ -119,8 +119,11 @@ struct DiffReport {
     DiffVerdict verdict = DiffVerdict::Pass;
 };
 
-// One pass over the rank channels of both files, a block of rows at a time (memory does not
-// grow with the name count), on up to `threads` threads (0: every core). Throws Error when a
+// One pass over the rank channels of both files, a block of rows at a time (never an image per
+// name: memory is a block of each file, plus a few dozen bytes of statistics per name and
+// thread), on up to `threads` threads (0: every core). Counts, maxima and the worst pixel are
+// the same whatever the threads; the sums (mean_abs, sum_a, sum_b) may differ in their last
+// digits, being added in another order. A NaN coverage on one side differs by infinity. Throws Error when a
 // type cannot be compared: DiffOptions::type missing from either file, an unusable type, a
 // bad selection, or no type both files hold.
 DiffReport diff(const CryptomatteFile& a, const CryptomatteFile& b, const DiffOptions& options = {},
