@@ -1,6 +1,12 @@
 find_package(GTest CONFIG REQUIRED)
 include(GoogleTest)
 
+# Test code is compiled at -O1 in Release builds: what it calls (core, the CLI) keeps -O3, and
+# -O1 compiles gtest-heavy files in about 70% of the time (test_writer.cpp: 11.5 s to 8.4 s).
+function(cryptomatte_test_optimisation target)
+  target_compile_options(${target} PRIVATE $<$<CONFIG:Release>:-O1>)
+endfunction()
+
 # One executable per concept, so a failing area is obvious from the test name.
 #   cryptomatte_unit_test(NAME [SOURCES...] [COST N])
 # COST: ctest starts costlier tests first. A fresh clone has no timings of earlier runs, so the
@@ -8,6 +14,7 @@ include(GoogleTest)
 function(cryptomatte_unit_test name)
   cmake_parse_arguments(PARSE_ARGV 1 ARG "" "COST" "")
   add_executable(${name} ${name}.cpp ${ARG_UNPARSED_ARGUMENTS})
+  cryptomatte_test_optimisation(${name})
   target_link_libraries(${name} PRIVATE cryptomatte::core GTest::gtest_main fmt::fmt
                         nlohmann_json::nlohmann_json OpenEXR::OpenEXR Imath::Imath PkgConfig::OIIO)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -26,6 +33,7 @@ foreach(t IN ITEMS test_id test_manifest test_matte_list test_colour_layers)
 endforeach()
 
 add_library(cryptomatte_test_support STATIC support/synthetic_exr.cpp support/run_command.cpp)
+cryptomatte_test_optimisation(cryptomatte_test_support)
 target_link_libraries(cryptomatte_test_support PUBLIC cryptomatte::core OpenEXR::OpenEXR Imath::Imath fmt::fmt)
 target_include_directories(cryptomatte_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 

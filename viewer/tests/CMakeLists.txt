@@ -3,6 +3,7 @@
 function(cryptomatte_viewer_test name)
   add_executable(${name} ${name}.cpp)
   set_target_properties(${name} PROPERTIES AUTOMOC ON)
+  cryptomatte_test_optimisation(${name})
   target_link_libraries(${name} PRIVATE cryptomatte_viewer_ui Qt6::Test)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE
