@@ -1,23 +1,18 @@
 #include <cryptomatte/colour_layers.h>
 #include <cryptomatte/layers.h>
 
+#include "ascii.h"
+
 #include <algorithm>
-#include <cctype>
 #include <map>
 
 namespace cryptomatte {
 
 namespace {
 
-std::string lower(std::string_view text) {
-    std::string out(text);
-    for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    return out;
-}
-
 // 0, 1, 2 for red, green, blue; 3 for alpha; -1 for anything else.
 int component(std::string_view suffix) {
-    const std::string s = lower(suffix);
+    const std::string s = detail::ascii_lower(suffix);
     if (s == "r" || s == "red") return 0;
     if (s == "g" || s == "green") return 1;
     if (s == "b" || s == "blue") return 2;
@@ -26,7 +21,7 @@ int component(std::string_view suffix) {
 }
 
 bool ends_with_combined(const std::string& name) {
-    const std::string l = lower(name);
+    const std::string l = detail::ascii_lower(name);
     return l == "combined" || (l.size() > 9 && l.ends_with(".combined"));
 }
 
@@ -68,7 +63,7 @@ std::optional<ColourLayer> find_beauty(const std::vector<ColourLayer>& layers) {
     };
     if (auto l = first([](const ColourLayer& l) { return l.name.empty(); })) return l;
     if (auto l = first([](const ColourLayer& l) { return ends_with_combined(l.name); })) return l;
-    if (auto l = first([](const ColourLayer& l) { return lower(l.name) == "rgba" || lower(l.name) == "beauty"; }))
+    if (auto l = first([](const ColourLayer& l) { return detail::ascii_lower(l.name) == "rgba" || detail::ascii_lower(l.name) == "beauty"; }))
         return l;
     if (layers.size() == 1) return layers.front();
     return std::nullopt;

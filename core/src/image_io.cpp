@@ -1,5 +1,7 @@
 #include <cryptomatte/error.h>
 #include <cryptomatte/image_io.h>
+
+#include "ascii.h"
 #include <cryptomatte/parallel.h>
 
 #include <ImfChannelList.h>
@@ -20,7 +22,6 @@
 
 #include <algorithm>
 #include <atomic>
-#include <cctype>
 #include <cstdlib>
 #include <dlfcn.h>
 #include <unistd.h>
@@ -31,12 +32,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string lower_extension(const fs::path& path) {
-    std::string ext = path.extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(),
-                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-    return ext;
-}
+std::string lower_extension(const fs::path& path) { return detail::ascii_lower(path.extension().string()); }
 
 bool same_file(const fs::path& a, const fs::path& b) {
     std::error_code ec;

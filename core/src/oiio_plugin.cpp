@@ -1,10 +1,11 @@
 // The OpenImageIO writer, built as a plugin module (see oiio_plugin.h).
 #include "oiio_plugin.h"
 
+#include "ascii.h"
+
 #include <OpenImageIO/imageio.h>
 
 #include <algorithm>
-#include <cctype>
 #include <cstring>
 #include <string>
 #include <vector>
@@ -20,10 +21,7 @@ void set_error(char* error, std::size_t size, const std::string& message) {
 
 std::string lower_extension(const std::string& path) {
     const auto dot = path.rfind('.');
-    std::string ext = dot == std::string::npos ? std::string() : path.substr(dot);
-    std::transform(ext.begin(), ext.end(), ext.begin(),
-                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-    return ext;
+    return cryptomatte::detail::ascii_lower(dot == std::string::npos ? std::string() : path.substr(dot));
 }
 
 // One image at a time, and the hosts do their own threading: OpenImageIO's worker pool would

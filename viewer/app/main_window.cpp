@@ -250,19 +250,17 @@ void MainWindow::build_toolbars() {
     connect(exposure_, &QDoubleSpinBox::valueChanged, this, [this](double v) { set_exposure(v); });
     bar->addWidget(exposure_);
 
-    types_ = new QComboBox(this);
-    types_->setToolTip(tr("Cryptomatte type"));
-    types_->setSizeAdjustPolicy(QComboBox::AdjustToContents);
-    connect(types_, &QComboBox::activated, this, [this](int i) { set_type(types_->itemText(i)); });
-    types_action_ = bar->addWidget(types_);
-    types_action_->setVisible(false);
-
-    beauties_ = new QComboBox(this);
-    beauties_->setToolTip(tr("The colour layer shown as the beauty"));
-    beauties_->setSizeAdjustPolicy(QComboBox::AdjustToContents);
-    connect(beauties_, &QComboBox::activated, this, [this](int i) { set_beauty(beauties_->itemText(i)); });
-    beauties_action_ = bar->addWidget(beauties_);
-    beauties_action_->setVisible(false);
+    // A chooser in the toolbar, hidden until the file offers more than one choice.
+    const auto add_chooser = [&](QComboBox*& box, QAction*& action, const QString& tip, auto choose) {
+        box = new QComboBox(this);
+        box->setToolTip(tip);
+        box->setSizeAdjustPolicy(QComboBox::AdjustToContents);
+        connect(box, &QComboBox::activated, this, [this, box, choose](int i) { (this->*choose)(box->itemText(i)); });
+        action = bar->addWidget(box);
+        action->setVisible(false);
+    };
+    add_chooser(types_, types_action_, tr("Cryptomatte type"), &MainWindow::set_type);
+    add_chooser(beauties_, beauties_action_, tr("The colour layer shown as the beauty"), &MainWindow::set_beauty);
 
     frame_bar_ = new QToolBar(tr("Frames"), this);
     frame_bar_->setObjectName(QStringLiteral("frame_toolbar"));
