@@ -7,6 +7,7 @@ add_library(cryptomatte_core
   src/error.cpp
   src/extract.cpp
   src/exr_access.cpp
+  src/huge_pages.cpp
   src/id.cpp
   src/image.cpp
   src/image_io.cpp
@@ -34,6 +35,7 @@ add_library(cryptomatte_core
   src/sidecar.cpp
   src/type_name.cpp
   src/writer.cpp
+  src/zeroed_floats.cpp
 )
 add_library(cryptomatte::core ALIAS cryptomatte_core)
 # A unity build: most of core's files compile as one translation unit, so OpenEXR's, fmt's and

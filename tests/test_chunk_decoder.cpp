@@ -4,12 +4,14 @@
 #include <cryptomatte/file.h>
 #include <cryptomatte/id.h>
 #include <cryptomatte/rank_image.h>
+#include <cryptomatte/zeroed_floats.h>
 
 #include "chunk_decoder.h"
 #include "support/synthetic_exr.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
@@ -207,4 +209,53 @@ TEST(ChunkDecoder, PsyopSamplesBitIdentical) {
         }
     }
     EXPECT_GE(compared, 5);
+}
+
+TEST(RankImageReader, BandsDecodedInPlaceEqualOneRead) {
+    TempDir dir;
+    // A data window off the chunk grid, so bands start and end inside chunks.
+    const Box data{3, 5, 38, 90};
+    write_exr(dir / "ranks.exr", varied(data, Imf::ZIP_COMPRESSION));
+    for (const char* decoder : {static_cast<const char*>(nullptr), "openexr"}) {
+        SCOPED_TRACE(decoder ? decoder : "fast");
+        DecoderChoice choice(decoder);
+        const CryptomatteFile file = CryptomatteFile::open(dir / "ranks.exr");
+        const CryptomatteType& type = file.type("CryptoObject");
+        const RankImage whole = read_ranks(file, type, type.data_window, 2);
+        RankImageReader reader(file, type, 2);
+        EXPECT_EQ(reader.image().window, data);
+        reader.read(40, 60);
+        reader.read(0, 12);  // clipped to the data window: rows 5 to 12
+        // Rows not read yet are still ID 0, coverage 0; rows read are the file's.
+        EXPECT_EQ(reader.image().id_at(10, 30, 0), 0u);
+        EXPECT_EQ(reader.image().coverage_at(10, 30, 5), 0.0f);
+        EXPECT_EQ(reader.image().id_at(10, 50, 0), whole.id_at(10, 50, 0));
+        EXPECT_EQ(reader.image().id_at(10, 12, 4), whole.id_at(10, 12, 4));
+        reader.read(13, 39);
+        reader.read(61, 200);
+        expect_identical(reader.release(), whole);
+        // A region narrower than the data window is copied out of whole rows: the same pixels.
+        const Box inner{10, 20, 30, 70};
+        expect_identical(read_ranks(file, type, inner, 2), whole.cropped(inner));
+    }
+}
+
+TEST(ZeroedFloats, ZerosCopiesAndMoves) {
+    // 64 MB: calloc's fresh pages, in huge pages where the kernel agrees.
+    ZeroedFloats big(std::size_t{16} << 20);
+    ASSERT_EQ(big.size(), std::size_t{16} << 20);
+    EXPECT_TRUE(std::all_of(big.begin(), big.end(), [](float v) { return v == 0.0f; }));
+    big[123456] = 2.5f;
+    ZeroedFloats copy = big;
+    EXPECT_EQ(copy[123456], 2.5f);
+    copy[123456] = 1.0f;
+    EXPECT_EQ(big[123456], 2.5f);  // a copy, not a share
+    ZeroedFloats moved = std::move(big);
+    EXPECT_EQ(moved[123456], 2.5f);
+    EXPECT_EQ(moved.size(), std::size_t{16} << 20);
+    copy = moved;
+    EXPECT_EQ(copy[123456], 2.5f);
+    const ZeroedFloats none;
+    EXPECT_TRUE(none.empty());
+    EXPECT_EQ(none.begin(), none.end());
 }

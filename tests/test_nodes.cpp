@@ -13,7 +13,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstring>
 #include <filesystem>
+#include <random>
 
 using namespace cryptomatte;
 using namespace cryptomatte::test;
@@ -98,6 +101,30 @@ TEST(Nodes, Registry) {
     const Frame* one[] = {&f};
     EXPECT_EQ(error_text([&] { e.evaluate(one); }),
               "Encryptomatte: expects 2 inputs (image, matte), got 1");
+}
+
+TEST(Preview, PaletteIsTheGizmosFmodExactly) {
+    // preview_color computes fmod(v, 0.25) without fmodf; every exponent and many mantissas
+    // must give fmodf's bits.
+    std::mt19937 rng(7);
+    int compared = 0;
+    for (int i = 0; i < 1'000'000; ++i) {
+        const Id id = rng();
+        int exponent = 0;
+        const float mantissa = std::frexp(std::fabs(id_to_float(id)), &exponent);
+        const auto colour = preview_color(id);
+        const float factors[3] = {1.0f, 16.0f, 64.0f};
+        for (int c = 0; c < 3; ++c) {
+            const float expected = std::fmod(mantissa * factors[c], 0.25f);
+            if (std::isnan(expected)) {
+                EXPECT_TRUE(std::isnan(colour[c])) << id;
+                continue;
+            }
+            ASSERT_EQ(std::memcmp(&colour[c], &expected, sizeof(float)), 0) << id << " channel " << c;
+            ++compared;
+        }
+    }
+    EXPECT_GT(compared, 2'900'000);
 }
 
 TEST(Preview, NukePalette) {

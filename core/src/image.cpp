@@ -1,5 +1,7 @@
 #include <cryptomatte/image.h>
 
+#include "huge_pages.h"
+
 #include <algorithm>
 #include <numeric>
 
@@ -18,7 +20,7 @@ Box Box::united(const Box& o) const noexcept {
 
 FloatImage::FloatImage(Box window_, Box display_window_, std::vector<std::string> channel_names)
     : window(window_), display_window(display_window_), channels(std::move(channel_names)) {
-    pixels.assign(window.empty() ? 0 : plane_size() * channels.size(), 0.0f);
+    detail::assign_zeros(pixels, window.empty() ? 0 : plane_size() * channels.size());
 }
 
 double FloatImage::sum(std::size_t c) const noexcept {
@@ -36,6 +38,12 @@ std::optional<std::size_t> FloatImage::find_channel(std::string_view name) const
 float* FloatImage::channel(std::string_view name) {
     if (const auto c = find_channel(name)) return plane(*c);
     channels.emplace_back(name);
+    if (pixels.capacity() < pixels.size() + plane_size()) {
+        std::vector<float> grown;
+        detail::reserve_in_huge_pages(grown, pixels.size() + plane_size());
+        grown.assign(pixels.begin(), pixels.end());
+        pixels.swap(grown);
+    }
     pixels.resize(pixels.size() + plane_size(), 0.0f);
     return plane(channels.size() - 1);
 }

@@ -2,11 +2,10 @@
 
 #include "exr_access.h"
 #include <cryptomatte/parallel.h>
+#include "huge_pages.h"
 #include "rank_reader.h"
 
 #include <fmt/format.h>
-
-#include <sys/mman.h>
 
 #include <algorithm>
 #include <cstdint>
@@ -88,21 +87,6 @@ void finish(FloatImage& image, const MatteOptions& options) {
         for (float& v : image.pixels) v = std::clamp(v, 0.0f, 1.0f);
 }
 
-// Reserves `floats` in `pixels` and asks for transparent huge pages before the first touch: a
-// block of hundreds of mattes is hundreds of MB, and faulting it in 4 KB pages cost more
-// than decoding the file (docs/performance.md).
-void reserve_in_huge_pages(std::vector<float>& pixels, std::size_t floats) {
-    pixels.reserve(floats);
-#if defined(MADV_HUGEPAGE)
-    constexpr std::uintptr_t kHuge = std::uintptr_t(2) << 20;
-    const auto begin = reinterpret_cast<std::uintptr_t>(pixels.data());
-    const std::uintptr_t end = begin + floats * sizeof(float);
-    const std::uintptr_t from = (begin + kHuge - 1) & ~(kHuge - 1);
-    const std::uintptr_t to = end & ~(kHuge - 1);
-    if (to > from) ::madvise(reinterpret_cast<void*>(from), to - from, MADV_HUGEPAGE);  // only a hint
-#endif
-}
-
 // Calls row(y) for every row of `active`, over the threads.
 template <typename Row>
 void for_rows(int y0, int y1, int threads, Row&& row) {
@@ -136,7 +120,7 @@ void stream_mattes(const CryptomatteFile& file, const CryptomatteType& type,
     constexpr std::size_t kDirtyStride = 256;
     FloatImage block = blank_mattes({region.xmin, 0, region.xmax, -1}, type.display_window, sets.size(), names);
     block.window.ymax = kBlockRows - 1;
-    reserve_in_huge_pages(block.pixels, block.plane_size() * sets.size());
+    detail::reserve_in_huge_pages(block.pixels, block.plane_size() * sets.size());
     block.pixels.resize(block.plane_size() * sets.size());
     std::vector<unsigned char> dirty(sets.size() * kDirtyStride, 0);
     const std::size_t row_floats = static_cast<std::size_t>(region.width());

@@ -5,13 +5,14 @@
 #include "exr_access.h"
 #include "rank_reader.h"
 
+#include <algorithm>
 #include <cstring>
 
 namespace cryptomatte {
 
 RankImage::RankImage(Box window_, Box display_window_, std::size_t ranks)
     : window(window_), display_window(display_window_), rank_count(ranks) {
-    planes.assign(2 * rank_count * plane_size(), 0.0f);
+    planes = ZeroedFloats(2 * rank_count * plane_size());
 }
 
 RankImage RankImage::cropped(const Box& region) const {
@@ -33,8 +34,12 @@ RankImage read_ranks(const CryptomatteFile& file, const CryptomatteType& type,
     RankImage image(wanted, type.display_window, type.rank_count());
     if (wanted.empty()) return image;
 
-    const int workers = thread_count(threads);
-    detail::RankReader reader(file, type, workers);
+    detail::RankReader reader(file, type, thread_count(threads));
+    if (reader.spans_columns(wanted)) {
+        // Whole rows: decoded in place, every chunk in one parallel pass.
+        reader.read_into(wanted.ymin, wanted.ymax, image);
+        return image;
+    }
     const std::size_t width = static_cast<std::size_t>(wanted.width());
     const int column = wanted.xmin - reader.xmin();
     reader.for_each_block(wanted.ymin, wanted.ymax, [&](int y0, int y1) {
@@ -47,6 +52,19 @@ RankImage read_ranks(const CryptomatteFile& file, const CryptomatteType& type,
             }
     });
     return image;
+}
+
+RankImageReader::RankImageReader(const CryptomatteFile& file, const CryptomatteType& type, int threads)
+    : image_((require_usable(file, type), type.data_window), type.display_window, type.rank_count()),
+      reader_(std::make_unique<detail::RankReader>(file, type, thread_count(threads))) {}
+
+RankImageReader::~RankImageReader() = default;
+
+void RankImageReader::read(int y0, int y1) {
+    y0 = std::max(y0, image_.window.ymin);
+    y1 = std::min(y1, image_.window.ymax);
+    if (y0 > y1 || image_.window.empty()) return;
+    reader_->read_into(y0, y1, image_);
 }
 
 }  // namespace cryptomatte

@@ -1,6 +1,7 @@
 #include "rank_reader.h"
 
 #include "compression.h"
+#include "huge_pages.h"
 
 #include <algorithm>
 
@@ -25,17 +26,30 @@ void RankReader::read(int y0, int y1) {
     y0_ = y0;
     rows_ = static_cast<std::size_t>(y1 - y0 + 1);
     const std::size_t plane_floats = rows_ * static_cast<std::size_t>(width());
+    if (buffer_.capacity() < 2 * ranks_ * plane_floats) reserve_in_huge_pages(buffer_, 2 * ranks_ * plane_floats);
     buffer_.assign(2 * ranks_ * plane_floats, 0.0f);
-    std::vector<ChannelRef> channels;
     std::vector<float*> planes;
+    for (std::size_t p = 0; p < 2 * ranks_; ++p) planes.push_back(buffer_.data() + p * plane_floats);
+    decode(y0, y1, planes);
+}
+
+void RankReader::read_into(int y0, int y1, RankImage& image) {
+    std::vector<float*> planes;
+    for (std::size_t r = 0; r < ranks_; ++r) {
+        planes.push_back(image.ids(r) + image.index(window_.xmin, y0));
+        planes.push_back(image.coverages(r) + image.index(window_.xmin, y0));
+    }
+    decode(y0, y1, planes);
+}
+
+void RankReader::decode(int y0, int y1, const std::vector<float*>& planes) {
+    if (fast_ && fast_->read(y0, y1, planes)) return;
+    // Not the fast path's layout, or a damaged chunk: OpenEXR reads it, or says what is wrong.
+    std::vector<ChannelRef> channels;
     for (std::size_t r = 0; r < ranks_; ++r) {
         channels.push_back(type_.layout.ranks[r].id);
         channels.push_back(type_.layout.ranks[r].coverage);
-        planes.push_back(buffer_.data() + 2 * r * plane_floats);
-        planes.push_back(buffer_.data() + (2 * r + 1) * plane_floats);
     }
-    if (fast_ && fast_->read(y0, y1, planes)) return;
-    // Not the fast path's layout, or a damaged chunk: OpenEXR reads it, or says what is wrong.
     if (!exr_) exr_ = open_exr(file_);
     read_channel_rows(*exr_, channels, window_, y0, y1, planes, file_.path().string(), type_.name());
 }

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cryptomatte/file.h>
+#include <cryptomatte/rank_image.h>
 
 #include "chunk_decoder.h"
 #include "exr_access.h"
@@ -24,6 +25,12 @@ public:
     // Rows [y0, y1] in display coordinates, which must lie in the type's data window.
     // Columns cover the data window; pixels a part does not hold read as ID 0, coverage 0.
     void read(int y0, int y1);
+    // Rows [y0, y1] straight into `image`, with no copy: its window must hold those rows and
+    // have the data window's columns (spans_columns).
+    void read_into(int y0, int y1, RankImage& image);
+    bool spans_columns(const Box& box) const noexcept {
+        return box.xmin == window_.xmin && box.xmax == window_.xmax;
+    }
 
     int xmin() const noexcept { return window_.xmin; }
     int width() const noexcept { return window_.width(); }
@@ -33,20 +40,28 @@ public:
     const float* ids(std::size_t r, int y) const noexcept { return row(2 * r, y); }
     const float* coverages(std::size_t r, int y) const noexcept { return row(2 * r + 1, y); }
 
-    // Reads rows [ymin, ymax] block by block, in blocks aligned to the data window so
-    // EXR chunks are never split, calling visit(y0, y1) after each read.
+    // Calls visit(y0, y1) for rows [ymin, ymax] in blocks aligned to the data window, so EXR
+    // chunks are never split.
     template <typename Visit>
-    void for_each_block(int ymin, int ymax, Visit&& visit) {
+    void for_each_block_rows(int ymin, int ymax, Visit&& visit) const {
         for (int y0 = ymin; y0 <= ymax;) {
             const int block_end = window_.ymin + ((y0 - window_.ymin) / block_rows_ + 1) * block_rows_ - 1;
             const int y1 = std::min(ymax, block_end);
-            read(y0, y1);
             visit(y0, y1);
             y0 = y1 + 1;
         }
     }
+    // The same, each block read() before visit(y0, y1).
+    template <typename Visit>
+    void for_each_block(int ymin, int ymax, Visit&& visit) {
+        for_each_block_rows(ymin, ymax, [&](int y0, int y1) {
+            read(y0, y1);
+            visit(y0, y1);
+        });
+    }
 
 private:
+    void decode(int y0, int y1, const std::vector<float*>& planes);
     const float* row(std::size_t channel, int y) const noexcept {
         return buffer_.data() + (channel * rows_ + static_cast<std::size_t>(y - y0_)) * width();
     }

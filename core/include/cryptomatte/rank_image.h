@@ -5,8 +5,10 @@
 
 #include <cryptomatte/id.h>
 #include <cryptomatte/image.h>
+#include <cryptomatte/zeroed_floats.h>
 
 #include <cstddef>
+#include <memory>
 #include <optional>
 #include <vector>
 
@@ -19,7 +21,7 @@ struct RankImage {
     Box window;          // pixels held, display coordinates
     Box display_window;
     std::size_t rank_count = 0;
-    std::vector<float> planes;
+    ZeroedFloats planes;  // 2 * rank_count planes of plane_size() floats
 
     RankImage() = default;
     // Every rank starts as ID 0 with coverage 0.
@@ -53,5 +55,31 @@ struct RankImage {
 // overscan included.
 RankImage read_ranks(const CryptomatteFile& file, const CryptomatteType& type,
                      const std::optional<Box>& region = std::nullopt, int threads = 0);
+
+namespace detail {
+class RankReader;
+}
+
+// The same ranks over the whole data window, decoded a few rows at a time into one RankImage
+// (no copies): for hosts that show rows as they arrive, as the viewer's progressive load does.
+// `file` and `type` must outlive it.
+class RankImageReader {
+public:
+    RankImageReader(const CryptomatteFile& file, const CryptomatteType& type, int threads = 0);
+    ~RankImageReader();
+    RankImageReader(const RankImageReader&) = delete;
+    RankImageReader& operator=(const RankImageReader&) = delete;
+
+    // Decodes rows [y0, y1], display coordinates, clipped to the data window; rows not read
+    // yet hold ID 0, coverage 0.
+    void read(int y0, int y1);
+    const RankImage& image() const noexcept { return image_; }
+    // The image, moved out: the reader is done.
+    RankImage release() noexcept { return std::move(image_); }
+
+private:
+    RankImage image_;
+    std::unique_ptr<detail::RankReader> reader_;
+};
 
 }  // namespace cryptomatte
