@@ -140,6 +140,15 @@ int main(int argc, char** argv) {
     MainWindow::Options options;
     options.ocio_configs = shipped_configs();
     options.use_settings = !args.no_settings && !args.screenshot;
+    if (args.type) options.type = args.type->toStdString();
+    if (args.screenshot) {
+        // One view, then quit: read in one go only what the picture shows (the beauty for
+        // the modes that draw it, and for a readout, which lists its values).
+        options.progressive = LoadRequest::Progressive::Never;
+        options.scope = LoadRequest::Scope::Shown;
+        options.image_channels = !args.mode || *args.mode == ViewMode::Beauty || *args.mode == ViewMode::Highlight ||
+                                 args.hover.has_value();
+    }
     MainWindow window(options);
     if (args.size) window.resize(*args.size);
     if (args.mode) window.set_mode(*args.mode, true);
@@ -172,6 +181,8 @@ int main(int argc, char** argv) {
             QApplication::exit(1);
             return;
         }
+        // After the line edit's clear button has faded in (160 ms) and the manifest's
+        // columns are laid out.
         QTimer::singleShot(200, &window, [&] {
             const QString out = *args.screenshot;
             if (!window.grab().save(out)) {

@@ -416,8 +416,10 @@ void MainWindow::show_frame(int index) {
 
     LoadRequest request;
     request.path = frame.path;
-    request.type = model_.type();
+    request.type = model_.type().empty() ? options_.type : model_.type();
     request.progressive = options_.progressive;
+    request.scope = options_.scope;
+    request.image_channels = options_.image_channels;
     model_.expect(loader_->load(std::move(request)));
     progress_->setValue(0);
     progress_->setVisible(true);

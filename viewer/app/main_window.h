@@ -45,6 +45,11 @@ struct MainWindowOptions {
     // Read and write the window state, mode, exposure and recent files (QSettings).
     bool use_settings = true;
     LoadRequest::Progressive progressive = LoadRequest::Progressive::Auto;
+    // What each load reads (LoadRequest): --screenshot reads only what its picture shows.
+    LoadRequest::Scope scope = LoadRequest::Scope::Everything;
+    bool image_channels = true;
+    // The type the first file opens on (--layer), when it has it; choose_type's otherwise.
+    std::string type;
     // Bytes of decoded frames a sequence keeps ahead of the frame shown (FrameCache).
     std::size_t cache_bytes = default_cache_budget();
 };

@@ -6,7 +6,6 @@
 
 #include <algorithm>
 #include <cctype>
-#include <cstring>
 #include <memory>
 
 namespace cryptomatte::viewer {
@@ -159,40 +158,35 @@ void FrameLoader::load_one(std::uint64_t id, const LoadRequest& request) {
     if (!publish(opened)) return;
 
     FrameLoadOptions whole;  // the complete frame, at the end
+    if (request.scope == LoadRequest::Scope::Shown) {
+        whole.types = {chosen->name()};
+        whole.image_channels = request.image_channels;
+    }
     if (bands > 0) {
         const auto runs = band_runs(bands);
         const auto first_pass = static_cast<std::size_t>(coarse_runs(bands));
+        // Every band decoded in place into the one RankImage the frame then holds.
+        RankImageReader reader(*file, *chosen, 0);
         const Box display = chosen->display_window;
-        // Kept per run and joined at the end: allocating (zeroing) the whole RankImage
-        // first would cost more than the first pass itself at 4K.
-        std::vector<RankImage> decoded(runs.size());
         int done = 0;
         for (std::size_t k = 0; k < runs.size(); ++k) {
             if (!current(id)) return;
             const int y0 = data.ymin + runs[k].first * kBandRows;
             const int y1 = std::min(data.ymax, data.ymin + (runs[k].second + 1) * kBandRows - 1);
             const Box rows{display.xmin, y0, display.xmax, y1};
-            decoded[k] = read_ranks(*file, *chosen, rows, 0);
+            reader.read(y0, y1);
             done += runs[k].second - runs[k].first + 1;
 
             LoadUpdate update = opened;
             update.kind = LoadUpdate::Kind::Band;
             update.rows = rows;
-            update.preview = compute_preview(decoded[k], PreviewMode::Colors, nullptr, rows, 0);
+            update.preview = compute_preview(reader.image(), PreviewMode::Colors, nullptr, rows, 0);
             update.coarse = k + 1 == first_pass;
             update.bands_done = done;
             if (!publish(std::move(update))) return;
         }
         if (!current(id)) return;
-        RankImage ranks(data, chosen->display_window, chosen->rank_count());
-        for (RankImage& band : decoded) {
-            for (std::size_t p = 0; p < 2 * ranks.rank_count; ++p)
-                std::memcpy(ranks.planes.data() + p * ranks.plane_size() +
-                                ranks.index(data.xmin, band.window.ymin),
-                            band.planes.data() + p * band.plane_size(),
-                            band.plane_size() * sizeof(float));
-            band = RankImage();  // freed as soon as it is copied
-        }
+        RankImage ranks = reader.release();
         auto frame = std::make_shared<Frame>();
         frame->image.display_window = chosen->display_window;
         frame->cryptomattes.push_back(

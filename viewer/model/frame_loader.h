@@ -8,7 +8,8 @@
 //             the runs of 7 bands left, top to bottom, each in one read so OpenEXR inflates
 //             many chunks at once
 //   Ranks     every band: the chosen type is in memory; picking and mattes work
-//   Complete  the whole frame (load_frame): beauty, other channels, every usable type
+//   Complete  the whole frame (load_frame): beauty, other channels, every usable type (or, for
+//             Scope::Shown, what the request asked for)
 //   Failed    the cryptomatte::Error text
 //
 // Small files skip the bands. A new request supersedes the running one, which stops at its
@@ -42,6 +43,11 @@ struct LoadRequest {
     std::filesystem::path path;
     std::string type;  // preferred type; choose_type's when empty or absent
     enum class Progressive { Auto, Always, Never } progressive = Progressive::Auto;
+    // Everything: the load ends with the whole frame (beauty, other channels, every usable
+    // type). Shown: the chosen type alone, with the image channels when `image_channels`;
+    // for --screenshot, which shows one view and quits, so reading the rest would be waste.
+    enum class Scope { Everything, Shown } scope = Scope::Everything;
+    bool image_channels = true;
 };
 
 struct LoadUpdate {

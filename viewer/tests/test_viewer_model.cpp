@@ -353,6 +353,24 @@ private slots:
         QVERIFY(m.set_type("crypto_asset"));
     }
 
+    void a_shown_scope_load_reads_only_what_the_view_shows() {
+        // --screenshot's load: the chosen type alone, and the image channels only when asked.
+        for (const bool image_channels : {false, true}) {
+            ImageModel m;
+            LoadRequest request{kMultichannel, "crypto_material", LoadRequest::Progressive::Never};
+            request.scope = LoadRequest::Scope::Shown;
+            request.image_channels = image_channels;
+            QCOMPARE(loader_.load(m, request).back(), Kind::Complete);
+            QCOMPARE(m.frame()->cryptomattes.size(), std::size_t{1});
+            QCOMPARE(m.frame()->cryptomattes.front().name, std::string("crypto_material"));
+            QCOMPARE(m.loaded_type()->manifest->size(), std::size_t{4});
+            // The chooser still lists every type of the file.
+            QCOMPARE(m.type_names().size(), std::size_t{3});
+            QCOMPARE(m.frame()->image.channels.empty(), !image_channels);
+            QCOMPARE(m.has_beauty(), image_channels);
+        }
+    }
+
     void types_that_cannot_be_decoded_are_named_in_the_warnings() {
         // The multichannel sample with its first type's hash misspelt: that type is not offered,
         // and the warnings say why.

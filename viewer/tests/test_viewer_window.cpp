@@ -327,6 +327,26 @@ private slots:
                  qPrintable(w->statusBar()->currentMessage()));
     }
 
+    void a_screenshot_window_reads_only_the_type_it_shows() {
+        // What --screenshot --layer crypto_material --mode matte sets up (main.cpp).
+        MainWindow::Options options = window_options();
+        options.progressive = LoadRequest::Progressive::Never;
+        options.scope = LoadRequest::Scope::Shown;
+        options.image_channels = false;
+        options.type = "crypto_material";
+        MainWindow w(options);
+        w.set_mode(ViewMode::Matte, true);
+        QVERIFY(open_and_wait(w, QString::fromStdString(kMultichannel.string())));
+        QCOMPARE(w.model().type(), std::string("crypto_material"));
+        QCOMPARE(w.model().frame()->cryptomattes.size(), std::size_t{1});
+        QVERIFY(w.model().frame()->image.channels.empty());
+        QCOMPARE(w.type_chooser()->count(), 3);  // every type of the file, as always
+        QCOMPARE(w.set_type("crypto_material"), QString());  // --layer, applied after the load
+        QCOMPARE(w.manifest_panel()->list()->rowCount(), 4);
+        QVERIFY(w.canvas()->has_image());
+        QVERIFY(!w.loading());
+    }
+
     void each_type_keeps_its_own_matte_list() {
         auto w = make_window();
         QVERIFY(open_and_wait(*w, QString::fromStdString(kMultichannel.string())));

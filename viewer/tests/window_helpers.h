@@ -16,11 +16,15 @@
 
 namespace cryptomatte::viewer::test {
 
-inline std::unique_ptr<MainWindow> make_window(bool use_settings = false) {
+inline MainWindow::Options window_options(bool use_settings = false) {
     MainWindow::Options options;
     options.ocio_configs = {kShippedConfig};
     options.use_settings = use_settings;
-    return std::make_unique<MainWindow>(options);
+    return options;
+}
+
+inline std::unique_ptr<MainWindow> make_window(bool use_settings = false) {
+    return std::make_unique<MainWindow>(window_options(use_settings));
 }
 
 // Opens `path` and waits for the whole frame (or the failure).
