@@ -3,7 +3,7 @@
 //   (b) opening the file to the first image on screen:    target <= 1 s
 //   (c) playback of a cached 1920x1080 sequence in the matte and highlight modes: target >= 24 fps
 //   (d) the 4K load against the floor (bench/decode_floor: OpenEXR's reader decoding the type's
-//       rank channels, 2 threads), whole process: every rank in memory and drawn, and
+//       rank channels, 2 threads), whole process: every rank in memory and the matte drawn, and
 //       `cryptomatte-viewer --screenshot` from start to the written PNG: targets <= 0.5x
 // Not a test: run it by hand (see docs/viewer.md). The file is written once with core's
 // write_cryptomatte_exr (ZIP) and reused; pass --regenerate to write it again.
@@ -26,10 +26,12 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <random>
 #include <sys/resource.h>
 #include <thread>
+#include <unistd.h>
 #include <vector>
 
 using namespace cryptomatte;
@@ -197,6 +199,28 @@ std::string load_average() {
     return fmt::format("{:.2f} {:.2f} {:.2f}", load[0], load[1], load[2]);
 }
 
+// Milliseconds since this process was started (exec), from /proc (10 ms ticks): the part of
+// a whole-process time that comes before main().
+double ms_since_process_start() {
+    std::FILE* stat = std::fopen("/proc/self/stat", "r");
+    std::FILE* uptime = std::fopen("/proc/uptime", "r");
+    unsigned long long start_ticks = 0;
+    double up = 0;
+    bool ok = stat && uptime && std::fscanf(uptime, "%lf", &up) == 1;
+    if (ok) {
+        // Field 22 is the start time; field 2, the name, is in parentheses and may hold spaces.
+        char line[4096] = {};
+        ok = std::fgets(line, sizeof line, stat) != nullptr;
+        const char* after = ok ? std::strrchr(line, ')') : nullptr;
+        ok = after && std::sscanf(after + 2, "%*c %*d %*d %*d %*d %*d %*u %*u %*u %*u %*u %*u %*u %*d %*d %*d %*d %*d %*d %llu",
+                                  &start_ticks) == 1;
+    }
+    if (stat) std::fclose(stat);
+    if (uptime) std::fclose(uptime);
+    if (!ok) return -1;
+    return up * 1000.0 - static_cast<double>(start_ticks) * 1000.0 / static_cast<double>(sysconf(_SC_CLK_TCK));
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -244,8 +268,14 @@ int main(int argc, char** argv) {
     options.use_settings = false;
     MainWindow window(options);
     window.resize(1600, 1000);
+    // (d) asks for the requested mode drawn once the ranks are in: Matte needs nothing else.
+    window.set_mode(ViewMode::Matte);
+    window.matte_list_field()->setText(QStringLiteral("/set/object_0?0"));
+    window.apply_matte_list();
     window.show();
     QApplication::processEvents();
+    // Process start to a shown window: what a whole-process load adds to time_open's times.
+    const double startup_ms = ms_since_process_start();
 
     // (b) Opening to the first image, a few times: the first run also warms the page cache.
     const QString path = QString::fromStdString(file.string());
@@ -292,6 +322,7 @@ int main(int argc, char** argv) {
 
     // For context, not a target: a click in the window, which also redraws the Highlight
     // view (a 4K matte and tint) and the manifest check marks.
+    window.set_mode(ViewMode::Highlight);
     std::vector<double> click_ms;
     for (int i = 0; i < 10; ++i) {
         const auto t = Clock::now();
@@ -398,10 +429,14 @@ int main(int argc, char** argv) {
         matte_fps, highlight_fps, std::min(matte_fps, highlight_fps) >= 24.0 ? "OK" : "MISSED");
     fmt::print("    the first pass of each mode: matte {:.1f} fps, highlight {:.1f} fps (each frame's beauty converted)\n",
                matte_first, highlight_first);
+    // The interactive load as a whole process: start to a shown window, then open to every
+    // rank in memory with the matte drawn (the median of the runs).
+    const double interactive_s = (std::max(0.0, startup_ms) + ranks.p50) / 1000.0;
     fmt::print(
-        "(d) 4K against the floor (OpenEXR decoding the type's ranks, 2 threads: {:.2f} s): every rank in memory "
-        "{:.2f}x, --screenshot to the written PNG {:.2f} s = {:.2f}x (targets <= 0.5x) {}\n",
-        floor_s, ratio(ranks.p50 / 1000.0), screenshot_s, ratio(screenshot_s),
-        ratio(ranks.p50 / 1000.0) <= 0.5 && ratio(screenshot_s) <= 0.5 ? "OK" : "MISSED");
+        "(d) 4K against the floor (OpenEXR decoding the type's ranks, 2 threads: {:.2f} s), whole process: start "
+        "({:.0f} ms to the window) to every rank in memory and the matte drawn {:.2f} s = {:.2f}x, --screenshot "
+        "to the written PNG {:.2f} s = {:.2f}x (targets <= 0.5x) {}\n",
+        floor_s, startup_ms, interactive_s, ratio(interactive_s), screenshot_s, ratio(screenshot_s),
+        ratio(interactive_s) <= 0.5 && ratio(screenshot_s) <= 0.5 ? "OK" : "MISSED");
     return 0;
 }
