@@ -129,8 +129,13 @@ INSTANTIATE_TEST_SUITE_P(
         // A data window inside the display window, starting off a chunk and a block boundary.
         Layout{"zip_cropped", Imf::ZIP_COMPRESSION, {3, 5, 38, 90}, false, true},
         Layout{"zip_part_per_layer", Imf::ZIP_COMPRESSION, {0, 0, 40, 99}, true, true},
-        Layout{"piz_falls_back", Imf::PIZ_COMPRESSION, {0, 0, 40, 99}, false, false},
-        Layout{"rle_falls_back", Imf::RLE_COMPRESSION, {0, 0, 40, 99}, false, false}),
+        // PIZ and RLE through OpenEXRCore's decompression, with a cropped window and parts.
+        Layout{"piz", Imf::PIZ_COMPRESSION, {0, 0, 40, 99}, false, true},
+        Layout{"rle", Imf::RLE_COMPRESSION, {0, 0, 40, 99}, false, true},
+        Layout{"piz_cropped", Imf::PIZ_COMPRESSION, {3, 5, 38, 90}, false, true},
+        Layout{"rle_part_per_layer", Imf::RLE_COMPRESSION, {0, 0, 40, 99}, true, true},
+        // The other compressions are OpenEXR's to read (B44 stores float channels as they are).
+        Layout{"b44_falls_back", Imf::B44_COMPRESSION, {0, 0, 40, 99}, false, false}),
     [](const ::testing::TestParamInfo<Layout>& info) { return std::string(info.param.name); });
 
 TEST(ChunkDecoder, TiledFilesFallBack) {
@@ -166,23 +171,32 @@ TEST(ChunkDecoder, FilesInMemory) {
 }
 
 TEST(ChunkDecoder, DamagedChunksGiveOpenExrsError) {
-    TempDir dir;
-    const fs::path good = dir / "ranks.exr";
-    write_exr(good, varied({0, 0, 40, 99}, Imf::ZIP_COMPRESSION));
-    std::ifstream in(good, std::ios::binary);
-    std::string bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+    for (const auto& [compression, label] : {std::pair{Imf::ZIP_COMPRESSION, "zip"}, std::pair{Imf::PIZ_COMPRESSION, "piz"},
+                                             std::pair{Imf::RLE_COMPRESSION, "rle"}}) {
+        SCOPED_TRACE(label);
+        TempDir dir;
+        const fs::path good = dir / "ranks.exr";
+        write_exr(good, varied({0, 0, 40, 99}, compression));
+        std::ifstream in(good, std::ios::binary);
+        std::string bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 
-    // Flip bytes inside the last chunk's compressed data, and cut the file in its pixels.
-    std::string flipped = bytes;
-    for (std::size_t i = flipped.size() - 200; i < flipped.size() - 150; ++i) flipped[i] = static_cast<char>(~flipped[i]);
-    std::ofstream(dir / "flipped.exr", std::ios::binary) << flipped;
-    std::ofstream(dir / "cut.exr", std::ios::binary) << bytes.substr(0, bytes.size() - 100);
+        // Flip bytes inside the last chunk's compressed data, and cut the file in its pixels.
+        std::string flipped = bytes;
+        for (std::size_t i = flipped.size() - 200; i < flipped.size() - 150; ++i) flipped[i] = static_cast<char>(~flipped[i]);
+        std::ofstream(dir / "flipped.exr", std::ios::binary) << flipped;
+        std::ofstream(dir / "cut.exr", std::ios::binary) << bytes.substr(0, bytes.size() - 100);
 
-    for (const char* name : {"flipped.exr", "cut.exr"}) {
-        SCOPED_TRACE(name);
-        const std::string reference = error_of(dir / name, "openexr");
-        EXPECT_NE(reference.find("cannot read pixels in rows"), std::string::npos) << reference;
-        EXPECT_EQ(error_of(dir / name, nullptr), reference);
+        // A cut file is an error for both. Flipped ZIP data fails its checksum; flipped PIZ and
+        // RLE data may decode to other pixels without an error in OpenEXR's reader: then the
+        // fast path must give exactly those pixels, never an error or pixels of its own.
+        for (const char* name : {"flipped.exr", "cut.exr"}) {
+            SCOPED_TRACE(name);
+            const std::string reference = error_of(dir / name, "openexr");
+            EXPECT_EQ(error_of(dir / name, nullptr), reference);
+            if (std::string(name) == "cut.exr" || compression == Imf::ZIP_COMPRESSION)
+                EXPECT_NE(reference.find("cannot read pixels in rows"), std::string::npos) << reference;
+            if (reference == "no error") expect_identical(read_all(dir / name, nullptr), read_all(dir / name, "openexr"));
+        }
     }
 }
 

@@ -14,6 +14,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <map>
+#include <mutex>
 #include <string_view>
 
 namespace cryptomatte::detail {
@@ -32,8 +33,29 @@ struct PartLayout {
     struct Wanted {
         std::size_t plane = 0;          // index into the planes
         std::uint64_t byte_offset = 0;  // in a line
+        int channel = 0;                // in the part's channel list
     };
     std::vector<Wanted> wanted;
+    // PIZ and RLE: OpenEXRCore's own decompression (its decode pipeline), not libdeflate.
+    bool core_decode() const noexcept {
+        return compression == EXR_COMPRESSION_PIZ || compression == EXR_COMPRESSION_RLE;
+    }
+};
+
+// One worker's OpenEXRCore decode pipeline, kept across its chunks of one part (its buffers
+// are reused), and the rows of a chunk that reaches past the rows asked for.
+struct CoreScratch {
+    exr_const_context_t context = nullptr;
+    int part = -1;
+    exr_decode_pipeline_t pipeline{};
+    std::vector<float> rows;
+
+    ~CoreScratch() { reset(); }
+    void reset() noexcept {
+        if (part >= 0) exr_decoding_destroy(context, &pipeline);
+        part = -1;
+        pipeline = exr_decode_pipeline_t{};
+    }
 };
 
 // OpenEXR's ZIP predictor, undone in place: t[i] = t[i-1] + t[i] - 128, a running byte sum.
@@ -100,28 +122,60 @@ int64_t memory_size(exr_const_context_t, void* user) {
 
 }  // namespace
 
+// What one worker decodes with: kept by the decoder between reads, so a file read a block of
+// rows at a time does not allocate an inflater and fault in fresh buffers for every block.
+struct WorkerScratch {
+    libdeflate_decompressor* inflater = libdeflate_alloc_decompressor();
+    std::vector<unsigned char> packed, unpacked;
+    CoreScratch core;
+
+    ~WorkerScratch() {
+        if (inflater) libdeflate_free_decompressor(inflater);
+    }
+};
+
 struct ChunkDecoder::Impl {
     exr_context_t context = nullptr;
     std::shared_ptr<const std::string> memory;  // keeps in-memory bytes alive
     std::vector<PartLayout> parts;
     Box window;
     int threads = 1;
+    mutable std::mutex scratch_mutex;
+    mutable std::vector<std::unique_ptr<WorkerScratch>> idle;  // one per worker, at most
 
     ~Impl() {
+        idle.clear();  // their pipelines belong to the context
         if (context) exr_finish(&context);
+    }
+
+    std::unique_ptr<WorkerScratch> take_scratch() const {
+        {
+            std::lock_guard lock(scratch_mutex);
+            if (!idle.empty()) {
+                auto scratch = std::move(idle.back());
+                idle.pop_back();
+                return scratch;
+            }
+        }
+        return std::make_unique<WorkerScratch>();
+    }
+    void give_back(std::unique_ptr<WorkerScratch> scratch) const {
+        std::lock_guard lock(scratch_mutex);
+        idle.push_back(std::move(scratch));
     }
 
     // Decodes one chunk's rows that fall in [y0, y1]. Scratch buffers are the caller's, reused.
     bool decode_chunk(const PartLayout& part, int chunk_y, int y0, int y1, const std::vector<float*>& planes,
                       libdeflate_decompressor* inflater, std::vector<unsigned char>& packed,
-                      std::vector<unsigned char>& unpacked) const noexcept {
+                      std::vector<unsigned char>& unpacked, CoreScratch& core) const noexcept {
         exr_chunk_info_t info;
         if (exr_read_scanline_chunk_info(context, part.index, chunk_y, &info) != EXR_ERR_SUCCESS) return false;
         const std::uint64_t lines = static_cast<std::uint64_t>(info.height);
         if (info.width != part.width || info.height <= 0 || info.start_y != chunk_y ||
-            info.unpacked_size != lines * part.line_bytes || info.packed_size > info.unpacked_size ||
-            info.packed_size == 0)
+            info.unpacked_size != lines * part.line_bytes || info.packed_size == 0)
             return false;
+        if (part.core_decode()) return decode_with_core(part, info, y0, y1, planes, core);
+        if (info.packed_size > info.unpacked_size) return false;
         try {
             packed.resize(info.packed_size);
         } catch (...) {
@@ -166,6 +220,63 @@ struct ChunkDecoder::Impl {
             }
         }
         return true;
+    }
+
+    // A PIZ or RLE chunk through OpenEXRCore's decode pipeline, straight into the planes when
+    // every line of the chunk is wanted, else through the worker's scratch rows.
+    bool decode_with_core(const PartLayout& part, const exr_chunk_info_t& info, int y0, int y1,
+                          const std::vector<float*>& planes, CoreScratch& core) const noexcept {
+        try {
+            if (core.part != part.index) {
+                core.reset();
+                core.context = context;
+                if (exr_decoding_initialize(context, part.index, &info, &core.pipeline) != EXR_ERR_SUCCESS) {
+                    exr_decoding_destroy(context, &core.pipeline);
+                    core.pipeline = exr_decode_pipeline_t{};
+                    return false;
+                }
+                core.part = part.index;
+            } else if (exr_decoding_update(context, part.index, &info, &core.pipeline) != EXR_ERR_SUCCESS) {
+                return false;
+            }
+            const int last = info.start_y + info.height - 1;
+            const bool direct = info.start_y >= y0 && last <= y1;
+            const std::size_t width = static_cast<std::size_t>(part.width);
+            const std::size_t row_floats = static_cast<std::size_t>(window.width());
+            const std::size_t column = static_cast<std::size_t>(part.xmin - window.xmin);
+            if (!direct) core.rows.assign(part.wanted.size() * width * static_cast<std::size_t>(info.height), 0.0f);
+            exr_decode_pipeline_t& pipe = core.pipeline;
+            for (int c = 0; c < pipe.channel_count; ++c) {
+                exr_coding_channel_info_t& channel = pipe.channels[c];
+                channel.decode_to_ptr = nullptr;  // skipped unless wanted
+                for (std::size_t w = 0; w < part.wanted.size(); ++w) {
+                    if (part.wanted[w].channel != c) continue;
+                    float* to = direct ? planes[part.wanted[w].plane] +
+                                             static_cast<std::size_t>(info.start_y - y0) * row_floats + column
+                                       : core.rows.data() + w * width * static_cast<std::size_t>(info.height);
+                    channel.decode_to_ptr = reinterpret_cast<uint8_t*>(to);
+                    channel.user_pixel_stride = sizeof(float);
+                    channel.user_line_stride = static_cast<int32_t>((direct ? row_floats : width) * sizeof(float));
+                    channel.user_bytes_per_element = sizeof(float);
+                    channel.user_data_type = EXR_PIXEL_FLOAT;
+                }
+            }
+            if (exr_decoding_choose_default_routines(context, part.index, &pipe) != EXR_ERR_SUCCESS ||
+                exr_decoding_run(context, part.index, &pipe) != EXR_ERR_SUCCESS)
+                return false;
+            if (direct) return true;
+            const int from = std::max(y0, info.start_y);
+            const int to = std::min(y1, last);
+            for (std::size_t w = 0; w < part.wanted.size(); ++w)
+                for (int y = from; y <= to; ++y)
+                    std::memcpy(planes[part.wanted[w].plane] + static_cast<std::size_t>(y - y0) * row_floats + column,
+                                core.rows.data() + (w * static_cast<std::size_t>(info.height) +
+                                                    static_cast<std::size_t>(y - info.start_y)) * width,
+                                width * sizeof(float));
+            return true;
+        } catch (...) {
+            return false;
+        }
     }
 };
 
@@ -214,7 +325,8 @@ std::unique_ptr<ChunkDecoder> ChunkDecoder::open(const CryptomatteFile& file,
                 storage != EXR_STORAGE_SCANLINE ||
                 exr_get_compression(impl->context, ref.part, &compression) != EXR_ERR_SUCCESS ||
                 (compression != EXR_COMPRESSION_NONE && compression != EXR_COMPRESSION_ZIPS &&
-                 compression != EXR_COMPRESSION_ZIP) ||
+                 compression != EXR_COMPRESSION_ZIP && compression != EXR_COMPRESSION_PIZ &&
+                 compression != EXR_COMPRESSION_RLE) ||
                 exr_get_data_window(impl->context, ref.part, &dw) != EXR_ERR_SUCCESS ||
                 exr_get_scanlines_per_chunk(impl->context, ref.part, &lines) != EXR_ERR_SUCCESS || lines <= 0 ||
                 exr_get_channels(impl->context, ref.part, &list) != EXR_ERR_SUCCESS || !list)
@@ -238,20 +350,31 @@ std::unique_ptr<ChunkDecoder> ChunkDecoder::open(const CryptomatteFile& file,
         }
         exr_result_t found = EXR_ERR_NO_ATTR_BY_NAME;
         std::uint64_t offset = 0;
+        int index = 0;
         for (int c = 0; c < part.channels->num_channels; ++c) {
             const exr_attr_chlist_entry_t& entry = part.channels->entries[c];
             if (std::string_view(entry.name.str, static_cast<std::size_t>(entry.name.length)) == ref.name) {
                 if (entry.pixel_type != EXR_PIXEL_FLOAT) return nullptr;
                 found = EXR_ERR_SUCCESS;
+                index = c;
                 break;
             }
             offset += sample_bytes(entry.pixel_type) * static_cast<std::uint64_t>(part.width);
         }
         if (found != EXR_ERR_SUCCESS) return nullptr;
-        part.wanted.push_back({plane, offset});
+        part.wanted.push_back({plane, offset, index});
     }
     for (auto& [index, part] : parts) impl->parts.push_back(std::move(part));
     return std::unique_ptr<ChunkDecoder>(new ChunkDecoder(std::move(impl)));
+}
+
+bool ChunkDecoder::covers_window() const noexcept {
+    const Impl& impl = *impl_;
+    for (const PartLayout& part : impl.parts)
+        if (part.xmin != impl.window.xmin || part.width != impl.window.width() || part.ymin > impl.window.ymin ||
+            part.ymax < impl.window.ymax)
+            return false;
+    return true;
 }
 
 bool ChunkDecoder::read(int y0, int y1, const std::vector<float*>& planes) noexcept {
@@ -272,16 +395,16 @@ bool ChunkDecoder::read(int y0, int y1, const std::vector<float*>& planes) noexc
         }
         std::atomic<bool> ok{true};
         parallel_for(0, static_cast<int>(jobs.size()), impl.threads, [&](int begin, int end) {
-            libdeflate_decompressor* inflater = libdeflate_alloc_decompressor();
-            if (!inflater) {
+            std::unique_ptr<WorkerScratch> scratch = impl.take_scratch();
+            if (!scratch->inflater) {
                 ok = false;
                 return;
             }
-            std::vector<unsigned char> packed, unpacked;
             for (int j = begin; j < end && ok.load(std::memory_order_relaxed); ++j)
-                if (!impl.decode_chunk(*jobs[j].part, jobs[j].chunk_y, y0, y1, planes, inflater, packed, unpacked))
+                if (!impl.decode_chunk(*jobs[j].part, jobs[j].chunk_y, y0, y1, planes, scratch->inflater,
+                                       scratch->packed, scratch->unpacked, scratch->core))
                     ok = false;
-            libdeflate_free_decompressor(inflater);
+            impl.give_back(std::move(scratch));
         }, 1);
         return ok;
     } catch (...) {

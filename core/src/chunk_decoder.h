@@ -1,7 +1,9 @@
-// Internal: a faster decoder for the layout almost every renderer writes, scanline parts in
-// ZIP, ZIPS or no compression with float channels. OpenEXRCore reads the raw chunks,
-// libdeflate inflates them (several times faster than zlib, which OpenEXR 3.1 uses), only
-// the wanted channels are de-interleaved, and chunks decode in parallel.
+// Internal: a faster decoder for the layouts renderers write, scanline parts in ZIP, ZIPS, PIZ,
+// RLE or no compression with float channels. OpenEXRCore reads the raw chunks; libdeflate
+// inflates ZIP and ZIPS (several times faster than zlib, which OpenEXR 3.1 uses) and only the
+// wanted channels are de-interleaved; PIZ and RLE go through OpenEXRCore's own decode
+// pipeline, unpacking only the wanted channels. Chunks decode in parallel, each worker keeping
+// its inflater and buffers from one read to the next.
 //
 // It is an accelerator, not a second reader: when a file is anything else, or a chunk is
 // damaged in any way, it reports failure and the caller reads through OpenEXR, which gives
@@ -30,6 +32,9 @@ public:
     // pixels a part does not hold as they are. False when anything went wrong: the caller then
     // reads the rows through OpenEXR, which overwrites whatever was written here.
     bool read(int y0, int y1, const std::vector<float*>& planes) noexcept;
+    // Whether every pixel of the window is in the parts read, so read() writes all of each
+    // plane's rows and the caller need not clear them first.
+    bool covers_window() const noexcept;
 
     struct Impl;
 

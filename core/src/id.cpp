@@ -69,9 +69,6 @@ float uint32_to_float32(std::uint32_t hash) noexcept { return id_to_float(apply_
 
 Id id_from_name(std::string_view name) noexcept { return apply_exponent_fix(murmur3_32(name)); }
 
-float id_to_float(Id id) noexcept { return std::bit_cast<float>(id); }
-Id id_from_float(float value) noexcept { return std::bit_cast<Id>(value); }
-
 std::string id_to_hex(Id id) { return fmt::format("{:08x}", id); }
 
 std::optional<std::uint32_t> parse_hex32(std::string_view text) noexcept {

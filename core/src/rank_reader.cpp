@@ -27,10 +27,16 @@ void RankReader::read(int y0, int y1) {
     rows_ = static_cast<std::size_t>(y1 - y0 + 1);
     const std::size_t plane_floats = rows_ * static_cast<std::size_t>(width());
     if (buffer_.capacity() < 2 * ranks_ * plane_floats) reserve_in_huge_pages(buffer_, 2 * ranks_ * plane_floats);
-    buffer_.assign(2 * ranks_ * plane_floats, 0.0f);
+    // Cleared only when the parts leave pixels unwritten: clearing a 4K block for nothing cost
+    // as much as a tenth of decoding it.
+    if (fast_ && fast_->covers_window()) buffer_.resize(2 * ranks_ * plane_floats);
+    else buffer_.assign(2 * ranks_ * plane_floats, 0.0f);
     std::vector<float*> planes;
     for (std::size_t p = 0; p < 2 * ranks_; ++p) planes.push_back(buffer_.data() + p * plane_floats);
-    decode(y0, y1, planes);
+    if (fast_ && fast_->read(y0, y1, planes)) return;
+    // The fast path failed part-way: OpenEXR reads the block into cleared planes.
+    std::fill(buffer_.begin(), buffer_.end(), 0.0f);
+    read_with_openexr(y0, y1, planes);
 }
 
 void RankReader::read_into(int y0, int y1, RankImage& image) {
@@ -44,6 +50,10 @@ void RankReader::read_into(int y0, int y1, RankImage& image) {
 
 void RankReader::decode(int y0, int y1, const std::vector<float*>& planes) {
     if (fast_ && fast_->read(y0, y1, planes)) return;
+    read_with_openexr(y0, y1, planes);
+}
+
+void RankReader::read_with_openexr(int y0, int y1, const std::vector<float*>& planes) {
     // Not the fast path's layout, or a damaged chunk: OpenEXR reads it, or says what is wrong.
     std::vector<ChannelRef> channels;
     for (std::size_t r = 0; r < ranks_; ++r) {

@@ -3,6 +3,7 @@
 // always compared bit for bit, never as floats.
 #pragma once
 
+#include <bit>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -27,8 +28,9 @@ float uint32_to_float32(std::uint32_t hash) noexcept;
 
 Id id_from_name(std::string_view name) noexcept;
 
-float id_to_float(Id id) noexcept;
-Id id_from_float(float value) noexcept;
+// Inline: the matte and pick loops call them once per pixel and rank.
+inline float id_to_float(Id id) noexcept { return std::bit_cast<float>(id); }
+inline Id id_from_float(float value) noexcept { return std::bit_cast<Id>(value); }
 
 // 8 lowercase hex digits of the bits, as manifests store them.
 std::string id_to_hex(Id id);
