@@ -8,6 +8,11 @@
 
 #include <cryptomatte/extract.h>
 
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include <algorithm>
+
 namespace cryptomatte::cli {
 
 namespace {
@@ -22,6 +27,8 @@ struct ExtractOptions {
     bool clamp = false;
     OpenOptions open;
     std::string compression = "zip";
+    bool half = false;
+    std::string layout = "channels";
     std::string prefix;
     InputOptions input;
 };
@@ -40,6 +47,12 @@ void add_extract_options(CLI::App* cmd, ExtractOptions& o, bool decrypt) {
         ->required();
     cmd->add_option("--compression", o.compression, "EXR output compression: none, rle, zips, zip or piz")
         ->check(CLI::IsMember(lossless_compressions()))
+        ->capture_default_str();
+    cmd->add_flag("--half", o.half, "EXR mattes in half floats (11 significant bits; default float, exact)");
+    cmd->add_option("--layout", o.layout,
+                    "Many mattes in one EXR: channels (one part, a full-frame channel per name) or parts "
+                    "(one part per name, cropped to its matte; docs/cli.md)")
+        ->check(CLI::IsMember({"channels", "parts"}))
         ->capture_default_str();
     cmd->add_flag("--clamp", o.clamp, "Clamp mattes to [0, 1]");
     cmd->add_option("--prefix", o.prefix, "Put before every Decryptomatte channel name, e.g. 'matte.'")
@@ -68,6 +81,7 @@ void extract_frame(const ExtractOptions& o, bool decrypt, const std::string& lab
 
     WriteOptions write;
     write.compression = o.compression;
+    write.half = o.half;
     MatteOptions matte_options;
     matte_options.clamp = o.clamp;
     Warnings warnings;
@@ -90,7 +104,17 @@ void extract_frame(const ExtractOptions& o, bool decrypt, const std::string& lab
     const std::vector<DecryptChannel> channels = node.plan(*type.manifest, &warnings, where);
     context.warn(warnings);
     if (skip_finished(context, o.input, decrypt_outputs(output, channels))) return;
-    write_decrypt(file, type, channels, output, matte_options, write, label, std::nullopt, context.threads);
+    const DecryptLayout layout = o.layout == "parts" ? DecryptLayout::Parts : DecryptLayout::Channels;
+    const std::vector<std::string> empty =
+        write_decrypt(file, type, channels, output, matte_options, write, layout, label, std::nullopt, context.threads);
+    if (!empty.empty()) {
+        // Said, not silent: these files or parts hold a single zero pixel.
+        const std::size_t shown = std::min<std::size_t>(empty.size(), 5);
+        context.out(fmt::format("{}: {} of {} mattes are 0 everywhere, written with a one-pixel window: {}{}\n",
+                                output.string(), empty.size(), channels.size(),
+                                fmt::join(empty.begin(), empty.begin() + static_cast<std::ptrdiff_t>(shown), ", "),
+                                empty.size() > shown ? ", ..." : ""));
+    }
 }
 
 Command add_extract_like(CLI::App& app, const char* name, const char* help, bool decrypt_only) {
@@ -107,6 +131,12 @@ Command add_extract_like(CLI::App& app, const char* name, const char* help, bool
         // per frame, once the names are known).
         const bool one_channel = !decrypt || per_channel;
         check_output_option(o.output, label, {one_channel ? 1u : 0u});
+        const bool exr = output_format(o.output) == ImageFormat::Exr;  // checked just above
+        if (o.layout == "parts" && (!decrypt || per_channel || !exr))
+            throw UsageError(!decrypt     ? "--layout parts: one matte is one image; use it with --all or --split"
+                             : per_channel ? "--layout parts writes one file; a {name} output writes one per name"
+                                           : "--layout parts: parts are EXR only; use .exr");
+        if (o.half && !exr) throw UsageError("--half: half floats are EXR only; use .exr");
         const Inputs inputs = resolve_inputs({o.file}, o.input);
         const auto outputs = resolve_outputs(o.output, inputs);
         const auto batch = run_batch(inputs.frames, [&](FrameContext& context) {

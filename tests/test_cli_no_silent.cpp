@@ -126,6 +126,18 @@ TEST(CliUsage, ContradictionsAndBadValuesAreUsageErrors) {
         {{"extract", kSpecial, "-o", out},
          "cryptomatte: error: extract: give a selection with --select, or --all for every name" + see("extract")},
         {{"frobnicate"}, "cryptomatte: error: unknown command 'frobnicate'; see 'cryptomatte --help'\n"},
+        {{"extract", kSpecial, "-s", "a", "--layout", "parts", "-o", out},
+         "cryptomatte: error: extract: --layout parts: one matte is one image; use it with --all or --split" +
+             see("extract")},
+        {{"extract", kSpecial, "--all", "--layout", "parts", "-o", (dir / "{name}.exr").string()},
+         "cryptomatte: error: extract: --layout parts writes one file; a {name} output writes one per name" +
+             see("extract")},
+        {{"decrypt", kSpecial, "--all", "--layout", "parts", "-o", (dir / "x.tif").string()},
+         "cryptomatte: error: decrypt: --layout parts: parts are EXR only; use .exr" + see("decrypt")},
+        {{"extract", kSpecial, "-s", "a", "--half", "-o", (dir / "x.png").string()},
+         "cryptomatte: error: extract: --half: half floats are EXR only; use .exr" + see("extract")},
+        {{"extract", kSpecial, "--all", "--layout", "tiles", "-o", out},
+         "cryptomatte: error: extract: --layout: tiles not in {channels,parts}" + see("extract")},
     };
     for (const auto& [args, expected] : cases) {
         const CommandResult r = cli(args);
@@ -490,4 +502,20 @@ TEST(CliNames, ATypeThatCannotBeDecodedIsSaidNotDropped) {
     EXPECT_EQ(r.err, "cryptomatte: warning: " + path +
                          ": CryptoMaterial: not listed: unsupported hash 'md5' (only 'MurmurHash3_32' is defined)\n");
     EXPECT_EQ(cli({"names", path, "--strict"}).exit_code, 1);
+}
+
+TEST(CliExtract, EmptyMattesOfTheCroppedLayoutsAreListed) {
+    // multichannel.exr's crypto_object names 407 objects, 107 of which no pixel holds.
+    TempDir dir;
+    const std::string parts = (dir / "parts.exr").string();
+    const CommandResult r = cli({"extract", kMulti, "-l", "crypto_object", "--all", "--layout", "parts", "--half", "-o", parts});
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_TRUE(r.out.starts_with(parts + ": 107 of 407 mattes are 0 everywhere, written with a one-pixel window: "))
+        << r.out;
+    EXPECT_TRUE(r.out.ends_with(", ...\n")) << r.out;
+    EXPECT_TRUE(fs::exists(parts));
+    // The full-frame channels layout writes them as they are, zeros, and says nothing.
+    const CommandResult channels = cli({"extract", kMulti, "-l", "crypto_object", "--all", "-o", (dir / "c.exr").string()});
+    EXPECT_EQ(channels.exit_code, 0) << channels.err;
+    EXPECT_EQ(channels.out, "");
 }

@@ -9,8 +9,17 @@
 #include <cryptomatte/matte_list.h>
 #include <cryptomatte/nodes/decryptomatte.h>
 
+#include <ImfChannelList.h>
+#include <ImfFrameBuffer.h>
+#include <ImfHeader.h>
+#include <ImfInputPart.h>
+#include <ImfMultiPartInputFile.h>
+#include <ImfStringAttribute.h>
+#include <Imath/half.h>
+#include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <filesystem>
 #include <functional>
 
@@ -43,6 +52,8 @@ fs::path write_sample(const TempDir& dir) {
     write_exr(dir / "s.exr", spec);
     return dir / "s.exr";
 }
+
+Box exr_box(const Imath::Box2i& b) { return Box{b.min.x, b.min.y, b.max.x, b.max.y}; }
 
 std::vector<DecryptChannel> plan_all(const Manifest& manifest) {
     Decryptomatte node;
@@ -117,7 +128,7 @@ TEST(Extract, RefusesWhatItCannotDoBeforeAnyOutput) {
     // Five channels do not fit in a PNG; the EXR that is read is never overwritten.
     Manifest five;
     for (const char* name : {"a", "b", "c", "d", "e"}) five.add(name, id_from_name(name));
-    EXPECT_EQ(error_text([&] { write_decrypt(file, type, plan_all(five), dir / "x.png", {}, {}, "decrypt"); }),
+    EXPECT_EQ(error_text([&] { write_decrypt(file, type, plan_all(five), dir / "x.png", {}, {}, DecryptLayout::Channels, "decrypt"); }),
               (dir / "x.png").string() + ": decrypt writes 5 channels; only .exr and .tif hold them");
     EXPECT_NE(error_text([&] { write_decrypt(file, type, plan_all(*type.manifest), file.path()); }), "(no error)");
     EXPECT_NE(error_text([&] { extract_matte(file, type, {kA}, "a", file.path()); }), "(no error)");
@@ -147,4 +158,178 @@ TEST(Location, SelectionErrorsAndWarningsNameTheFileAndType) {
     node.parameters().set("matte_list", std::string());
     EXPECT_EQ(error_text([&] { node.plan(manifest, nullptr, where); }),
               "shot.exr: CryptoObject: Decryptomatte: nothing selected; give a matte list or all");
+}
+
+namespace {
+
+// The smallest box holding every non-zero pixel of channel c, or an empty box.
+Box nonzero_box(const FloatImage& image, std::size_t c) {
+    Box box;
+    for (int y = image.window.ymin; y <= image.window.ymax; ++y)
+        for (int x = image.window.xmin; x <= image.window.xmax; ++x)
+            if (image.at(x, y, c) != 0.0f) box = box.united(Box{x, y, x, y});
+    return box;
+}
+
+// Every pixel of `dense`'s channel c equals `cropped` (bits), 0 outside its window.
+void expect_same_matte(const FloatImage& dense, std::size_t c, const FloatImage& cropped, std::size_t cc = 0) {
+    for (int y = dense.window.ymin; y <= dense.window.ymax; ++y)
+        for (int x = dense.window.xmin; x <= dense.window.xmax; ++x) {
+            const float want = dense.at(x, y, c);
+            const float got = cropped.window.contains(x, y) ? cropped.at(x, y, cc) : 0.0f;
+            ASSERT_EQ(std::memcmp(&want, &got, sizeof got), 0) << dense.channels[c] << " at " << x << "," << y;
+        }
+}
+
+const fs::path kMultichannel = fs::path(CRYPTOMATTE_SOURCE_DIR) / "samples/psyop/multichannel.exr";
+
+}  // namespace
+
+TEST(CroppedMattes, TheDenseMattesBitForBitInTheirTrueBoxes) {
+    // crypto_object of the Psyop sample: 407 names, soft edges, overlaps in every rank.
+    const CryptomatteFile file = CryptomatteFile::open(kMultichannel);
+    const CryptomatteType& type = file.type("crypto_object");
+    const auto channels = plan_all(*type.manifest);
+    const auto sets = decrypt_id_sets(channels);
+    const auto names = decrypt_channel_names(channels);
+    const FloatImage dense = compute_mattes(file, type, sets, {}, names);
+    for (int threads : {1, 2}) {
+        const std::vector<FloatImage> cropped = compute_cropped_mattes(file, type, sets, {}, names, std::nullopt, threads);
+        ASSERT_EQ(cropped.size(), channels.size());
+        int empty = 0;
+        for (std::size_t c = 0; c < channels.size(); ++c) {
+            SCOPED_TRACE(names[c]);
+            EXPECT_EQ(cropped[c].window, nonzero_box(dense, c));
+            EXPECT_EQ(cropped[c].display_window, type.display_window);
+            EXPECT_EQ(cropped[c].channels, std::vector<std::string>{names[c]});
+            expect_same_matte(dense, c, cropped[c]);
+            empty += cropped[c].window.empty();
+        }
+        EXPECT_EQ(empty, 107);  // names of the manifest that no pixel holds: empty, as their dense mattes
+    }
+    // The boxes are far smaller than the frame: what the outputs cost.
+    std::size_t pixels = 0;
+    for (const FloatImage& m : compute_cropped_mattes(file, type, sets, {}, names)) pixels += m.plane_size();
+    EXPECT_LT(pixels, dense.plane_size() * channels.size() / 20);
+}
+
+TEST(CroppedMattes, PartsReadBackBitExactThroughEveryReader) {
+    TempDir dir;
+    const CryptomatteFile file = CryptomatteFile::open(kMultichannel);
+    const CryptomatteType& type = file.type("crypto_material");
+    auto channels = plan_all(*type.manifest);
+    // One name the picture does not hold: written as a one-pixel part, and reported.
+    channels.push_back({"not_there", "not_there", {id_from_name("not_there")}, "not_there"});
+    const FloatImage dense =
+        compute_mattes(file, type, decrypt_id_sets(channels), {}, decrypt_channel_names(channels));
+    const fs::path out = dir / "parts.exr";
+    EXPECT_EQ(write_decrypt(file, type, channels, out, {}, {}, DecryptLayout::Parts),
+              std::vector<std::string>{"not_there"});
+
+    // OpenEXR: one part per name, named as its channel, the true box as its data window.
+    Imf::MultiPartInputFile exr(out.c_str());
+    ASSERT_EQ(exr.parts(), static_cast<int>(channels.size()));
+    for (std::size_t p = 0; p < channels.size(); ++p) {
+        SCOPED_TRACE(channels[p].channel);
+        const Imf::Header& header = exr.header(static_cast<int>(p));
+        EXPECT_EQ(header.name(), channels[p].channel);
+        EXPECT_EQ(header.channels().findChannel(channels[p].channel)->type, Imf::FLOAT);
+        const Box box = exr_box(header.dataWindow());
+        const Box expected = nonzero_box(dense, p);
+        EXPECT_EQ(box, (expected.empty() ? Box{0, 0, 0, 0} : expected));
+        EXPECT_EQ(exr_box(header.displayWindow()), type.display_window);
+        EXPECT_EQ(header.typedAttribute<Imf::StringAttribute>("cryptomatteMatte/name").value(), channels[p].name);
+        FloatImage part(box, type.display_window, {channels[p].channel});
+        Imf::InputPart in(exr, static_cast<int>(p));
+        Imf::FrameBuffer fb;
+        fb.insert(channels[p].channel, Imf::Slice::Make(Imf::FLOAT, part.plane(0), Imath::V2i(box.xmin, box.ymin),
+                                                        box.width(), box.height(), sizeof(float),
+                                                        sizeof(float) * static_cast<std::size_t>(box.width())));
+        in.setFrameBuffer(fb);
+        in.readPixels(box.ymin, box.ymax);
+        expect_same_matte(dense, p, part);
+    }
+
+    // OpenImageIO: one subimage per part, with the same windows and pixels.
+    auto input = OIIO::ImageInput::open(out.string());
+    ASSERT_TRUE(input);
+    int subimages = 0;
+    for (; input->seek_subimage(subimages, 0); ++subimages) {
+        const OIIO::ImageSpec& spec = input->spec();
+        const std::size_t p = static_cast<std::size_t>(subimages);
+        ASSERT_LT(p, channels.size());
+        FloatImage part(Box{spec.x, spec.y, spec.x + spec.width - 1, spec.y + spec.height - 1}, type.display_window,
+                        {spec.channelnames.at(0)});
+        ASSERT_TRUE(input->read_image(subimages, 0, 0, 1, OIIO::TypeDesc::FLOAT, part.plane(0)));
+        EXPECT_EQ(part.channels[0], channels[p].channel);
+        expect_same_matte(dense, p, part);
+    }
+    EXPECT_EQ(subimages, static_cast<int>(channels.size()));
+
+    // Ours: every part's channel, over the union of the windows.
+    const FloatImage back = read_image(out);
+    ASSERT_EQ(back.channels, decrypt_channel_names(channels));
+    for (std::size_t p = 0; p < channels.size(); ++p) expect_same_matte(dense, p, back, p);
+    EXPECT_EQ(back.metadata.at("decryptomatte/layer"), "crypto_material");
+}
+
+TEST(CroppedMattes, OneFilePerNameCroppedOrWholeByFormat) {
+    TempDir dir;
+    const CryptomatteFile file = CryptomatteFile::open(write_sample(dir));
+    const CryptomatteType& type = file.type("");
+    auto channels = plan_all(*type.manifest);
+    channels.push_back({"c", "c", {id_from_name("c")}, "c"});
+    EXPECT_EQ(write_decrypt(file, type, channels, dir / "m_{name}.exr"), std::vector<std::string>{"c"});
+    // a covers the left half only: its file's data window is that half, its display the frame.
+    Imf::MultiPartInputFile a((dir / "m_a.exr").c_str());
+    EXPECT_EQ(exr_box(a.header(0).dataWindow()), (Box{0, 0, 3, 5}));
+    EXPECT_EQ(exr_box(a.header(0).displayWindow()), (Box{0, 0, 7, 5}));
+    const FloatImage am = read_image(dir / "m_a.exr");
+    EXPECT_DOUBLE_EQ(am.sum(0), 24 * 0.75);
+    EXPECT_EQ(am.metadata.at("cryptomatteMatte/name"), "a");
+    EXPECT_EQ(read_image(dir / "m_b.exr").window, (Box{0, 0, 7, 5}));
+    const FloatImage c = read_image(dir / "m_c.exr");
+    EXPECT_EQ(c.window, (Box{0, 0, 0, 0}));  // nothing: one pixel of 0
+    EXPECT_EQ(c.at(0, 0), 0.0f);
+    // PNG has no data window: the whole frame.
+    write_decrypt(file, type, channels, dir / "p_{name}.png");
+    EXPECT_EQ(read_image(dir / "p_a.png").window, (Box{0, 0, 7, 5}));
+    EXPECT_NEAR(read_image(dir / "p_a.png").sum(0), 24 * 0.75, 1e-3);
+    // The parts layout is one EXR.
+    EXPECT_EQ(error_text([&] { write_decrypt(file, type, channels, dir / "x_{name}.exr", {}, {}, DecryptLayout::Parts); }),
+              (dir / "x_{name}.exr").string() +
+                  ": the parts layout writes one file; a {name} pattern writes one file per name");
+    EXPECT_EQ(error_text([&] { write_decrypt(file, type, channels, dir / "x.tif", {}, {}, DecryptLayout::Parts); }),
+              (dir / "x.tif").string() + ": the parts layout is EXR only; use .exr");
+}
+
+TEST(CroppedMattes, HalfOutputsRoundEveryValueAndFloatStaysExact) {
+    TempDir dir;
+    const CryptomatteFile file = CryptomatteFile::open(kMultichannel);
+    const CryptomatteType& type = file.type("crypto_material");
+    const auto channels = plan_all(*type.manifest);
+    const FloatImage dense =
+        compute_mattes(file, type, decrypt_id_sets(channels), {}, decrypt_channel_names(channels));
+    WriteOptions half_write;
+    half_write.half = true;
+    for (const DecryptLayout layout : {DecryptLayout::Channels, DecryptLayout::Parts}) {
+        const fs::path out = dir / (layout == DecryptLayout::Parts ? "parts.exr" : "channels.exr");
+        write_decrypt(file, type, channels, out, {}, half_write, layout);
+        Imf::MultiPartInputFile exr(out.c_str());
+        EXPECT_EQ(exr.header(0).channels().begin().channel().type, Imf::HALF);
+        const FloatImage back = read_image(out);
+        std::size_t rounded = 0;
+        for (std::size_t c = 0; c < channels.size(); ++c)
+            for (int y = dense.window.ymin; y <= dense.window.ymax; ++y)
+                for (int x = dense.window.xmin; x <= dense.window.xmax; ++x) {
+                    const float want = static_cast<float>(half(dense.at(x, y, c)));
+                    const float got = back.window.contains(x, y) ? back.at(x, y, c) : 0.0f;
+                    ASSERT_EQ(got, want);
+                    rounded += want != dense.at(x, y, c);
+                }
+        EXPECT_GT(rounded, 1000u);  // soft edges do round
+    }
+    write_decrypt(file, type, channels, dir / "float.exr");
+    Imf::MultiPartInputFile exr((dir / "float.exr").c_str());
+    EXPECT_EQ(exr.header(0).channels().begin().channel().type, Imf::FLOAT);
 }

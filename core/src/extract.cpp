@@ -1,4 +1,5 @@
 #include <cryptomatte/extract.h>
+#include <cryptomatte/parallel.h>
 
 #include <algorithm>
 #include <string>
@@ -51,20 +52,25 @@ void stream_decrypt(const CryptomatteFile& file, const CryptomatteType& type,
     stream_mattes(file, type, decrypt_id_sets(channels), options, decrypt_channel_names(channels), sink, region, threads);
 }
 
-void write_decrypt(const CryptomatteFile& file, const CryptomatteType& type,
-                   const std::vector<DecryptChannel>& channels, const std::filesystem::path& output,
-                   const MatteOptions& options, const WriteOptions& write, std::string_view what,
-                   const std::optional<Box>& region, int threads) {
+std::vector<std::string> write_decrypt(const CryptomatteFile& file, const CryptomatteType& type,
+                                       const std::vector<DecryptChannel>& channels,
+                                       const std::filesystem::path& output, const MatteOptions& options,
+                                       const WriteOptions& write, DecryptLayout layout, std::string_view what,
+                                       const std::optional<Box>& region, int threads) {
     // An empty selection would write a file without channels.
     if (channels.empty()) throw Error(file.path().string(), type.name(), "nothing selected");
     const WriteOptions protected_write = protecting_inputs(file, type, write);
     const std::vector<std::filesystem::path> files = decrypt_outputs(output, channels);
     const bool per_channel = is_per_channel_pattern(output);
     const ImageFormat format = check_output_format(output, what, {per_channel ? 1 : channels.size()});
+    if (layout == DecryptLayout::Parts && (per_channel || format != ImageFormat::Exr))
+        throw Error(output.string(), {},
+                    per_channel ? "the parts layout writes one file; a {name} pattern writes one file per name"
+                                : "the parts layout is EXR only; use .exr");
     for (const std::filesystem::path& f : files) check_output_path(f, protected_write);
     const std::string source = file.path().string();
 
-    if (!per_channel && format == ImageFormat::Exr) {
+    if (!per_channel && format == ImageFormat::Exr && layout == DecryptLayout::Channels) {
         FloatImage header;  // only its metadata: the pixels are streamed
         header.metadata["cryptomatteMatte/source"] = source;
         record_decrypt_metadata(header, type.name(), channels);
@@ -74,24 +80,46 @@ void write_decrypt(const CryptomatteFile& file, const CryptomatteType& type,
         stream_decrypt(file, type, channels, options, [&](const FloatImage& band) { writer.write(band); },
                        window, threads);
         writer.commit();
-        return;
+        return {};
     }
-    FloatImage mattes =
-        compute_mattes(file, type, decrypt_id_sets(channels), options, decrypt_channel_names(channels), region, threads);
-    if (!per_channel) {
+    if (!per_channel && format != ImageFormat::Exr) {
+        FloatImage mattes = compute_mattes(file, type, decrypt_id_sets(channels), options,
+                                           decrypt_channel_names(channels), region, threads);
         mattes.metadata["cryptomatteMatte/source"] = source;
         record_decrypt_metadata(mattes, type.name(), channels);
         write_image(output, mattes, protected_write, threads);
-        return;
+        return {};
     }
+
+    // Cropped: parts of one EXR, or one file per name.
+    std::vector<FloatImage> mattes = compute_cropped_mattes(file, type, decrypt_id_sets(channels), options,
+                                                            decrypt_channel_names(channels), region, threads);
+    std::vector<std::string> empty;
     for (std::size_t c = 0; c < channels.size(); ++c) {
-        FloatImage one(mattes.window, mattes.display_window, {"A"});
-        std::copy_n(mattes.plane(c), mattes.plane_size(), one.plane(0));
-        one.metadata["cryptomatteMatte/source"] = source;
-        one.metadata["cryptomatteMatte/layer"] = type.name();
-        one.metadata["cryptomatteMatte/name"] = channels[c].name;
-        write_image(files[c], one, protected_write, threads);
+        if (mattes[c].window.empty()) empty.push_back(channels[c].name);
+        mattes[c].metadata["cryptomatteMatte/source"] = source;
+        mattes[c].metadata["cryptomatteMatte/layer"] = type.name();
+        mattes[c].metadata["cryptomatteMatte/name"] = channels[c].name;
     }
+    if (!per_channel) {
+        record_decrypt_metadata(mattes.front(), type.name(), channels);
+        std::vector<std::string> part_names;
+        for (const DecryptChannel& c : channels) part_names.push_back(c.channel);
+        write_exr_parts(output, mattes, part_names, protected_write, threads);
+        return empty;
+    }
+    // One file per name, several at once (OpenEXR compresses each on one thread). Only EXR keeps
+    // a data window: PNG and TIFF files hold the whole region.
+    const Box whole = region.value_or(type.display_window);
+    parallel_for(0, static_cast<int>(channels.size()), threads, [&](int from, int to) {
+        for (int c = from; c < to; ++c) {
+            FloatImage& one = mattes[static_cast<std::size_t>(c)];
+            one.channels = {"A"};
+            if (format != ImageFormat::Exr) one = one.cropped(whole);
+            write_image(files[static_cast<std::size_t>(c)], one, protected_write, 1);
+        }
+    }, 1);
+    return empty;
 }
 
 }  // namespace cryptomatte

@@ -7,9 +7,13 @@
 #include <ImfChannelList.h>
 #include <ImfFrameBuffer.h>
 #include <ImfHeader.h>
+#include <Imath/half.h>
 #include <ImfOutputFile.h>
 #include <ImfStringAttribute.h>
 #include <ImfMultiPartInputFile.h>
+#include <ImfMultiPartOutputFile.h>
+#include <ImfOutputPart.h>
+#include <ImfPartType.h>
 
 #include "atomic_write.h"
 #include "chunk_table.h"
@@ -24,6 +28,7 @@
 #include <atomic>
 #include <cstdlib>
 #include <dlfcn.h>
+#include <set>
 #include <unistd.h>
 
 namespace cryptomatte {
@@ -40,22 +45,62 @@ bool same_file(const fs::path& a, const fs::path& b) {
     return fs::weakly_canonical(a, ec) == fs::weakly_canonical(b, ec);
 }
 
-void write_exr(const fs::path& path, const FloatImage& image, Imf::Compression compression, int threads) {
+// EXR has no empty data window: an image without pixels is written as one 0 at the corner.
+const FloatImage& writable(const FloatImage& image, FloatImage& storage) {
+    if (!image.window.empty()) return image;
+    const Box& d = image.display_window;
+    storage = FloatImage(Box{d.xmin, d.ymin, d.xmin, d.ymin}, d, image.channels);
+    storage.metadata = image.metadata;
+    return storage;
+}
+
+Imf::PixelType pixel_type(const WriteOptions& options) noexcept { return options.half ? Imf::HALF : Imf::FLOAT; }
+
+// Slices of every channel of `image` into `frame_buffer`: the floats themselves, or, for half
+// outputs, their values rounded to half in `halves` (OpenEXR's writer does not convert).
+void add_slices(Imf::FrameBuffer& frame_buffer, const FloatImage& image, Imf::PixelType type,
+                std::vector<half>& halves) {
     const Box& w = image.window;
-    const Box& d = image.display_window.empty() ? w : image.display_window;
-    Imf::Header header = detail::exr_header(d, w, compression);
-    for (const auto& [key, value] : image.metadata) header.insert(key, Imf::StringAttribute(value));
-    Imf::FrameBuffer frame_buffer;
+    const std::size_t width = static_cast<std::size_t>(w.width());
+    if (type == Imf::HALF) halves.assign(image.pixels.begin(), image.pixels.end());
     for (std::size_t c = 0; c < image.channels.size(); ++c) {
-        header.channels().insert(image.channels[c], Imf::Channel(Imf::FLOAT));
-        frame_buffer.insert(image.channels[c],
-                            Imf::Slice::Make(Imf::FLOAT, image.plane(c), Imath::V2i(w.xmin, w.ymin),
-                                             w.width(), w.height(), sizeof(float),
-                                             sizeof(float) * static_cast<std::size_t>(w.width())));
+        char* base = type == Imf::HALF ? reinterpret_cast<char*>(halves.data() + c * image.plane_size())
+                                       : reinterpret_cast<char*>(const_cast<float*>(image.plane(c)));
+        const std::size_t size = type == Imf::HALF ? sizeof(half) : sizeof(float);
+        frame_buffer.insert(image.channels[c], Imf::Slice::Make(type, base, Imath::V2i(w.xmin, w.ymin), w.width(),
+                                                                w.height(), size, size * width));
     }
-    Imf::OutputFile out(path.c_str(), header, threads);
-    out.setFrameBuffer(frame_buffer);
-    out.writePixels(w.height());
+}
+
+// The header and frame buffer of one float image, its channels stored as `type`.
+struct ExrLayout {
+    Imf::Header header;
+    Imf::FrameBuffer frame_buffer;
+    std::vector<half> halves;  // what the frame buffer points at, for half outputs
+};
+
+Imf::Header image_header(const FloatImage& image, Imf::Compression compression, Imf::PixelType type) {
+    const Box& w = image.window;
+    Imf::Header header = detail::exr_header(image.display_window.empty() ? w : image.display_window, w, compression);
+    for (const auto& [key, value] : image.metadata) header.insert(key, Imf::StringAttribute(value));
+    for (const std::string& name : image.channels) header.channels().insert(name, Imf::Channel(type));
+    return header;
+}
+
+ExrLayout exr_layout(const FloatImage& image, Imf::Compression compression, Imf::PixelType type) {
+    ExrLayout layout{image_header(image, compression, type), {}, {}};
+    add_slices(layout.frame_buffer, image, type, layout.halves);
+    return layout;
+}
+
+void write_exr(const fs::path& path, const FloatImage& given, Imf::Compression compression, Imf::PixelType type,
+               int threads) {
+    FloatImage storage;
+    const FloatImage& image = writable(given, storage);
+    const ExrLayout layout = exr_layout(image, compression, type);
+    Imf::OutputFile out(path.c_str(), layout.header, threads);
+    out.setFrameBuffer(layout.frame_buffer);
+    out.writePixels(image.window.height());
 }
 
 struct OiioPlugin {
@@ -118,24 +163,33 @@ const OiioPlugin& oiio_plugin() {
 
 FloatImage read_exr(const fs::path& path) {
     auto exr = detail::open_exr(path);
-    const Imf::Header& header = exr->header(0);
-    const Imath::Box2i dw = header.dataWindow();
-    const Imath::Box2i dsp = header.displayWindow();
-    const Box window{dw.min.x, dw.min.y, dw.max.x, dw.max.y};
+    const Imf::Header& first = exr->header(0);
+    const Imath::Box2i dsp = first.displayWindow();
+    Box window;
     std::vector<std::string> names;
     std::vector<ChannelRef> refs;
-    for (auto c = header.channels().begin(); c != header.channels().end(); ++c)
-        if (c.channel().xSampling == 1 && c.channel().ySampling == 1) {
-            names.emplace_back(c.name());
-            refs.push_back({0, c.name(), ChannelType::Float});
+    std::set<std::string> seen;
+    for (int p = 0; p < exr->parts(); ++p) {
+        const Imf::Header& header = exr->header(p);
+        if (header.hasType() && header.type() != Imf::SCANLINEIMAGE && header.type() != Imf::TILEDIMAGE) continue;
+        window = window.united(detail::to_box(header.dataWindow()));
+        for (auto c = header.channels().begin(); c != header.channels().end(); ++c) {
+            if (c.channel().xSampling != 1 || c.channel().ySampling != 1) continue;
+            std::string name = c.name();
+            if (seen.count(name) && header.hasName()) name = header.name() + "." + name;
+            if (!seen.insert(name).second) continue;
+            names.push_back(std::move(name));
+            refs.push_back({p, c.name(), ChannelType::Float});
         }
+    }
     FloatImage image(window, Box{dsp.min.x, dsp.min.y, dsp.max.x, dsp.max.y}, names);
-    for (auto it = header.begin(); it != header.end(); ++it)
+    for (auto it = first.begin(); it != first.end(); ++it)
         if (const auto* text = dynamic_cast<const Imf::StringAttribute*>(&it.attribute()))
             image.metadata[it.name()] = text->value();
     std::vector<float*> planes;
     for (std::size_t c = 0; c < names.size(); ++c) planes.push_back(image.plane(c));
-    detail::read_channel_rows(*exr, refs, window, window.ymin, window.ymax, planes, path.string(), {});
+    if (!window.empty())
+        detail::read_channel_rows(*exr, refs, window, window.ymin, window.ymax, planes, path.string(), {});
     return image;
 }
 
@@ -259,13 +313,55 @@ void write_image(const fs::path& path, const FloatImage& image, const WriteOptio
     const ImageFormat format = check_output_format(path, "the image", {image.channels.size()});
     const fs::path temporary = detail::temporary_sibling(path);
     try {
-        if (format == ImageFormat::Exr) write_exr(temporary, image, detail::lossless_compression(options.compression, name),
-                                                  thread_count(threads));
+        if (format == ImageFormat::Exr)
+            write_exr(temporary, image, detail::lossless_compression(options.compression, name), pixel_type(options),
+                      thread_count(threads));
         else write_with_oiio(temporary, image);
         fs::rename(temporary, path);
     } catch (const Error& e) {
         fs::remove(temporary, ec);
         throw Error(name, e.type(), detail::hide_temporary(e.reason(), temporary, path));
+    } catch (const std::exception& e) {
+        fs::remove(temporary, ec);
+        throw Error(name, {}, detail::hide_temporary(fmt::format("cannot write: {}", e.what()), temporary, path));
+    }
+}
+
+void write_exr_parts(const fs::path& path, const std::vector<FloatImage>& parts,
+                     const std::vector<std::string>& part_names, const WriteOptions& options, int threads) {
+    const std::string name = path.string();
+    check_output_path(path, options);
+    if (output_format(path) != ImageFormat::Exr) throw Error(name, {}, "parts are written as EXR only; use .exr");
+    if (parts.empty()) throw Error(name, {}, "nothing to write: no parts");
+    if (part_names.size() != parts.size())
+        throw Error(name, {}, fmt::format("{} part names given for {} parts", part_names.size(), parts.size()));
+    const Imf::Compression compression = detail::lossless_compression(options.compression, name);
+    std::vector<FloatImage> storage(parts.size());
+    std::vector<Imf::Header> headers;
+    for (std::size_t p = 0; p < parts.size(); ++p) {
+        Imf::Header header = image_header(writable(parts[p], storage[p]), compression, pixel_type(options));
+        header.setName(part_names[p]);
+        header.setType(Imf::SCANLINEIMAGE);
+        headers.push_back(std::move(header));
+    }
+    const fs::path temporary = detail::temporary_sibling(path);
+    std::error_code ec;
+    try {
+        {
+            Imf::MultiPartOutputFile out(temporary.c_str(), headers.data(), static_cast<int>(headers.size()), false,
+                                         thread_count(threads));
+            // A part's frame buffer (and its halves) made as it is written: one part's copy at a time.
+            for (std::size_t p = 0; p < parts.size(); ++p) {
+                const FloatImage& image = writable(parts[p], storage[p]);
+                Imf::FrameBuffer frame_buffer;
+                std::vector<half> halves;
+                add_slices(frame_buffer, image, pixel_type(options), halves);
+                Imf::OutputPart part(out, static_cast<int>(p));
+                part.setFrameBuffer(frame_buffer);
+                part.writePixels(image.window.height());
+            }
+        }
+        fs::rename(temporary, path);
     } catch (const std::exception& e) {
         fs::remove(temporary, ec);
         throw Error(name, {}, detail::hide_temporary(fmt::format("cannot write: {}", e.what()), temporary, path));
@@ -278,6 +374,8 @@ struct ExrStreamWriter::State {
     std::vector<std::string> channels;
     Box window;
     std::unique_ptr<Imf::OutputFile> out;
+    Imf::PixelType type = Imf::FLOAT;
+    std::vector<half> halves;  // a block rounded to half, for half outputs
     int next_row = 0;
     bool committed = false;
 };
@@ -295,10 +393,11 @@ ExrStreamWriter::ExrStreamWriter(const fs::path& path, const Box& window, const 
     state_->channels = std::move(channels);
     state_->window = window;
     state_->next_row = window.ymin;
+    state_->type = pixel_type(options);
     Imf::Header header =
         detail::exr_header(display, window, detail::lossless_compression(options.compression, path.string()));
     for (const auto& [key, value] : metadata) header.insert(key, Imf::StringAttribute(value));
-    for (const std::string& c : state_->channels) header.channels().insert(c, Imf::Channel(Imf::FLOAT));
+    for (const std::string& c : state_->channels) header.channels().insert(c, Imf::Channel(pixel_type(options)));
     try {
         // The thread count is fixed here: OpenEXR's global count may not be set yet.
         state_->out = std::make_unique<Imf::OutputFile>(state_->temporary.c_str(), header,
@@ -322,11 +421,7 @@ void ExrStreamWriter::write(const FloatImage& block) {
         block.window.xmax != s.window.xmax || block.channels != s.channels)
         throw Error(s.target.string(), {}, "rows given out of order or with other channels");
     Imf::FrameBuffer frame_buffer;
-    for (std::size_t c = 0; c < s.channels.size(); ++c)
-        frame_buffer.insert(s.channels[c],
-                            Imf::Slice::Make(Imf::FLOAT, block.plane(c), Imath::V2i(block.window.xmin, block.window.ymin),
-                                             block.window.width(), block.window.height(), sizeof(float),
-                                             sizeof(float) * static_cast<std::size_t>(block.window.width())));
+    add_slices(frame_buffer, block, s.type, s.halves);
     try {
         s.out->setFrameBuffer(frame_buffer);
         s.out->writePixels(block.window.height());

@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <mutex>
 #include <span>
 #include <unordered_map>
 
@@ -186,6 +187,94 @@ FloatImage compute_mattes(const CryptomatteFile& file, const CryptomatteType& ty
             std::copy_n(block.plane(c), block.plane_size(), image.plane(c) + image.index(region.xmin, block.window.ymin));
     }, region, threads);
     return image;
+}
+
+std::vector<FloatImage> compute_cropped_mattes(const CryptomatteFile& file, const CryptomatteType& type,
+                                               const std::vector<IdSet>& sets, const MatteOptions& options,
+                                               const std::vector<std::string>& names,
+                                               const std::optional<Box>& requested, int threads_asked) {
+    require_usable(file, type);
+    if (!names.empty() && names.size() != sets.size())
+        throw Error(file.path().string(), type.name(),
+                    fmt::format("{} channel names given for {} mattes", names.size(), sets.size()));
+    std::vector<FloatImage> mattes(sets.size());
+    for (std::size_t c = 0; c < sets.size(); ++c) {
+        mattes[c].display_window = type.display_window;
+        mattes[c].channels = {names.empty() ? fmt::format("matte{}", c) : names[c]};
+    }
+    const Box region = requested.value_or(type.display_window);
+    const Box active = region.intersect(type.data_window);
+    const ChannelLookup lookup(sets);
+    if (active.empty() || lookup.empty()) return mattes;
+    const int threads = thread_count(threads_asked);
+    detail::RankReader reader(file, type, threads);
+    const int column = active.xmin - reader.xmin();
+
+    // Pass 1: each set's box, from every sample with coverage.
+    std::vector<Box> boxes(sets.size());
+    std::mutex merging;
+    reader.for_each_block(active.ymin, active.ymax, [&](int y0, int y1) {
+        parallel_for(y0, y1 + 1, threads, [&](int from, int to) {
+            std::vector<Box> local(sets.size());
+            for (int y = from; y < to; ++y)
+                for (std::size_t r = 0; r < reader.rank_count(); ++r) {
+                    const float* ids = reader.ids(r, y) + column;
+                    const float* coverage = reader.coverages(r, y) + column;
+                    Id last_id = 0;
+                    ChannelLookup::Span last = lookup.find(0);
+                    for (int x = 0; x < active.width(); ++x) {
+                        if (coverage[x] == 0.0f) continue;
+                        const Id id = id_from_float(ids[x]);
+                        if (id != last_id) {
+                            last_id = id;
+                            last = lookup.find(id);
+                        }
+                        for (std::uint32_t k = 0; k < last.count; ++k) {
+                            Box& b = local[lookup.channels()[last.begin + k]];
+                            const int px = active.xmin + x;
+                            b = b.empty() ? Box{px, y, px, y} : Box{std::min(b.xmin, px), std::min(b.ymin, y),
+                                                                    std::max(b.xmax, px), std::max(b.ymax, y)};
+                        }
+                    }
+                }
+            std::lock_guard lock(merging);
+            for (std::size_t c = 0; c < sets.size(); ++c) boxes[c] = boxes[c].united(local[c]);
+        }, 8);
+    });
+
+    // Pass 2: the pixels of the rows any box holds, each sample added where it falls, in rank
+    // order as compute_mattes adds them (so the sums are the same, bit for bit).
+    Box rows;
+    for (std::size_t c = 0; c < sets.size(); ++c) {
+        if (boxes[c].empty()) continue;
+        mattes[c] = FloatImage(boxes[c], type.display_window, mattes[c].channels);
+        rows = rows.united(boxes[c]);
+    }
+    if (rows.empty()) return mattes;
+    reader.for_each_block(rows.ymin, rows.ymax, [&](int y0, int y1) {
+        for_rows(y0, y1, threads, [&](int y) {
+            for (std::size_t r = 0; r < reader.rank_count(); ++r) {
+                const float* ids = reader.ids(r, y) + column;
+                const float* coverage = reader.coverages(r, y) + column;
+                Id last_id = 0;
+                ChannelLookup::Span last = lookup.find(0);
+                for (int x = 0; x < active.width(); ++x) {
+                    if (coverage[x] == 0.0f) continue;  // adds nothing, and may lie outside every box
+                    const Id id = id_from_float(ids[x]);
+                    if (id != last_id) {
+                        last_id = id;
+                        last = lookup.find(id);
+                    }
+                    for (std::uint32_t k = 0; k < last.count; ++k) {
+                        FloatImage& matte = mattes[lookup.channels()[last.begin + k]];
+                        matte.plane(0)[matte.index(active.xmin + x, y)] += coverage[x];
+                    }
+                }
+            }
+        });
+    });
+    for (FloatImage& matte : mattes) finish(matte, options);
+    return mattes;
 }
 
 FloatImage compute_mattes(const RankImage& ranks, const std::vector<IdSet>& sets,

@@ -59,16 +59,29 @@ void stream_decrypt(const CryptomatteFile& file, const CryptomatteType& type,
                     const std::function<void(const FloatImage& band)>& sink,
                     const std::optional<Box>& region = std::nullopt, int threads = 0);
 
-// Writes Decryptomatte's `channels`: into one image (an EXR is streamed band by band, so
-// hundreds of full-size channels need not fit in memory), or one single-channel image per
-// channel when `output` is a {name} pattern. Throws Error naming the file and type when there is
+// How write_decrypt lays out one EXR of many mattes (docs/cli.md, "Layouts").
+enum class DecryptLayout {
+    // One part, one full-frame channel per name: what every reader (Nuke, OpenImageIO's first
+    // subimage, our own) reads as one image. The default.
+    Channels,
+    // One part per name, named and holding a channel named as in Channels, cropped to the
+    // matte's bounding box: a file and a write that cost what the mattes cover.
+    Parts,
+};
+
+// Writes Decryptomatte's `channels`: into one image (Channels: an EXR is streamed band by band,
+// so hundreds of full-size channels need not fit in memory; Parts: one cropped part each), or
+// one single-channel image per channel when `output` is a {name} pattern (each EXR cropped to
+// its matte's box, written in parallel). Throws Error naming the file and type when there is
 // no channel ("nothing selected"), or, before any work, when the format cannot hold them;
 // `what` names the caller in that message ("decrypt writes 44 channels; only .exr and .tif
-// hold them").
-void write_decrypt(const CryptomatteFile& file, const CryptomatteType& type,
-                   const std::vector<DecryptChannel>& channels, const std::filesystem::path& output,
-                   const MatteOptions& options = {}, const WriteOptions& write = {},
-                   std::string_view what = "Decryptomatte", const std::optional<Box>& region = std::nullopt,
-                   int threads = 0);
+// hold them"). Returns the names whose matte is 0 everywhere when it knows them (the cropped
+// outputs), each written with a one-pixel window, as EXR has no empty one.
+std::vector<std::string> write_decrypt(const CryptomatteFile& file, const CryptomatteType& type,
+                                       const std::vector<DecryptChannel>& channels,
+                                       const std::filesystem::path& output, const MatteOptions& options = {},
+                                       const WriteOptions& write = {}, DecryptLayout layout = DecryptLayout::Channels,
+                                       std::string_view what = "Decryptomatte",
+                                       const std::optional<Box>& region = std::nullopt, int threads = 0);
 
 }  // namespace cryptomatte

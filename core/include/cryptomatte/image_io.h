@@ -14,8 +14,9 @@
 
 namespace cryptomatte {
 
-// Reads every channel of an image as float: EXR through OpenEXR (the first part, with
-// its windows and string attributes), anything else through OpenImageIO.
+// Reads every channel of an image as float: EXR through OpenEXR (every part, over the union of
+// their data windows, with the first part's string attributes; a channel name that an earlier
+// part has is read as "<part name>.<channel>"), anything else through OpenImageIO.
 FloatImage read_image(const std::filesystem::path& path);
 
 // The EXR compressions writers take: none, rle, zips, zip, piz. The lossy ones round IDs.
@@ -27,6 +28,9 @@ struct WriteOptions {
     // EXR outputs: none, rle, zips, zip or piz (lossy ones are refused). Mattes of many
     // names are mostly zero, which rle writes several times faster than zip.
     std::string compression = "zip";
+    // EXR outputs in half floats, which round mattes to 11 significant bits: smaller files,
+    // for hosts that want them; off by default, so mattes stay exact.
+    bool half = false;
 };
 
 // Writers end with `threads`, the threads an EXR output compresses on (0: every core).
@@ -64,6 +68,14 @@ void check_output_path(const std::filesystem::path& path, const WriteOptions& op
 // is the extension's (check_output_format); errors name `path`, never the temporary file.
 void write_image(const std::filesystem::path& path, const FloatImage& image,
                  const WriteOptions& options = {}, int threads = 0);
+
+// One EXR part per image, part i named `part_names[i]` (unique), each with its own data window,
+// channels and string attributes, and the same display window. EXR has no empty data window:
+// an image with none is written as one pixel of 0 at the display window's corner. The file
+// appears whole or not at all, as with write_image.
+void write_exr_parts(const std::filesystem::path& path, const std::vector<FloatImage>& parts,
+                     const std::vector<std::string>& part_names, const WriteOptions& options = {},
+                     int threads = 0);
 
 // A float EXR written block by block of rows, for images too large to hold: rows arrive
 // in order (as stream_mattes() gives them) and go straight to the file. The file appears

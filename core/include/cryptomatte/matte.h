@@ -37,6 +37,17 @@ void stream_mattes(const CryptomatteFile& file, const CryptomatteType& type,
                    const std::function<void(const FloatImage& block)>& consume,
                    const std::optional<Box>& region = std::nullopt, int threads = 0);
 
+// One image per set, each over its own bounding box (the pixels where the set has coverage,
+// inside `region`): what a matte costs to hold and to write is then what it covers. The
+// pixels are bit-identical to compute_mattes'. A set with no coverage anywhere comes back with
+// an empty window. Two decoding passes (the boxes, then the pixels); memory is the sum of the
+// boxes, never a block of every channel.
+std::vector<FloatImage> compute_cropped_mattes(const CryptomatteFile& file, const CryptomatteType& type,
+                                               const std::vector<IdSet>& sets, const MatteOptions& options = {},
+                                               const std::vector<std::string>& names = {},
+                                               const std::optional<Box>& region = std::nullopt,
+                                               int threads = 0);
+
 // The same over ranks already in memory.
 FloatImage compute_mattes(const RankImage& ranks, const std::vector<IdSet>& sets,
                           const MatteOptions& options = {}, const std::vector<std::string>& names = {},
