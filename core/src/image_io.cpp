@@ -17,6 +17,7 @@
 
 #include "atomic_write.h"
 #include "chunk_table.h"
+#include "chunk_writer.h"
 #include "compression.h"
 #include "exr_access.h"
 #include "oiio_plugin.h"
@@ -97,6 +98,8 @@ void write_exr(const fs::path& path, const FloatImage& given, Imf::Compression c
                int threads) {
     FloatImage storage;
     const FloatImage& image = writable(given, storage);
+    // Float ZIP and ZIPS, what mattes are written as: core's chunk writer, else OpenEXR's.
+    if (type == Imf::FLOAT && detail::write_exr_chunks(path, image, compression, threads)) return;
     const ExrLayout layout = exr_layout(image, compression, type);
     Imf::OutputFile out(path.c_str(), layout.header, threads);
     out.setFrameBuffer(layout.frame_buffer);

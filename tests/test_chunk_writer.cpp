@@ -1,0 +1,176 @@
+// Core's chunk writer (core/src/chunk_writer.h) against OpenEXR's own writer: the files it
+// writes must decode, through OpenEXR's reader, to exactly the pixels and header of OpenEXR's.
+#include "chunk_writer.h"
+#include "support/synthetic_exr.h"
+
+#include <cryptomatte/image.h>
+#include <cryptomatte/image_io.h>
+
+#include <ImfChannelList.h>
+#include <ImfCompressionAttribute.h>
+#include <ImfFrameBuffer.h>
+#include <ImfHeader.h>
+#include <ImfInputFile.h>
+#include <ImfStringAttribute.h>
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <random>
+
+using namespace cryptomatte;
+using namespace cryptomatte::test;
+namespace fs = std::filesystem;
+
+namespace {
+
+class WriterChoice {
+public:
+    explicit WriterChoice(const char* value) {
+        if (value) setenv("CRYPTOMATTE_WRITER", value, 1);
+        else unsetenv("CRYPTOMATTE_WRITER");
+    }
+    ~WriterChoice() { unsetenv("CRYPTOMATTE_WRITER"); }
+};
+
+// Channels given out of name order, a matte-like plane (zero rows, soft edges), an
+// incompressible one (random bits, so its chunks are stored as they are) and a constant one.
+FloatImage sample_image(const Box& window, const Box& display) {
+    FloatImage image(window, display, {"b", "A", "a.matte", "B"});
+    std::mt19937 rng(11);
+    for (int y = window.ymin; y <= window.ymax; ++y)
+        for (int x = window.xmin; x <= window.xmax; ++x) {
+            const std::size_t i = image.index(x, y);
+            const float dx = static_cast<float>(x - window.xmin) / static_cast<float>(window.width());
+            image.plane(0)[i] = (y % 37 < 20 && dx > 0.3f && dx < 0.6f) ? std::min(1.0f, (dx - 0.3f) * 7.0f) : 0.0f;
+            const std::uint32_t bits = rng() & 0x7f7fffffu;
+            std::memcpy(&image.plane(1)[i], &bits, sizeof bits);
+            image.plane(2)[i] = 0.25f;
+            image.plane(3)[i] = y % 3 ? 0.0f : static_cast<float>(x) * 1e-3f;
+        }
+    image.metadata["cryptomatteMatte/name"] = "hero";
+    image.metadata["note"] = "written twice";
+    return image;
+}
+
+struct Decoded {
+    Imf::Header header;
+    std::map<std::string, std::vector<float>> planes;
+};
+
+Decoded decode(const fs::path& path) {
+    Imf::InputFile in(path.c_str());
+    Decoded d{in.header(), {}};
+    const Imath::Box2i dw = in.header().dataWindow();
+    const int w = dw.max.x - dw.min.x + 1, h = dw.max.y - dw.min.y + 1;
+    Imf::FrameBuffer fb;
+    for (auto c = in.header().channels().begin(); c != in.header().channels().end(); ++c) {
+        auto& plane = d.planes[c.name()];
+        plane.assign(static_cast<std::size_t>(w) * h, -1.0f);
+        fb.insert(c.name(), Imf::Slice::Make(Imf::FLOAT, plane.data(), dw.min, w, h, sizeof(float), sizeof(float) * w));
+    }
+    in.setFrameBuffer(fb);
+    in.readPixels(dw.min.y, dw.max.y);
+    return d;
+}
+
+void expect_same_file(const fs::path& ours, const fs::path& openexr) {
+    const Decoded a = decode(ours), b = decode(openexr);
+    EXPECT_EQ(a.header.dataWindow(), b.header.dataWindow());
+    EXPECT_EQ(a.header.displayWindow(), b.header.displayWindow());
+    EXPECT_EQ(a.header.compression(), b.header.compression());
+    EXPECT_EQ(a.header.lineOrder(), b.header.lineOrder());
+    EXPECT_EQ(a.header.typedAttribute<Imf::StringAttribute>("note").value(), "written twice");
+    EXPECT_EQ(a.header.typedAttribute<Imf::StringAttribute>("cryptomatteMatte/name").value(), "hero");
+    ASSERT_EQ(a.planes.size(), b.planes.size());
+    for (const auto& [name, plane] : b.planes) {
+        SCOPED_TRACE(name);
+        ASSERT_EQ(a.planes.count(name), 1u);
+        ASSERT_EQ(a.planes.at(name).size(), plane.size());
+        EXPECT_EQ(std::memcmp(a.planes.at(name).data(), plane.data(), plane.size() * sizeof(float)), 0);
+    }
+}
+
+struct Case {
+    const char* name;
+    const char* compression;
+    Box window;
+};
+
+class ChunkWriterCases : public ::testing::TestWithParam<Case> {};
+
+}  // namespace
+
+TEST_P(ChunkWriterCases, DecodesToWhatOpenExrsWriterWrote) {
+    const Case& c = GetParam();
+    TempDir dir;
+    const FloatImage image = sample_image(c.window, Box{0, 0, 59, 99});
+    WriteOptions options;
+    options.compression = c.compression;
+    for (int threads : {1, 2, 3}) {
+        SCOPED_TRACE(threads);
+        {
+            WriterChoice fast(nullptr);
+            write_image(dir / "ours.exr", image, options, threads);
+            // The fast path took it: written again straight through it, the same bytes.
+            ASSERT_TRUE(detail::write_exr_chunks(dir / "direct.exr", image,
+                                                 std::string(c.compression) == "zip" ? Imf::ZIP_COMPRESSION
+                                                                                      : Imf::ZIPS_COMPRESSION,
+                                                 threads));
+        }
+        {
+            WriterChoice openexr("openexr");
+            EXPECT_FALSE(detail::write_exr_chunks(dir / "never.exr", image, Imf::ZIP_COMPRESSION, threads));
+            EXPECT_FALSE(fs::exists(dir / "never.exr"));
+            write_image(dir / "openexr.exr", image, options, threads);
+        }
+        expect_same_file(dir / "ours.exr", dir / "openexr.exr");
+        expect_same_file(dir / "direct.exr", dir / "openexr.exr");
+        // Known values, so both writers cannot agree on something wrong.
+        const FloatImage back = read_image(dir / "ours.exr");
+        const int x = c.window.xmin + c.window.width() / 2, y = c.window.ymin;
+        EXPECT_EQ(back.at(x, y, *back.find_channel("b")), image.at(x, y, 0));
+        EXPECT_EQ(back.at(x, y, *back.find_channel("a.matte")), 0.25f);
+    }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Compressions, ChunkWriterCases,
+    ::testing::Values(
+        // 41 columns, 100 rows: the last ZIP chunk holds 4 lines.
+        Case{"zip", "zip", {0, 0, 40, 99}},
+        Case{"zips", "zips", {0, 0, 40, 99}},
+        // A window inside the display window, off the 16-line grid, one line high, one wide.
+        Case{"zip_cropped", "zip", {7, 5, 38, 90}},
+        Case{"zip_one_line", "zip", {3, 42, 50, 42}},
+        Case{"zips_one_column", "zips", {9, 0, 9, 99}}),
+    [](const ::testing::TestParamInfo<Case>& info) { return std::string(info.param.name); });
+
+TEST(ChunkWriter, WhatItDoesNotWriteGoesThroughOpenExr) {
+    TempDir dir;
+    const FloatImage image = sample_image({0, 0, 40, 30}, {0, 0, 40, 30});
+    // Other compressions: not the fast path's; write_image still writes them.
+    EXPECT_FALSE(detail::write_exr_chunks(dir / "piz.exr", image, Imf::PIZ_COMPRESSION, 2));
+    EXPECT_FALSE(detail::write_exr_chunks(dir / "rle.exr", image, Imf::RLE_COMPRESSION, 2));
+    EXPECT_FALSE(fs::exists(dir / "piz.exr"));
+    for (const char* compression : {"piz", "rle", "none"}) {
+        WriteOptions options;
+        options.compression = compression;
+        write_image(dir / "x.exr", image, options);
+        const FloatImage back = read_image(dir / "x.exr");  // channels in EXR's name order
+        for (std::size_t c = 0; c < image.channels.size(); ++c)
+            EXPECT_EQ(std::memcmp(back.plane(*back.find_channel(image.channels[c])), image.plane(c),
+                                  image.plane_size() * sizeof(float)),
+                      0)
+                << compression << " " << image.channels[c];
+    }
+    // An unwritable path: false, and nothing left behind.
+    EXPECT_FALSE(detail::write_exr_chunks(dir / "no_such_folder" / "x.exr", image, Imf::ZIP_COMPRESSION, 2));
+    // Half outputs go through OpenEXR, which rounds them.
+    WriteOptions half;
+    half.half = true;
+    write_image(dir / "half.exr", image, half);
+    Imf::InputFile in((dir / "half.exr").c_str());
+    EXPECT_EQ(in.header().channels().findChannel("b")->type, Imf::HALF);
+}
