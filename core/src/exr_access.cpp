@@ -270,6 +270,12 @@ ExrInput open_exr(const CryptomatteFile& file) {
     return file.memory() ? open_exr_memory(file.memory(), file.path().string()) : open_exr(file.path());
 }
 
+std::string claim_channel_name(std::set<std::string>& seen, const Imf::Header& header, const std::string& channel) {
+    std::string name = channel;
+    if (seen.count(name) && header.hasName()) name = header.name() + "." + name;
+    return seen.insert(name).second ? name : std::string();
+}
+
 Imf::Header exr_header(const Box& display, const Box& window, Imf::Compression compression) {
     Imf::Header header(Imath::Box2i({display.xmin, display.ymin}, {display.xmax, display.ymax}),
                        Imath::Box2i({window.xmin, window.ymin}, {window.xmax, window.ymax}));

@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <functional>
 #include <memory>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -75,6 +76,11 @@ ExrInput open_exr(const CryptomatteFile& file);
 void read_channel_rows(Imf::MultiPartInputFile& exr, const std::vector<ChannelRef>& channels,
                        const Box& window, int y0, int y1, const std::vector<float*>& planes,
                        const std::string& file, const std::string& type);
+
+// The name an image gives channel `channel` of a part with this `header`: its own, or, when an
+// earlier part already gave that name (recorded in `seen`), "<part name>.<channel>". Empty when
+// the name is taken either way (a part without a name repeating a channel).
+std::string claim_channel_name(std::set<std::string>& seen, const Imf::Header& header, const std::string& channel);
 
 // EXR windows and ours.
 inline Box to_box(const Imath::Box2i& b) noexcept { return Box{b.min.x, b.min.y, b.max.x, b.max.y}; }

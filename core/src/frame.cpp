@@ -48,10 +48,9 @@ FloatImage read_other_channels(const CryptomatteFile& file) {
         for (auto c = header.channels().begin(); c != header.channels().end(); ++c) {
             if (taken.count({p, c.name()}) || c.channel().xSampling != 1 || c.channel().ySampling != 1)
                 continue;
-            std::string name = c.name();
             // The same channel name in two parts: keep both, the later one by part name.
-            if (seen.count(name) && header.hasName()) name = header.name() + "." + name;
-            if (!seen.insert(name).second) continue;
+            std::string name = detail::claim_channel_name(seen, header, c.name());
+            if (name.empty()) continue;
             channels.push_back({p, c.name(), ChannelType::Float});
             names.push_back(std::move(name));
             used = true;

@@ -178,9 +178,8 @@ FloatImage read_exr(const fs::path& path) {
         window = window.united(detail::to_box(header.dataWindow()));
         for (auto c = header.channels().begin(); c != header.channels().end(); ++c) {
             if (c.channel().xSampling != 1 || c.channel().ySampling != 1) continue;
-            std::string name = c.name();
-            if (seen.count(name) && header.hasName()) name = header.name() + "." + name;
-            if (!seen.insert(name).second) continue;
+            std::string name = detail::claim_channel_name(seen, header, c.name());
+            if (name.empty()) continue;
             names.push_back(std::move(name));
             refs.push_back({p, c.name(), ChannelType::Float});
         }

@@ -75,6 +75,23 @@ void accumulate(const ChannelLookup& lookup, const float* ids, const float* cove
     }
 }
 
+// Calls visit(x, channel) for every sample of a row segment that has coverage and whose ID a
+// set holds, in order: what the cropped mattes' two passes walk.
+template <typename Visit>
+void for_each_covered(const ChannelLookup& lookup, const float* ids, const float* coverage, int count, Visit&& visit) {
+    Id last_id = 0;
+    ChannelLookup::Span last = lookup.find(0);
+    for (int x = 0; x < count; ++x) {
+        if (coverage[x] == 0.0f) continue;  // adds nothing, and may lie outside every box
+        const Id id = id_from_float(ids[x]);
+        if (id != last_id) {
+            last_id = id;
+            last = lookup.find(id);
+        }
+        for (std::uint32_t k = 0; k < last.count; ++k) visit(x, lookup.channels()[last.begin + k]);
+    }
+}
+
 FloatImage blank_mattes(const Box& region, const Box& display_window, std::size_t count,
                         const std::vector<std::string>& names) {
     std::vector<std::string> channel_names = names;
@@ -217,26 +234,15 @@ std::vector<FloatImage> compute_cropped_mattes(const CryptomatteFile& file, cons
         parallel_for(y0, y1 + 1, threads, [&](int from, int to) {
             std::vector<Box> local(sets.size());
             for (int y = from; y < to; ++y)
-                for (std::size_t r = 0; r < reader.rank_count(); ++r) {
-                    const float* ids = reader.ids(r, y) + column;
-                    const float* coverage = reader.coverages(r, y) + column;
-                    Id last_id = 0;
-                    ChannelLookup::Span last = lookup.find(0);
-                    for (int x = 0; x < active.width(); ++x) {
-                        if (coverage[x] == 0.0f) continue;
-                        const Id id = id_from_float(ids[x]);
-                        if (id != last_id) {
-                            last_id = id;
-                            last = lookup.find(id);
-                        }
-                        for (std::uint32_t k = 0; k < last.count; ++k) {
-                            Box& b = local[lookup.channels()[last.begin + k]];
-                            const int px = active.xmin + x;
-                            b = b.empty() ? Box{px, y, px, y} : Box{std::min(b.xmin, px), std::min(b.ymin, y),
-                                                                    std::max(b.xmax, px), std::max(b.ymax, y)};
-                        }
-                    }
-                }
+                for (std::size_t r = 0; r < reader.rank_count(); ++r)
+                    for_each_covered(lookup, reader.ids(r, y) + column, reader.coverages(r, y) + column,
+                                     active.width(), [&](int x, std::uint32_t c) {
+                                         Box& b = local[c];
+                                         const int px = active.xmin + x;
+                                         b = b.empty() ? Box{px, y, px, y}
+                                                       : Box{std::min(b.xmin, px), std::min(b.ymin, y),
+                                                             std::max(b.xmax, px), std::max(b.ymax, y)};
+                                     });
             std::lock_guard lock(merging);
             for (std::size_t c = 0; c < sets.size(); ++c) boxes[c] = boxes[c].united(local[c]);
         }, 8);
@@ -254,22 +260,11 @@ std::vector<FloatImage> compute_cropped_mattes(const CryptomatteFile& file, cons
     reader.for_each_block(rows.ymin, rows.ymax, [&](int y0, int y1) {
         for_rows(y0, y1, threads, [&](int y) {
             for (std::size_t r = 0; r < reader.rank_count(); ++r) {
-                const float* ids = reader.ids(r, y) + column;
                 const float* coverage = reader.coverages(r, y) + column;
-                Id last_id = 0;
-                ChannelLookup::Span last = lookup.find(0);
-                for (int x = 0; x < active.width(); ++x) {
-                    if (coverage[x] == 0.0f) continue;  // adds nothing, and may lie outside every box
-                    const Id id = id_from_float(ids[x]);
-                    if (id != last_id) {
-                        last_id = id;
-                        last = lookup.find(id);
-                    }
-                    for (std::uint32_t k = 0; k < last.count; ++k) {
-                        FloatImage& matte = mattes[lookup.channels()[last.begin + k]];
-                        matte.plane(0)[matte.index(active.xmin + x, y)] += coverage[x];
-                    }
-                }
+                for_each_covered(lookup, reader.ids(r, y) + column, coverage, active.width(),
+                                 [&](int x, std::uint32_t c) {
+                                     mattes[c].plane(0)[mattes[c].index(active.xmin + x, y)] += coverage[x];
+                                 });
             }
         });
     });
