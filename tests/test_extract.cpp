@@ -333,3 +333,33 @@ TEST(CroppedMattes, HalfOutputsRoundEveryValueAndFloatStaysExact) {
     Imf::MultiPartInputFile exr((dir / "float.exr").c_str());
     EXPECT_EQ(exr.header(0).channels().begin().channel().type, Imf::FLOAT);
 }
+
+TEST(ReadImage, PartsFarApartAreRefusedNotAllocated) {
+    // Two 2x2 parts, each window fine on its own, 40,000 pixels apart: together 1.6 billion
+    // pixels, which reading as one image would try to allocate.
+    TempDir dir;
+    const Box display{0, 0, 99, 99};
+    FloatImage near(Box{0, 0, 1, 1}, display, {"A"});
+    FloatImage far(Box{40000, 40000, 40001, 40001}, display, {"A"});
+    near.plane(0)[0] = 0.5f;
+    far.plane(0)[3] = 0.25f;
+    const fs::path path = dir / "apart.exr";
+    write_exr_parts(path, {near, far}, {"near", "far"});
+    EXPECT_EQ(error_text([&] { read_image(path); }),
+              path.string() + ": the parts' data windows span 40002x40002 pixels together, over 1073741824; refused");
+    // Close together, both are read, the second part's channel by its part name.
+    far.window = Box{4, 4, 5, 5};
+    write_exr_parts(dir / "close.exr", {near, far}, {"near", "far"});
+    const FloatImage close = read_image(dir / "close.exr");
+    EXPECT_EQ(close.channels, (std::vector<std::string>{"A", "far.A"}));
+    EXPECT_EQ(close.window, (Box{0, 0, 5, 5}));
+    EXPECT_EQ(close.at(0, 0, 0), 0.5f);
+    EXPECT_EQ(close.at(5, 5, 1), 0.25f);
+    EXPECT_EQ(close.at(5, 5, 0), 0.0f);
+    // Names must be given for every part, and be unique (OpenEXR's rule), or nothing is written.
+    EXPECT_EQ(error_text([&] { write_exr_parts(dir / "x.exr", {near, far}, {"one"}); }),
+              (dir / "x.exr").string() + ": 1 part names given for 2 parts");
+    EXPECT_NE(error_text([&] { write_exr_parts(dir / "y.exr", {near, far}, {"same", "same"}); }), "(no error)");
+    EXPECT_FALSE(fs::exists(dir / "x.exr"));
+    EXPECT_FALSE(fs::exists(dir / "y.exr"));
+}

@@ -270,6 +270,16 @@ ExrInput open_exr(const CryptomatteFile& file) {
     return file.memory() ? open_exr_memory(file.memory(), file.path().string()) : open_exr(file.path());
 }
 
+void refuse_huge_union(const Box& window, const std::string& file) {
+    if (window.empty()) return;
+    const std::int64_t w = std::int64_t(window.xmax) - window.xmin + 1;
+    const std::int64_t h = std::int64_t(window.ymax) - window.ymin + 1;
+    if (w > kMaxPixels / h)
+        throw Error(file, {}, fmt::format("the parts' data windows span {}x{} pixels together, over {}; refused", w, h,
+                                          kMaxPixels),
+                    "bad-header");
+}
+
 std::string claim_channel_name(std::set<std::string>& seen, const Imf::Header& header, const std::string& channel) {
     std::string name = channel;
     if (seen.count(name) && header.hasName()) name = header.name() + "." + name;

@@ -82,6 +82,11 @@ void read_channel_rows(Imf::MultiPartInputFile& exr, const std::vector<ChannelRe
 // the name is taken either way (a part without a name repeating a channel).
 std::string claim_channel_name(std::set<std::string>& seen, const Imf::Header& header, const std::string& channel);
 
+// Throws Error(file, "the parts' data windows span WxH pixels together, over N; refused") when
+// the union of several parts' windows is over kMaxPixels: each part's own window is checked
+// when the header is read, but two small ones far apart would span an enormous image.
+void refuse_huge_union(const Box& window, const std::string& file);
+
 // EXR windows and ours.
 inline Box to_box(const Imath::Box2i& b) noexcept { return Box{b.min.x, b.min.y, b.max.x, b.max.y}; }
 // A header with these windows and compression, for every writer.

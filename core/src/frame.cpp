@@ -59,6 +59,7 @@ FloatImage read_other_channels(const CryptomatteFile& file) {
         window = window.united(detail::to_box(header.dataWindow()));
     }
 
+    detail::refuse_huge_union(window, file.path().string());
     const Imf::Header& first = exr->header(0);
     FloatImage image(channels.empty() ? Box{} : window, detail::to_box(first.displayWindow()), names);
     for (auto it = first.begin(); it != first.end(); ++it)

@@ -184,6 +184,7 @@ FloatImage read_exr(const fs::path& path) {
             refs.push_back({p, c.name(), ChannelType::Float});
         }
     }
+    detail::refuse_huge_union(window, path.string());
     FloatImage image(window, Box{dsp.min.x, dsp.min.y, dsp.max.x, dsp.max.y}, names);
     for (auto it = first.begin(); it != first.end(); ++it)
         if (const auto* text = dynamic_cast<const Imf::StringAttribute*>(&it.attribute()))
