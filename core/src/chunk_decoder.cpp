@@ -164,17 +164,18 @@ struct ChunkDecoder::Impl {
         idle.push_back(std::move(scratch));
     }
 
-    // Decodes one chunk's rows that fall in [y0, y1]. Scratch buffers are the caller's, reused.
+    // Decodes one chunk's rows that fall in [y0, y1], with the worker's scratch.
     bool decode_chunk(const PartLayout& part, int chunk_y, int y0, int y1, const std::vector<float*>& planes,
-                      libdeflate_decompressor* inflater, std::vector<unsigned char>& packed,
-                      std::vector<unsigned char>& unpacked, CoreScratch& core) const noexcept {
+                      WorkerScratch& scratch) const noexcept {
+        std::vector<unsigned char>& packed = scratch.packed;
+        std::vector<unsigned char>& unpacked = scratch.unpacked;
         exr_chunk_info_t info;
         if (exr_read_scanline_chunk_info(context, part.index, chunk_y, &info) != EXR_ERR_SUCCESS) return false;
         const std::uint64_t lines = static_cast<std::uint64_t>(info.height);
         if (info.width != part.width || info.height <= 0 || info.start_y != chunk_y ||
             info.unpacked_size != lines * part.line_bytes || info.packed_size == 0)
             return false;
-        if (part.core_decode()) return decode_with_core(part, info, y0, y1, planes, core);
+        if (part.core_decode()) return decode_with_core(part, info, y0, y1, planes, scratch.core);
         if (info.packed_size > info.unpacked_size) return false;
         try {
             packed.resize(info.packed_size);
@@ -194,7 +195,7 @@ struct ChunkDecoder::Impl {
                 return false;
             }
             std::size_t out = 0;
-            if (libdeflate_zlib_decompress(inflater, packed.data(), info.packed_size, unpacked.data(),
+            if (libdeflate_zlib_decompress(scratch.inflater, packed.data(), info.packed_size, unpacked.data(),
                                            unpacked.size(), &out) != LIBDEFLATE_SUCCESS ||
                 out != info.unpacked_size)
                 return false;
@@ -244,7 +245,7 @@ struct ChunkDecoder::Impl {
             const std::size_t width = static_cast<std::size_t>(part.width);
             const std::size_t row_floats = static_cast<std::size_t>(window.width());
             const std::size_t column = static_cast<std::size_t>(part.xmin - window.xmin);
-            if (!direct) core.rows.assign(part.wanted.size() * width * static_cast<std::size_t>(info.height), 0.0f);
+            if (!direct) core.rows.resize(part.wanted.size() * width * static_cast<std::size_t>(info.height));
             exr_decode_pipeline_t& pipe = core.pipeline;
             for (int c = 0; c < pipe.channel_count; ++c) {
                 exr_coding_channel_info_t& channel = pipe.channels[c];
@@ -401,8 +402,7 @@ bool ChunkDecoder::read(int y0, int y1, const std::vector<float*>& planes) noexc
                 return;
             }
             for (int j = begin; j < end && ok.load(std::memory_order_relaxed); ++j)
-                if (!impl.decode_chunk(*jobs[j].part, jobs[j].chunk_y, y0, y1, planes, scratch->inflater,
-                                       scratch->packed, scratch->unpacked, scratch->core))
+                if (!impl.decode_chunk(*jobs[j].part, jobs[j].chunk_y, y0, y1, planes, *scratch))
                     ok = false;
             impl.give_back(std::move(scratch));
         }, 1);

@@ -33,10 +33,8 @@ void RankReader::read(int y0, int y1) {
     else buffer_.assign(2 * ranks_ * plane_floats, 0.0f);
     std::vector<float*> planes;
     for (std::size_t p = 0; p < 2 * ranks_; ++p) planes.push_back(buffer_.data() + p * plane_floats);
-    if (fast_ && fast_->read(y0, y1, planes)) return;
-    // The fast path failed part-way: OpenEXR reads the block into cleared planes.
-    std::fill(buffer_.begin(), buffer_.end(), 0.0f);
-    read_with_openexr(y0, y1, planes);
+    // Should the fast path fail part-way, OpenEXR rewrites every pixel it wrote: the same parts.
+    decode(y0, y1, planes);
 }
 
 void RankReader::read_into(int y0, int y1, RankImage& image) {
@@ -50,10 +48,6 @@ void RankReader::read_into(int y0, int y1, RankImage& image) {
 
 void RankReader::decode(int y0, int y1, const std::vector<float*>& planes) {
     if (fast_ && fast_->read(y0, y1, planes)) return;
-    read_with_openexr(y0, y1, planes);
-}
-
-void RankReader::read_with_openexr(int y0, int y1, const std::vector<float*>& planes) {
     // Not the fast path's layout, or a damaged chunk: OpenEXR reads it, or says what is wrong.
     std::vector<ChannelRef> channels;
     for (std::size_t r = 0; r < ranks_; ++r) {

@@ -62,7 +62,6 @@ public:
 
 private:
     void decode(int y0, int y1, const std::vector<float*>& planes);
-    void read_with_openexr(int y0, int y1, const std::vector<float*>& planes);
     const float* row(std::size_t channel, int y) const noexcept {
         return buffer_.data() + (channel * rows_ + static_cast<std::size_t>(y - y0_)) * width();
     }
