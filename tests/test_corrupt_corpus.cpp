@@ -455,6 +455,25 @@ TEST(FuzzRegressions, CompressionBytesOutOfRangeAreNeverCastToTheEnum) {
     EXPECT_EQ(open_error(true), "opened");
 }
 
+TEST(FuzzRegressions, HugeTilesAreRefusedBeforeOpenExrAllocatesThem) {
+    // A 16x12 tiled part whose tiles claim 4x7602180 pixels: OpenEXR allocated 1.8 GB of tile
+    // buffers for it, and fuzz_exr timed out freeing them under ASan.
+    const fs::path seed = fs::path(CRYPTOMATTE_SOURCE_DIR) / "tests/fuzz/corpus/fuzz_exr/regression_huge_tiles.exr";
+    std::ifstream in(seed, std::ios::binary);
+    const std::string bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+    ASSERT_EQ(bytes.size(), 11769u);
+    for (const bool memory : {true, false}) {
+        try {
+            if (memory) (void)CryptomatteFile::open_memory(bytes, seed.string());
+            else (void)CryptomatteFile::open(seed);
+            ADD_FAILURE() << "opened";
+        } catch (const Error& e) {
+            EXPECT_EQ(std::string(e.what()), seed.string() + ": tiles of 4x7602180 pixels are larger than the image "
+                                                             "and than 4194304 pixels; refused");
+        }
+    }
+}
+
 #if CRYPTOMATTE_HAVE_RENDERER
 TEST(FuzzRegressions, SceneNumbersTooLargeAreErrors) {
     // nlohmann throws out_of_range, not parse_error, for a number beyond a double: it escaped

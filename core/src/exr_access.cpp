@@ -193,8 +193,16 @@ void check_header_sizes(const std::function<std::size_t(std::uint64_t, std::size
                 in.skip(fixed ? fixed : static_cast<std::uint64_t>(bytes));
             }
         }
-        window_pixels(part.data_window, "data", name);
+        const std::uint64_t data_pixels = window_pixels(part.data_window, "data", name);
         window_pixels(part.display_window, "display", name);
+        if (part.tile_size) {
+            // OpenEXR allocates a whole tile's buffer for every channel, however small the image.
+            const std::uint64_t tile = std::uint64_t((*part.tile_size)[0]) * (*part.tile_size)[1];
+            if (tile > std::max<std::uint64_t>(data_pixels, kMaxTilePixels))
+                throw Error(name, {}, fmt::format("tiles of {}x{} pixels are larger than the image and than {} "
+                                                  "pixels; refused", (*part.tile_size)[0], (*part.tile_size)[1],
+                                                  kMaxTilePixels), "bad-header");
+        }
         chunks += chunk_count(part);
         if (!multipart) break;
         if (in.value<char>() == '\0') break;  // the empty header after the last part

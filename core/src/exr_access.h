@@ -56,6 +56,9 @@ private:
 
 // Windows over this many pixels are refused before anything is allocated for them.
 inline constexpr long long kMaxPixels = 1LL << 30;
+// Tiles over this many pixels are refused unless the image is larger (real files use 64x64 to
+// 256x256): OpenEXR allocates a tile per channel up front (a 4x7602180 tile, found by fuzz_exr).
+inline constexpr std::uint64_t kMaxTilePixels = std::uint64_t(1) << 22;
 
 // Checks that `path` is a readable regular file with the EXR magic number and a header whose
 // sizes fit (check_header_sizes), then opens it. Throws Error naming the file otherwise.

@@ -55,7 +55,13 @@ void RankReader::decode(int y0, int y1, const std::vector<float*>& planes) {
         channels.push_back(type_.layout.ranks[r].coverage);
     }
     if (!exr_) exr_ = open_exr(file_);
-    read_channel_rows(*exr_, channels, window_, y0, y1, planes, file_.path().string(), type_.name());
+    // A block at a time, as the chunks lie: OpenEXR buffers what one call reads, and a whole
+    // frame of a tiled file in one call cost seconds (found by fuzz_exr).
+    for_each_block_rows(y0, y1, [&](int b0, int b1) {
+        std::vector<float*> rows;
+        for (float* plane : planes) rows.push_back(plane + static_cast<std::size_t>(b0 - y0) * width());
+        read_channel_rows(*exr_, channels, window_, b0, b1, rows, file_.path().string(), type_.name());
+    });
 }
 
 }  // namespace cryptomatte::detail
