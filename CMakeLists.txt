@@ -57,6 +57,8 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 # libdeflate inflates ZIP chunks for core's fast decoder (core/src/chunk_decoder.h).
 pkg_check_modules(LIBDEFLATE REQUIRED IMPORTED_TARGET libdeflate)
+# zlib deflates the sparse chunks of core's chunk writer (core/src/chunk_writer.h).
+find_package(ZLIB REQUIRED)
 
 include(GNUInstallDirs)
 

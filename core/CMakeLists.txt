@@ -58,7 +58,7 @@ cryptomatte_fuzz_coverage(cryptomatte_core)
 target_compile_options(cryptomatte_core PRIVATE -Wall -Wextra -Wpedantic
   $<$<BOOL:${CRYPTOMATTE_WARNINGS_AS_ERRORS}>:-Werror>)
 target_link_libraries(cryptomatte_core
-  PRIVATE OpenEXR::OpenEXR OpenEXR::OpenEXRCore PkgConfig::LIBDEFLATE Imath::Imath nlohmann_json::nlohmann_json fmt::fmt Threads::Threads
+  PRIVATE OpenEXR::OpenEXR OpenEXR::OpenEXRCore PkgConfig::LIBDEFLATE ZLIB::ZLIB Imath::Imath nlohmann_json::nlohmann_json fmt::fmt Threads::Threads
           ${CMAKE_DL_LIBS})
 
 # Non-EXR outputs go through OpenImageIO in a plugin that core loads on demand: linking

@@ -12,8 +12,10 @@
 #include <ImfHeader.h>
 #include <ImfInputFile.h>
 #include <ImfStringAttribute.h>
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -117,11 +119,11 @@ TEST_P(ChunkWriterCases, DecodesToWhatOpenExrsWriterWrote) {
             ASSERT_TRUE(detail::write_exr_chunks(dir / "direct.exr", image,
                                                  std::string(c.compression) == "zip" ? Imf::ZIP_COMPRESSION
                                                                                       : Imf::ZIPS_COMPRESSION,
-                                                 threads));
+                                                 Imf::FLOAT, threads));
         }
         {
             WriterChoice openexr("openexr");
-            EXPECT_FALSE(detail::write_exr_chunks(dir / "never.exr", image, Imf::ZIP_COMPRESSION, threads));
+            EXPECT_FALSE(detail::write_exr_chunks(dir / "never.exr", image, Imf::ZIP_COMPRESSION, Imf::FLOAT, threads));
             EXPECT_FALSE(fs::exists(dir / "never.exr"));
             write_image(dir / "openexr.exr", image, options, threads);
         }
@@ -151,8 +153,8 @@ TEST(ChunkWriter, WhatItDoesNotWriteGoesThroughOpenExr) {
     TempDir dir;
     const FloatImage image = sample_image({0, 0, 40, 30}, {0, 0, 40, 30});
     // Other compressions: not the fast path's; write_image still writes them.
-    EXPECT_FALSE(detail::write_exr_chunks(dir / "piz.exr", image, Imf::PIZ_COMPRESSION, 2));
-    EXPECT_FALSE(detail::write_exr_chunks(dir / "rle.exr", image, Imf::RLE_COMPRESSION, 2));
+    EXPECT_FALSE(detail::write_exr_chunks(dir / "piz.exr", image, Imf::PIZ_COMPRESSION, Imf::FLOAT, 2));
+    EXPECT_FALSE(detail::write_exr_chunks(dir / "rle.exr", image, Imf::RLE_COMPRESSION, Imf::FLOAT, 2));
     EXPECT_FALSE(fs::exists(dir / "piz.exr"));
     for (const char* compression : {"piz", "rle", "none"}) {
         WriteOptions options;
@@ -166,11 +168,127 @@ TEST(ChunkWriter, WhatItDoesNotWriteGoesThroughOpenExr) {
                 << compression << " " << image.channels[c];
     }
     // An unwritable path: false, and nothing left behind.
-    EXPECT_FALSE(detail::write_exr_chunks(dir / "no_such_folder" / "x.exr", image, Imf::ZIP_COMPRESSION, 2));
+    EXPECT_FALSE(detail::write_exr_chunks(dir / "no_such_folder" / "x.exr", image, Imf::ZIP_COMPRESSION, Imf::FLOAT, 2));
     // Half outputs go through OpenEXR, which rounds them.
     WriteOptions half;
     half.half = true;
     write_image(dir / "half.exr", image, half);
     Imf::InputFile in((dir / "half.exr").c_str());
     EXPECT_EQ(in.header().channels().findChannel("b")->type, Imf::HALF);
+}
+
+namespace {
+
+// Mattes as decrypt writes them: one channel each, over a box in a frame of zeros. Boxes at
+// the window's edges, one pixel, one whole row, the whole window, and none at all.
+std::vector<FloatImage> sparse_mattes(const Box& window, const Box& display, std::vector<std::string>& names) {
+    std::mt19937 rng(5);
+    std::vector<Box> boxes = {window,
+                              {window.xmax, window.ymax, window.xmax, window.ymax},
+                              {window.xmin, window.ymin + 3, window.xmax, window.ymin + 3},
+                              {window.xmin, window.ymin, window.xmin + 2, window.ymax},
+                              {}};
+    for (int i = 0; i < 36; ++i) {
+        const int x0 = window.xmin + static_cast<int>(rng() % static_cast<unsigned>(window.width()));
+        const int y0 = window.ymin + static_cast<int>(rng() % static_cast<unsigned>(window.height()));
+        boxes.push_back(Box{x0, y0, std::min(window.xmax, x0 + static_cast<int>(rng() % 40)),
+                            std::min(window.ymax, y0 + static_cast<int>(rng() % 25))});
+    }
+    std::vector<FloatImage> mattes;
+    for (std::size_t m = 0; m < boxes.size(); ++m) {
+        names.push_back(fmt::format("matte{:02}", (m * 7) % boxes.size()));  // not in name order
+        FloatImage matte(boxes[m], display, {"A"});
+        for (float& v : matte.pixels) {
+            const unsigned r = rng();
+            v = r % 3 == 0 ? 0.0f : r % 3 == 1 ? 1.0f : static_cast<float>(r % 100000) / 99999.0f;
+        }
+        mattes.push_back(std::move(matte));
+    }
+    return mattes;
+}
+
+}  // namespace
+
+TEST(ChunkWriter, SparseChannelsDecodeToOpenExrsDenseFile) {
+    TempDir dir;
+    const Box display{0, 0, 419, 99}, window{10, 2, 409, 98};
+    std::vector<std::string> names;
+    const std::vector<FloatImage> mattes = sparse_mattes(window, display, names);
+    // The frame of every channel, for OpenEXR's writer.
+    FloatImage dense(window, display, names);
+    for (std::size_t c = 0; c < mattes.size(); ++c)
+        for (int y = mattes[c].window.ymin; y <= mattes[c].window.ymax; ++y)
+            for (int x = mattes[c].window.xmin; x <= mattes[c].window.xmax; ++x)
+                dense.plane(c)[dense.index(x, y)] = mattes[c].at(x, y);
+    dense.metadata = {{"note", "written twice"}, {"cryptomatteMatte/name", "hero"}};
+    for (const char* compression : {"zip", "zips"})
+        for (bool half : {false, true})
+            for (int threads : {1, 2}) {
+                SCOPED_TRACE(fmt::format("{} half={} threads={}", compression, half, threads));
+                WriteOptions options;
+                options.compression = compression;
+                options.half = half;
+                {
+                    WriterChoice fast(nullptr);
+                    write_exr_channels(dir / "ours.exr", window, display, mattes, names, dense.metadata, options,
+                                       threads);
+                }
+                {
+                    WriterChoice openexr("openexr");
+                    write_image(dir / "openexr.exr", dense, options, threads);
+                    // The fallback, band by band through OpenEXR, writes the same.
+                    write_exr_channels(dir / "banded.exr", window, display, mattes, names, dense.metadata, options,
+                                       threads);
+                }
+                expect_same_file(dir / "ours.exr", dir / "openexr.exr");
+                expect_same_file(dir / "banded.exr", dir / "openexr.exr");
+                const Decoded ours = decode(dir / "ours.exr");
+                EXPECT_EQ(ours.header.channels().findChannel("matte00")->type, half ? Imf::HALF : Imf::FLOAT);
+                // Known values: inside a box its pixel, outside 0.
+                const std::vector<float>& corner = ours.planes.at(names[1]);
+                EXPECT_EQ(corner.back(), mattes[1].pixels[0]);
+                EXPECT_EQ(std::count(corner.begin(), corner.end(), 0.0f),
+                          static_cast<std::ptrdiff_t>(corner.size()) - (mattes[1].pixels[0] != 0.0f));
+                EXPECT_EQ(std::count(ours.planes.at(names[4]).begin(), ours.planes.at(names[4]).end(), 0.0f),
+                          static_cast<std::ptrdiff_t>(window.width()) * window.height());
+                if (!half) {
+                    // Random pixels deflated box by box at zlib's fast level: at most half again
+                    // OpenEXR's size (on renders' mattes, 1.3 times; docs/performance.md).
+                    EXPECT_LT(fs::file_size(dir / "ours.exr"), fs::file_size(dir / "openexr.exr") * 3 / 2);
+                }
+            }
+}
+
+TEST(ChunkWriter, SparseChunksOfZerosAndOfDataToTheLastByte) {
+    TempDir dir;
+    // 2,000 columns of four channels, so a ZIP chunk is 512 KB: rows of zeros only, a box that
+    // ends on a chunk's last byte (the last channel in name order, the last column, a chunk's
+    // last line), and one that starts on its first.
+    const Box window{0, 0, 1999, 47};
+    std::vector<std::string> names = {"d", "c", "b", "a"};
+    std::vector<FloatImage> mattes;
+    mattes.emplace_back(Box{1990, 20, 1999, 31}, window, std::vector<std::string>{"A"});
+    mattes.emplace_back(Box{}, window, std::vector<std::string>{"A"});
+    mattes.emplace_back(Box{700, 40, 1300, 40}, window, std::vector<std::string>{"A"});
+    mattes.emplace_back(Box{0, 16, 3, 16}, window, std::vector<std::string>{"A"});
+    for (FloatImage& m : mattes)
+        for (std::size_t i = 0; i < m.pixels.size(); ++i) m.pixels[i] = 0.5f + static_cast<float>(i % 7);
+    FloatImage dense(window, window, names);
+    for (std::size_t c = 0; c < mattes.size(); ++c)
+        for (int y = mattes[c].window.ymin; y <= mattes[c].window.ymax; ++y)
+            for (int x = mattes[c].window.xmin; x <= mattes[c].window.xmax; ++x)
+                dense.plane(c)[dense.index(x, y)] = mattes[c].at(x, y);
+    dense.metadata = {{"note", "written twice"}, {"cryptomatteMatte/name", "hero"}};
+    {
+        WriterChoice fast(nullptr);
+        write_exr_channels(dir / "ours.exr", window, window, mattes, names, dense.metadata);
+    }
+    {
+        WriterChoice openexr("openexr");
+        write_image(dir / "openexr.exr", dense);
+    }
+    expect_same_file(dir / "ours.exr", dir / "openexr.exr");
+    EXPECT_EQ(read_image(dir / "ours.exr").at(1999, 31, 3), mattes[0].pixels.back());
+    // A 3 MB frame of zeros but 37 data pixels and a row: a few KB.
+    EXPECT_LT(fs::file_size(dir / "ours.exr"), 16000u);
 }

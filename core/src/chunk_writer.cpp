@@ -2,14 +2,20 @@
 
 #include <cryptomatte/parallel.h>
 
+#include <Imath/half.h>
 #include <libdeflate.h>
 #include <openexr.h>
+#include <zlib.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
+#include <bit>
 #include <cstdlib>
 #include <cstring>
+#include <memory>
 #include <numeric>
+#include <stdexcept>
 #include <string_view>
 #include <system_error>
 #include <vector>
@@ -18,9 +24,20 @@ namespace cryptomatte::detail {
 
 namespace {
 
+static_assert(std::endian::native == std::endian::little, "EXR chunks are little-endian; so is this machine's memory");
+
 // libdeflate's level 4: within a few percent of zlib's default size on mattes, several times
 // faster.
 constexpr int kDeflateLevel = 4;
+// zlib's fastest level for the data of sparse chunks: on 1,000 mattes at 1080p, 0.13 s faster
+// than level 6 for a file 4% larger.
+constexpr int kSparseLevel = 1;
+// Zeros between two boxes' rows that are assembled as data rather than left out.
+constexpr std::size_t kJoinGap = 64;
+// The shortest stretch of 128s spliced in as a made block (run_blocks).
+constexpr std::size_t kRunUnit = 4096;
+// A chunk whose boxes hold more than this share of it is assembled whole.
+constexpr std::size_t kDenseShare = 4;
 
 // OpenEXR's ZIP preparation: the even bytes, then the odd ones, then each byte replaced by
 // its difference from the one before, plus 128 (the decoder's undo_predictor and interleave
@@ -37,6 +54,239 @@ void split_and_predict(const unsigned char* raw, std::size_t n, unsigned char* o
     }
 }
 
+// A raw deflate stream (no zlib header) that ends on a byte boundary and references nothing
+// before itself, so it can be spliced between any two such pieces.
+struct RunBlock {
+    std::size_t size = 0;  // bytes of 128 it decodes to
+    std::vector<unsigned char> deflated;
+    uLong adler = 0;  // adler32 of those bytes
+};
+
+class RawDeflater {
+public:
+    RawDeflater(int level, int strategy) {
+        if (deflateInit2(&stream_, level, Z_DEFLATED, -15, 8, strategy) != Z_OK)
+            throw std::runtime_error("zlib cannot start");
+    }
+    ~RawDeflater() { deflateEnd(&stream_); }
+    RawDeflater(const RawDeflater&) = delete;
+    RawDeflater& operator=(const RawDeflater&) = delete;
+
+    void reset() {
+        if (deflateReset(&stream_) != Z_OK) throw std::runtime_error("zlib cannot restart");
+    }
+    // Deflates `size` bytes onto `out`, then flushes: Z_FULL_FLUSH ends on a byte boundary and
+    // forgets the history, Z_FINISH ends the stream.
+    void deflate_onto(const unsigned char* data, std::size_t size, int flush, std::vector<unsigned char>& out) {
+        stream_.next_in = const_cast<unsigned char*>(data);
+        stream_.avail_in = static_cast<uInt>(size);
+        // The room is deflateBound's, so one call does it; a few more are allowed, never a loop.
+        for (int attempt = 0; attempt < 8; ++attempt) {
+            const std::size_t room = deflateBound(&stream_, stream_.avail_in) + 64;
+            if (room > room_size_) {  // not zero-filled: deflate writes what is kept
+                room_ = std::make_unique_for_overwrite<unsigned char[]>(room);
+                room_size_ = room;
+            }
+            stream_.next_out = room_.get();
+            stream_.avail_out = static_cast<uInt>(room);
+            const int status = deflate(&stream_, flush);
+            out.insert(out.end(), room_.get(), room_.get() + (room - stream_.avail_out));
+            if (status == Z_STREAM_END) return;
+            if (status != Z_OK) break;
+            if (flush != Z_FINISH && stream_.avail_in == 0 && stream_.avail_out != 0) return;
+        }
+        throw std::runtime_error("zlib failed");
+    }
+
+private:
+    z_stream stream_{};
+    std::unique_ptr<unsigned char[]> room_;
+    std::size_t room_size_ = 0;
+};
+
+// Runs of 1 to 15 times 4 KiB and 64 KiB, and 1 MiB, largest first: any run of whole
+// units is a few of them, so few blocks (each a header and a flush) are spliced in.
+const std::vector<RunBlock>& run_blocks() {
+    static const std::vector<RunBlock> blocks = [] {
+        std::vector<std::size_t> sizes = {std::size_t{1} << 20};
+        for (std::size_t unit : {kRunUnit * 16, kRunUnit})
+            for (std::size_t d = 15; d >= 1; --d) sizes.push_back(d * unit);
+        const std::vector<unsigned char> run(sizes.front(), 128);
+        std::vector<RunBlock> made;
+        for (std::size_t size : sizes) {
+            RunBlock& block = made.emplace_back();
+            block.size = size;
+            RawDeflater deflater(Z_BEST_COMPRESSION, Z_RLE);
+            deflater.deflate_onto(run.data(), size, Z_FULL_FLUSH, block.deflated);
+            block.adler = adler32_z(1, run.data(), size);
+        }
+        return made;
+    }();
+    return blocks;
+}
+
+// A row of one channel inside a chunk: where its bytes go, and its floats.
+struct Piece {
+    std::size_t offset = 0;
+    const float* pixels = nullptr;
+    std::size_t count = 0;
+};
+
+// Packs chunks on one thread, keeping its buffers and compressors between them.
+class ChunkPacker {
+public:
+    explicit ChunkPacker(int bytes_per_pixel)
+        : bytes_(bytes_per_pixel), deflater_(libdeflate_alloc_compressor(kDeflateLevel)) {
+        if (!deflater_) throw std::bad_alloc();
+    }
+    ~ChunkPacker() { libdeflate_free_compressor(deflater_); }
+    ChunkPacker(const ChunkPacker&) = delete;
+    ChunkPacker& operator=(const ChunkPacker&) = delete;
+
+    // `pieces` in increasing offset order, not overlapping; `size` the chunk's raw bytes.
+    void pack(const std::vector<Piece>& pieces, std::size_t size, std::vector<unsigned char>& out) {
+        join_segments(pieces);
+        std::size_t held = 0;
+        for (const Segment& s : segments_) held += s.end - s.begin;
+        if (held * kDenseShare > size || size < 2 * kRunUnit) pack_dense(pieces, size, out);
+        else pack_sparse(size, out);
+        if (out.empty() || out.size() >= size) {  // stored as it is, as OpenEXR does
+            assemble(pieces, size, raw_);
+            out.assign(raw_.begin(), raw_.end());
+        }
+    }
+
+private:
+    struct Segment {
+        std::size_t begin = 0, end = 0;  // raw offsets
+        std::size_t at = 0;              // where its bytes start in bytes_held_
+    };
+    // Bytes of the stream ZIP deflates (after the split, before the predictor) that come from
+    // one segment: stream index i holds first[2 * (i - begin)].
+    struct Mapped {
+        std::size_t begin = 0, end = 0;
+        const unsigned char* first = nullptr;
+    };
+
+    void put(const Piece& piece, unsigned char* to) const noexcept {
+        if (bytes_ == 4) {
+            std::memcpy(to, piece.pixels, piece.count * 4);
+            return;
+        }
+        for (std::size_t i = 0; i < piece.count; ++i) {
+            const unsigned short bits = half(piece.pixels[i]).bits();
+            std::memcpy(to + 2 * i, &bits, 2);
+        }
+    }
+
+    void assemble(const std::vector<Piece>& pieces, std::size_t size, std::vector<unsigned char>& raw) const {
+        raw.assign(size, 0);
+        for (const Piece& p : pieces) put(p, raw.data() + p.offset);
+    }
+
+    void join_segments(const std::vector<Piece>& pieces) {
+        segments_.clear();
+        for (const Piece& p : pieces) {
+            const std::size_t end = p.offset + p.count * static_cast<std::size_t>(bytes_);
+            if (!segments_.empty() && p.offset <= segments_.back().end + kJoinGap) segments_.back().end = end;
+            else segments_.push_back({p.offset, end, 0});
+        }
+        std::size_t at = 0;
+        for (Segment& s : segments_) {
+            s.at = at;
+            at += s.end - s.begin;
+        }
+        held_.assign(at, 0);
+        std::size_t s = 0;
+        for (const Piece& p : pieces) {
+            while (p.offset >= segments_[s].end) ++s;
+            put(p, held_.data() + segments_[s].at + (p.offset - segments_[s].begin));
+        }
+    }
+
+    void pack_dense(const std::vector<Piece>& pieces, std::size_t size, std::vector<unsigned char>& out) {
+        assemble(pieces, size, raw_);
+        prepared_.resize(size);
+        split_and_predict(raw_.data(), size, prepared_.data());
+        const std::size_t bound = libdeflate_zlib_compress_bound(deflater_, size);
+        if (deflated_.size() < bound) deflated_.resize(bound);
+        const std::size_t got = libdeflate_zlib_compress(deflater_, prepared_.data(), size, deflated_.data(), bound);
+        out.assign(deflated_.begin(), deflated_.begin() + static_cast<std::ptrdiff_t>(got));
+    }
+
+    void pack_sparse(std::size_t size, std::vector<unsigned char>& out) {
+        const std::size_t half_size = (size + 1) / 2;
+        // Where the segments' bytes land once split: the even bytes first, then the odd ones.
+        mapped_.clear();
+        for (const Segment& s : segments_) {
+            const std::size_t b = (s.begin + 1) / 2, e = (s.end + 1) / 2;
+            if (b < e) mapped_.push_back({b, e, held_.data() + s.at + (2 * b - s.begin)});
+        }
+        for (const Segment& s : segments_) {
+            const std::size_t b = s.begin / 2, e = s.end / 2;
+            if (b < e) mapped_.push_back({half_size + b, half_size + e, held_.data() + s.at + (2 * b + 1 - s.begin)});
+        }
+        // After the predictor, a stretch of zeros is 128s, except its first byte (which follows
+        // data) and the stream's first byte (kept as it is): those and the data are literals.
+        literals_.assign(1, {0, 1});
+        for (const Mapped& m : mapped_) {
+            const std::size_t b = m.begin, e = std::min(size, m.end + 1);
+            if (b <= literals_.back().second + kRunUnit) literals_.back().second = std::max(literals_.back().second, e);
+            else literals_.push_back({b, e});
+        }
+        // Each gap loses its remainder to the literal before it, so runs are whole units.
+        std::vector<std::size_t> runs(literals_.size());
+        for (std::size_t k = 0; k < literals_.size(); ++k) {
+            const std::size_t next = k + 1 < literals_.size() ? literals_[k + 1].first : size;
+            const std::size_t gap = next - literals_[k].second;
+            const std::size_t run = gap < kRunUnit ? 0 : gap - gap % kRunUnit;
+            literals_[k].second = next - run;
+            runs[k] = run;
+        }
+
+        static constexpr unsigned char kZlibHeader[2] = {0x78, 0x01};  // deflate, 32 KiB window
+        out.assign(kZlibHeader, kZlibHeader + 2);
+        if (!text_) text_ = std::make_unique<RawDeflater>(kSparseLevel, Z_DEFAULT_STRATEGY);
+        text_->reset();
+        const std::vector<RunBlock>& blocks = run_blocks();
+        uLong adler = 1;
+        std::size_t next_mapped = 0;
+        for (std::size_t k = 0; k < literals_.size(); ++k) {
+            const auto [b, e] = literals_[k];
+            // The split bytes from b - 1 (0 before a literal) to e, then the predictor.
+            values_.assign(e - b + 1, 0);
+            for (; next_mapped < mapped_.size() && mapped_[next_mapped].begin < e; ++next_mapped) {
+                const Mapped& m = mapped_[next_mapped];
+                for (std::size_t i = m.begin; i < m.end; ++i) values_[i - b + 1] = m.first[2 * (i - m.begin)];
+            }
+            literal_.resize(e - b);
+            for (std::size_t i = 0; i < e - b; ++i)
+                literal_[i] = static_cast<unsigned char>(values_[i + 1] - values_[i] + 128);
+            if (b == 0) literal_[0] = values_[1];
+            adler = adler32_z(adler, literal_.data(), literal_.size());
+            const bool last = k + 1 == literals_.size() && runs[k] == 0;
+            text_->deflate_onto(literal_.data(), literal_.size(), last ? Z_FINISH : Z_FULL_FLUSH, out);
+            for (std::size_t run = runs[k], b = 0; run > 0;) {
+                while (blocks[b].size > run) ++b;
+                const RunBlock& block = blocks[b];
+                out.insert(out.end(), block.deflated.begin(), block.deflated.end());
+                adler = adler32_combine(adler, block.adler, static_cast<z_off_t>(block.size));
+                run -= block.size;
+            }
+            if (k + 1 == literals_.size() && runs[k] != 0) text_->deflate_onto(nullptr, 0, Z_FINISH, out);
+        }
+        for (int shift : {24, 16, 8, 0}) out.push_back(static_cast<unsigned char>(adler >> shift));
+    }
+
+    const int bytes_;
+    libdeflate_compressor* deflater_;
+    std::unique_ptr<RawDeflater> text_;
+    std::vector<Segment> segments_;
+    std::vector<Mapped> mapped_;
+    std::vector<std::pair<std::size_t, std::size_t>> literals_;
+    std::vector<unsigned char> held_, raw_, prepared_, deflated_, values_, literal_;
+};
+
 }  // namespace
 
 bool chunk_writer_enabled() noexcept {
@@ -44,60 +294,60 @@ bool chunk_writer_enabled() noexcept {
     return !choice || std::string_view(choice) != "openexr";
 }
 
-bool write_exr_chunks(const std::filesystem::path& path, const FloatImage& image, Imf::Compression compression,
-                      int threads) noexcept {
-    if (!chunk_writer_enabled() || image.window.empty() || image.channels.empty() ||
-        (compression != Imf::ZIP_COMPRESSION && compression != Imf::ZIPS_COMPRESSION))
+bool write_exr_chunks(const std::filesystem::path& path, const Box& window, const Box& display_window,
+                      const std::vector<ChannelPixels>& given, const std::map<std::string, std::string>& metadata,
+                      Imf::Compression compression, Imf::PixelType type, int threads) noexcept {
+    if (!chunk_writer_enabled() || window.empty() || given.empty() ||
+        (compression != Imf::ZIP_COMPRESSION && compression != Imf::ZIPS_COMPRESSION) ||
+        (type != Imf::FLOAT && type != Imf::HALF))
         return false;
-    const Box& w = image.window;
-    const Box& d = image.display_window.empty() ? w : image.display_window;
+    const Box& w = window;
+    const Box& d = display_window.empty() ? w : display_window;
     const int lines = compression == Imf::ZIP_COMPRESSION ? 16 : 1;
+    const int bytes = type == Imf::FLOAT ? 4 : 2;
     const auto width = static_cast<std::size_t>(w.width());
-    const std::size_t channels = image.channels.size();
-    const std::size_t line_bytes = channels * width * sizeof(float);
+    const std::size_t line_bytes = given.size() * width * static_cast<std::size_t>(bytes);
     const int chunks = (w.height() + lines - 1) / lines;
     exr_context_t context = nullptr;
     try {
         // EXR lines hold the channels in name order (strcmp's, as OpenEXR sorts them).
-        std::vector<std::size_t> order(channels);
-        std::iota(order.begin(), order.end(), std::size_t{0});
-        std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-            return std::strcmp(image.channels[a].c_str(), image.channels[b].c_str()) < 0;
+        std::vector<const ChannelPixels*> channels;
+        for (const ChannelPixels& c : given) channels.push_back(&c);
+        std::sort(channels.begin(), channels.end(), [](const ChannelPixels* a, const ChannelPixels* b) {
+            return std::strcmp(a->name.c_str(), b->name.c_str()) < 0;
         });
-        for (std::size_t i = 1; i < channels; ++i)
-            if (image.channels[order[i]] == image.channels[order[i - 1]]) return false;  // OpenEXR says why
+        for (std::size_t i = 1; i < channels.size(); ++i)
+            if (channels[i]->name == channels[i - 1]->name) return false;  // OpenEXR says why
 
         // Every chunk packed first, in parallel, then written in order.
         std::vector<std::vector<unsigned char>> packed(static_cast<std::size_t>(chunks));
         std::atomic<bool> ok{true};
         parallel_for(0, chunks, std::max(1, threads), [&](int from, int to) {
-            libdeflate_compressor* deflater = libdeflate_alloc_compressor(kDeflateLevel);
-            if (!deflater) {
+            try {
+                ChunkPacker packer(bytes);
+                std::vector<Piece> pieces;
+                for (int k = from; k < to && ok.load(std::memory_order_relaxed); ++k) {
+                    const int y0 = w.ymin + k * lines;
+                    const int n = std::min(lines, w.ymax - y0 + 1);
+                    pieces.clear();
+                    for (int l = 0; l < n; ++l)
+                        for (std::size_t c = 0; c < channels.size(); ++c) {
+                            const ChannelPixels& ch = *channels[c];
+                            const int y = y0 + l;
+                            const int x0 = std::max(ch.box.xmin, w.xmin), x1 = std::min(ch.box.xmax, w.xmax);
+                            if (ch.box.empty() || y < ch.box.ymin || y > ch.box.ymax || x0 > x1) continue;
+                            pieces.push_back(
+                                {static_cast<std::size_t>(l) * line_bytes + (c * width + static_cast<std::size_t>(x0 - w.xmin)) *
+                                                                                static_cast<std::size_t>(bytes),
+                                 ch.pixels + static_cast<std::size_t>(y - ch.box.ymin) * ch.stride +
+                                     static_cast<std::size_t>(x0 - ch.box.xmin),
+                                 static_cast<std::size_t>(x1 - x0 + 1)});
+                        }
+                    packer.pack(pieces, static_cast<std::size_t>(n) * line_bytes, packed[static_cast<std::size_t>(k)]);
+                }
+            } catch (...) {
                 ok = false;
-                return;
             }
-            std::vector<unsigned char> raw, prepared, deflated;
-            for (int k = from; k < to && ok.load(std::memory_order_relaxed); ++k) {
-                const int y0 = w.ymin + k * lines;
-                const int n = std::min(lines, w.ymax - y0 + 1);
-                const std::size_t size = static_cast<std::size_t>(n) * line_bytes;
-                raw.resize(size);
-                for (int l = 0; l < n; ++l)
-                    for (std::size_t c = 0; c < channels; ++c)
-                        std::memcpy(raw.data() + static_cast<std::size_t>(l) * line_bytes + c * width * sizeof(float),
-                                    image.plane(order[c]) + image.index(w.xmin, y0 + l), width * sizeof(float));
-                prepared.resize(size);
-                split_and_predict(raw.data(), size, prepared.data());
-                // Deflated into the worker's buffer, kept at the size it holds: a chunk's own
-                // allocation of the bound each time faulted in fresh pages.
-                const std::size_t bound = libdeflate_zlib_compress_bound(deflater, size);
-                if (deflated.size() < bound) deflated.resize(bound);
-                const std::size_t got = libdeflate_zlib_compress(deflater, prepared.data(), size, deflated.data(), bound);
-                std::vector<unsigned char>& out = packed[static_cast<std::size_t>(k)];
-                if (got == 0 || got >= size) out.assign(raw.begin(), raw.end());  // stored as it is
-                else out.assign(deflated.begin(), deflated.begin() + static_cast<std::ptrdiff_t>(got));
-            }
-            libdeflate_free_compressor(deflater);
         }, 1);
         if (!ok) return false;
 
@@ -115,10 +365,11 @@ bool write_exr_chunks(const std::filesystem::path& path, const FloatImage& image
                                                     compression == Imf::ZIP_COMPRESSION ? EXR_COMPRESSION_ZIP
                                                                                         : EXR_COMPRESSION_ZIPS) ==
                            EXR_ERR_SUCCESS;
-        for (std::size_t c = 0; written && c < channels; ++c)
-            written = exr_add_channel(context, part, image.channels[order[c]].c_str(), EXR_PIXEL_FLOAT,
+        for (std::size_t c = 0; written && c < channels.size(); ++c)
+            written = exr_add_channel(context, part, channels[c]->name.c_str(),
+                                      type == Imf::FLOAT ? EXR_PIXEL_FLOAT : EXR_PIXEL_HALF,
                                       EXR_PERCEPTUALLY_LOGARITHMIC, 1, 1) == EXR_ERR_SUCCESS;
-        for (auto it = image.metadata.begin(); written && it != image.metadata.end(); ++it)
+        for (auto it = metadata.begin(); written && it != metadata.end(); ++it)
             written = exr_attr_set_string(context, part, it->first.c_str(), it->second.c_str()) == EXR_ERR_SUCCESS;
         written = written && exr_write_header(context) == EXR_ERR_SUCCESS;
         for (int k = 0; written && k < chunks; ++k)
@@ -135,6 +386,19 @@ bool write_exr_chunks(const std::filesystem::path& path, const FloatImage& image
         if (context) exr_finish(&context);
         std::error_code ec;
         std::filesystem::remove(path, ec);
+        return false;
+    }
+}
+
+bool write_exr_chunks(const std::filesystem::path& path, const FloatImage& image, Imf::Compression compression,
+                      Imf::PixelType type, int threads) noexcept {
+    try {
+        std::vector<ChannelPixels> channels;
+        for (std::size_t c = 0; c < image.channels.size(); ++c)
+            channels.push_back({image.channels[c], image.window, image.plane(c), static_cast<std::size_t>(image.window.width())});
+        return write_exr_chunks(path, image.window, image.display_window, channels, image.metadata, compression, type,
+                                threads);
+    } catch (...) {
         return false;
     }
 }

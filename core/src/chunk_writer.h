@@ -1,27 +1,56 @@
-// Internal: the mirror of the chunk decoder, for the EXRs we write most (mattes: float
-// channels, one scanline part, ZIP or ZIPS). Each chunk's lines are assembled, the ZIP
-// predictor applied and the bytes deflated with libdeflate, chunks in parallel; OpenEXRCore
-// writes the header and the packed chunks. A chunk that would not shrink is stored as it is,
-// as OpenEXR does. tests/test_chunk_writer.cpp checks that OpenEXR's reader decodes the files
-// to exactly what OpenEXR's own writer's files hold.
+// Internal: the mirror of the chunk decoder, for the EXRs we write most (mattes: one scanline
+// part of float or half channels, ZIP or ZIPS). Chunks are packed in parallel and written by
+// OpenEXRCore. A chunk that would not shrink is stored as it is, as OpenEXR does.
+// tests/test_chunk_writer.cpp checks that OpenEXR's reader decodes the files to exactly what
+// OpenEXR's own writer's files hold.
 //
-// It is an accelerator: for anything else (half outputs, other compressions) or when
-// anything goes wrong it writes nothing and says so, and the caller writes through OpenEXR.
-// CRYPTOMATTE_WRITER=openexr in the environment turns it off.
+// Each channel is given as the box where it may be non-zero, so an image of a thousand mattes,
+// each a small box in a frame of zeros, costs what its boxes hold:
+//   - a chunk that is mostly data is assembled whole, given ZIP's predictor and deflated by
+//     libdeflate;
+//   - a sparse one never is. Only the bytes near its boxes are assembled and deflated (by zlib,
+//     which can stop a stream at a byte boundary), and every long stretch of zeros (after ZIP's
+//     predictor, bytes of 128) is a deflate block made once per size and spliced in, its
+//     checksum combined arithmetically: the technique of pigz and zlib's gzjoin.
+//
+// It is an accelerator: for anything else (other compressions) or when anything goes wrong it
+// writes nothing and says so, and the caller writes through OpenEXR. CRYPTOMATTE_WRITER=openexr
+// in the environment turns it off.
 #pragma once
 
 #include <cryptomatte/image.h>
 
 #include <ImfCompression.h>
+#include <ImfPixelType.h>
 
+#include <cstddef>
 #include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
 
 namespace cryptomatte::detail {
 
-// Writes `image` to `path` and returns true, or returns false having left nothing at `path`
-// when the fast path does not apply or failed. `threads` compress chunks in parallel.
+// One channel of an image to write: its pixels over `box`, rows `stride` floats apart; the
+// channel is 0 everywhere else in the image's window. An empty box: 0 everywhere.
+struct ChannelPixels {
+    std::string name;
+    Box box;
+    const float* pixels = nullptr;
+    std::size_t stride = 0;
+};
+
+// Writes one part over `window` to `path` and returns true, or returns false having left
+// nothing at `path` when the fast path does not apply or failed. Channels are stored as
+// `type` (FLOAT or HALF, rounded as OpenEXR rounds); `threads` pack chunks in parallel.
+bool write_exr_chunks(const std::filesystem::path& path, const Box& window, const Box& display_window,
+                      const std::vector<ChannelPixels>& channels,
+                      const std::map<std::string, std::string>& metadata, Imf::Compression compression,
+                      Imf::PixelType type, int threads) noexcept;
+
+// The same for every channel of `image`, over its window.
 bool write_exr_chunks(const std::filesystem::path& path, const FloatImage& image, Imf::Compression compression,
-                      int threads) noexcept;
+                      Imf::PixelType type, int threads) noexcept;
 
 // False when CRYPTOMATTE_WRITER=openexr is set.
 bool chunk_writer_enabled() noexcept;

@@ -70,18 +70,6 @@ std::vector<std::string> write_decrypt(const CryptomatteFile& file, const Crypto
     for (const std::filesystem::path& f : files) check_output_path(f, protected_write);
     const std::string source = file.path().string();
 
-    if (!per_channel && format == ImageFormat::Exr && layout == DecryptLayout::Channels) {
-        FloatImage header;  // only its metadata: the pixels are streamed
-        header.metadata["cryptomatteMatte/source"] = source;
-        record_decrypt_metadata(header, type.name(), channels);
-        const Box window = region.value_or(type.display_window);
-        ExrStreamWriter writer(output, window, type.display_window, decrypt_channel_names(channels),
-                               header.metadata, protected_write, threads);
-        stream_decrypt(file, type, channels, options, [&](const FloatImage& band) { writer.write(band); },
-                       window, threads);
-        writer.commit();
-        return {};
-    }
     if (!per_channel && format != ImageFormat::Exr) {
         FloatImage mattes = compute_mattes(file, type, decrypt_id_sets(channels), options,
                                            decrypt_channel_names(channels), region, threads);
@@ -91,7 +79,7 @@ std::vector<std::string> write_decrypt(const CryptomatteFile& file, const Crypto
         return {};
     }
 
-    // Cropped: parts of one EXR, or one file per name.
+    // EXR from each name's box: one part, parts, or one file per name.
     std::vector<FloatImage> mattes = compute_cropped_mattes(file, type, decrypt_id_sets(channels), options,
                                                             decrypt_channel_names(channels), region, threads);
     std::vector<std::string> empty;
@@ -100,6 +88,15 @@ std::vector<std::string> write_decrypt(const CryptomatteFile& file, const Crypto
         mattes[c].metadata["cryptomatteMatte/source"] = source;
         mattes[c].metadata["cryptomatteMatte/layer"] = type.name();
         mattes[c].metadata["cryptomatteMatte/name"] = channels[c].name;
+    }
+    if (!per_channel && layout == DecryptLayout::Channels) {
+        // One part: every name a channel over the whole window, written from the boxes.
+        FloatImage header;  // only its metadata
+        header.metadata["cryptomatteMatte/source"] = source;
+        record_decrypt_metadata(header, type.name(), channels);
+        write_exr_channels(output, region.value_or(type.display_window), type.display_window, mattes,
+                           decrypt_channel_names(channels), header.metadata, protected_write, threads);
+        return {};
     }
     if (!per_channel) {
         record_decrypt_metadata(mattes.front(), type.name(), channels);

@@ -98,8 +98,8 @@ void write_exr(const fs::path& path, const FloatImage& given, Imf::Compression c
                int threads) {
     FloatImage storage;
     const FloatImage& image = writable(given, storage);
-    // Float ZIP and ZIPS, what mattes are written as: core's chunk writer, else OpenEXR's.
-    if (type == Imf::FLOAT && detail::write_exr_chunks(path, image, compression, threads)) return;
+    // ZIP and ZIPS, what mattes are written as: core's chunk writer, else OpenEXR's.
+    if (detail::write_exr_chunks(path, image, compression, type, threads)) return;
     const ExrLayout layout = exr_layout(image, compression, type);
     Imf::OutputFile out(path.c_str(), layout.header, threads);
     out.setFrameBuffer(layout.frame_buffer);
@@ -369,6 +369,49 @@ void write_exr_parts(const fs::path& path, const std::vector<FloatImage>& parts,
         fs::remove(temporary, ec);
         throw Error(name, {}, detail::hide_temporary(fmt::format("cannot write: {}", e.what()), temporary, path));
     }
+}
+
+void write_exr_channels(const fs::path& path, const Box& window, const Box& display_window,
+                        const std::vector<FloatImage>& images, const std::vector<std::string>& names,
+                        const std::map<std::string, std::string>& metadata, const WriteOptions& options,
+                        int threads) {
+    const std::string name = path.string();
+    check_output_path(path, options);
+    if (output_format(path) != ImageFormat::Exr) throw Error(name, {}, "channels are written as EXR only; use .exr");
+    if (images.size() != names.size() || images.empty())
+        throw Error(name, {}, fmt::format("{} channel names given for {} images", names.size(), images.size()));
+    const Imf::Compression compression = detail::lossless_compression(options.compression, name);
+    std::vector<detail::ChannelPixels> channels;
+    for (std::size_t c = 0; c < images.size(); ++c) {
+        const FloatImage& image = images[c];
+        const bool held = !image.window.empty() && !image.channels.empty();
+        channels.push_back({names[c], held ? image.window : Box{}, held ? image.plane(0) : nullptr,
+                            static_cast<std::size_t>(image.window.width())});
+    }
+    const fs::path temporary = detail::temporary_sibling(path);
+    if (detail::write_exr_chunks(temporary, window, display_window, channels, metadata, compression, pixel_type(options),
+                                 thread_count(threads))) {
+        std::error_code ec;
+        fs::rename(temporary, path, ec);
+        if (!ec) return;
+        fs::remove(temporary, ec);
+        throw Error(name, {}, fmt::format("cannot write: {}", ec.message()));
+    }
+    // Other compressions through OpenEXR, 16 rows at a time: a band of every channel, not the frame.
+    ExrStreamWriter writer(path, window, display_window, names, metadata, options, threads);
+    for (int y0 = window.ymin; y0 <= window.ymax; y0 += 16) {
+        FloatImage band(Box{window.xmin, y0, window.xmax, std::min(window.ymax, y0 + 15)}, display_window, names);
+        for (std::size_t c = 0; c < images.size(); ++c) {
+            const detail::ChannelPixels& from = channels[c];
+            const Box overlap = from.box.intersect(band.window);
+            for (int y = overlap.ymin; y <= overlap.ymax; ++y)
+                std::copy_n(from.pixels + static_cast<std::size_t>(y - from.box.ymin) * from.stride +
+                                static_cast<std::size_t>(overlap.xmin - from.box.xmin),
+                            overlap.width(), band.plane(c) + band.index(overlap.xmin, y));
+        }
+        writer.write(band);
+    }
+    writer.commit();
 }
 
 struct ExrStreamWriter::State {

@@ -77,6 +77,16 @@ void write_exr_parts(const std::filesystem::path& path, const std::vector<FloatI
                      const std::vector<std::string>& part_names, const WriteOptions& options = {},
                      int threads = 0);
 
+// One EXR part with one channel per image: channel `names[i]` holds images[i]'s first channel
+// over images[i].window and 0 elsewhere in `window` (an image without a window: 0 everywhere).
+// The single-part layout of many cropped mattes, written without ever holding the frame of
+// every channel: ZIP and ZIPS outputs cost what the windows hold, other compressions go
+// through OpenEXR 16 rows at a time. The file appears whole or not at all.
+void write_exr_channels(const std::filesystem::path& path, const Box& window, const Box& display_window,
+                        const std::vector<FloatImage>& images, const std::vector<std::string>& names,
+                        const std::map<std::string, std::string>& metadata, const WriteOptions& options = {},
+                        int threads = 0);
+
 // A float EXR written block by block of rows, for images too large to hold: rows arrive
 // in order (as stream_mattes() gives them) and go straight to the file. The file appears
 // only on commit(); a writer destroyed without it leaves nothing behind.
