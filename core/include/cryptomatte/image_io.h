@@ -25,8 +25,8 @@ const std::vector<std::string>& lossless_compressions();
 struct WriteOptions {
     // Outputs that must not be overwritten (the inputs); refused with an Error.
     std::vector<std::filesystem::path> inputs;
-    // EXR outputs: none, rle, zips, zip or piz (lossy ones are refused). Mattes of many
-    // names are mostly zero, which rle writes several times faster than zip.
+    // EXR outputs: none, rle, zips, zip or piz (lossy ones are refused). zip and zips go
+    // through core's chunk writer, whose cost is what the pixels hold, not every zero.
     std::string compression = "zip";
     // EXR outputs in half floats, which round mattes to 11 significant bits: smaller files,
     // for hosts that want them; off by default, so mattes stay exact.
