@@ -1,6 +1,7 @@
 // Where an extraction's time goes, in one process and one run: decoding plus summing, with
 // core's chunk decoder and with OpenEXR's reader, for one matte and for every name; and the
-// time to write the outputs alone, which the targets of docs/performance.md leave out.
+// time to write the outputs alone, which the targets of docs/performance.md leave out: for
+// every name, the decode into each name's box and the channels layout written from the boxes.
 // Prints one "measure median-seconds" line each.
 //
 //   extract_phases FILE TYPE NAME [--threads N] [--runs R] [--out DIR] [--no-writing]
@@ -66,25 +67,30 @@ int main(int argc, char** argv) {
             fmt::print("names {}\n", all.size());
             return 0;
         }
-        // Writing alone: the same passes writing as extract does, less the passes discarding.
-        // (Holding every matte to time the writer alone would need 33 GB for 1000 names at 4K.)
+        // Writing one matte alone: the same pass writing as extract does, less the pass discarding.
         const double one_pass = median_seconds(runs, [&] { stream_mattes(file, type, {one}, options, {}, discard, std::nullopt, threads); });
-        const double all_pass = median_seconds(runs, [&] { stream_mattes(file, type, all, options, names, discard, std::nullopt, threads); });
         const std::filesystem::path target = std::filesystem::path(out) / "extract_phases.exr";
-        const auto written = [&](const std::vector<IdSet>& sets, const std::vector<std::string>& channels,
-                                 const char* compression) {
+        WriteOptions zip;
+        const double one_written = median_seconds(runs, [&] {
+            ExrStreamWriter writer(target, type.display_window, type.display_window, {"A"}, {}, zip, threads);
+            stream_mattes(file, type, {one}, options, {"A"}, [&](const FloatImage& b) { writer.write(b); },
+                          std::nullopt, threads);
+            writer.commit();
+        });
+        fmt::print("write_one_zip {:.4f}\n", std::max(0.0, one_written - one_pass));
+        // Every name as extract --all computes it, each over its box (two passes), then the
+        // channels layout written from the boxes alone, as extract --all writes it.
+        std::vector<FloatImage> boxes;
+        fmt::print("compute_all_boxes {:.4f}\n", median_seconds(runs, [&] {
+            boxes = compute_cropped_mattes(file, type, all, options, names, std::nullopt, threads);
+        }));
+        for (const char* compression : {"zip", "rle"}) {
             WriteOptions write;
             write.compression = compression;
-            return median_seconds(runs, [&] {
-                ExrStreamWriter writer(target, type.display_window, type.display_window, channels, {}, write, threads);
-                stream_mattes(file, type, sets, options, channels, [&](const FloatImage& b) { writer.write(b); },
-                              std::nullopt, threads);
-                writer.commit();
-            });
-        };
-        fmt::print("write_one_zip {:.4f}\n", std::max(0.0, written({one}, {"A"}, "zip") - one_pass));
-        for (const char* compression : {"zip", "rle"})
-            fmt::print("write_all_{} {:.4f}\n", compression, std::max(0.0, written(all, names, compression) - all_pass));
+            fmt::print("write_all_{} {:.4f}\n", compression, median_seconds(runs, [&] {
+                write_exr_channels(target, type.display_window, type.display_window, boxes, names, {}, write, threads);
+            }));
+        }
         std::filesystem::remove(target);
         fmt::print("names {}\n", all.size());
     } catch (const Error& e) {

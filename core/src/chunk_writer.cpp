@@ -146,10 +146,12 @@ public:
     // `pieces` in increasing offset order, not overlapping; `size` the chunk's raw bytes.
     void pack(const std::vector<Piece>& pieces, std::size_t size, std::vector<unsigned char>& out) {
         join_segments(pieces);
-        std::size_t held = 0;
-        for (const Segment& s : segments_) held += s.end - s.begin;
-        if (held * kDenseShare > size || size < 2 * kRunUnit) pack_dense(pieces, size, out);
-        else pack_sparse(size, out);
+        if (held_size_ * kDenseShare > size || size < 2 * kRunUnit) {
+            pack_dense(pieces, size, out);
+        } else {
+            hold_segments(pieces);
+            pack_sparse(size, out);
+        }
         if (out.empty() || out.size() >= size) {  // stored as it is, as OpenEXR does
             assemble(pieces, size, raw_);
             out.assign(raw_.begin(), raw_.end());
@@ -159,7 +161,7 @@ public:
 private:
     struct Segment {
         std::size_t begin = 0, end = 0;  // raw offsets
-        std::size_t at = 0;              // where its bytes start in bytes_held_
+        std::size_t at = 0;              // where its bytes start in held_
     };
     // Bytes of the stream ZIP deflates (after the split, before the predictor) that come from
     // one segment: stream index i holds first[2 * (i - begin)].
@@ -196,7 +198,12 @@ private:
             s.at = at;
             at += s.end - s.begin;
         }
-        held_.assign(at, 0);
+        held_size_ = at;
+    }
+
+    // The segments' bytes, one after another, zeros between the pieces of one.
+    void hold_segments(const std::vector<Piece>& pieces) {
+        held_.assign(held_size_, 0);
         std::size_t s = 0;
         for (const Piece& p : pieces) {
             while (p.offset >= segments_[s].end) ++s;
@@ -284,6 +291,7 @@ private:
     std::vector<Segment> segments_;
     std::vector<Mapped> mapped_;
     std::vector<std::pair<std::size_t, std::size_t>> literals_;
+    std::size_t held_size_ = 0;
     std::vector<unsigned char> held_, raw_, prepared_, deflated_, values_, literal_;
 };
 
