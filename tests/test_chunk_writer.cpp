@@ -97,6 +97,7 @@ void expect_same_file(const fs::path& ours, const fs::path& openexr) {
 struct Case {
     const char* name;
     const char* compression;
+    Imf::Compression exr_compression;
     Box window;
 };
 
@@ -116,10 +117,7 @@ TEST_P(ChunkWriterCases, DecodesToWhatOpenExrsWriterWrote) {
             WriterChoice fast(nullptr);
             write_image(dir / "ours.exr", image, options, threads);
             // The fast path took it: written again straight through it, the same bytes.
-            ASSERT_TRUE(detail::write_exr_chunks(dir / "direct.exr", image,
-                                                 std::string(c.compression) == "zip" ? Imf::ZIP_COMPRESSION
-                                                                                      : Imf::ZIPS_COMPRESSION,
-                                                 Imf::FLOAT, threads));
+            ASSERT_TRUE(detail::write_exr_chunks(dir / "direct.exr", image, c.exr_compression, Imf::FLOAT, threads));
         }
         {
             WriterChoice openexr("openexr");
@@ -141,21 +139,32 @@ INSTANTIATE_TEST_SUITE_P(
     Compressions, ChunkWriterCases,
     ::testing::Values(
         // 41 columns, 100 rows: the last ZIP chunk holds 4 lines.
-        Case{"zip", "zip", {0, 0, 40, 99}},
-        Case{"zips", "zips", {0, 0, 40, 99}},
+        Case{"zip", "zip", Imf::ZIP_COMPRESSION, {0, 0, 40, 99}},
+        Case{"zips", "zips", Imf::ZIPS_COMPRESSION, {0, 0, 40, 99}},
+        // RLE and PIZ (32 lines a chunk: the last holds 4) by OpenEXRCore's compressors.
+        Case{"rle", "rle", Imf::RLE_COMPRESSION, {0, 0, 40, 99}},
+        Case{"piz", "piz", Imf::PIZ_COMPRESSION, {0, 0, 40, 99}},
+        Case{"none", "none", Imf::NO_COMPRESSION, {0, 0, 40, 99}},
         // A window inside the display window, off the 16-line grid, one line high, one wide.
-        Case{"zip_cropped", "zip", {7, 5, 38, 90}},
-        Case{"zip_one_line", "zip", {3, 42, 50, 42}},
-        Case{"zips_one_column", "zips", {9, 0, 9, 99}}),
+        Case{"zip_cropped", "zip", Imf::ZIP_COMPRESSION, {7, 5, 38, 90}},
+        Case{"piz_cropped", "piz", Imf::PIZ_COMPRESSION, {7, 5, 38, 90}},
+        Case{"zip_one_line", "zip", Imf::ZIP_COMPRESSION, {3, 42, 50, 42}},
+        Case{"zips_one_column", "zips", Imf::ZIPS_COMPRESSION, {9, 0, 9, 99}},
+        Case{"rle_one_column", "rle", Imf::RLE_COMPRESSION, {9, 0, 9, 99}}),
     [](const ::testing::TestParamInfo<Case>& info) { return std::string(info.param.name); });
 
 TEST(ChunkWriter, WhatItDoesNotWriteGoesThroughOpenExr) {
     TempDir dir;
     const FloatImage image = sample_image({0, 0, 40, 30}, {0, 0, 40, 30});
-    // Other compressions: not the fast path's; write_image still writes them.
-    EXPECT_FALSE(detail::write_exr_chunks(dir / "piz.exr", image, Imf::PIZ_COMPRESSION, Imf::FLOAT, 2));
-    EXPECT_FALSE(detail::write_exr_chunks(dir / "rle.exr", image, Imf::RLE_COMPRESSION, Imf::FLOAT, 2));
-    EXPECT_FALSE(fs::exists(dir / "piz.exr"));
+    // Lossy compressions and other pixel types: not the fast path's.
+    EXPECT_FALSE(detail::write_exr_chunks(dir / "dwaa.exr", image, Imf::DWAA_COMPRESSION, Imf::FLOAT, 2));
+    EXPECT_FALSE(detail::write_exr_chunks(dir / "uint.exr", image, Imf::ZIP_COMPRESSION, Imf::UINT, 2));
+    EXPECT_FALSE(fs::exists(dir / "dwaa.exr"));
+    // Two channels of one name: OpenEXR's writer, which says why.
+    FloatImage twice = image;
+    twice.channels[1] = twice.channels[0];
+    EXPECT_FALSE(detail::write_exr_chunks(dir / "twice.exr", twice, Imf::ZIP_COMPRESSION, Imf::FLOAT, 2));
+    EXPECT_FALSE(fs::exists(dir / "twice.exr"));
     for (const char* compression : {"piz", "rle", "none"}) {
         WriteOptions options;
         options.compression = compression;
@@ -169,7 +178,7 @@ TEST(ChunkWriter, WhatItDoesNotWriteGoesThroughOpenExr) {
     }
     // An unwritable path: false, and nothing left behind.
     EXPECT_FALSE(detail::write_exr_chunks(dir / "no_such_folder" / "x.exr", image, Imf::ZIP_COMPRESSION, Imf::FLOAT, 2));
-    // Half outputs go through OpenEXR, which rounds them.
+    // Half outputs are rounded as OpenEXR rounds (checked against its writer below).
     WriteOptions half;
     half.half = true;
     write_image(dir / "half.exr", image, half);
@@ -221,7 +230,7 @@ TEST(ChunkWriter, SparseChannelsDecodeToOpenExrsDenseFile) {
             for (int x = mattes[c].window.xmin; x <= mattes[c].window.xmax; ++x)
                 dense.plane(c)[dense.index(x, y)] = mattes[c].at(x, y);
     dense.metadata = {{"note", "written twice"}, {"cryptomatteMatte/name", "hero"}};
-    for (const char* compression : {"zip", "zips"})
+    for (const char* compression : {"zip", "zips", "rle", "piz", "none"})
         for (bool half : {false, true})
             for (int threads : {1, 2}) {
                 SCOPED_TRACE(fmt::format("{} half={} threads={}", compression, half, threads));
@@ -236,7 +245,7 @@ TEST(ChunkWriter, SparseChannelsDecodeToOpenExrsDenseFile) {
                 {
                     WriterChoice openexr("openexr");
                     write_image(dir / "openexr.exr", dense, options, threads);
-                    // The fallback, band by band through OpenEXR, writes the same.
+                    // Without the chunk writer, band by band through OpenEXR: the same.
                     write_exr_channels(dir / "banded.exr", window, display, mattes, names, dense.metadata, options,
                                        threads);
                 }
@@ -251,7 +260,7 @@ TEST(ChunkWriter, SparseChannelsDecodeToOpenExrsDenseFile) {
                           static_cast<std::ptrdiff_t>(corner.size()) - (mattes[1].pixels[0] != 0.0f));
                 EXPECT_EQ(std::count(ours.planes.at(names[4]).begin(), ours.planes.at(names[4]).end(), 0.0f),
                           static_cast<std::ptrdiff_t>(window.width()) * window.height());
-                if (!half) {
+                if (!half && std::string_view(compression).starts_with("zip")) {
                     // Random pixels deflated box by box at zlib's fast level: at most half again
                     // OpenEXR's size (on renders' mattes, 1.3 times; docs/performance.md).
                     EXPECT_LT(fs::file_size(dir / "ours.exr"), fs::file_size(dir / "openexr.exr") * 3 / 2);

@@ -9,7 +9,6 @@
 
 #include <algorithm>
 #include <array>
-#include <atomic>
 #include <bit>
 #include <cstdlib>
 #include <cstring>
@@ -36,6 +35,8 @@ constexpr int kSparseLevel = 1;
 constexpr std::size_t kJoinGap = 64;
 // The shortest stretch of 128s spliced in as a made block (run_blocks).
 constexpr std::size_t kRunUnit = 4096;
+// Raw bytes of RLE, PIZ or uncompressed chunks packed before they are written.
+constexpr std::size_t kBatchBytes = std::size_t{256} << 20;
 // A chunk whose boxes hold more than this share of it is assembled whole.
 constexpr std::size_t kDenseShare = 4;
 
@@ -135,16 +136,26 @@ struct Piece {
 // Packs chunks on one thread, keeping its buffers and compressors between them.
 class ChunkPacker {
 public:
-    explicit ChunkPacker(int bytes_per_pixel)
-        : bytes_(bytes_per_pixel), deflater_(libdeflate_alloc_compressor(kDeflateLevel)) {
+    ChunkPacker(int bytes_per_pixel, Imf::Compression compression, exr_context_t context, int part)
+        : bytes_(bytes_per_pixel), compression_(compression), context_(context), part_(part),
+          deflater_(libdeflate_alloc_compressor(kDeflateLevel)) {
         if (!deflater_) throw std::bad_alloc();
     }
     ~ChunkPacker() { libdeflate_free_compressor(deflater_); }
     ChunkPacker(const ChunkPacker&) = delete;
     ChunkPacker& operator=(const ChunkPacker&) = delete;
 
-    // `pieces` in increasing offset order, not overlapping; `size` the chunk's raw bytes.
-    void pack(const std::vector<Piece>& pieces, std::size_t size, std::vector<unsigned char>& out) {
+    std::vector<Piece> pieces;  // the chunk's, kept for their allocation
+
+    // `pieces` in increasing offset order, not overlapping; `size` the chunk's raw bytes, `y`
+    // its first line.
+    void pack(const std::vector<Piece>& pieces, std::size_t size, int y, std::vector<unsigned char>& out) {
+        if (compression_ != Imf::ZIP_COMPRESSION && compression_ != Imf::ZIPS_COMPRESSION) {
+            assemble(pieces, size, raw_);
+            if (compression_ == Imf::NO_COMPRESSION) out.assign(raw_.begin(), raw_.end());
+            else compress_with_openexr(y, size, out);
+            return;
+        }
         join_segments(pieces);
         if (held_size_ * kDenseShare > size || size < 2 * kRunUnit) {
             pack_dense(pieces, size, out);
@@ -221,6 +232,43 @@ private:
         out.assign(deflated_.begin(), deflated_.begin() + static_cast<std::ptrdiff_t>(got));
     }
 
+    // RLE and PIZ: OpenEXRCore's own compressor on the assembled chunk, as its writer runs it.
+    void compress_with_openexr(int y, std::size_t size, std::vector<unsigned char>& out) {
+        exr_chunk_info_t info{};
+        if (exr_write_scanline_chunk_info(context_, part_, y, &info) != EXR_ERR_SUCCESS)
+            throw std::runtime_error("no chunk");
+        exr_encode_pipeline_t pipe = EXR_ENCODE_PIPELINE_INITIALIZER;
+        if (exr_encoding_initialize(context_, part_, &info, &pipe) != EXR_ERR_SUCCESS)
+            throw std::runtime_error("no pipeline");
+        // The raw bytes stay ours: taken back before OpenEXRCore frees the pipeline's buffers.
+        struct Release {
+            exr_context_t context;
+            exr_encode_pipeline_t& pipe;
+            const void* raw;
+            ~Release() {
+                if (pipe.compressed_buffer == raw) {
+                    pipe.compressed_buffer = nullptr;
+                    pipe.compressed_alloc_size = 0;
+                }
+                pipe.packed_buffer = nullptr;
+                pipe.packed_alloc_size = 0;
+                exr_encoding_destroy(context, &pipe);
+            }
+        } release{context_, pipe, raw_.data()};
+        if (exr_encoding_choose_default_routines(context_, part_, &pipe) != EXR_ERR_SUCCESS || !pipe.compress_fn)
+            throw std::runtime_error("no compressor");
+        pipe.packed_buffer = raw_.data();
+        pipe.packed_bytes = size;
+        pipe.packed_alloc_size = size;
+        if (pipe.compress_fn(&pipe) != EXR_ERR_SUCCESS || !pipe.compressed_buffer)
+            throw std::runtime_error("not compressed");
+        if (pipe.compressed_bytes == 0 || pipe.compressed_bytes >= size) out.assign(raw_.begin(), raw_.end());
+        else {
+            const auto* from = static_cast<const unsigned char*>(pipe.compressed_buffer);
+            out.assign(from, from + pipe.compressed_bytes);
+        }
+    }
+
     void pack_sparse(std::size_t size, std::vector<unsigned char>& out) {
         const std::size_t half_size = (size + 1) / 2;
         // Where the segments' bytes land once split: the even bytes first, then the odd ones.
@@ -286,6 +334,9 @@ private:
     }
 
     const int bytes_;
+    const Imf::Compression compression_;
+    exr_context_t context_;
+    const int part_;
     libdeflate_compressor* deflater_;
     std::unique_ptr<RawDeflater> text_;
     std::vector<Segment> segments_;
@@ -294,6 +345,28 @@ private:
     std::size_t held_size_ = 0;
     std::vector<unsigned char> held_, raw_, prepared_, deflated_, values_, literal_;
 };
+
+// Lines per chunk of the compressions written here; 0 for the others (the lossy ones).
+int lines_per_chunk(Imf::Compression compression) noexcept {
+    switch (compression) {
+    case Imf::NO_COMPRESSION:
+    case Imf::RLE_COMPRESSION:
+    case Imf::ZIPS_COMPRESSION: return 1;
+    case Imf::ZIP_COMPRESSION: return 16;
+    case Imf::PIZ_COMPRESSION: return 32;
+    default: return 0;
+    }
+}
+
+exr_compression_t core_compression(Imf::Compression compression) noexcept {
+    switch (compression) {
+    case Imf::RLE_COMPRESSION: return EXR_COMPRESSION_RLE;
+    case Imf::ZIPS_COMPRESSION: return EXR_COMPRESSION_ZIPS;
+    case Imf::ZIP_COMPRESSION: return EXR_COMPRESSION_ZIP;
+    case Imf::PIZ_COMPRESSION: return EXR_COMPRESSION_PIZ;
+    default: return EXR_COMPRESSION_NONE;
+    }
+}
 
 }  // namespace
 
@@ -305,18 +378,23 @@ bool chunk_writer_enabled() noexcept {
 bool write_exr_chunks(const std::filesystem::path& path, const Box& window, const Box& display_window,
                       const std::vector<ChannelPixels>& given, const std::map<std::string, std::string>& metadata,
                       Imf::Compression compression, Imf::PixelType type, int threads) noexcept {
-    if (!chunk_writer_enabled() || window.empty() || given.empty() ||
-        (compression != Imf::ZIP_COMPRESSION && compression != Imf::ZIPS_COMPRESSION) ||
+    const int lines = lines_per_chunk(compression);
+    if (!chunk_writer_enabled() || window.empty() || given.empty() || lines == 0 ||
         (type != Imf::FLOAT && type != Imf::HALF))
         return false;
     const Box& w = window;
     const Box& d = display_window.empty() ? w : display_window;
-    const int lines = compression == Imf::ZIP_COMPRESSION ? 16 : 1;
     const int bytes = type == Imf::FLOAT ? 4 : 2;
     const auto width = static_cast<std::size_t>(w.width());
     const std::size_t line_bytes = given.size() * width * static_cast<std::size_t>(bytes);
     const int chunks = (w.height() + lines - 1) / lines;
     exr_context_t context = nullptr;
+    const auto abandon = [&] {
+        if (context) exr_finish(&context);
+        std::error_code ec;
+        std::filesystem::remove(path, ec);
+        return false;
+    };
     try {
         // EXR lines hold the channels in name order (strcmp's, as OpenEXR sorts them).
         std::vector<const ChannelPixels*> channels;
@@ -327,14 +405,46 @@ bool write_exr_chunks(const std::filesystem::path& path, const Box& window, cons
         for (std::size_t i = 1; i < channels.size(); ++i)
             if (channels[i]->name == channels[i - 1]->name) return false;  // OpenEXR says why
 
-        // Every chunk packed first, in parallel, then written in order.
-        std::vector<std::vector<unsigned char>> packed(static_cast<std::size_t>(chunks));
-        std::atomic<bool> ok{true};
-        parallel_for(0, chunks, std::max(1, threads), [&](int from, int to) {
-            try {
-                ChunkPacker packer(bytes);
-                std::vector<Piece> pieces;
-                for (int k = from; k < to && ok.load(std::memory_order_relaxed); ++k) {
+        // The header first: OpenEXRCore's compressors work on a context that is writing data.
+        exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
+        init.error_handler_fn = [](exr_const_context_t, exr_result_t, const char*) {};  // OpenEXR's writer reports
+        const std::string name = path.string();
+        int part = 0;
+        const exr_attr_box2i_t display{{d.xmin, d.ymin}, {d.xmax, d.ymax}};
+        const exr_attr_box2i_t data{{w.xmin, w.ymin}, {w.xmax, w.ymax}};
+        const exr_attr_v2f_t centre{0.0f, 0.0f};
+        bool written = exr_start_write(&context, name.c_str(), EXR_WRITE_FILE_DIRECTLY, &init) == EXR_ERR_SUCCESS &&
+                       exr_add_part(context, nullptr, EXR_STORAGE_SCANLINE, &part) == EXR_ERR_SUCCESS &&
+                       exr_initialize_required_attr(context, part, &display, &data, 1.0f, &centre, 1.0f,
+                                                    EXR_LINEORDER_INCREASING_Y, core_compression(compression)) ==
+                           EXR_ERR_SUCCESS;
+        for (std::size_t c = 0; written && c < channels.size(); ++c)
+            written = exr_add_channel(context, part, channels[c]->name.c_str(),
+                                      type == Imf::FLOAT ? EXR_PIXEL_FLOAT : EXR_PIXEL_HALF,
+                                      EXR_PERCEPTUALLY_LOGARITHMIC, 1, 1) == EXR_ERR_SUCCESS;
+        for (auto it = metadata.begin(); written && it != metadata.end(); ++it)
+            written = exr_attr_set_string(context, part, it->first.c_str(), it->second.c_str()) == EXR_ERR_SUCCESS;
+        written = written && exr_write_header(context) == EXR_ERR_SUCCESS;
+        if (!written) return abandon();
+
+        // Chunks packed in parallel, a batch at a time, each batch written in order. ZIP's
+        // packed chunks are small, so they are one batch; the others are about as large as their
+        // pixels, so a batch holds about kBatchBytes of them.
+        const std::size_t chunk_bytes = static_cast<std::size_t>(lines) * line_bytes;
+        const bool zip = compression == Imf::ZIP_COMPRESSION || compression == Imf::ZIPS_COMPRESSION;
+        const int batch = zip ? chunks
+                              : static_cast<int>(std::clamp<std::size_t>(kBatchBytes / std::max<std::size_t>(1, chunk_bytes),
+                                                                         static_cast<std::size_t>(thread_count(threads)),
+                                                                         static_cast<std::size_t>(chunks)));
+        std::vector<std::unique_ptr<ChunkPacker>> packers(static_cast<std::size_t>(thread_count(threads)));
+        std::vector<std::vector<unsigned char>> packed(static_cast<std::size_t>(batch));
+        for (int first = 0; first < chunks; first += batch) {
+            const int last = std::min(chunks, first + batch);
+            parallel_chunks(first, last, 1, threads, [&](int from, int to, int slot) {
+                std::unique_ptr<ChunkPacker>& packer = packers[static_cast<std::size_t>(slot)];
+                if (!packer) packer = std::make_unique<ChunkPacker>(bytes, compression, context, part);
+                std::vector<Piece>& pieces = packer->pieces;
+                for (int k = from; k < to; ++k) {
                     const int y0 = w.ymin + k * lines;
                     const int n = std::min(lines, w.ymax - y0 + 1);
                     pieces.clear();
@@ -351,50 +461,23 @@ bool write_exr_chunks(const std::filesystem::path& path, const Box& window, cons
                                      static_cast<std::size_t>(x0 - ch.box.xmin),
                                  static_cast<std::size_t>(x1 - x0 + 1)});
                         }
-                    packer.pack(pieces, static_cast<std::size_t>(n) * line_bytes, packed[static_cast<std::size_t>(k)]);
+                    packer->pack(pieces, static_cast<std::size_t>(n) * line_bytes, y0,
+                                 packed[static_cast<std::size_t>(k - first)]);
                 }
-            } catch (...) {
-                ok = false;
+            });
+            for (int k = first; written && k < last; ++k) {
+                std::vector<unsigned char>& chunk = packed[static_cast<std::size_t>(k - first)];
+                written = exr_write_scanline_chunk(context, part, w.ymin + k * lines, chunk.data(), chunk.size()) ==
+                          EXR_ERR_SUCCESS;
+                std::vector<unsigned char>().swap(chunk);
             }
-        }, 1);
-        if (!ok) return false;
-
-        exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
-        init.error_handler_fn = [](exr_const_context_t, exr_result_t, const char*) {};  // OpenEXR's writer reports
-        const std::string name = path.string();
-        int part = 0;
-        const exr_attr_box2i_t display{{d.xmin, d.ymin}, {d.xmax, d.ymax}};
-        const exr_attr_box2i_t data{{w.xmin, w.ymin}, {w.xmax, w.ymax}};
-        const exr_attr_v2f_t centre{0.0f, 0.0f};
-        bool written = exr_start_write(&context, name.c_str(), EXR_WRITE_FILE_DIRECTLY, &init) == EXR_ERR_SUCCESS &&
-                       exr_add_part(context, nullptr, EXR_STORAGE_SCANLINE, &part) == EXR_ERR_SUCCESS &&
-                       exr_initialize_required_attr(context, part, &display, &data, 1.0f, &centre, 1.0f,
-                                                    EXR_LINEORDER_INCREASING_Y,
-                                                    compression == Imf::ZIP_COMPRESSION ? EXR_COMPRESSION_ZIP
-                                                                                        : EXR_COMPRESSION_ZIPS) ==
-                           EXR_ERR_SUCCESS;
-        for (std::size_t c = 0; written && c < channels.size(); ++c)
-            written = exr_add_channel(context, part, channels[c]->name.c_str(),
-                                      type == Imf::FLOAT ? EXR_PIXEL_FLOAT : EXR_PIXEL_HALF,
-                                      EXR_PERCEPTUALLY_LOGARITHMIC, 1, 1) == EXR_ERR_SUCCESS;
-        for (auto it = metadata.begin(); written && it != metadata.end(); ++it)
-            written = exr_attr_set_string(context, part, it->first.c_str(), it->second.c_str()) == EXR_ERR_SUCCESS;
-        written = written && exr_write_header(context) == EXR_ERR_SUCCESS;
-        for (int k = 0; written && k < chunks; ++k)
-            written = exr_write_scanline_chunk(context, part, w.ymin + k * lines, packed[static_cast<std::size_t>(k)].data(),
-                                               packed[static_cast<std::size_t>(k)].size()) == EXR_ERR_SUCCESS;
-        written = exr_finish(&context) == EXR_ERR_SUCCESS && written;
-        context = nullptr;
-        if (!written) {
-            std::error_code ec;
-            std::filesystem::remove(path, ec);
+            if (!written) return abandon();
         }
-        return written;
+        written = exr_finish(&context) == EXR_ERR_SUCCESS;
+        context = nullptr;
+        return written || abandon();
     } catch (...) {
-        if (context) exr_finish(&context);
-        std::error_code ec;
-        std::filesystem::remove(path, ec);
-        return false;
+        return abandon();
     }
 }
 

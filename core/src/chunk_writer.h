@@ -1,6 +1,8 @@
 // Internal: the mirror of the chunk decoder, for the EXRs we write most (mattes: one scanline
-// part of float or half channels, ZIP or ZIPS). Chunks are packed in parallel and written by
-// OpenEXRCore. A chunk that would not shrink is stored as it is, as OpenEXR does.
+// part of float or half channels, in any lossless compression). Chunks are packed in parallel
+// and written by OpenEXRCore: ZIP and ZIPS as below, RLE and PIZ by OpenEXRCore's own
+// compressors, a batch of chunks at a time. A chunk that would not shrink is stored as it is,
+// as OpenEXR does.
 // tests/test_chunk_writer.cpp checks that OpenEXR's reader decodes the files to exactly what
 // OpenEXR's own writer's files hold.
 //
@@ -13,7 +15,7 @@
 //     predictor, bytes of 128) is a deflate block made once per size and spliced in, its
 //     checksum combined arithmetically: the technique of pigz and zlib's gzjoin.
 //
-// It is an accelerator: for anything else (other compressions) or when anything goes wrong it
+// It is an accelerator: for anything else (lossy compressions) or when anything goes wrong it
 // writes nothing and says so, and the caller writes through OpenEXR. CRYPTOMATTE_WRITER=openexr
 // in the environment turns it off.
 #pragma once

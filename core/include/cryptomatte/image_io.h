@@ -25,8 +25,8 @@ const std::vector<std::string>& lossless_compressions();
 struct WriteOptions {
     // Outputs that must not be overwritten (the inputs); refused with an Error.
     std::vector<std::filesystem::path> inputs;
-    // EXR outputs: none, rle, zips, zip or piz (lossy ones are refused). zip and zips go
-    // through core's chunk writer, whose cost is what the pixels hold, not every zero.
+    // EXR outputs: none, rle, zips, zip or piz (lossy ones are refused). zip and zips cost
+    // what the pixels hold, not every zero, in core's chunk writer.
     std::string compression = "zip";
     // EXR outputs in half floats, which round mattes to 11 significant bits: smaller files,
     // for hosts that want them; off by default, so mattes stay exact.
@@ -80,8 +80,9 @@ void write_exr_parts(const std::filesystem::path& path, const std::vector<FloatI
 // One EXR part with one channel per image: channel `names[i]` holds images[i]'s first channel
 // over images[i].window and 0 elsewhere in `window` (an image without a window: 0 everywhere).
 // The single-part layout of many cropped mattes, written without ever holding the frame of
-// every channel: ZIP and ZIPS outputs cost what the windows hold, other compressions go
-// through OpenEXR 16 rows at a time. The file appears whole or not at all.
+// every channel: ZIP and ZIPS outputs cost what the windows hold, other compressions are
+// packed a batch of chunks at a time (through OpenEXR's writer, 16 rows at a time, when core's
+// chunk writer is off). The file appears whole or not at all.
 void write_exr_channels(const std::filesystem::path& path, const Box& window, const Box& display_window,
                         const std::vector<FloatImage>& images, const std::vector<std::string>& names,
                         const std::map<std::string, std::string>& metadata, const WriteOptions& options = {},
