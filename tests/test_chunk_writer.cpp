@@ -150,7 +150,9 @@ INSTANTIATE_TEST_SUITE_P(
         Case{"piz_cropped", "piz", Imf::PIZ_COMPRESSION, {7, 5, 38, 90}},
         Case{"zip_one_line", "zip", Imf::ZIP_COMPRESSION, {3, 42, 50, 42}},
         Case{"zips_one_column", "zips", Imf::ZIPS_COMPRESSION, {9, 0, 9, 99}},
-        Case{"rle_one_column", "rle", Imf::RLE_COMPRESSION, {9, 0, 9, 99}}),
+        Case{"rle_one_column", "rle", Imf::RLE_COMPRESSION, {9, 0, 9, 99}},
+        Case{"piz_one_column", "piz", Imf::PIZ_COMPRESSION, {9, 0, 9, 99}},
+        Case{"piz_one_line", "piz", Imf::PIZ_COMPRESSION, {3, 42, 50, 42}}),
     [](const ::testing::TestParamInfo<Case>& info) { return std::string(info.param.name); });
 
 TEST(ChunkWriter, WhatItDoesNotWriteGoesThroughOpenExr) {
