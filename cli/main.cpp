@@ -3,6 +3,7 @@
 #include "console.h"
 #include "usage.h"
 
+#include <cryptomatte/interrupt.h>
 #include <cryptomatte/parallel.h>
 
 #include <OpenEXR/OpenEXRConfig.h>
@@ -57,6 +58,8 @@ int main(int argc, char** argv) {
     };
     if (const auto stop = parse_command_line(app, argc, argv, "cryptomatte", parsed_command)) return *stop;
 
+    // Ctrl-C or a farm's SIGTERM mid-write leaves no temporary file behind.
+    cryptomatte::remove_unfinished_outputs_on_signals();
     // OpenEXR's own pool (compression, and the reader core falls back to), once, for every core;
     // --threads limits what each command takes from core's pool.
     cryptomatte::init_openexr_threads();

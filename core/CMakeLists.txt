@@ -12,6 +12,7 @@ add_library(cryptomatte_core
   src/id.cpp
   src/image.cpp
   src/image_io.cpp
+  src/interrupt.cpp
   src/layers.cpp
   src/lint.cpp
   src/manifest.cpp

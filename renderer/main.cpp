@@ -1,6 +1,7 @@
 // cryptomatte-render: renders a JSON scene into a beauty + Cryptomatte EXR.
 #include <cryptomatte/error.h>
 #include <cryptomatte/image_io.h>
+#include <cryptomatte/interrupt.h>
 #include <cryptomatte/parallel.h>
 #include <cryptomatte/render/progress.h>
 #include <cryptomatte/render/render.h>
@@ -150,6 +151,7 @@ void apply(const Overrides& o, Scene& scene) {
 }  // namespace
 
 int main(int argc, char** argv) {
+    cryptomatte::remove_unfinished_outputs_on_signals();  // an interrupted render leaves no temporary
     CLI::App app{
         "Render a JSON scene (docs/scene-format.md) into one EXR: premultiplied RGBA "
         "beauty plus Cryptomatte ranks and manifests.",

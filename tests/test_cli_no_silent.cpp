@@ -7,12 +7,17 @@
 
 #include <OpenImageIO/imagebuf.h>
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <set>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 using namespace cryptomatte;
 using namespace cryptomatte::test;
@@ -518,4 +523,55 @@ TEST(CliExtract, EmptyMattesOfTheCroppedLayoutsAreListed) {
     const CommandResult channels = cli({"extract", kMulti, "-l", "crypto_object", "--all", "-o", (dir / "c.exr").string()});
     EXPECT_EQ(channels.exit_code, 0) << channels.err;
     EXPECT_EQ(channels.out, "");
+}
+
+// Ctrl-C (or a farm's SIGTERM) in the middle of a write: the process ends by the signal, and
+// neither the output nor its hidden temporary file is left in the folder.
+TEST(Cli, InterruptedWriteLeavesNothingBehind) {
+    TempDir dir;
+    fs::create_directory(dir / "in");
+    fs::create_directory(dir / "out");
+    // 256 names over 1024x1024: --all writes 1 GB of raw mattes, seconds of PIZ.
+    nlohmann::json manifest = nlohmann::json::object();
+    std::vector<Id> ids;
+    for (int i = 0; i < 256; ++i) {
+        const std::string name = fmt::format("block{:03}", i);
+        ids.push_back(id_from_name(name));
+        manifest[name] = id_to_hex(ids.back());
+    }
+    SyntheticExr spec;
+    spec.display = spec.data = Box{0, 0, 1023, 1023};
+    spec.rank_count = 2;
+    spec.with_metadata(manifest.dump());
+    spec.pixel = [&](int x, int y) { return RankList{{ids[static_cast<std::size_t>((y / 64) * 16 + x / 64)], 1.0f}}; };
+    const fs::path input = dir / "in" / "big.exr";
+    write_exr(input, spec);
+    const std::string output = (dir / "out" / "all.exr").string();
+    for (int signal : {SIGINT, SIGTERM}) {
+        SCOPED_TRACE(signal);
+        const std::vector<std::string> args = {CRYPTOMATTE_CLI, "extract", input.string(), "--all", "--compression",
+                                               "piz", "-o", output};
+        std::vector<char*> argv;
+        for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+        argv.push_back(nullptr);
+        pid_t pid = 0;
+        ASSERT_EQ(posix_spawn(&pid, CRYPTOMATTE_CLI, nullptr, nullptr, argv.data(), environ), 0);
+        // Signalled as soon as its temporary appears.
+        bool seen = false;
+        int status = 0;
+        for (int wait = 0; wait < 60000 && !seen; ++wait) {
+            for (const fs::directory_entry& e : fs::directory_iterator(dir / "out"))
+                seen = seen || e.path().filename().string().starts_with(".all.tmp");
+            if (seen) break;
+            ASSERT_EQ(waitpid(pid, &status, WNOHANG), 0) << "finished before its temporary file was seen";
+            usleep(1000);
+        }
+        ASSERT_TRUE(seen);
+        kill(pid, signal);
+        ASSERT_EQ(waitpid(pid, &status, 0), pid);
+        EXPECT_TRUE(WIFSIGNALED(status));
+        if (WIFSIGNALED(status)) EXPECT_EQ(WTERMSIG(status), signal);
+        EXPECT_TRUE(fs::is_empty(dir / "out"));
+        EXPECT_TRUE(fs::exists(input));
+    }
 }

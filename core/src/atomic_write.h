@@ -12,14 +12,20 @@
 
 namespace cryptomatte::detail {
 
+// Remembers a temporary for remove_unfinished_outputs_on_signals() (interrupt.h).
+void note_temporary(const std::filesystem::path& temporary) noexcept;
+
 // A hidden sibling with the same extension, so writers that pick the format by extension
-// (OpenImageIO) still pick the right one. Unique per process and call.
+// (OpenImageIO) still pick the right one. Unique per process and call; an interrupted process
+// removes it (interrupt.h).
 inline std::filesystem::path temporary_sibling(const std::filesystem::path& target) {
     static std::atomic<unsigned> counter{0};
     const std::filesystem::path name =
         fmt::format(".{}.tmp{}-{}{}", target.stem().string(), ::getpid(), counter++,
                     target.extension().string());
-    return target.parent_path() / name;
+    std::filesystem::path temporary = target.parent_path() / name;
+    note_temporary(temporary);
+    return temporary;
 }
 
 // `text` (a writer library's message) with the temporary's name replaced by the target's:
