@@ -3,10 +3,12 @@
 #include "chunk_writer.h"
 #include "support/synthetic_exr.h"
 
+#include <cryptomatte/error.h>
 #include <cryptomatte/image.h>
 #include <cryptomatte/image_io.h>
 
 #include <ImfChannelList.h>
+#include <Imath/half.h>
 #include <ImfCompressionAttribute.h>
 #include <ImfFrameBuffer.h>
 #include <ImfHeader.h>
@@ -162,10 +164,18 @@ TEST(ChunkWriter, WhatItDoesNotWriteGoesThroughOpenExr) {
     EXPECT_FALSE(detail::write_exr_chunks(dir / "dwaa.exr", image, Imf::DWAA_COMPRESSION, Imf::FLOAT, 2));
     EXPECT_FALSE(detail::write_exr_chunks(dir / "uint.exr", image, Imf::ZIP_COMPRESSION, Imf::UINT, 2));
     EXPECT_FALSE(fs::exists(dir / "dwaa.exr"));
-    // Two channels of one name: OpenEXR's writer, which says why.
+    // Two channels of one name: not the fast path's ...
     FloatImage twice = image;
     twice.channels[1] = twice.channels[0];
     EXPECT_FALSE(detail::write_exr_chunks(dir / "twice.exr", twice, Imf::ZIP_COMPRESSION, Imf::FLOAT, 2));
+    EXPECT_FALSE(fs::exists(dir / "twice.exr"));
+    // ... which would keep one of them: refused before anything is written.
+    try {
+        write_image(dir / "twice.exr", twice);
+        ADD_FAILURE() << "written";
+    } catch (const Error& e) {
+        EXPECT_EQ(std::string(e.what()), (dir / "twice.exr").string() + ": two channels are named b");
+    }
     EXPECT_FALSE(fs::exists(dir / "twice.exr"));
     for (const char* compression : {"piz", "rle", "none"}) {
         WriteOptions options;
@@ -195,6 +205,9 @@ namespace {
 std::vector<FloatImage> sparse_mattes(const Box& window, const Box& display, std::vector<std::string>& names) {
     std::mt19937 rng(5);
     std::vector<Box> boxes = {window,
+                              // reaching past the window on every side: clipped to it
+                              {window.xmin - 5, window.ymin - 2, window.xmin + 30, window.ymin + 20},
+                              {window.xmax - 20, window.ymax - 30, window.xmax + 9, window.ymax + 1},
                               {window.xmax, window.ymax, window.xmax, window.ymax},
                               {window.xmin, window.ymin + 3, window.xmax, window.ymin + 3},
                               {window.xmin, window.ymin, window.xmin + 2, window.ymax},
@@ -225,12 +238,13 @@ TEST(ChunkWriter, SparseChannelsDecodeToOpenExrsDenseFile) {
     const Box display{0, 0, 419, 99}, window{10, 2, 409, 98};
     std::vector<std::string> names;
     const std::vector<FloatImage> mattes = sparse_mattes(window, display, names);
-    // The frame of every channel, for OpenEXR's writer.
+    // The frame of every channel, for OpenEXR's writer: each box's pixels inside the window.
     FloatImage dense(window, display, names);
-    for (std::size_t c = 0; c < mattes.size(); ++c)
-        for (int y = mattes[c].window.ymin; y <= mattes[c].window.ymax; ++y)
-            for (int x = mattes[c].window.xmin; x <= mattes[c].window.xmax; ++x)
-                dense.plane(c)[dense.index(x, y)] = mattes[c].at(x, y);
+    for (std::size_t c = 0; c < mattes.size(); ++c) {
+        const Box inside = mattes[c].window.intersect(window);
+        for (int y = inside.ymin; y <= inside.ymax; ++y)
+            for (int x = inside.xmin; x <= inside.xmax; ++x) dense.plane(c)[dense.index(x, y)] = mattes[c].at(x, y);
+    }
     dense.metadata = {{"note", "written twice"}, {"cryptomatteMatte/name", "hero"}};
     for (const char* compression : {"zip", "zips", "rle", "piz", "none"})
         for (bool half : {false, true})
@@ -256,11 +270,12 @@ TEST(ChunkWriter, SparseChannelsDecodeToOpenExrsDenseFile) {
                 const Decoded ours = decode(dir / "ours.exr");
                 EXPECT_EQ(ours.header.channels().findChannel("matte00")->type, half ? Imf::HALF : Imf::FLOAT);
                 // Known values: inside a box its pixel, outside 0.
-                const std::vector<float>& corner = ours.planes.at(names[1]);
-                EXPECT_EQ(corner.back(), mattes[1].pixels[0]);
+                const std::vector<float>& corner = ours.planes.at(names[3]);
+                const float value = mattes[3].pixels[0];
+                EXPECT_EQ(corner.back(), half ? static_cast<float>(::half(value)) : value);
                 EXPECT_EQ(std::count(corner.begin(), corner.end(), 0.0f),
-                          static_cast<std::ptrdiff_t>(corner.size()) - (mattes[1].pixels[0] != 0.0f));
-                EXPECT_EQ(std::count(ours.planes.at(names[4]).begin(), ours.planes.at(names[4]).end(), 0.0f),
+                          static_cast<std::ptrdiff_t>(corner.size()) - (mattes[3].pixels[0] != 0.0f));
+                EXPECT_EQ(std::count(ours.planes.at(names[6]).begin(), ours.planes.at(names[6]).end(), 0.0f),
                           static_cast<std::ptrdiff_t>(window.width()) * window.height());
                 if (!half && std::string_view(compression).starts_with("zip")) {
                     // Random pixels deflated box by box at zlib's fast level: at most half again

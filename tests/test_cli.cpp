@@ -194,8 +194,7 @@ TEST(Cli, ExtractExrAndPng) {
 
 TEST(Cli, ExtractOutputCompression) {
     TempDir dir;
-    // --all goes through write_exr_channels (rle band by band through OpenEXR, zip through the
-    // chunk writer), one matte through write_image: each honours it.
+    // --all goes through write_exr_channels, one matte through write_image: both honour it.
     for (const char* mode : {"--all", "--select=*Rect*"}) {
         SCOPED_TRACE(mode);
         // Fresh names per mode: OpenImageIO's image cache may keep a rewritten file's old pixels.

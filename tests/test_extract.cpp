@@ -19,6 +19,7 @@
 #include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <functional>
@@ -362,4 +363,30 @@ TEST(ReadImage, PartsFarApartAreRefusedNotAllocated) {
     EXPECT_NE(error_text([&] { write_exr_parts(dir / "y.exr", {near, far}, {"same", "same"}); }), "(no error)");
     EXPECT_FALSE(fs::exists(dir / "x.exr"));
     EXPECT_FALSE(fs::exists(dir / "y.exr"));
+}
+
+TEST(CroppedMattes, ChannelsLayoutFromTheBoxesOrStreamedIsTheDenseMattes) {
+    TempDir dir;
+    const CryptomatteFile file = CryptomatteFile::open(kMultichannel);
+    const CryptomatteType& type = file.type("crypto_object");
+    const auto channels = plan_all(*type.manifest);
+    const auto names = decrypt_channel_names(channels);
+    const FloatImage dense = compute_mattes(file, type, decrypt_id_sets(channels), {}, names);
+    // The boxes' pixels (a few MB) under the budget, then a budget of 0: rows streamed.
+    for (const char* budget : {"2048", "0"}) {
+        SCOPED_TRACE(budget);
+        setenv("CRYPTOMATTE_BOX_BUDGET_MB", budget, 1);
+        write_decrypt(file, type, channels, dir / "all.exr");
+        unsetenv("CRYPTOMATTE_BOX_BUDGET_MB");
+        const FloatImage back = read_image(dir / "all.exr");
+        ASSERT_EQ(back.channels.size(), names.size());
+        ASSERT_EQ(back.window, dense.window);
+        for (std::size_t c = 0; c < names.size(); ++c) {
+            const std::size_t at = *back.find_channel(names[c]);
+            ASSERT_EQ(std::memcmp(back.plane(at), dense.plane(c), dense.plane_size() * sizeof(float)), 0) << names[c];
+        }
+    }
+    // The boxes matte_boxes finds are the true ones: the dense mattes' non-zero boxes.
+    const std::vector<Box> boxes = matte_boxes(file, type, decrypt_id_sets(channels));
+    for (std::size_t c = 0; c < names.size(); ++c) EXPECT_EQ(boxes[c], nonzero_box(dense, c)) << names[c];
 }

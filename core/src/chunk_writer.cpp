@@ -12,6 +12,7 @@
 #include <bit>
 #include <cstdlib>
 #include <cstring>
+#include <limits>
 #include <memory>
 #include <numeric>
 #include <stdexcept>
@@ -81,7 +82,7 @@ public:
     void deflate_onto(const unsigned char* data, std::size_t size, int flush, std::vector<unsigned char>& out) {
         stream_.next_in = const_cast<unsigned char*>(data);
         stream_.avail_in = static_cast<uInt>(size);
-        // The room is deflateBound's, so one call does it; a few more are allowed, never a loop.
+        // The room is deflateBound's, so one call does it; a few more are allowed, no more.
         for (int attempt = 0; attempt < 8; ++attempt) {
             const std::size_t room = deflateBound(&stream_, stream_.avail_in) + 64;
             if (room > room_size_) {  // not zero-filled: deflate writes what is kept
@@ -388,11 +389,15 @@ bool write_exr_chunks(const std::filesystem::path& path, const Box& window, cons
     const auto width = static_cast<std::size_t>(w.width());
     const std::size_t line_bytes = given.size() * width * static_cast<std::size_t>(bytes);
     const int chunks = (w.height() + lines - 1) / lines;
+    const std::size_t chunk_bytes = static_cast<std::size_t>(lines) * line_bytes;
+    // EXR chunk sizes are 32-bit, and zlib takes 32-bit lengths.
+    if (chunk_bytes > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max())) return false;
     exr_context_t context = nullptr;
+    bool created = false;  // only a file this call made is removed
     const auto abandon = [&] {
         if (context) exr_finish(&context);
         std::error_code ec;
-        std::filesystem::remove(path, ec);
+        if (created) std::filesystem::remove(path, ec);
         return false;
     };
     try {
@@ -403,7 +408,7 @@ bool write_exr_chunks(const std::filesystem::path& path, const Box& window, cons
             return std::strcmp(a->name.c_str(), b->name.c_str()) < 0;
         });
         for (std::size_t i = 1; i < channels.size(); ++i)
-            if (channels[i]->name == channels[i - 1]->name) return false;  // OpenEXR says why
+            if (channels[i]->name == channels[i - 1]->name) return false;  // the callers refuse them
 
         // The header first: OpenEXRCore's compressors work on a context that is writing data.
         exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
@@ -413,7 +418,8 @@ bool write_exr_chunks(const std::filesystem::path& path, const Box& window, cons
         const exr_attr_box2i_t display{{d.xmin, d.ymin}, {d.xmax, d.ymax}};
         const exr_attr_box2i_t data{{w.xmin, w.ymin}, {w.xmax, w.ymax}};
         const exr_attr_v2f_t centre{0.0f, 0.0f};
-        bool written = exr_start_write(&context, name.c_str(), EXR_WRITE_FILE_DIRECTLY, &init) == EXR_ERR_SUCCESS &&
+        created = exr_start_write(&context, name.c_str(), EXR_WRITE_FILE_DIRECTLY, &init) == EXR_ERR_SUCCESS;
+        bool written = created &&
                        exr_add_part(context, nullptr, EXR_STORAGE_SCANLINE, &part) == EXR_ERR_SUCCESS &&
                        exr_initialize_required_attr(context, part, &display, &data, 1.0f, &centre, 1.0f,
                                                     EXR_LINEORDER_INCREASING_Y, core_compression(compression)) ==
@@ -427,15 +433,13 @@ bool write_exr_chunks(const std::filesystem::path& path, const Box& window, cons
         written = written && exr_write_header(context) == EXR_ERR_SUCCESS;
         if (!written) return abandon();
 
-        // Chunks packed in parallel, a batch at a time, each batch written in order. ZIP's
-        // packed chunks are small, so they are one batch; the others are about as large as their
-        // pixels, so a batch holds about kBatchBytes of them.
-        const std::size_t chunk_bytes = static_cast<std::size_t>(lines) * line_bytes;
+        // Chunks packed in parallel, a batch at a time, each batch written in order. A batch
+        // holds about kBatchBytes of raw chunks, or 16 times that in ZIP, whose packed chunks
+        // of mattes are a small part of their raw bytes; and at least a chunk per thread.
         const bool zip = compression == Imf::ZIP_COMPRESSION || compression == Imf::ZIPS_COMPRESSION;
-        const int batch = zip ? chunks
-                              : static_cast<int>(std::clamp<std::size_t>(kBatchBytes / std::max<std::size_t>(1, chunk_bytes),
-                                                                         static_cast<std::size_t>(thread_count(threads)),
-                                                                         static_cast<std::size_t>(chunks)));
+        const std::size_t per_batch = std::max<std::size_t>(
+            static_cast<std::size_t>(thread_count(threads)), (zip ? 16 : 1) * kBatchBytes / chunk_bytes);
+        const int batch = static_cast<int>(std::min<std::size_t>(per_batch, static_cast<std::size_t>(chunks)));
         std::vector<std::unique_ptr<ChunkPacker>> packers(static_cast<std::size_t>(thread_count(threads)));
         std::vector<std::vector<unsigned char>> packed(static_cast<std::size_t>(batch));
         for (int first = 0; first < chunks; first += batch) {

@@ -2,9 +2,31 @@
 #include <cryptomatte/parallel.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <string>
 
 namespace cryptomatte {
+
+namespace {
+
+// What the boxes of a decrypt may hold before the channels layout streams its rows instead:
+// 2 GiB (64 full frames of 4K), or CRYPTOMATTE_BOX_BUDGET_MB from the environment.
+std::size_t max_held_box_bytes() noexcept {
+    const char* budget = std::getenv("CRYPTOMATTE_BOX_BUDGET_MB");
+    char* end = nullptr;
+    const unsigned long long megabytes = budget ? std::strtoull(budget, &end, 10) : 0;
+    if (!budget || end == budget || *end != '\0') return std::size_t{2} << 30;
+    return static_cast<std::size_t>(std::min<unsigned long long>(megabytes, 1ull << 40)) << 20;
+}
+
+std::size_t held_bytes(const std::vector<Box>& boxes) noexcept {
+    std::size_t pixels = 0;
+    for (const Box& b : boxes)
+        if (!b.empty()) pixels += static_cast<std::size_t>(b.width()) * static_cast<std::size_t>(b.height());
+    return pixels * sizeof(float);
+}
+
+}  // namespace
 
 WriteOptions protecting_inputs(const CryptomatteFile& file, const CryptomatteType& type, WriteOptions write) {
     write.inputs.push_back(file.path());
@@ -80,8 +102,24 @@ std::vector<std::string> write_decrypt(const CryptomatteFile& file, const Crypto
     }
 
     // EXR from each name's box: one part, parts, or one file per name.
-    std::vector<FloatImage> mattes = compute_cropped_mattes(file, type, decrypt_id_sets(channels), options,
-                                                            decrypt_channel_names(channels), region, threads);
+    const std::vector<IdSet> sets = decrypt_id_sets(channels);
+    const std::vector<Box> boxes = matte_boxes(file, type, sets, region, threads);
+    if (!per_channel && layout == DecryptLayout::Channels && held_bytes(boxes) > max_held_box_bytes()) {
+        // Names spread over the frame (materials, say): their boxes would hold more than the
+        // frame of every channel a band at a time does, so the rows are streamed instead.
+        FloatImage header;  // only its metadata: the pixels are streamed
+        header.metadata["cryptomatteMatte/source"] = source;
+        record_decrypt_metadata(header, type.name(), channels);
+        const Box window = region.value_or(type.display_window);
+        ExrStreamWriter writer(output, window, type.display_window, decrypt_channel_names(channels),
+                               header.metadata, protected_write, threads);
+        stream_decrypt(file, type, channels, options, [&](const FloatImage& band) { writer.write(band); },
+                       window, threads);
+        writer.commit();
+        return {};
+    }
+    std::vector<FloatImage> mattes =
+        compute_cropped_mattes(file, type, sets, boxes, options, decrypt_channel_names(channels), region, threads);
     std::vector<std::string> empty;
     for (std::size_t c = 0; c < channels.size(); ++c) {
         if (mattes[c].window.empty()) empty.push_back(channels[c].name);

@@ -46,6 +46,13 @@ bool same_file(const fs::path& a, const fs::path& b) {
     return fs::weakly_canonical(a, ec) == fs::weakly_canonical(b, ec);
 }
 
+// OpenEXR would keep one of two channels of a name, silently.
+void refuse_repeated_channels(const std::string& file, const std::vector<std::string>& channels) {
+    std::set<std::string_view> seen;
+    for (const std::string& c : channels)
+        if (!seen.insert(c).second) throw Error(file, {}, fmt::format("two channels are named {}", c));
+}
+
 // EXR has no empty data window: an image without pixels is written as one 0 at the corner.
 const FloatImage& writable(const FloatImage& image, FloatImage& storage) {
     if (!image.window.empty()) return image;
@@ -98,7 +105,7 @@ void write_exr(const fs::path& path, const FloatImage& given, Imf::Compression c
                int threads) {
     FloatImage storage;
     const FloatImage& image = writable(given, storage);
-    // ZIP and ZIPS, what mattes are written as: core's chunk writer, else OpenEXR's.
+    // Core's chunk writer for every lossless compression, else (turned off, or failed) OpenEXR's.
     if (detail::write_exr_chunks(path, image, compression, type, threads)) return;
     const ExrLayout layout = exr_layout(image, compression, type);
     Imf::OutputFile out(path.c_str(), layout.header, threads);
@@ -314,6 +321,7 @@ void write_image(const fs::path& path, const FloatImage& image, const WriteOptio
     std::error_code ec;
 
     const ImageFormat format = check_output_format(path, "the image", {image.channels.size()});
+    refuse_repeated_channels(name, image.channels);
     const fs::path temporary = detail::temporary_sibling(path);
     try {
         if (format == ImageFormat::Exr)
@@ -380,6 +388,7 @@ void write_exr_channels(const fs::path& path, const Box& window, const Box& disp
     if (output_format(path) != ImageFormat::Exr) throw Error(name, {}, "channels are written as EXR only; use .exr");
     if (images.size() != names.size() || images.empty())
         throw Error(name, {}, fmt::format("{} channel names given for {} images", names.size(), images.size()));
+    refuse_repeated_channels(name, names);
     const Imf::Compression compression = detail::lossless_compression(options.compression, name);
     std::vector<detail::ChannelPixels> channels;
     for (std::size_t c = 0; c < images.size(); ++c) {

@@ -206,29 +206,17 @@ FloatImage compute_mattes(const CryptomatteFile& file, const CryptomatteType& ty
     return image;
 }
 
-std::vector<FloatImage> compute_cropped_mattes(const CryptomatteFile& file, const CryptomatteType& type,
-                                               const std::vector<IdSet>& sets, const MatteOptions& options,
-                                               const std::vector<std::string>& names,
-                                               const std::optional<Box>& requested, int threads_asked) {
+std::vector<Box> matte_boxes(const CryptomatteFile& file, const CryptomatteType& type, const std::vector<IdSet>& sets,
+                             const std::optional<Box>& requested, int threads_asked) {
     require_usable(file, type);
-    if (!names.empty() && names.size() != sets.size())
-        throw Error(file.path().string(), type.name(),
-                    fmt::format("{} channel names given for {} mattes", names.size(), sets.size()));
-    std::vector<FloatImage> mattes(sets.size());
-    for (std::size_t c = 0; c < sets.size(); ++c) {
-        mattes[c].display_window = type.display_window;
-        mattes[c].channels = {names.empty() ? fmt::format("matte{}", c) : names[c]};
-    }
-    const Box region = requested.value_or(type.display_window);
-    const Box active = region.intersect(type.data_window);
+    std::vector<Box> boxes(sets.size());
+    const Box active = requested.value_or(type.display_window).intersect(type.data_window);
     const ChannelLookup lookup(sets);
-    if (active.empty() || lookup.empty()) return mattes;
+    if (active.empty() || lookup.empty()) return boxes;
     const int threads = thread_count(threads_asked);
     detail::RankReader reader(file, type, threads);
     const int column = active.xmin - reader.xmin();
-
-    // Pass 1: each set's box, from every sample with coverage.
-    std::vector<Box> boxes(sets.size());
+    // Each set's box, from every sample with coverage.
     std::mutex merging;
     reader.for_each_block(active.ymin, active.ymax, [&](int y0, int y1) {
         parallel_for(y0, y1 + 1, threads, [&](int from, int to) {
@@ -247,23 +235,60 @@ std::vector<FloatImage> compute_cropped_mattes(const CryptomatteFile& file, cons
             for (std::size_t c = 0; c < sets.size(); ++c) boxes[c] = boxes[c].united(local[c]);
         }, 8);
     });
+    return boxes;
+}
 
-    // Pass 2: the pixels of the rows any box holds, each sample added where it falls, in rank
-    // order as compute_mattes adds them (so the sums are the same, bit for bit).
+std::vector<FloatImage> compute_cropped_mattes(const CryptomatteFile& file, const CryptomatteType& type,
+                                               const std::vector<IdSet>& sets, const MatteOptions& options,
+                                               const std::vector<std::string>& names,
+                                               const std::optional<Box>& region, int threads) {
+    return compute_cropped_mattes(file, type, sets, matte_boxes(file, type, sets, region, threads), options, names,
+                                  region, threads);
+}
+
+std::vector<FloatImage> compute_cropped_mattes(const CryptomatteFile& file, const CryptomatteType& type,
+                                               const std::vector<IdSet>& sets, const std::vector<Box>& boxes,
+                                               const MatteOptions& options, const std::vector<std::string>& names,
+                                               const std::optional<Box>& requested, int threads_asked) {
+    require_usable(file, type);
+    if (!names.empty() && names.size() != sets.size())
+        throw Error(file.path().string(), type.name(),
+                    fmt::format("{} channel names given for {} mattes", names.size(), sets.size()));
+    if (boxes.size() != sets.size())
+        throw Error(file.path().string(), type.name(),
+                    fmt::format("{} boxes given for {} mattes", boxes.size(), sets.size()));
+    std::vector<FloatImage> mattes(sets.size());
+    for (std::size_t c = 0; c < sets.size(); ++c) {
+        mattes[c].display_window = type.display_window;
+        mattes[c].channels = {names.empty() ? fmt::format("matte{}", c) : names[c]};
+    }
+    const Box region = requested.value_or(type.display_window);
+    const Box active = region.intersect(type.data_window);
+    const ChannelLookup lookup(sets);
+    if (active.empty() || lookup.empty()) return mattes;
+
+    // The pixels of the rows any box holds, each sample added where it falls, in rank order as
+    // compute_mattes adds them (so the sums are the same, bit for bit).
     Box rows;
     for (std::size_t c = 0; c < sets.size(); ++c) {
-        if (boxes[c].empty()) continue;
-        mattes[c] = FloatImage(boxes[c], type.display_window, mattes[c].channels);
-        rows = rows.united(boxes[c]);
+        const Box box = boxes[c].intersect(active);
+        if (box.empty()) continue;
+        mattes[c] = FloatImage(box, type.display_window, mattes[c].channels);
+        rows = rows.united(box);
     }
     if (rows.empty()) return mattes;
+    const int threads = thread_count(threads_asked);
+    detail::RankReader reader(file, type, threads);
+    const int column = active.xmin - reader.xmin();
     reader.for_each_block(rows.ymin, rows.ymax, [&](int y0, int y1) {
         for_rows(y0, y1, threads, [&](int y) {
             for (std::size_t r = 0; r < reader.rank_count(); ++r) {
                 const float* coverage = reader.coverages(r, y) + column;
                 for_each_covered(lookup, reader.ids(r, y) + column, coverage, active.width(),
                                  [&](int x, std::uint32_t c) {
-                                     mattes[c].plane(0)[mattes[c].index(active.xmin + x, y)] += coverage[x];
+                                     FloatImage& matte = mattes[c];
+                                     const int px = active.xmin + x;
+                                     if (matte.window.contains(px, y)) matte.plane(0)[matte.index(px, y)] += coverage[x];
                                  });
             }
         });

@@ -48,6 +48,20 @@ std::vector<FloatImage> compute_cropped_mattes(const CryptomatteFile& file, cons
                                                const std::optional<Box>& region = std::nullopt,
                                                int threads = 0);
 
+// The first of those passes alone: each set's bounding box inside `region` (empty where the
+// set has no coverage), for a host to see what holding the boxes would cost.
+std::vector<Box> matte_boxes(const CryptomatteFile& file, const CryptomatteType& type, const std::vector<IdSet>& sets,
+                             const std::optional<Box>& region = std::nullopt, int threads = 0);
+
+// The second pass alone, over boxes matte_boxes() found (a pixel outside its set's box is not
+// added; one `boxes` entry per set).
+std::vector<FloatImage> compute_cropped_mattes(const CryptomatteFile& file, const CryptomatteType& type,
+                                               const std::vector<IdSet>& sets, const std::vector<Box>& boxes,
+                                               const MatteOptions& options = {},
+                                               const std::vector<std::string>& names = {},
+                                               const std::optional<Box>& region = std::nullopt,
+                                               int threads = 0);
+
 // The same over ranks already in memory.
 FloatImage compute_mattes(const RankImage& ranks, const std::vector<IdSet>& sets,
                           const MatteOptions& options = {}, const std::vector<std::string>& names = {},
