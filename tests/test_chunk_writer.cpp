@@ -318,3 +318,51 @@ TEST(ChunkWriter, SparseChunksOfZerosAndOfDataToTheLastByte) {
     // A 3 MB frame of zeros but 37 data pixels and a row: a few KB.
     EXPECT_LT(fs::file_size(dir / "ours.exr"), 16000u);
 }
+
+// Random layouts of boxes, sizes and pixel types, decoded by OpenEXR's reader: every pixel is
+// the box's inside and 0 outside. The sparse path's edges (a box on a chunk's first or last
+// byte, data only in one half of the split, runs of every length) come up many times.
+TEST(ChunkWriter, RandomSparseLayoutsDecodeExactly) {
+    TempDir dir;
+    std::mt19937 rng(2026);
+    const auto below = [&](int n) { return static_cast<int>(rng() % static_cast<unsigned>(n)); };
+    for (int round = 0; round < 300; ++round) {
+        SCOPED_TRACE(round);
+        const Box window{below(5), below(5), 0, 0};
+        const Box w{window.xmin, window.ymin, window.xmin + 40 + below(400), window.ymin + below(70)};
+        const int count = 1 + below(12);
+        std::vector<std::string> names;
+        std::vector<FloatImage> mattes;
+        for (int c = 0; c < count; ++c) {
+            names.push_back(fmt::format("c{}", (c * 5) % count == c ? c : c + 100));
+            Box box;
+            if (below(6) != 0) {
+                const int x0 = w.xmin - 3 + below(w.width() + 3), y0 = w.ymin - 2 + below(w.height() + 2);
+                box = Box{x0, y0, x0 + below(below(3) == 0 ? w.width() + 5 : 12), y0 + below(w.height() + 3)};
+            }
+            FloatImage m(box, w, {"A"});
+            for (float& v : m.pixels) v = below(4) == 0 ? 0.0f : static_cast<float>(below(1000)) / 999.0f;
+            mattes.push_back(std::move(m));
+        }
+        const bool half = below(2) == 0;
+        const char* compression = below(3) == 0 ? "zips" : "zip";
+        WriteOptions options;
+        options.compression = compression;
+        options.half = half;
+        write_exr_channels(dir / "r.exr", w, w, mattes, names, {}, options, 1 + below(3));
+        const Decoded back = decode(dir / "r.exr");
+        ASSERT_EQ(back.planes.size(), names.size());
+        for (int c = 0; c < count; ++c) {
+            const std::vector<float>& plane = back.planes.at(names[static_cast<std::size_t>(c)]);
+            const FloatImage& m = mattes[static_cast<std::size_t>(c)];
+            for (int y = w.ymin; y <= w.ymax; ++y)
+                for (int x = w.xmin; x <= w.xmax; ++x) {
+                    const float v = m.window.contains(x, y) ? m.at(x, y) : 0.0f;
+                    const float expected = half ? static_cast<float>(::half(v)) : v;
+                    const float got = plane[static_cast<std::size_t>(y - w.ymin) * static_cast<std::size_t>(w.width()) +
+                                            static_cast<std::size_t>(x - w.xmin)];
+                    ASSERT_EQ(got, expected) << names[static_cast<std::size_t>(c)] << " at " << x << "," << y;
+                }
+        }
+    }
+}
