@@ -96,6 +96,13 @@ void expect_same_file(const fs::path& ours, const fs::path& openexr) {
     }
 }
 
+std::vector<detail::ChannelPixels> channel_pixels(const FloatImage& image) {
+    std::vector<detail::ChannelPixels> channels;
+    for (std::size_t c = 0; c < image.channels.size(); ++c)
+        channels.push_back({image.channels[c], image.window, image.plane(c), static_cast<std::size_t>(image.window.width())});
+    return channels;
+}
+
 struct Case {
     const char* name;
     const char* compression;
@@ -129,6 +136,11 @@ TEST_P(ChunkWriterCases, DecodesToWhatOpenExrsWriterWrote) {
         }
         expect_same_file(dir / "ours.exr", dir / "openexr.exr");
         expect_same_file(dir / "direct.exr", dir / "openexr.exr");
+        // A chunk per thread a batch, written batch by batch: the same file.
+        ASSERT_TRUE(detail::write_exr_chunks(dir / "batched.exr", image.window, image.display_window,
+                                             channel_pixels(image), image.metadata, c.exr_compression, Imf::FLOAT,
+                                             threads, 1));
+        expect_same_file(dir / "batched.exr", dir / "openexr.exr");
         // Known values, so both writers cannot agree on something wrong.
         const FloatImage back = read_image(dir / "ours.exr");
         const int x = c.window.xmin + c.window.width() / 2, y = c.window.ymin;

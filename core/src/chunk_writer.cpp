@@ -380,7 +380,8 @@ bool chunk_writer_enabled() noexcept {
 
 bool write_exr_chunks(const std::filesystem::path& path, const Box& window, const Box& display_window,
                       const std::vector<ChannelPixels>& given, const std::map<std::string, std::string>& metadata,
-                      Imf::Compression compression, Imf::PixelType type, int threads) noexcept {
+                      Imf::Compression compression, Imf::PixelType type, int threads,
+                      std::size_t batch_bytes) noexcept {
     const int lines = lines_per_chunk(compression);
     if (!chunk_writer_enabled() || window.empty() || given.empty() || lines == 0 ||
         (type != Imf::FLOAT && type != Imf::HALF))
@@ -439,8 +440,9 @@ bool write_exr_chunks(const std::filesystem::path& path, const Box& window, cons
         // holds about kBatchBytes of raw chunks, or 16 times that in ZIP, whose packed chunks
         // of mattes are a small part of their raw bytes; and at least a chunk per thread.
         const bool zip = compression == Imf::ZIP_COMPRESSION || compression == Imf::ZIPS_COMPRESSION;
-        const std::size_t per_batch = std::max<std::size_t>(
-            static_cast<std::size_t>(thread_count(threads)), (zip ? 16 : 1) * kBatchBytes / chunk_bytes);
+        if (batch_bytes == 0) batch_bytes = (zip ? 16 : 1) * kBatchBytes;
+        const std::size_t per_batch =
+            std::max<std::size_t>(static_cast<std::size_t>(thread_count(threads)), batch_bytes / chunk_bytes);
         const int batch = static_cast<int>(std::min<std::size_t>(per_batch, static_cast<std::size_t>(chunks)));
         std::vector<std::unique_ptr<ChunkPacker>> packers(static_cast<std::size_t>(thread_count(threads)));
         std::vector<std::vector<unsigned char>> packed(static_cast<std::size_t>(batch));

@@ -44,11 +44,12 @@ struct ChannelPixels {
 
 // Writes one part over `window` to `path` and returns true, or returns false having left
 // nothing at `path` when the fast path does not apply or failed. Channels are stored as
-// `type` (FLOAT or HALF, rounded as OpenEXR rounds); `threads` pack chunks in parallel.
+// `type` (FLOAT or HALF, rounded as OpenEXR rounds); `threads` pack chunks in parallel, a
+// batch of about `batch_bytes` of raw chunks at a time (0: 256 MB, 4 GB in ZIP).
 bool write_exr_chunks(const std::filesystem::path& path, const Box& window, const Box& display_window,
                       const std::vector<ChannelPixels>& channels,
                       const std::map<std::string, std::string>& metadata, Imf::Compression compression,
-                      Imf::PixelType type, int threads) noexcept;
+                      Imf::PixelType type, int threads, std::size_t batch_bytes = 0) noexcept;
 
 // The same for every channel of `image`, over its window.
 bool write_exr_chunks(const std::filesystem::path& path, const FloatImage& image, Imf::Compression compression,
