@@ -148,7 +148,7 @@ public:
     ChunkPacker(const ChunkPacker&) = delete;
     ChunkPacker& operator=(const ChunkPacker&) = delete;
 
-    std::vector<Piece> pieces;  // the chunk's, kept for their allocation
+    std::vector<Piece> row_pieces;  // the caller's list of a chunk's pieces, kept for its allocation
 
     // `pieces` in increasing offset order, not overlapping; `size` the chunk's raw bytes, `y`
     // its first line.
@@ -451,7 +451,7 @@ bool write_exr_chunks(const std::filesystem::path& path, const Box& window, cons
             parallel_chunks(first, last, 1, threads, [&](int from, int to, int slot) {
                 std::unique_ptr<ChunkPacker>& packer = packers[static_cast<std::size_t>(slot)];
                 if (!packer) packer = std::make_unique<ChunkPacker>(bytes, compression, context, part);
-                std::vector<Piece>& pieces = packer->pieces;
+                std::vector<Piece>& pieces = packer->row_pieces;
                 for (int k = from; k < to; ++k) {
                     const int y0 = w.ymin + k * lines;
                     const int n = std::min(lines, w.ymax - y0 + 1);

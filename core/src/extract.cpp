@@ -104,13 +104,13 @@ std::vector<std::string> write_decrypt(const CryptomatteFile& file, const Crypto
     // EXR from each name's box: one part, parts, or one file per name.
     const std::vector<IdSet> sets = decrypt_id_sets(channels);
     const std::vector<Box> boxes = matte_boxes(file, type, sets, region, threads);
+    FloatImage header;  // the one-part layout's metadata
+    header.metadata["cryptomatteMatte/source"] = source;
+    record_decrypt_metadata(header, type.name(), channels);
+    const Box window = region.value_or(type.display_window);
     if (!per_channel && layout == DecryptLayout::Channels && held_bytes(boxes) > max_held_box_bytes()) {
         // Names spread over the frame (materials, say): their boxes would hold more than the
         // frame of every channel a band at a time does, so the rows are streamed instead.
-        FloatImage header;  // only its metadata: the pixels are streamed
-        header.metadata["cryptomatteMatte/source"] = source;
-        record_decrypt_metadata(header, type.name(), channels);
-        const Box window = region.value_or(type.display_window);
         ExrStreamWriter writer(output, window, type.display_window, decrypt_channel_names(channels),
                                header.metadata, protected_write, threads);
         stream_decrypt(file, type, channels, options, [&](const FloatImage& band) { writer.write(band); },
@@ -129,11 +129,8 @@ std::vector<std::string> write_decrypt(const CryptomatteFile& file, const Crypto
     }
     if (!per_channel && layout == DecryptLayout::Channels) {
         // One part: every name a channel over the whole window, written from the boxes.
-        FloatImage header;  // only its metadata
-        header.metadata["cryptomatteMatte/source"] = source;
-        record_decrypt_metadata(header, type.name(), channels);
-        write_exr_channels(output, region.value_or(type.display_window), type.display_window, mattes,
-                           decrypt_channel_names(channels), header.metadata, protected_write, threads);
+        write_exr_channels(output, window, type.display_window, mattes, decrypt_channel_names(channels),
+                           header.metadata, protected_write, threads);
         return {};
     }
     if (!per_channel) {
@@ -145,12 +142,11 @@ std::vector<std::string> write_decrypt(const CryptomatteFile& file, const Crypto
     }
     // One file per name, several at once (OpenEXR compresses each on one thread). Only EXR keeps
     // a data window: PNG and TIFF files hold the whole region.
-    const Box whole = region.value_or(type.display_window);
     parallel_for(0, static_cast<int>(channels.size()), threads, [&](int from, int to) {
         for (int c = from; c < to; ++c) {
             FloatImage& one = mattes[static_cast<std::size_t>(c)];
             one.channels = {"A"};
-            if (format != ImageFormat::Exr) one = one.cropped(whole);
+            if (format != ImageFormat::Exr) one = one.cropped(window);
             write_image(files[static_cast<std::size_t>(c)], one, protected_write, 1);
         }
     }, 1);
