@@ -258,9 +258,11 @@ TEST(ChunkWriter, SparseChannelsDecodeToOpenExrsDenseFile) {
             for (int x = inside.xmin; x <= inside.xmax; ++x) dense.plane(c)[dense.index(x, y)] = mattes[c].at(x, y);
     }
     dense.metadata = {{"note", "written twice"}, {"cryptomatteMatte/name", "hero"}};
+    // Both thread counts for ZIP, the sparse path; 2 threads for the others (OpenEXRCore's).
     for (const char* compression : {"zip", "zips", "rle", "piz", "none"})
         for (bool half : {false, true})
             for (int threads : {1, 2}) {
+                if (threads == 1 && std::string_view(compression) != "zip") continue;
                 SCOPED_TRACE(fmt::format("{} half={} threads={}", compression, half, threads));
                 WriteOptions options;
                 options.compression = compression;
