@@ -19,3 +19,9 @@ target_link_libraries(bench_manifest PRIVATE cryptomatte::core fmt::fmt)
 # The phases of an extraction side by side: both decoders, and output writing alone.
 add_executable(extract_phases extract_phases.cpp)
 target_link_libraries(extract_phases PRIVATE cryptomatte::core CLI11::CLI11 fmt::fmt)
+
+# Workloads as real renders are (names 20 to 80 bytes, every name visible, soft edges), written
+# by OpenEXR directly: not our renderer, not our writer.
+add_executable(make_workload make_workload.cpp)
+target_link_libraries(make_workload PRIVATE cryptomatte::core OpenEXR::OpenEXR CLI11::CLI11 fmt::fmt
+                      nlohmann_json::nlohmann_json)

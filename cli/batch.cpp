@@ -182,6 +182,9 @@ BatchSummary run_batch_frames(const std::vector<SequenceFrame>& frames,
                 error = frame_error(frames[i]);
                 code = current_error_code();
             }
+            if (options.verbose)
+                for (const AcceleratorReport& report : context.accelerators())
+                    context.err(fmt::format("cryptomatte: verbose: {}: {}\n", report.file, report.text()));
             const std::lock_guard lock(mutex);
             Slot& slot = slots[i];
             slot.done = true;

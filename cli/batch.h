@@ -5,6 +5,7 @@
 
 #include "progress.h"
 
+#include <cryptomatte/accelerators.h>
 #include <cryptomatte/error.h>
 #include <cryptomatte/matte_list.h>
 #include <cryptomatte/sequence.h>
@@ -37,6 +38,9 @@ struct BatchOptions {
     bool fail_fast = false;  // start no new frame after the first failure
     bool strict = false;     // every warning fails its frame (--strict)
     bool quiet = false;      // no progress bar
+    // After each frame, one "cryptomatte: verbose: FILE: chunk-decoder: used" line per fast
+    // path report (accelerators.h) on stderr: which path read and wrote, and why one declined.
+    bool verbose = false;
     std::string label;       // the progress bar's label, e.g. "extract"
     // Print "N of M frames failed:" and one line per failure after the batch. Only ever
     // for sequences: a single file's error has already been printed.
@@ -77,6 +81,8 @@ public:
     // so a strict frame never leaves an output.
     void warn(const Warnings& warnings);
     bool matched_nothing() const noexcept { return matched_nothing_; }
+    // Which fast paths this frame's work took so far, and why any declined (for --json).
+    std::vector<AcceleratorReport> accelerators() const { return accelerators_.reports(); }
 
     // What was written, in order; the runner takes it to print.
     struct Chunk {
@@ -88,6 +94,7 @@ public:
 private:
     std::vector<Chunk> chunks_;
     bool matched_nothing_ = false;
+    AcceleratorLog accelerators_;  // made on the frame's thread: the frame's work reports here
 };
 
 struct FrameFailure {

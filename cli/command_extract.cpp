@@ -5,6 +5,7 @@
 #include "commands.h"
 #include "console.h"
 #include "inputs.h"
+#include "json_output.h"
 
 #include <cryptomatte/extract.h>
 
@@ -30,6 +31,7 @@ struct ExtractOptions {
     bool half = false;
     std::string layout = "channels";
     std::string prefix;
+    bool json = false;
     InputOptions input;
 };
 
@@ -66,13 +68,28 @@ void add_extract_options(CLI::App* cmd, ExtractOptions& o, bool decrypt) {
                 }
             },
             "", "prefix"));
+    cmd->add_flag("--json", o.json,
+                  "Print what each frame wrote, its empty mattes and the fast paths taken, as JSON (docs/cli.md)");
     add_open_options(cmd, o.open);
     add_input_options(cmd, o.input);
     add_skip_existing_option(cmd, o.input);
 }
 
-void extract_frame(const ExtractOptions& o, bool decrypt, const std::string& label, FrameContext& context,
-                   const std::filesystem::path& output) {
+// The frame's --json entry: {"file", "frame", "outputs", "skipped", "empty", "accelerators"}.
+nlohmann::ordered_json frame_result(FrameContext& context, const std::vector<std::filesystem::path>& outputs,
+                                    bool skipped, const std::vector<std::string>& empty) {
+    nlohmann::ordered_json files = nlohmann::ordered_json::array();
+    for (const std::filesystem::path& p : outputs) files.push_back(p.string());
+    return {{"file", context.input.path.string()},
+            {"frame", frame_json(context.input)},
+            {"outputs", files},
+            {"skipped", skipped},
+            {"empty", empty},
+            {"accelerators", accelerators_json(context.accelerators())}};
+}
+
+nlohmann::ordered_json extract_frame(const ExtractOptions& o, bool decrypt, const std::string& label,
+                                     FrameContext& context, const std::filesystem::path& output) {
     const CryptomatteFile file = CryptomatteFile::open(context.input.path, o.open);
     const CryptomatteType& type = file.type(o.type);
     context.warn(file.warnings());
@@ -87,13 +104,13 @@ void extract_frame(const ExtractOptions& o, bool decrypt, const std::string& lab
     Warnings warnings;
 
     if (!decrypt) {
-        if (skip_finished(context, o.input, {output})) return;
+        if (skip_finished(context, o.input, {output})) return frame_result(context, {output}, true, {});
         const MatteList selection = MatteList::parse(o.select, where);
         const IdSet ids = selection.resolve(type.manifest.get(), &warnings, where);
         context.warn(warnings);  // before any output: --strict makes them errors
         extract_matte(file, type, ids, selection.format(), output, matte_options, write, std::nullopt,
                       context.threads);
-        return;
+        return frame_result(context, {output}, false, {});
     }
 
     Decryptomatte node;
@@ -103,11 +120,12 @@ void extract_frame(const ExtractOptions& o, bool decrypt, const std::string& lab
     node.parameters().set("prefix", o.prefix);
     const std::vector<DecryptChannel> channels = node.plan(*type.manifest, &warnings, where);
     context.warn(warnings);
-    if (skip_finished(context, o.input, decrypt_outputs(output, channels))) return;
+    const std::vector<std::filesystem::path> outputs = decrypt_outputs(output, channels);
+    if (skip_finished(context, o.input, outputs)) return frame_result(context, outputs, true, {});
     const DecryptLayout layout = o.layout == "parts" ? DecryptLayout::Parts : DecryptLayout::Channels;
     const std::vector<std::string> empty =
         write_decrypt(file, type, channels, output, matte_options, write, layout, label, std::nullopt, context.threads);
-    if (!empty.empty()) {
+    if (!empty.empty() && !o.json) {
         // Said, not silent: these files or parts hold a single zero pixel.
         const std::size_t shown = std::min<std::size_t>(empty.size(), 5);
         context.out(fmt::format("{}: {} of {} mattes are 0 everywhere, written with a one-pixel window: {}{}\n",
@@ -115,6 +133,7 @@ void extract_frame(const ExtractOptions& o, bool decrypt, const std::string& lab
                                 fmt::join(empty.begin(), empty.begin() + static_cast<std::ptrdiff_t>(shown), ", "),
                                 empty.size() > shown ? ", ..." : ""));
     }
+    return frame_result(context, outputs, false, empty);
 }
 
 Command add_extract_like(CLI::App& app, const char* name, const char* help, bool decrypt_only) {
@@ -139,10 +158,11 @@ Command add_extract_like(CLI::App& app, const char* name, const char* help, bool
         if (o.half && !exr) throw UsageError("--half: half floats are EXR only; use .exr");
         const Inputs inputs = resolve_inputs({o.file}, o.input);
         const auto outputs = resolve_outputs(o.output, inputs);
-        const auto batch = run_batch(inputs.frames, [&](FrameContext& context) {
-            extract_frame(o, decrypt, label, context, outputs[context.index]);
+        auto batch = run_batch(inputs.frames, [&](FrameContext& context) {
+            return extract_frame(o, decrypt, label, context, outputs[context.index]);
         }, batch_options(o.input, inputs, label));
-        return batch_exit_code(batch);
+        if (o.json) print_files_json(inputs.frames, batch.results, batch.summary);
+        return batch_exit_code(batch.summary);
     }};
 }
 

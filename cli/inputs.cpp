@@ -27,6 +27,8 @@ void add_input_options(CLI::App* cmd, InputOptions& options) {
         ->check(CLI::NonNegativeNumber);
     cmd->add_flag("--fail-fast", options.fail_fast, "Stop at the first bad frame");
     cmd->add_flag("-q,--quiet", options.quiet, "No progress bar");
+    cmd->add_flag("-v,--verbose", options.verbose,
+                  "Say which fast path read and wrote each file, and why one declined (docs/performance.md)");
     cmd->add_flag("--strict", options.strict,
                   "Any warning is an error: exit 1 and no output (the farm setting)");
 }
@@ -72,6 +74,7 @@ BatchOptions batch_options(const InputOptions& options, const Inputs& inputs, st
     batch.parallel_frames = options.parallel_frames;
     batch.fail_fast = options.fail_fast;
     batch.quiet = options.quiet;
+    batch.verbose = options.verbose;
     batch.strict = options.strict;
     batch.label = std::move(label);
     batch.print_failures = inputs.any_sequence;

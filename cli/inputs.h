@@ -23,6 +23,7 @@ struct InputOptions {
     int parallel_frames = 0;
     bool fail_fast = false;
     bool quiet = false;
+    bool verbose = false;  // -v, --verbose: which fast paths read and wrote, and why one declined
     bool strict = false;  // --strict: warnings are errors
     bool skip_existing = false;  // --skip-existing, on commands that write images
 };

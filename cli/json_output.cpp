@@ -34,4 +34,15 @@ void print_files_json(const std::vector<SequenceFrame>& frames,
 
 nlohmann::ordered_json box_json(const Box& b) { return {b.xmin, b.ymin, b.xmax, b.ymax}; }
 
+nlohmann::ordered_json accelerators_json(const std::vector<AcceleratorReport>& reports) {
+    nlohmann::ordered_json list = nlohmann::ordered_json::array();
+    for (const AcceleratorReport& r : reports)
+        list.push_back({{"accelerator", r.accelerator},
+                        {"file", r.file},
+                        {"used", r.used()},
+                        {"decline", r.used() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(r.decline)},
+                        {"detail", r.detail}});
+    return list;
+}
+
 }  // namespace cryptomatte::cli

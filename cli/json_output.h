@@ -5,6 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cryptomatte/accelerators.h>
 #include <cryptomatte/image.h>
 #include <cryptomatte/sequence.h>
 
@@ -15,6 +16,8 @@ nlohmann::ordered_json frame_json(const SequenceFrame& frame);
 // {"file", "frame", "error"} for a frame that failed.
 nlohmann::ordered_json failure_json(const SequenceFrame& frame, const BatchSummary& summary);
 nlohmann::ordered_json box_json(const Box& box);
+// [{"accelerator", "file", "used", "decline", "detail"}, ...]: which fast paths a frame took.
+nlohmann::ordered_json accelerators_json(const std::vector<AcceleratorReport>& reports);
 
 // The version of every --json schema; raised only when a field changes meaning (fields are
 // only ever added).

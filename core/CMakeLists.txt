@@ -1,4 +1,5 @@
 add_library(cryptomatte_core
+  src/accelerators.cpp
   src/chunk_decoder.cpp
   src/chunk_table.cpp
   src/chunk_writer.cpp

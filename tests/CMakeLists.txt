@@ -59,6 +59,9 @@ target_include_directories(test_chunk_writer PRIVATE ${PROJECT_SOURCE_DIR}/core/
 if(TARGET cryptomatte_cli)
   cryptomatte_cli_test(test_cli test_cli_no_silent.cpp)
   cryptomatte_cli_test(test_image_diff)
+  # Which fast path ran, for every class of real input (white-box: it reports into a log).
+  cryptomatte_cli_test(test_accelerators)
+  target_include_directories(test_accelerators PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
 endif()
 
 # The installed package works for a separate project (find_package(cryptomatte CONFIG)).
@@ -70,6 +73,7 @@ add_test(NAME consumer_find_package
     -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
     "-DBUILD_TYPE=${CMAKE_BUILD_TYPE}"
     -DSAMPLE=${PROJECT_SOURCE_DIR}/samples/psyop/cornellBox_CryptoWildcard.0001.exr
+    -DSCENE=${PROJECT_SOURCE_DIR}/samples/scenes/dof.json
     "-DEXPECTED=uCryptoWildcard 111733.5225\npng 111733.5"
     -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
 set_tests_properties(consumer_find_package PROPERTIES TIMEOUT 600 COST 50)

@@ -68,7 +68,7 @@ bool fast_path_taken(const fs::path& path) {
         channels.push_back(rank.id);
         channels.push_back(rank.coverage);
     }
-    return detail::ChunkDecoder::open(file, channels, type.data_window, 1) != nullptr;
+    return detail::ChunkDecoder::open(file, channels, type.data_window, 1).decoder != nullptr;
 }
 
 void expect_identical(const RankImage& a, const RankImage& b) {
@@ -154,8 +154,9 @@ TEST(ChunkDecoder, TurnedOffByTheEnvironment) {
     EXPECT_FALSE(detail::chunk_decoder_enabled());
     const CryptomatteFile file = CryptomatteFile::open(dir / "ranks.exr");
     EXPECT_EQ(detail::ChunkDecoder::open(file, {file.type("CryptoObject").layout.ranks[0].id},
-                                         file.type("CryptoObject").data_window, 1),
-              nullptr);
+                                         file.type("CryptoObject").data_window, 1)
+                  .decline,
+              "turned-off");
 }
 
 TEST(ChunkDecoder, FilesInMemory) {
@@ -166,7 +167,7 @@ TEST(ChunkDecoder, FilesInMemory) {
     DecoderChoice choice(nullptr);
     const CryptomatteFile file = CryptomatteFile::open_memory(bytes, "ranks.exr");
     const CryptomatteType& type = file.type("CryptoObject");
-    EXPECT_NE(detail::ChunkDecoder::open(file, {type.layout.ranks[0].id}, type.data_window, 1), nullptr);
+    EXPECT_NE(detail::ChunkDecoder::open(file, {type.layout.ranks[0].id}, type.data_window, 1).decoder, nullptr);
     expect_identical(read_ranks(file, type, std::nullopt, 2), read_all(dir / "ranks.exr", "openexr"));
 }
 

@@ -126,11 +126,14 @@ TEST_P(ChunkWriterCases, DecodesToWhatOpenExrsWriterWrote) {
             WriterChoice fast(nullptr);
             write_image(dir / "ours.exr", image, options, threads);
             // The fast path took it: written again straight through it, the same bytes.
-            ASSERT_TRUE(detail::write_exr_chunks(dir / "direct.exr", image, c.exr_compression, Imf::FLOAT, threads));
+            ASSERT_TRUE(detail::write_exr_chunks(dir / "direct.exr", image, c.exr_compression, Imf::FLOAT, threads)
+                            .written());
         }
         {
             WriterChoice openexr("openexr");
-            EXPECT_FALSE(detail::write_exr_chunks(dir / "never.exr", image, Imf::ZIP_COMPRESSION, Imf::FLOAT, threads));
+            EXPECT_EQ(detail::write_exr_chunks(dir / "never.exr", image, Imf::ZIP_COMPRESSION, Imf::FLOAT, threads)
+                          .decline,
+                      "turned-off");
             EXPECT_FALSE(fs::exists(dir / "never.exr"));
             write_image(dir / "openexr.exr", image, options, threads);
         }
@@ -139,7 +142,8 @@ TEST_P(ChunkWriterCases, DecodesToWhatOpenExrsWriterWrote) {
         // A chunk per thread a batch, written batch by batch: the same file.
         ASSERT_TRUE(detail::write_exr_chunks(dir / "batched.exr", image.window, image.display_window,
                                              channel_pixels(image), image.metadata, c.exr_compression, Imf::FLOAT,
-                                             threads, 1));
+                                             threads, 1)
+                        .written());
         expect_same_file(dir / "batched.exr", dir / "openexr.exr");
         // Known values, so both writers cannot agree on something wrong.
         const FloatImage back = read_image(dir / "ours.exr");
@@ -173,15 +177,17 @@ TEST(ChunkWriter, WhatItDoesNotWriteGoesThroughOpenExr) {
     TempDir dir;
     const FloatImage image = sample_image({0, 0, 40, 30}, {0, 0, 40, 30});
     // Lossy compressions and other pixel types: not the fast path's.
-    EXPECT_FALSE(detail::write_exr_chunks(dir / "dwaa.exr", image, Imf::DWAA_COMPRESSION, Imf::FLOAT, 2));
-    EXPECT_FALSE(detail::write_exr_chunks(dir / "uint.exr", image, Imf::ZIP_COMPRESSION, Imf::UINT, 2));
+    EXPECT_EQ(detail::write_exr_chunks(dir / "dwaa.exr", image, Imf::DWAA_COMPRESSION, Imf::FLOAT, 2).decline,
+              "compression");
+    EXPECT_EQ(detail::write_exr_chunks(dir / "uint.exr", image, Imf::ZIP_COMPRESSION, Imf::UINT, 2).decline,
+              "pixel-type");
     EXPECT_FALSE(fs::exists(dir / "dwaa.exr"));
-    // Two channels of one name: not the fast path's ...
+    // Two channels of one name: an error, never handed on ...
     FloatImage twice = image;
     twice.channels[1] = twice.channels[0];
-    EXPECT_FALSE(detail::write_exr_chunks(dir / "twice.exr", twice, Imf::ZIP_COMPRESSION, Imf::FLOAT, 2));
+    EXPECT_THROW(detail::write_exr_chunks(dir / "twice.exr", twice, Imf::ZIP_COMPRESSION, Imf::FLOAT, 2), Error);
     EXPECT_FALSE(fs::exists(dir / "twice.exr"));
-    // ... which would keep one of them: refused before anything is written.
+    // ... and OpenEXR would keep one of them: refused before anything is written.
     try {
         write_image(dir / "twice.exr", twice);
         ADD_FAILURE() << "written";
@@ -200,8 +206,14 @@ TEST(ChunkWriter, WhatItDoesNotWriteGoesThroughOpenExr) {
                       0)
                 << compression << " " << image.channels[c];
     }
-    // An unwritable path: false, and nothing left behind.
-    EXPECT_FALSE(detail::write_exr_chunks(dir / "no_such_folder" / "x.exr", image, Imf::ZIP_COMPRESSION, Imf::FLOAT, 2));
+    // An unwritable path: an error naming it, never a silent hand-over to OpenEXR's writer.
+    try {
+        detail::write_exr_chunks(dir / "no_such_folder" / "x.exr", image, Imf::ZIP_COMPRESSION, Imf::FLOAT, 2);
+        ADD_FAILURE() << "written";
+    } catch (const Error& e) {
+        EXPECT_EQ(e.file(), (dir / "no_such_folder" / "x.exr").string());
+        EXPECT_TRUE(e.reason().starts_with("cannot write (opening): ")) << e.reason();
+    }
     // Half outputs are rounded as OpenEXR rounds (checked against its writer below).
     WriteOptions half;
     half.half = true;

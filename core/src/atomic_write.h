@@ -20,9 +20,10 @@ void note_temporary(const std::filesystem::path& temporary) noexcept;
 // removes it (interrupt.h).
 inline std::filesystem::path temporary_sibling(const std::filesystem::path& target) {
     static std::atomic<unsigned> counter{0};
+    // A stem cut short keeps the name within the 255 bytes file systems hold, where the target fits.
+    const std::string stem = target.stem().string().substr(0, 200);
     const std::filesystem::path name =
-        fmt::format(".{}.tmp{}-{}{}", target.stem().string(), ::getpid(), counter++,
-                    target.extension().string());
+        fmt::format(".{}.tmp{}-{}{}", stem, ::getpid(), counter++, target.extension().string());
     std::filesystem::path temporary = target.parent_path() / name;
     note_temporary(temporary);
     return temporary;

@@ -1,9 +1,13 @@
 #include "chunk_decoder.h"
 
+#include "compression.h"
+
 #include <cryptomatte/parallel.h>
 
 #include <openexr.h>
 #include <libdeflate.h>
+
+#include <fmt/format.h>
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
@@ -289,12 +293,16 @@ bool chunk_decoder_enabled() noexcept {
 ChunkDecoder::ChunkDecoder(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 ChunkDecoder::~ChunkDecoder() = default;
 
-std::unique_ptr<ChunkDecoder> ChunkDecoder::open(const CryptomatteFile& file,
-                                                 const std::vector<ChannelRef>& channels,
-                                                 const Box& window, int threads) {
-    if (!chunk_decoder_enabled() || channels.empty() || window.empty()) return nullptr;
+ChunkDecoder::Opened ChunkDecoder::open(const CryptomatteFile& file, const std::vector<ChannelRef>& channels,
+                                        const Box& window, int threads) {
+    const auto decline = [](std::string code, std::string detail) {
+        return Opened{nullptr, std::move(code), std::move(detail)};
+    };
+    if (!chunk_decoder_enabled()) return decline("turned-off", "CRYPTOMATTE_DECODER=openexr is set");
+    if (channels.empty() || window.empty()) return decline("no-pixels", "nothing to read: no channel or an empty window");
     for (const ChannelRef& c : channels)
-        if (c.type != ChannelType::Float) return nullptr;
+        if (c.type != ChannelType::Float)
+            return decline("not-float", fmt::format("channel {} is not 32-bit float; OpenEXR's reader converts it", c.name));
 
     auto impl = std::make_unique<Impl>();
     impl->window = window;
@@ -309,7 +317,8 @@ std::unique_ptr<ChunkDecoder> ChunkDecoder::open(const CryptomatteFile& file,
         init.size_fn = memory_size;
     }
     const std::string path = file.path().string();
-    if (exr_start_read(&impl->context, path.c_str(), &init) != EXR_ERR_SUCCESS) return nullptr;
+    if (exr_start_read(&impl->context, path.c_str(), &init) != EXR_ERR_SUCCESS)
+        return decline("unreadable", "OpenEXRCore cannot read the header; OpenEXR's reader reads it or says why");
 
     std::map<int, PartLayout> parts;
     for (std::size_t plane = 0; plane < channels.size(); ++plane) {
@@ -322,16 +331,22 @@ std::unique_ptr<ChunkDecoder> ChunkDecoder::open(const CryptomatteFile& file,
             exr_attr_box2i_t dw;
             int32_t lines = 0;
             const exr_attr_chlist_t* list = nullptr;
-            if (exr_get_storage(impl->context, ref.part, &storage) != EXR_ERR_SUCCESS ||
-                storage != EXR_STORAGE_SCANLINE ||
-                exr_get_compression(impl->context, ref.part, &compression) != EXR_ERR_SUCCESS ||
-                (compression != EXR_COMPRESSION_NONE && compression != EXR_COMPRESSION_ZIPS &&
-                 compression != EXR_COMPRESSION_ZIP && compression != EXR_COMPRESSION_PIZ &&
-                 compression != EXR_COMPRESSION_RLE) ||
+            if (exr_get_storage(impl->context, ref.part, &storage) != EXR_ERR_SUCCESS)
+                return decline("unreadable", fmt::format("OpenEXRCore cannot read part {}'s header", ref.part));
+            if (storage != EXR_STORAGE_SCANLINE)
+                return decline("not-scanline", fmt::format("part {} is {}; OpenEXR's reader reads it", ref.part,
+                                                          storage == EXR_STORAGE_TILED ? "tiled" : "deep"));
+            if (exr_get_compression(impl->context, ref.part, &compression) != EXR_ERR_SUCCESS ||
                 exr_get_data_window(impl->context, ref.part, &dw) != EXR_ERR_SUCCESS ||
                 exr_get_scanlines_per_chunk(impl->context, ref.part, &lines) != EXR_ERR_SUCCESS || lines <= 0 ||
                 exr_get_channels(impl->context, ref.part, &list) != EXR_ERR_SUCCESS || !list)
-                return nullptr;
+                return decline("unreadable", fmt::format("OpenEXRCore cannot read part {}'s header", ref.part));
+            if (compression != EXR_COMPRESSION_NONE && compression != EXR_COMPRESSION_ZIPS &&
+                compression != EXR_COMPRESSION_ZIP && compression != EXR_COMPRESSION_PIZ &&
+                compression != EXR_COMPRESSION_RLE)
+                return decline("compression", fmt::format("part {} is {}-compressed; the chunk decoder reads none, rle, "
+                                                          "zips, zip and piz",
+                                                          ref.part, compression_name(static_cast<Imf::Compression>(compression))));
             part.index = ref.part;
             part.compression = compression;
             part.xmin = dw.min.x;
@@ -341,11 +356,13 @@ std::unique_ptr<ChunkDecoder> ChunkDecoder::open(const CryptomatteFile& file,
             part.lines_per_chunk = lines;
             part.channels = list;
             // The planes cover `window`: a part wider than it is OpenEXR's to read.
-            if (part.width <= 0 || dw.min.x < window.xmin || dw.max.x > window.xmax) return nullptr;
+            if (part.width <= 0 || dw.min.x < window.xmin || dw.max.x > window.xmax)
+                return decline("part-wider", fmt::format("part {}'s data window is wider than the type's", ref.part));
             // Lines hold every channel in header order; subsampled channels break that pattern.
             for (int c = 0; c < list->num_channels; ++c) {
                 const exr_attr_chlist_entry_t& entry = list->entries[c];
-                if (entry.x_sampling != 1 || entry.y_sampling != 1) return nullptr;
+                if (entry.x_sampling != 1 || entry.y_sampling != 1)
+                    return decline("subsampled", fmt::format("part {} has subsampled channels", ref.part));
                 part.line_bytes += sample_bytes(entry.pixel_type) * static_cast<std::uint64_t>(part.width);
             }
         }
@@ -355,18 +372,21 @@ std::unique_ptr<ChunkDecoder> ChunkDecoder::open(const CryptomatteFile& file,
         for (int c = 0; c < part.channels->num_channels; ++c) {
             const exr_attr_chlist_entry_t& entry = part.channels->entries[c];
             if (std::string_view(entry.name.str, static_cast<std::size_t>(entry.name.length)) == ref.name) {
-                if (entry.pixel_type != EXR_PIXEL_FLOAT) return nullptr;
+                if (entry.pixel_type != EXR_PIXEL_FLOAT)
+                    return decline("not-float",
+                                   fmt::format("channel {} is not 32-bit float; OpenEXR's reader converts it", ref.name));
                 found = EXR_ERR_SUCCESS;
                 index = c;
                 break;
             }
             offset += sample_bytes(entry.pixel_type) * static_cast<std::uint64_t>(part.width);
         }
-        if (found != EXR_ERR_SUCCESS) return nullptr;
+        if (found != EXR_ERR_SUCCESS)
+            return decline("unreadable", fmt::format("OpenEXRCore does not list channel {}", ref.name));
         part.wanted.push_back({plane, offset, index});
     }
     for (auto& [index, part] : parts) impl->parts.push_back(std::move(part));
-    return std::unique_ptr<ChunkDecoder>(new ChunkDecoder(std::move(impl)));
+    return Opened{std::unique_ptr<ChunkDecoder>(new ChunkDecoder(std::move(impl))), {}, {}};
 }
 
 bool ChunkDecoder::covers_window() const noexcept {

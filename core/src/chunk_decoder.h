@@ -5,8 +5,9 @@
 // pipeline, unpacking only the wanted channels. Chunks decode in parallel, each worker keeping
 // its inflater and buffers from one read to the next.
 //
-// It is an accelerator, not a second reader: when a file is anything else, or a chunk is
-// damaged in any way, it reports failure and the caller reads through OpenEXR, which gives
+// It is an accelerator, not a second reader: when a file is anything else (open() says why), or
+// a chunk is damaged in any way ("damaged-chunk"), it reports failure and the caller reads
+// through OpenEXR, which gives
 // the same pixels and OpenEXR's own error. tests/test_chunk_decoder.cpp checks that both
 // paths give bit-identical results. CRYPTOMATTE_DECODER=openexr in the environment turns it
 // off (to measure against OpenEXR, or to rule it out).
@@ -15,17 +16,24 @@
 #include <cryptomatte/file.h>
 
 #include <memory>
+#include <string>
 #include <vector>
 
 namespace cryptomatte::detail {
 
 class ChunkDecoder {
 public:
-    // nullptr when the fast path does not apply to these channels of `file` (or is turned off).
-    // `window` is the area the planes cover; `threads` decode chunks in parallel.
-    static std::unique_ptr<ChunkDecoder> open(const CryptomatteFile& file,
-                                              const std::vector<ChannelRef>& channels,
-                                              const Box& window, int threads);
+    // A decoder, or none and why (a code of docs/performance.md's list, and words).
+    struct Opened {
+        std::unique_ptr<ChunkDecoder> decoder;
+        std::string decline;
+        std::string detail;
+    };
+    // No decoder when the fast path does not apply to these channels of `file`: turned off,
+    // "not-float", "not-scanline", "compression", "subsampled", "part-wider", "unreadable" or
+    // "no-pixels". `window` is the area the planes cover; `threads` decode chunks in parallel.
+    static Opened open(const CryptomatteFile& file, const std::vector<ChannelRef>& channels, const Box& window,
+                       int threads);
     ~ChunkDecoder();
 
     // As read_channel_rows: rows [y0, y1] of every channel into its plane, row y0 first, leaving

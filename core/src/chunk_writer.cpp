@@ -1,11 +1,16 @@
 #include "chunk_writer.h"
 
+#include "exr_access.h"
+#include <cryptomatte/error.h>
+
 #include <cryptomatte/parallel.h>
 
 #include <Imath/half.h>
 #include <libdeflate.h>
 #include <openexr.h>
 #include <zlib.h>
+
+#include <fmt/format.h>
 
 #include <algorithm>
 #include <array>
@@ -14,6 +19,7 @@
 #include <cstring>
 #include <limits>
 #include <memory>
+#include <mutex>
 #include <numeric>
 #include <stdexcept>
 #include <string_view>
@@ -378,14 +384,50 @@ bool chunk_writer_enabled() noexcept {
     return !choice || std::string_view(choice) != "openexr";
 }
 
-bool write_exr_chunks(const std::filesystem::path& path, const Box& window, const Box& display_window,
-                      const std::vector<ChannelPixels>& given, const std::map<std::string, std::string>& metadata,
-                      Imf::Compression compression, Imf::PixelType type, int threads,
-                      std::size_t batch_bytes) noexcept {
+namespace {
+
+// OpenEXRCore's messages, kept for the Error a failed write throws (compressors may fail on
+// any worker thread).
+struct CoreMessages {
+    std::mutex mutex;
+    std::string first;
+};
+
+void keep_core_message(exr_const_context_t context, exr_result_t, const char* message) {
+    void* user = nullptr;
+    if (exr_get_user_data(context, &user) != EXR_ERR_SUCCESS || !user || !message) return;
+    auto* messages = static_cast<CoreMessages*>(user);
+    const std::lock_guard lock(messages->mutex);
+    if (messages->first.empty()) messages->first = message;
+}
+
+}  // namespace
+
+ChunkWriteOutcome chunk_writer_declines(const Box& window, std::size_t channels, Imf::Compression compression,
+                                        Imf::PixelType type) {
+    if (!chunk_writer_enabled()) return {"turned-off", "CRYPTOMATTE_WRITER=openexr is set"};
+    if (type != Imf::FLOAT && type != Imf::HALF)
+        return {"pixel-type", "the chunk writer writes float and half channels; OpenEXR's writer writes the others"};
+    if (lines_per_chunk(compression) == 0)
+        return {"compression", "the chunk writer writes the lossless compressions (none, rle, zips, zip, piz)"};
+    if (window.empty() || channels == 0) return {"no-pixels", "nothing to pack: no channel or an empty window"};
+    const std::size_t line_bytes =
+        channels * static_cast<std::size_t>(window.width()) * (type == Imf::FLOAT ? 4u : 2u);
+    // EXR chunk sizes are 32-bit, and zlib takes 32-bit lengths.
+    if (static_cast<std::size_t>(lines_per_chunk(compression)) * line_bytes >
+        static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max()))
+        return {"chunk-over-2gib", "one chunk of these rows would hold over 2 GiB, more than EXR's chunk sizes"};
+    return {};
+}
+
+ChunkWriteOutcome write_exr_chunks(const std::filesystem::path& path, const Box& window, const Box& display_window,
+                                   const std::vector<ChannelPixels>& given,
+                                   const std::map<std::string, std::string>& metadata, Imf::Compression compression,
+                                   Imf::PixelType type, int threads, std::size_t batch_bytes) {
+    if (ChunkWriteOutcome declined = chunk_writer_declines(window, given.size(), compression, type);
+        !declined.written())
+        return declined;
     const int lines = lines_per_chunk(compression);
-    if (!chunk_writer_enabled() || window.empty() || given.empty() || lines == 0 ||
-        (type != Imf::FLOAT && type != Imf::HALF))
-        return false;
     const Box& w = window;
     const Box& d = display_window.empty() ? w : display_window;
     const int bytes = type == Imf::FLOAT ? 4 : 2;
@@ -393,15 +435,19 @@ bool write_exr_chunks(const std::filesystem::path& path, const Box& window, cons
     const std::size_t line_bytes = given.size() * width * static_cast<std::size_t>(bytes);
     const int chunks = (w.height() + lines - 1) / lines;
     const std::size_t chunk_bytes = static_cast<std::size_t>(lines) * line_bytes;
-    // EXR chunk sizes are 32-bit, and zlib takes 32-bit lengths.
-    if (chunk_bytes > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max())) return false;
+    const std::string name = path.string();
+    CoreMessages messages;
     exr_context_t context = nullptr;
     bool created = false;  // only a file this call made is removed
-    const auto abandon = [&] {
+    // Past this point nothing declines: a failure is an error, the file removed.
+    const auto fail = [&](std::string_view step) {
         if (context) exr_finish(&context);
         std::error_code ec;
         if (created) std::filesystem::remove(path, ec);
-        return false;
+        const std::lock_guard lock(messages.mutex);
+        throw Error(name, {},
+                    fmt::format("cannot write ({}): {}", step,
+                                messages.first.empty() ? std::string("OpenEXRCore failed") : messages.first));
     };
     try {
         // EXR lines hold the channels in name order (strcmp's, as OpenEXR sorts them).
@@ -411,18 +457,25 @@ bool write_exr_chunks(const std::filesystem::path& path, const Box& window, cons
             return std::strcmp(a->name.c_str(), b->name.c_str()) < 0;
         });
         for (std::size_t i = 1; i < channels.size(); ++i)
-            if (channels[i]->name == channels[i - 1]->name) return false;  // the callers refuse them
+            if (channels[i]->name == channels[i - 1]->name)
+                throw Error(name, {}, fmt::format("two channels are named {}", channels[i]->name));
+        // Names over 31 bytes (real manifest names are) need EXR's long-name flag; over 255, the
+        // callers refuse them before any work (check_exr_name).
+        bool long_names = false;
+        for (const ChannelPixels* c : channels) long_names |= c->name.size() > kShortExrName;
+        for (const auto& [key, value] : metadata) long_names |= key.size() > kShortExrName;
 
         // The header first: OpenEXRCore's compressors work on a context that is writing data.
         exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
-        init.error_handler_fn = [](exr_const_context_t, exr_result_t, const char*) {};  // OpenEXR's writer reports
-        const std::string name = path.string();
+        init.error_handler_fn = keep_core_message;
+        init.user_data = &messages;
         int part = 0;
         const exr_attr_box2i_t display{{d.xmin, d.ymin}, {d.xmax, d.ymax}};
         const exr_attr_box2i_t data{{w.xmin, w.ymin}, {w.xmax, w.ymax}};
         const exr_attr_v2f_t centre{0.0f, 0.0f};
         created = exr_start_write(&context, name.c_str(), EXR_WRITE_FILE_DIRECTLY, &init) == EXR_ERR_SUCCESS;
-        bool written = created &&
+        if (!created) fail("opening");
+        bool written = (!long_names || exr_set_longname_support(context, 1) == EXR_ERR_SUCCESS) &&
                        exr_add_part(context, nullptr, EXR_STORAGE_SCANLINE, &part) == EXR_ERR_SUCCESS &&
                        exr_initialize_required_attr(context, part, &display, &data, 1.0f, &centre, 1.0f,
                                                     EXR_LINEORDER_INCREASING_Y, core_compression(compression)) ==
@@ -432,10 +485,10 @@ bool write_exr_chunks(const std::filesystem::path& path, const Box& window, cons
                                       type == Imf::FLOAT ? EXR_PIXEL_FLOAT : EXR_PIXEL_HALF,
                                       EXR_PERCEPTUALLY_LOGARITHMIC, 1, 1) == EXR_ERR_SUCCESS;
         for (auto it = metadata.begin(); written && it != metadata.end(); ++it)
-            written = exr_attr_set_string(context, part, it->first.c_str(), it->second.c_str()) == EXR_ERR_SUCCESS;
+            written = set_by_the_writer(it->first) ||
+                      exr_attr_set_string(context, part, it->first.c_str(), it->second.c_str()) == EXR_ERR_SUCCESS;
         written = written && exr_write_header(context) == EXR_ERR_SUCCESS;
-        if (!written) return abandon();
-
+        if (!written) fail("the header");
         // Chunks packed in parallel, a batch at a time, each batch written in order. A batch
         // holds about kBatchBytes of raw chunks, or 16 times that in ZIP, whose packed chunks
         // of mattes are a small part of their raw bytes; and at least a chunk per thread.
@@ -479,27 +532,30 @@ bool write_exr_chunks(const std::filesystem::path& path, const Box& window, cons
                           EXR_ERR_SUCCESS;
                 std::vector<unsigned char>().swap(chunk);
             }
-            if (!written) return abandon();
+            if (!written) fail("a chunk");
         }
-        written = exr_finish(&context) == EXR_ERR_SUCCESS;
-        context = nullptr;
-        return written || abandon();
-    } catch (...) {
-        return abandon();
+        if (exr_finish(&context) != EXR_ERR_SUCCESS) {
+            context = nullptr;
+            fail("closing");
+        }
+        return {};
+    } catch (const Error&) {
+        throw;
+    } catch (const std::exception& e) {
+        if (context) exr_finish(&context);
+        std::error_code ec;
+        if (created) std::filesystem::remove(path, ec);
+        throw Error(name, {}, fmt::format("cannot write: {}", e.what()));
     }
 }
 
-bool write_exr_chunks(const std::filesystem::path& path, const FloatImage& image, Imf::Compression compression,
-                      Imf::PixelType type, int threads) noexcept {
-    try {
-        std::vector<ChannelPixels> channels;
-        for (std::size_t c = 0; c < image.channels.size(); ++c)
-            channels.push_back({image.channels[c], image.window, image.plane(c), static_cast<std::size_t>(image.window.width())});
-        return write_exr_chunks(path, image.window, image.display_window, channels, image.metadata, compression, type,
-                                threads);
-    } catch (...) {
-        return false;
-    }
+ChunkWriteOutcome write_exr_chunks(const std::filesystem::path& path, const FloatImage& image,
+                                   Imf::Compression compression, Imf::PixelType type, int threads) {
+    std::vector<ChannelPixels> channels;
+    for (std::size_t c = 0; c < image.channels.size(); ++c)
+        channels.push_back({image.channels[c], image.window, image.plane(c), static_cast<std::size_t>(image.window.width())});
+    return write_exr_chunks(path, image.window, image.display_window, channels, image.metadata, compression, type,
+                            threads);
 }
 
 }  // namespace cryptomatte::detail

@@ -15,9 +15,9 @@
 //     predictor, bytes of 128) is a deflate block made once per size and spliced in, its
 //     checksum combined arithmetically: the technique of pigz and zlib's gzjoin.
 //
-// It is an accelerator: for anything else (lossy compressions) or when anything goes wrong it
-// writes nothing and says so, and the caller writes through OpenEXR. CRYPTOMATTE_WRITER=openexr
-// in the environment turns it off.
+// It is an accelerator: it declines only for the reasons chunk_writer_declines() gives, saying
+// which, and the caller writes through OpenEXR and reports the decline (accelerators.h).
+// CRYPTOMATTE_WRITER=openexr in the environment turns it off.
 #pragma once
 
 #include <cryptomatte/image.h>
@@ -42,18 +42,32 @@ struct ChannelPixels {
     std::size_t stride = 0;
 };
 
-// Writes one part over `window` to `path` and returns true, or returns false having left
-// nothing at `path` when the fast path does not apply or failed. Channels are stored as
-// `type` (FLOAT or HALF, rounded as OpenEXR rounds); `threads` pack chunks in parallel, a
-// batch of about `batch_bytes` of raw chunks at a time (0: 256 MB, 4 GB in ZIP).
-bool write_exr_chunks(const std::filesystem::path& path, const Box& window, const Box& display_window,
-                      const std::vector<ChannelPixels>& channels,
-                      const std::map<std::string, std::string>& metadata, Imf::Compression compression,
-                      Imf::PixelType type, int threads, std::size_t batch_bytes = 0) noexcept;
+// What the chunk writer did: wrote the file (no decline), or declined with a code of
+// docs/performance.md's list ("When a fast path declines"), having written nothing.
+struct ChunkWriteOutcome {
+    std::string decline;
+    std::string detail;
+    bool written() const noexcept { return decline.empty(); }
+};
+
+// Why the chunk writer would decline these outputs, or nothing (written() true): turned off,
+// a pixel type other than float and half, a lossy compression, no pixels, or chunks over 2 GiB.
+ChunkWriteOutcome chunk_writer_declines(const Box& window, std::size_t channels, Imf::Compression compression,
+                                        Imf::PixelType type);
+
+// Writes one part over `window` to `path`, or declines (chunk_writer_declines) having written
+// nothing. Channels are stored as `type` (FLOAT or HALF, rounded as OpenEXR rounds); names over
+// 31 bytes set EXR's long-name flag. `threads` pack chunks in parallel, a batch of about
+// `batch_bytes` of raw chunks at a time (0: 256 MB, 4 GB in ZIP). Once it has begun, a failure
+// is an Error naming `path` and the step (the file removed), never a silent hand-over.
+ChunkWriteOutcome write_exr_chunks(const std::filesystem::path& path, const Box& window, const Box& display_window,
+                                   const std::vector<ChannelPixels>& channels,
+                                   const std::map<std::string, std::string>& metadata, Imf::Compression compression,
+                                   Imf::PixelType type, int threads, std::size_t batch_bytes = 0);
 
 // The same for every channel of `image`, over its window.
-bool write_exr_chunks(const std::filesystem::path& path, const FloatImage& image, Imf::Compression compression,
-                      Imf::PixelType type, int threads) noexcept;
+ChunkWriteOutcome write_exr_chunks(const std::filesystem::path& path, const FloatImage& image,
+                                   Imf::Compression compression, Imf::PixelType type, int threads);
 
 // False when CRYPTOMATTE_WRITER=openexr is set.
 bool chunk_writer_enabled() noexcept;

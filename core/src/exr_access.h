@@ -16,6 +16,7 @@
 #include <memory>
 #include <set>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace cryptomatte {
@@ -58,6 +59,14 @@ private:
 inline constexpr long long kMaxPixels = 1LL << 30;
 // Tiles over this many pixels are refused unless the image is larger (real files use 64x64 to
 // 256x256): OpenEXR allocates a tile per channel up front (a 4x7602180 tile, found by fuzz_exr).
+// A string attribute of an image's metadata that no writer copies: the part type, which the
+// writer sets for what it writes (a "tiledimage" copied from a source would make a scanline
+// output unreadable, and OpenEXRCore refuses to set it at all).
+inline bool set_by_the_writer(std::string_view attribute) noexcept { return attribute == "type"; }
+
+// EXR names (channels, attributes, parts) longer than this need the file's long-name flag.
+inline constexpr std::size_t kShortExrName = 31;
+
 inline constexpr std::uint64_t kMaxTilePixels = std::uint64_t(1) << 22;
 
 // Checks that `path` is a readable regular file with the EXR magic number and a header whose

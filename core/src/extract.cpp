@@ -1,6 +1,10 @@
 #include <cryptomatte/extract.h>
 #include <cryptomatte/parallel.h>
 
+#include "accelerator_log.h"
+
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cstdlib>
 #include <string>
@@ -90,6 +94,11 @@ std::vector<std::string> write_decrypt(const CryptomatteFile& file, const Crypto
                     per_channel ? "the parts layout writes one file; a {name} pattern writes one file per name"
                                 : "the parts layout is EXR only; use .exr");
     for (const std::filesystem::path& f : files) check_output_path(f, protected_write);
+    if (format == ImageFormat::Exr)
+        for (const DecryptChannel& c : channels) {
+            check_exr_name(output, c.channel, layout == DecryptLayout::Parts ? "part" : "channel");
+            if (!per_channel) check_exr_name(output, decrypt_channel_attribute(c.channel), "attribute");
+        }
     const std::string source = file.path().string();
 
     if (!per_channel && format != ImageFormat::Exr) {
@@ -111,6 +120,11 @@ std::vector<std::string> write_decrypt(const CryptomatteFile& file, const Crypto
     if (!per_channel && layout == DecryptLayout::Channels && held_bytes(boxes) > max_held_box_bytes()) {
         // Names spread over the frame (materials, say): their boxes would hold more than the
         // frame of every channel a band at a time does, so the rows are streamed instead.
+        detail::report_accelerator(
+            kChunkWriter, output.string(), "boxes-over-budget",
+            fmt::format("the mattes' boxes would hold {} MiB, over the {} MiB budget (CRYPTOMATTE_BOX_BUDGET_MB); "
+                        "rows are streamed through OpenEXR's writer",
+                        held_bytes(boxes) >> 20, max_held_box_bytes() >> 20));
         ExrStreamWriter writer(output, window, type.display_window, decrypt_channel_names(channels),
                                header.metadata, protected_write, threads);
         stream_decrypt(file, type, channels, options, [&](const FloatImage& band) { writer.write(band); },

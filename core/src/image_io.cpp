@@ -1,3 +1,4 @@
+#include <cryptomatte/accelerators.h>
 #include <cryptomatte/error.h>
 #include <cryptomatte/image_io.h>
 
@@ -15,6 +16,7 @@
 #include <ImfOutputPart.h>
 #include <ImfPartType.h>
 
+#include "accelerator_log.h"
 #include "atomic_write.h"
 #include "chunk_table.h"
 #include "chunk_writer.h"
@@ -29,6 +31,7 @@
 #include <atomic>
 #include <cstdlib>
 #include <dlfcn.h>
+#include <link.h>
 #include <set>
 #include <unistd.h>
 
@@ -90,7 +93,8 @@ struct ExrLayout {
 Imf::Header image_header(const FloatImage& image, Imf::Compression compression, Imf::PixelType type) {
     const Box& w = image.window;
     Imf::Header header = detail::exr_header(image.display_window.empty() ? w : image.display_window, w, compression);
-    for (const auto& [key, value] : image.metadata) header.insert(key, Imf::StringAttribute(value));
+    for (const auto& [key, value] : image.metadata)
+        if (!detail::set_by_the_writer(key)) header.insert(key, Imf::StringAttribute(value));
     for (const std::string& name : image.channels) header.channels().insert(name, Imf::Channel(type));
     return header;
 }
@@ -101,12 +105,22 @@ ExrLayout exr_layout(const FloatImage& image, Imf::Compression compression, Imf:
     return layout;
 }
 
-void write_exr(const fs::path& path, const FloatImage& given, Imf::Compression compression, Imf::PixelType type,
-               int threads) {
+// Every channel, attribute (and part) name an EXR output of `image` holds, checked before any work.
+void check_exr_names(const fs::path& output, const FloatImage& image, std::string_view part = {}) {
+    for (const std::string& c : image.channels) check_exr_name(output, c, "channel");
+    for (const auto& [key, value] : image.metadata) check_exr_name(output, key, "attribute");
+    if (!part.empty()) check_exr_name(output, part, "part");
+}
+
+// Core's chunk writer for every lossless compression, else (turned off, say) OpenEXR's; `target`
+// is the output the temporary `path` becomes, for the report.
+void write_exr(const fs::path& path, const fs::path& target, const FloatImage& given, Imf::Compression compression,
+               Imf::PixelType type, int threads) {
     FloatImage storage;
     const FloatImage& image = writable(given, storage);
-    // Core's chunk writer for every lossless compression, else (turned off, or failed) OpenEXR's.
-    if (detail::write_exr_chunks(path, image, compression, type, threads)) return;
+    const detail::ChunkWriteOutcome outcome = detail::write_exr_chunks(path, image, compression, type, threads);
+    detail::report_accelerator(kChunkWriter, target.string(), outcome.decline, outcome.detail);
+    if (outcome.written()) return;
     const ExrLayout layout = exr_layout(image, compression, type);
     Imf::OutputFile out(path.c_str(), layout.header, threads);
     out.setFrameBuffer(layout.frame_buffer);
@@ -117,6 +131,22 @@ struct OiioPlugin {
     CryptomatteOiioWrite write = nullptr;
     CryptomatteOiioRead read = nullptr;
 };
+
+// The file of the program or module holding this code. For a shared object (the Python module,
+// a consumer's libcryptomatte) that is what the dynamic linker loaded; for the main program,
+// dladdr gives only argv[0], the name as typed (`cryptomatte` when found on PATH), so the
+// running executable itself is read from /proc/self/exe.
+fs::path file_holding_core() {
+    static const char anchor = 0;  // an object in whichever program or module holds core
+    Dl_info info{};
+    void* map_pointer = nullptr;
+    if (::dladdr1(&anchor, &info, &map_pointer, RTLD_DL_LINKMAP) == 0) return {};
+    const auto* map = static_cast<const link_map*>(map_pointer);
+    std::error_code ec;
+    const bool main_program = map == nullptr || map->l_name == nullptr || map->l_name[0] == '\0';
+    if (main_program) return fs::read_symlink("/proc/self/exe", ec);
+    return info.dli_fname ? fs::weakly_canonical(fs::path(info.dli_fname), ec) : fs::path();
+}
 
 // Where the plugin may be, first to last. Nothing here is an absolute path of the machine that
 // built the library, so an install (or a build tree) works wherever it is moved:
@@ -131,15 +161,10 @@ std::vector<fs::path> plugin_folders() {
     if (const char* dir = std::getenv("CRYPTOMATTE_PLUGIN_DIR")) folders.emplace_back(dir);
     if (cryptomatte_package_plugin_dir)
         if (const char* dir = cryptomatte_package_plugin_dir()) folders.emplace_back(dir);
-    static const char anchor = 0;  // an object in whichever program or module holds core
-    Dl_info info{};
-    if (::dladdr(&anchor, &info) && info.dli_fname) {
-        std::error_code ec;
-        fs::path here = fs::weakly_canonical(fs::path(info.dli_fname), ec).parent_path();
-        for (int up = 0; up < 3 && !here.empty(); ++up, here = here.parent_path()) {
-            folders.push_back(here.parent_path() / CRYPTOMATTE_PLUGIN_SUBDIR);
-            if (here == here.parent_path()) break;
-        }
+    fs::path here = file_holding_core().parent_path();
+    for (int up = 0; up < 3 && !here.empty(); ++up, here = here.parent_path()) {
+        folders.push_back(here.parent_path() / CRYPTOMATTE_PLUGIN_SUBDIR);
+        if (here == here.parent_path()) break;
     }
     return folders;
 }
@@ -170,6 +195,18 @@ const OiioPlugin& oiio_plugin() {
     if (!loaded.first.write) throw Error(loaded.second);
     return loaded.first;
 }
+
+}  // namespace
+
+void load_image_plugin(const fs::path& output) {
+    try {
+        oiio_plugin();
+    } catch (const Error& e) {
+        throw Error(output.string(), {}, e.reason());
+    }
+}
+
+namespace {
 
 FloatImage read_exr(const fs::path& path) {
     auto exr = detail::open_exr(path);
@@ -274,6 +311,13 @@ ImageFormat output_format(const fs::path& path) {
                                           path.extension().string()));
 }
 
+void check_exr_name(const fs::path& output, std::string_view name, std::string_view what) {
+    if (name.size() <= kMaxExrNameBytes) return;
+    throw Error(output.string(), {},
+                fmt::format("the {} name '{}' is {} bytes; EXR names hold at most {}, and it is never cut short",
+                            what, name, name.size(), kMaxExrNameBytes));
+}
+
 ImageFormat check_output_format(const fs::path& path, std::string_view what, const OutputContent& content) {
     const ImageFormat format = output_format(path);
     const std::string channels =
@@ -285,6 +329,10 @@ ImageFormat check_output_format(const fs::path& path, std::string_view what, con
                         : channels + "; only .exr holds them");
     if (format == ImageFormat::Png && content.channels > 4)
         throw Error(path.string(), {}, channels + "; only .exr and .tif hold them");
+    // Loaded here, on the host's thread before any work: a missing plugin is refused before
+    // the work, and no worker thread is the one that dlopens OpenImageIO's 250 libraries
+    // (LeakSanitizer's tracer crashed at exit when one did).
+    if (format != ImageFormat::Exr) load_image_plugin(path);
     return format;
 }
 
@@ -310,6 +358,9 @@ void check_output_path(const fs::path& path, const WriteOptions& options) {
             throw Error(name, {}, "the output would overwrite an input; choose another path");
     std::error_code ec;
     if (fs::is_directory(path, ec)) throw Error(name, {}, "the output is a directory");
+    if (const std::size_t bytes = path.filename().string().size(); bytes > kMaxFileNameBytes)
+        throw Error(name, {}, fmt::format("the file name is {} bytes; file systems hold at most {}", bytes,
+                                          kMaxFileNameBytes));
     const fs::path parent = path.parent_path().empty() ? fs::path(".") : path.parent_path();
     if (!fs::is_directory(parent, ec))
         throw Error(name, {}, fmt::format("the output folder {} does not exist", parent.string()));
@@ -322,11 +373,12 @@ void write_image(const fs::path& path, const FloatImage& image, const WriteOptio
 
     const ImageFormat format = check_output_format(path, "the image", {image.channels.size()});
     refuse_repeated_channels(name, image.channels);
+    if (format == ImageFormat::Exr) check_exr_names(path, image);
     const fs::path temporary = detail::temporary_sibling(path);
     try {
         if (format == ImageFormat::Exr)
-            write_exr(temporary, image, detail::lossless_compression(options.compression, name), pixel_type(options),
-                      thread_count(threads));
+            write_exr(temporary, path, image, detail::lossless_compression(options.compression, name),
+                      pixel_type(options), thread_count(threads));
         else write_with_oiio(temporary, image);
         fs::rename(temporary, path);
     } catch (const Error& e) {
@@ -349,6 +401,10 @@ void write_exr_parts(const fs::path& path, const std::vector<FloatImage>& parts,
     const Imf::Compression compression = detail::lossless_compression(options.compression, name);
     std::vector<FloatImage> storage(parts.size());
     std::vector<Imf::Header> headers;
+    for (std::size_t p = 0; p < parts.size(); ++p) check_exr_names(path, parts[p], part_names[p]);
+    // One part per matte: OpenEXR's multi-part writer (the chunk writer writes one part).
+    detail::report_accelerator(kChunkWriter, name, "multi-part",
+                               "the chunk writer writes one part; the parts layout is written by OpenEXR's writer");
     for (std::size_t p = 0; p < parts.size(); ++p) {
         Imf::Header header = image_header(writable(parts[p], storage[p]), compression, pixel_type(options));
         header.setName(part_names[p]);
@@ -389,6 +445,8 @@ void write_exr_channels(const fs::path& path, const Box& window, const Box& disp
     if (images.size() != names.size() || images.empty())
         throw Error(name, {}, fmt::format("{} channel names given for {} images", names.size(), images.size()));
     refuse_repeated_channels(name, names);
+    for (const std::string& c : names) check_exr_name(path, c, "channel");
+    for (const auto& [key, value] : metadata) check_exr_name(path, key, "attribute");
     const Imf::Compression compression = detail::lossless_compression(options.compression, name);
     std::vector<detail::ChannelPixels> channels;
     for (std::size_t c = 0; c < images.size(); ++c) {
@@ -398,8 +456,15 @@ void write_exr_channels(const fs::path& path, const Box& window, const Box& disp
                             static_cast<std::size_t>(image.window.width())});
     }
     const fs::path temporary = detail::temporary_sibling(path);
-    if (detail::write_exr_chunks(temporary, window, display_window, channels, metadata, compression, pixel_type(options),
-                                 thread_count(threads))) {
+    detail::ChunkWriteOutcome outcome;
+    try {
+        outcome = detail::write_exr_chunks(temporary, window, display_window, channels, metadata, compression,
+                                           pixel_type(options), thread_count(threads));
+    } catch (const Error& e) {
+        throw Error(name, {}, detail::hide_temporary(e.reason(), temporary, path));
+    }
+    detail::report_accelerator(kChunkWriter, name, outcome.decline, outcome.detail);
+    if (outcome.written()) {
         std::error_code ec;
         fs::rename(temporary, path, ec);
         if (!ec) return;
@@ -449,9 +514,12 @@ ExrStreamWriter::ExrStreamWriter(const fs::path& path, const Box& window, const 
     state_->window = window;
     state_->next_row = window.ymin;
     state_->type = pixel_type(options);
+    for (const std::string& c : state_->channels) check_exr_name(path, c, "channel");
+    for (const auto& [key, value] : metadata) check_exr_name(path, key, "attribute");
     Imf::Header header =
         detail::exr_header(display, window, detail::lossless_compression(options.compression, path.string()));
-    for (const auto& [key, value] : metadata) header.insert(key, Imf::StringAttribute(value));
+    for (const auto& [key, value] : metadata)
+        if (!detail::set_by_the_writer(key)) header.insert(key, Imf::StringAttribute(value));
     for (const std::string& c : state_->channels) header.channels().insert(c, Imf::Channel(pixel_type(options)));
     try {
         // The thread count is fixed here: OpenEXR's global count may not be set yet.

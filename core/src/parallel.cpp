@@ -1,5 +1,7 @@
 #include <cryptomatte/parallel.h>
 
+#include "accelerator_log.h"
+
 #include <ImfThreading.h>
 
 #include <algorithm>
@@ -30,6 +32,7 @@ struct Job {
     std::atomic<int> next{0};
     std::atomic<int> slots{0};
     std::atomic<bool> failed{false};
+    AcceleratorLog* log = nullptr;  // the caller's: its chunks report there, on any thread
 
     std::mutex mutex;
     std::condition_variable all_settled;
@@ -37,6 +40,7 @@ struct Job {
     std::exception_ptr error;
 
     void participate() {
+        const detail::AdoptAcceleratorLog adopted(log);
         int slot = -1;
         for (;;) {
             const int chunk = next.fetch_add(1);
@@ -138,6 +142,7 @@ void parallel_chunks(int begin, int end, int grain, int threads,
     job->end = end;
     job->grain = grain;
     job->chunks = static_cast<int>(chunks);
+    job->log = detail::current_accelerator_log();
     Pool::shared().help(job, helpers);
     job->participate();
     std::unique_lock lock(job->mutex);

@@ -1,7 +1,10 @@
 #include "rank_reader.h"
 
+#include "accelerator_log.h"
 #include "compression.h"
 #include "huge_pages.h"
+
+#include <fmt/format.h>
 
 #include <algorithm>
 
@@ -16,7 +19,9 @@ RankReader::RankReader(const CryptomatteFile& file, const CryptomatteType& type,
         channels.push_back(rank.id);
         channels.push_back(rank.coverage);
     }
-    fast_ = ChunkDecoder::open(file, channels, window_, threads);
+    ChunkDecoder::Opened opened = ChunkDecoder::open(file, channels, window_, threads);
+    report_accelerator(kChunkDecoder, file.path().string(), opened.decline, std::move(opened.detail));
+    fast_ = std::move(opened.decoder);
     if (!fast_) exr_ = open_exr(file);
 }
 
@@ -48,6 +53,9 @@ void RankReader::read_into(int y0, int y1, RankImage& image) {
 
 void RankReader::decode(int y0, int y1, const std::vector<float*>& planes) {
     if (fast_ && fast_->read(y0, y1, planes)) return;
+    if (fast_)
+        report_accelerator(kChunkDecoder, file_.path().string(), "damaged-chunk",
+                           fmt::format("a chunk of rows {} to {} did not decode; OpenEXR's reader rereads them", y0, y1));
     // Not the fast path's layout, or a damaged chunk: OpenEXR reads it, or says what is wrong.
     std::vector<ChannelRef> channels;
     for (std::size_t r = 0; r < ranks_; ++r) {

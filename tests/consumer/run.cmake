@@ -1,6 +1,6 @@
 # ctest driver: install the built toolkit into a scratch prefix, build the consumer
 # against it with find_package(cryptomatte CONFIG), run it and check its answer.
-foreach(var BUILD_DIR BUILD_TYPE SOURCE_DIR WORK_DIR CXX_COMPILER SAMPLE EXPECTED)
+foreach(var BUILD_DIR BUILD_TYPE SOURCE_DIR WORK_DIR CXX_COMPILER SAMPLE SCENE EXPECTED)
   if(NOT DEFINED ${var})
     message(FATAL_ERROR "run.cmake needs -D${var}=...")
   endif()
@@ -42,4 +42,46 @@ message(STATUS "consumer printed '${answer}'")
 run("${WORK_DIR}/prefix/bin/cryptomatte" extract "${SAMPLE}" -s "*Rect*" -o "${WORK_DIR}/cli.png" -q)
 if(NOT EXISTS "${WORK_DIR}/cli.png")
   message(FATAL_ERROR "the installed cryptomatte wrote no PNG")
+endif()
+
+# Every installed command by its bare name, found on PATH in a clean environment (no
+# CRYPTOMATTE_PLUGIN_DIR, another working folder): each finds the plugin beside the running
+# executable, and writes PNG and TIFF.
+set(clean env -i "PATH=${WORK_DIR}/prefix/bin:/usr/bin:/bin")
+file(MAKE_DIRECTORY "${WORK_DIR}/path" "${WORK_DIR}/path/names")
+foreach(ext png tif)
+  execute_process(COMMAND ${clean} cryptomatte extract "${SAMPLE}" -s "*Rect*" -o "rect.${ext}" -q
+                  WORKING_DIRECTORY "${WORK_DIR}/path" RESULT_VARIABLE rc ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0 OR NOT EXISTS "${WORK_DIR}/path/rect.${ext}")
+    message(FATAL_ERROR "cryptomatte from PATH wrote no ${ext} (${rc}): ${err}")
+  endif()
+endforeach()
+# One PNG per name, written in parallel: the plugin is loaded before the workers start.
+run(${clean} cryptomatte extract "${SAMPLE}" --all -o "${WORK_DIR}/path/names/{name}.png" -q)
+file(GLOB pngs "${WORK_DIR}/path/names/*.png")
+list(LENGTH pngs png_count)
+if(NOT png_count EQUAL 7)
+  message(FATAL_ERROR "cryptomatte --all from PATH wrote ${png_count} PNGs, expected 7")
+endif()
+run(${clean} cryptomatte-render "${SCENE}" -o "${WORK_DIR}/path/scene.exr" --quiet)
+if(NOT EXISTS "${WORK_DIR}/path/scene.exr")
+  message(FATAL_ERROR "cryptomatte-render from PATH wrote nothing")
+endif()
+if(EXISTS "${WORK_DIR}/prefix/bin/cryptomatte-viewer")
+  run(${clean} QT_QPA_PLATFORM=offscreen cryptomatte-viewer --help)
+endif()
+# The Python module, installed and moved with the prefix: PNG and TIFF through its own copy of
+# core (statements on lines: a ';' would split CMake's argument).
+file(GLOB_RECURSE modules "${WORK_DIR}/prefix/*/cryptomatte*.so")
+list(FILTER modules EXCLUDE REGEX "cryptomatte_oiio")
+if(modules AND EXISTS /usr/bin/python3)
+  list(GET modules 0 module)
+  get_filename_component(module_dir "${module}" DIRECTORY)
+  foreach(ext png tif)
+    run(${clean} "PYTHONPATH=${module_dir}" /usr/bin/python3 -c
+        "import cryptomatte\nf = cryptomatte.read_image('${WORK_DIR}/path/rect.${ext}')\ncryptomatte.write_frame('${WORK_DIR}/path/py.${ext}', f)")
+    if(NOT EXISTS "${WORK_DIR}/path/py.${ext}")
+      message(FATAL_ERROR "the installed Python module wrote no ${ext}")
+    endif()
+  endforeach()
 endif()

@@ -52,16 +52,38 @@ struct OutputContent {
 // `what` (the command or node, e.g. "key") writes: "key writes 44 channels; only .exr holds
 // them", or "... writes Cryptomatte ranks and manifests; only .exr holds them" when the count
 // is not known yet. PNG holds 1 to 4 channels; TIFF any number; Cryptomatte types only EXR.
+// For PNG and TIFF it also loads the OpenImageIO plugin (load_image_plugin).
 ImageFormat check_output_format(const std::filesystem::path& path, std::string_view what,
                                 const OutputContent& content);
+
+// Loads the OpenImageIO plugin that writes and reads PNG and TIFF, once per process; throws
+// Error(output, {}, "the OpenImageIO plugin was not found (tried ...)") when it cannot. The plugin
+// is found beside the running program or module, wherever it was installed or moved to, or in
+// $CRYPTOMATTE_PLUGIN_DIR. Call it on the host's thread before writing images in parallel
+// (check_output_format does): a worker thread that dlopens OpenImageIO's dependencies leaves
+// threads and allocations that crash LeakSanitizer's tracer at exit.
+void load_image_plugin(const std::filesystem::path& output = {});
 
 // Whether `path` is a finished output: it exists and reads back whole (an EXR by its headers
 // and chunk tables, every chunk present, without decoding; other formats by decoding them).
 // A partial file is not; for farms that retry a task and keep what is done (--skip-existing).
 bool output_complete(const std::filesystem::path& path);
 
+// EXR names (channels, attributes, parts) hold at most this many bytes: OpenEXR's long-name
+// limit. Names over 31 bytes, as real manifest names are, are written with the long-name flag.
+inline constexpr std::size_t kMaxExrNameBytes = 255;
+
+// Throws Error(output, {}, "the channel name '...' is 262 bytes; EXR names hold at most 255, ...")
+// when `name` is longer than an EXR holds; `what` says which name ("channel", "attribute",
+// "part"). Every EXR writer checks its names before any work, so no name is ever cut short.
+void check_exr_name(const std::filesystem::path& output, std::string_view name, std::string_view what);
+
+// What one file name holds on Linux's file systems (NAME_MAX).
+inline constexpr std::size_t kMaxFileNameBytes = 255;
+
 // Throws the Error write_image() would for an output that cannot be written (an input,
-// a directory, a missing folder), so hosts can refuse it before doing the work.
+// a directory, a missing folder, a file name over kMaxFileNameBytes), so hosts can refuse it
+// before doing the work.
 void check_output_path(const std::filesystem::path& path, const WriteOptions& options = {});
 
 // The whole display window is written; pixels outside `image.window` are 0. The format

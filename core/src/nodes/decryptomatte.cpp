@@ -49,10 +49,14 @@ std::vector<std::string> decrypt_channel_names(const std::vector<DecryptChannel>
     return names;
 }
 
+std::string decrypt_channel_attribute(std::string_view channel) {
+    return "decryptomatte/channel/" + std::string(channel);
+}
+
 void record_decrypt_metadata(FloatImage& image, std::string_view type,
                              const std::vector<DecryptChannel>& channels) {
     image.metadata["decryptomatte/layer"] = std::string(type);  // the key keeps its old name
-    for (const DecryptChannel& c : channels) image.metadata["decryptomatte/channel/" + c.channel] = c.name;
+    for (const DecryptChannel& c : channels) image.metadata[decrypt_channel_attribute(c.channel)] = c.name;
 }
 
 std::vector<NamedStem> unique_stems(const std::vector<std::pair<std::string, Id>>& named) {

@@ -62,6 +62,9 @@ std::vector<NamedStem> unique_stems(const std::vector<std::pair<std::string, Id>
 // Throws Error unless `prefix` is a usable channel prefix: [A-Za-z0-9_.] only, e.g. "matte.".
 void check_channel_prefix(std::string_view prefix);
 
+// The attribute naming a channel's name: "decryptomatte/channel/<channel>".
+std::string decrypt_channel_attribute(std::string_view channel);
+
 // The metadata Decryptomatte records for its channels.
 void record_decrypt_metadata(FloatImage& image, std::string_view type,
                              const std::vector<DecryptChannel>& channels);
