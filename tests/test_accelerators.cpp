@@ -110,6 +110,19 @@ std::map<std::string, std::vector<float>> read_with_openexr(const fs::path& path
     return planes;
 }
 
+// A render of `names` opened, with Decryptomatte's plan of every name.
+struct OpenedRender {
+    CryptomatteFile file;
+    std::vector<DecryptChannel> channels;
+    const CryptomatteType& type() const { return file.type("CryptoObject"); }
+};
+
+OpenedRender open_render(const TempDir& dir, const std::vector<std::string>& names, const Box& window) {
+    OpenedRender render{CryptomatteFile::open(write_render(dir / "render.exr", names, window)), {}};
+    render.channels = plan_all(*render.type().manifest);
+    return render;
+}
+
 float as_written(float v, bool half_floats) { return half_floats ? static_cast<float>(half(v)) : v; }
 
 struct Case {
@@ -162,11 +175,11 @@ TEST_P(EveryLayout, LongAndUtf8NamesTakeTheFastPaths) {
     const Case& c = GetParam();
     TempDir dir;
     const Box window{0, 0, 47, 33};  // 34 rows: a partial last chunk in ZIP and PIZ
-    const std::vector<std::string> names = real_names(48);
-    const CryptomatteFile file = CryptomatteFile::open(write_render(dir / "render.exr", names, window));
-    const CryptomatteType& type = file.type("CryptoObject");
-    const std::vector<DecryptChannel> channels = plan_all(*type.manifest);
-    ASSERT_EQ(channels.size(), names.size());
+    const OpenedRender render = open_render(dir, real_names(48), window);
+    const CryptomatteFile& file = render.file;
+    const CryptomatteType& type = render.type();
+    const std::vector<DecryptChannel>& channels = render.channels;
+    ASSERT_EQ(channels.size(), 48u);
 
     const std::string layout = c.layout;
     const fs::path output = layout == "files" ? dir / "m_{name}.exr" : dir / "all.exr";
@@ -236,10 +249,10 @@ INSTANTIATE_TEST_SUITE_P(Decrypt, EveryLayout, ::testing::ValuesIn(every_case())
 TEST(Accelerators, AThousandNamesIn4KRowsTakeTheChunkWriter) {
     TempDir dir;
     const Box window{0, 0, 3839, 9};
-    const std::vector<std::string> names = real_names(1000);
-    const CryptomatteFile file = CryptomatteFile::open(write_render(dir / "render.exr", names, window));
-    const CryptomatteType& type = file.type("CryptoObject");
-    const std::vector<DecryptChannel> channels = plan_all(*type.manifest);
+    const OpenedRender render = open_render(dir, real_names(1000), window);
+    const CryptomatteFile& file = render.file;
+    const CryptomatteType& type = render.type();
+    const std::vector<DecryptChannel>& channels = render.channels;
     ASSERT_EQ(channels.size(), 1000u);
     AcceleratorLog log;
     write_decrypt(file, type, channels, dir / "all.exr");
@@ -287,11 +300,10 @@ TEST(Accelerators, TheBundledSamplesSayWhichPathRan) {
 
 TEST(Accelerators, EveryDeclineSaysWhy) {
     TempDir dir;
-    const Box window{0, 0, 31, 19};
-    const std::vector<std::string> names = real_names(12);
-    const CryptomatteFile file = CryptomatteFile::open(write_render(dir / "render.exr", names, window));
-    const CryptomatteType& type = file.type("CryptoObject");
-    const std::vector<DecryptChannel> channels = plan_all(*type.manifest);
+    const OpenedRender render = open_render(dir, real_names(12), {0, 0, 31, 19});
+    const CryptomatteFile& file = render.file;
+    const CryptomatteType& type = render.type();
+    const std::vector<DecryptChannel>& channels = render.channels;
     {
         // Boxes over the budget: the rows are streamed through OpenEXR's writer, and said so.
         ::setenv("CRYPTOMATTE_BOX_BUDGET_MB", "0", 1);
