@@ -138,3 +138,10 @@ if(TARGET cryptomatte_cli)
     target_compile_definitions(test_corrupt_corpus PRIVATE CRYPTOMATTE_HAVE_RENDERER=1)
   endif()
 endif()
+
+# Every README line runs as written: its commands on the bundled samples, in a scratch folder.
+if(TARGET cryptomatte_cli AND TARGET cryptomatte_render AND EXISTS /usr/bin/python3)
+  add_test(NAME readme_commands
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/readme_commands.py ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+  set_tests_properties(readme_commands PROPERTIES TIMEOUT 300)
+endif()

@@ -119,6 +119,22 @@ TEST(Cli, InfoGoesOnAfterABadFile) {
     EXPECT_NE(r.out.find("type special_chars"), std::string::npos);
 }
 
+TEST(Cli, MissingOutputFoldersAreMade) {
+    // As the README's own example: a fresh clone has no out/.
+    TempDir dir;
+    const fs::path out = dir / "out/instances/one.exr";
+    const CommandResult r = cli({"extract", kMulti, "--layer", "crypto_object", "--select",
+                                 "/obj/instance1:instances:1*, -/obj/instance1:instances:10", "-o", out.string()});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_TRUE(fs::is_regular_file(out));
+    // {name} files too, each in the folder its pattern names.
+    const CommandResult names = cli({"extract", kSpecial, "--all", "-o", (dir / "mattes/{name}/m.exr").string()});
+    ASSERT_EQ(names.exit_code, 0) << names.err;
+    std::size_t made = 0;
+    for (const auto& entry : fs::directory_iterator(dir / "mattes")) made += fs::is_regular_file(entry.path() / "m.exr");
+    EXPECT_GT(made, 1u);
+}
+
 TEST(Cli, ExtractErrors) {
     TempDir dir;
     const std::string out = (dir / "m.exr").string();
@@ -147,9 +163,10 @@ TEST(Cli, ExtractErrors) {
         {{"extract", kSpecial, "-s", "*", "-o", kSpecial},
          "cryptomatte: error: " + kSpecial +
              ": the output would overwrite the input; choose another path\n"},
-        {{"extract", kSpecial, "-s", "*", "-o", (dir / "no/such/dir/m.exr").string()},
-         "cryptomatte: error: " + (dir / "no/such/dir/m.exr").string() + ": the output folder " +
-             (dir / "no/such/dir").string() + " does not exist\n"},
+        // A file where the output's folder would be made.
+        {{"extract", kSpecial, "-s", "*", "-o", (dir / "text.exr/sub/m.exr").string()},
+         "cryptomatte: error: " + (dir / "text.exr/sub/m.exr").string() + ": cannot make the output folder " +
+             (dir / "text.exr/sub").string() + ": Not a directory\n"},
     };
     const std::string special_before = file_bytes(kSpecial);
     for (const auto& [args, expected] : cases) {

@@ -280,11 +280,13 @@ TEST(CorruptCorpus, OutputsNeverOverwriteInputsNorStayHalfWritten) {
                            ": unknown output extension .nosuchformat (use .exr, .png, .tif); see 'cryptomatte "
                            "extract --help'\n");
     EXPECT_TRUE(listing(out).empty());
-    // The output folder missing: refused before any work.
+    // The output folder cannot be made (a file is in the way): refused before any work.
+    std::ofstream(out / "a_file") << "x";
     const CommandResult missing = cli(corpus, {"extract", "valid/scanline.exr", "-s", "a", "-o",
-                                               (out / "no/such/folder/m.exr").string()});
+                                               (out / "a_file/folder/m.exr").string()});
     EXPECT_EQ(missing.exit_code, 1);
-    EXPECT_NE(missing.err.find("does not exist"), std::string::npos) << missing.err;
+    EXPECT_NE(missing.err.find("cannot make the output folder"), std::string::npos) << missing.err;
+    fs::remove(out / "a_file");
     EXPECT_TRUE(snapshot(corpus) == before);
 }
 

@@ -187,9 +187,10 @@ TEST(RenderCommand, NeverOverwritesTheSceneOrLeavesAPartialOutput) {
                          ": unknown output extension .json (use .exr, .png, .tif); see 'cryptomatte-render --help'\n");
     EXPECT_EQ(read_file(scene), kScene);
 
-    r = run_command(kRender, {scene.string(), "-o", (dir / "no" / "out.exr").string()});
+    // A folder that cannot be made (the scene is in the way): nothing rendered, nothing written.
+    r = run_command(kRender, {scene.string(), "-o", (dir / "scene.json" / "out.exr").string()});
     EXPECT_EQ(r.exit_code, 1);
-    EXPECT_NE(r.err.find("does not exist"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("cannot make the output folder"), std::string::npos) << r.err;
     EXPECT_EQ(listing(dir.path()), std::set<std::string>{"scene.json"});
 }
 

@@ -399,8 +399,8 @@ TEST(Writer, FailuresLeaveTheOldFileAndNoTemporaries) {
     EXPECT_EQ(error_text([&] { write_cryptomatte_exr(path, {}); }),
               path.string() + ": nothing to write: no Cryptomatte layers and no beauty");
     EXPECT_EQ(error_text([&] {
-                  write_cryptomatte_exr(dir / "missing" / "x.exr", {make_type("CryptoObject", 2)});
-              }).find("does not exist") != std::string::npos,
+                  write_cryptomatte_exr(dir / "out.exr" / "x.exr", {make_type("CryptoObject", 2)});
+              }).find("cannot make the output folder") != std::string::npos,
               true);
     EXPECT_EQ(folder_listing(dir.path()), std::set<std::string>{"out.exr"});
     std::ifstream in(path);

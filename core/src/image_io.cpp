@@ -361,9 +361,16 @@ void check_output_path(const fs::path& path, const WriteOptions& options) {
     if (const std::size_t bytes = path.filename().string().size(); bytes > kMaxFileNameBytes)
         throw Error(name, {}, fmt::format("the file name is {} bytes; file systems hold at most {}", bytes,
                                           kMaxFileNameBytes));
+    // Missing folders are made, as Nuke's Write node does with "create directories".
     const fs::path parent = path.parent_path().empty() ? fs::path(".") : path.parent_path();
-    if (!fs::is_directory(parent, ec))
-        throw Error(name, {}, fmt::format("the output folder {} does not exist", parent.string()));
+    if (!fs::is_directory(parent, ec)) {
+        std::error_code made;
+        fs::create_directories(parent, made);
+        if (!fs::is_directory(parent, ec))
+            throw Error(name, {},
+                        fmt::format("cannot make the output folder {}: {}", parent.string(),
+                                    made ? made.message() : std::string("a file of that name is in the way")));
+    }
 }
 
 void write_image(const fs::path& path, const FloatImage& image, const WriteOptions& options, int threads) {

@@ -82,8 +82,10 @@ void check_exr_name(const std::filesystem::path& output, std::string_view name, 
 inline constexpr std::size_t kMaxFileNameBytes = 255;
 
 // Throws the Error write_image() would for an output that cannot be written (an input,
-// a directory, a missing folder, a file name over kMaxFileNameBytes), so hosts can refuse it
-// before doing the work.
+// a directory, a file name over kMaxFileNameBytes, a folder that cannot be made), so hosts can
+// refuse it before doing the work. Makes the output's missing folders, as Nuke's Write node
+// does with "create directories": every writer calls it, so {name}, sequence and diff outputs
+// get their folders too.
 void check_output_path(const std::filesystem::path& path, const WriteOptions& options = {});
 
 // The whole display window is written; pixels outside `image.window` are 0. The format
