@@ -5,7 +5,7 @@
 //
 //   make_workload OUT.exr --names N --width W --height H [--ranks R] [--compression zip]
 //
-// The frame is a grid of cells, at least one per name; each pixel's coverage is a soft
+// The frame is a grid of cells, one per name (the few left over are background); each pixel's coverage is a soft
 // Voronoi of the jittered cell centres near it (one ID inside a cell, two to four across
 // its edges, a few pixels wide), sorted by coverage and cut to R ranks.
 #include <cryptomatte/id.h>
@@ -97,7 +97,7 @@ int main(int argc, char** argv) {
                     double ox, oy;
                     centre(nx, ny, ox, oy);
                     distance[count] = (px - ox) * (px - ox) + (py - oy) * (py - oy);
-                    cell[count] = (ny * columns + nx) % names;
+                    cell[count] = ny * columns + nx;  // past the last name: the background
                     nearest = std::min(nearest, distance[count]);
                     ++count;
                 }
@@ -108,8 +108,9 @@ int main(int argc, char** argv) {
                 // Edges a few pixels wide.
                 const double w = std::exp(-(std::sqrt(distance[k]) - std::sqrt(nearest)));
                 if (w < 1e-3) continue;
-                samples.emplace_back(static_cast<float>(w), ids[static_cast<std::size_t>(cell[k])]);
                 total += w;
+                if (cell[k] >= names) continue;  // the background's share is left uncovered
+                samples.emplace_back(static_cast<float>(w), ids[static_cast<std::size_t>(cell[k])]);
             }
             // One ID may hold several cells: add them up, then rank by coverage.
             std::sort(samples.begin(), samples.end(), [](auto& a, auto& b) { return a.second < b.second; });

@@ -304,9 +304,10 @@ TEST(ChunkWriter, SparseChannelsDecodeToOpenExrsDenseFile) {
                 EXPECT_EQ(std::count(ours.planes.at(names[6]).begin(), ours.planes.at(names[6]).end(), 0.0f),
                           static_cast<std::ptrdiff_t>(window.width()) * window.height());
                 if (!half && std::string_view(compression).starts_with("zip")) {
-                    // Random pixels deflated box by box at zlib's fast level: at most half again
-                    // OpenEXR's size (on renders' mattes, 1.3 times; docs/performance.md).
-                    EXPECT_LT(fs::file_size(dir / "ours.exr"), fs::file_size(dir / "openexr.exr") * 3 / 2);
+                    // Random pixels (a third of them noise) coded box row by box row, fixed-Huffman
+                    // or stored: at most 1.6 times OpenEXR's size (1.51 when measured). On renders'
+                    // mattes the file is as small as zlib's (docs/performance.md).
+                    EXPECT_LT(fs::file_size(dir / "ours.exr"), fs::file_size(dir / "openexr.exr") * 8 / 5);
                 }
             }
 }

@@ -38,12 +38,19 @@ constexpr int kDeflateLevel = 4;
 // zlib's fastest level for the data of sparse chunks: on 1,000 mattes at 1080p, 0.13 s faster
 // than level 6 for a file 4% larger.
 constexpr int kSparseLevel = 1;
+// Its memLevel: each literal ends in a full flush, which clears the hash table; at zlib's
+// default (64 KiB cleared a flush) that was most of the writing of 1,000 mattes.
+constexpr int kSparseMemory = 4;
+// Literals shorter than this are tried as a fixed-Huffman block (FixedBlockWriter) first:
+// zlib's cost is mostly per call, and a thousand mattes make 100,000 literals of 100 bytes.
+constexpr std::size_t kFixedLiterals = 4096;
 // Zeros between two boxes' rows that are assembled as data rather than left out.
 constexpr std::size_t kJoinGap = 64;
-// The shortest stretch of 128s spliced in as a made block (run_blocks).
-// 2 KiB: on 1,000 mattes at 1080p, 2% smaller and 8% faster than 4 KiB, and 16 KiB is worse in
-// both (zlib's fast level codes long runs of 128s poorly).
+// Runs of 128s are spliced in as made blocks: whole units of 2 KiB and 32 KiB (run_blocks),
+// and what is left, 1 to 2047 bytes, as a block made for that length (remainder_blocks), so
+// zlib deflates only the data bytes. Literals closer than kJoinLiterals are deflated as one.
 constexpr std::size_t kRunUnit = 2048;
+constexpr std::size_t kJoinLiterals = 32;
 // Raw bytes of RLE, PIZ or uncompressed chunks packed before they are written.
 constexpr std::size_t kBatchBytes = std::size_t{256} << 20;
 // A chunk whose boxes hold more than this share of it is assembled whole.
@@ -74,8 +81,9 @@ struct RunBlock {
 
 class RawDeflater {
 public:
-    RawDeflater(int level, int strategy) {
-        if (deflateInit2(&stream_, level, Z_DEFLATED, -15, 8, strategy) != Z_OK)
+    // `memory`: zlib's memLevel (8, its default), which sizes the hash table every full flush clears.
+    RawDeflater(int level, int strategy, int memory = 8) {
+        if (deflateInit2(&stream_, level, Z_DEFLATED, -15, memory, strategy) != Z_OK)
             throw std::runtime_error("zlib cannot start");
     }
     ~RawDeflater() { deflateEnd(&stream_); }
@@ -135,12 +143,160 @@ const std::vector<RunBlock>& run_blocks() {
     return blocks;
 }
 
+// Runs of 1 to kRunUnit - 1 bytes of 128, index = length (0 is empty): what whole units leave.
+const std::vector<RunBlock>& remainder_blocks() {
+    static const std::vector<RunBlock> blocks = [] {
+        const std::vector<unsigned char> run(kRunUnit, 128);
+        std::vector<RunBlock> made(kRunUnit);
+        RawDeflater deflater(Z_BEST_COMPRESSION, Z_RLE);
+        for (std::size_t size = 1; size < kRunUnit; ++size) {
+            RunBlock& block = made[size];
+            block.size = size;
+            deflater.reset();
+            deflater.deflate_onto(run.data(), size, Z_FULL_FLUSH, block.deflated);
+            block.adler = adler32_z(1, run.data(), size);
+        }
+        return made;
+    }();
+    return blocks;
+}
+
 // A row of one channel inside a chunk: where its bytes go, and its floats.
 struct Piece {
     std::size_t offset = 0;
     const float* pixels = nullptr;
     std::size_t count = 0;
 };
+
+// A short literal as one fixed-Huffman deflate block (RFC 1951, 3.2.6), byte-aligned at both
+// ends and referring to nothing before itself, so it can be spliced like the run blocks. Its
+// matches are repeats at distance 1, 2 or 4 only: after ZIP's split and predictor, a matte's
+// constant stretches are runs of one byte or of a pair. zlib costs some microseconds a call
+// (trees built, a flush, a hash table cleared), and a thousand mattes make 100,000 literals
+// of about 100 bytes; this costs a pass over the bytes.
+class FixedBlockWriter {
+public:
+    explicit FixedBlockWriter(std::vector<unsigned char>& out) : out_(out) {}
+
+    void write(const unsigned char* data, std::size_t n, bool final) {
+        put(final ? 1 : 0, 1);
+        put(1, 2);  // BTYPE 01: fixed codes
+        for (std::size_t i = 0; i < n;) {
+            std::size_t best = 0, distance = 0;
+            for (std::size_t d : {1u, 2u, 4u}) {
+                if (i < d) break;
+                std::size_t length = 0;
+                while (i + length < n && length < 258 && data[i + length] == data[i + length - d]) ++length;
+                if (length > best) {
+                    best = length;
+                    distance = d;
+                }
+            }
+            if (best >= 3) {
+                put_length(best);
+                put_code(static_cast<std::uint32_t>(distance == 4 ? 3 : distance - 1), 5);  // distance codes 0, 1, 3
+                i += best;
+            } else {
+                put_literal(data[i++]);
+            }
+        }
+        put_code(0, 7);  // end of block (256)
+        if (final) {
+            flush_bits();
+            return;
+        }
+        // An empty stored block realigns the stream to a byte: 3 bits, padding, 00 00 ff ff.
+        put(0, 3);
+        flush_bits();
+        static constexpr unsigned char kSync[4] = {0x00, 0x00, 0xff, 0xff};
+        out_.insert(out_.end(), kSync, kSync + 4);
+    }
+
+private:
+    // `count` bits of `bits`, least significant first (header fields and extra bits).
+    void put(std::uint32_t bits, int count) {
+        buffer_ |= static_cast<std::uint64_t>(bits) << filled_;
+        filled_ += count;
+        while (filled_ >= 8) {
+            out_.push_back(static_cast<unsigned char>(buffer_));
+            buffer_ >>= 8;
+            filled_ -= 8;
+        }
+    }
+    // A Huffman code of `length` bits, sent most significant first.
+    void put_code(std::uint32_t code, int length) {
+        std::uint32_t reversed = 0;
+        for (int b = 0; b < length; ++b) reversed |= ((code >> b) & 1u) << (length - 1 - b);
+        put(reversed, length);
+    }
+    void put_literal(unsigned char v) {
+        if (v < 144) put_code(0x30u + v, 8);
+        else put_code(0x190u + (v - 144u), 9);
+    }
+    void put_length(std::size_t length) {
+        static constexpr std::uint16_t kBase[29] = {3,  4,  5,  6,  7,  8,  9,  10, 11,  13,  15,  17,  19,  23, 27,
+                                                    31, 35, 43, 51, 59, 67, 83, 99, 115, 131, 163, 195, 227, 258};
+        static constexpr std::uint8_t kExtra[29] = {0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2,
+                                                    2, 3, 3, 3, 3, 4, 4, 4, 4, 5, 5, 5, 5, 0};
+        int k = 28;
+        while (kBase[k] > length) --k;
+        const std::uint32_t symbol = 257u + static_cast<std::uint32_t>(k);
+        if (symbol < 280) put_code(symbol - 256u, 7);
+        else put_code(0xc0u + (symbol - 280u), 8);
+        if (kExtra[k]) put(static_cast<std::uint32_t>(length - kBase[k]), kExtra[k]);
+    }
+    void flush_bits() {
+        if (filled_ > 0) out_.push_back(static_cast<unsigned char>(buffer_));
+        buffer_ = 0;
+        filled_ = 0;
+    }
+
+    std::vector<unsigned char>& out_;
+    std::uint64_t buffer_ = 0;
+    int filled_ = 0;
+};
+
+// A stored deflate block of `size` bytes (at most 65535), byte-aligned at both ends.
+void append_stored(const unsigned char* data, std::size_t size, bool final, std::vector<unsigned char>& out) {
+    const auto length = static_cast<std::uint16_t>(size);
+    const auto complement = static_cast<std::uint16_t>(~length);
+    const unsigned char header[5] = {static_cast<unsigned char>(final ? 1 : 0), static_cast<unsigned char>(length),
+                                     static_cast<unsigned char>(length >> 8), static_cast<unsigned char>(complement),
+                                     static_cast<unsigned char>(complement >> 8)};
+    out.insert(out.end(), header, header + 5);
+    out.insert(out.end(), data, data + size);
+}
+
+// The pieces of one box row, `count` floats written from raw offset `at`: its stretches of
+// zeros of kSplitZeros floats or more (a box holds its matte's holes and the space around an
+// L-shaped object) are left out, to be spliced in as runs; +0.0 only, -0.0 is data.
+constexpr std::size_t kSplitZeros = 32;
+
+void add_nonzero_pieces(const float* row, std::size_t count, std::size_t at, std::size_t bytes,
+                        std::vector<Piece>& pieces) {
+    const auto zero = [row](std::size_t i) { return std::bit_cast<std::uint32_t>(row[i]) == 0; };
+    std::size_t i = 0;
+    while (i < count) {
+        while (i < count && zero(i)) ++i;
+        if (i == count) return;
+        const std::size_t begin = i;
+        std::size_t end = i;  // one past the last non-zero float so far
+        while (i < count) {
+            if (!zero(i)) {
+                end = ++i;
+                continue;
+            }
+            std::size_t j = i;
+            while (j < count && zero(j)) ++j;
+            if (j - i >= kSplitZeros || j == count) {
+                i = j;
+                break;
+            }
+            i = j;
+        }
+        pieces.push_back({at + begin * bytes, row + begin, end - begin});
+    }
+}
 
 // Packs chunks on one thread, keeping its buffers and compressors between them.
 class ChunkPacker {
@@ -295,24 +451,22 @@ private:
         literals_.assign(1, {0, 1});
         for (const Mapped& m : mapped_) {
             const std::size_t b = m.begin, e = std::min(size, m.end + 1);
-            if (b <= literals_.back().second + kRunUnit) literals_.back().second = std::max(literals_.back().second, e);
+            if (b <= literals_.back().second + kJoinLiterals)
+                literals_.back().second = std::max(literals_.back().second, e);
             else literals_.push_back({b, e});
         }
-        // Each gap loses its remainder to the literal before it, so runs are whole units.
+        // Every gap between literals is a run of 128s, spliced in whole.
         std::vector<std::size_t> runs(literals_.size());
         for (std::size_t k = 0; k < literals_.size(); ++k) {
             const std::size_t next = k + 1 < literals_.size() ? literals_[k + 1].first : size;
-            const std::size_t gap = next - literals_[k].second;
-            const std::size_t run = gap < kRunUnit ? 0 : gap - gap % kRunUnit;
-            literals_[k].second = next - run;
-            runs[k] = run;
+            runs[k] = next - literals_[k].second;
         }
 
         static constexpr unsigned char kZlibHeader[2] = {0x78, 0x01};  // deflate, 32 KiB window
         out.assign(kZlibHeader, kZlibHeader + 2);
-        if (!text_) text_ = std::make_unique<RawDeflater>(kSparseLevel, Z_DEFAULT_STRATEGY);
-        text_->reset();
+        if (!text_) text_ = std::make_unique<RawDeflater>(kSparseLevel, Z_DEFAULT_STRATEGY, kSparseMemory);
         const std::vector<RunBlock>& blocks = run_blocks();
+        const std::vector<RunBlock>& remainders = remainder_blocks();
         uLong adler = 1;
         std::size_t next_mapped = 0;
         for (std::size_t k = 0; k < literals_.size(); ++k) {
@@ -329,15 +483,27 @@ private:
             if (b == 0) literal_[0] = values_[1];
             adler = adler32_z(adler, literal_.data(), literal_.size());
             const bool last = k + 1 == literals_.size() && runs[k] == 0;
-            text_->deflate_onto(literal_.data(), literal_.size(), last ? Z_FINISH : Z_FULL_FLUSH, out);
+            // Short literals as a fixed-Huffman block, or stored where that would not shrink them
+            // (noise); long ones through zlib, whose cost a call is then paid for.
+            const std::size_t before = out.size();
+            if (literal_.size() >= kFixedLiterals) {
+                text_->reset();
+                text_->deflate_onto(literal_.data(), literal_.size(), last ? Z_FINISH : Z_FULL_FLUSH, out);
+            } else {
+                FixedBlockWriter(out).write(literal_.data(), literal_.size(), last);
+                if (out.size() - before > literal_.size() + 5) {
+                    out.resize(before);
+                    append_stored(literal_.data(), literal_.size(), last, out);
+                }
+            }
             for (std::size_t run = runs[k], b = 0; run > 0;) {
-                while (blocks[b].size > run) ++b;
-                const RunBlock& block = blocks[b];
+                while (b < blocks.size() && blocks[b].size > run) ++b;
+                const RunBlock& block = b < blocks.size() ? blocks[b] : remainders[run];
                 out.insert(out.end(), block.deflated.begin(), block.deflated.end());
                 adler = adler32_combine(adler, block.adler, static_cast<z_off_t>(block.size));
                 run -= block.size;
             }
-            if (k + 1 == literals_.size() && runs[k] != 0) text_->deflate_onto(nullptr, 0, Z_FINISH, out);
+            if (k + 1 == literals_.size() && runs[k] != 0) FixedBlockWriter(out).write(nullptr, 0, true);
         }
         for (int shift : {24, 16, 8, 0}) out.push_back(static_cast<unsigned char>(adler >> shift));
     }
@@ -515,12 +681,13 @@ ChunkWriteOutcome write_exr_chunks(const std::filesystem::path& path, const Box&
                             const int y = y0 + l;
                             const int x0 = std::max(ch.box.xmin, w.xmin), x1 = std::min(ch.box.xmax, w.xmax);
                             if (ch.box.empty() || y < ch.box.ymin || y > ch.box.ymax || x0 > x1) continue;
-                            pieces.push_back(
-                                {static_cast<std::size_t>(l) * line_bytes + (c * width + static_cast<std::size_t>(x0 - w.xmin)) *
-                                                                                static_cast<std::size_t>(bytes),
-                                 ch.pixels + static_cast<std::size_t>(y - ch.box.ymin) * ch.stride +
-                                     static_cast<std::size_t>(x0 - ch.box.xmin),
-                                 static_cast<std::size_t>(x1 - x0 + 1)});
+                            const float* row = ch.pixels + static_cast<std::size_t>(y - ch.box.ymin) * ch.stride +
+                                               static_cast<std::size_t>(x0 - ch.box.xmin);
+                            const std::size_t at = static_cast<std::size_t>(l) * line_bytes +
+                                                   (c * width + static_cast<std::size_t>(x0 - w.xmin)) *
+                                                       static_cast<std::size_t>(bytes);
+                            add_nonzero_pieces(row, static_cast<std::size_t>(x1 - x0 + 1), at,
+                                               static_cast<std::size_t>(bytes), pieces);
                         }
                     packer->pack(pieces, static_cast<std::size_t>(n) * line_bytes, y0,
                                  packed[static_cast<std::size_t>(k - first)]);

@@ -10,9 +10,10 @@
 // each a small box in a frame of zeros, costs what its boxes hold:
 //   - a chunk that is mostly data is assembled whole, given ZIP's predictor and deflated by
 //     libdeflate;
-//   - a sparse one never is. Only the bytes near its boxes are assembled and deflated (by zlib,
-//     which can stop a stream at a byte boundary), and every long stretch of zeros (after ZIP's
-//     predictor, bytes of 128) is a deflate block made once per size and spliced in, its
+//   - a sparse one never is. Only its boxes' non-zero stretches are assembled, each coded as a
+//     deflate block of its own (fixed Huffman codes with short-distance repeats, stored when that
+//     would not shrink it, zlib for long ones), and every stretch of zeros between them (after
+//     ZIP's predictor, bytes of 128) is a deflate block made once per length and spliced in, its
 //     checksum combined arithmetically: the technique of pigz and zlib's gzjoin.
 //
 // It is an accelerator: it declines only for the reasons chunk_writer_declines() gives, saying
