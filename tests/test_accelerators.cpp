@@ -167,8 +167,8 @@ TEST(AcceleratorLog, FollowsTheWorkIntoThePoolAndNests) {
     // The inner log passed every report on.
     ASSERT_EQ(outer.reports().size(), 8u);
     EXPECT_EQ(outer.reports().front().text(), "chunk-writer: used");
-    const AcceleratorReport declined{"chunk-writer", "x.exr", "multi-part", "the parts layout"};
-    EXPECT_EQ(declined.text(), "chunk-writer: declined (multi-part): the parts layout");
+    const AcceleratorReport declined{"chunk-writer", "x.exr", "chunk-over-2gib", "one chunk"};
+    EXPECT_EQ(declined.text(), "chunk-writer: declined (chunk-over-2gib): one chunk");
 }
 
 TEST_P(EveryLayout, LongAndUtf8NamesTakeTheFastPaths) {
@@ -190,17 +190,14 @@ TEST_P(EveryLayout, LongAndUtf8NamesTakeTheFastPaths) {
     write_decrypt(file, type, channels, output, {}, write,
                   layout == "parts" ? DecryptLayout::Parts : DecryptLayout::Channels);
 
-    // Which paths ran: the decoder, and the chunk writer for every output but the parts layout.
+    // Which paths ran: the decoder, and the chunk writer for every output, in every layout.
     const std::vector<AcceleratorReport> decoder = log.reports(kChunkDecoder);
     ASSERT_EQ(decoder.size(), 1u);
     EXPECT_TRUE(decoder[0].used()) << decoder[0].text();
     const std::vector<fs::path> outputs = decrypt_outputs(output, channels);
     const std::vector<AcceleratorReport> writer = log.reports(kChunkWriter);
     ASSERT_EQ(writer.size(), outputs.size());
-    for (const AcceleratorReport& r : writer) {
-        if (layout == "parts") EXPECT_EQ(r.decline, "multi-part");
-        else EXPECT_TRUE(r.used()) << r.file << ": " << r.text();
-    }
+    for (const AcceleratorReport& r : writer) EXPECT_TRUE(r.used()) << r.file << ": " << r.text();
 
     // What every reader gets equals each name's single matte, bit for bit.
     for (std::size_t n = 0; n < channels.size(); ++n) {
@@ -387,9 +384,18 @@ TEST(Accelerators, TheCommandSaysWhichPathRanInVerboseAndJson) {
         CRYPTOMATTE_CLI, {"extract", render.string(), "--all", "-o", (dir / "parts.exr").string(), "--layout", "parts", "-v"});
     ASSERT_EQ(verbose.exit_code, 0) << verbose.err;
     EXPECT_EQ(verbose.err, fmt::format("cryptomatte: verbose: {}: chunk-decoder: used\n"
-                                       "cryptomatte: verbose: {}: chunk-writer: declined (multi-part): the chunk "
-                                       "writer writes one part; the parts layout is written by OpenEXR's writer\n",
+                                       "cryptomatte: verbose: {}: chunk-writer: used\n",
                                        render.string(), (dir / "parts.exr").string()));
+    // A decline, said on the same line (the command inherits the environment).
+    ::setenv("CRYPTOMATTE_WRITER", "openexr", 1);
+    const CommandResult declined = run_command(
+        CRYPTOMATTE_CLI, {"extract", render.string(), "-s", "*", "-o", (dir / "one.exr").string(), "--verbose"});
+    ::unsetenv("CRYPTOMATTE_WRITER");
+    ASSERT_EQ(declined.exit_code, 0) << declined.err;
+    EXPECT_EQ(declined.err, fmt::format("cryptomatte: verbose: {}: chunk-decoder: used\n"
+                                        "cryptomatte: verbose: {}: chunk-writer: declined (turned-off): "
+                                        "CRYPTOMATTE_WRITER=openexr is set\n",
+                                        render.string(), (dir / "one.exr").string()));
     const CommandResult json =
         run_command(CRYPTOMATTE_CLI, {"decrypt", render.string(), "--all", "-o", (dir / "all.exr").string(), "--json"});
     ASSERT_EQ(json.exit_code, 0) << json.err;

@@ -360,7 +360,8 @@ TEST(ReadImage, PartsFarApartAreRefusedNotAllocated) {
     // Names must be given for every part, and be unique (OpenEXR's rule), or nothing is written.
     EXPECT_EQ(error_text([&] { write_exr_parts(dir / "x.exr", {near, far}, {"one"}); }),
               (dir / "x.exr").string() + ": 1 part names given for 2 parts");
-    EXPECT_NE(error_text([&] { write_exr_parts(dir / "y.exr", {near, far}, {"same", "same"}); }), "(no error)");
+    EXPECT_EQ(error_text([&] { write_exr_parts(dir / "y.exr", {near, far}, {"same", "same"}); }),
+              (dir / "y.exr").string() + ": two parts are named same");
     EXPECT_FALSE(fs::exists(dir / "x.exr"));
     EXPECT_FALSE(fs::exists(dir / "y.exr"));
 }

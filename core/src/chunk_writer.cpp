@@ -267,6 +267,29 @@ void append_stored(const unsigned char* data, std::size_t size, bool final, std:
     out.insert(out.end(), data, data + size);
 }
 
+// `n` bytes in OpenEXR's RLE format (its rleCompress: runs of 3 or more as a count and a byte,
+// the rest copied behind a negative count, at most 127 bytes a count).
+void append_rle(const unsigned char* data, std::size_t n, std::vector<unsigned char>& out) {
+    std::size_t i = 0;
+    while (i < n) {
+        std::size_t run = 1;
+        while (i + run < n && data[i + run] == data[i] && run < 128) ++run;
+        if (run >= 3) {
+            out.push_back(static_cast<unsigned char>(run - 1));
+            out.push_back(data[i]);
+            i += run;
+            continue;
+        }
+        // Copied bytes, up to the next run of three.
+        std::size_t end = i;
+        while (end < n && end - i < 127 && !(end + 2 < n && data[end] == data[end + 1] && data[end] == data[end + 2]))
+            ++end;
+        out.push_back(static_cast<unsigned char>(-static_cast<int>(end - i)));
+        out.insert(out.end(), data + i, data + end);
+        i = end;
+    }
+}
+
 // The pieces of one box row, `count` floats written from raw offset `at`: its stretches of
 // zeros of kSplitZeros floats or more (a box holds its matte's holes and the space around an
 // L-shaped object) are left out, to be spliced in as runs; +0.0 only, -0.0 is data.
@@ -301,8 +324,8 @@ void add_nonzero_pieces(const float* row, std::size_t count, std::size_t at, std
 // Packs chunks on one thread, keeping its buffers and compressors between them.
 class ChunkPacker {
 public:
-    ChunkPacker(int bytes_per_pixel, Imf::Compression compression, exr_context_t context, int part)
-        : bytes_(bytes_per_pixel), compression_(compression), context_(context), part_(part),
+    ChunkPacker(int bytes_per_pixel, Imf::Compression compression, exr_context_t context)
+        : bytes_(bytes_per_pixel), compression_(compression), context_(context),
           deflater_(libdeflate_alloc_compressor(kDeflateLevel)) {
         if (!deflater_) throw std::bad_alloc();
     }
@@ -313,12 +336,27 @@ public:
     std::vector<Piece> row_pieces;  // the caller's list of a chunk's pieces, kept for its allocation
 
     // `pieces` in increasing offset order, not overlapping; `size` the chunk's raw bytes, `y`
-    // its first line.
-    void pack(const std::vector<Piece>& pieces, std::size_t size, int y, std::vector<unsigned char>& out) {
+    // its first line in `part`.
+    void pack(const std::vector<Piece>& pieces, std::size_t size, int part, int y, std::vector<unsigned char>& out) {
+        if (compression_ == Imf::RLE_COMPRESSION) {
+            join_segments(pieces);
+            if (held_size_ * kDenseShare > size) {
+                assemble(pieces, size, raw_);
+                compress_with_openexr(part, y, size, out);
+                return;
+            }
+            hold_segments(pieces);
+            pack_sparse_rle(size, out);
+            if (out.empty() || out.size() >= size) {  // stored as it is, as OpenEXR does
+                assemble(pieces, size, raw_);
+                out.assign(raw_.begin(), raw_.end());
+            }
+            return;
+        }
         if (compression_ != Imf::ZIP_COMPRESSION && compression_ != Imf::ZIPS_COMPRESSION) {
             assemble(pieces, size, raw_);
             if (compression_ == Imf::NO_COMPRESSION) out.assign(raw_.begin(), raw_.end());
-            else compress_with_openexr(y, size, out);
+            else compress_with_openexr(part, y, size, out);
             return;
         }
         join_segments(pieces);
@@ -398,12 +436,12 @@ private:
     }
 
     // RLE and PIZ: OpenEXRCore's own compressor on the assembled chunk, as its writer runs it.
-    void compress_with_openexr(int y, std::size_t size, std::vector<unsigned char>& out) {
+    void compress_with_openexr(int part, int y, std::size_t size, std::vector<unsigned char>& out) {
         exr_chunk_info_t info{};
-        if (exr_write_scanline_chunk_info(context_, part_, y, &info) != EXR_ERR_SUCCESS)
+        if (exr_write_scanline_chunk_info(context_, part, y, &info) != EXR_ERR_SUCCESS)
             throw std::runtime_error("no chunk");
         exr_encode_pipeline_t pipe = EXR_ENCODE_PIPELINE_INITIALIZER;
-        if (exr_encoding_initialize(context_, part_, &info, &pipe) != EXR_ERR_SUCCESS)
+        if (exr_encoding_initialize(context_, part, &info, &pipe) != EXR_ERR_SUCCESS)
             throw std::runtime_error("no pipeline");
         // The raw bytes stay ours: taken back before OpenEXRCore frees the pipeline's buffers.
         struct Release {
@@ -420,7 +458,7 @@ private:
                 exr_encoding_destroy(context, &pipe);
             }
         } release{context_, pipe, raw_.data()};
-        if (exr_encoding_choose_default_routines(context_, part_, &pipe) != EXR_ERR_SUCCESS || !pipe.compress_fn)
+        if (exr_encoding_choose_default_routines(context_, part, &pipe) != EXR_ERR_SUCCESS || !pipe.compress_fn)
             throw std::runtime_error("no compressor");
         pipe.packed_buffer = raw_.data();
         pipe.packed_bytes = size;
@@ -434,7 +472,11 @@ private:
         }
     }
 
-    void pack_sparse(std::size_t size, std::vector<unsigned char>& out) {
+    // The sparse chunk as ZIP and RLE see it (split into even and odd bytes, then the predictor),
+    // in order: literal(bytes, n, last) for each stretch holding data, run(n, last) for each
+    // stretch of 128s (zeros) between. Only the literals' bytes are ever made.
+    template <typename Literal, typename Run>
+    void walk_sparse(std::size_t size, Literal&& literal, Run&& run) {
         const std::size_t half_size = (size + 1) / 2;
         // Where the segments' bytes land once split: the even bytes first, then the odd ones.
         mapped_.clear();
@@ -455,22 +497,11 @@ private:
                 literals_.back().second = std::max(literals_.back().second, e);
             else literals_.push_back({b, e});
         }
-        // Every gap between literals is a run of 128s, spliced in whole.
-        std::vector<std::size_t> runs(literals_.size());
-        for (std::size_t k = 0; k < literals_.size(); ++k) {
-            const std::size_t next = k + 1 < literals_.size() ? literals_[k + 1].first : size;
-            runs[k] = next - literals_[k].second;
-        }
-
-        static constexpr unsigned char kZlibHeader[2] = {0x78, 0x01};  // deflate, 32 KiB window
-        out.assign(kZlibHeader, kZlibHeader + 2);
-        if (!text_) text_ = std::make_unique<RawDeflater>(kSparseLevel, Z_DEFAULT_STRATEGY, kSparseMemory);
-        const std::vector<RunBlock>& blocks = run_blocks();
-        const std::vector<RunBlock>& remainders = remainder_blocks();
-        uLong adler = 1;
         std::size_t next_mapped = 0;
         for (std::size_t k = 0; k < literals_.size(); ++k) {
             const auto [b, e] = literals_[k];
+            // Every gap between literals is a run of 128s.
+            const std::size_t gap = (k + 1 < literals_.size() ? literals_[k + 1].first : size) - e;
             // The split bytes from b - 1 (0 before a literal) to e, then the predictor.
             values_.assign(e - b + 1, 0);
             for (; next_mapped < mapped_.size() && mapped_[next_mapped].begin < e; ++next_mapped) {
@@ -481,37 +512,72 @@ private:
             for (std::size_t i = 0; i < e - b; ++i)
                 literal_[i] = static_cast<unsigned char>(values_[i + 1] - values_[i] + 128);
             if (b == 0) literal_[0] = values_[1];
-            adler = adler32_z(adler, literal_.data(), literal_.size());
-            const bool last = k + 1 == literals_.size() && runs[k] == 0;
+            const bool last = k + 1 == literals_.size();
+            literal(literal_.data(), literal_.size(), last && gap == 0);
+            if (gap > 0) run(gap, last);
+        }
+    }
+
+    // ZIP: a zlib stream of the literals' blocks and the made blocks of 128s between.
+    void pack_sparse(std::size_t size, std::vector<unsigned char>& out) {
+        static constexpr unsigned char kZlibHeader[2] = {0x78, 0x01};  // deflate, 32 KiB window
+        out.assign(kZlibHeader, kZlibHeader + 2);
+        if (!text_) text_ = std::make_unique<RawDeflater>(kSparseLevel, Z_DEFAULT_STRATEGY, kSparseMemory);
+        const std::vector<RunBlock>& blocks = run_blocks();
+        const std::vector<RunBlock>& remainders = remainder_blocks();
+        uLong adler = 1;
+        const auto literal = [&](const unsigned char* data, std::size_t n, bool last) {
+            adler = adler32_z(adler, data, n);
             // Short literals as a fixed-Huffman block, or stored where that would not shrink them
             // (noise); long ones through zlib, whose cost a call is then paid for.
             const std::size_t before = out.size();
-            if (literal_.size() >= kFixedLiterals) {
+            if (n >= kFixedLiterals) {
                 text_->reset();
-                text_->deflate_onto(literal_.data(), literal_.size(), last ? Z_FINISH : Z_FULL_FLUSH, out);
-            } else {
-                FixedBlockWriter(out).write(literal_.data(), literal_.size(), last);
-                if (out.size() - before > literal_.size() + 5) {
-                    out.resize(before);
-                    append_stored(literal_.data(), literal_.size(), last, out);
-                }
+                text_->deflate_onto(data, n, last ? Z_FINISH : Z_FULL_FLUSH, out);
+                return;
             }
-            for (std::size_t run = runs[k], b = 0; run > 0;) {
-                while (b < blocks.size() && blocks[b].size > run) ++b;
-                const RunBlock& block = b < blocks.size() ? blocks[b] : remainders[run];
+            FixedBlockWriter(out).write(data, n, last);
+            if (out.size() - before > n + 5) {
+                out.resize(before);
+                append_stored(data, n, last, out);
+            }
+        };
+        const auto run = [&](std::size_t length, bool last) {
+            for (std::size_t b = 0; length > 0;) {
+                while (b < blocks.size() && blocks[b].size > length) ++b;
+                const RunBlock& block = b < blocks.size() ? blocks[b] : remainders[length];
                 out.insert(out.end(), block.deflated.begin(), block.deflated.end());
                 adler = adler32_combine(adler, block.adler, static_cast<z_off_t>(block.size));
-                run -= block.size;
+                length -= block.size;
             }
-            if (k + 1 == literals_.size() && runs[k] != 0) FixedBlockWriter(out).write(nullptr, 0, true);
-        }
+            if (last) FixedBlockWriter(out).write(nullptr, 0, true);
+        };
+        walk_sparse(size, literal, run);
         for (int shift : {24, 16, 8, 0}) out.push_back(static_cast<unsigned char>(adler >> shift));
+    }
+
+    // RLE (OpenEXR's rleCompress format: a count byte c >= 0 repeats the next byte c + 1 times,
+    // c < 0 copies -c bytes): the literals run-length coded, the 128s between as pairs.
+    void pack_sparse_rle(std::size_t size, std::vector<unsigned char>& out) {
+        out.clear();
+        const auto literal = [&](const unsigned char* data, std::size_t n, bool) { append_rle(data, n, out); };
+        const auto run = [&](std::size_t length, bool) {
+            static const std::vector<unsigned char> pairs = [] {
+                std::vector<unsigned char> made;
+                for (int i = 0; i < 1024; ++i) made.insert(made.end(), {127, 128});
+                return made;
+            }();
+            for (; length >= 128 * 1024; length -= 128 * 1024) out.insert(out.end(), pairs.begin(), pairs.end());
+            const std::size_t whole = length / 128;
+            out.insert(out.end(), pairs.begin(), pairs.begin() + static_cast<std::ptrdiff_t>(2 * whole));
+            if (length % 128) out.insert(out.end(), {static_cast<unsigned char>(length % 128 - 1), 128});
+        };
+        walk_sparse(size, literal, run);
     }
 
     const int bytes_;
     const Imf::Compression compression_;
     exr_context_t context_;
-    const int part_;
     libdeflate_compressor* deflater_;
     std::unique_ptr<RawDeflater> text_;
     std::vector<Segment> segments_;
@@ -586,21 +652,16 @@ ChunkWriteOutcome chunk_writer_declines(const Box& window, std::size_t channels,
     return {};
 }
 
-ChunkWriteOutcome write_exr_chunks(const std::filesystem::path& path, const Box& window, const Box& display_window,
-                                   const std::vector<ChannelPixels>& given,
-                                   const std::map<std::string, std::string>& metadata, Imf::Compression compression,
-                                   Imf::PixelType type, int threads, std::size_t batch_bytes) {
-    if (ChunkWriteOutcome declined = chunk_writer_declines(window, given.size(), compression, type);
-        !declined.written())
-        return declined;
+ChunkWriteOutcome write_exr_part_chunks(const std::filesystem::path& path, const Box& display_window,
+                                        const std::vector<PartPixels>& given, Imf::Compression compression,
+                                        Imf::PixelType type, int threads, std::size_t batch_bytes) {
+    if (given.empty()) return {"no-pixels", "nothing to pack: no part"};
+    for (const PartPixels& p : given)
+        if (ChunkWriteOutcome declined = chunk_writer_declines(p.window, p.channels.size(), compression, type);
+            !declined.written())
+            return declined;
     const int lines = lines_per_chunk(compression);
-    const Box& w = window;
-    const Box& d = display_window.empty() ? w : display_window;
     const int bytes = type == Imf::FLOAT ? 4 : 2;
-    const auto width = static_cast<std::size_t>(w.width());
-    const std::size_t line_bytes = given.size() * width * static_cast<std::size_t>(bytes);
-    const int chunks = (w.height() + lines - 1) / lines;
-    const std::size_t chunk_bytes = static_cast<std::size_t>(lines) * line_bytes;
     const std::string name = path.string();
     CoreMessages messages;
     exr_context_t context = nullptr;
@@ -615,53 +676,87 @@ ChunkWriteOutcome write_exr_chunks(const std::filesystem::path& path, const Box&
                     fmt::format("cannot write ({}): {}", step,
                                 messages.first.empty() ? std::string("OpenEXRCore failed") : messages.first));
     };
-    try {
-        // EXR lines hold the channels in name order (strcmp's, as OpenEXR sorts them).
+    // Each part as it is laid out: channels in EXR's order, its line's bytes, its chunks.
+    struct Layout {
+        const PartPixels* part;
         std::vector<const ChannelPixels*> channels;
-        for (const ChannelPixels& c : given) channels.push_back(&c);
-        std::sort(channels.begin(), channels.end(), [](const ChannelPixels* a, const ChannelPixels* b) {
-            return std::strcmp(a->name.c_str(), b->name.c_str()) < 0;
-        });
-        for (std::size_t i = 1; i < channels.size(); ++i)
-            if (channels[i]->name == channels[i - 1]->name)
-                throw Error(name, {}, fmt::format("two channels are named {}", channels[i]->name));
-        // Names over 31 bytes (real manifest names are) need EXR's long-name flag; over 255, the
-        // callers refuse them before any work (check_exr_name).
+        std::size_t width = 0, line_bytes = 0;
+        int index = 0;
+    };
+    try {
+        std::vector<Layout> parts;
         bool long_names = false;
-        for (const ChannelPixels* c : channels) long_names |= c->name.size() > kShortExrName;
-        for (const auto& [key, value] : metadata) long_names |= key.size() > kShortExrName;
+        std::size_t largest_chunk = 1;
+        for (const PartPixels& p : given) {
+            Layout& layout = parts.emplace_back();
+            layout.part = &p;
+            // EXR lines hold the channels in name order (strcmp's, as OpenEXR sorts them).
+            for (const ChannelPixels& c : p.channels) layout.channels.push_back(&c);
+            std::sort(layout.channels.begin(), layout.channels.end(),
+                      [](const ChannelPixels* a, const ChannelPixels* b) { return std::strcmp(a->name.c_str(), b->name.c_str()) < 0; });
+            for (std::size_t i = 1; i < layout.channels.size(); ++i)
+                if (layout.channels[i]->name == layout.channels[i - 1]->name)
+                    throw Error(name, {}, fmt::format("two channels are named {}", layout.channels[i]->name));
+            layout.width = static_cast<std::size_t>(p.window.width());
+            layout.line_bytes = p.channels.size() * layout.width * static_cast<std::size_t>(bytes);
+            largest_chunk = std::max(largest_chunk, static_cast<std::size_t>(lines) * layout.line_bytes);
+            // Names over 31 bytes (real manifest names are) need EXR's long-name flag; over 255,
+            // the callers refuse them before any work (check_exr_name).
+            long_names |= p.name.size() > kShortExrName;
+            for (const ChannelPixels* c : layout.channels) long_names |= c->name.size() > kShortExrName;
+            if (p.metadata)
+                for (const auto& [key, value] : *p.metadata) long_names |= key.size() > kShortExrName;
+        }
 
         // The header first: OpenEXRCore's compressors work on a context that is writing data.
         exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
         init.error_handler_fn = keep_core_message;
         init.user_data = &messages;
-        int part = 0;
+        const Box& d = display_window.empty() ? given.front().window : display_window;
         const exr_attr_box2i_t display{{d.xmin, d.ymin}, {d.xmax, d.ymax}};
-        const exr_attr_box2i_t data{{w.xmin, w.ymin}, {w.xmax, w.ymax}};
         const exr_attr_v2f_t centre{0.0f, 0.0f};
         created = exr_start_write(&context, name.c_str(), EXR_WRITE_FILE_DIRECTLY, &init) == EXR_ERR_SUCCESS;
         if (!created) fail("opening");
-        bool written = (!long_names || exr_set_longname_support(context, 1) == EXR_ERR_SUCCESS) &&
-                       exr_add_part(context, nullptr, EXR_STORAGE_SCANLINE, &part) == EXR_ERR_SUCCESS &&
-                       exr_initialize_required_attr(context, part, &display, &data, 1.0f, &centre, 1.0f,
-                                                    EXR_LINEORDER_INCREASING_Y, core_compression(compression)) ==
-                           EXR_ERR_SUCCESS;
-        for (std::size_t c = 0; written && c < channels.size(); ++c)
-            written = exr_add_channel(context, part, channels[c]->name.c_str(),
-                                      type == Imf::FLOAT ? EXR_PIXEL_FLOAT : EXR_PIXEL_HALF,
-                                      EXR_PERCEPTUALLY_LOGARITHMIC, 1, 1) == EXR_ERR_SUCCESS;
-        for (auto it = metadata.begin(); written && it != metadata.end(); ++it)
-            written = set_by_the_writer(it->first) ||
-                      exr_attr_set_string(context, part, it->first.c_str(), it->second.c_str()) == EXR_ERR_SUCCESS;
+        bool written = !long_names || exr_set_longname_support(context, 1) == EXR_ERR_SUCCESS;
+        for (Layout& layout : parts) {
+            const PartPixels& p = *layout.part;
+            const exr_attr_box2i_t data{{p.window.xmin, p.window.ymin}, {p.window.xmax, p.window.ymax}};
+            written = written &&
+                      exr_add_part(context, p.name.empty() ? nullptr : p.name.c_str(), EXR_STORAGE_SCANLINE,
+                                   &layout.index) == EXR_ERR_SUCCESS &&
+                      exr_initialize_required_attr(context, layout.index, &display, &data, 1.0f, &centre, 1.0f,
+                                                   EXR_LINEORDER_INCREASING_Y, core_compression(compression)) ==
+                          EXR_ERR_SUCCESS;
+            for (std::size_t c = 0; written && c < layout.channels.size(); ++c)
+                written = exr_add_channel(context, layout.index, layout.channels[c]->name.c_str(),
+                                          type == Imf::FLOAT ? EXR_PIXEL_FLOAT : EXR_PIXEL_HALF,
+                                          EXR_PERCEPTUALLY_LOGARITHMIC, 1, 1) == EXR_ERR_SUCCESS;
+            if (p.metadata)
+                for (auto it = p.metadata->begin(); written && it != p.metadata->end(); ++it)
+                    written = set_by_the_writer(it->first) ||
+                              exr_attr_set_string(context, layout.index, it->first.c_str(), it->second.c_str()) ==
+                                  EXR_ERR_SUCCESS;
+        }
         written = written && exr_write_header(context) == EXR_ERR_SUCCESS;
         if (!written) fail("the header");
+
+        // Every chunk of every part, in file order.
+        struct Job {
+            const Layout* layout;
+            int y0;
+        };
+        std::vector<Job> jobs;
+        for (const Layout& layout : parts)
+            for (int y0 = layout.part->window.ymin; y0 <= layout.part->window.ymax; y0 += lines)
+                jobs.push_back({&layout, y0});
+        const int chunks = static_cast<int>(jobs.size());
         // Chunks packed in parallel, a batch at a time, each batch written in order. A batch
         // holds about kBatchBytes of raw chunks, or 16 times that in ZIP, whose packed chunks
         // of mattes are a small part of their raw bytes; and at least a chunk per thread.
         const bool zip = compression == Imf::ZIP_COMPRESSION || compression == Imf::ZIPS_COMPRESSION;
         if (batch_bytes == 0) batch_bytes = (zip ? 16 : 1) * kBatchBytes;
         const std::size_t per_batch =
-            std::max<std::size_t>(static_cast<std::size_t>(thread_count(threads)), batch_bytes / chunk_bytes);
+            std::max<std::size_t>(static_cast<std::size_t>(thread_count(threads)), batch_bytes / largest_chunk);
         const int batch = static_cast<int>(std::min<std::size_t>(per_batch, static_cast<std::size_t>(chunks)));
         std::vector<std::unique_ptr<ChunkPacker>> packers(static_cast<std::size_t>(thread_count(threads)));
         std::vector<std::vector<unsigned char>> packed(static_cast<std::size_t>(batch));
@@ -669,33 +764,36 @@ ChunkWriteOutcome write_exr_chunks(const std::filesystem::path& path, const Box&
             const int last = std::min(chunks, first + batch);
             parallel_chunks(first, last, 1, threads, [&](int from, int to, int slot) {
                 std::unique_ptr<ChunkPacker>& packer = packers[static_cast<std::size_t>(slot)];
-                if (!packer) packer = std::make_unique<ChunkPacker>(bytes, compression, context, part);
+                if (!packer) packer = std::make_unique<ChunkPacker>(bytes, compression, context);
                 std::vector<Piece>& pieces = packer->row_pieces;
                 for (int k = from; k < to; ++k) {
-                    const int y0 = w.ymin + k * lines;
+                    const Layout& layout = *jobs[static_cast<std::size_t>(k)].layout;
+                    const Box& w = layout.part->window;
+                    const int y0 = jobs[static_cast<std::size_t>(k)].y0;
                     const int n = std::min(lines, w.ymax - y0 + 1);
                     pieces.clear();
                     for (int l = 0; l < n; ++l)
-                        for (std::size_t c = 0; c < channels.size(); ++c) {
-                            const ChannelPixels& ch = *channels[c];
+                        for (std::size_t c = 0; c < layout.channels.size(); ++c) {
+                            const ChannelPixels& ch = *layout.channels[c];
                             const int y = y0 + l;
                             const int x0 = std::max(ch.box.xmin, w.xmin), x1 = std::min(ch.box.xmax, w.xmax);
                             if (ch.box.empty() || y < ch.box.ymin || y > ch.box.ymax || x0 > x1) continue;
                             const float* row = ch.pixels + static_cast<std::size_t>(y - ch.box.ymin) * ch.stride +
                                                static_cast<std::size_t>(x0 - ch.box.xmin);
-                            const std::size_t at = static_cast<std::size_t>(l) * line_bytes +
-                                                   (c * width + static_cast<std::size_t>(x0 - w.xmin)) *
+                            const std::size_t at = static_cast<std::size_t>(l) * layout.line_bytes +
+                                                   (c * layout.width + static_cast<std::size_t>(x0 - w.xmin)) *
                                                        static_cast<std::size_t>(bytes);
                             add_nonzero_pieces(row, static_cast<std::size_t>(x1 - x0 + 1), at,
                                                static_cast<std::size_t>(bytes), pieces);
                         }
-                    packer->pack(pieces, static_cast<std::size_t>(n) * line_bytes, y0,
+                    packer->pack(pieces, static_cast<std::size_t>(n) * layout.line_bytes, layout.index, y0,
                                  packed[static_cast<std::size_t>(k - first)]);
                 }
             });
             for (int k = first; written && k < last; ++k) {
                 std::vector<unsigned char>& chunk = packed[static_cast<std::size_t>(k - first)];
-                written = exr_write_scanline_chunk(context, part, w.ymin + k * lines, chunk.data(), chunk.size()) ==
+                const Job& job = jobs[static_cast<std::size_t>(k)];
+                written = exr_write_scanline_chunk(context, job.layout->index, job.y0, chunk.data(), chunk.size()) ==
                           EXR_ERR_SUCCESS;
                 std::vector<unsigned char>().swap(chunk);
             }
@@ -714,6 +812,14 @@ ChunkWriteOutcome write_exr_chunks(const std::filesystem::path& path, const Box&
         if (created) std::filesystem::remove(path, ec);
         throw Error(name, {}, fmt::format("cannot write: {}", e.what()));
     }
+}
+
+ChunkWriteOutcome write_exr_chunks(const std::filesystem::path& path, const Box& window, const Box& display_window,
+                                   const std::vector<ChannelPixels>& channels,
+                                   const std::map<std::string, std::string>& metadata, Imf::Compression compression,
+                                   Imf::PixelType type, int threads, std::size_t batch_bytes) {
+    return write_exr_part_chunks(path, display_window, {PartPixels{{}, window, channels, &metadata}}, compression,
+                                 type, threads, batch_bytes);
 }
 
 ChunkWriteOutcome write_exr_chunks(const std::filesystem::path& path, const FloatImage& image,

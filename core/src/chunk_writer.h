@@ -1,7 +1,7 @@
-// Internal: the mirror of the chunk decoder, for the EXRs we write most (mattes: one scanline
-// part of float or half channels, in any lossless compression). Chunks are packed in parallel
-// and written by OpenEXRCore: ZIP and ZIPS as below, RLE and PIZ by OpenEXRCore's own
-// compressors, a batch of chunks at a time. A chunk that would not shrink is stored as it is,
+// Internal: the mirror of the chunk decoder, for the EXRs we write most (mattes: one or more
+// scanline parts of float or half channels, in any lossless compression). Chunks are packed in
+// parallel and written by OpenEXRCore: ZIP, ZIPS and sparse RLE chunks as below, dense RLE and
+// PIZ by OpenEXRCore's own compressors, a batch of chunks at a time. A chunk that would not shrink is stored as it is,
 // as OpenEXR does.
 // tests/test_chunk_writer.cpp checks that OpenEXR's reader decodes the files to exactly what
 // OpenEXR's own writer's files hold.
@@ -65,6 +65,20 @@ ChunkWriteOutcome write_exr_chunks(const std::filesystem::path& path, const Box&
                                    const std::vector<ChannelPixels>& channels,
                                    const std::map<std::string, std::string>& metadata, Imf::Compression compression,
                                    Imf::PixelType type, int threads, std::size_t batch_bytes = 0);
+
+// One part of a multi-part output: its name, data window, channels and string attributes.
+struct PartPixels {
+    std::string name;  // empty: a single part without a name
+    Box window;
+    std::vector<ChannelPixels> channels;
+    const std::map<std::string, std::string>* metadata = nullptr;
+};
+
+// Every part into one file, in order, each over its own window, with the display window shared:
+// the parts layout of many cropped mattes. Declines and fails as write_exr_chunks.
+ChunkWriteOutcome write_exr_part_chunks(const std::filesystem::path& path, const Box& display_window,
+                                        const std::vector<PartPixels>& parts, Imf::Compression compression,
+                                        Imf::PixelType type, int threads, std::size_t batch_bytes = 0);
 
 // The same for every channel of `image`, over its window.
 ChunkWriteOutcome write_exr_chunks(const std::filesystem::path& path, const FloatImage& image,

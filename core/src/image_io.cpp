@@ -409,17 +409,45 @@ void write_exr_parts(const fs::path& path, const std::vector<FloatImage>& parts,
     std::vector<FloatImage> storage(parts.size());
     std::vector<Imf::Header> headers;
     for (std::size_t p = 0; p < parts.size(); ++p) check_exr_names(path, parts[p], part_names[p]);
-    // One part per matte: OpenEXR's multi-part writer (the chunk writer writes one part).
-    detail::report_accelerator(kChunkWriter, name, "multi-part",
-                               "the chunk writer writes one part; the parts layout is written by OpenEXR's writer");
+    std::set<std::string_view> named;
+    for (const std::string& part : part_names)
+        if (!named.insert(part).second) throw Error(name, {}, fmt::format("two parts are named {}", part));
+    const fs::path temporary = detail::temporary_sibling(path);
+    std::error_code ec;
+    {
+        // Core's chunk writer, every part's chunks packed in parallel; else OpenEXR's.
+        std::vector<detail::PartPixels> pixels;
+        for (std::size_t p = 0; p < parts.size(); ++p) {
+            const FloatImage& image = writable(parts[p], storage[p]);
+            detail::PartPixels& part = pixels.emplace_back();
+            part.name = part_names[p];
+            part.window = image.window;
+            part.metadata = &image.metadata;
+            for (std::size_t c = 0; c < image.channels.size(); ++c)
+                part.channels.push_back({image.channels[c], image.window, image.plane(c),
+                                         static_cast<std::size_t>(image.window.width())});
+        }
+        detail::ChunkWriteOutcome outcome;
+        try {
+            outcome = detail::write_exr_part_chunks(temporary, parts.front().display_window, pixels, compression,
+                                                    pixel_type(options), thread_count(threads));
+        } catch (const Error& e) {
+            throw Error(name, {}, detail::hide_temporary(e.reason(), temporary, path));
+        }
+        detail::report_accelerator(kChunkWriter, name, outcome.decline, outcome.detail);
+        if (outcome.written()) {
+            fs::rename(temporary, path, ec);
+            if (!ec) return;
+            fs::remove(temporary, ec);
+            throw Error(name, {}, fmt::format("cannot write: {}", ec.message()));
+        }
+    }
     for (std::size_t p = 0; p < parts.size(); ++p) {
         Imf::Header header = image_header(writable(parts[p], storage[p]), compression, pixel_type(options));
         header.setName(part_names[p]);
         header.setType(Imf::SCANLINEIMAGE);
         headers.push_back(std::move(header));
     }
-    const fs::path temporary = detail::temporary_sibling(path);
-    std::error_code ec;
     try {
         {
             Imf::MultiPartOutputFile out(temporary.c_str(), headers.data(), static_cast<int>(headers.size()), false,

@@ -658,7 +658,10 @@ private slots:
         QVERIFY(std::abs(read_image(exr.toStdString()).sum() - (kAsteriskSum + kSphereSum)) <
                 kSumTolerance);
         QCOMPARE(window_->export_matte(kCornellPath).isEmpty(), false);  // never over the input
-        QCOMPARE(window_->export_matte(dir.filePath("no/such/folder/m.png")).isEmpty(), false);
+        // A missing folder is made (as the CLI does); one a file is in the way of is an error.
+        QCOMPARE(window_->export_matte(dir.filePath("no/such/folder/m.png")), QString());
+        QVERIFY(QFileInfo::exists(dir.filePath("no/such/folder/m.png")));
+        QVERIFY(window_->export_matte(exr + "/sub/m.png").contains("cannot make the output folder"));
         window_->copy_matte_list();
         QCOMPARE(QApplication::clipboard()->text(), QString(kBothList));
     }

@@ -19,7 +19,7 @@ inline constexpr std::string_view kChunkWriter = "chunk-writer";
 struct AcceleratorReport {
     std::string accelerator;  // kChunkDecoder or kChunkWriter
     std::string file;         // the file read, or the output written (never a temporary)
-    std::string decline;      // empty when the fast path ran; else a code, e.g. "multi-part"
+    std::string decline;      // empty when the fast path ran; else a code, e.g. "turned-off"
     std::string detail;       // the decline in words: "the parts layout is written by OpenEXR"
 
     bool used() const noexcept { return decline.empty(); }
