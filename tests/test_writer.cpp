@@ -396,6 +396,16 @@ TEST(Writer, FailuresLeaveTheOldFileAndNoTemporaries) {
                       path, {make_type("CryptoObject", 2), make_type("CryptoObject", 2)});
               }),
               path.string() + ": CryptoObject: the type is given twice");
+    // A long type name (its channels over 31 bytes: EXR's long-name flag) is written and read back.
+    const std::string long_but_fits(120, 'L');
+    write_cryptomatte_exr(dir / "long_fits.exr", {make_type(long_but_fits, 2)});
+    EXPECT_EQ(CryptomatteFile::open(dir / "long_fits.exr").type(long_but_fits).layout.ranks.size(), 2u);
+    fs::remove(dir / "long_fits.exr");
+    // A type name too long for EXR's names: refused, never cut short by OpenEXR's writer.
+    const std::string long_type(250, 'T');
+    EXPECT_EQ(error_text([&] { write_cryptomatte_exr(dir / "long.exr", {make_type(long_type, 2)}); }),
+              (dir / "long.exr").string() + ": the channel name '" + long_type +
+                  "01.alpha' is 258 bytes; EXR names hold at most 255, and it is never cut short");
     EXPECT_EQ(error_text([&] { write_cryptomatte_exr(path, {}); }),
               path.string() + ": nothing to write: no Cryptomatte layers and no beauty");
     EXPECT_EQ(error_text([&] {

@@ -285,6 +285,14 @@ void write_cryptomatte_exr(const fs::path& path, const std::vector<LoadedType>& 
     if (output_format(path) != ImageFormat::Exr)
         throw Error(file, {}, "a Cryptomatte image is written as EXR only; use .exr");
     check_inputs(file, types, beauty, options);
+    // OpenEXR's writer would cut a name over 255 bytes short: refused before anything is written.
+    // A type's longest channel name is its last rank layer's word suffix ("<Type>07.alpha").
+    for (const LoadedType& t : types)
+        check_exr_name(path, fmt::format("{}{:02}.alpha", t.name, t.ranks ? (t.ranks->rank_count + 1) / 2 : 0), "channel");
+    if (beauty) {
+        for (const std::string& c : beauty->channels) check_exr_name(path, c, "channel");
+        for (const auto& [key, value] : beauty->metadata) check_exr_name(path, key, "attribute");
+    }
     const Imf::Compression compression = detail::lossless_compression(options.compression, file);
     const Box window = types.empty() ? beauty->window : types.front().ranks->window;
     const Box display_raw = types.empty() ? beauty->display_window : types.front().ranks->display_window;
