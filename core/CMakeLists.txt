@@ -21,6 +21,7 @@ add_library(cryptomatte_core
   src/matte.cpp
   src/matte_list.cpp
   src/metadata.cpp
+  src/near_names.cpp
   src/file.cpp
   src/frame.cpp
   src/node.cpp

@@ -445,3 +445,28 @@ TEST(MatteList, GizmoListsSelectTheSameSetsBothWays) {
               (IdSet{id_from_name("has_*_asterisk"), id_from_name(R"(\brack*[et])"),
                      id_from_name(R"(name\withslashes)"), id_from_name("rect_][_bot")}));
 }
+
+TEST(MatteListResolve, ANameNotInTheManifestSuggestsTheNearOnes) {
+    Manifest m;
+    for (const char* name : {"/cube1", "chair01:seat", "Hero", "sphere_big", "/set/room/lamp"})
+        m.add(name, id_from_name(name));
+    const auto warning = [&](std::string_view text) {
+        Warnings warnings;
+        MatteList::parse(text).resolve(&m, &warnings);
+        return warnings.size() == 1 ? warnings.front().message : std::string("(no single warning)");
+    };
+    const auto hash = [](const char* name) { return format_float_id(id_from_name(name)); };
+    // The leading '/' left out, a namespace left out, the case, a typo.
+    EXPECT_EQ(warning("cube1"), "cube1 is not in the manifest; selecting its hash " + hash("cube1") +
+                                    "; did you mean /cube1?");
+    EXPECT_EQ(warning("seat"), "seat is not in the manifest; selecting its hash " + hash("seat") +
+                                   "; did you mean chair01:seat?");
+    EXPECT_EQ(warning("hero"), "hero is not in the manifest; selecting its hash " + hash("hero") +
+                                   "; did you mean Hero?");
+    EXPECT_EQ(warning("sphere_bgi"), "sphere_bgi is not in the manifest; selecting its hash " + hash("sphere_bgi") +
+                                         "; did you mean sphere_big?");
+    EXPECT_EQ(warning("lamp"), "lamp is not in the manifest; selecting its hash " + hash("lamp") +
+                                   "; did you mean /set/room/lamp?");
+    // Nothing near: no suggestion.
+    EXPECT_EQ(warning("teapot"), "teapot is not in the manifest; selecting its hash " + hash("teapot"));
+}

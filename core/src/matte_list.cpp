@@ -1,9 +1,12 @@
 #include <cryptomatte/error.h>
 #include <cryptomatte/matte_list.h>
 
+#include "near_names.h"
+
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cstddef>
 #include <cstdint>
 
@@ -313,6 +316,28 @@ std::string MatteList::format() const {
 
 namespace {
 
+// Manifest names a person probably meant by `wanted`, which is not one: the same but for case,
+// the name with its leading '/' or its namespace ("cube1" for "/cube1", "chair01:seat"), or a
+// typo away. At most three, in manifest order.
+std::vector<std::string> near_names(std::string_view wanted, const Manifest& manifest) {
+    const auto lower = [](std::string_view text) {
+        std::string out(text);
+        for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+        return out;
+    };
+    const std::string wanted_lower = lower(wanted);
+    std::vector<std::string> near;
+    for (const ManifestEntry& m : manifest.entries()) {
+        const std::string_view name = m.name;
+        const std::size_t cut = name.find_last_of("/:");
+        const std::string_view last = cut == std::string_view::npos ? name : name.substr(cut + 1);
+        if (lower(name) == wanted_lower || last == wanted || detail::a_typo_away(wanted, name))
+            near.push_back(m.name);
+        if (near.size() == 3) break;
+    }
+    return near;
+}
+
 // The IDs one entry selects (or, excluded, removes), reporting what it could not find.
 void entry_ids(const MatteEntry& e, const Manifest* manifest, IdSet& out, Warnings* warnings,
                const Location& where) {
@@ -327,10 +352,14 @@ void entry_ids(const MatteEntry& e, const Manifest* manifest, IdSet& out, Warnin
             const auto found = manifest ? manifest->find(e.text) : std::nullopt;
             const Id id = found ? *found : id_from_name(e.text);
             out.insert(id);
-            if (!found && (have_names || unreadable))
-                warn(fmt::format("{} is not in the manifest{}; selecting its hash {}", e.format(),
-                                 unreadable ? " (it could not be read)" : "", format_float_id(id)),
+            if (!found && (have_names || unreadable)) {
+                const std::vector<std::string> near = have_names ? near_names(e.text, *manifest)
+                                                                 : std::vector<std::string>{};
+                warn(fmt::format("{} is not in the manifest{}; selecting its hash {}{}", e.format(),
+                                 unreadable ? " (it could not be read)" : "", format_float_id(id),
+                                 near.empty() ? "" : fmt::format("; did you mean {}?", detail::or_list(near))),
                      kNotInManifest);
+            }
             break;
         }
         case MatteEntry::Kind::Pattern: {

@@ -1,5 +1,7 @@
 #include <cryptomatte/type_name.h>
 
+#include "near_names.h"
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -29,28 +31,6 @@ bool loosely_equal(std::string_view a, std::string_view b) {
            loose(without_view_layer(a)) == loose(without_view_layer(b));
 }
 
-std::size_t edit_distance(const std::string& a, const std::string& b) {
-    std::vector<std::size_t> row(b.size() + 1);
-    for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-    for (std::size_t i = 1; i <= a.size(); ++i) {
-        std::size_t diagonal = row[0];
-        row[0] = i;
-        for (std::size_t j = 1; j <= b.size(); ++j) {
-            const std::size_t above = row[j];
-            row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
-            diagonal = above;
-        }
-    }
-    return row[b.size()];
-}
-
-std::string or_list(const std::vector<std::string>& names) {
-    std::string out;
-    for (std::size_t i = 0; i < names.size(); ++i)
-        out += (i == 0 ? "" : i + 1 == names.size() ? " or " : ", ") + names[i];
-    return out;
-}
-
 }  // namespace
 
 std::optional<std::size_t> match_type_name(std::string_view wanted, const std::vector<std::string>& names,
@@ -65,7 +45,7 @@ std::optional<std::size_t> match_type_name(std::string_view wanted, const std::v
     std::vector<std::string> candidates;
     for (const std::size_t i : loose_matches) candidates.push_back(names[i]);
     throw UnknownType(file, std::string(wanted),
-                      fmt::format("matches several types: did you mean {}?", or_list(candidates)));
+                      fmt::format("matches several types: did you mean {}?", detail::or_list(candidates)));
 }
 
 std::vector<std::string> similar_type_names(std::string_view wanted, const std::vector<std::string>& names) {
@@ -74,7 +54,7 @@ std::vector<std::string> similar_type_names(std::string_view wanted, const std::
     for (const std::string& name : names) {
         const std::string n = loose(without_view_layer(name));
         // A typo or two, never most of the word.
-        if (edit_distance(w, n) <= std::min<std::size_t>(2, std::max(w.size(), n.size()) / 3)) out.push_back(name);
+        if (detail::a_typo_away(w, n)) out.push_back(name);
     }
     return out;
 }
@@ -84,7 +64,7 @@ UnknownType no_such_type(const std::string& file, std::string_view wanted, const
     const std::vector<std::string> similar = similar_type_names(wanted, names);
     if (!similar.empty())
         return UnknownType(file, std::string(wanted),
-                           fmt::format("no such Cryptomatte type; did you mean {}?", or_list(similar)));
+                           fmt::format("no such Cryptomatte type; did you mean {}?", detail::or_list(similar)));
     return UnknownType(file, std::string(wanted), fmt::format("no such Cryptomatte type; available: {}", available));
 }
 
