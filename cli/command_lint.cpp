@@ -48,7 +48,7 @@ Command add_lint_command(CLI::App& app) {
     add_input_options(cmd, options->input);
 
     return {cmd, [options] {
-        const Inputs inputs = resolve_inputs(options->files, options->input);
+        const Inputs inputs = resolve_inputs(options->files, options->input, false);  // its own finding
         struct Linted {
             std::vector<Finding> findings;
             std::map<std::string, std::size_t> ranks;

@@ -56,14 +56,34 @@ bool skip_finished(FrameContext& context, const InputOptions& options,
     return true;
 }
 
-Inputs resolve_inputs(const std::vector<std::string>& texts, const InputOptions& options) {
+namespace {
+
+// Frames missing from a sequence found on disk are said, never skipped in silence: a warning,
+// or with --strict an error before any work.
+void warn_of_gaps(const std::string& text, const std::vector<SequenceFrame>& frames, bool strict) {
+    std::vector<int> found;
+    for (const SequenceFrame& f : frames)
+        if (f.frame) found.push_back(*f.frame);
+    const FrameRange on_disk = FrameRange::of(std::move(found));
+    const std::vector<int> missing = missing_frames(on_disk);
+    if (missing.empty()) return;
+    const std::string message = describe_missing_frames(on_disk, missing);
+    if (strict) throw Error(text, {}, message + " (--strict)", "missing-frames");
+    print_warnings({{text, {}, message + "; --frames chooses the frames", "missing-frames"}});
+}
+
+}  // namespace
+
+Inputs resolve_inputs(const std::vector<std::string>& texts, const InputOptions& options, bool warn_of_missing) {
     Inputs inputs;
     const std::optional<FrameRange> range =
         options.frames.empty() ? std::nullopt : std::optional<FrameRange>(FrameRange::parse(options.frames));
     for (const std::string& text : texts) {
         const SequencePattern pattern = SequencePattern::for_input(text);
         inputs.any_sequence |= pattern.is_sequence();
-        for (SequenceFrame& f : sequence_frames(pattern, range)) inputs.frames.push_back(std::move(f));
+        std::vector<SequenceFrame> frames = sequence_frames(pattern, range);
+        if (warn_of_missing && pattern.is_sequence() && !range) warn_of_gaps(text, frames, options.strict);
+        for (SequenceFrame& f : frames) inputs.frames.push_back(std::move(f));
     }
     return inputs;
 }

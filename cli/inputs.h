@@ -46,7 +46,11 @@ struct Inputs {
     std::vector<SequenceFrame> frames;
     bool any_sequence = false;
 };
-Inputs resolve_inputs(const std::vector<std::string>& texts, const InputOptions& options);
+// A sequence found on disk with frames missing between its first and last is said: a warning
+// ("shot.####.exr: 2 frames missing in 1001-1004: 1002-1003; --frames chooses the frames"), or
+// with --strict an Error before any work (code "missing-frames"); `warn_of_missing` false for
+// commands that report it themselves (lint's finding).
+Inputs resolve_inputs(const std::vector<std::string>& texts, const InputOptions& options, bool warn_of_missing = true);
 
 BatchOptions batch_options(const InputOptions& options, const Inputs& inputs, std::string label);
 

@@ -320,3 +320,27 @@ TEST(CliSequence, LintSeesRankCountChanges) {
     EXPECT_EQ(j["sequence"][0]["code"], "rank-count-changes");
     EXPECT_EQ(j["sequence"][0]["message"], "6 ranks on frame 1 but 4 on frame 3");
 }
+
+TEST(CliSequence, MissingFramesAreSaidAndStrictRefusesThem) {
+    TempDir dir;
+    write_sequence(dir, {1001, 1002, 1005});
+    const std::string pattern = (dir / "shot.####.exr").string();
+    const CommandResult r = cli({"extract", pattern, "-s", "obj*", "-o", (dir / "m.####.exr").string()});
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(r.err, "cryptomatte: warning: " + pattern +
+                         ": 2 frames missing in 1001-1005: 1003-1004; --frames chooses the frames\n");
+    EXPECT_TRUE(fs::exists(dir / "m.1005.exr"));
+    // The farm setting: refused before any work.
+    const CommandResult strict =
+        cli({"extract", pattern, "-s", "obj*", "-o", (dir / "s.####.exr").string(), "--strict"});
+    EXPECT_EQ(strict.exit_code, 1);
+    EXPECT_EQ(strict.err, "cryptomatte: error: " + pattern + ": 2 frames missing in 1001-1005: 1003-1004 (--strict)\n");
+    EXPECT_FALSE(fs::exists(dir / "s.1001.exr"));
+    // A sequence of every other frame has no gaps; --frames says which frames are wanted.
+    TempDir odd;
+    write_sequence(odd, {1001, 1003, 1005});
+    const CommandResult every_other = cli({"info", (odd / "shot.####.exr").string()});
+    EXPECT_EQ(every_other.err, "");
+    const CommandResult chosen = cli({"info", pattern, "--frames", "1001-1002"});
+    EXPECT_EQ(chosen.err, "");
+}

@@ -360,3 +360,14 @@ TEST(OutputPaths, ResolvesLinks) {
                   ": the output of frame 1 would overwrite the input of frame 1; choose another "
                   "path");
 }
+
+TEST(Sequence, MissingFramesAtTheSequencesOwnStep) {
+    EXPECT_EQ(missing_frames(FrameRange::parse("1001-1003,1005-1049,1052-1100")), (std::vector<int>{1004, 1050, 1051}));
+    EXPECT_EQ(missing_frames(FrameRange::parse("1001,1004")), (std::vector<int>{1002, 1003}));
+    // On twos: the step shows twice, so nothing is missing; a hole in it is.
+    EXPECT_TRUE(missing_frames(FrameRange::parse("1001-1009x2")).empty());
+    EXPECT_EQ(missing_frames(FrameRange::parse("1001,1003,1005,1009")), (std::vector<int>{1007}));
+    EXPECT_TRUE(missing_frames(FrameRange::parse("1001")).empty());
+    EXPECT_EQ(describe_missing_frames(FrameRange::parse("1001,1004"), {1002, 1003}),
+              "2 frames missing in 1001-1004: 1002-1003");
+}

@@ -168,15 +168,10 @@ std::vector<Finding> lint_file(const CryptomatteFile& file, const LintOptions& o
 
 std::vector<Finding> lint_missing_frames(const std::vector<int>& frames) {
     if (frames.empty()) return {};
-    const auto [low, high] = std::minmax_element(frames.begin(), frames.end());
-    const std::set<int> present(frames.begin(), frames.end());
-    std::vector<int> missing;
-    for (long long f = *low; f <= *high; ++f)
-        if (!present.count(static_cast<int>(f))) missing.push_back(static_cast<int>(f));
+    const FrameRange found = FrameRange::of(frames);
+    const std::vector<int> missing = missing_frames(found);
     if (missing.empty()) return {};
-    return {{Severity::Error, "missing-frames", {},
-             fmt::format("{} frame{} missing in {}-{}: {}", missing.size(), missing.size() == 1 ? "" : "s", *low,
-                         *high, FrameRange::of(missing).format())}};
+    return {{Severity::Error, "missing-frames", {}, describe_missing_frames(found, missing)}};
 }
 
 std::vector<Finding> lint_rank_counts(const std::vector<int>& frames,

@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <limits>
 #include <charconv>
 #include <map>
 
@@ -273,6 +274,31 @@ FrameRange discover_frames(const SequencePattern& pattern) {
                     fmt::format("no frames found: no file in {} is named like {}",
                                 folder.string(), pattern.path_for(1001).filename().string()));
     return FrameRange::of(std::move(frames));
+}
+
+std::vector<int> missing_frames(const FrameRange& found) {
+    const std::vector<int>& f = found.frames();
+    if (f.size() < 2) return {};
+    // The smallest gap is the step when the sequence shows it twice (1001, 1003, 1005: on twos);
+    // else frames are every frame.
+    long long step = std::numeric_limits<long long>::max();
+    for (std::size_t i = 1; i < f.size(); ++i) step = std::min(step, static_cast<long long>(f[i]) - f[i - 1]);
+    std::size_t seen = 0;
+    for (std::size_t i = 1; i < f.size(); ++i) seen += static_cast<long long>(f[i]) - f[i - 1] == step;
+    if (seen < 2) step = 1;
+    std::vector<int> missing;
+    for (std::size_t i = 1; i < f.size(); ++i)
+        for (long long frame = static_cast<long long>(f[i - 1]) + step; frame < f[i]; frame += step) {
+            missing.push_back(static_cast<int>(frame));
+            if (missing.size() >= static_cast<std::size_t>(FrameRange::kMaxFrames)) return missing;
+        }
+    return missing;
+}
+
+std::string describe_missing_frames(const FrameRange& found, const std::vector<int>& missing) {
+    if (found.empty() || missing.empty()) return {};
+    return fmt::format("{} frame{} missing in {}-{}: {}", missing.size(), missing.size() == 1 ? "" : "s",
+                       found.frames().front(), found.frames().back(), FrameRange::of(missing).format());
 }
 
 std::vector<SequenceFrame> sequence_frames(const SequencePattern& pattern,

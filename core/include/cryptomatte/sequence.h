@@ -94,6 +94,14 @@ private:
 // listed, or no name matches.
 FrameRange discover_frames(const SequencePattern& pattern);
 
+// The frames missing between the first and the last of `found` (ascending, as discover_frames
+// gives them), at the sequence's own step: the smallest gap between two frames when it occurs
+// at least twice (a render on twos, 1001, 1003, 1005, has no gaps), else 1. {1004, 1050, 1051}
+// for 1001-1003, 1005-1049, 1052-1100.
+std::vector<int> missing_frames(const FrameRange& found);
+// "2 frames missing in 1001-1004: 1002-1003", for `missing` = missing_frames(found).
+std::string describe_missing_frames(const FrameRange& found, const std::vector<int>& missing);
+
 // One input of a batch: a frame of a sequence, or a single file (no frame number).
 struct SequenceFrame {
     std::optional<int> frame;
