@@ -7,13 +7,16 @@
 #include "exit_code.h"
 
 #include <CLI/CLI.hpp>
+#include <cryptomatte/near_names.h>
 #include <fmt/format.h>
 
 #include <cstdio>
 #include <functional>
 #include <iostream>
 #include <optional>
+#include <sstream>
 #include <string>
+#include <vector>
 
 namespace cryptomatte::cli {
 
@@ -27,9 +30,31 @@ inline void print_usage_error(const std::string& program, const std::string& com
     fmt::print(stderr, "{}: error: {}\n", program, usage_text(program, command, message));
 }
 
-// CLI11's texts, reworded to say which option is wrong and what is wrong with it.
-inline std::string parse_error_text(const CLI::ParseError& e) {
+// "; did you mean --select?" for an unknown option a typo away from one of `app`'s, else "".
+inline std::string option_suggestion(const std::string& unknown, const CLI::App* app) {
+    if (!app || !unknown.starts_with("--")) return {};
+    std::vector<std::string> options;
+    for (const CLI::Option* o : app->get_options())
+        for (const std::string& name : o->get_lnames()) options.push_back("--" + name);
+    const std::string wanted = unknown.substr(0, unknown.find('='));
+    const std::vector<std::string> near = similar_names(wanted, options);
+    return near.empty() ? std::string() : fmt::format("; did you mean {}?", or_list(near));
+}
+
+// CLI11's texts, reworded to say which option is wrong and what is wrong with it; `app` is the
+// command being parsed, whose options an unknown one is compared with.
+inline std::string parse_error_text(const CLI::ParseError& e, const CLI::App* app = nullptr) {
     std::string text = e.what();
+    if (dynamic_cast<const CLI::ExtrasError*>(&e)) {
+        // "The following argument was not expected: --selct"
+        const auto colon = text.rfind(": ");
+        if (colon != std::string::npos) {
+            std::istringstream words(text.substr(colon + 2));
+            for (std::string word; words >> word;)
+                if (const std::string suggestion = option_suggestion(word, app); !suggestion.empty())
+                    return text + suggestion;
+        }
+    }
     if (dynamic_cast<const CLI::ExcludesError*>(&e)) {
         const auto at = text.find(" excludes ");
         if (at != std::string::npos)
@@ -70,7 +95,8 @@ inline std::optional<int> parse_command_line(CLI::App& app, int argc, char** arg
         if (name.empty() && !app.get_subcommands({}).empty() && !first.starts_with("-"))
             print_usage_error(program, name, fmt::format("unknown command '{}'", first));
         else
-            print_usage_error(program, name, parse_error_text(e));
+            print_usage_error(program, name,
+                              parse_error_text(e, name.empty() ? &app : app.get_subcommand(name)));
         return kUsage;
     }
     return std::nullopt;

@@ -276,3 +276,17 @@ TEST(Cli, HelpAndDocsAgree) {
         }
     }
 }
+
+TEST(Cli, AnOptionTypoSuggestsTheOption) {
+    const CommandResult r = cli({"extract", kSpecial, "--selct", "x", "-o", "m.exr"});
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_EQ(r.err, "cryptomatte: error: extract: The following arguments were not expected: x --selct; did you "
+                     "mean --select or --split?; see 'cryptomatte extract --help'\n");
+    const CommandResult value = cli({"names", kSpecial, "--jsn"});
+    EXPECT_EQ(value.err, "cryptomatte: error: names: The following argument was not expected: --jsn; did you mean "
+                         "--json?; see 'cryptomatte names --help'\n");
+    // Nothing near: CLI11's words alone.
+    const CommandResult far = cli({"info", kSpecial, "--zzzzzz"});
+    EXPECT_EQ(far.err, "cryptomatte: error: info: The following argument was not expected: --zzzzzz; see "
+                       "'cryptomatte info --help'\n");
+}

@@ -1,7 +1,7 @@
 #include <cryptomatte/error.h>
 #include <cryptomatte/matte_list.h>
 
-#include "near_names.h"
+#include <cryptomatte/near_names.h>
 
 #include <fmt/format.h>
 
@@ -331,7 +331,7 @@ std::vector<std::string> near_names(std::string_view wanted, const Manifest& man
         const std::string_view name = m.name;
         const std::size_t cut = name.find_last_of("/:");
         const std::string_view last = cut == std::string_view::npos ? name : name.substr(cut + 1);
-        if (lower(name) == wanted_lower || last == wanted || detail::a_typo_away(wanted, name))
+        if (lower(name) == wanted_lower || last == wanted || a_typo_away(wanted, name))
             near.push_back(m.name);
         if (near.size() == 3) break;
     }
@@ -357,7 +357,7 @@ void entry_ids(const MatteEntry& e, const Manifest* manifest, IdSet& out, Warnin
                                                                  : std::vector<std::string>{};
                 warn(fmt::format("{} is not in the manifest{}; selecting its hash {}{}", e.format(),
                                  unreadable ? " (it could not be read)" : "", format_float_id(id),
-                                 near.empty() ? "" : fmt::format("; did you mean {}?", detail::or_list(near))),
+                                 near.empty() ? "" : fmt::format("; did you mean {}?", or_list(near))),
                      kNotInManifest);
             }
             break;

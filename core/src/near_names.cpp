@@ -1,8 +1,8 @@
-#include "near_names.h"
+#include <cryptomatte/near_names.h>
 
 #include <algorithm>
 
-namespace cryptomatte::detail {
+namespace cryptomatte {
 
 std::size_t edit_distance(std::string_view a, std::string_view b) {
     std::vector<std::size_t> row(b.size() + 1);
@@ -26,6 +26,13 @@ bool a_typo_away(std::string_view a, std::string_view b) {
     return apart <= limit && edit_distance(a, b) <= limit;
 }
 
+std::vector<std::string> similar_names(std::string_view wanted, const std::vector<std::string>& candidates) {
+    std::vector<std::string> out;
+    for (const std::string& c : candidates)
+        if (a_typo_away(wanted, c)) out.push_back(c);
+    return out;
+}
+
 std::string or_list(const std::vector<std::string>& names) {
     std::string out;
     for (std::size_t i = 0; i < names.size(); ++i)
@@ -33,4 +40,4 @@ std::string or_list(const std::vector<std::string>& names) {
     return out;
 }
 
-}  // namespace cryptomatte::detail
+}  // namespace cryptomatte

@@ -1,6 +1,6 @@
 #include <cryptomatte/type_name.h>
 
-#include "near_names.h"
+#include <cryptomatte/near_names.h>
 
 #include <fmt/format.h>
 
@@ -45,7 +45,7 @@ std::optional<std::size_t> match_type_name(std::string_view wanted, const std::v
     std::vector<std::string> candidates;
     for (const std::size_t i : loose_matches) candidates.push_back(names[i]);
     throw UnknownType(file, std::string(wanted),
-                      fmt::format("matches several types: did you mean {}?", detail::or_list(candidates)));
+                      fmt::format("matches several types: did you mean {}?", or_list(candidates)));
 }
 
 std::vector<std::string> similar_type_names(std::string_view wanted, const std::vector<std::string>& names) {
@@ -54,7 +54,7 @@ std::vector<std::string> similar_type_names(std::string_view wanted, const std::
     for (const std::string& name : names) {
         const std::string n = loose(without_view_layer(name));
         // A typo or two, never most of the word.
-        if (detail::a_typo_away(w, n)) out.push_back(name);
+        if (a_typo_away(w, n)) out.push_back(name);
     }
     return out;
 }
@@ -64,7 +64,7 @@ UnknownType no_such_type(const std::string& file, std::string_view wanted, const
     const std::vector<std::string> similar = similar_type_names(wanted, names);
     if (!similar.empty())
         return UnknownType(file, std::string(wanted),
-                           fmt::format("no such Cryptomatte type; did you mean {}?", detail::or_list(similar)));
+                           fmt::format("no such Cryptomatte type; did you mean {}?", or_list(similar)));
     return UnknownType(file, std::string(wanted), fmt::format("no such Cryptomatte type; available: {}", available));
 }
 
