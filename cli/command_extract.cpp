@@ -109,7 +109,7 @@ nlohmann::ordered_json extract_frame(const ExtractOptions& o, bool decrypt, cons
         const IdSet ids = selection.resolve(type.manifest.get(), &warnings, where);
         context.warn(warnings);  // before any output: --strict makes them errors
         extract_matte(file, type, ids, selection.format(), output, matte_options, write, std::nullopt,
-                      context.threads);
+                      context.threads, [&](const Warnings& found) { context.warn(found); });
         return frame_result(context, {output}, false, {});
     }
 

@@ -253,8 +253,37 @@ TEST(Cli, ExtractWarnsAboutUnknownNamesButSucceeds) {
                          ": special_chars: nosuch is not in the manifest; selecting its hash " +
                          format_float_id(id_from_name("nosuch")) + "\n" +
                          "cryptomatte: warning: " + kSpecial +
-                         ": special_chars: nope* matches no name in the manifest\n");
+                         ": special_chars: nope* matches no name in the manifest\n" +
+                         "cryptomatte: warning: " + kSpecial +
+                         ": special_chars: no pixel holds any selected ID; the matte is 0 everywhere\n");
     EXPECT_DOUBLE_EQ(image_sum(dir / "m.exr"), 0.0);
+}
+
+TEST(Cli, RanksWithoutIdsAreSaidByLintAndExtract) {
+    // As the V-Ray render in Synthesis AI's repository: a manifest of names, every rank 0.
+    TempDir dir;
+    SyntheticExr spec;
+    spec.with_metadata(R"({"cube":")" + id_to_hex(id_from_name("cube")) + R"(","/cube1":")" +
+                       id_to_hex(id_from_name("/cube1")) + R"("})");
+    write_exr(dir / "empty.exr", spec);
+    const std::string file = (dir / "empty.exr").string();
+    const CommandResult lint = cli({"lint", file});
+    EXPECT_EQ(lint.exit_code, 3);
+    EXPECT_NE(lint.out.find(file + ": CryptoObject: warning: no pixel holds an ID: every rank is 0, so the "
+                                   "manifest's 2 names select nothing [no-ids-in-pixels]\n"),
+              std::string::npos)
+        << lint.out;
+    const CommandResult extract = cli({"extract", file, "-s", "cube", "-o", (dir / "m.exr").string()});
+    EXPECT_EQ(extract.exit_code, 0);
+    EXPECT_EQ(extract.err, "cryptomatte: warning: " + file +
+                               ": CryptoObject: no pixel holds any selected ID; the matte is 0 everywhere\n");
+    // The farm setting: an error, and nothing written.
+    const CommandResult strict =
+        cli({"extract", file, "-s", "cube", "-o", (dir / "s.exr").string(), "--strict"});
+    EXPECT_EQ(strict.exit_code, 1);
+    EXPECT_EQ(strict.err, "cryptomatte: error: " + file +
+                              ": CryptoObject: no pixel holds any selected ID; the matte is 0 everywhere\n");
+    EXPECT_FALSE(fs::exists(dir / "s.exr"));
 }
 
 // docs/cli.md is the reference: every command and every long option that --help shows

@@ -48,11 +48,18 @@ std::filesystem::path output_for_stem(const std::filesystem::path& pattern, cons
 void extract_matte(const CryptomatteFile& file, const CryptomatteType& type, const IdSet& ids,
                    std::string_view selection, const std::filesystem::path& output,
                    const MatteOptions& options, const WriteOptions& write,
-                   const std::optional<Box>& region, int threads) {
+                   const std::optional<Box>& region, int threads, const BeforeWriting& before_writing) {
     const WriteOptions protected_write = protecting_inputs(file, type, write);
     check_output_format(output, "extract", {1});
     check_output_path(output, protected_write);
     FloatImage matte = compute_matte(file, type, ids, options, region, threads);
+    if (before_writing) {
+        Warnings warnings;
+        if (!ids.empty() && std::all_of(matte.pixels.begin(), matte.pixels.end(), [](float v) { return v == 0.0f; }))
+            warnings.push_back({file.path().string(), type.name(), "no pixel holds any selected ID; the matte is 0 everywhere",
+                                "no-ids-selected"});
+        before_writing(warnings);
+    }
     matte.metadata["cryptomatteMatte/source"] = file.path().string();
     matte.metadata["cryptomatteMatte/layer"] = type.name();
     matte.metadata["cryptomatteMatte/selection"] = std::string(selection);

@@ -73,6 +73,7 @@ void lint_pixels(const CryptomatteFile& file, const CryptomatteType& type, const
     std::size_t non_finite = 0;
     std::size_t bad_exponent = 0;
     double worst = 0.0;
+    std::size_t samples_with_ids = 0;  // a non-zero ID with coverage
     // An empty manifest ({}) is still a manifest: IDs in the pixels that it lacks are unknown.
     const bool check_manifest = type.manifest_source != ManifestSource::None;
     for (std::size_t i = 0; i < ranks.plane_size(); ++i) {
@@ -87,6 +88,7 @@ void lint_pixels(const CryptomatteFile& file, const CryptomatteType& type, const
             }
             sum += coverage;
             if (coverage == 0.0f || id == kBackgroundId) continue;
+            ++samples_with_ids;
             if (exponent == 0) ++bad_exponent;
             if (check_manifest && !type.manifest->contains(id)) unknown.insert(id);
         }
@@ -112,6 +114,12 @@ void lint_pixels(const CryptomatteFile& file, const CryptomatteType& type, const
                        fmt::format("{} IDs in the pixels are not in the manifest: {}", unknown.size(),
                                    examples(shown, unknown.size()))});
     }
+    // A manifest of names and not one pixel holding an ID (V-Ray renders with empty ranks exist):
+    // every matte of this type is black.
+    if (samples_with_ids == 0 && type.manifest && !type.manifest->empty())
+        out.push_back({Severity::Warning, "no-ids-in-pixels", name,
+                       fmt::format("no pixel holds an ID: every rank is 0, so the manifest's {} name{} select nothing",
+                                   type.manifest->size(), type.manifest->size() == 1 ? "" : "s")});
     if (over_one > 0)
         out.push_back({Severity::Warning, "coverage-above-one", name,
                        fmt::format("{} pixels have coverage summing above 1 (up to {:.4f})", over_one,

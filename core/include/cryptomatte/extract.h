@@ -31,10 +31,16 @@ namespace cryptomatte {
 
 // The matte of `ids` in channel "A", written to `output`; `selection` is the matte list they
 // were resolved from (MatteList::resolve, whose warnings a host shows first), for the metadata.
+// Called with what extract_matte found once the matte is computed and before it is written (a
+// matte that is 0 everywhere: "no pixel holds any selected ID", code "no-ids-selected"): a host
+// prints the warnings, or throws to write nothing (--strict).
+using BeforeWriting = std::function<void(const Warnings&)>;
+
 void extract_matte(const CryptomatteFile& file, const CryptomatteType& type, const IdSet& ids,
                    std::string_view selection, const std::filesystem::path& output,
                    const MatteOptions& options = {}, const WriteOptions& write = {},
-                   const std::optional<Box>& region = std::nullopt, int threads = 0);
+                   const std::optional<Box>& region = std::nullopt, int threads = 0,
+                   const BeforeWriting& before_writing = {});
 
 // An output pattern holding this token gets one file per Decryptomatte channel, the token
 // replaced by the channel's stem: "mattes/{name}.png".
