@@ -102,7 +102,13 @@ BatchOptions batch_options(const InputOptions& options, const Inputs& inputs, st
 }
 
 std::vector<std::filesystem::path> resolve_outputs(const std::string& output, const Inputs& inputs) {
-    return output_paths(SequencePattern::parse(output), inputs.frames);
+    try {
+        return output_paths(SequencePattern::parse(output), inputs.frames);
+    } catch (const Error& e) {
+        // A pattern that does not fit the inputs is a command line to correct, as the others.
+        if (e.code() == kFrameTokenMismatch) throw UsageError(e.what());
+        throw;
+    }
 }
 
 ImageFormat check_output_option(const std::string& output, std::string_view what,

@@ -54,7 +54,8 @@ Inputs resolve_inputs(const std::vector<std::string>& texts, const InputOptions&
 
 BatchOptions batch_options(const InputOptions& options, const Inputs& inputs, std::string label);
 
-// The output path for each input frame, for an output pattern with the same syntax.
+// The output path for each input frame, for an output pattern with the same syntax; a pattern
+// whose frame token does not fit the inputs is a UsageError (exit 2).
 std::vector<std::filesystem::path> resolve_outputs(const std::string& output, const Inputs& inputs);
 
 // Refuses, as a usage error (exit 2, before any work), an output option whose extension is

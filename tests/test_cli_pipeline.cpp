@@ -344,3 +344,19 @@ TEST(CliSequence, MissingFramesAreSaidAndStrictRefusesThem) {
     const CommandResult chosen = cli({"info", pattern, "--frames", "1001-1002"});
     EXPECT_EQ(chosen.err, "");
 }
+
+TEST(CliSequence, AnOutputWithoutAFrameTokenIsAUsageError) {
+    TempDir dir;
+    write_sequence(dir, {1001, 1002});
+    const std::string pattern = (dir / "shot.####.exr").string();
+    const std::string output = (dir / "m.exr").string();
+    const CommandResult r = cli({"extract", pattern, "-s", "obj*", "-o", output});
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_EQ(r.err, "cryptomatte: error: extract: " + output +
+                         ": the output has no #### or %04d frame token, but there are 2 frames to write; see "
+                         "'cryptomatte extract --help'\n");
+    const CommandResult single =
+        cli({"extract", (dir / "shot.1001.exr").string(), "-s", "obj*", "-o", (dir / "m.####.exr").string()});
+    EXPECT_EQ(single.exit_code, 2);
+    EXPECT_NE(single.err.find("the output has a frame token but the input is a single file"), std::string::npos);
+}

@@ -555,8 +555,13 @@ TEST(File, TypeNamesAcrossRenderers) {
     const std::string path = (dir / "s.exr").string();
     write_exr(path, spec);
     const auto file = CryptomatteFile::open(path);
-    for (const char* asked : {"ViewLayer.CryptoObject", "CryptoObject", "crypto_object", "cryptoobject", "viewlayer_cryptoobject"})
+    for (const char* asked : {"ViewLayer.CryptoObject", "CryptoObject", "crypto_object", "cryptoobject",
+                              "viewlayer_cryptoobject", "object", "cryptomatte_object", "Object"})
         EXPECT_EQ(file.type(asked).name(), "ViewLayer.CryptoObject") << asked;
+    // "material" is as ambiguous as crypto_material.
+    EXPECT_EQ(error_text([&] { file.type("material"); }),
+              path + ": material: matches several types: did you mean ViewLayer.CryptoMaterial or "
+                     "Other.CryptoMaterial?");
     // Exact names first: this one is found (and is unusable), not reported as ambiguous.
     EXPECT_EQ(error_text([&] { file.type("Other.CryptoMaterial"); }),
               path + ": Other.CryptoMaterial: unsupported hash 'md5' (only 'MurmurHash3_32' is defined)");

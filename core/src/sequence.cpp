@@ -335,13 +335,14 @@ std::vector<fs::path> output_paths(const SequencePattern& output,
         throw Error(output.text(), {},
                     fmt::format("the output has no #### or %04d frame token, but there are {} "
                                 "frames to write",
-                                inputs.size()));
+                                inputs.size()),
+                    std::string(kFrameTokenMismatch));
     std::vector<fs::path> outputs;
     outputs.reserve(inputs.size());
     for (const SequenceFrame& input : inputs) {
         if (output.is_sequence() && !input.frame)
-            throw Error(output.text(), {},
-                        "the output has a frame token but the input is a single file");
+            throw Error(output.text(), {}, "the output has a frame token but the input is a single file",
+                        std::string(kFrameTokenMismatch));
         outputs.push_back(output.path_for(input.frame.value_or(0)));
     }
 

@@ -25,10 +25,18 @@ std::string_view without_view_layer(std::string_view name) {
     return dot == std::string_view::npos ? name : name.substr(dot + 1);
 }
 
+// The loose form without the "cryptomatte" or "crypto" every renderer puts first: Clarisse's
+// cryptomatte_asset, Arnold's crypto_asset and Blender's CryptoAsset are all "asset".
+std::string_view without_crypto(std::string_view loose_name) {
+    for (std::string_view prefix : {"cryptomatte", "crypto"})
+        if (loose_name.starts_with(prefix) && loose_name.size() > prefix.size()) return loose_name.substr(prefix.size());
+    return loose_name;
+}
+
 bool loosely_equal(std::string_view a, std::string_view b) {
     const std::string la = loose(a), lb = loose(b);
-    return la == lb || loose(without_view_layer(a)) == lb || la == loose(without_view_layer(b)) ||
-           loose(without_view_layer(a)) == loose(without_view_layer(b));
+    const std::string va = loose(without_view_layer(a)), vb = loose(without_view_layer(b));
+    return la == lb || va == lb || la == vb || va == vb || without_crypto(va) == without_crypto(vb);
 }
 
 }  // namespace

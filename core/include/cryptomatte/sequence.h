@@ -117,10 +117,14 @@ struct SequenceFrame {
 std::vector<SequenceFrame> sequence_frames(const SequencePattern& pattern,
                                            const std::optional<FrameRange>& frames = {});
 
+// The code of the Error output_paths throws when the output's frame token does not fit the inputs.
+inline constexpr std::string_view kFrameTokenMismatch = "frame-token";
+
 // The output path of each input, in input order: output.path_for(frame). Throws Error
 // (output text, "", reason) when `output` has no frame token but there are several
-// inputs, when it has one but the input is a single file, or when any output would be
-// one of the inputs (any frame, compared after resolving links and "..").
+// inputs, or one but the input is a single file (code kFrameTokenMismatch: hosts call it a
+// usage error), or when any output would be one of the inputs (any frame, compared after
+// resolving links and "..").
 std::vector<std::filesystem::path> output_paths(const SequencePattern& output,
                                                 const std::vector<SequenceFrame>& inputs);
 

@@ -20,8 +20,9 @@ public:
 };
 
 // The index in `names` of the type `wanted` names: the exact name first; else the only name
-// equal to it ignoring case, '_', '.' and a view-layer prefix ("ViewLayer."); nullopt when
-// none does. Throws UnknownType(file, wanted, "matches several types: did you mean a or b?")
+// equal to it ignoring case, '_', '.', a view-layer prefix ("ViewLayer.") and a leading
+// "cryptomatte" or "crypto" (so "asset" finds Clarisse's cryptomatte_asset); nullopt when none
+// does. Throws UnknownType(file, wanted, "matches several types: did you mean a or b?")
 // when several do.
 std::optional<std::size_t> match_type_name(std::string_view wanted, const std::vector<std::string>& names,
                                            const std::string& file = {});
