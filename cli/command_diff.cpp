@@ -33,10 +33,14 @@ std::string pixel_text(const CoverageDiff& d) {
 }
 
 std::string coverage_line(const CoverageDiff& d, const DiffThresholds& t) {
-    return fmt::format("    {:<4}  {}: max_abs {:.9g}{}; mean_abs {:.3g}; {} pixels ({:.4g}%) over {:g}, {} ({:.4g}%) "
-                       "over {:g}; sums {:.9g} and {:.9g}\n",
+    // One count when the two thresholds are one (--warn equal to --fail): the same pixels.
+    const std::string over_warn =
+        t.warn == t.fail ? std::string()
+                         : fmt::format(", {} ({:.4g}%) over {:g}", d.pixels_over_warn, d.percent_over_warn, t.warn);
+    return fmt::format("    {:<4}  {}: max_abs {:.9g}{}; mean_abs {:.3g}; {} pixels ({:.4g}%) over {:g}{}; sums {:.9g} "
+                       "and {:.9g}\n",
                        to_string(d.verdict), d.name, d.max_abs, pixel_text(d), d.mean_abs, d.pixels_over_fail,
-                       d.percent_over_fail, t.fail, d.pixels_over_warn, d.percent_over_warn, t.warn, d.sum_a, d.sum_b);
+                       d.percent_over_fail, t.fail, over_warn, d.sum_a, d.sum_b);
 }
 
 // The report as people read it: the verdict, then per type what differs.

@@ -471,6 +471,13 @@ TEST(CliDiff, ExitCodesAndTheReport) {
     EXPECT_NE(lost.out.find("uCryptoWildcard: fail, 1 of 7 names differ"), std::string::npos) << lost.out;
     EXPECT_NE(lost.out.find("    fail  Rect_[]_right: max_abs 1.00000024 at 772,0; mean_abs 0.0992; 53395 pixels (10.3%) over 1e-06"), std::string::npos) << lost.out;
 
+    // --warn equal to --fail: one count, not the same one twice.
+    CommandResult one = cli({"diff", a, (dir / "lost.exr").string(), "--warn", "0.5", "--fail", "0.5"});
+    EXPECT_NE(one.out.find("    fail  Rect_[]_right: max_abs 1.00000024 at 772,0; mean_abs 0.0992; 51440 pixels "
+                           "(9.923%) over 0.5; sums 51411.4461 and 0\n"),
+              std::string::npos)
+        << one.out;
+
     // Everything allowed to differ by up to 1.01: warn-level only.
     CommandResult warned = cli({"diff", a, (dir / "lost.exr").string(), "--fail", "1.01"});
     EXPECT_EQ(warned.exit_code, 3) << warned.out;
