@@ -117,10 +117,15 @@ Command add_names_command(CLI::App& app) {
                                                 : fmt::format("{}\n", matched.size()));
             } else {
                 std::string text;
+                // The type column as wide as its longest name, so the names line up across types.
+                std::size_t type_width = 0;
+                for (const Matched& m : matched) type_width = std::max(type_width, m.type->name().size());
                 for (const Matched& m : matched) {
                     if (options->quoted) text += shown(*m.entry) + "\n";
                     else if (one_type) text += fmt::format("{}  {}\n", id_to_hex(m.entry->id), m.entry->name);
-                    else text += fmt::format("{}  {}  {}\n", id_to_hex(m.entry->id), m.type->name(), m.entry->name);
+                    else
+                        text += fmt::format("{}  {:<{}}  {}\n", id_to_hex(m.entry->id), m.type->name(), type_width,
+                                            m.entry->name);
                 }
                 context.out(text);
             }

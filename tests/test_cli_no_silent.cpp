@@ -243,6 +243,10 @@ TEST(CliNames, WithoutLayerEveryTypeIsListed) {
     const CommandResult r = cli({"names", kMulti, "ball*"});
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_EQ(r.out, "79b62f5e  crypto_asset  ball_asset\n");
+    // Names of several types line up: the type column is as wide as the longest type shown.
+    const CommandResult both = cli({"names", kMulti, "ball*", "/shop/mat1*"});
+    EXPECT_EQ(both.out, "79b62f5e  crypto_asset     ball_asset\n"
+                        "ff43f211  crypto_material  /shop/mat1/standard_surface1\n");
     const CommandResult json = cli({"names", kMulti, "--json"});
     ASSERT_EQ(json.exit_code, 0) << json.err;
     const auto files = nlohmann::json::parse(json.out)["files"];
