@@ -38,34 +38,51 @@ Command add_pick_command(CLI::App& app) {
         const Inputs inputs = resolve_inputs({options->file}, options->input);
         auto batch = run_batch(inputs.frames, [&](FrameContext& context) {
             const CryptomatteFile file = CryptomatteFile::open(context.input.path, options->open);
-            const CryptomatteType& type = file.type(options->type);
             context.warn(file.warnings());
-            context.warn(type.warnings);  // an unreadable manifest, among others
-            const int y = options->nuke ? nuke_to_display_y(type.display_window, options->y) : options->y;
-            const PickResult result = pick(file, type, options->x, y);
-
-            nlohmann::ordered_json ranks = nlohmann::ordered_json::array();
-            std::string text = fmt::format("{}: {} at ({}, {})", context.input.path.string(), type.name(),
-                                           result.x, result.y);
-            if (!result.inside_display_window) text += ": outside the display window";
-            else if (!result.inside_data_window) text += ": outside the data window (nothing stored)";
-            text += "\n";
-            for (const RankSample& s : result.ranks) {
-                const std::string names = s.id == kBackgroundId ? "(background)"
-                                          : s.names.empty()     ? "(not in the manifest)"
-                                                                : fmt::format("{}", fmt::join(s.names, " | "));
-                text += fmt::format("  rank {:2}  {}  {:<18}  {:.6f}  {}\n", s.rank, id_to_hex(s.id),
-                                    format_float_id(s.id), s.coverage, names);
-                ranks.push_back({{"rank", s.rank}, {"hex", id_to_hex(s.id)},
-                                 {"id", static_cast<double>(id_to_float(s.id))}, {"coverage", s.coverage},
-                                 {"names", s.names}});
+            // Without -l, a file of several types reports the pixel in each, as names lists each.
+            std::vector<const CryptomatteType*> types;
+            if (options->type.empty() && file.types().size() > 1) {
+                for (const CryptomatteType& t : file.types())
+                    if (t.usable()) types.push_back(&t);
+                    else context.warn({{file.path().string(), t.name(), fmt::format("not picked: {}", t.problem),
+                                        "type-not-loaded"}});
+            } else {
+                types.push_back(&file.type(options->type));
+            }
+            std::string text;
+            nlohmann::ordered_json per_type = nlohmann::ordered_json::array();
+            for (const CryptomatteType* type : types) {
+                context.warn(type->warnings);  // an unreadable manifest, among others
+                const int y = options->nuke ? nuke_to_display_y(type->display_window, options->y) : options->y;
+                const PickResult result = pick(file, *type, options->x, y);
+                nlohmann::ordered_json ranks = nlohmann::ordered_json::array();
+                text += fmt::format("{}: {} at ({}, {})", context.input.path.string(), type->name(), result.x, result.y);
+                if (!result.inside_display_window) text += ": outside the display window";
+                else if (!result.inside_data_window) text += ": outside the data window (nothing stored)";
+                text += "\n";
+                for (const RankSample& s : result.ranks) {
+                    const std::string names = s.id == kBackgroundId ? "(background)"
+                                              : s.names.empty()     ? "(not in the manifest)"
+                                                                    : fmt::format("{}", fmt::join(s.names, " | "));
+                    text += fmt::format("  rank {:2}  {}  {:<18}  {:.6f}  {}\n", s.rank, id_to_hex(s.id),
+                                        format_float_id(s.id), s.coverage, names);
+                    ranks.push_back({{"rank", s.rank}, {"hex", id_to_hex(s.id)},
+                                     {"id", static_cast<double>(id_to_float(s.id))}, {"coverage", s.coverage},
+                                     {"names", s.names}});
+                }
+                per_type.push_back({{"layer", type->name()}, {"x", result.x}, {"y", result.y},
+                                    {"inside_display_window", result.inside_display_window},
+                                    {"inside_data_window", result.inside_data_window}, {"ranks", ranks}});
             }
             if (!options->json) context.out(text);
-            return nlohmann::ordered_json{
-                {"file", context.input.path.string()}, {"frame", frame_json(context.input)},
-                {"layer", type.name()}, {"x", result.x}, {"y", result.y},
-                {"inside_display_window", result.inside_display_window},
-                {"inside_data_window", result.inside_data_window}, {"ranks", ranks}};
+            nlohmann::ordered_json json{{"file", context.input.path.string()}, {"frame", frame_json(context.input)}};
+            if (per_type.size() == 1 && !(options->type.empty() && file.types().size() > 1)) {
+                for (auto& [key, value] : per_type.front().items()) json[key] = value;
+            } else {
+                json["layer"] = nullptr;
+                json["types"] = per_type;
+            }
+            return json;
         }, batch_options(options->input, inputs, "pick"));
 
         if (options->json) print_files_json(inputs.frames, batch.results, batch.summary);

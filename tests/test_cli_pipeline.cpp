@@ -360,3 +360,25 @@ TEST(CliSequence, AnOutputWithoutAFrameTokenIsAUsageError) {
     EXPECT_EQ(single.exit_code, 2);
     EXPECT_NE(single.err.find("the output has a frame token but the input is a single file"), std::string::npos);
 }
+
+TEST(CliPick, WithoutALayerEveryTypeIsPicked) {
+    // As names lists every type: the pixel in each, in the file's order.
+    const CommandResult text = cli({"pick", kMulti, "64", "40"});
+    ASSERT_EQ(text.exit_code, 0) << text.err;
+    const auto asset = text.out.find(kMulti + ": crypto_asset at (64, 40)\n");
+    const auto material = text.out.find(kMulti + ": crypto_material at (64, 40)\n");
+    const auto object = text.out.find(kMulti + ": crypto_object at (64, 40)\n");
+    ASSERT_NE(object, std::string::npos) << text.out;
+    EXPECT_LT(asset, material);
+    EXPECT_LT(material, object);
+    EXPECT_NE(text.out.find("0.894621  /obj/instance1:instances:263\n", object), std::string::npos) << text.out;
+    const json j = json::parse(cli({"pick", kMulti, "64", "40", "--json"}).out)["files"][0];
+    EXPECT_TRUE(j["layer"].is_null());
+    ASSERT_EQ(j["types"].size(), 3u);
+    EXPECT_EQ(j["types"][2]["layer"], "crypto_object");
+    EXPECT_EQ(j["types"][2]["ranks"][0]["names"][0], "/obj/instance1:instances:263");
+    // With -l, one type, as before.
+    const json one = json::parse(cli({"pick", kMulti, "64", "40", "-l", "object", "--json"}).out)["files"][0];
+    EXPECT_EQ(one["layer"], "crypto_object");
+    EXPECT_FALSE(one.contains("types"));
+}
