@@ -3,6 +3,8 @@
 #include "commands.h"
 #include "console.h"
 #include "inputs.h"
+
+#include <cryptomatte/near_names.h>
 #include "json_output.h"
 
 #include <cryptomatte/file.h>
@@ -92,7 +94,21 @@ Command add_names_command(CLI::App& app) {
                         if (w.empty()) found = true;
                         if (first.empty()) first = std::move(w);
                     }
-                    if (!found) context.warn(first);
+                    if (found) continue;
+                    if (one_type) {
+                        context.warn(first);
+                        continue;
+                    }
+                    // Several types: which were searched, and which have no names to search.
+                    std::vector<std::string> searched, nameless;
+                    for (const CryptomatteType* type : types)
+                        (type->manifest && !type->manifest->empty() ? searched : nameless).push_back(type->name());
+                    std::string message = searched.empty()
+                                              ? fmt::format("{} matches no name: no type has a manifest", entry.format())
+                                              : fmt::format("{} matches no name in {}", entry.format(), or_list(searched));
+                    if (!searched.empty() && !nameless.empty())
+                        message += fmt::format("; {} {} no manifest", or_list(nameless), nameless.size() == 1 ? "has" : "have");
+                    context.warn({{context.input.path.string(), {}, message, first.empty() ? "" : first.front().code}});
                 }
             }
 

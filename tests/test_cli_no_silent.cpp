@@ -243,6 +243,11 @@ TEST(CliNames, WithoutLayerEveryTypeIsListed) {
     const CommandResult r = cli({"names", kMulti, "ball*"});
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_EQ(r.out, "79b62f5e  crypto_asset  ball_asset\n");
+    // A pattern that matches nothing names the types it searched.
+    const CommandResult nothing = cli({"names", kMulti, "nothing*"});
+    EXPECT_EQ(nothing.exit_code, 1);
+    EXPECT_EQ(nothing.err, "cryptomatte: warning: " + kMulti +
+                               ": nothing* matches no name in crypto_asset, crypto_material or crypto_object\n");
     // Names of several types line up: the type column is as wide as the longest type shown.
     const CommandResult both = cli({"names", kMulti, "ball*", "/shop/mat1*"});
     EXPECT_EQ(both.out, "79b62f5e  crypto_asset     ball_asset\n"
