@@ -9,6 +9,8 @@
 
 #include <fmt/format.h>
 
+#include <set>
+
 
 namespace cryptomatte::cli {
 
@@ -41,7 +43,11 @@ Command add_pick_command(CLI::App& app) {
             context.warn(file.warnings());
             // Without -l, a file of several types reports the pixel in each, as names lists each.
             std::vector<const CryptomatteType*> types;
-            if (options->type.empty() && file.types().size() > 1) {
+            std::set<std::string> names;
+            for (const CryptomatteType& t : file.types()) names.insert(t.name());
+            // Two keys naming one type are chosen by key (file.type lists them), never both shown alike.
+            const bool every_type = options->type.empty() && file.types().size() > 1 && names.size() == file.types().size();
+            if (every_type) {
                 for (const CryptomatteType& t : file.types())
                     if (t.usable()) types.push_back(&t);
                     else context.warn({{file.path().string(), t.name(), fmt::format("not picked: {}", t.problem),
@@ -76,7 +82,7 @@ Command add_pick_command(CLI::App& app) {
             }
             if (!options->json) context.out(text);
             nlohmann::ordered_json json{{"file", context.input.path.string()}, {"frame", frame_json(context.input)}};
-            if (per_type.size() == 1 && !(options->type.empty() && file.types().size() > 1)) {
+            if (!every_type) {
                 for (auto& [key, value] : per_type.front().items()) json[key] = value;
             } else {
                 json["layer"] = nullptr;

@@ -148,7 +148,8 @@ TEST(Cli, ExtractErrors) {
          "cryptomatte: error: " + (dir / "text.exr").string() + ": not an OpenEXR file\n"},
         {{"extract", (dir / "plain.exr").string(), "-s", "a", "-o", out},
          "cryptomatte: error: " + (dir / "plain.exr").string() +
-             ": no Cryptomatte metadata (cryptomatte/<key>/name) in any part\n"},
+             ": no Cryptomatte metadata (cryptomatte/<key>/name) in any part, but rank channels of CryptoObject are "
+             "there (CryptoObject00.R, ...): --no-manifest decodes them, the spec's hash assumed and names hashed\n"},
         {{"extract", kMulti, "-s", "a", "-o", out},
          "cryptomatte: error: " + kMulti +
              ": the file holds 3 Cryptomatte types; choose one of: crypto_asset, crypto_material, "
@@ -318,4 +319,27 @@ TEST(Cli, AnOptionTypoSuggestsTheOption) {
     const CommandResult far = cli({"info", kSpecial, "--zzzzzz"});
     EXPECT_EQ(far.err, "cryptomatte: error: info: The following argument was not expected: --zzzzzz; see "
                        "'cryptomatte info --help'\n");
+}
+
+TEST(Cli, StrippedMetadataWithRankChannelsSaysHowToDecodeThem) {
+    // A compositing step dropped the header's metadata, kept CryptoObject00.R ... : say what is there.
+    TempDir dir;
+    SyntheticExr spec;  // no metadata
+    spec.pixel = [](int x, int) -> RankList { return x < 4 ? RankList{{id_from_name("a"), 1.0f}} : RankList{}; };
+    write_exr(dir / "stripped.exr", spec);
+    const std::string file = (dir / "stripped.exr").string();
+    const CommandResult refused = cli({"extract", file, "-s", "a", "-o", (dir / "m.exr").string()});
+    EXPECT_EQ(refused.exit_code, 1);
+    EXPECT_EQ(refused.err, "cryptomatte: error: " + file +
+                               ": no Cryptomatte metadata (cryptomatte/<key>/name) in any part, but rank channels "
+                               "of CryptoObject are there (CryptoObject00.R, ...): --no-manifest decodes them, the "
+                               "spec's hash assumed and names hashed\n");
+    // As it says: decoded, names hashed, with a warning.
+    const CommandResult decoded =
+        cli({"extract", file, "-s", "a", "-o", (dir / "m.exr").string(), "--no-manifest"});
+    EXPECT_EQ(decoded.exit_code, 0) << decoded.err;
+    EXPECT_EQ(decoded.err, "cryptomatte: warning: " + file +
+                               ": CryptoObject: no Cryptomatte metadata: decoded from its rank channels, assuming "
+                               "the spec's MurmurHash3_32 IDs\n");
+    EXPECT_DOUBLE_EQ(image_sum(dir / "m.exr"), 4.0 * 6.0);  // 4 columns of 6 rows
 }

@@ -380,6 +380,8 @@ TEST(File, OpenErrors) {
     EXPECT_EQ(error_text([&] { CryptomatteFile::open(dir / "text.exr"); }),
               (dir / "text.exr").string() + ": not an OpenEXR file");
     SyntheticExr plain;
+    plain.rank_count = 0;  // no rank channels either: just an image
+    plain.extra_channels = {"R", "G", "B"};
     write_exr(dir / "plain.exr", plain);
     EXPECT_EQ(error_text([&] { CryptomatteFile::open(dir / "plain.exr"); }),
               (dir / "plain.exr").string() +

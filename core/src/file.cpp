@@ -1,4 +1,5 @@
 #include <cryptomatte/file.h>
+#include <cryptomatte/near_names.h>
 
 #include "chunk_table.h"
 #include "compression.h"
@@ -11,6 +12,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <regex>
 #include <map>
 #include <optional>
 
@@ -199,6 +201,20 @@ CryptomatteType describe_type(TypeMetadata meta, const Headers& headers, const d
     return type;
 }
 
+// The types whose rank channels ("<Type>00.R", "<Type>01.g", "<Type>00.red", ...) the parts
+// hold, by name, in the order first seen: what a file whose metadata was stripped still has.
+std::vector<std::string> rank_like_types(const Headers& headers) {
+    static const std::regex rank(R"(^(.+?)(\d{2})\.(R|G|B|A|r|g|b|a|red|green|blue|alpha)$)");
+    std::vector<std::string> names;
+    for (const PartChannels& part : headers.parts)
+        for (const auto& [channel, type] : part.channels) {
+            std::smatch m;
+            if (!std::regex_match(channel, m, rank) || m[2] != "00") continue;
+            if (std::find(names.begin(), names.end(), m[1].str()) == names.end()) names.push_back(m[1].str());
+        }
+    return names;
+}
+
 }  // namespace
 
 void CryptomatteFile::read_headers(const detail::ExrInput& exr, const OpenOptions& options) {
@@ -207,7 +223,31 @@ void CryptomatteFile::read_headers(const detail::ExrInput& exr, const OpenOption
     const Headers headers = read_part_headers(exr, file, warnings_);
     for (TypeMetadata& meta : scan_metadata(headers.attributes, file, &warnings_))
         types_.push_back(describe_type(std::move(meta), headers, exr, options, path_));
-    if (types_.empty()) throw Error(file, {}, "no Cryptomatte metadata (cryptomatte/<key>/name) in any part", "no-cryptomatte");
+    if (!types_.empty()) return;
+    const std::vector<std::string> found = rank_like_types(headers);
+    if (found.empty())
+        throw Error(file, {}, "no Cryptomatte metadata (cryptomatte/<key>/name) in any part", "no-cryptomatte");
+    if (options.load_manifests)
+        throw Error(file, {},
+                    fmt::format("no Cryptomatte metadata (cryptomatte/<key>/name) in any part, but rank channels of "
+                                "{} are there ({}00.R, ...): --no-manifest decodes them, the spec's hash assumed and "
+                                "names hashed",
+                                or_list(found), found.front()),
+                    "no-cryptomatte");
+    // Metadata stripped, ranks kept: decoded as the spec's MurmurHash3 types, without names.
+    for (const std::string& name : found) {
+        TypeMetadata meta;
+        meta.key = metadata_key_for(name);
+        meta.prefix = "cryptomatte/";
+        meta.name = name;
+        meta.hash = "MurmurHash3_32";
+        meta.conversion = "uint32_to_float32";
+        types_.push_back(describe_type(std::move(meta), headers, exr, options, path_));
+        types_.back().warnings.push_back({file, name,
+                                          "no Cryptomatte metadata: decoded from its rank channels, assuming the "
+                                          "spec's MurmurHash3_32 IDs",
+                                          "no-metadata"});
+    }
 }
 
 const CryptomatteType& CryptomatteFile::type(std::string_view name) const {
