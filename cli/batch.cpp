@@ -85,6 +85,11 @@ Error frame_error(const SequenceFrame& input) {
     } catch (const UnknownType& e) {
         // Core names no flags; here the way to choose a type is -l.
         return Error(e.file(), e.type(), e.reason() + " (with -l)").with_context(input.path.string());
+    } catch (const UnusableType& e) {
+        // ... and the way to decode half ranks anyway is --allow-half.
+        if (e.kind == TypeProblem::HalfRanks)
+            return Error(e.file(), e.type(), e.reason() + " (--allow-half)").with_context(input.path.string());
+        return e.with_context(input.path.string());
     } catch (const Error& e) {
         return e.with_context(input.path.string());
     } catch (const std::exception& e) {

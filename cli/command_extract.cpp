@@ -8,6 +8,7 @@
 #include "json_output.h"
 
 #include <cryptomatte/extract.h>
+#include <cryptomatte/rank_image.h>
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -94,6 +95,8 @@ nlohmann::ordered_json extract_frame(const ExtractOptions& o, bool decrypt, cons
     const CryptomatteType& type = file.type(o.type);
     context.warn(file.warnings());
     context.warn(type.warnings);
+    // Half ranks decoded as asked: refused when their IDs are lost, never a black matte and exit 0.
+    if (o.open.allow_half_ranks) check_half_ids(file, type, context.threads);
     const Location where{file.path().string(), type.name()};
 
     WriteOptions write;

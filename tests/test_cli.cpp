@@ -343,3 +343,27 @@ TEST(Cli, StrippedMetadataWithRankChannelsSaysHowToDecodeThem) {
                                "the spec's MurmurHash3_32 IDs\n");
     EXPECT_DOUBLE_EQ(image_sum(dir / "m.exr"), 4.0 * 6.0);  // 4 columns of 6 rows
 }
+
+TEST(Cli, HalfRanksWhoseIdsOverflowedAreRefusedPlainly) {
+    // As Karma's 16-bit file: IDs rounded to half floats are infinite or 0.
+    TempDir dir;
+    SyntheticExr spec;
+    spec.rank_type = Imf::HALF;
+    spec.pixel = [](int x, int) -> RankList { return x < 4 ? RankList{{id_from_name("/cube1"), 1.0f}} : RankList{}; };
+    spec.with_metadata(R"({"/cube1":")" + id_to_hex(id_from_name("/cube1")) + R"("})");
+    write_exr(dir / "half.exr", spec);
+    const std::string file = (dir / "half.exr").string();
+    const CommandResult refused = cli({"extract", file, "-s", "/cube1", "-o", (dir / "m.exr").string()});
+    EXPECT_EQ(refused.exit_code, 1);
+    EXPECT_EQ(refused.err, "cryptomatte: error: " + file +
+                               ": CryptoObject: rank channels are half float, so IDs cannot be matched exactly; "
+                               "allow half ranks explicitly to decode them anyway (--allow-half)\n");
+    const CommandResult lost =
+        cli({"extract", file, "-s", "/cube1", "-o", (dir / "m.exr").string(), "--allow-half"});
+    EXPECT_EQ(lost.exit_code, 1);
+    EXPECT_NE(lost.err.find(file + ": CryptoObject: the IDs overflowed in half floats and cannot be recovered; "
+                                   "re-render with 32-bit ranks\n"),
+              std::string::npos)
+        << lost.err;
+    EXPECT_FALSE(fs::exists(dir / "m.exr"));
+}

@@ -232,8 +232,8 @@ TEST(File, HalfRanksNeedOptIn) {
     write_exr(dir / "s.exr", spec);
     EXPECT_EQ(error_text([&] { CryptomatteFile::open(dir / "s.exr").type(""); }),
               (dir / "s.exr").string() +
-                  ": CryptoObject: rank channels are half float, so IDs cannot be matched exactly "
-                  "(allow them explicitly to decode anyway)");
+                  ": CryptoObject: rank channels are half float, so IDs cannot be matched exactly; "
+                  "allow half ranks explicitly to decode them anyway");
     OpenOptions options;
     options.allow_half_ranks = true;
     const auto file = CryptomatteFile::open(dir / "s.exr", options);

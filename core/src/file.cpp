@@ -195,7 +195,7 @@ CryptomatteType describe_type(TypeMetadata meta, const Headers& headers, const d
                                      "half-ranks"});
         else
             fail(type, TypeProblem::HalfRanks, "rank channels are half float, so IDs cannot be matched "
-                                               "exactly (allow them explicitly to decode anyway)");
+                                               "exactly; allow half ranks explicitly to decode them anyway");
     }
     if (options.load_manifests) load_manifest(type, path);
     return type;

@@ -6,6 +6,7 @@
 #include "rank_reader.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 
 namespace cryptomatte {
@@ -65,6 +66,34 @@ void RankImageReader::read(int y0, int y1) {
     y1 = std::min(y1, image_.window.ymax);
     if (y0 > y1 || image_.window.empty()) return;
     reader_->read_into(y0, y1, image_);
+}
+
+}  // namespace cryptomatte
+
+namespace cryptomatte {
+
+void check_half_ids(const CryptomatteFile& file, const CryptomatteType& type, int threads) {
+    if (!type.layout.has_half_ranks) return;
+    const RankImage ranks = read_ranks(file, type, type.data_window, threads);
+    const bool named = type.manifest && !type.manifest->empty();
+    bool lost = false, any_known = false, any_covered = false;
+    for (std::size_t r = 0; r < ranks.rank_count && !lost; ++r)
+        for (std::size_t i = 0; i < ranks.plane_size(); ++i) {
+            if (!(ranks.coverages(r)[i] > 0.0f)) continue;
+            const float value = ranks.ids(r)[i];
+            const Id id = id_from_float(value);
+            if (!std::isfinite(value) || id == 0x80000000u) {
+                lost = true;
+                break;
+            }
+            if (id == kBackgroundId) continue;
+            any_covered = true;
+            any_known = any_known || (named && type.manifest->contains(id));
+        }
+    if (lost || (named && any_covered && !any_known))
+        throw Error(file.path().string(), type.name(),
+                    "the IDs overflowed in half floats and cannot be recovered; re-render with 32-bit ranks",
+                    "half-ids-lost");
 }
 
 }  // namespace cryptomatte

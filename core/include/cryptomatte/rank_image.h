@@ -56,6 +56,13 @@ struct RankImage {
 RankImage read_ranks(const CryptomatteFile& file, const CryptomatteType& type,
                      const std::optional<Box>& region = std::nullopt, int threads = 0);
 
+// For a type whose ranks are half floats (decoded with allow_half_ranks): throws Error(file,
+// type, "the IDs overflowed in half floats and cannot be recovered; re-render with 32-bit
+// ranks") when they are lost, as they nearly always are (a hash's exponent rarely fits a
+// half's): a covered sample's ID is infinite, NaN or -0, or the manifest has names and no
+// covered sample holds one of them. Does nothing for float ranks.
+void check_half_ids(const CryptomatteFile& file, const CryptomatteType& type, int threads = 0);
+
 namespace detail {
 class RankReader;
 }
