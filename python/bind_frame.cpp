@@ -244,6 +244,7 @@ void bind_frame(py::module_& m) {
             Frame frame;
             py::gil_scoped_release release;
             frame.image = read_image(path);
+            frame.source = path;  // so write_frame never overwrites it
             return frame;
         },
         py::arg("path"),

@@ -152,8 +152,11 @@ Frame load_frame(const CryptomatteFile& file, const FrameLoadOptions& options, i
     return frame;
 }
 
-void write_frame(const std::filesystem::path& path, Frame frame, const CryptomatteWriteOptions& options,
+void write_frame(const std::filesystem::path& path, Frame frame, const CryptomatteWriteOptions& given,
                  int threads) {
+    // A frame never overwrites the file it was read from, listed or not, as the CLI never does.
+    CryptomatteWriteOptions options = given;
+    if (!frame.source.empty()) options.inputs.push_back(frame.source);
     if (frame.cryptomattes.empty()) {
         if (frame.image.channels.empty()) throw Error(path.string(), {}, "nothing to write: no channels");
         WriteOptions write;

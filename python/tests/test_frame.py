@@ -102,6 +102,21 @@ def test_write_refuses_inputs(tmp_path, cornell_frame):
     assert source.read_bytes() == before
 
 
+def test_write_never_overwrites_the_frames_own_source(tmp_path):
+    # Read from a file, written back to it without inputs=: refused, the file untouched.
+    source = tmp_path / "source.exr"
+    shutil.copyfile(CORNELL, source)
+    before = source.read_bytes()
+    frame = cryptomatte.load_frame(cryptomatte.open(source))
+    with pytest.raises(cryptomatte.Error, match="would overwrite an input"):
+        cryptomatte.write_frame(source, frame)
+    assert source.read_bytes() == before
+    plain = cryptomatte.read_image(source)
+    with pytest.raises(cryptomatte.Error, match="would overwrite an input"):
+        cryptomatte.write_frame(source, plain)
+    assert source.read_bytes() == before
+
+
 def test_metadata_is_a_mutable_mapping(cornell):
     import collections.abc
     import gc

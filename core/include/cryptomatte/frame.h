@@ -58,7 +58,8 @@ struct FrameLoadOptions {
 Frame load_frame(const CryptomatteFile& file, const FrameLoadOptions& options = {}, int threads = 0);
 
 // With Cryptomatte types, writes through write_cryptomatte_exr (keys and manifests
-// regenerated); without, as a plain image through write_image.
+// regenerated); without, as a plain image through write_image. Never over `frame.source`, the
+// file it was read from, whether or not options.inputs lists it.
 void write_frame(const std::filesystem::path& path, Frame frame,
                  const CryptomatteWriteOptions& options = {}, int threads = 0);
 
