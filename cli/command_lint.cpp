@@ -49,6 +49,7 @@ Command add_lint_command(CLI::App& app) {
 
     return {cmd, [options] {
         const Inputs inputs = resolve_inputs(options->files, options->input, false);  // its own finding
+        options->lint.strict = options->input.strict;
         struct Linted {
             std::vector<Finding> findings;
             std::map<std::string, std::size_t> ranks;

@@ -367,3 +367,29 @@ TEST(Cli, HalfRanksWhoseIdsOverflowedAreRefusedPlainly) {
         << lost.err;
     EXPECT_FALSE(fs::exists(dir / "m.exr"));
 }
+
+TEST(Cli, LintGradesBlendersSumsAboveOneAsInfo) {
+    TempDir dir;
+    SyntheticExr spec;
+    spec.pixel = [](int, int) -> RankList { return {{id_from_name("a"), 0.8f}, {id_from_name("b"), 0.32f}}; };
+    spec.with_metadata(R"({"a":")" + id_to_hex(id_from_name("a")) + R"(","b":")" + id_to_hex(id_from_name("b")) +
+                       R"("})");
+    write_exr(dir / "other.exr", spec);
+    spec.attributes.emplace_back("BlenderMultiChannel", "Blender V2.55.1 and newer");
+    write_exr(dir / "blender.exr", spec);
+    const std::string blender = (dir / "blender.exr").string(), other = (dir / "other.exr").string();
+    const CommandResult b = cli({"lint", blender});
+    EXPECT_EQ(b.exit_code, 0) << b.out;
+    EXPECT_NE(b.out.find(blender + ": CryptoObject: info: 48 pixels have coverage summing above 1 (up to 1.1200); "
+                                   "expected from Blender, whose Cycles writes sums above 1 behind transparency "
+                                   "[coverage-above-one]\n"),
+              std::string::npos)
+        << b.out;
+    // Anyone else's, or Blender's under --strict: a warning.
+    EXPECT_EQ(cli({"lint", other}).exit_code, 3);
+    const CommandResult strict = cli({"lint", blender, "--strict"});
+    EXPECT_EQ(strict.exit_code, 1);
+    EXPECT_NE(strict.out.find("warning: 48 pixels have coverage summing above 1 (up to 1.1200) [coverage-above-one]"),
+              std::string::npos)
+        << strict.out;
+}

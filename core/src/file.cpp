@@ -221,6 +221,10 @@ void CryptomatteFile::read_headers(const detail::ExrInput& exr, const OpenOption
     const std::string file = path_.string();
     part_count_ = exr->parts();
     const Headers headers = read_part_headers(exr, file, warnings_);
+    for (const auto& [key, value] : headers.attributes) {
+        if (key == "BlenderMultiChannel") software_ = "Blender";
+        else if (key == "Software" && software_.empty()) software_ = value.starts_with("Blender") ? "Blender" : value;
+    }
     for (TypeMetadata& meta : scan_metadata(headers.attributes, file, &warnings_))
         types_.push_back(describe_type(std::move(meta), headers, exr, options, path_));
     if (!types_.empty()) return;

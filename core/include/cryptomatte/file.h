@@ -94,6 +94,9 @@ public:
     const std::vector<CryptomatteType>& types() const noexcept { return types_; }
     int part_count() const noexcept { return part_count_; }
     const Warnings& warnings() const noexcept { return warnings_; }  // file-level
+    // What wrote the file, as its header says: "Blender" (its BlenderMultiChannel attribute, or
+    // a Software attribute that starts so), else the Software attribute, else "".
+    const std::string& software() const noexcept { return software_; }
     // Parts whose chunk offset table lacks chunks (a render that died): found from the tables
     // and chunk headers, without decoding; reading their missing rows fails. Files opened from
     // memory are not checked.
@@ -113,6 +116,7 @@ private:
     std::vector<CryptomatteType> types_;
     int part_count_ = 0;
     Warnings warnings_;
+    std::string software_;
     std::vector<IncompletePart> incomplete_parts_;
 };
 

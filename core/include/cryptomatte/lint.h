@@ -28,6 +28,9 @@ struct LintOptions {
     // sums up to 1.16 from its filter).
     double coverage_tolerance = 1e-3;
     std::vector<std::string> ignore;  // finding codes left out
+    // Blender's coverage-above-one stays a warning (--strict); else, in a file Blender wrote
+    // (CryptomatteFile::software), it is an info: Cycles writes sums above 1 behind transparency.
+    bool strict = false;
 };
 
 // Header checks, manifest checks and a scan of every rank pixel of each usable type (the whole
