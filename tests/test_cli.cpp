@@ -393,3 +393,12 @@ TEST(Cli, LintGradesBlendersSumsAboveOneAsInfo) {
               std::string::npos)
         << strict.out;
 }
+
+TEST(Cli, APngOrTiffThatCannotBeWrittenGivesTheSystemsReason) {
+    // procfs takes no new files, even from root: the system's reason, not only "could not open".
+    for (const char* out : {"/proc/cryptomatte_test.png", "/proc/cryptomatte_test.tif"}) {
+        const CommandResult r = cli({"extract", kSpecial, "-s", "*", "-o", out});
+        EXPECT_EQ(r.exit_code, 1);
+        EXPECT_EQ(r.err, fmt::format("cryptomatte: error: {}: cannot write: No such file or directory\n", out));
+    }
+}

@@ -31,6 +31,9 @@
 #include <atomic>
 #include <cstdlib>
 #include <dlfcn.h>
+#include <fcntl.h>
+#include <cerrno>
+#include <cstring>
 #include <link.h>
 #include <set>
 #include <unistd.h>
@@ -264,6 +267,13 @@ FloatImage read_with_oiio(const fs::path& path) {
 }
 
 void write_with_oiio(const fs::path& path, const FloatImage& image) {
+    // OpenImageIO's own message leaves out the system's reason ("Could not open file"): the file
+    // is made here first, so a refusal says why (no space, no permission, no such folder).
+    {
+        const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+        if (fd < 0) throw Error(fmt::format("cannot write: {}", std::strerror(errno)));
+        ::close(fd);
+    }
     const Box& d = image.display_window.empty() ? image.window : image.display_window;
     const int channels = static_cast<int>(image.channels.size());
     // Interleave over the whole display window, zero outside the held window.
