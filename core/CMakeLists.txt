@@ -18,6 +18,7 @@ add_library(cryptomatte_core
   src/lint.cpp
   src/manifest.cpp
   src/manifest_parse.cpp
+  src/labels.cpp
   src/matte.cpp
   src/matte_list.cpp
   src/metadata.cpp
@@ -47,7 +48,7 @@ add_library(cryptomatte::core ALIAS cryptomatte_core)
 # loops (decoding, summing, diffing) keep translation units of their own, so the optimiser sees
 # them as before and they build beside the rest on another core.
 set_target_properties(cryptomatte_core PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
-set_source_files_properties(src/chunk_decoder.cpp src/chunk_writer.cpp src/compression.cpp src/diff.cpp src/matte.cpp src/rank_reader.cpp
+set_source_files_properties(src/chunk_decoder.cpp src/chunk_writer.cpp src/compression.cpp src/diff.cpp src/labels.cpp src/matte.cpp src/rank_reader.cpp
   src/pick.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 set_target_properties(cryptomatte_core PROPERTIES
   EXPORT_NAME core

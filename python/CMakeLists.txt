@@ -16,7 +16,7 @@ set_target_properties(cryptomatte_python PROPERTIES
 target_compile_options(cryptomatte_python PRIVATE -Wall -Wextra
   $<$<BOOL:${CRYPTOMATTE_WARNINGS_AS_ERRORS}>:-Werror>)
 target_compile_definitions(cryptomatte_python PRIVATE CRYPTOMATTE_VERSION="${PROJECT_VERSION}")
-target_link_libraries(cryptomatte_python PRIVATE cryptomatte::core)
+target_link_libraries(cryptomatte_python PRIVATE cryptomatte::core fmt::fmt)
 
 # Installed into <prefix>/lib/pythonX.Y/dist-packages (on Debian's sys.path for /usr/local).
 set(CRYPTOMATTE_PYTHON_INSTALL_DIR

@@ -3,11 +3,13 @@
 #include "bindings.h"
 
 #include <cryptomatte/file.h>
+#include <cryptomatte/labels.h>
 #include <cryptomatte/matte.h>
 #include <cryptomatte/pick.h>
 #include <cryptomatte/preview.h>
 #include <cryptomatte/rank_image.h>
 
+#include <fmt/format.h>
 #include <pybind11/stl/filesystem.h>
 
 #include <vector>
@@ -78,6 +80,46 @@ py::array file_matte(const CryptomatteFile& f, const CryptomatteType& type, py::
         image = compute_matte(f, type, ids, matte_options(clamp), box, threads);
     }
     return image_to_array(std::move(image), true);
+}
+
+// What a dense result over `region` costs, checked before any decoding.
+const char* kDenseWayOut =
+    "use File.cropped_mattes (each name over its own box), File.labels (one label map) or a smaller "
+    "region";
+
+void check_dense(const Location& where, std::size_t count, const char* what, const Box& region) {
+    const double bytes = region.empty() ? 0.0 : 4.0 * static_cast<double>(count) * region.width() * region.height();
+    check_dense_budget(where, fmt::format("{} {} of {}x{}", count, what, region.empty() ? 0 : region.width(),
+                                          region.empty() ? 0 : region.height()),
+                       bytes, kDenseWayOut);
+}
+
+// The ID sets of `matte_lists`, or one per manifest name (in manifest order) when None.
+std::vector<IdSet> sets_for(const CryptomatteFile& f, const CryptomatteType& type, py::handle matte_lists) {
+    std::vector<IdSet> sets;
+    if (matte_lists.is_none()) {
+        if (type.manifest)
+            for (const ManifestEntry& e : type.manifest->entries()) sets.push_back(IdSet{e.id});
+        return sets;
+    }
+    if (py::isinstance<py::str>(matte_lists))
+        throw py::type_error("matte_lists: expected a list of matte lists, not a str; wrap it in a list");
+    for (py::handle list : py::iter(matte_lists)) sets.push_back(resolve_for(f, type, list));
+    return sets;
+}
+
+py::dict label_entry(const CryptomatteType& type, std::size_t k, const LabelMap::Label& label) {
+    py::dict d;
+    d["label"] = k + 1;
+    d["id"] = id_to_float(label.id);
+    d["hex"] = id_to_hex(label.id);
+    py::list names;
+    if (type.manifest)
+        for (std::string_view n : type.manifest->names_for(label.id)) names.append(py::str(n.data(), n.size()));
+    d["names"] = names;
+    d["pixels"] = label.pixels;
+    d["coverage"] = label.coverage;
+    return d;
 }
 
 // The Type object for `t`, owned by (and knowing) its File.
@@ -219,6 +261,7 @@ void bind_file(py::module_& m) {
                 std::vector<IdSet> sets;
                 for (py::handle s : id_sets) sets.push_back(id_set_from_py(s));
                 const std::optional<Box> box = to_box(region);
+                check_dense({}, sets.size(), "mattes", box.value_or(ranks.display_window));
                 FloatImage image;
                 {
                     py::gil_scoped_release release;
@@ -326,6 +369,8 @@ void bind_file(py::module_& m) {
                 std::vector<IdSet> sets;
                 for (py::handle list : matte_lists) sets.push_back(resolve_for(f, type, list));
                 const std::optional<Box> box = to_box(region);
+                check_dense({f.path().string(), type.name()}, sets.size(), "mattes",
+                            box.value_or(type.display_window));
                 FloatImage image;
                 {
                     py::gil_scoped_release release;
@@ -369,18 +414,93 @@ void bind_file(py::module_& m) {
             [](const CryptomatteFile& f, const std::string& type_name, std::optional<BoxTuple> region, int threads) {
                 const CryptomatteType& type = f.type(type_name);
                 const std::optional<Box> box = to_box(region);
+                check_dense({f.path().string(), type.name()}, 2 * type.rank_count(), "rank planes",
+                            box.value_or(type.display_window).intersect(type.data_window));
                 py::gil_scoped_release release;
                 return read_ranks(f, type, box, threads);
             },
             py::arg("type") = "", py::arg("region") = py::none(), py::arg("threads") = 0,
             "Decodes the type's ranks over `region` (default the display window), clipped to "
             "the data window, into a RankImage.")
+        .def(
+            "cropped_mattes",
+            [](const CryptomatteFile& f, const std::string& type_name, py::object matte_lists, bool clamp,
+               std::optional<BoxTuple> region, int threads) {
+                const CryptomatteType& type = f.type(type_name);
+                const std::vector<IdSet> sets = sets_for(f, type, matte_lists);
+                const std::optional<Box> box = to_box(region);
+                std::vector<FloatImage> mattes;
+                {
+                    py::gil_scoped_release release;
+                    const std::vector<Box> boxes = matte_boxes(f, type, sets, box, threads);
+                    double bytes = 0;
+                    for (const Box& b : boxes)
+                        if (!b.empty()) bytes += 4.0 * b.width() * b.height();
+                    check_dense_budget({f.path().string(), type.name()},
+                                       fmt::format("the boxes of {} mattes", sets.size()), bytes,
+                                       "split the matte lists into batches, or pass a smaller region");
+                    mattes = compute_cropped_mattes(f, type, sets, boxes, matte_options(clamp), {}, box, threads);
+                }
+                py::list out;
+                for (FloatImage& m : mattes) {
+                    const py::object window = m.window.empty() ? py::object(py::none()) : py::cast(to_tuple(m.window));
+                    out.append(py::make_tuple(window, image_to_array(std::move(m), true)));
+                }
+                return out;
+            },
+            py::arg("type") = "", py::arg("matte_lists") = py::none(), py::arg("clamp") = false,
+            py::arg("region") = py::none(), py::arg("threads") = 0,
+            (std::string("One matte per matte list (default: per manifest name, in manifest order), each over "
+                         "its own bounding box: a list of (box, array) with box (xmin, ymin, xmax, ymax) in "
+                         "display coordinates and array float32 (h, w) over it; (None, (0, 0) array) for a "
+                         "matte with no coverage. Memory is what the mattes cover; the pixels are those of "
+                         "mattes().") + kRegionDoc)
+                .c_str())
+        .def(
+            "labels",
+            [](const CryptomatteFile& f, const std::string& type_name, py::object matte_list,
+               std::optional<BoxTuple> region, int threads) {
+                const CryptomatteType& type = f.type(type_name);
+                std::optional<IdSet> selected;
+                if (!matte_list.is_none()) selected = resolve_for(f, type, matte_list);
+                const std::optional<Box> box = to_box(region);
+                check_dense({f.path().string(), type.name()}, 1, "label map", box.value_or(type.display_window));
+                auto map = std::make_unique<LabelMap>();
+                {
+                    py::gil_scoped_release release;
+                    *map = compute_labels(f, type, selected ? &*selected : nullptr, box, threads);
+                }
+                py::list table;
+                for (std::size_t k = 0; k < map->table.size(); ++k) table.append(label_entry(type, k, map->table[k]));
+                const py::ssize_t h = map->window.empty() ? 0 : map->window.height();
+                const py::ssize_t w = map->window.empty() ? 0 : map->window.width();
+                const py::ssize_t u = sizeof(std::uint32_t);
+                std::uint32_t* data = map->labels.data();
+                py::capsule owner(map.release(), [](void* p) { delete static_cast<LabelMap*>(p); });
+                return py::make_tuple(py::array_t<std::uint32_t>({h, w}, {w * u, u}, data, owner), table);
+            },
+            py::arg("type") = "", py::arg("matte_list") = py::none(), py::arg("region") = py::none(),
+            py::arg("threads") = 0,
+            (std::string("The dominant-ID label map: (labels, table). labels is uint32 (h, w), 0 where the "
+                         "background wins, else k for table[k - 1]. Each pixel goes to the ID with the largest "
+                         "coverage summed over its ranks (never rank 0 alone: Blender's ranks are unsorted), "
+                         "the background competing as ID 0 with 1 - the others' coverage; ties go to the "
+                         "smaller ID. table is a list of {label, id, hex, names, pixels, coverage} in "
+                         "ascending ID. With `matte_list`, only its IDs are labelled; the others still win "
+                         "their pixels, which stay 0.") + kRegionDoc)
+                .c_str())
         .def("__repr__", [](const CryptomatteFile& f) {
             return "<cryptomatte.File '" + f.path().string() + "': " + std::to_string(f.types().size()) + " types>";
         });
 
     m.def("open", open_file, py::arg("path"), py::arg("allow_half") = false, py::arg("load_manifests") = true,
           open_doc);
+    m.def("set_dense_budget_mb", &set_dense_budget_mb, py::arg("megabytes"),
+          "The largest result File.mattes, File.ranks, File.cropped_mattes and RankImage.mattes return, "
+          "in MB (default 4096, or CRYPTOMATTE_DENSE_BUDGET_MB at import). Over it they raise "
+          "cryptomatte.Error saying what to call instead, before decoding anything.");
+    m.def("dense_budget_mb", [] { return static_cast<double>(dense_budget_bytes()) / (1024.0 * 1024.0); },
+          "The current dense budget, in MB.");
 }
 
 }  // namespace cryptomatte::python

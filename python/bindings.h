@@ -56,6 +56,15 @@ MatteEntry entry_from_py(py::handle value);
 // there is one channel. Takes the pixels over without copying; the array owns them.
 py::array image_to_array(FloatImage&& image, bool squeeze);
 
+// The largest result a call hands back as one array: cryptomatte.set_dense_budget_mb(),
+// CRYPTOMATTE_DENSE_BUDGET_MB at import, else 4096 MB. A dense result of every name of a large
+// file (13 GB for 1,601 names at 1080p) would have the process killed instead of failing.
+std::size_t dense_budget_bytes();
+void set_dense_budget_mb(double megabytes);
+// Raises cryptomatte.Error naming `where` when `bytes` is over the budget: `what` is the result
+// asked for ("1601 mattes of 1920x1080"), `way_out` what to call instead.
+void check_dense_budget(const Location& where, const std::string& what, double bytes, const std::string& way_out);
+
 // A C-contiguous float32 2-D array (converting other dtypes and layouts).
 using FloatArray = py::array_t<float, py::array::c_style | py::array::forcecast>;
 FloatArray as_float_2d(py::handle value, const char* what);

@@ -1,6 +1,10 @@
 // The error convention, warnings, and the conversions shared by every concept.
 #include "bindings.h"
 
+#include <fmt/format.h>
+
+#include <cmath>
+#include <cstdlib>
 #include <utility>
 
 namespace cryptomatte::python {
@@ -12,6 +16,24 @@ PyObject* g_error = nullptr;
 PyObject* g_warning = nullptr;
 
 std::string repr_of(py::handle value) { return py::repr(value).cast<std::string>(); }
+
+constexpr double kMegabyte = 1024.0 * 1024.0;
+
+double initial_budget_mb() {
+    if (const char* text = std::getenv("CRYPTOMATTE_DENSE_BUDGET_MB")) {
+        char* end = nullptr;
+        const double mb = std::strtod(text, &end);
+        if (end != text && *end == '\0' && std::isfinite(mb) && mb >= 0) return mb;
+    }
+    return 4096.0;
+}
+
+double g_budget_mb = initial_budget_mb();
+
+std::string size_text(double bytes) {
+    if (bytes >= 1024.0 * kMegabyte) return fmt::format("{:.1f} GB", bytes / (1024.0 * kMegabyte));
+    return fmt::format("{:.1f} MB", bytes / kMegabyte);
+}
 
 }  // namespace
 
@@ -53,6 +75,23 @@ void bind_errors(py::module_& m) {
 void issue_warnings(const Warnings& warnings) {
     for (const Warning& w : warnings)
         if (PyErr_WarnEx(g_warning, w.text().c_str(), 1) < 0) throw py::error_already_set();
+}
+
+std::size_t dense_budget_bytes() { return static_cast<std::size_t>(g_budget_mb * kMegabyte); }
+
+void set_dense_budget_mb(double megabytes) {
+    if (!std::isfinite(megabytes) || megabytes < 0)
+        throw py::value_error(fmt::format("dense budget: expected megabytes >= 0, got {}", megabytes));
+    g_budget_mb = megabytes;
+}
+
+void check_dense_budget(const Location& where, const std::string& what, double bytes, const std::string& way_out) {
+    if (bytes <= static_cast<double>(dense_budget_bytes())) return;
+    throw Error(where.file, where.type,
+                fmt::format("{} need {} as float32 arrays, over the dense budget of {} "
+                            "(cryptomatte.set_dense_budget_mb); {}",
+                            what, size_text(bytes), size_text(static_cast<double>(dense_budget_bytes())), way_out),
+                "over-budget");
 }
 
 BoxTuple to_tuple(const Box& box) { return {box.xmin, box.ymin, box.xmax, box.ymax}; }
