@@ -40,6 +40,12 @@ void ImageCanvas::set_message(const QString& text) {
     update();
 }
 
+void ImageCanvas::set_notice(const QString& text) {
+    if (text == notice_) return;
+    notice_ = text;
+    update();
+}
+
 QRectF ImageCanvas::image_rect() const {
     return QRectF(offset_, QSizeF(qimage_.width() * zoom_, qimage_.height() * zoom_));
 }
@@ -150,6 +156,13 @@ void ImageCanvas::paintEvent(QPaintEvent*) {
         const QRect text = painter.boundingRect(box, Qt::AlignCenter | Qt::TextWordWrap, message_);
         painter.fillRect(text.adjusted(-10, -6, 10, 6), QColor(0, 0, 0, 170));
         painter.drawText(box, Qt::AlignCenter | Qt::TextWordWrap, message_);
+    }
+    if (!notice_.isEmpty()) {
+        const QRect box = rect().adjusted(12, 12, -12, -12);
+        const QRect text = painter.boundingRect(box, Qt::AlignBottom | Qt::AlignHCenter | Qt::TextWordWrap, notice_);
+        painter.fillRect(text.adjusted(-10, -6, 10, 6), QColor(90, 20, 20, 200));
+        painter.setPen(QColor(245, 235, 235));
+        painter.drawText(box, Qt::AlignBottom | Qt::AlignHCenter | Qt::TextWordWrap, notice_);
     }
     if (!qimage_.isNull()) emit image_shown();
 }

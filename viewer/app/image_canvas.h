@@ -33,6 +33,10 @@ public:
     // A line over the image (a load error, "no beauty"); empty hides it.
     void set_message(const QString& text);
     const QString& message() const noexcept { return message_; }
+    // A line along the bottom, over the image (which stays visible): why a file shows less
+    // than it holds.
+    void set_notice(const QString& text);
+    const QString& notice() const noexcept { return notice_; }
 
     // Display-window coordinates of a widget position (pixel (x, y) spans [x, x + 1)), and
     // back. widget_coords({x + 0.5, y + 0.5}) is the centre of pixel (x, y) on screen.
@@ -89,6 +93,7 @@ private:
     std::shared_ptr<const DisplayImage> image_;
     QImage qimage_;  // a view of image_'s pixels, no copy
     QString message_;
+    QString notice_;
     double zoom_ = 1.0;
     QPointF offset_;  // widget position of the display window's top-left corner
     bool fitting_ = true;

@@ -565,6 +565,7 @@ void MainWindow::refresh_after_frame() {
     const LoadedType* type = model_.loaded_type();
     manifest_->set_manifest(type ? type->manifest.get() : nullptr);
     if (model_.state() != ImageModel::State::Failed) canvas_->set_message(QString());
+    canvas_->set_notice(qstr(model_.notice()));
     refresh_selection_views();
 }
 
@@ -640,12 +641,12 @@ QString MainWindow::set_type(const QString& name) {
 void MainWindow::refresh_display() {
     canvas_->set_image(renderer_.render(model_, mode_, transform_));
     const bool fallback = model_.frame() && renderer_.effective_mode() != mode_;
-    mode_note_->setText(
-        fallback
-            ? (model_.complete()
-                   ? tr("no beauty: showing %1").arg(tr(label(renderer_.effective_mode())))
-                   : tr("beauty loading: showing %1").arg(tr(label(renderer_.effective_mode()))))
-            : QString());
+    const QString shown = tr(label(renderer_.effective_mode()));
+    QString note;
+    if (fallback && !model_.complete()) note = tr("beauty loading: showing %1").arg(shown);
+    else if (fallback && !model_.loaded_type()) note = tr("no ranks: showing %1").arg(shown);
+    else if (fallback) note = tr("no beauty: showing %1").arg(shown);
+    mode_note_->setText(note);
     emit display_updated();
 }
 

@@ -67,6 +67,8 @@ std::shared_ptr<const DisplayImage> DisplayRenderer::render(const ImageModel& mo
     effective_ = mode;
     if ((mode == ViewMode::Beauty || mode == ViewMode::Highlight) && !model.has_beauty())
         effective_ = ViewMode::Colors;
+    // A frame without ranks (their IDs were lost) has nothing but its beauty to show.
+    if (model.complete() && !model.loaded_type() && model.has_beauty()) effective_ = ViewMode::Beauty;
 
     // The beauty does not depend on the selection.
     const unsigned selection = effective_ == ViewMode::Beauty ? 0 : model.selection_revision();

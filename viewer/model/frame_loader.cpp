@@ -132,11 +132,41 @@ const CryptomatteType* choose_type(const CryptomatteFile& file, const std::strin
     return chosen;
 }
 
+namespace {
+
+bool has_half_ranks(const CryptomatteFile& file) {
+    return std::any_of(file.types().begin(), file.types().end(),
+                       [](const CryptomatteType& t) { return t.problem_kind == TypeProblem::HalfRanks; });
+}
+
+}  // namespace
+
 void FrameLoader::load_one(std::uint64_t id, const LoadRequest& request) {
     auto file = std::make_shared<const CryptomatteFile>(CryptomatteFile::open(request.path));
+    const CryptomatteType* chosen = choose_type(*file, request.type);
+
+    // Half-float ranks: decoded anyway when the IDs survived; else the beauty, saying why.
+    std::string lost_ids;
+    if (!chosen && has_half_ranks(*file)) {
+        OpenOptions half;
+        half.allow_half_ranks = true;
+        auto reopened = std::make_shared<const CryptomatteFile>(CryptomatteFile::open(request.path, half));
+        if (const CryptomatteType* type = choose_type(*reopened, request.type)) {
+            try {
+                check_half_ids(*reopened, *type);
+                file = std::move(reopened);
+                chosen = type;
+            } catch (const Error& e) {
+                lost_ids = e.what();
+            }
+        }
+    }
+    if (!lost_ids.empty()) {
+        complete_without_ranks(id, request, file, lost_ids);
+        return;
+    }
 
     // A file whose every type is unusable fails with the first one's problem.
-    const CryptomatteType* chosen = choose_type(*file, request.type);
     if (!chosen) file->type(file->types().empty() ? std::string() : file->types().front().name());
     if (!chosen) throw Error(request.path.string(), {}, "no usable Cryptomatte type");
 
@@ -205,6 +235,24 @@ void FrameLoader::load_one(std::uint64_t id, const LoadRequest& request) {
     complete.kind = LoadUpdate::Kind::Complete;
     complete.bands_done = bands;
     complete.frame = std::move(frame);
+    publish(std::move(complete));
+}
+
+void FrameLoader::complete_without_ranks(std::uint64_t id, const LoadRequest& request,
+                                         std::shared_ptr<const CryptomatteFile> file, const std::string& notice) {
+    LoadUpdate opened;
+    opened.kind = LoadUpdate::Kind::Opened;
+    opened.request = id;
+    opened.path = request.path;
+    opened.file = std::move(file);
+    if (!publish(opened)) return;
+    // No type is usable without half ranks allowed: load_frame reads the image channels alone.
+    FrameLoadOptions image_only;
+    image_only.image_channels = true;
+    LoadUpdate complete = opened;
+    complete.kind = LoadUpdate::Kind::Complete;
+    complete.frame = std::make_shared<const Frame>(load_frame(*opened.file, image_only));
+    complete.notice = notice;
     publish(std::move(complete));
 }
 

@@ -12,6 +12,10 @@
 //             Scope::Shown, what the request asked for)
 //   Failed    the cryptomatte::Error text
 //
+// A file whose only types have half-float ranks is decoded anyway when its IDs survived the
+// rounding (check_half_ids), with the warning; when they overflowed, it completes with the
+// beauty alone and the reason as its notice.
+//
 // Small files skip the bands. A new request supersedes the running one, which stops at its
 // next band; nothing of a superseded request is published after load() returns, so updates
 // arrive in request order and a stale load never replaces a newer one.
@@ -64,6 +68,9 @@ struct LoadUpdate {
     int bands_total = 0;  // 0 when the file loads in one go
     std::shared_ptr<const Frame> frame;  // Ranks (the chosen type only), Complete
     std::string error;  // Failed
+    // Complete: why the frame holds no ranks though the file has a type (half-float ranks
+    // whose IDs overflowed): shown with the beauty instead of refusing the file.
+    std::string notice;
 
     // 0..1 for a progress bar: the bands, then the whole frame.
     double progress() const noexcept;
@@ -100,6 +107,9 @@ public:
 private:
     void run();
     void load_one(std::uint64_t id, const LoadRequest& request);
+    // Opened then Complete with the image channels alone and `notice` saying why.
+    void complete_without_ranks(std::uint64_t id, const LoadRequest& request,
+                                std::shared_ptr<const CryptomatteFile> file, const std::string& notice);
     // Publishes when `update` still belongs to the latest request; false otherwise.
     bool publish(LoadUpdate update);
     bool current(std::uint64_t id) const noexcept { return latest_.load() == id; }

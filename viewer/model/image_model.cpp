@@ -32,6 +32,7 @@ bool ImageModel::apply(const LoadUpdate& update) {
             frame_ = update.frame;
             bands_.clear();
             state_ = State::Ready;
+            notice_ = update.notice;
             if (!loaded_type() && !frame_->cryptomattes.empty())
                 set_type(frame_->cryptomattes.front().name);
             refresh_beauty();
@@ -40,6 +41,7 @@ bool ImageModel::apply(const LoadUpdate& update) {
         case LoadUpdate::Kind::Failed:
             state_ = State::Failed;
             error_ = update.error;
+            notice_.clear();
             path_ = update.path;
             file_.reset();
             frame_.reset();
@@ -65,6 +67,7 @@ void ImageModel::fail(const std::filesystem::path& path, const std::string& erro
 void ImageModel::reset_for(const LoadUpdate& update) {
     state_ = State::Loading;
     error_.clear();
+    notice_.clear();
     path_ = update.path;
     file_ = update.file;
     bands_.clear();
@@ -98,11 +101,14 @@ Box ImageModel::data_window() const noexcept {
 
 std::vector<std::string> ImageModel::warnings() const {
     std::vector<std::string> out;
+    if (!notice_.empty()) out.push_back(notice_);
     if (file_) {
         for (const Warning& w : file_->warnings()) out.push_back(w.text());
         for (const CryptomatteType& t : file_->types()) {
-            // Types that cannot be decoded are not offered; say why they are missing.
-            if (!t.usable()) out.push_back(join_location(file_->path().string(), t.name(), "not shown: " + t.problem));
+            // Types that cannot be decoded are not offered; say why they are missing (the
+            // notice already says it for half ranks).
+            if (!t.usable() && !(t.problem_kind == TypeProblem::HalfRanks && !notice_.empty()))
+                out.push_back(join_location(file_->path().string(), t.name(), "not shown: " + t.problem));
             if (t.name() == type_)
                 for (const Warning& w : t.warnings) out.push_back(w.text());
         }

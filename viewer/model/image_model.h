@@ -41,6 +41,8 @@ public:
 
     State state() const noexcept { return state_; }
     const std::string& error() const noexcept { return error_; }
+    // Why a frame that loaded holds no ranks (LoadUpdate::notice); empty otherwise.
+    const std::string& notice() const noexcept { return notice_; }
     double progress() const noexcept { return progress_; }
     const std::filesystem::path& path() const noexcept { return path_; }
     const CryptomatteFile* file() const noexcept { return file_.get(); }
@@ -55,7 +57,7 @@ public:
     Box display_window() const noexcept;
     // The chosen type's data window (from the header, so known while loading).
     Box data_window() const noexcept;
-    // The file's warnings, why each type that cannot be decoded is not offered, the chosen
+    // The notice, the file's warnings, why each type that cannot be decoded is not offered, the chosen
     // type's warnings, then the selection's.
     std::vector<std::string> warnings() const;
     // Changes whenever frame(), the type or bands() do: for caches.
@@ -121,6 +123,7 @@ private:
     std::uint64_t expected_ = 0;
     State state_ = State::Empty;
     std::string error_;
+    std::string notice_;
     double progress_ = 0.0;
     std::filesystem::path path_;
     std::shared_ptr<const CryptomatteFile> file_;

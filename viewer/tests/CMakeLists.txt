@@ -18,6 +18,9 @@ endfunction()
 
 cryptomatte_viewer_test(test_viewer_model)
 cryptomatte_viewer_test(test_viewer_window)
+# Files in renderers' layouts (half ranks) from the core tests' synthetic writer.
+target_link_libraries(test_viewer_window PRIVATE cryptomatte_test_support)
+target_include_directories(test_viewer_window PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 cryptomatte_viewer_test(test_viewer_render)
 
 # The command line, run as a process: --help without a display, usage errors (exit 2), and

@@ -8,6 +8,8 @@
 #include "app/frame_slider.h"
 #include "app/manifest_panel.h"
 
+#include "support/synthetic_exr.h"
+
 #include <cryptomatte/image_io.h>
 
 #include <QAction>
@@ -394,6 +396,67 @@ private slots:
         asked->set_mode(ViewMode::Beauty, true);
         QVERIFY(open_and_wait(*asked, kCornellPath));
         QCOMPARE(asked->mode(), ViewMode::Beauty);
+    }
+
+    void half_ranks_whose_ids_overflowed_show_the_beauty_and_why() {
+        // As Karma's 16-bit file: the hash of /cube1 rounds to an infinite half.
+        QTemporaryDir dir;
+        const std::filesystem::path path = dir.filePath(QStringLiteral("half.exr")).toStdString();
+        cryptomatte::test::SyntheticExr spec;
+        spec.rank_type = Imf::HALF;
+        spec.extra_channels = {"R", "G", "B"};
+        spec.extra_value = 0.25f;
+        spec.pixel = [](int x, int) {
+            return x < 4 ? cryptomatte::test::RankList{{id_from_name("/cube1"), 1.0f}} : cryptomatte::test::RankList{};
+        };
+        spec.with_metadata("{\"/cube1\":\"" + id_to_hex(id_from_name("/cube1")) + "\"}");
+        cryptomatte::test::write_exr(path, spec);
+
+        auto w = make_window();
+        w->set_mode(ViewMode::Colors);
+        QVERIFY(open_and_wait(*w, QString::fromStdString(path.string())));
+        QCOMPARE(w->model().state(), ImageModel::State::Ready);
+        QVERIFY(!w->model().loaded_type());
+        const QString notice = QString::fromStdString(
+            path.string() + ": CryptoObject: the IDs overflowed in half floats and cannot be recovered; re-render with "
+                            "32-bit ranks");
+        QCOMPARE(QString::fromStdString(w->model().notice()), notice);
+        QCOMPARE(w->canvas()->notice(), notice);
+        QVERIFY(w->canvas()->message().isEmpty());
+        QCOMPARE(w->statusBar()->currentMessage(), "Warning: " + notice);
+        // Not refused: the beauty is on screen (0.25 grey), whatever mode was asked for.
+        QVERIFY(w->canvas()->has_image());
+        const QRgb grey = w->canvas()->image().pixel(1, 1);
+        QVERIFY2(qRed(grey) > 60 && qRed(grey) == qGreen(grey) && qGreen(grey) == qBlue(grey), qPrintable(QString::number(grey, 16)));
+        QCOMPARE(w->mode_note()->text(), QString("no ranks: showing Beauty"));
+        // The notice goes with the next file.
+        QVERIFY(open_and_wait(*w, kCornellPath));
+        QVERIFY(w->canvas()->notice().isEmpty());
+        QVERIFY(w->model().loaded_type());
+    }
+
+    void half_ranks_whose_ids_survived_are_decoded_with_the_warning() {
+        // 0.5 is exact in a half float: a manifest that names it keeps its matte.
+        QTemporaryDir dir;
+        const std::filesystem::path path = dir.filePath(QStringLiteral("half_ok.exr")).toStdString();
+        cryptomatte::test::SyntheticExr spec;
+        spec.rank_type = Imf::HALF;
+        spec.pixel = [](int x, int) {
+            return x < 4 ? cryptomatte::test::RankList{{id_from_float(0.5f), 1.0f}} : cryptomatte::test::RankList{};
+        };
+        spec.with_metadata("{\"exact\":\"3f000000\"}");
+        cryptomatte::test::write_exr(path, spec);
+        auto w = make_window();
+        QVERIFY(open_and_wait(*w, QString::fromStdString(path.string())));
+        QVERIFY(w->model().loaded_type());
+        QVERIFY(w->canvas()->notice().isEmpty());
+        w->matte_list_field()->setText(QStringLiteral("exact"));
+        w->apply_matte_list();
+        QCOMPARE(matte_sum(*w), 4.0 * 6.0);
+        const auto warnings = w->model().warnings();
+        QVERIFY(std::any_of(warnings.begin(), warnings.end(), [](const std::string& t) {
+            return t.find("rank channels are half float; IDs may not match") != std::string::npos;
+        }));
     }
 
     void blender_multilayer_beauty_is_found() {
