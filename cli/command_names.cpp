@@ -9,6 +9,7 @@
 
 #include <cryptomatte/file.h>
 #include <cryptomatte/matte_list.h>
+#include <cryptomatte/nuke_node.h>
 
 #include <fmt/format.h>
 
@@ -31,6 +32,7 @@ Command add_names_command(CLI::App& app) {
         bool count = false;
         bool quoted = false;
         bool json = false;
+        bool nuke_node = false;
         InputOptions input;
     };
     auto options = std::make_shared<Options>();
@@ -43,7 +45,12 @@ Command add_names_command(CLI::App& app) {
     cmd->add_flag("--quoted", options->quoted,
                   "Print each name as a matte-list entry (quoted, escaped), to paste into --select")
         ->excludes(count);
-    cmd->add_flag("--json", options->json, "Print JSON (schema in docs/cli.md)");
+    CLI::Option* json = cmd->add_flag("--json", options->json, "Print JSON (schema in docs/cli.md)");
+    cmd->add_flag("--nuke-node", options->nuke_node,
+                  "Print a Cryptomatte gizmo keying the names that match, to paste into Nuke's node graph")
+        ->excludes(count)
+        ->excludes(json)
+        ->excludes("--quoted");
     add_input_options(cmd, options->input);
 
     return {cmd, [options] {
@@ -58,12 +65,16 @@ Command add_names_command(CLI::App& app) {
         const MatteList selection(entries);
 
         const Inputs inputs = resolve_inputs({options->file}, options->input);
+        // The gizmo keys one list on every frame: the names of one frame would be a silent guess.
+        if (options->nuke_node && inputs.any_sequence)
+            throw UsageError("--nuke-node lists the names of one file, not of a sequence");
         auto batch = run_batch(inputs.frames, [&](FrameContext& context) {
             const CryptomatteFile file = CryptomatteFile::open(context.input.path);
             context.warn(file.warnings());
             // Without -l, every type of a file that holds several (the CLI's own default).
             std::vector<const CryptomatteType*> types;
-            if (!options->type.empty() || file.types().size() == 1) {
+            // A gizmo keys one type: without -l, the file's only one, or the error listing them.
+            if (!options->type.empty() || file.types().size() == 1 || options->nuke_node) {
                 types.push_back(&file.type(options->type));
             } else {
                 // A type that cannot be decoded is said, never dropped silently.
@@ -120,7 +131,11 @@ Command add_names_command(CLI::App& app) {
             const auto shown = [&](const ManifestEntry& e) {
                 return options->quoted ? MatteEntry::name(e.name).format() : e.name;
             };
-            if (options->json) {
+            if (options->nuke_node) {
+                std::vector<MatteEntry> names;
+                for (const Matched& m : matched) names.push_back(MatteEntry::name(m.entry->name));
+                if (!names.empty()) context.out(nuke_cryptomatte_node(types.front()->name(), MatteList(names).format()));
+            } else if (options->json) {
                 nlohmann::ordered_json names = nlohmann::ordered_json::array();
                 if (!options->count)
                     for (const Matched& m : matched)

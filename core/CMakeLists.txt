@@ -26,6 +26,7 @@ add_library(cryptomatte_core
   src/file.cpp
   src/frame.cpp
   src/node.cpp
+  src/nuke_node.cpp
   src/nodes/decryptomatte.cpp
   src/nodes/encryptomatte.cpp
   src/nodes/keyer.cpp

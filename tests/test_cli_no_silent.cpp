@@ -239,6 +239,43 @@ TEST(CliNames, QuotedPrintsEntriesThatSelectExactlyThatName) {
     EXPECT_EQ(back.out, "5def0d04  has_*_asterisk\n");
 }
 
+TEST(CliNames, NukeNodeIsAGizmoKeyingTheNamesThatMatch) {
+    const CommandResult r = cli({"names", kCornell, "sphere*", "has_\\*_asterisk", "--nuke-node"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(r.out, "set cut_paste_input [stack 0]\n"
+                     "push $cut_paste_input\n"
+                     "Cryptomatte {\n"
+                     " cryptoLayer \"uCryptoWildcard\"\n"
+                     " cryptoLayerLock true\n"
+                     " matteList \"\\\"has_\\\\*_asterisk\\\", \\\"sphere_\\\\?_2\\\"\"\n"
+                     " selected true\n"
+                     "}\n");
+    EXPECT_TRUE(r.err.empty()) << r.err;
+    // One type keyed: a file of several needs -l, and says which.
+    const CommandResult several = cli({"names", kMulti, "--nuke-node"});
+    EXPECT_EQ(several.exit_code, 1);
+    EXPECT_EQ(several.err, "cryptomatte: error: " + kMulti +
+                               ": the file holds 3 Cryptomatte types; choose one of: crypto_asset, crypto_material, "
+                               "crypto_object (with -l)\n");
+    const CommandResult asset = cli({"names", kMulti, "-l", "crypto_asset", "--nuke-node"});
+    ASSERT_EQ(asset.exit_code, 0) << asset.err;
+    EXPECT_NE(asset.out.find(" cryptoLayer \"crypto_asset\"\n"), std::string::npos) << asset.out;
+    EXPECT_NE(asset.out.find(" matteList \"ball_asset, toroidal_asset\"\n"), std::string::npos) << asset.out;
+    // Nothing matched: no node, and exit 1 as names always does.
+    const CommandResult nothing = cli({"names", kCornell, "nothing*", "--nuke-node"});
+    EXPECT_EQ(nothing.exit_code, 1);
+    EXPECT_TRUE(nothing.out.empty()) << nothing.out;
+    // A sequence: one list keys every frame, so the names of one frame are not offered as it.
+    TempDir dir;
+    for (const char* frame : {"shot.0001.exr", "shot.0002.exr"}) fs::copy_file(kCornell, dir / frame);
+    const CommandResult sequence = cli({"names", (dir / "shot.####.exr").string(), "--nuke-node"});
+    EXPECT_EQ(sequence.exit_code, 2);
+    EXPECT_EQ(sequence.err, "cryptomatte: error: names: --nuke-node lists the names of one file, not of a sequence" + see("names"));
+    const CommandResult with_json = cli({"names", kCornell, "--nuke-node", "--json"});
+    EXPECT_EQ(with_json.exit_code, 2);
+    EXPECT_EQ(with_json.err, "cryptomatte: error: names: --json and --nuke-node cannot be used together" + see("names"));
+}
+
 TEST(CliNames, WithoutLayerEveryTypeIsListed) {
     const CommandResult r = cli({"names", kMulti, "ball*"});
     ASSERT_EQ(r.exit_code, 0) << r.err;

@@ -1,5 +1,6 @@
 #include <cryptomatte/error.h>
 #include <cryptomatte/matte_list.h>
+#include <cryptomatte/nuke_node.h>
 
 #include <gtest/gtest.h>
 
@@ -469,4 +470,49 @@ TEST(MatteListResolve, ANameNotInTheManifestSuggestsTheNearOnes) {
                                    "; did you mean /set/room/lamp?");
     // Nothing near: no suggestion.
     EXPECT_EQ(warning("teapot"), "teapot is not in the manifest; selecting its hash " + hash("teapot"));
+}
+
+// ---- Nuke's paste text for a Cryptomatte gizmo (nuke_node.h).
+
+namespace {
+
+// Reads one double-quoted Tcl word back as Tcl does (backslash escapes), for round trips.
+std::string tcl_unquote(const std::string& word) {
+    std::string out;
+    for (std::size_t i = 1; i + 1 < word.size(); ++i) {
+        if (word[i] != '\\') {
+            out += word[i];
+            continue;
+        }
+        const char next = word[++i];
+        out += next == 'n' ? '\n' : next == 't' ? '\t' : next;
+    }
+    return out;
+}
+
+}  // namespace
+
+TEST(NukeNode, IsTheGizmoWithItsLayerLockedAndTheMatteList) {
+    const std::string list = MatteList::parse(R"(has_\*_asterisk, "sphere_\?_2")").format();
+    EXPECT_EQ(nuke_cryptomatte_node("uCryptoWildcard", list),
+              "set cut_paste_input [stack 0]\n"
+              "push $cut_paste_input\n"
+              "Cryptomatte {\n"
+              " cryptoLayer \"uCryptoWildcard\"\n"
+              " cryptoLayerLock true\n"
+              R"( matteList "\"has_\\*_asterisk\", \"sphere_\\?_2\"")" "\n"
+              " selected true\n"
+              "}\n");
+}
+
+TEST(NukeNode, QuotingSurvivesTclForHostileNames) {
+    for (const std::string text : {std::string(R"(a "b" \c [exec rm] $env {x})"), std::string("tab\tnew\nline"),
+                                   std::string("/obj/instance1:instances:12"), std::string("caf\xc3\xa9/\xe4\xb8\xad")}) {
+        const std::string quoted = nuke_quoted(text);
+        EXPECT_EQ(tcl_unquote(quoted), text);
+        // No unescaped substitution survives: every [ and $ is preceded by a backslash.
+        for (std::size_t i = 1; i < quoted.size(); ++i)
+            if (quoted[i] == '[' || quoted[i] == '$') EXPECT_EQ(quoted[i - 1], '\\') << quoted;
+    }
+    EXPECT_EQ(nuke_quoted(""), "\"\"");
 }
