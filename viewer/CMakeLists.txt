@@ -31,6 +31,8 @@ add_library(cryptomatte_viewer_ui STATIC
   app/image_canvas.cpp app/image_canvas.h
   app/main_window.cpp app/main_window.h
   app/manifest_panel.cpp app/manifest_panel.h
+  app/text_fit.h
+  app/wrapped_text.cpp app/wrapped_text.h
 )
 set_target_properties(cryptomatte_viewer_ui PROPERTIES AUTOMOC ON)
 target_link_libraries(cryptomatte_viewer_ui PUBLIC cryptomatte_viewer_model Qt6::Widgets)

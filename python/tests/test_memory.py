@@ -127,3 +127,11 @@ def test_labels_of_a_selection_leave_the_others_unlabelled(cornell):
     region, region_table = cornell.labels(TYPE, region=(300, 300, 309, 309))
     hex_of = lambda labels, table: np.array([""] + [e["hex"] for e in table])[labels]
     np.testing.assert_array_equal(hex_of(region, region_table), hex_of(everything, table)[300:310, 300:310])
+
+
+def test_a_name_a_typo_away_suggests_the_manifest_name(cornell):
+    with pytest.warns(cryptomatte.CryptomatteWarning) as record:
+        cornell.matte(TYPE, "has_n_asteriks")
+    assert str(record[0].message) == (
+        f"{cornell.path}: {TYPE}: has_n_asteriks is not in the manifest; selecting its hash "
+        "<7.14803590072e-24>; did you mean has_n_asterisk?")

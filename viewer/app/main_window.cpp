@@ -3,6 +3,7 @@
 #include "app/frame_slider.h"
 #include "app/image_canvas.h"
 #include "app/manifest_panel.h"
+#include "app/wrapped_text.h"
 
 #include <cryptomatte/nodes/decryptomatte.h>
 
@@ -42,6 +43,8 @@ namespace {
 constexpr int kMaxRecent = 10;
 // Typing applies the matte list after this pause, so a 4K matte is not redone per key.
 constexpr int kMatteListDelayMs = 300;
+constexpr int kTransientStatusMs = 4000;
+constexpr int kReadoutColumns = 48;
 
 QString qstr(const std::string& s) { return QString::fromStdString(s); }
 
@@ -55,7 +58,7 @@ MainWindow::MainWindow(Options options, QWidget* parent)
 
     canvas_ = new ImageCanvas(this);
     setCentralWidget(canvas_);
-    canvas_->set_readout([this](int x, int y) { return qstr(model_.readout(x, y).text()); });
+    canvas_->set_readout([this](int x, int y) { return readout_text(x, y); });
     canvas_->set_message(tr("Open a Cryptomatte EXR: File > Open, or drop it here"));
     connect(canvas_, &ImageCanvas::picked, this, &MainWindow::on_picked);
 
@@ -112,6 +115,12 @@ void MainWindow::build_actions() {
     copy_action_->setShortcut(QKeySequence(tr("Ctrl+Shift+C")));
     copy_action_->setToolTip(tr("Copy the matte list, ready to paste into the Nuke gizmo"));
     connect(copy_action_, &QAction::triggered, this, &MainWindow::copy_matte_list);
+
+    copy_node_action_ = new QAction(tr("Copy as &Nuke Node"), this);
+    copy_node_action_->setShortcut(QKeySequence(tr("Ctrl+Alt+C")));
+    copy_node_action_->setToolTip(
+        tr("Copy a Cryptomatte gizmo with this layer and matte list: paste it into Nuke's node graph"));
+    connect(copy_node_action_, &QAction::triggered, this, &MainWindow::copy_nuke_node);
 
     clear_action_ = new QAction(tr("C&lear Selection"), this);
     clear_action_->setShortcut(QKeySequence(tr("Ctrl+Shift+X")));
@@ -208,6 +217,7 @@ void MainWindow::build_menus() {
 
     QMenu* edit = menuBar()->addMenu(tr("&Edit"));
     edit->addAction(copy_action_);
+    edit->addAction(copy_node_action_);
     edit->addAction(clear_action_);
     edit->addAction(remove_action_);
 
@@ -298,15 +308,18 @@ void MainWindow::build_docks() {
     matte_list_->setPlaceholderText(
         tr("matte list, e.g.  hero*, -hero_shadow, \"name, with comma\""));
     matte_list_->setClearButtonEnabled(true);
-    matte_list_status_ = new QLabel(selection);
-    matte_list_status_->setWordWrap(true);
-    matte_list_status_->setTextInteractionFlags(Qt::TextSelectableByMouse);
+    matte_list_status_ = new WrappedText(selection);
     auto* buttons = new QHBoxLayout;
-    auto* copy = new QPushButton(tr("Copy for Nuke"), selection);
+    auto* copy = new QPushButton(tr("Copy List"), selection);
+    copy->setToolTip(copy_action_->toolTip());
+    auto* copy_node = new QPushButton(tr("Copy Nuke Node"), selection);
+    copy_node->setToolTip(copy_node_action_->toolTip());
     auto* clear = new QPushButton(tr("Clear"), selection);
     connect(copy, &QPushButton::clicked, copy_action_, &QAction::trigger);
+    connect(copy_node, &QPushButton::clicked, copy_node_action_, &QAction::trigger);
     connect(clear, &QPushButton::clicked, clear_action_, &QAction::trigger);
     buttons->addWidget(copy);
+    buttons->addWidget(copy_node);
     buttons->addWidget(clear);
     buttons->addStretch();
     layout->addWidget(matte_list_);
@@ -333,9 +346,13 @@ void MainWindow::build_docks() {
     readout_->setMinimumHeight(readout_->fontMetrics().lineSpacing() * 9);
     // The text never sizes the dock: a hover would widen it and refit the image under the cursor.
     readout_->setSizePolicy(QSizePolicy::Ignored, QSizePolicy::Preferred);
-    readout_->setMinimumWidth(readout_->fontMetrics().horizontalAdvance(QLatin1Char('0')) * 44);
+    // Wide enough for a rank line with a <float> ID (rank 0  3ae0c3a6  1.0000  <-2.15317856848e+18>);
+    // names longer than the panel are cut in the middle (readout_text).
+    readout_->setMinimumWidth(readout_->fontMetrics().horizontalAdvance(QLatin1Char('0')) * kReadoutColumns +
+                              2 * 4);
     readout_->setMargin(4);
     connect(canvas_, &ImageCanvas::readout_changed, readout_, &QLabel::setText);
+    readout_->installEventFilter(this);  // a new width refits the names (eventFilter)
     auto* readout_dock = new QDockWidget(tr("Pixel"), this);
     readout_dock->setObjectName(QStringLiteral("pixel_dock"));
     readout_dock->setWidget(readout_);
@@ -579,9 +596,14 @@ void MainWindow::apply_first_view_rules() {
     const ViewMode chosen = saved_mode_;
     set_mode(ViewMode::Colors);
     saved_mode_ = chosen;  // a fallback for this file, not the user's choice
-    show_status(tr("%1: %2, so it opens in %3 (%4 shows the beauty)")
-                    .arg(qstr(model_.path().filename().string()), qstr(model_.beauty_problem()),
-                         tr(label(ViewMode::Colors)), mode_actions_.at(ViewMode::Beauty)->shortcut().toString()));
+    // Only a beauty that exists (black) can be shown on request; never offer one that is missing.
+    const QString file = qstr(model_.path().filename().string());
+    if (model_.has_beauty())
+        show_status(tr("%1: %2, so it opens in %3 (%4 shows the beauty)")
+                        .arg(file, qstr(model_.beauty_problem()), tr(label(ViewMode::Colors)),
+                             mode_actions_.at(ViewMode::Beauty)->shortcut().toString()));
+    else
+        show_status(tr("%1: %2, so it opens in %3").arg(file, qstr(model_.beauty_problem()), tr(label(ViewMode::Colors))));
 }
 
 void MainWindow::refresh_beauty_chooser() {
@@ -605,7 +627,9 @@ void MainWindow::refresh_type_chooser() {
     types_->clear();
     for (const auto& n : names) types_->addItem(qstr(n));
     types_->setCurrentText(qstr(model_.type()));
-    types_action_->setVisible(names.size() > 1);
+    // Shown with one type too, so the type keyed is always in view; there is nothing to choose.
+    types_action_->setVisible(!names.empty());
+    types_->setEnabled(names.size() > 1);
 }
 
 QString MainWindow::set_type(const QString& name) {
@@ -754,7 +778,12 @@ void MainWindow::refresh_selection_views() {
 
 void MainWindow::copy_matte_list() {
     QApplication::clipboard()->setText(qstr(model_.matte_list_for_clipboard()));
-    show_status(tr("Matte list copied"));
+    show_transient_status(tr("Matte list copied"));
+}
+
+void MainWindow::copy_nuke_node() {
+    QApplication::clipboard()->setText(qstr(model_.nuke_node_for_clipboard()));
+    show_transient_status(tr("Nuke node copied: paste it into the node graph"));
 }
 
 QString MainWindow::export_matte(const QString& path) {
@@ -856,6 +885,25 @@ void MainWindow::closeEvent(QCloseEvent* event) {
     event->accept();
 }
 
+QString MainWindow::readout_text(int x, int y) const {
+    const QFontMetrics metrics(readout_->font());
+    const int width = readout_->contentsRect().width() - 2 * readout_->margin();
+    const auto fit = [&](const std::string& prefix, const std::string& name) {
+        const int room = std::max(width - metrics.horizontalAdvance(qstr(prefix)), metrics.horizontalAdvance(QLatin1Char('0')) * 8);
+        return metrics.elidedText(qstr(name), Qt::ElideMiddle, room).toStdString();
+    };
+    return qstr(model_.readout(x, y).text(fit));
+}
+
+bool MainWindow::eventFilter(QObject* watched, QEvent* event) {
+    if (watched == readout_ && event->type() == QEvent::Resize) canvas_->refresh_readout();
+    return QMainWindow::eventFilter(watched, event);
+}
+
 void MainWindow::show_status(const QString& text) { statusBar()->showMessage(text); }
+
+// A confirmation, not a state: it goes after a few seconds, leaving the status bar empty
+// rather than stale.
+void MainWindow::show_transient_status(const QString& text) { statusBar()->showMessage(text, kTransientStatusMs); }
 
 }  // namespace cryptomatte::viewer

@@ -38,6 +38,7 @@ namespace cryptomatte::viewer {
 class FrameSlider;
 class ImageCanvas;
 class ManifestPanel;
+class WrappedText;
 
 struct MainWindowOptions {
     // Configs tried after $OCIO; the built-in sRGB curve follows.
@@ -93,6 +94,8 @@ public:
     // Writes the matte; returns the error text, empty on success.
     QString export_matte(const QString& path);
     void copy_matte_list();
+    // A Cryptomatte gizmo keying the type and matte list, in Nuke's paste format (nuke_node.h).
+    void copy_nuke_node();
     bool loading() const;
 
     const ImageModel& model() const noexcept { return model_; }
@@ -100,7 +103,7 @@ public:
     const DisplayRenderer& renderer() const noexcept { return renderer_; }
     ImageCanvas* canvas() const noexcept { return canvas_; }
     QLineEdit* matte_list_field() const noexcept { return matte_list_; }
-    QLabel* matte_list_status() const noexcept { return matte_list_status_; }
+    WrappedText* matte_list_status() const noexcept { return matte_list_status_; }
     ManifestPanel* manifest_panel() const noexcept { return manifest_; }
     QLabel* readout_label() const noexcept { return readout_; }
     QComboBox* type_chooser() const noexcept { return types_; }
@@ -114,6 +117,7 @@ public:
     QLabel* frame_label() const noexcept { return frame_label_; }
     QAction* play_action() const noexcept { return play_action_; }
     QAction* remove_action() const noexcept { return remove_action_; }
+    QAction* copy_node_action() const noexcept { return copy_node_action_; }
     QAction* mode_action(ViewMode mode) const { return mode_actions_.at(mode); }
     QAction* type_chooser_action() const noexcept { return types_action_; }
     QToolBar* frame_toolbar() const noexcept { return frame_bar_; }
@@ -128,6 +132,7 @@ signals:
 
 protected:
     void closeEvent(QCloseEvent* event) override;
+    bool eventFilter(QObject* watched, QEvent* event) override;
     void dragEnterEvent(QDragEnterEvent* event) override;
     void dropEvent(QDropEvent* event) override;
 
@@ -154,6 +159,9 @@ private:
     void apply_first_view_rules();
     void refresh_display_menu();
     void show_status(const QString& text);
+    void show_transient_status(const QString& text);
+    // The Pixel panel's text for (x, y), names cut in the middle to the panel's width.
+    QString readout_text(int x, int y) const;
 
     void open_dialog();
     void export_dialog();
@@ -177,7 +185,7 @@ private:
     ImageCanvas* canvas_ = nullptr;
     ManifestPanel* manifest_ = nullptr;
     QLineEdit* matte_list_ = nullptr;
-    QLabel* matte_list_status_ = nullptr;
+    WrappedText* matte_list_status_ = nullptr;
     QTimer* matte_list_timer_ = nullptr;
     QLabel* readout_ = nullptr;
     QComboBox* types_ = nullptr;
@@ -202,6 +210,7 @@ private:
     QAction* open_action_ = nullptr;
     QAction* export_action_ = nullptr;
     QAction* copy_action_ = nullptr;
+    QAction* copy_node_action_ = nullptr;
     QAction* clear_action_ = nullptr;
     QAction* quit_action_ = nullptr;
     QAction* fit_action_ = nullptr;

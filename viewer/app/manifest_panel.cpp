@@ -1,5 +1,7 @@
 #include "app/manifest_panel.h"
 
+#include "app/text_fit.h"
+
 #include <QBrush>
 #include <QColor>
 #include <QHeaderView>
@@ -66,10 +68,11 @@ QVariant ManifestListModel::data(const QModelIndex& index, int role) const {
             if (index.column() != NameColumn) return {};
             return is_selected_ && is_selected_(row.id) ? Qt::Checked : Qt::Unchecked;
         case Qt::ToolTipRole:
+            // The whole name, unless it would run off the screen: then both of its ends.
             if (collides)
                 return QStringLiteral("%1 shares ID %2 with %3: their mattes cannot be told apart")
-                    .arg(row.name, row.hex, row.shares);
-            return row.hex;
+                    .arg(elide_middle(row.name, kTooltipChars), row.hex, elide_middle(row.shares, kTooltipChars));
+            return QStringLiteral("%1  %2").arg(row.hex, elide_middle(row.name, kTooltipChars));
         case Qt::ForegroundRole:
             if (collides) return QBrush(QColor(230, 140, 40));
             return {};
@@ -114,6 +117,8 @@ ManifestPanel::ManifestPanel(QWidget* parent) : QWidget(parent) {
     view_->setModel(proxy_);
     view_->setRootIsDecorated(false);
     view_->setUniformRowHeights(true);  // fast with a hundred thousand names
+    // Long names differ at their ends (build://project/SHOT/.../leaf_012): keep both ends.
+    view_->setTextElideMode(Qt::ElideMiddle);
     view_->setAlternatingRowColors(true);
     view_->header()->setStretchLastSection(false);
     view_->header()->setSectionResizeMode(ManifestListModel::NameColumn, QHeaderView::Stretch);

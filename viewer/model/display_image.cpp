@@ -151,8 +151,11 @@ DisplayImage tinted(const DisplayImage& base, const FloatImage& matte) {
             std::uint32_t& p = row[x - d.xmin];
             const float r = ((p >> 16) & 0xff) / 255.0f, g = ((p >> 8) & 0xff) / 255.0f,
                         b = (p & 0xff) / 255.0f;
-            p = (p & 0xff000000u) | (std::uint32_t{quantise(r + (1.0f - r) * k)} << 16) |
-                (std::uint32_t{quantise(g + (1.0f - g) * k)} << 8) | quantise(b * (1.0f - k));
+            const bool near_yellow = 1.0f - r < kNearYellow && 1.0f - g < kNearYellow && b < kNearYellow;
+            // Yellow (1, 1, 0), or on yellow a blue (0, 0.35, 1) as far from it as can be seen.
+            const float tr = near_yellow ? 0.0f : 1.0f, tg = near_yellow ? 0.35f : 1.0f, tb = near_yellow ? 1.0f : 0.0f;
+            p = (p & 0xff000000u) | (std::uint32_t{quantise(r + (tr - r) * k)} << 16) |
+                (std::uint32_t{quantise(g + (tg - g) * k)} << 8) | quantise(b + (tb - b) * k);
         }
     });
     return out;

@@ -35,6 +35,7 @@ struct DisplayImage {
 
 // How strongly Highlight tints the selection (0: not at all, 1: pure yellow).
 inline constexpr float kHighlightTint = 0.5f;
+inline constexpr float kNearYellow = 0.35f;
 
 inline const std::array<std::string, 3> kRgb = {"R", "G", "B"};
 
@@ -50,8 +51,10 @@ DisplayImage to_display(const FloatImage& image, const DisplayTransform& transfo
 DisplayImage outlined(const DisplayImage& base, const FloatImage& matte);
 
 // `base` with the selection shown: each display colour pushed toward yellow by
-// kHighlightTint x matte (channel 0 of `matte`, clamped to [0, 1]). Done on display values,
-// so the converted beauty is reused while only the selection changes.
+// kHighlightTint x matte (channel 0 of `matte`, clamped to [0, 1]). A colour already near
+// yellow (every channel within kNearYellow of it) is pushed toward blue instead, so a yellow
+// object's selection still shows. Done on display values, so the converted beauty is reused
+// while only the selection changes.
 DisplayImage tinted(const DisplayImage& base, const FloatImage& matte);
 
 // An image of `display_window` whose rows are all still missing.

@@ -2,6 +2,7 @@
 
 #include <cryptomatte/image_io.h>
 #include <cryptomatte/matte.h>
+#include <cryptomatte/nuke_node.h>
 
 #include <algorithm>
 
@@ -201,6 +202,10 @@ void ImageModel::set_name_selected(const std::string& name, bool selected) {
 
 std::string ImageModel::matte_list_for_clipboard() const {
     return MatteList::parse(matte_list()).format();
+}
+
+std::string ImageModel::nuke_node_for_clipboard() const {
+    return nuke_cryptomatte_node(type_, matte_list_for_clipboard());
 }
 
 void ImageModel::refresh_beauty() {

@@ -91,6 +91,8 @@ public:
     unsigned selection_revision() const noexcept { return selection_revision_; }
     // The gizmo's knob text, normalised, for the clipboard.
     std::string matte_list_for_clipboard() const;
+    // A Cryptomatte gizmo on this type with that list, in Nuke's paste format.
+    std::string nuke_node_for_clipboard() const;
 
     // ---- The beauty: one of the frame's colour layers (colour_layers.h).
     const std::vector<ColourLayer>& colour_layers() const noexcept { return colour_layers_; }

@@ -12,7 +12,7 @@ std::string RankReading::label() const {
     return out;
 }
 
-std::string PixelReadout::text() const {
+std::string PixelReadout::text(const FitName& fit_name) const {
     std::string out = fmt::format("pixel ({}, {})", x, y);
     if (!inside_display) return out + "  outside the image";
     if (!channels.empty()) {
@@ -26,9 +26,11 @@ std::string PixelReadout::text() const {
     for (const RankReading& r : ranks) {
         if (r.empty())
             out += fmt::format("\nrank {}  (empty)", r.rank);
-        else
-            out += fmt::format("\nrank {}  {}  {:.4f}  {}", r.rank, id_to_hex(r.id), r.coverage,
-                               r.label());
+        else {
+            const std::string prefix = fmt::format("rank {}  {}  {:.4f}  ", r.rank, id_to_hex(r.id), r.coverage);
+            const bool named = r.id != kBackgroundId && !r.names.empty();
+            out += "\n" + prefix + (named && fit_name ? fit_name(prefix, r.label()) : r.label());
+        }
     }
     return out;
 }

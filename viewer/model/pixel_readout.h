@@ -5,6 +5,7 @@
 
 #include <cryptomatte/id.h>
 
+#include <functional>
 #include <optional>
 #include <string>
 #include <utility>
@@ -38,7 +39,11 @@ struct PixelReadout {
     //   R 0.4120  G 0.3800  B 0.3610  A 1.0000
     //   matte 1.0000
     //   rank 0  3ae0c3a6  1.0000  has_*_asterisk
-    std::string text() const;
+    // `fit_name(prefix, name)` gives a name as shown after `prefix` on its line (a window
+    // elides long names to its width); names are whole without it. IDs, coverages, <float>
+    // IDs and (background) are never cut.
+    using FitName = std::function<std::string(const std::string& prefix, const std::string& name)>;
+    std::string text(const FitName& fit_name = {}) const;
 };
 
 }  // namespace cryptomatte::viewer

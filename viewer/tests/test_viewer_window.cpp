@@ -7,8 +7,13 @@
 
 #include "app/frame_slider.h"
 #include "app/manifest_panel.h"
+#include "app/wrapped_text.h"
 
 #include "support/synthetic_exr.h"
+
+#include "app/text_fit.h"
+
+#include <cryptomatte/nuke_node.h>
 
 #include <cryptomatte/image_io.h>
 
@@ -26,6 +31,7 @@
 #include <QStatusBar>
 #include <QStandardPaths>
 #include <QTemporaryDir>
+#include <QTextDocument>
 #include <QToolBar>
 #include <QTreeView>
 #include <QUrl>
@@ -306,10 +312,15 @@ private slots:
     }
 
     void type_chooser_for_several_types() {
-        QVERIFY(!window_->type_chooser_action()->isVisible());
+        // One type is shown too (there is nothing to choose).
+        QVERIFY(window_->type_chooser_action()->isVisible());
+        QCOMPARE(window_->type_chooser()->count(), 1);
+        QCOMPARE(window_->type_chooser()->currentText(), QString("uCryptoWildcard"));
+        QVERIFY(!window_->type_chooser()->isEnabled());
         auto w = make_window();
         QVERIFY(open_and_wait(*w, QString::fromStdString(kMultichannel.string())));
         QVERIFY(w->type_chooser_action()->isVisible());
+        QVERIFY(w->type_chooser()->isEnabled());
         QCOMPARE(w->type_chooser()->count(), 3);
         // The first view: the type with the most names, an *Object* one (not crypto_asset,
         // whose one name has a black palette colour).
@@ -517,6 +528,17 @@ private slots:
         window_->matte_list_field()->clear();
         window_->apply_matte_list();
         QVERIFY(!window_->matte_list_status()->text().contains("Warning"));
+    }
+
+    void a_name_a_typo_away_suggests_the_manifest_name() {
+        window_->matte_list_field()->setText(QStringLiteral("has_n_asteriks"));
+        window_->apply_matte_list();
+        QVERIFY2(window_->matte_list_status()->text().endsWith(
+                     "Warning: has_n_asteriks is not in the manifest; selecting its hash <7.14803590072e-24>; did "
+                     "you mean has_n_asterisk?"),
+                 qPrintable(window_->matte_list_status()->text()));
+        window_->matte_list_field()->clear();
+        window_->apply_matte_list();
     }
 
     void hovering_keeps_the_layout_still() {
@@ -727,6 +749,145 @@ private slots:
         QVERIFY(window_->export_matte(exr + "/sub/m.png").contains("cannot make the output folder"));
         window_->copy_matte_list();
         QCOMPARE(QApplication::clipboard()->text(), QString(kBothList));
+        // A confirmation, which goes after a few seconds.
+        QCOMPARE(window_->statusBar()->currentMessage(), QString("Matte list copied"));
+        QTRY_VERIFY_WITH_TIMEOUT(window_->statusBar()->currentMessage().isEmpty(), 8000);
+
+        // The same selection as a gizmo, in Nuke's paste format (the CLI's names --nuke-node).
+        window_->copy_node_action()->trigger();
+        QCOMPARE(QApplication::clipboard()->text(),
+                 QString::fromStdString(nuke_cryptomatte_node("uCryptoWildcard", kBothList)));
+        QVERIFY(QApplication::clipboard()->text().contains(
+            QStringLiteral(" matteList \"\\\"has_\\\\*_asterisk\\\", \\\"sphere_\\\\?_2\\\"\"\n")));
+        QVERIFY(window_->statusBar()->currentMessage().startsWith("Nuke node copied"));
+    }
+
+    void a_missing_beauty_is_never_offered() {
+        // No beauty at all: the status must not say B shows it.
+        QTemporaryDir dir;
+        write_sequence(dir.path().toStdString());
+        auto w = make_window();
+        w->set_mode(ViewMode::Highlight);
+        QVERIFY(open_and_wait(*w, dir.filePath(QStringLiteral("shot.0001.exr"))));
+        QCOMPARE(w->mode(), ViewMode::Colors);
+        QCOMPARE(w->statusBar()->currentMessage(), QString("shot.0001.exr: no beauty, so it opens in Preview colours"));
+    }
+
+    void a_long_selection_warning_is_shown_whole() {
+        // A name of 150 characters with no spaces, missing from the manifest.
+        const QString name = QStringLiteral("build://project/SHOT_NAME/GROUP_") + QString(100, QLatin1Char('x')) +
+                             QStringLiteral("/leaf_012_the_end");
+        auto w = make_window();
+        w->resize(900, 700);
+        w->show();
+        QVERIFY(QTest::qWaitForWindowExposed(w.get()));
+        QVERIFY(open_and_wait(*w, kCornellPath));
+        w->matte_list_field()->setText(name);
+        w->apply_matte_list();
+        WrappedText* status = w->matte_list_status();
+        QTRY_VERIFY(status->text().contains("Warning: "));
+        QVERIFY(status->text().contains(name));
+        QVERIFY(status->text().endsWith("is not in the manifest; selecting its hash " +
+                                        QString::fromStdString(format_float_id(id_from_name(name.toStdString())))));
+        // Every line fits the width, and the widget is as tall as all of them.
+        QTRY_VERIFY(status->width() > 0);
+        QVERIFY2(status->document()->idealWidth() <= status->viewport()->width() + 1,
+                 qPrintable(QString("%1 > %2").arg(status->document()->idealWidth()).arg(status->viewport()->width())));
+        QVERIFY(status->document()->lineCount() >= 1);
+        QVERIFY(status->height() >= status->text_height());
+        QVERIFY(status->text_height() > 3 * status->fontMetrics().lineSpacing());
+    }
+
+    void the_pixel_panel_at_900_pixels_shows_every_rank() {
+        // Six ranks: one long name, then IDs no manifest names (shown as <float>).
+        QTemporaryDir dir;
+        const std::filesystem::path path = dir.filePath(QStringLiteral("ranks.exr")).toStdString();
+        const std::string long_name = "build://project/SHOT_NAME/GROUP_" + std::string(60, 'x') + "/leaf_012_the_end";
+        {
+            const Box box{0, 0, 15, 7};
+            RankImage ranks(box, box, 6);
+            Manifest manifest;
+            manifest.add(long_name, id_from_name(long_name));
+            const float coverages[] = {0.3f, 0.2f, 0.15f, 0.15f, 0.1f, 0.1f};
+            for (std::size_t r = 0; r < 6; ++r)
+                for (std::size_t i = 0; i < ranks.plane_size(); ++i) {
+                    ranks.ids(r)[i] = id_to_float(r == 0 ? id_from_name(long_name) : id_from_name("unnamed" + std::to_string(r)));
+                    ranks.coverages(r)[i] = coverages[r];
+                }
+            write_cryptomatte_exr(path, {make_loaded_type("CryptoObject", std::move(ranks), std::move(manifest))});
+        }
+        auto w = make_window();
+        w->resize(900, 700);
+        w->show();
+        QVERIFY(QTest::qWaitForWindowExposed(w.get()));
+        QVERIFY(open_and_wait(*w, QString::fromStdString(path.string())));
+        QApplication::processEvents();
+        w->canvas()->set_hovered_pixel(QPoint(3, 3));  // as a hover does (the mouse is tested above)
+        QApplication::processEvents();
+        QLabel* panel = w->readout_label();
+        const QString text = panel->text();
+        QVERIFY2(text.count("\nrank ") == 6, qPrintable(text));
+        for (int r = 1; r < 6; ++r)
+            QVERIFY2(text.contains(QString::fromStdString(format_float_id(id_from_name("unnamed" + std::to_string(r))))),
+                     qPrintable(text));
+        // The long name is cut in the middle: both its ends show.
+        const QString first = text.split('\n').at(2);
+        QVERIFY2(first.contains(QStringLiteral("  build://")) && first.endsWith(QStringLiteral("_the_end")) &&
+                     first.contains(QChar(0x2026)),
+                 qPrintable(text));
+        const QFontMetrics metrics(panel->font());
+        const int room = panel->contentsRect().width() - 2 * panel->margin();
+        for (const QString& line : text.split('\n'))
+            QVERIFY2(metrics.horizontalAdvance(line) <= room, qPrintable(line + QString(" > %1 px").arg(room)));
+        QVERIFY(metrics.lineSpacing() * text.count('\n') < panel->contentsRect().height());
+    }
+
+    void long_names_are_cut_in_the_middle_in_the_manifest() {
+        auto* view = window_->manifest_panel()->findChild<QTreeView*>();
+        QVERIFY(view);
+        QCOMPARE(view->textElideMode(), Qt::ElideMiddle);
+        const QString name = QStringLiteral("build://project/") + QString(200, QLatin1Char('y')) + QStringLiteral("/end");
+        QCOMPARE(elide_middle(name, kTooltipChars).size(), kTooltipChars);
+        QVERIFY(elide_middle(name, kTooltipChars).startsWith("build://project/"));
+        QVERIFY(elide_middle(name, kTooltipChars).endsWith("/end"));
+        QCOMPARE(elide_middle(QStringLiteral("short"), kTooltipChars), QString("short"));
+        // The tooltip of a row: its ID and the name.
+        const QModelIndex row = view->model()->index(0, 0);
+        const QString tip = row.data(Qt::ToolTipRole).toString();
+        QVERIFY2(tip.endsWith(row.data(Qt::EditRole).toString()), qPrintable(tip));
+    }
+
+    void the_highlight_shows_on_yellow_objects() {
+        // A yellow beauty (1, 1, 0): tinting toward yellow would change nothing.
+        QTemporaryDir dir;
+        const std::filesystem::path path = dir.filePath(QStringLiteral("yellow.exr")).toStdString();
+        {
+            const Box box{0, 0, 7, 5};
+            RankImage ranks(box, box, 1);
+            Manifest manifest;
+            manifest.add("lemon", id_from_name("lemon"));
+            manifest.add("banana", id_from_name("banana"));
+            for (int y = box.ymin; y <= box.ymax; ++y)
+                for (int x = box.xmin; x <= box.xmax; ++x) {
+                    ranks.ids(0)[ranks.index(x, y)] = id_to_float(id_from_name(x < 4 ? "lemon" : "banana"));
+                    ranks.coverages(0)[ranks.index(x, y)] = 1.0f;
+                }
+            FloatImage beauty(box, box, {"R", "G", "B"});
+            std::fill_n(beauty.plane(0), beauty.plane_size(), 1.0f);
+            std::fill_n(beauty.plane(1), beauty.plane_size(), 1.0f);
+            write_cryptomatte_exr(path, {make_loaded_type("CryptoObject", std::move(ranks), std::move(manifest))}, &beauty);
+        }
+        auto w = make_window();
+        QVERIFY(open_and_wait(*w, QString::fromStdString(path.string())));
+        w->set_mode(ViewMode::Beauty);
+        const QRgb plain = w->canvas()->image().pixel(1, 1);
+        QVERIFY2(qRed(plain) > 200 && qGreen(plain) > 200 && qBlue(plain) < 40, qPrintable(QString::number(plain, 16)));
+        w->matte_list_field()->setText(QStringLiteral("lemon"));
+        w->apply_matte_list();
+        w->set_mode(ViewMode::Highlight);
+        const QRgb selected = w->canvas()->image().pixel(1, 1);
+        QVERIFY2(qBlue(selected) - qBlue(plain) > 100, qPrintable(QString::number(selected, 16)));
+        QCOMPARE(w->canvas()->image().pixel(6, 1), plain);  // banana, not selected
     }
 
     void recent_files_and_settings() {
