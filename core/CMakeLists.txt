@@ -1,47 +1,50 @@
 add_library(cryptomatte_core
   src/accelerators.cpp
-  src/chunk_decoder.cpp
-  src/chunk_table.cpp
-  src/chunk_writer.cpp
   src/colour_layers.cpp
-  src/compression.cpp
   src/diff.cpp
   src/error.cpp
   src/extract.cpp
-  src/exr_access.cpp
+  src/file.cpp
+  src/frame.cpp
   src/huge_pages.cpp
   src/id.cpp
   src/image.cpp
-  src/image_io.cpp
-  src/interrupt.cpp
+  src/labels.cpp
   src/layers.cpp
   src/lint.cpp
-  src/manifest.cpp
-  src/manifest_parse.cpp
-  src/labels.cpp
   src/matte.cpp
   src/matte_list.cpp
   src/metadata.cpp
   src/near_names.cpp
-  src/file.cpp
-  src/frame.cpp
   src/node.cpp
   src/nuke_node.cpp
+  src/parallel.cpp
+  src/parameters.cpp
+  src/pick.cpp
+  src/preview.cpp
+  src/rank_image.cpp
+  src/sequence.cpp
+  src/type_name.cpp
+  src/zeroed_floats.cpp
+  # EXR bytes: OpenEXRCore contexts, chunk decoding and writing, compression facts.
+  src/exr/chunk_decoder.cpp
+  src/exr/chunk_table.cpp
+  src/exr/chunk_writer.cpp
+  src/exr/compression.cpp
+  src/exr/exr_access.cpp
+  src/exr/rank_reader.cpp
+  # Manifests: parsing, the name and ID index, sidecars.
+  src/manifest/manifest.cpp
+  src/manifest/manifest_parse.cpp
+  src/manifest/sidecar.cpp
   src/nodes/decryptomatte.cpp
   src/nodes/encryptomatte.cpp
   src/nodes/keyer.cpp
   src/nodes/preview_node.cpp
-  src/parallel.cpp
-  src/parameters.cpp
-  src/preview.cpp
-  src/pick.cpp
-  src/rank_image.cpp
-  src/rank_reader.cpp
-  src/sequence.cpp
-  src/sidecar.cpp
-  src/type_name.cpp
-  src/writer.cpp
-  src/zeroed_floats.cpp
+  # Outputs: image files, Cryptomatte EXRs, the OpenImageIO plugin, atomic writes, interrupts.
+  src/output/image_io.cpp
+  src/output/interrupt.cpp
+  src/output/writer.cpp
 )
 add_library(cryptomatte::core ALIAS cryptomatte_core)
 # A unity build: most of core's files compile as one translation unit, so OpenEXR's, fmt's and
@@ -49,7 +52,7 @@ add_library(cryptomatte::core ALIAS cryptomatte_core)
 # loops (decoding, summing, diffing) keep translation units of their own, so the optimiser sees
 # them as before and they build beside the rest on another core.
 set_target_properties(cryptomatte_core PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
-set_source_files_properties(src/chunk_decoder.cpp src/chunk_writer.cpp src/compression.cpp src/diff.cpp src/labels.cpp src/matte.cpp src/rank_reader.cpp
+set_source_files_properties(src/exr/chunk_decoder.cpp src/exr/chunk_writer.cpp src/exr/compression.cpp src/diff.cpp src/labels.cpp src/matte.cpp src/exr/rank_reader.cpp
   src/pick.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 set_target_properties(cryptomatte_core PROPERTIES
   EXPORT_NAME core
@@ -58,6 +61,8 @@ set_target_properties(cryptomatte_core PROPERTIES
 target_include_directories(cryptomatte_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# Internal headers are included from core/src: "exr/chunk_decoder.h", "output/atomic_write.h".
+target_include_directories(cryptomatte_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_features(cryptomatte_core PUBLIC cxx_std_20)
 cryptomatte_fuzz_coverage(cryptomatte_core)
 target_compile_options(cryptomatte_core PRIVATE -Wall -Wextra -Wpedantic
@@ -68,18 +73,19 @@ target_link_libraries(cryptomatte_core
 
 # Non-EXR outputs go through OpenImageIO in a plugin that core loads on demand: linking
 # OpenImageIO directly would cost every process some 0.4 s of library loading.
-add_library(cryptomatte_oiio MODULE src/oiio_plugin.cpp)
+add_library(cryptomatte_oiio MODULE src/output/oiio_plugin.cpp)
 set_target_properties(cryptomatte_oiio PROPERTIES
   PREFIX ""
   LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}/cryptomatte
   CXX_VISIBILITY_PRESET hidden)
 target_link_libraries(cryptomatte_oiio PRIVATE PkgConfig::OIIO)
+target_include_directories(cryptomatte_oiio PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 add_dependencies(cryptomatte_core cryptomatte_oiio)
 # Relocatable: the build and the install put the plugin at <libdir>/cryptomatte under their top
 # folder, and core looks for it relative to the program holding it (or where the installed
 # package says), never at a path of this machine (image_io.cpp, plugin_folders).
 set(CRYPTOMATTE_PLUGIN_INSTALL_DIR ${CMAKE_INSTALL_LIBDIR}/cryptomatte)
-set_source_files_properties(src/image_io.cpp PROPERTIES COMPILE_DEFINITIONS
+set_source_files_properties(src/output/image_io.cpp PROPERTIES COMPILE_DEFINITIONS
   "CRYPTOMATTE_PLUGIN_FILE=\"cryptomatte_oiio.so\";CRYPTOMATTE_PLUGIN_SUBDIR=\"${CRYPTOMATTE_PLUGIN_INSTALL_DIR}\"")
 install(TARGETS cryptomatte_oiio LIBRARY DESTINATION ${CRYPTOMATTE_PLUGIN_INSTALL_DIR})
 

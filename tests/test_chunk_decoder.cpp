@@ -6,7 +6,7 @@
 #include <cryptomatte/rank_image.h>
 #include <cryptomatte/zeroed_floats.h>
 
-#include "chunk_decoder.h"
+#include "exr/chunk_decoder.h"
 #include "support/synthetic_exr.h"
 
 #include <gtest/gtest.h>

@@ -1,6 +1,6 @@
 // Core's chunk writer (core/src/chunk_writer.h) against OpenEXR's own writer: the files it
 // writes must decode, through OpenEXR's reader, to exactly the pixels and header of OpenEXR's.
-#include "chunk_writer.h"
+#include "exr/chunk_writer.h"
 #include "support/synthetic_exr.h"
 
 #include <cryptomatte/error.h>

@@ -3,7 +3,7 @@
 // manifests written; half ranks must be refused; failures must leave nothing behind.
 #include "support/synthetic_exr.h"
 
-#include "atomic_write.h"
+#include "output/atomic_write.h"
 
 #include <cryptomatte/file.h>
 #include <cryptomatte/image_io.h>

@@ -5,8 +5,8 @@
 #include <cryptomatte/matte_list.h>
 #include <cryptomatte/parallel.h>
 
-#include "compression.h"
-#include "rank_reader.h"
+#include "exr/compression.h"
+#include "exr/rank_reader.h"
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>

@@ -1,9 +1,9 @@
 #include <cryptomatte/file.h>
 #include <cryptomatte/near_names.h>
 
-#include "chunk_table.h"
-#include "compression.h"
-#include "exr_access.h"
+#include "exr/chunk_table.h"
+#include "exr/compression.h"
+#include "exr/exr_access.h"
 
 #include <ImfChannelList.h>
 #include <ImfHeader.h>

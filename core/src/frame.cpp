@@ -1,8 +1,8 @@
 #include <cryptomatte/frame.h>
 #include <cryptomatte/image_io.h>
 
-#include "exr_access.h"
-#include "rank_reader.h"
+#include "exr/exr_access.h"
+#include "exr/rank_reader.h"
 
 #include <ImfChannelList.h>
 #include <ImfHeader.h>

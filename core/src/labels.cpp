@@ -1,7 +1,7 @@
 #include <cryptomatte/labels.h>
 
 #include <cryptomatte/parallel.h>
-#include "rank_reader.h"
+#include "exr/rank_reader.h"
 
 #include <algorithm>
 #include <unordered_map>

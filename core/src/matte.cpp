@@ -1,9 +1,9 @@
 #include <cryptomatte/matte.h>
 
-#include "exr_access.h"
+#include "exr/exr_access.h"
 #include <cryptomatte/parallel.h>
 #include "huge_pages.h"
-#include "rank_reader.h"
+#include "exr/rank_reader.h"
 
 #include <fmt/format.h>
 

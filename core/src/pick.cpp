@@ -1,6 +1,6 @@
 #include <cryptomatte/pick.h>
 
-#include "rank_reader.h"
+#include "exr/rank_reader.h"
 
 namespace cryptomatte {
 

@@ -2,7 +2,7 @@
 #include <cryptomatte/parallel.h>
 #include <cryptomatte/preview.h>
 
-#include "exr_access.h"
+#include "exr/exr_access.h"
 
 #include <algorithm>
 #include <cmath>

@@ -2,8 +2,8 @@
 #include <cryptomatte/parallel.h>
 #include <cryptomatte/rank_image.h>
 
-#include "exr_access.h"
-#include "rank_reader.h"
+#include "exr/exr_access.h"
+#include "exr/rank_reader.h"
 
 #include <algorithm>
 #include <cmath>

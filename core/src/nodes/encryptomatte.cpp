@@ -1,7 +1,7 @@
 #include <cryptomatte/nodes/encryptomatte.h>
 #include <cryptomatte/parallel.h>
 
-#include "../exr_access.h"
+#include "exr/exr_access.h"
 
 #include <fmt/format.h>
 

@@ -5,8 +5,8 @@
 #include <cryptomatte/file.h>
 #include <cryptomatte/rank_image.h>
 
-#include "chunk_decoder.h"
-#include "exr_access.h"
+#include "exr/chunk_decoder.h"
+#include "exr/exr_access.h"
 
 #include <ImfMultiPartInputFile.h>
 

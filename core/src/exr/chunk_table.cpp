@@ -1,4 +1,4 @@
-#include "chunk_table.h"
+#include "exr/chunk_table.h"
 
 #include <openexr.h>
 

@@ -1,5 +1,5 @@
 // The OpenImageIO writer, built as a plugin module (see oiio_plugin.h).
-#include "oiio_plugin.h"
+#include "output/oiio_plugin.h"
 
 #include "ascii.h"
 

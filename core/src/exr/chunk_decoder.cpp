@@ -1,6 +1,6 @@
-#include "chunk_decoder.h"
+#include "exr/chunk_decoder.h"
 
-#include "compression.h"
+#include "exr/compression.h"
 
 #include <cryptomatte/parallel.h>
 

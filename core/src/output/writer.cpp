@@ -3,9 +3,9 @@
 #include <cryptomatte/parallel.h>
 #include <cryptomatte/writer.h>
 
-#include "atomic_write.h"
-#include "compression.h"
-#include "exr_access.h"
+#include "output/atomic_write.h"
+#include "exr/compression.h"
+#include "exr/exr_access.h"
 
 #include <ImfChannelList.h>
 #include <ImfFrameBuffer.h>

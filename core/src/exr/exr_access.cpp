@@ -1,6 +1,6 @@
-#include "exr_access.h"
+#include "exr/exr_access.h"
 
-#include "compression.h"
+#include "exr/compression.h"
 
 #include <cryptomatte/file.h>
 

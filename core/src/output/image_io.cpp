@@ -17,13 +17,13 @@
 #include <ImfPartType.h>
 
 #include "accelerator_log.h"
-#include "atomic_write.h"
-#include "chunk_table.h"
-#include "chunk_writer.h"
-#include "compression.h"
-#include "exr_access.h"
-#include "oiio_plugin.h"
-#include "rank_reader.h"
+#include "output/atomic_write.h"
+#include "exr/chunk_table.h"
+#include "exr/chunk_writer.h"
+#include "exr/compression.h"
+#include "exr/exr_access.h"
+#include "output/oiio_plugin.h"
+#include "exr/rank_reader.h"
 
 #include <fmt/format.h>
 

@@ -1,6 +1,6 @@
 #include <cryptomatte/interrupt.h>
 
-#include "atomic_write.h"
+#include "output/atomic_write.h"
 
 #include <atomic>
 #include <csignal>

@@ -3,8 +3,8 @@
 // position. The repairs of the breakages seen in the field (docs/manifest.md) live here too.
 #include <cryptomatte/manifest.h>
 
-#include "manifest_index.h"
-#include "manifest_text.h"
+#include "manifest/manifest_index.h"
+#include "manifest/manifest_text.h"
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>

@@ -1,6 +1,6 @@
-#include "chunk_writer.h"
+#include "exr/chunk_writer.h"
 
-#include "exr_access.h"
+#include "exr/exr_access.h"
 #include <cryptomatte/error.h>
 
 #include <cryptomatte/parallel.h>

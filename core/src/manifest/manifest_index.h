@@ -3,7 +3,7 @@
 
 #include <cryptomatte/manifest.h>
 
-#include "manifest_text.h"
+#include "manifest/manifest_text.h"
 
 #include <fmt/format.h>
 

@@ -1,7 +1,7 @@
 // Sidecar manifests: where a manif_file may point (the security checks), and reading one.
 #include <cryptomatte/manifest.h>
 
-#include "manifest_text.h"
+#include "manifest/manifest_text.h"
 
 #include <fmt/format.h>
 

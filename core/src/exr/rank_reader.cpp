@@ -1,7 +1,7 @@
-#include "rank_reader.h"
+#include "exr/rank_reader.h"
 
 #include "accelerator_log.h"
-#include "compression.h"
+#include "exr/compression.h"
 #include "huge_pages.h"
 
 #include <fmt/format.h>

@@ -1,8 +1,8 @@
 // The manifest's entries and their indexes both ways.
 #include <cryptomatte/manifest.h>
 
-#include "manifest_index.h"
-#include "manifest_text.h"
+#include "manifest/manifest_index.h"
+#include "manifest/manifest_text.h"
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>

@@ -1,4 +1,4 @@
-#include "compression.h"
+#include "exr/compression.h"
 
 #include <cryptomatte/error.h>
 
