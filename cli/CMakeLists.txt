@@ -3,7 +3,7 @@ add_library(cryptomatte_cli_support STATIC batch.cpp progress.cpp)
 target_include_directories(cryptomatte_cli_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(cryptomatte_cli_support PRIVATE -Wall -Wextra -Wpedantic
   $<$<BOOL:${CRYPTOMATTE_WARNINGS_AS_ERRORS}>:-Werror>)
-target_link_libraries(cryptomatte_cli_support PUBLIC cryptomatte::core fmt::fmt Threads::Threads)
+target_link_libraries(cryptomatte_cli_support PUBLIC cryptomatte::core cryptomatte_command_line fmt::fmt Threads::Threads)
 
 add_executable(cryptomatte_cli
   main.cpp

@@ -31,8 +31,6 @@ set_target_properties(cryptomatte_render PROPERTIES OUTPUT_NAME cryptomatte-rend
 target_compile_options(cryptomatte_render PRIVATE -Wall -Wextra -Wpedantic
   $<$<BOOL:${CRYPTOMATTE_WARNINGS_AS_ERRORS}>:-Werror>)
 target_compile_definitions(cryptomatte_render PRIVATE CRYPTOMATTE_VERSION="${PROJECT_VERSION}")
-target_link_libraries(cryptomatte_render PRIVATE cryptomatte_renderer CLI11::CLI11 fmt::fmt
-                      OpenEXR::OpenEXR)
-# cli/usage.h (header-only): the CLI's one-line usage errors, shared.
-target_include_directories(cryptomatte_render PRIVATE ${PROJECT_SOURCE_DIR}/cli)
+target_link_libraries(cryptomatte_render PRIVATE cryptomatte_renderer cryptomatte_command_line
+                      CLI11::CLI11 fmt::fmt OpenEXR::OpenEXR)
 install(TARGETS cryptomatte_render RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,7 +1,7 @@
 // How the command-line programs (cryptomatte and cryptomatte-render) parse their arguments and
 // report usage errors: one line that names the program, the command and its own --help, with
-// CLI11's texts reworded to say which option is wrong. Header-only, so that the renderer, which
-// builds without the rest of the CLI, shares it.
+// CLI11's texts reworded to say which option is wrong. Header-only, in command_line/, so that
+// the renderer shares it without the CLI's own code.
 #pragma once
 
 #include "exit_code.h"

@@ -1,5 +1,5 @@
 // The exit codes of the command-line programs, cryptomatte and cryptomatte-render: one list,
-// since scripts and farm jobs read them (docs/cli.md). Header-only, like usage.h.
+// since scripts and farm jobs read them (docs/cli.md). Header-only, like usage.h, in command_line/ for both programs.
 #pragma once
 
 namespace cryptomatte::cli {
