@@ -1,5 +1,6 @@
 #include "exr/chunk_writer.h"
 
+#include "exr/compression.h"
 #include "exr/exr_access.h"
 #include <cryptomatte/error.h>
 
@@ -587,28 +588,6 @@ private:
     std::vector<unsigned char> held_, raw_, prepared_, deflated_, values_, literal_;
 };
 
-// Lines per chunk of the compressions written here; 0 for the others (the lossy ones).
-int lines_per_chunk(Imf::Compression compression) noexcept {
-    switch (compression) {
-    case Imf::NO_COMPRESSION:
-    case Imf::RLE_COMPRESSION:
-    case Imf::ZIPS_COMPRESSION: return 1;
-    case Imf::ZIP_COMPRESSION: return 16;
-    case Imf::PIZ_COMPRESSION: return 32;
-    default: return 0;
-    }
-}
-
-exr_compression_t core_compression(Imf::Compression compression) noexcept {
-    switch (compression) {
-    case Imf::RLE_COMPRESSION: return EXR_COMPRESSION_RLE;
-    case Imf::ZIPS_COMPRESSION: return EXR_COMPRESSION_ZIPS;
-    case Imf::ZIP_COMPRESSION: return EXR_COMPRESSION_ZIP;
-    case Imf::PIZ_COMPRESSION: return EXR_COMPRESSION_PIZ;
-    default: return EXR_COMPRESSION_NONE;
-    }
-}
-
 }  // namespace
 
 bool chunk_writer_enabled() noexcept {
@@ -640,7 +619,7 @@ ChunkWriteOutcome chunk_writer_declines(const Box& window, std::size_t channels,
     if (!chunk_writer_enabled()) return {"turned-off", "CRYPTOMATTE_WRITER=openexr is set"};
     if (type != Imf::FLOAT && type != Imf::HALF)
         return {"pixel-type", "the chunk writer writes float and half channels; OpenEXR's writer writes the others"};
-    if (lines_per_chunk(compression) == 0)
+    if (is_lossy(compression) || lines_per_chunk(compression) == 0)
         return {"compression", "the chunk writer writes the lossless compressions (none, rle, zips, zip, piz)"};
     if (window.empty() || channels == 0) return {"no-pixels", "nothing to pack: no channel or an empty window"};
     const std::size_t line_bytes =

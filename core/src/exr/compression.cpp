@@ -16,14 +16,20 @@ struct Known {
     Imf::Compression compression;
     bool lossy;
     int lines;  // scanlines per chunk
+    exr_compression_t core;
 };
 
 constexpr Known kCompressions[] = {
-    {"none", Imf::NO_COMPRESSION, false, 1},    {"rle", Imf::RLE_COMPRESSION, false, 1},
-    {"zips", Imf::ZIPS_COMPRESSION, false, 1},  {"zip", Imf::ZIP_COMPRESSION, false, 16},
-    {"piz", Imf::PIZ_COMPRESSION, false, 32},   {"pxr24", Imf::PXR24_COMPRESSION, true, 16},
-    {"b44", Imf::B44_COMPRESSION, true, 32},    {"b44a", Imf::B44A_COMPRESSION, true, 32},
-    {"dwaa", Imf::DWAA_COMPRESSION, true, 32},  {"dwab", Imf::DWAB_COMPRESSION, true, 256}};
+    {"none", Imf::NO_COMPRESSION, false, 1, EXR_COMPRESSION_NONE},
+    {"rle", Imf::RLE_COMPRESSION, false, 1, EXR_COMPRESSION_RLE},
+    {"zips", Imf::ZIPS_COMPRESSION, false, 1, EXR_COMPRESSION_ZIPS},
+    {"zip", Imf::ZIP_COMPRESSION, false, 16, EXR_COMPRESSION_ZIP},
+    {"piz", Imf::PIZ_COMPRESSION, false, 32, EXR_COMPRESSION_PIZ},
+    {"pxr24", Imf::PXR24_COMPRESSION, true, 16, EXR_COMPRESSION_PXR24},
+    {"b44", Imf::B44_COMPRESSION, true, 32, EXR_COMPRESSION_B44},
+    {"b44a", Imf::B44A_COMPRESSION, true, 32, EXR_COMPRESSION_B44A},
+    {"dwaa", Imf::DWAA_COMPRESSION, true, 32, EXR_COMPRESSION_DWAA},
+    {"dwab", Imf::DWAB_COMPRESSION, true, 256, EXR_COMPRESSION_DWAB}};
 
 }  // namespace
 
@@ -39,6 +45,12 @@ int lines_per_chunk(const std::string& name) noexcept {
     for (const Known& k : kCompressions)
         if (name == k.name) return k.lines;
     return 0;
+}
+
+exr_compression_t core_compression(Imf::Compression compression) noexcept {
+    for (const Known& k : kCompressions)
+        if (k.compression == compression) return k.core;
+    return EXR_COMPRESSION_NONE;
 }
 
 const char* compression_name(Imf::Compression compression) noexcept {
