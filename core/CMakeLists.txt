@@ -31,6 +31,7 @@ add_library(cryptomatte_core
   src/exr/chunk_table.cpp
   src/exr/chunk_writer.cpp
   src/exr/compression.cpp
+  src/exr/core_context.cpp
   src/exr/exr_access.cpp
   src/exr/rank_reader.cpp
   # Manifests: parsing, the name and ID index, sidecars.

@@ -7,6 +7,7 @@
 #include <cryptomatte/zeroed_floats.h>
 
 #include "exr/chunk_decoder.h"
+#include "exr/core_context.h"
 #include "support/synthetic_exr.h"
 
 #include <gtest/gtest.h>
@@ -169,6 +170,34 @@ TEST(ChunkDecoder, FilesInMemory) {
     const CryptomatteType& type = file.type("CryptoObject");
     EXPECT_NE(detail::ChunkDecoder::open(file, {type.layout.ranks[0].id}, type.data_window, 1).decoder, nullptr);
     expect_identical(read_ranks(file, type, std::nullopt, 2), read_all(dir / "ranks.exr", "openexr"));
+}
+
+TEST(CoreReadContext, OnePerOpenedFileSharedByItsReaders) {
+    TempDir dir;
+    write_exr(dir / "ranks.exr", varied({0, 0, 40, 99}, Imf::ZIP_COMPRESSION));
+    DecoderChoice choice(nullptr);
+    const CryptomatteFile file = CryptomatteFile::open(dir / "ranks.exr");
+    const auto& core = detail::core_context(file);
+    ASSERT_NE(core, nullptr);
+    const long before = core.use_count();
+    {
+        // Two decoders over the same file read through its one context; no new one is opened.
+        const CryptomatteType& type = file.type("CryptoObject");
+        auto a = detail::ChunkDecoder::open(file, {type.layout.ranks[0].id}, type.data_window, 0);
+        auto b = detail::ChunkDecoder::open(file, {type.layout.ranks[0].coverage}, type.data_window, 0);
+        ASSERT_NE(a.decoder, nullptr);
+        ASSERT_NE(b.decoder, nullptr);
+        EXPECT_EQ(core.use_count(), before + 2);
+    }
+    EXPECT_EQ(core.use_count(), before);
+    // A file OpenEXRCore cannot read has none, and its decoders decline saying so.
+    {
+        std::ofstream(dir / "not.exr") << "not an EXR";
+        EXPECT_EQ(detail::CoreReadContext::open(dir / "not.exr"), nullptr);
+    }
+    // Copies of a file share it.
+    const CryptomatteFile copy = file;
+    EXPECT_EQ(detail::core_context(copy), core);
 }
 
 TEST(ChunkDecoder, DamagedChunksGiveOpenExrsError) {

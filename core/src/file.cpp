@@ -93,7 +93,8 @@ CryptomatteFile CryptomatteFile::open(const std::filesystem::path& path, const O
     CryptomatteFile result;
     result.path_ = path;
     result.read_headers(detail::open_exr(path), options);
-    result.incomplete_parts_ = detail::incomplete_parts(path);
+    result.core_ = detail::CoreReadContext::open(path);
+    if (result.core_) result.incomplete_parts_ = detail::incomplete_parts(*result.core_);
     return result;
 }
 
@@ -103,6 +104,7 @@ CryptomatteFile CryptomatteFile::open_memory(std::string bytes, const std::files
     result.path_ = name;
     result.memory_ = std::make_shared<const std::string>(std::move(bytes));
     result.read_headers(detail::open_exr_memory(result.memory_, name.string()), options);
+    result.core_ = detail::CoreReadContext::open(name, result.memory_);
     return result;
 }
 

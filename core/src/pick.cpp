@@ -17,7 +17,7 @@ PickResult pick(const CryptomatteFile& file, const CryptomatteType& type, int x,
     result.inside_data_window = type.data_window.contains(x, y);
     if (!result.inside_data_window) return result;
 
-    detail::RankReader reader(file, type);
+    detail::RankReader reader(file, type, 1);  // one row: a thread of its own would cost more
     reader.read(y, y);
     const int column = x - reader.xmin();
     for (std::size_t r = 0; r < reader.rank_count(); ++r) {

@@ -73,8 +73,11 @@ struct IncompletePart {
 // "part 0 is incomplete: 2 of 4 chunks are missing (a render that died?)", as info and lint say it.
 std::string incomplete_part_message(const IncompletePart& part);
 
+class CryptomatteFile;
 namespace detail {
 class ExrInput;
+class CoreReadContext;
+const std::shared_ptr<const CoreReadContext>& core_context(const CryptomatteFile& file) noexcept;
 }
 
 class CryptomatteFile {
@@ -118,6 +121,9 @@ private:
     Warnings warnings_;
     std::string software_;
     std::vector<IncompletePart> incomplete_parts_;
+    std::shared_ptr<const detail::CoreReadContext> core_;  // opened once, shared by its readers
+
+    friend const std::shared_ptr<const detail::CoreReadContext>& detail::core_context(const CryptomatteFile&) noexcept;
 };
 
 // Throws Error(FILE, TYPE, problem) when `type` of `file` cannot be decoded; for every

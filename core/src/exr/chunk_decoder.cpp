@@ -1,6 +1,7 @@
 #include "exr/chunk_decoder.h"
 
 #include "exr/compression.h"
+#include "exr/core_context.h"
 
 #include <cryptomatte/parallel.h>
 
@@ -110,20 +111,6 @@ void interleave(const unsigned char* t, std::size_t half, std::size_t at, std::s
 
 std::uint64_t sample_bytes(exr_pixel_type_t type) noexcept { return type == EXR_PIXEL_HALF ? 2 : 4; }
 
-// Reads for OpenEXRCore from a file opened with open_memory().
-int64_t read_memory(exr_const_context_t, void* user, void* buffer, uint64_t size, uint64_t offset,
-                    exr_stream_error_func_ptr_t) {
-    const auto& bytes = *static_cast<const std::string*>(user);
-    if (offset >= bytes.size()) return 0;
-    const std::uint64_t n = std::min<std::uint64_t>(size, bytes.size() - offset);
-    std::memcpy(buffer, bytes.data() + offset, n);
-    return static_cast<int64_t>(n);
-}
-
-int64_t memory_size(exr_const_context_t, void* user) {
-    return static_cast<int64_t>(static_cast<const std::string*>(user)->size());
-}
-
 }  // namespace
 
 // What one worker decodes with: kept by the decoder between reads, so a file read a block of
@@ -139,8 +126,8 @@ struct WorkerScratch {
 };
 
 struct ChunkDecoder::Impl {
-    exr_context_t context = nullptr;
-    std::shared_ptr<const std::string> memory;  // keeps in-memory bytes alive
+    std::shared_ptr<const CoreReadContext> core;  // the file's own, shared
+    exr_const_context_t context = nullptr;
     std::vector<PartLayout> parts;
     Box window;
     int threads = 1;
@@ -149,7 +136,6 @@ struct ChunkDecoder::Impl {
 
     ~Impl() {
         idle.clear();  // their pipelines belong to the context
-        if (context) exr_finish(&context);
     }
 
     std::unique_ptr<WorkerScratch> take_scratch() const {
@@ -306,19 +292,11 @@ ChunkDecoder::Opened ChunkDecoder::open(const CryptomatteFile& file, const std::
 
     auto impl = std::make_unique<Impl>();
     impl->window = window;
-    impl->threads = std::max(1, threads);
-    exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
-    // Failures fall back to OpenEXR, which reports them: nothing is printed here.
-    init.error_handler_fn = [](exr_const_context_t, exr_result_t, const char*) {};
-    if (file.memory()) {
-        impl->memory = file.memory();
-        init.user_data = const_cast<std::string*>(impl->memory.get());  // only read through
-        init.read_fn = read_memory;
-        init.size_fn = memory_size;
-    }
-    const std::string path = file.path().string();
-    if (exr_start_read(&impl->context, path.c_str(), &init) != EXR_ERR_SUCCESS)
+    impl->threads = thread_count(threads);  // 0: every core, as the API says
+    impl->core = core_context(file);
+    if (!impl->core)
         return decline("unreadable", "OpenEXRCore cannot read the header; OpenEXR's reader reads it or says why");
+    impl->context = impl->core->get();
 
     std::map<int, PartLayout> parts;
     for (std::size_t plane = 0; plane < channels.size(); ++plane) {

@@ -4,16 +4,9 @@
 
 namespace cryptomatte::detail {
 
-std::vector<IncompletePart> incomplete_parts(const std::filesystem::path& path) {
+std::vector<IncompletePart> incomplete_parts(const CoreReadContext& file) {
     std::vector<IncompletePart> out;
-    exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
-    // OpenEXR has already read (and reported on) the headers; only the chunks are counted here.
-    init.error_handler_fn = [](exr_const_context_t, exr_result_t, const char*) {};
-    exr_context_t context = nullptr;
-    if (exr_start_read(&context, path.c_str(), &init) != EXR_ERR_SUCCESS) {
-        if (context) exr_finish(&context);
-        return out;
-    }
+    const exr_const_context_t context = file.get();
     int parts = 0;
     exr_get_count(context, &parts);
     for (int p = 0; p < parts; ++p) {
@@ -45,7 +38,6 @@ std::vector<IncompletePart> incomplete_parts(const std::filesystem::path& path) 
         }
         if (missing > 0) out.push_back({p, missing, chunks});
     }
-    exr_finish(&context);
     return out;
 }
 

@@ -1,6 +1,7 @@
 #include "exr/chunk_writer.h"
 
 #include "exr/compression.h"
+#include "exr/core_context.h"
 #include "exr/exr_access.h"
 #include <cryptomatte/error.h>
 
@@ -595,25 +596,6 @@ bool chunk_writer_enabled() noexcept {
     return !choice || std::string_view(choice) != "openexr";
 }
 
-namespace {
-
-// OpenEXRCore's messages, kept for the Error a failed write throws (compressors may fail on
-// any worker thread).
-struct CoreMessages {
-    std::mutex mutex;
-    std::string first;
-};
-
-void keep_core_message(exr_const_context_t context, exr_result_t, const char* message) {
-    void* user = nullptr;
-    if (exr_get_user_data(context, &user) != EXR_ERR_SUCCESS || !user || !message) return;
-    auto* messages = static_cast<CoreMessages*>(user);
-    const std::lock_guard lock(messages->mutex);
-    if (messages->first.empty()) messages->first = message;
-}
-
-}  // namespace
-
 ChunkWriteOutcome chunk_writer_declines(const Box& window, std::size_t channels, Imf::Compression compression,
                                         Imf::PixelType type) {
     if (!chunk_writer_enabled()) return {"turned-off", "CRYPTOMATTE_WRITER=openexr is set"};
@@ -688,9 +670,9 @@ ChunkWriteOutcome write_exr_part_chunks(const std::filesystem::path& path, const
         }
 
         // The header first: OpenEXRCore's compressors work on a context that is writing data.
-        exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
-        init.error_handler_fn = keep_core_message;
-        init.user_data = &messages;
+        // Core's messages are kept for the Error a failed write throws (compressors may fail on
+        // any worker thread).
+        exr_context_initializer_t init = core_initializer(&messages);
         const Box& d = display_window.empty() ? given.front().window : display_window;
         const exr_attr_box2i_t display{{d.xmin, d.ymin}, {d.xmax, d.ymax}};
         const exr_attr_v2f_t centre{0.0f, 0.0f};

@@ -19,7 +19,8 @@ namespace cryptomatte::detail {
 class RankReader {
 public:
     // `threads` decode chunks in parallel (the fast path; OpenEXR's reader uses its own pool).
-    RankReader(const CryptomatteFile& file, const CryptomatteType& type, int threads = 1);
+    // 0 is every core, as everywhere in the API.
+    RankReader(const CryptomatteFile& file, const CryptomatteType& type, int threads);
     ~RankReader();
 
     // Rows [y0, y1] in display coordinates, which must lie in the type's data window.

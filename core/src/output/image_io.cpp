@@ -352,7 +352,8 @@ bool output_complete(const fs::path& path) {
     try {
         if (output_format(path) == ImageFormat::Exr) {
             detail::open_exr(path);  // every header readable
-            return detail::incomplete_parts(path).empty();
+            const auto core = detail::CoreReadContext::open(path);
+            return !core || detail::incomplete_parts(*core).empty();
         }
         read_image(path);
         return true;
