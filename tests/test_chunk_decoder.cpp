@@ -139,6 +139,22 @@ INSTANTIATE_TEST_SUITE_P(
         Layout{"b44_falls_back", Imf::B44_COMPRESSION, {0, 0, 40, 99}, false, false}),
     [](const ::testing::TestParamInfo<Layout>& info) { return std::string(info.param.name); });
 
+TEST(ChunkDecoder, ZipThroughOpenExrCoreAsA32BuildDecodesIt) {
+    // CRYPTOMATTE_ZIP=openexr: past the seam (exr/zip_seam.h), OpenEXRCore inflates ZIP chunks.
+    TempDir dir;
+    for (const auto& [compression, name] : {std::pair{Imf::ZIP_COMPRESSION, "zip"}, std::pair{Imf::ZIPS_COMPRESSION, "zips"}}) {
+        SCOPED_TRACE(name);
+        write_exr(dir / "ranks.exr", varied({3, 5, 38, 90}, compression));
+        const RankImage reference = read_all(dir / "ranks.exr", "openexr");
+        setenv("CRYPTOMATTE_ZIP", "openexr", 1);
+        const bool fast = fast_path_taken(dir / "ranks.exr");
+        const RankImage through_core = read_all(dir / "ranks.exr", nullptr, 2);
+        unsetenv("CRYPTOMATTE_ZIP");
+        EXPECT_TRUE(fast);
+        expect_identical(through_core, reference);
+    }
+}
+
 TEST(ChunkDecoder, TiledFilesFallBack) {
     TempDir dir;
     SyntheticExr spec = varied({0, 0, 40, 99}, Imf::ZIP_COMPRESSION);

@@ -1,6 +1,7 @@
 // Core's chunk writer (core/src/chunk_writer.h) against OpenEXR's own writer: the files it
 // writes must decode, through OpenEXR's reader, to exactly the pixels and header of OpenEXR's.
 #include "exr/chunk_writer.h"
+#include "exr/zip_seam.h"
 #include "support/synthetic_exr.h"
 
 #include <cryptomatte/error.h>
@@ -172,6 +173,29 @@ INSTANTIATE_TEST_SUITE_P(
         Case{"piz_one_column", "piz", Imf::PIZ_COMPRESSION, {9, 0, 9, 99}},
         Case{"piz_one_line", "piz", Imf::PIZ_COMPRESSION, {3, 42, 50, 42}}),
     [](const ::testing::TestParamInfo<Case>& info) { return std::string(info.param.name); });
+
+TEST(ChunkWriter, DenseZipThroughOpenExrCoreAsA32BuildWritesIt) {
+    // CRYPTOMATTE_ZIP=openexr: past the seam (exr/zip_seam.h), OpenEXRCore deflates dense ZIP
+    // chunks; the file decodes to the same pixels.
+    TempDir dir;
+    for (const auto& [compression, name] : {std::pair{Imf::ZIP_COMPRESSION, "zip"}, std::pair{Imf::ZIPS_COMPRESSION, "zips"}}) {
+        SCOPED_TRACE(name);
+        const FloatImage image = sample_image({0, 0, 40, 99}, Box{0, 0, 59, 99});
+        WriteOptions options;
+        options.compression = name;
+        {
+            WriterChoice openexr("openexr");
+            write_image(dir / "openexr.exr", image, options, 2);
+        }
+        setenv("CRYPTOMATTE_ZIP", "openexr", 1);
+        EXPECT_FALSE(detail::hand_written_zip());
+        const bool written = detail::write_exr_chunks(dir / "core.exr", image, compression, Imf::FLOAT, 2).written();
+        unsetenv("CRYPTOMATTE_ZIP");
+        ASSERT_TRUE(written);
+        expect_same_file(dir / "core.exr", dir / "openexr.exr");
+    }
+    EXPECT_EQ(detail::hand_written_zip(), !detail::kOpenExrDeflatesWithLibdeflate);
+}
 
 TEST(ChunkWriter, WhatItDoesNotWriteGoesThroughOpenExr) {
     TempDir dir;

@@ -2,6 +2,7 @@
 
 #include "exr/compression.h"
 #include "exr/core_context.h"
+#include "exr/zip_seam.h"
 
 #include <cryptomatte/parallel.h>
 
@@ -41,10 +42,10 @@ struct PartLayout {
         int channel = 0;                // in the part's channel list
     };
     std::vector<Wanted> wanted;
-    // PIZ and RLE: OpenEXRCore's own decompression (its decode pipeline), not libdeflate.
-    bool core_decode() const noexcept {
-        return compression == EXR_COMPRESSION_PIZ || compression == EXR_COMPRESSION_RLE;
-    }
+    // PIZ and RLE, and ZIP past the seam: OpenEXRCore's own decompression (its decode
+    // pipeline), not core's libdeflate steps.
+    bool use_core = false;
+    bool core_decode() const noexcept { return use_core; }
 };
 
 // One worker's OpenEXRCore decode pipeline, kept across its chunks of one part (its buffers
@@ -327,6 +328,9 @@ ChunkDecoder::Opened ChunkDecoder::open(const CryptomatteFile& file, const std::
                                                           ref.part, compression_name(static_cast<Imf::Compression>(compression))));
             part.index = ref.part;
             part.compression = compression;
+            const bool zip = compression == EXR_COMPRESSION_ZIP || compression == EXR_COMPRESSION_ZIPS;
+            part.use_core = compression == EXR_COMPRESSION_PIZ || compression == EXR_COMPRESSION_RLE ||
+                            (zip && !hand_written_zip());
             part.xmin = dw.min.x;
             part.ymin = dw.min.y;
             part.ymax = dw.max.y;

@@ -2,6 +2,7 @@
 
 #include "exr/compression.h"
 #include "exr/core_context.h"
+#include "exr/zip_seam.h"
 #include "exr/exr_access.h"
 #include <cryptomatte/error.h>
 
@@ -363,7 +364,12 @@ public:
         }
         join_segments(pieces);
         if (held_size_ * kDenseShare > size || size < 2 * kRunUnit) {
-            pack_dense(pieces, size, out);
+            if (hand_written_zip()) pack_dense(pieces, size, out);
+            else {  // past the seam (zip_seam.h): OpenEXRCore deflates it, as it does RLE and PIZ
+                assemble(pieces, size, raw_);
+                compress_with_openexr(part, y, size, out);
+                return;
+            }
         } else {
             hold_segments(pieces);
             pack_sparse(size, out);
@@ -437,7 +443,8 @@ private:
         out.assign(deflated_.begin(), deflated_.begin() + static_cast<std::ptrdiff_t>(got));
     }
 
-    // RLE and PIZ: OpenEXRCore's own compressor on the assembled chunk, as its writer runs it.
+    // RLE and PIZ (and dense ZIP past the seam): OpenEXRCore's own compressor on the assembled
+    // chunk, as its writer runs it.
     void compress_with_openexr(int part, int y, std::size_t size, std::vector<unsigned char>& out) {
         exr_chunk_info_t info{};
         if (exr_write_scanline_chunk_info(context_, part, y, &info) != EXR_ERR_SUCCESS)
