@@ -24,7 +24,7 @@ add_executable(cryptomatte_cli
 # A unity build, two translation units for the commands: each file would otherwise parse and compile
 # CLI11, nlohmann-json and fmt again, which is most of their build time (165 s of CPU on the
 # 2-core machine, 33 s as one unit).
-set_target_properties(cryptomatte_cli PROPERTIES OUTPUT_NAME cryptomatte UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
+set_target_properties(cryptomatte_cli PROPERTIES OUTPUT_NAME cryptomatte UNITY_BUILD ${CRYPTOMATTE_UNITY_BUILD} UNITY_BUILD_BATCH_SIZE 8)
 target_compile_options(cryptomatte_cli PRIVATE -Wall -Wextra -Wpedantic
   $<$<BOOL:${CRYPTOMATTE_WARNINGS_AS_ERRORS}>:-Werror>)
 target_compile_definitions(cryptomatte_cli PRIVATE CRYPTOMATTE_VERSION="${PROJECT_VERSION}")

@@ -52,7 +52,7 @@ add_library(cryptomatte::core ALIAS cryptomatte_core)
 # nlohmann-json's headers are parsed once, not 35 times (about a third of the CPU time). The hot
 # loops (decoding, summing, diffing) keep translation units of their own, so the optimiser sees
 # them as before and they build beside the rest on another core.
-set_target_properties(cryptomatte_core PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
+set_target_properties(cryptomatte_core PROPERTIES UNITY_BUILD ${CRYPTOMATTE_UNITY_BUILD} UNITY_BUILD_BATCH_SIZE 0)
 set_source_files_properties(src/exr/chunk_decoder.cpp src/exr/chunk_writer.cpp src/exr/compression.cpp src/diff.cpp src/labels.cpp src/matte.cpp src/exr/rank_reader.cpp
   src/pick.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 set_target_properties(cryptomatte_core PROPERTIES

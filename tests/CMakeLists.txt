@@ -148,3 +148,20 @@ if(TARGET cryptomatte_cli AND TARGET cryptomatte_render AND EXISTS /usr/bin/pyth
     COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/readme_commands.py ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
   set_tests_properties(readme_commands PROPERTIES TIMEOUT 300)
 endif()
+
+# All of core as one translation unit (tests/unity_check.cmake): local names never collide.
+get_target_property(_core_sources cryptomatte_core SOURCES)
+set(_core_files)
+foreach(_source IN LISTS _core_sources)
+  list(APPEND _core_files "${PROJECT_SOURCE_DIR}/core/${_source}")
+endforeach()
+set(_core_includes "${PROJECT_SOURCE_DIR}/core/include" "${PROJECT_SOURCE_DIR}/core/src")
+foreach(_dependency OpenEXR::OpenEXRConfig Imath::ImathConfig OpenEXR::OpenEXR)
+  get_target_property(_dirs ${_dependency} INTERFACE_INCLUDE_DIRECTORIES)
+  list(APPEND _core_includes ${_dirs})
+endforeach()
+list(APPEND _core_includes ${LIBDEFLATE_INCLUDE_DIRS})
+add_test(NAME core_compiles_as_one_unit
+  COMMAND ${CMAKE_COMMAND} -DCOMPILER=${CMAKE_CXX_COMPILER} "-DSOURCES=${_core_files}" "-DINCLUDES=${_core_includes}"
+    -DOUT=${CMAKE_CURRENT_BINARY_DIR}/core_as_one_unit.cpp -P ${CMAKE_CURRENT_SOURCE_DIR}/unity_check.cmake)
+set_tests_properties(core_compiles_as_one_unit PROPERTIES TIMEOUT 300 COST 30)

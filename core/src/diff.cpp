@@ -261,7 +261,7 @@ struct Side {
 };
 
 // A thread's own state: stats per subject, and its caches.
-struct Slot {
+struct ThreadTally {
     std::vector<Stats> stats;
     Stats totals;
     std::size_t unsorted_a = 0;
@@ -293,8 +293,8 @@ public:
             result_.image = FloatImage(result_.region, result_.region, {"max_abs", "name"});
             best_subjects_.assign(result_.image.plane_size(), -1);
         }
-        std::vector<Slot> slots(static_cast<std::size_t>(thread_count(threads)));
-        for (Slot& s : slots) s.stats.resize(subjects_.size());
+        std::vector<ThreadTally> slots(static_cast<std::size_t>(thread_count(threads)));
+        for (ThreadTally& s : slots) s.stats.resize(subjects_.size());
         if (!result_.region.empty()) pass(slots, threads);
         report(slots);
         return std::move(result_);
@@ -360,7 +360,7 @@ private:
 
     // The subjects `id` feeds in one file. Without a selection, an ID neither manifest names
     // becomes a subject of its own.
-    Hit resolve(const Side& side, Slot& slot, Id id) {
+    Hit resolve(const Side& side, ThreadTally& slot, Id id) {
         if (const Hit* hit = side.lookup.find(id)) return *hit;
         if (!options_.selection.empty() || side.other.find(id)) return {};
         if (const auto it = slot.unnamed.find(id); it != slot.unnamed.end()) return it->second;
@@ -372,7 +372,7 @@ private:
     // Adds the samples of `side` at (x, y) to the pixel's entries, as a or b; true when its
     // ranks are not in descending coverage order.
     template <bool IsA>
-    bool gather(Side& side, Slot& slot, int x, int y, float& total, std::vector<Id>& last_id,
+    bool gather(Side& side, ThreadTally& slot, int x, int y, float& total, std::vector<Id>& last_id,
                 std::vector<Hit>& last_hit) {
         const int column = x - side.reader.xmin();
         bool unsorted = false;
@@ -393,7 +393,7 @@ private:
             for (std::uint32_t k = 0; k < hit.count; ++k) {
                 const std::uint32_t subject = hit.subjects[k];
                 auto it = std::find_if(slot.entries.begin(), slot.entries.end(),
-                                       [&](const Slot::Entry& e) { return e.subject == subject; });
+                                       [&](const ThreadTally::Entry& e) { return e.subject == subject; });
                 if (it == slot.entries.end()) it = slot.entries.insert(slot.entries.end(), {subject, 0.0f, 0.0f});
                 (IsA ? it->a : it->b) += coverage;
             }
@@ -401,7 +401,7 @@ private:
         return unsorted;
     }
 
-    void pass(std::vector<Slot>& slots, int threads) {
+    void pass(std::vector<ThreadTally>& slots, int threads) {
         const Box& region = result_.region;
         Side a(fa_, ta_, lookup_a_, lookup_b_, threads);
         Side b(fb_, tb_, lookup_b_, lookup_a_, threads);
@@ -415,7 +415,7 @@ private:
             b.read(y0, y1);
             if (a.y0 <= a.y1 || b.y0 <= b.y1)
                 parallel_chunks(y0, y1 + 1, 4, threads, [&](int from, int to, int s) {
-                    Slot& slot = slots[static_cast<std::size_t>(s)];
+                    ThreadTally& slot = slots[static_cast<std::size_t>(s)];
                     std::vector<Id> last_a(a.reader.rank_count(), 0), last_b(b.reader.rank_count(), 0);
                     std::vector<Hit> hit_a(a.reader.rank_count()), hit_b(b.reader.rank_count());
                     for (int y = from; y < to; ++y)
@@ -430,7 +430,7 @@ private:
                             slot.totals.add(total_a, total_b, x, y, t);
                             double best = 0.0;
                             std::int32_t best_subject = -1;
-                            for (const Slot::Entry& e : slot.entries) {
+                            for (const ThreadTally::Entry& e : slot.entries) {
                                 if (e.subject >= slot.stats.size()) slot.stats.resize(e.subject + 1);
                                 slot.stats[e.subject].add(e.a, e.b, x, y, t);
                                 const double d = difference(e.a, e.b);
@@ -450,11 +450,11 @@ private:
         }
     }
 
-    void report(std::vector<Slot>& slots) {
+    void report(std::vector<ThreadTally>& slots) {
         std::vector<Stats> stats(subjects_.size());
         Stats totals;
         std::size_t unsorted_a = 0, unsorted_b = 0;
-        for (const Slot& s : slots) {
+        for (const ThreadTally& s : slots) {
             for (std::size_t i = 0; i < s.stats.size(); ++i) stats[i].merge(s.stats[i]);
             totals.merge(s.totals);
             unsorted_a += s.unsorted_a;

@@ -19,17 +19,17 @@ constexpr int kSlots = 64;
 constexpr std::size_t kPathBytes = 4096;
 enum SlotState : int { kSlotFree = 0, kSlotWriting = 1, kSlotNamed = 2 };
 
-struct Slot {
+struct OutputSlot {
     std::atomic<int> state{kSlotFree};
     char path[kPathBytes] = {};
 };
 
-Slot slots[kSlots];
+OutputSlot slots[kSlots];
 std::atomic<unsigned> next_slot{0};
 static_assert(std::atomic<int>::is_always_lock_free, "the signal handler reads slot states");
 
 extern "C" void remove_and_reraise(int signal) {
-    for (Slot& slot : slots)
+    for (OutputSlot& slot : slots)
         if (slot.state.load(std::memory_order_acquire) == kSlotNamed) ::unlink(slot.path);
     struct sigaction fallback {};
     fallback.sa_handler = SIG_DFL;
@@ -46,7 +46,7 @@ void note_temporary(const std::filesystem::path& temporary) noexcept {
     const std::string& text = temporary.native();
     if (text.size() >= kPathBytes) return;  // longer than any path the system takes
     for (int attempt = 0; attempt < kSlots; ++attempt) {
-        Slot& slot = slots[next_slot.fetch_add(1, std::memory_order_relaxed) % kSlots];
+        OutputSlot& slot = slots[next_slot.fetch_add(1, std::memory_order_relaxed) % kSlots];
         int state = slot.state.load(std::memory_order_relaxed);
         if (state == kSlotWriting || !slot.state.compare_exchange_strong(state, kSlotWriting, std::memory_order_acquire))
             continue;  // another thread is naming it
