@@ -1,4 +1,5 @@
 #include "batch.h"
+#include "console.h"
 
 #include <cryptomatte/file.h>
 #include <cryptomatte/lint.h>
@@ -41,7 +42,9 @@ void FrameContext::err(std::string_view text) { chunks_.push_back({true, std::st
 void FrameContext::warn(const Warnings& warnings) {
     if (strict && !warnings.empty()) {
         const Warning& w = warnings.front();
-        throw CodedError(w, w.file.empty() ? input.path.string() : w.file);
+        // What a warning becomes under --strict: an error with the warning's code.
+        throw Error(w.file.empty() ? input.path.string() : w.file, w.type, w.message,
+                    w.code.empty() ? "warning" : w.code);
     }
     for (const Warning& w : warnings) {
         if (w.code == kMatchesNothing || w.code == kNotInManifest) matched_nothing_ = true;
@@ -60,9 +63,9 @@ std::string failure_listing(const BatchSummary& summary) {
     text += ":\n";
     for (const FrameFailure& f : summary.failures) {
         if (f.frame)
-            text += fmt::format("  frame {}: {}\n", *f.frame, f.error.what());
+            text += fmt::format("  frame {}: {}\n", *f.frame, error_text(f.error));
         else
-            text += fmt::format("  {}\n", f.error.what());
+            text += fmt::format("  {}\n", error_text(f.error));
     }
     return text;
 }
@@ -82,14 +85,6 @@ namespace {
 Error frame_error(const SequenceFrame& input) {
     try {
         throw;
-    } catch (const UnknownType& e) {
-        // Core names no flags; here the way to choose a type is -l.
-        return Error(e.file(), e.type(), e.reason() + " (with -l)").with_context(input.path.string());
-    } catch (const UnusableType& e) {
-        // ... and the way to decode half ranks anyway is --allow-half.
-        if (e.kind == TypeProblem::HalfRanks)
-            return Error(e.file(), e.type(), e.reason() + " (--allow-half)").with_context(input.path.string());
-        return e.with_context(input.path.string());
     } catch (const Error& e) {
         return e.with_context(input.path.string());
     } catch (const std::exception& e) {
@@ -103,12 +98,6 @@ Error frame_error(const SequenceFrame& input) {
 std::string current_error_code() {
     try {
         throw;
-    } catch (const UnknownType&) {
-        return "unknown-type";
-    } catch (const UnusableType& e) {
-        return problem_code(e.kind);
-    } catch (const CodedError& e) {
-        return e.code;
     } catch (const Error& e) {
         return e.code().empty() ? "error" : e.code();
     } catch (...) {
@@ -169,7 +158,7 @@ BatchSummary run_batch_frames(const std::vector<SequenceFrame>& frames,
             Slot& slot = slots[next_print];
             for (const FrameContext::Chunk& chunk : slot.chunks) write(chunk.to_err, chunk.text);
             if (slot.error)
-                write(true, fmt::format("cryptomatte: error: {}\n", slot.error->what()));
+                write(true, fmt::format("cryptomatte: error: {}\n", error_text(*slot.error)));
             slot.chunks = {};
         }
     };

@@ -106,13 +106,6 @@ struct FrameFailure {
     std::string code = "error";
 };
 
-// An Error with a code: what a warning becomes under --strict.
-struct CodedError : Error {
-    CodedError(const Warning& w, std::string file)
-        : Error(std::move(file), w.type, w.message), code(w.code.empty() ? "warning" : w.code) {}
-    std::string code;
-};
-
 struct BatchSummary {
     std::size_t total = 0;
     std::size_t succeeded = 0;

@@ -37,7 +37,7 @@ ordered_json diagnostics_json(const CryptomatteFile& file) {
     for (const Warning& w : file.warnings()) add("warning", w.code.empty() ? "warning" : w.code, w.type, w.message);
     for (const CryptomatteType& t : file.types()) {
         for (const Warning& w : t.warnings) add("warning", w.code.empty() ? "warning" : w.code, t.name(), w.message);
-        if (!t.usable()) add("error", problem_code(t.problem_kind), t.name(), t.problem);
+        if (!t.usable()) add("error", type_problem_code(t.problem_kind), t.name(), t.problem);
     }
     return list;
 }

@@ -6,7 +6,7 @@
 
 namespace cryptomatte::cli {
 
-void print_error(const Error& error) { print_error(std::string(error.what())); }
+void print_error(const Error& error) { print_error(error_text(error)); }
 
 void print_error(const std::string& message) {
     fmt::print(stderr, "cryptomatte: error: {}\n", message);

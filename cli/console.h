@@ -15,6 +15,18 @@ struct UsageError : std::runtime_error {
     using std::runtime_error::runtime_error;
 };
 
+// The CLI's way to do what an error refused, from its host hint: " (with -l)", " (--allow-half)".
+inline std::string hint_text(const Error& error) {
+    switch (error.hint()) {
+        case HostHint::ChooseType: return " (with -l)";
+        case HostHint::AllowHalfRanks: return " (--allow-half)";
+        case HostHint::None: break;
+    }
+    return {};
+}
+// "FILE: TYPE: reason" and the hint, as the CLI prints an error.
+inline std::string error_text(const Error& error) { return error.what() + hint_text(error); }
+
 // "cryptomatte: error: FILE: TYPE: reason" on stderr.
 void print_error(const Error& error);
 void print_error(const std::string& message);

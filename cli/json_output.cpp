@@ -1,5 +1,7 @@
 #include "json_output.h"
 
+#include "console.h"
+
 #include <iostream>
 
 namespace cryptomatte::cli {
@@ -13,7 +15,7 @@ nlohmann::ordered_json failure_json(const SequenceFrame& frame, const BatchSumma
     std::string code = "not-run";
     for (const FrameFailure& f : summary.failures)
         if (f.path == frame.path && f.frame == frame.frame) {
-            reason = f.error.reason();
+            reason = f.error.reason() + hint_text(f.error);
             code = f.code;
         }
     return {{"file", frame.path.string()}, {"frame", frame_json(frame)}, {"error", reason}, {"error_code", code}};

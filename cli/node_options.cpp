@@ -32,9 +32,10 @@ NodeOptions::NodeOptions(CLI::App* cmd, const Node& prototype, std::map<std::str
                         Parameters copy = parameters;
                         copy.set_from_text(name, text);
                         return {};
+                    } catch (const ParameterError& e) {
+                        return e.problem();  // CLI11 names the flag
                     } catch (const Error& e) {
-                        const std::string prefix = fmt::format("parameter '{}': ", name);
-                        return e.reason().starts_with(prefix) ? e.reason().substr(prefix.size()) : e.reason();
+                        return e.reason();
                     }
                 },
                 "", "parameter"));

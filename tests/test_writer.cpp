@@ -9,6 +9,8 @@
 #include <cryptomatte/image_io.h>
 #include <cryptomatte/matte.h>
 #include <cryptomatte/metadata.h>
+#include <cryptomatte/parameters.h>
+#include <cryptomatte/type_name.h>
 #include <cryptomatte/rank_image.h>
 #include <cryptomatte/writer.h>
 
@@ -461,4 +463,82 @@ TEST(Writer, MessagesNeverNameTheTemporaryFile) {
                                         temporary.filename().string());
     EXPECT_EQ(detail::hide_temporary(raw, temporary, target),
               "Could not find a format writer for \"out/matte.foo\" (or \"matte.foo\")");
+}
+
+// ---- Errors complete where they are made, and the one way outputs are committed.
+
+TEST(Errors, CodesAndHostHintsAreSetWhereMadeAndKept) {
+    const UnknownType unknown("f.exr", "crypto_typo", "no such Cryptomatte type");
+    EXPECT_EQ(unknown.code(), "unknown-type");
+    EXPECT_EQ(unknown.hint(), HostHint::ChooseType);
+    const UnusableType half("f.exr", "CryptoObject", "rank channels are half float", TypeProblem::HalfRanks);
+    EXPECT_EQ(half.code(), "half-ranks");
+    EXPECT_EQ(half.hint(), HostHint::AllowHalfRanks);
+    EXPECT_EQ(UnusableType("f", "T", "r", TypeProblem::UnsupportedHash).hint(), HostHint::None);
+    // A copy with more context or another reason keeps what the error is.
+    const Error moved = Error({}, "CryptoObject", "why", "bad-header", HostHint::ChooseType).with_context("g.exr");
+    EXPECT_EQ(std::string(moved.what()), "g.exr: CryptoObject: why");
+    EXPECT_EQ(moved.code(), "bad-header");
+    EXPECT_EQ(moved.hint(), HostHint::ChooseType);
+    const Error reworded = moved.with_reason("other");
+    EXPECT_EQ(std::string(reworded.what()), "g.exr: CryptoObject: other");
+    EXPECT_EQ(reworded.code(), "bad-header");
+    // A parameter's problem keeps its two parts, for hosts that name the parameter themselves.
+    const ParameterError bad("gamma", "'x' is not a number");
+    EXPECT_EQ(std::string(bad.what()), "parameter 'gamma': 'x' is not a number");
+    EXPECT_EQ(bad.problem(), "'x' is not a number");
+    EXPECT_EQ(bad.code(), "bad-parameter");
+}
+
+TEST(Errors, AManifestWrittenToJsonNamesItsPlace) {
+    Manifest manifest;
+    manifest.add(std::string("bad\xff", 4), 1u);
+    try {
+        manifest.to_json({"out.exr", "CryptoObject"});
+        FAIL() << "no error";
+    } catch (const Error& e) {
+        EXPECT_EQ(e.file(), "out.exr");
+        EXPECT_EQ(e.type(), "CryptoObject");
+        EXPECT_TRUE(e.reason().starts_with("cannot write manifest: name ")) << e.reason();
+    }
+}
+
+TEST(AtomicOutput, CommitsByRenameAndLeavesNothingOnFailure) {
+    TempDir dir;
+    const fs::path target = dir / "out.exr";
+    {
+        detail::AtomicOutput output(target);
+        EXPECT_EQ(output.temporary().parent_path(), dir.path());
+        EXPECT_TRUE(output.temporary().filename().string().starts_with(".out.tmp"));
+        std::ofstream(output.temporary()) << "whole";
+        output.commit();
+        EXPECT_TRUE(output.committed());
+    }
+    EXPECT_TRUE(fs::exists(target));
+    // Dropped uncommitted: the temporary goes, the target is untouched.
+    fs::path temporary;
+    {
+        detail::AtomicOutput output(target);
+        temporary = output.temporary();
+        std::ofstream(temporary) << "half";
+    }
+    EXPECT_FALSE(fs::exists(temporary));
+    std::ifstream in(target);
+    EXPECT_EQ(std::string(std::istreambuf_iterator<char>(in), {}), "whole");
+    // A failure while writing names the target, hides the temporary and keeps the code.
+    detail::AtomicOutput output(target);
+    const std::string hidden = output.temporary().string();
+    try {
+        output.write([&](const fs::path& t) {
+            std::ofstream(t) << "partial";
+            throw Error(t.string(), {}, "disk full writing " + t.string(), "no-space");
+        });
+        FAIL() << "no error";
+    } catch (const Error& e) {
+        EXPECT_EQ(e.file(), target.string());
+        EXPECT_EQ(e.reason(), "disk full writing " + target.string());
+        EXPECT_EQ(e.code(), "no-space");
+    }
+    EXPECT_FALSE(fs::exists(hidden));
+    EXPECT_FALSE(output.committed());
 }

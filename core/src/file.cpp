@@ -80,6 +80,18 @@ std::string incomplete_part_message(const IncompletePart& part) {
                        part.missing_chunks, part.chunks);
 }
 
+const char* type_problem_code(TypeProblem kind) noexcept {
+    switch (kind) {
+        case TypeProblem::UnsupportedHash: return "unsupported-hash";
+        case TypeProblem::RankLayout: return "incomplete-ranks";
+        case TypeProblem::HalfRanks: return "half-ranks";
+        case TypeProblem::Window: return "bad-window";
+        case TypeProblem::SidecarPath: return "bad-manifest";
+        case TypeProblem::None: break;
+    }
+    return "unusable";
+}
+
 const char* to_string(ManifestSource source) noexcept {
     switch (source) {
         case ManifestSource::None: return "none";

@@ -15,22 +15,6 @@ namespace {
 
 constexpr std::size_t kExamples = 3;
 
-}  // namespace
-
-const char* problem_code(TypeProblem kind) noexcept {
-    switch (kind) {
-        case TypeProblem::UnsupportedHash: return "unsupported-hash";
-        case TypeProblem::RankLayout: return "incomplete-ranks";
-        case TypeProblem::HalfRanks: return "half-ranks";
-        case TypeProblem::Window: return "bad-window";
-        case TypeProblem::SidecarPath: return "bad-manifest";
-        case TypeProblem::None: break;
-    }
-    return "unusable";
-}
-
-namespace {
-
 std::string examples(const std::vector<std::string>& items, std::size_t total) {
     std::string out = fmt::format("{}", fmt::join(items, ", "));
     if (total > items.size()) out += fmt::format(", ... ({} in all)", total);
@@ -151,7 +135,7 @@ std::vector<Finding> lint_file(const CryptomatteFile& file, const LintOptions& o
     for (const CryptomatteType& type : file.types()) {
         const std::string& name = type.name();
         if (!type.usable())
-            out.push_back({Severity::Error, problem_code(type.problem_kind), name, type.problem});
+            out.push_back({Severity::Error, type_problem_code(type.problem_kind), name, type.problem});
         // Lossy ranks and an unreadable manifest decode, with a warning, but the IDs are wrong
         // or nameless: for lint that is an error.
         for (const Warning& w : type.warnings)

@@ -9,10 +9,15 @@
 
 namespace cryptomatte {
 
+ParameterError::ParameterError(std::string parameter, std::string problem)
+    : Error({}, {}, fmt::format("parameter '{}': {}", parameter, problem), "bad-parameter"),
+      parameter_(std::move(parameter)),
+      problem_(std::move(problem)) {}
+
 namespace {
 
-Error parameter_error(std::string_view name, const std::string& reason) {
-    return Error(fmt::format("parameter '{}': {}", name, reason));
+ParameterError parameter_error(std::string_view name, const std::string& reason) {
+    return ParameterError(std::string(name), reason);
 }
 
 const char* value_kind(const ParamValue& v) {

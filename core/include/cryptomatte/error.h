@@ -16,11 +16,20 @@ struct Location {
     std::string type;
 };
 
+// What a host may add to an error, in its own terms: core's reasons never name a host's flags,
+// so the CLI says "(with -l)" for ChooseType and Python could say "type=...".
+enum class HostHint {
+    None,
+    ChooseType,      // several types, or none of the name asked for: the host's way to name one
+    AllowHalfRanks,  // half-float ranks refused: the host's way to decode them anyway
+};
+
 class Error : public std::runtime_error {
 public:
     // `code`: a stable name of the kind of failure, for pipelines (`not-found`, `not-exr`,
-    // `bad-header`, ...); empty for most.
-    Error(std::string file, std::string type, std::string reason, std::string code = {});
+    // `bad-header`, ...); empty for most. Set where the error is made, never patched later.
+    Error(std::string file, std::string type, std::string reason, std::string code = {},
+          HostHint hint = HostHint::None);
     explicit Error(std::string reason) : Error({}, {}, std::move(reason)) {}
 
     const std::string& file() const noexcept { return file_; }
@@ -28,16 +37,20 @@ public:
     const std::string& type() const noexcept { return type_; }
     const std::string& reason() const noexcept { return reason_; }
     const std::string& code() const noexcept { return code_; }
+    HostHint hint() const noexcept { return hint_; }
 
     // A copy with the file and type filled in where they were still empty, for
-    // callers that know the context a lower level did not.
+    // callers that know the context a lower level did not; the code and hint are kept.
     Error with_context(const std::string& file, const std::string& type = {}) const;
+    // A copy with another reason (a temporary file's name hidden, say), keeping the rest.
+    Error with_reason(std::string reason) const;
 
 private:
     std::string file_;
     std::string type_;
     std::string reason_;
     std::string code_;
+    HostHint hint_ = HostHint::None;
 };
 
 // Something recoverable that a person should still hear about (a repaired manifest,

@@ -30,13 +30,17 @@ enum class ManifestSource { None, Embedded, Sidecar };
 // (An unreadable manifest is no problem: the type goes on without names, with a warning.)
 enum class TypeProblem { None, UnsupportedHash, RankLayout, HalfRanks, Window, SidecarPath };
 const char* to_string(ManifestSource source) noexcept;
+// The stable code of a kind of problem: "unsupported-hash", "half-ranks", ...
+const char* type_problem_code(TypeProblem kind) noexcept;
 
-// A type asked for that cannot be decoded: the Error CryptomatteFile::type throws, with the kind
-// of problem for tools that classify failures.
+// A type asked for that cannot be decoded: the Error CryptomatteFile::type throws, its code the
+// problem's (type_problem_code), hinting at the host's way round half ranks.
 class UnusableType : public Error {
 public:
     UnusableType(std::string file, std::string type, std::string reason, TypeProblem kind)
-        : Error(std::move(file), std::move(type), std::move(reason)), kind(kind) {}
+        : Error(std::move(file), std::move(type), std::move(reason), type_problem_code(kind),
+                kind == TypeProblem::HalfRanks ? HostHint::AllowHalfRanks : HostHint::None),
+          kind(kind) {}
     TypeProblem kind;
 };
 

@@ -20,9 +20,6 @@ struct Finding {
     std::string message;
 };
 
-// The finding code of a type's problem: "half-ranks", "unsupported-hash", ...
-const char* problem_code(TypeProblem kind) noexcept;
-
 struct LintOptions {
     // How far above 1 a pixel's coverage may sum before "coverage-above-one" (Blender writes
     // sums up to 1.16 from its filter).

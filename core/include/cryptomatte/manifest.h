@@ -65,7 +65,8 @@ public:
     std::size_t exponent_fixed_count() const noexcept { return exponent_fixed_; }
 
     // A compact JSON object with the names in manifest order.
-    std::string to_json() const;
+    // Throws Error at `where` for a name that is not valid UTF-8 (JSON cannot hold it).
+    std::string to_json(const Location& where = {}) const;
 
 private:
     std::vector<ManifestEntry> entries_;

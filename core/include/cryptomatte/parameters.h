@@ -2,6 +2,8 @@
 // every host (CLI flags, a JSON file, the viewer, Python) sets them the same way.
 #pragma once
 
+#include <cryptomatte/error.h>
+
 #include <string>
 #include <string_view>
 #include <variant>
@@ -10,6 +12,19 @@
 namespace cryptomatte {
 
 using ParamValue = std::variant<bool, int, double, std::string>;
+
+// A parameter's value refused: "parameter 'NAME': PROBLEM", with both parts kept, so a host
+// that names the parameter its own way (a CLI flag) says the problem alone.
+class ParameterError : public Error {
+public:
+    ParameterError(std::string parameter, std::string problem);
+    const std::string& parameter() const noexcept { return parameter_; }
+    const std::string& problem() const noexcept { return problem_; }
+
+private:
+    std::string parameter_;
+    std::string problem_;
+};
 
 enum class ParamKind { Bool, Int, Float, String, Choice };
 const char* to_string(ParamKind kind) noexcept;

@@ -16,7 +16,8 @@ namespace cryptomatte {
 // may add how to choose one (the CLI names its -l flag); the reason names no host's flags.
 class UnknownType : public Error {
 public:
-    using Error::Error;
+    UnknownType(std::string file, std::string type, std::string reason)
+        : Error(std::move(file), std::move(type), std::move(reason), "unknown-type", HostHint::ChooseType) {}
 };
 
 // The index in `names` of the type `wanted` names: the exact name first; else the only name

@@ -54,15 +54,15 @@ std::vector<Collision> Manifest::collisions() const {
     return out;
 }
 
-std::string Manifest::to_json() const {
+std::string Manifest::to_json(const Location& where) const {
     std::string out = "{";
     for (const ManifestEntry& entry : entries_) {
         if (out.size() > 1) out += ',';
         try {
             out += json(entry.name).dump();
         } catch (const json::type_error&) {
-            throw Error(fmt::format("cannot write manifest: name {} is not valid UTF-8",
-                                    as_literal(entry.name)));
+            throw Error(where.file, where.type,
+                        fmt::format("cannot write manifest: name {} is not valid UTF-8", as_literal(entry.name)));
         }
         out += ":\"";
         out += id_to_hex(entry.id);

@@ -2,6 +2,8 @@
 // so a failure never leaves a half-written file under the name a person asked for.
 #pragma once
 
+#include <cryptomatte/error.h>
+
 #include <fmt/format.h>
 
 #include <atomic>
@@ -42,5 +44,67 @@ inline std::string hide_temporary(std::string text, const std::filesystem::path&
             text.replace(at, from.size(), to);
     return text;
 }
+
+// One output being written, the one way every writer commits: a hidden temporary sibling
+// (registered for interrupts) that commit() renames onto the target, removed when the output is
+// dropped uncommitted. A failure while writing becomes an Error that names the target, with the
+// temporary's name hidden and the code and hint of the error kept.
+class AtomicOutput {
+public:
+    explicit AtomicOutput(std::filesystem::path target)
+        : target_(std::move(target)), temporary_(temporary_sibling(target_)) {}
+    ~AtomicOutput() { discard(); }
+    AtomicOutput(const AtomicOutput&) = delete;
+    AtomicOutput& operator=(const AtomicOutput&) = delete;
+
+    const std::filesystem::path& target() const noexcept { return target_; }
+    const std::filesystem::path& temporary() const noexcept { return temporary_; }
+    bool committed() const noexcept { return committed_; }
+
+    // Renames the temporary onto the target; Error "cannot write: REASON" naming the target.
+    void commit() {
+        std::error_code ec;
+        std::filesystem::rename(temporary_, target_, ec);
+        if (ec) {
+            discard();
+            throw Error(target_.string(), {}, fmt::format("cannot write: {}", ec.message()));
+        }
+        committed_ = true;
+    }
+    // Removes the temporary (nothing once committed).
+    void discard() noexcept {
+        if (committed_) return;
+        std::error_code ec;
+        std::filesystem::remove(temporary_, ec);
+    }
+
+    // The Error to throw for `e`, raised while writing the temporary.
+    Error failure(const Error& e) const {
+        return Error(target_.string(), e.type(), hide_temporary(e.reason(), temporary_, target_), e.code(), e.hint());
+    }
+    Error failure(const std::exception& e) const {
+        return Error(target_.string(), {}, hide_temporary(fmt::format("cannot write: {}", e.what()), temporary_, target_));
+    }
+
+    // Runs write(temporary) and commits; on any failure the temporary goes and failure() is thrown.
+    template <typename Write>
+    void write(Write&& write) {
+        try {
+            write(temporary_);
+        } catch (const Error& e) {
+            discard();
+            throw failure(e);
+        } catch (const std::exception& e) {
+            discard();
+            throw failure(e);
+        }
+        commit();
+    }
+
+private:
+    std::filesystem::path target_;
+    std::filesystem::path temporary_;
+    bool committed_ = false;
+};
 
 }  // namespace cryptomatte::detail

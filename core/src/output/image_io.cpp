@@ -387,25 +387,17 @@ void check_output_path(const fs::path& path, const WriteOptions& options) {
 void write_image(const fs::path& path, const FloatImage& image, const WriteOptions& options, int threads) {
     const std::string name = path.string();
     check_output_path(path, options);
-    std::error_code ec;
 
     const ImageFormat format = check_output_format(path, "the image", {image.channels.size()});
     refuse_repeated_channels(name, image.channels);
     if (format == ImageFormat::Exr) check_exr_names(path, image);
-    const fs::path temporary = detail::temporary_sibling(path);
-    try {
+    detail::AtomicOutput output(path);
+    output.write([&](const fs::path& temporary) {
         if (format == ImageFormat::Exr)
             write_exr(temporary, path, image, detail::lossless_compression(options.compression, name),
                       pixel_type(options), thread_count(threads));
         else write_with_oiio(temporary, image);
-        fs::rename(temporary, path);
-    } catch (const Error& e) {
-        fs::remove(temporary, ec);
-        throw Error(name, e.type(), detail::hide_temporary(e.reason(), temporary, path));
-    } catch (const std::exception& e) {
-        fs::remove(temporary, ec);
-        throw Error(name, {}, detail::hide_temporary(fmt::format("cannot write: {}", e.what()), temporary, path));
-    }
+    });
 }
 
 void write_exr_parts(const fs::path& path, const std::vector<FloatImage>& parts,
@@ -423,8 +415,8 @@ void write_exr_parts(const fs::path& path, const std::vector<FloatImage>& parts,
     std::set<std::string_view> named;
     for (const std::string& part : part_names)
         if (!named.insert(part).second) throw Error(name, {}, fmt::format("two parts are named {}", part));
-    const fs::path temporary = detail::temporary_sibling(path);
-    std::error_code ec;
+    detail::AtomicOutput output(path);
+    const fs::path& temporary = output.temporary();
     {
         // Core's chunk writer, every part's chunks packed in parallel; else OpenEXR's.
         std::vector<detail::PartPixels> pixels;
@@ -443,14 +435,12 @@ void write_exr_parts(const fs::path& path, const std::vector<FloatImage>& parts,
             outcome = detail::write_exr_part_chunks(temporary, parts.front().display_window, pixels, compression,
                                                     pixel_type(options), thread_count(threads));
         } catch (const Error& e) {
-            throw Error(name, {}, detail::hide_temporary(e.reason(), temporary, path));
+            throw output.failure(e);
         }
         detail::report_accelerator(kChunkWriter, name, outcome.decline, outcome.detail);
         if (outcome.written()) {
-            fs::rename(temporary, path, ec);
-            if (!ec) return;
-            fs::remove(temporary, ec);
-            throw Error(name, {}, fmt::format("cannot write: {}", ec.message()));
+            output.commit();
+            return;
         }
     }
     for (std::size_t p = 0; p < parts.size(); ++p) {
@@ -459,7 +449,7 @@ void write_exr_parts(const fs::path& path, const std::vector<FloatImage>& parts,
         header.setType(Imf::SCANLINEIMAGE);
         headers.push_back(std::move(header));
     }
-    try {
+    output.write([&](const fs::path& temporary) {
         {
             Imf::MultiPartOutputFile out(temporary.c_str(), headers.data(), static_cast<int>(headers.size()), false,
                                          thread_count(threads));
@@ -474,11 +464,7 @@ void write_exr_parts(const fs::path& path, const std::vector<FloatImage>& parts,
                 part.writePixels(image.window.height());
             }
         }
-        fs::rename(temporary, path);
-    } catch (const std::exception& e) {
-        fs::remove(temporary, ec);
-        throw Error(name, {}, detail::hide_temporary(fmt::format("cannot write: {}", e.what()), temporary, path));
-    }
+    });
 }
 
 void write_exr_channels(const fs::path& path, const Box& window, const Box& display_window,
@@ -501,21 +487,20 @@ void write_exr_channels(const fs::path& path, const Box& window, const Box& disp
         channels.push_back({names[c], held ? image.window : Box{}, held ? image.plane(0) : nullptr,
                             static_cast<std::size_t>(image.window.width())});
     }
-    const fs::path temporary = detail::temporary_sibling(path);
-    detail::ChunkWriteOutcome outcome;
-    try {
-        outcome = detail::write_exr_chunks(temporary, window, display_window, channels, metadata, compression,
-                                           pixel_type(options), thread_count(threads));
-    } catch (const Error& e) {
-        throw Error(name, {}, detail::hide_temporary(e.reason(), temporary, path));
-    }
-    detail::report_accelerator(kChunkWriter, name, outcome.decline, outcome.detail);
-    if (outcome.written()) {
-        std::error_code ec;
-        fs::rename(temporary, path, ec);
-        if (!ec) return;
-        fs::remove(temporary, ec);
-        throw Error(name, {}, fmt::format("cannot write: {}", ec.message()));
+    {
+        detail::AtomicOutput output(path);
+        detail::ChunkWriteOutcome outcome;
+        try {
+            outcome = detail::write_exr_chunks(output.temporary(), window, display_window, channels, metadata,
+                                               compression, pixel_type(options), thread_count(threads));
+        } catch (const Error& e) {
+            throw output.failure(e);
+        }
+        detail::report_accelerator(kChunkWriter, name, outcome.decline, outcome.detail);
+        if (outcome.written()) {
+            output.commit();
+            return;
+        }
     }
     // Other compressions through OpenEXR, 16 rows at a time: a band of every channel, not the frame.
     ExrStreamWriter writer(path, window, display_window, names, metadata, options, threads);
@@ -536,14 +521,13 @@ void write_exr_channels(const fs::path& path, const Box& window, const Box& disp
 
 struct ExrStreamWriter::State {
     fs::path target;
-    fs::path temporary;
+    std::unique_ptr<detail::AtomicOutput> output;  // removed unless committed
     std::vector<std::string> channels;
     Box window;
     std::unique_ptr<Imf::OutputFile> out;
     Imf::PixelType type = Imf::FLOAT;
     std::vector<half> halves;  // a block rounded to half, for half outputs
     int next_row = 0;
-    bool committed = false;
 };
 
 ExrStreamWriter::ExrStreamWriter(const fs::path& path, const Box& window, const Box& display,
@@ -555,7 +539,7 @@ ExrStreamWriter::ExrStreamWriter(const fs::path& path, const Box& window, const 
     if (output_format(path) != ImageFormat::Exr)
         throw Error(path.string(), {}, "a streamed image is written as EXR only; use .exr");
     state_->target = path;
-    state_->temporary = detail::temporary_sibling(path);
+    state_->output = std::make_unique<detail::AtomicOutput>(path);
     state_->channels = std::move(channels);
     state_->window = window;
     state_->next_row = window.ymin;
@@ -569,19 +553,16 @@ ExrStreamWriter::ExrStreamWriter(const fs::path& path, const Box& window, const 
     for (const std::string& c : state_->channels) header.channels().insert(c, Imf::Channel(pixel_type(options)));
     try {
         // The thread count is fixed here: OpenEXR's global count may not be set yet.
-        state_->out = std::make_unique<Imf::OutputFile>(state_->temporary.c_str(), header,
+        state_->out = std::make_unique<Imf::OutputFile>(state_->output->temporary().c_str(), header,
                                                         thread_count(threads));
     } catch (const std::exception& e) {
-        throw Error(path.string(), {},
-                    detail::hide_temporary(fmt::format("cannot write: {}", e.what()), state_->temporary, path));
+        throw state_->output->failure(e);
     }
 }
 
 ExrStreamWriter::~ExrStreamWriter() {
-    if (state_->committed) return;
-    state_->out.reset();
-    std::error_code ec;
-    fs::remove(state_->temporary, ec);
+    state_->out.reset();  // closed before its output removes the temporary
+    state_->output.reset();
 }
 
 void ExrStreamWriter::write(const FloatImage& block) {
@@ -595,8 +576,7 @@ void ExrStreamWriter::write(const FloatImage& block) {
         s.out->setFrameBuffer(frame_buffer);
         s.out->writePixels(block.window.height());
     } catch (const std::exception& e) {
-        throw Error(s.target.string(), {},
-                    detail::hide_temporary(fmt::format("cannot write: {}", e.what()), s.temporary, s.target));
+        throw s.output->failure(e);
     }
     s.next_row = block.window.ymax + 1;
 }
@@ -606,10 +586,7 @@ void ExrStreamWriter::commit() {
     if (s.next_row != s.window.ymax + 1)
         throw Error(s.target.string(), {}, fmt::format("only rows up to {} were written", s.next_row - 1));
     s.out.reset();  // closes the file
-    std::error_code ec;
-    fs::rename(s.temporary, s.target, ec);
-    if (ec) throw Error(s.target.string(), {}, fmt::format("cannot write: {}", ec.message()));
-    s.committed = true;
+    s.output->commit();
 }
 
 }  // namespace cryptomatte

@@ -25,6 +25,7 @@
 #include <map>
 #include <memory>
 #include <set>
+#include <type_traits>
 
 namespace cryptomatte {
 
@@ -46,14 +47,14 @@ std::array<const char*, 4> suffix_names(ChannelSuffixes suffixes) {
 
 // The manifest as written: the spec's float bits, or Blender's raw hash for names whose ID is
 // their own hash (anything else, e.g. a hand-made ID, keeps its bits: there is no raw hash).
-std::string manifest_json(const Manifest& manifest, ManifestHex hex) {
-    if (hex == ManifestHex::FloatBits) return manifest.to_json();
+std::string manifest_json(const Manifest& manifest, ManifestHex hex, const Location& where) {
+    if (hex == ManifestHex::FloatBits) return manifest.to_json(where);
     Manifest raw;
     for (const ManifestEntry& entry : manifest.entries()) {
         const std::uint32_t hash = murmur3_32(entry.name);
         raw.add(entry.name, apply_exponent_fix(hash) == entry.id ? hash : entry.id);
     }
-    return raw.to_json();
+    return raw.to_json(where);
 }
 
 // A channel's pixels as OpenEXR wants them: floats in place, or a half copy kept alive here.
@@ -124,11 +125,6 @@ void check_inputs(const std::string& file, const std::vector<LoadedType>& types,
     }
 }
 
-struct Output {
-    fs::path temporary;
-    fs::path target;
-};
-
 void write_text(const fs::path& path, const std::string& text) {
     std::ofstream out(path, std::ios::binary);
     out << text;
@@ -141,7 +137,7 @@ void write_text(const fs::path& path, const std::string& text) {
 // here, before anything is written.
 struct Metadata {
     std::vector<std::pair<std::string, std::string>> attributes;
-    std::vector<Output> sidecars;
+    std::vector<fs::path> sidecars;
     std::vector<std::string> sidecar_texts;
 };
 
@@ -157,12 +153,7 @@ Metadata type_metadata(const fs::path& path, const std::vector<LoadedType>& type
         out.attributes.emplace_back(base + "name", type.name);
         out.attributes.emplace_back(base + "hash", kSupportedHash);
         out.attributes.emplace_back(base + "conversion", kSupportedConversion);
-        std::string json;
-        try {
-            json = manifest_json(*type.manifest, options.manifest_hex);
-        } catch (const Error& e) {
-            throw Error(file, type.name, e.reason());
-        }
+        std::string json = manifest_json(*type.manifest, options.manifest_hex, {file, type.name});
         if (!options.sidecar_manifests) {
             out.attributes.emplace_back(base + "manifest", std::move(json));
             continue;
@@ -174,7 +165,7 @@ Metadata type_metadata(const fs::path& path, const std::vector<LoadedType>& type
         const fs::path sidecar = path.parent_path() / sidecar_name;
         check_output_path(sidecar, WriteOptions{options.inputs});
         out.attributes.emplace_back(base + "manif_file", sidecar_name);
-        out.sidecars.push_back({detail::temporary_sibling(sidecar), sidecar});
+        out.sidecars.push_back(sidecar);
         out.sidecar_texts.push_back(std::move(json));
     }
     return out;
@@ -227,13 +218,24 @@ std::vector<Part> exr_parts(const std::vector<LoadedType>& types, const FloatIma
 // Writes the sidecars and the EXR to their temporary files, then renames them into place, the EXR
 // last, so it never points at a sidecar that is not there yet. On failure nothing is left, and the
 // error names `file`, never a temporary.
-void write_atomically(const std::string& file, const std::vector<Output>& outputs,
+void write_atomically(const std::vector<std::unique_ptr<detail::AtomicOutput>>& outputs,
                       const std::vector<std::string>& sidecar_texts, const std::vector<Part>& parts,
                       bool multi_part, int rows, int threads) {
-    std::error_code ec;
+    // The error of a failure names the output it was writing (the EXR when none), with every
+    // temporary's name hidden.
+    const auto failure = [&](const auto& e) {
+        const detail::AtomicOutput* named = outputs.back().get();
+        for (const auto& o : outputs)
+            if constexpr (std::is_base_of_v<Error, std::decay_t<decltype(e)>>)
+                if (e.file() == o->temporary().string()) named = o.get();
+        Error error = named->failure(e);
+        for (const auto& o : outputs)
+            error = error.with_reason(detail::hide_temporary(error.reason(), o->temporary(), o->target()));
+        return error;
+    };
     try {
-        for (std::size_t i = 0; i < sidecar_texts.size(); ++i) write_text(outputs[i].temporary, sidecar_texts[i]);
-        const fs::path& temporary = outputs.back().temporary;
+        for (std::size_t i = 0; i < sidecar_texts.size(); ++i) write_text(outputs[i]->temporary(), sidecar_texts[i]);
+        const fs::path& temporary = outputs.back()->temporary();
         if (multi_part) {
             std::vector<Imf::Header> headers;
             for (const Part& part : parts) headers.push_back(part.header);
@@ -249,18 +251,12 @@ void write_atomically(const std::string& file, const std::vector<Output>& output
             out.setFrameBuffer(parts.front().frame_buffer);
             out.writePixels(rows);
         }
-        for (const Output& output : outputs) fs::rename(output.temporary, output.target);
+    } catch (const Error& e) {
+        throw failure(e);  // every temporary is removed by its output
     } catch (const std::exception& e) {
-        for (const Output& output : outputs) fs::remove(output.temporary, ec);
-        const auto* error = dynamic_cast<const Error*>(&e);
-        std::string reason = error ? error->reason() : fmt::format("cannot write: {}", e.what());
-        for (const Output& output : outputs) reason = detail::hide_temporary(reason, output.temporary, output.target);
-        if (error)
-            throw Error(error->file().empty() || error->file() == outputs.back().temporary.string() ? file
-                                                                                                  : error->file(),
-                        error->type(), reason);
-        throw Error(file, {}, reason);
+        throw failure(e);
     }
+    for (const auto& output : outputs) output->commit();
 }
 
 }  // namespace
@@ -300,12 +296,13 @@ void write_cryptomatte_exr(const fs::path& path, const std::vector<LoadedType>& 
 
     // Metadata first: it names the sidecars, which must be refused before anything is written.
     Metadata metadata = type_metadata(path, types, beauty, options);
-    std::vector<Output> outputs = std::move(metadata.sidecars);
-    outputs.push_back({detail::temporary_sibling(path), path});
+    std::vector<std::unique_ptr<detail::AtomicOutput>> outputs;
+    for (const fs::path& sidecar : metadata.sidecars) outputs.push_back(std::make_unique<detail::AtomicOutput>(sidecar));
+    outputs.push_back(std::make_unique<detail::AtomicOutput>(path));
     Planes planes;
     const std::vector<Part> parts =
         exr_parts(types, beauty, options, metadata, display, window, compression, planes);
-    write_atomically(file, outputs, metadata.sidecar_texts, parts, options.multi_part, window.height(), threads);
+    write_atomically(outputs, metadata.sidecar_texts, parts, options.multi_part, window.height(), threads);
 }
 
 }  // namespace cryptomatte
