@@ -165,7 +165,7 @@ Command add_diff_command(CLI::App& app) {
             try {
                 outputs = resolve_outputs(o.output, inputs);
             } catch (const Error& e) {  // -o without a frame token for a sequence, or an input
-                throw UsageError(e.what());
+                throw UsageError(e);
             }
         }
 

@@ -10,9 +10,12 @@
 
 namespace cryptomatte::cli {
 
-// A command line that parses but asks for something impossible: exit code 2.
+// A command line that parses but asks for something impossible: exit code 2. Made from core's
+// Error (an output pattern that does not fit the inputs), it keeps that error's text and code.
 struct UsageError : std::runtime_error {
     using std::runtime_error::runtime_error;
+    explicit UsageError(const Error& error) : std::runtime_error(error.what()), code(error.code()) {}
+    std::string code;
 };
 
 // The CLI's way to do what an error refused, from its host hint: " (with -l)", " (--allow-half)".

@@ -106,7 +106,7 @@ std::vector<std::filesystem::path> resolve_outputs(const std::string& output, co
         return output_paths(SequencePattern::parse(output), inputs.frames);
     } catch (const Error& e) {
         // A pattern that does not fit the inputs is a command line to correct, as the others.
-        if (e.code() == kFrameTokenMismatch) throw UsageError(e.what());
+        if (e.code() == kFrameTokenMismatch) throw UsageError(e);
         throw;
     }
 }
@@ -116,7 +116,7 @@ ImageFormat check_output_option(const std::string& output, std::string_view what
     try {
         return check_output_format(output, what, content);
     } catch (const Error& e) {
-        throw UsageError(e.what());
+        throw UsageError(e);
     }
 }
 
