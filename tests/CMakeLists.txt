@@ -36,6 +36,7 @@ add_library(cryptomatte_test_support STATIC support/synthetic_exr.cpp support/ru
 cryptomatte_test_optimisation(cryptomatte_test_support)
 target_link_libraries(cryptomatte_test_support PUBLIC cryptomatte::core OpenEXR::OpenEXR Imath::Imath fmt::fmt)
 target_include_directories(cryptomatte_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(test_manifest PRIVATE cryptomatte_test_support)
 
 # A unit test that also runs the `cryptomatte` program (CRYPTOMATTE_CLI is its path).
 function(cryptomatte_cli_test name)

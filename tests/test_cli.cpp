@@ -1,5 +1,6 @@
 // The cryptomatte command: output, exit codes and exact error texts, on the bundled
 // samples (samples/psyop) so it runs from a bare clone.
+#include "support/fixtures.h"
 #include "support/run_command.h"
 #include "support/synthetic_exr.h"
 
@@ -19,14 +20,6 @@ using namespace cryptomatte::test;
 namespace fs = std::filesystem;
 
 namespace {
-
-const fs::path kSamples = fs::path(CRYPTOMATTE_SOURCE_DIR) / "samples/psyop";
-const std::string kCornell = (kSamples / "cornellBox_CryptoWildcard.0001.exr").string();
-const std::string kSpecial = (kSamples / "special_chars.exr").string();
-const std::string kMulti = (kSamples / "multichannel.exr").string();
-const std::string kSidecar = (kSamples / "sidecar_manifest.exr").string();
-
-CommandResult cli(const std::vector<std::string>& args) { return run_command(CRYPTOMATTE_CLI, args); }
 
 double image_sum(const fs::path& path) {
     OIIO::ImageBuf image(path.string());

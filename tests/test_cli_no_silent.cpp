@@ -1,5 +1,6 @@
 // Issue 14, "no silent wrong result": every command does what was asked, or says why and
 // exits non-zero. Exact exit codes and exact message texts.
+#include "support/fixtures.h"
 #include "support/run_command.h"
 #include "support/synthetic_exr.h"
 
@@ -24,13 +25,6 @@ using namespace cryptomatte::test;
 namespace fs = std::filesystem;
 
 namespace {
-
-const fs::path kSamples = fs::path(CRYPTOMATTE_SOURCE_DIR) / "samples/psyop";
-const std::string kCornell = (kSamples / "cornellBox_CryptoWildcard.0001.exr").string();
-const std::string kSpecial = (kSamples / "special_chars.exr").string();
-const std::string kMulti = (kSamples / "multichannel.exr").string();
-
-CommandResult cli(const std::vector<std::string>& args) { return run_command(CRYPTOMATTE_CLI, args); }
 
 std::size_t file_count(const fs::path& dir) {
     return static_cast<std::size_t>(std::distance(fs::directory_iterator(dir), fs::directory_iterator()));

@@ -1,6 +1,7 @@
 // Extraction straight from a file (cryptomatte/extract.h): the matte of a selection and
 // Decryptomatte's channels written to files, streamed or one file per name, with their
 // provenance; and errors and warnings that name the file and type where they are made.
+#include "support/fixtures.h"
 #include "support/synthetic_exr.h"
 
 #include <cryptomatte/extract.h>
@@ -29,18 +30,6 @@ using namespace cryptomatte::test;
 namespace fs = std::filesystem;
 
 namespace {
-
-const Id kA = id_from_name("a");
-const Id kB = id_from_name("b");
-
-std::string error_text(const std::function<void()>& f) {
-    try {
-        f();
-    } catch (const Error& e) {
-        return e.what();
-    }
-    return "(no error)";
-}
 
 // 8x6: left half a 0.75 / b 0.25, right half b 1.0.
 fs::path write_sample(const TempDir& dir) {

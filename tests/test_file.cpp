@@ -1,5 +1,6 @@
 // Layer discovery, file opening, mattes and picking on synthetic files whose every
 // rank is known, covering the layouts of INTEROP.md.
+#include "support/fixtures.h"
 #include "support/synthetic_exr.h"
 
 #include <cryptomatte/file.h>
@@ -22,9 +23,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const Id kA = id_from_name("a");
-const Id kB = id_from_name("b");
-const Id kC = id_from_name("c");
 const std::string kManifest = R"({"a":")" + id_to_hex(kA) + R"(","b":")" + id_to_hex(kB) +
                               R"(","c":")" + id_to_hex(kC) + R"("})";
 
@@ -44,15 +42,6 @@ SyntheticExr standard() {
 
 double matte_sum(const CryptomatteFile& file, const std::string& layer, const IdSet& set) {
     return compute_matte(file, file.type(layer), set).sum();
-}
-
-std::string error_text(const std::function<void()>& f) {
-    try {
-        f();
-    } catch (const Error& e) {
-        return e.what();
-    }
-    return "(no error)";
 }
 
 }  // namespace

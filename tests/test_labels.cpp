@@ -1,5 +1,6 @@
 // Label maps (cryptomatte/labels.h): each pixel's dominant ID by coverage summed over ranks,
 // never rank 0 alone; the background competes as ID 0; ties to the smaller ID.
+#include "support/fixtures.h"
 #include "support/synthetic_exr.h"
 
 #include <cryptomatte/file.h>
@@ -13,10 +14,6 @@ using namespace cryptomatte::test;
 namespace fs = std::filesystem;
 
 namespace {
-
-const Id kA = id_from_name("a");
-const Id kB = id_from_name("b");
-const Id kC = id_from_name("c");
 
 // 8x6, row by row:
 //  y 0: a 0.4 then b 0.3 + b 0.3 (unsorted, as Blender writes): b wins with 0.6, not rank 0's a.

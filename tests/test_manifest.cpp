@@ -1,3 +1,5 @@
+#include "support/synthetic_exr.h"
+
 #include <cryptomatte/manifest.h>
 
 #include <gtest/gtest.h>
@@ -8,6 +10,7 @@
 
 namespace cm = cryptomatte;
 namespace fs = std::filesystem;
+using cryptomatte::test::TempDir;
 
 namespace {
 
@@ -45,25 +48,6 @@ std::vector<std::string> names(const cm::Manifest& m) {
     return out;
 }
 
-// A fresh folder under the system temp folder, removed afterwards.
-struct TempDir {
-    fs::path path;
-    TempDir() {
-        std::random_device random;
-        path = fs::temp_directory_path() / ("cryptomatte_manifest_" + std::to_string(random()));
-        fs::create_directories(path);
-    }
-    ~TempDir() {
-        std::error_code ec;
-        fs::remove_all(path, ec);
-    }
-    fs::path write(const fs::path& relative, std::string_view text) const {
-        const fs::path file = path / relative;
-        fs::create_directories(file.parent_path());
-        std::ofstream(file, std::ios::binary) << text;
-        return file;
-    }
-};
 
 std::string refusal(const fs::path& exr, std::string_view manif_file) {
     try {
@@ -471,15 +455,15 @@ TEST(ManifestIndex, LargeManifest) {
 
 TEST(SidecarPath, AcceptsPathsInsideTheImageFolder) {
     const TempDir dir;
-    const fs::path exr = dir.path / "shot.1001.exr";
-    const fs::path real = fs::canonical(dir.path);
+    const fs::path exr = dir.path() / "shot.1001.exr";
+    const fs::path real = fs::canonical(dir.path());
     EXPECT_EQ(cm::resolve_sidecar_path(exr, "x.json", kType), real / "x.json");
     EXPECT_EQ(cm::resolve_sidecar_path(exr, "sub/x.json", kType), real / "sub/x.json");
     EXPECT_EQ(cm::resolve_sidecar_path(exr, "sub\\x.json", kType), real / "sub/x.json");
     EXPECT_EQ(cm::resolve_sidecar_path(exr, "./x.json", kType), real / "x.json");
     // A symlink that stays inside is fine.
     dir.write("data/real.json", "{}");
-    fs::create_symlink("data/real.json", dir.path / "link.json");
+    fs::create_symlink("data/real.json", dir.path() / "link.json");
     EXPECT_EQ(cm::resolve_sidecar_path(exr, "link.json", kType), real / "data/real.json");
 }
 
@@ -490,7 +474,7 @@ TEST(SidecarPath, BareExrNameMeansTheCurrentFolder) {
 
 TEST(SidecarPath, RefusesPathsThatLeaveTheFolder) {
     const TempDir dir;
-    const fs::path exr = dir.path / "shot.exr";
+    const fs::path exr = dir.path() / "shot.exr";
     EXPECT_EQ(refusal(exr, ""), "sidecar manifest path is empty; refused");
     EXPECT_EQ(refusal(exr, "/etc/x.json"),
               R"(sidecar manifest path "/etc/x.json" is absolute; refused)");
@@ -519,9 +503,9 @@ TEST(SidecarPath, RefusesSymlinksOutOfTheFolder) {
     const TempDir outside;
     const TempDir dir;
     const fs::path secret = outside.write("secret.json", "{}");
-    fs::create_symlink(secret, dir.path / "link.json");
-    fs::create_symlink(outside.path, dir.path / "linkdir");
-    const fs::path exr = dir.path / "shot.exr";
+    fs::create_symlink(secret, dir.path() / "link.json");
+    fs::create_symlink(outside.path(), dir.path() / "linkdir");
+    const fs::path exr = dir.path() / "shot.exr";
     EXPECT_EQ(refusal(exr, "link.json"),
               R"(sidecar manifest path "link.json" leads out of the image's folder through a )"
               "symlink; refused");
@@ -536,9 +520,9 @@ TEST(SidecarPath, RefusesSymlinksOutOfTheFolder) {
 TEST(SidecarPath, FolderReachedThroughASymlinkIsFine) {
     const TempDir dir;
     dir.write("renders/x.json", "{}");
-    fs::create_symlink(dir.path / "renders", dir.path / "alias");
-    EXPECT_EQ(cm::resolve_sidecar_path(dir.path / "alias/shot.exr", "x.json", kType),
-              fs::canonical(dir.path / "renders/x.json"));
+    fs::create_symlink(dir.path() / "renders", dir.path() / "alias");
+    EXPECT_EQ(cm::resolve_sidecar_path(dir.path() / "alias/shot.exr", "x.json", kType),
+              fs::canonical(dir.path() / "renders/x.json"));
 }
 
 // ---- loading --------------------------------------------------------------------------------
@@ -555,13 +539,13 @@ TEST(SidecarLoad, ReportsMissingAndDirectories) {
         }
         return "(no error)";
     };
-    const fs::path missing = dir.path / "missing.json";
+    const fs::path missing = dir.path() / "missing.json";
     EXPECT_EQ(load_error(missing), missing.string() +
                                        ": CryptoObject: cannot read sidecar manifest: No such file "
                                        "or directory");
-    fs::create_directories(dir.path / "folder.json");
-    EXPECT_EQ(load_error(dir.path / "folder.json"),
-              (dir.path / "folder.json").string() +
+    fs::create_directories(dir.path() / "folder.json");
+    EXPECT_EQ(load_error(dir.path() / "folder.json"),
+              (dir.path() / "folder.json").string() +
                   ": CryptoObject: sidecar manifest is a directory, not a file");
 }
 

@@ -1,5 +1,6 @@
 // The node library: parameters, Preview, Keyer (with the Nuke picker), Decryptomatte and
 // Encryptomatte, on synthetic frames with known ranks and on the bundled samples.
+#include "support/fixtures.h"
 #include "support/synthetic_exr.h"
 
 #include <cryptomatte/frame.h>
@@ -23,19 +24,6 @@ using namespace cryptomatte::test;
 namespace fs = std::filesystem;
 
 namespace {
-
-const Id kA = id_from_name("a");
-const Id kB = id_from_name("b");
-const Id kC = id_from_name("c");
-
-std::string error_text(const std::function<void()>& f) {
-    try {
-        f();
-    } catch (const Error& e) {
-        return e.what();
-    }
-    return "(no error)";
-}
 
 // 8x6: left half a 0.75 / b 0.25; right half b 1.0; bottom row c 0.5 / background 0.5.
 // Rank 2 at (0,0) holds an ID that is not in the manifest.

@@ -1,6 +1,7 @@
 // The Cryptomatte writer, read back through the decoder: every variant (suffixes, manifest
 // hex, sidecars, parts, compressions, windows) must decode to exactly the ranks, keys and
 // manifests written; half ranks must be refused; failures must leave nothing behind.
+#include "support/fixtures.h"
 #include "support/synthetic_exr.h"
 
 #include "output/atomic_write.h"
@@ -73,15 +74,6 @@ FloatImage make_beauty(const Box& window = kData) {
         for (std::size_t i = 0; i < beauty.plane_size(); ++i)
             beauty.plane(c)[i] = 0.1f * float(c) + 0.01f * float(i);
     return beauty;
-}
-
-std::string error_text(const std::function<void()>& f) {
-    try {
-        f();
-    } catch (const Error& e) {
-        return e.what();
-    }
-    return "(no error)";
 }
 
 std::set<std::string> folder_listing(const fs::path& folder) {

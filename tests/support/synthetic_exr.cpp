@@ -1,5 +1,6 @@
 #include "synthetic_exr.h"
 
+#include <fstream>
 #include <ImfChannelList.h>
 #include <ImfFrameBuffer.h>
 #include <ImfHeader.h>
@@ -169,6 +170,13 @@ TempDir::TempDir() {
     path_ = fs::temp_directory_path() /
             fmt::format("cryptomatte-test-{}-{}-{}", ::getpid(), counter++, random());
     fs::create_directories(path_);
+}
+
+fs::path TempDir::write(const fs::path& relative, std::string_view text) const {
+    const fs::path file = path_ / relative;
+    fs::create_directories(file.parent_path());
+    std::ofstream(file, std::ios::binary) << text;
+    return file;
 }
 
 TempDir::~TempDir() {

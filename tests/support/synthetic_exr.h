@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <functional>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -61,6 +62,8 @@ public:
     TempDir& operator=(const TempDir&) = delete;
     const std::filesystem::path& path() const noexcept { return path_; }
     std::filesystem::path operator/(const std::string& name) const { return path_ / name; }
+    // Writes `text` to `relative` inside (making its folders); returns the file's path.
+    std::filesystem::path write(const std::filesystem::path& relative, std::string_view text) const;
 
 private:
     std::filesystem::path path_;

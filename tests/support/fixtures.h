@@ -1,0 +1,45 @@
+// Test support shared by the test files: the names a, b and c and their IDs, the bundled
+// samples, the text of the Error a call throws, and (in CLI tests) running `cryptomatte`.
+#pragma once
+
+#include <cryptomatte/error.h>
+#include <cryptomatte/id.h>
+
+#include <filesystem>
+#include <functional>
+#include <string>
+
+#ifdef CRYPTOMATTE_CLI
+#include "support/run_command.h"
+#include <vector>
+#endif
+
+namespace cryptomatte::test {
+
+inline const Id kA = id_from_name("a");
+inline const Id kB = id_from_name("b");
+inline const Id kC = id_from_name("c");
+
+// The official Psyop samples, bundled in samples/psyop (tests never read ../shared).
+inline const std::filesystem::path kSamples = std::filesystem::path(CRYPTOMATTE_SOURCE_DIR) / "samples/psyop";
+inline const std::string kCornell = (kSamples / "cornellBox_CryptoWildcard.0001.exr").string();
+inline const std::string kSpecial = (kSamples / "special_chars.exr").string();
+inline const std::string kMulti = (kSamples / "multichannel.exr").string();
+inline const std::string kSidecar = (kSamples / "sidecar_manifest.exr").string();
+
+// What `f` throws as cryptomatte::Error, "(no error)" when it returns.
+inline std::string error_text(const std::function<void()>& f) {
+    try {
+        f();
+    } catch (const Error& e) {
+        return e.what();
+    }
+    return "(no error)";
+}
+
+#ifdef CRYPTOMATTE_CLI
+// The built `cryptomatte` with `args`.
+inline CommandResult cli(const std::vector<std::string>& args) { return run_command(CRYPTOMATTE_CLI, args); }
+#endif
+
+}  // namespace cryptomatte::test
