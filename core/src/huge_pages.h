@@ -1,6 +1,6 @@
-// Internal: pixel buffers backed by transparent huge pages. On this kind of machine (a VM)
-// faulting memory in 4 KB pages costs about 10 us a page: a 4K frame's 6-rank RankImage
-// (400 MB) took 1 s to zero-fill, against 0.09 s in 2 MB pages (docs/performance.md).
+// Internal: pixel buffers backed by transparent huge pages, so a large buffer is faulted in
+// 2 MB at a time rather than 4 KB: where page faults are dear (virtual machines), a 4K frame's
+// 6-rank RankImage zero-fills ten times faster (measured in docs/performance.md).
 #pragma once
 
 #include <cstddef>

@@ -1,6 +1,7 @@
 #include "model/frame_loader.h"
 
 #include <cryptomatte/error.h>
+#include <cryptomatte/parallel.h>
 #include <cryptomatte/preview.h>
 #include <cryptomatte/rank_image.h>
 
@@ -30,6 +31,8 @@ std::vector<std::pair<int, int>> band_runs(int bands) {
     for (int i = 0; i + 1 < bands; i += 8) runs.emplace_back(i + 1, std::min(bands - 1, i + 7));
     return runs;
 }
+
+int FrameLoader::band_rows() noexcept { return 16 * std::max(2, thread_count(0)); }
 
 FrameLoader::FrameLoader(Publish publish)
     : publish_(std::move(publish)), thread_([this] { run(); }) {}
@@ -176,7 +179,7 @@ void FrameLoader::load_one(std::uint64_t id, const LoadRequest& request) {
         request.progressive == LoadRequest::Progressive::Always ||
         (request.progressive == LoadRequest::Progressive::Auto && pixels >= kProgressivePixels);
     const int bands =
-        progressive && !data.empty() ? (data.height() + kBandRows - 1) / kBandRows : 0;
+        progressive && !data.empty() ? (data.height() + band_rows() - 1) / band_rows() : 0;
 
     LoadUpdate opened;
     opened.kind = LoadUpdate::Kind::Opened;
@@ -201,8 +204,8 @@ void FrameLoader::load_one(std::uint64_t id, const LoadRequest& request) {
         int done = 0;
         for (std::size_t k = 0; k < runs.size(); ++k) {
             if (!current(id)) return;
-            const int y0 = data.ymin + runs[k].first * kBandRows;
-            const int y1 = std::min(data.ymax, data.ymin + (runs[k].second + 1) * kBandRows - 1);
+            const int y0 = data.ymin + runs[k].first * band_rows();
+            const int y1 = std::min(data.ymax, data.ymin + (runs[k].second + 1) * band_rows() - 1);
             const Box rows{display.xmin, y0, display.xmax, y1};
             reader.read(y0, y1);
             done += runs[k].second - runs[k].first + 1;

@@ -3,7 +3,7 @@
 //
 //   Opened    headers and manifests (CryptomatteFile::open)
 //   Band      rows of the chosen type (read_ranks) with their preview colours
-//             (compute_preview): every 16th band of kBandRows rows first, so a sixteenth of
+//             (compute_preview): every 16th band of band_rows() rows first, so a sixteenth of
 //             the work covers the whole frame coarsely, then the 8th ones between them, then
 //             the runs of 7 bands left, top to bottom, each in one read so OpenEXR inflates
 //             many chunks at once
@@ -64,7 +64,7 @@ struct LoadUpdate {
     Box rows;  // Band: the display rows decoded (one or several bands)
     FloatImage preview;  // Band: their preview colours (R, G, B), display window wide
     bool coarse = false;  // Band: the first pass is done, the whole frame is covered
-    int bands_done = 0;  // of kBandRows rows each
+    int bands_done = 0;  // of FrameLoader::band_rows() rows each
     int bands_total = 0;  // 0 when the file loads in one go
     std::shared_ptr<const Frame> frame;  // Ranks (the chosen type only), Complete
     std::string error;  // Failed
@@ -87,8 +87,9 @@ public:
 
     // Files with at least this many data-window pixels load band by band.
     static constexpr long long kProgressivePixels = 2'000'000;
-    // Rows per band: two ZIP chunks (16 rows each), so both cores inflate in parallel.
-    static constexpr int kBandRows = 32;
+    // Rows per band: a ZIP chunk (16 rows) for every core of the pool, so each band keeps all of
+    // them inflating; at least two chunks.
+    static int band_rows() noexcept;
 
     // `publish` runs on the loader's thread; a UI host hands the update to its own thread.
     explicit FrameLoader(Publish publish);

@@ -1,7 +1,7 @@
 // Float storage that starts as zeros and costs nothing until written: calloc hands large
 // blocks over as the kernel's fresh zero pages (asked for in 2 MB huge pages), so a 4K
-// frame's ranks are not zero-filled by one thread before the decoder's threads fill them.
-// On a VM, faulting 400 MB in 4 KB pages costs about a second (docs/performance.md).
+// frame's ranks are not zero-filled by one thread before the decoder's threads fill them
+// (what faulting in small pages costs is measured in docs/performance.md).
 // A fixed size: made once, copied or moved whole, never resized.
 #pragma once
 
