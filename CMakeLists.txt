@@ -83,6 +83,9 @@ endif()
 if(CRYPTOMATTE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+  if(TARGET cryptomatte_renderer)
+    add_subdirectory(renderer/tests)
+  endif()
 endif()
 
 # The Python module `cryptomatte` (pybind11 + numpy), a thin host over core like the CLI.

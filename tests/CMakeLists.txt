@@ -107,21 +107,6 @@ target_link_libraries(test_writer PRIVATE cryptomatte_test_support)
 # White-box for one helper: messages never name the temporary file (core/src/atomic_write.h).
 target_include_directories(test_writer PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
 
-# The reference renderer: its parts, scenes, analytic coverage and invariants, the command,
-# and image diffs of small renders against tests/ref/renderer/.
-if(TARGET cryptomatte_renderer)
-  foreach(t IN ITEMS test_renderer_sampling test_renderer_scene test_renderer_analytic)
-    cryptomatte_unit_test(${t})
-    target_link_libraries(${t} PRIVATE cryptomatte_renderer cryptomatte_test_support)
-  endforeach()
-  cryptomatte_unit_test(test_renderer_cli)
-  cryptomatte_unit_test(test_renderer_image_diff)
-  foreach(t IN ITEMS test_renderer_cli test_renderer_image_diff)
-    target_link_libraries(${t} PRIVATE cryptomatte_renderer cryptomatte_test_support)
-    target_compile_definitions(${t} PRIVATE CRYPTOMATTE_RENDER="$<TARGET_FILE:cryptomatte_render>")
-    add_dependencies(${t} cryptomatte_render)
-  endforeach()
-endif()
 
 # The semantic diff (diff.h) and `cryptomatte diff`.
 if(TARGET cryptomatte_cli)

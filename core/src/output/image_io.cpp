@@ -384,6 +384,26 @@ void check_output_path(const fs::path& path, const WriteOptions& options) {
     }
 }
 
+namespace {
+
+// Core's chunk writer into `output`'s temporary, `write(temporary)`: committed when it wrote;
+// false, with the decline reported, when it did not (OpenEXR's writer then writes it).
+template <typename Write>
+bool write_through_chunk_writer(detail::AtomicOutput& output, Write&& write) {
+    detail::ChunkWriteOutcome outcome;
+    try {
+        outcome = write(output.temporary());
+    } catch (const Error& e) {
+        throw output.failure(e);
+    }
+    detail::report_accelerator(kChunkWriter, output.target().string(), outcome.decline, outcome.detail);
+    if (!outcome.written()) return false;
+    output.commit();
+    return true;
+}
+
+}  // namespace
+
 void write_image(const fs::path& path, const FloatImage& image, const WriteOptions& options, int threads) {
     const std::string name = path.string();
     check_output_path(path, options);
@@ -416,7 +436,6 @@ void write_exr_parts(const fs::path& path, const std::vector<FloatImage>& parts,
     for (const std::string& part : part_names)
         if (!named.insert(part).second) throw Error(name, {}, fmt::format("two parts are named {}", part));
     detail::AtomicOutput output(path);
-    const fs::path& temporary = output.temporary();
     {
         // Core's chunk writer, every part's chunks packed in parallel; else OpenEXR's.
         std::vector<detail::PartPixels> pixels;
@@ -430,18 +449,11 @@ void write_exr_parts(const fs::path& path, const std::vector<FloatImage>& parts,
                 part.channels.push_back({image.channels[c], image.window, image.plane(c),
                                          static_cast<std::size_t>(image.window.width())});
         }
-        detail::ChunkWriteOutcome outcome;
-        try {
-            outcome = detail::write_exr_part_chunks(temporary, parts.front().display_window, pixels, compression,
-                                                    pixel_type(options), thread_count(threads));
-        } catch (const Error& e) {
-            throw output.failure(e);
-        }
-        detail::report_accelerator(kChunkWriter, name, outcome.decline, outcome.detail);
-        if (outcome.written()) {
-            output.commit();
+        if (write_through_chunk_writer(output, [&](const fs::path& temporary) {
+                return detail::write_exr_part_chunks(temporary, parts.front().display_window, pixels, compression,
+                                                     pixel_type(options), thread_count(threads));
+            }))
             return;
-        }
     }
     for (std::size_t p = 0; p < parts.size(); ++p) {
         Imf::Header header = image_header(writable(parts[p], storage[p]), compression, pixel_type(options));
@@ -489,18 +501,11 @@ void write_exr_channels(const fs::path& path, const Box& window, const Box& disp
     }
     {
         detail::AtomicOutput output(path);
-        detail::ChunkWriteOutcome outcome;
-        try {
-            outcome = detail::write_exr_chunks(output.temporary(), window, display_window, channels, metadata,
-                                               compression, pixel_type(options), thread_count(threads));
-        } catch (const Error& e) {
-            throw output.failure(e);
-        }
-        detail::report_accelerator(kChunkWriter, name, outcome.decline, outcome.detail);
-        if (outcome.written()) {
-            output.commit();
+        if (write_through_chunk_writer(output, [&](const fs::path& temporary) {
+                return detail::write_exr_chunks(temporary, window, display_window, channels, metadata, compression,
+                                                pixel_type(options), thread_count(threads));
+            }))
             return;
-        }
     }
     // Other compressions through OpenEXR, 16 rows at a time: a band of every channel, not the frame.
     ExrStreamWriter writer(path, window, display_window, names, metadata, options, threads);

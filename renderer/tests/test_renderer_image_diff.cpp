@@ -1,5 +1,5 @@
 // Image-diff tests of small renders of the bundled scenes against stored references in
-// tests/ref/renderer/, in the style of OpenImageIO's testsuite. Beauty is compared per
+// renderer/tests/ref/, in the style of OpenImageIO's testsuite. Beauty is compared per
 // channel with OIIO; the Cryptomatte types by what they mean, with cryptomatte::diff (every
 // name's matte, the totals, the manifests), never channel by channel, so a layout variant must
 // match the plain reference.
@@ -25,12 +25,12 @@ namespace fs = std::filesystem;
 namespace {
 
 const fs::path kScenes = fs::path(CRYPTOMATTE_SOURCE_DIR) / "samples/scenes";
-const fs::path kReferences = fs::path(CRYPTOMATTE_SOURCE_DIR) / "tests/ref/renderer";
+const fs::path kReferences = fs::path(CRYPTOMATTE_SOURCE_DIR) / "renderer/tests/ref";
 
 struct RenderCase {
     const char* name;       // the case
     const char* scene;      // in samples/scenes
-    const char* reference;  // in tests/ref/renderer
+    const char* reference;  // in renderer/tests/ref
     std::vector<std::string> args;
 };
 
@@ -115,7 +115,7 @@ INSTANTIATE_TEST_SUITE_P(Scenes, RendererImageDiff, testing::ValuesIn(kCases),
                              return std::string(info.param.name);
                          });
 
-// `--regenerate-references` rewrites tests/ref/renderer/ from the cases that own a reference
+// `--regenerate-references` rewrites renderer/tests/ref/ from the cases that own a reference
 // (a variant compares to another case's) and runs no test; anything else runs the tests.
 int main(int argc, char** argv) {
     if (argc == 2 && std::string(argv[1]) == "--regenerate-references") {
