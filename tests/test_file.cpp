@@ -566,3 +566,14 @@ TEST(File, TypeNamesAcrossRenderers) {
     const Frame frame = load_frame(file);
     EXPECT_EQ(frame.cryptomatte("crypto_object").name, "ViewLayer.CryptoObject");
 }
+
+TEST(File, FindTypeIsExactAndNeverThrows) {
+    const CryptomatteFile file = CryptomatteFile::open(kMulti);
+    ASSERT_NE(file.find_type("crypto_object"), nullptr);
+    EXPECT_EQ(file.find_type("crypto_object")->name(), "crypto_object");
+    EXPECT_EQ(file.find_type(file.type("crypto_asset").metadata.key), &file.type("crypto_asset"));
+    // type() finds "asset" loosely; find_type does not, and says nothing.
+    EXPECT_EQ(file.type("asset").name(), "crypto_asset");
+    EXPECT_EQ(file.find_type("asset"), nullptr);
+    EXPECT_EQ(file.find_type(""), nullptr);
+}

@@ -510,12 +510,6 @@ private:
     std::vector<std::int32_t> best_subjects_;  // with DiffOptions::image: per pixel, during the pass
 };
 
-const CryptomatteType* find_type(const CryptomatteFile& file, const std::string& name) {
-    for (const CryptomatteType& t : file.types())
-        if (t.name() == name) return &t;
-    return nullptr;
-}
-
 std::string type_list(const CryptomatteFile& file) {
     std::vector<std::string> names;
     for (const CryptomatteType& t : file.types()) names.push_back(t.name());
@@ -534,11 +528,11 @@ DiffReport diff(const CryptomatteFile& a, const CryptomatteFile& b, const DiffOp
         pairs.emplace_back(&ta, &b.type(ta.name()));
     } else {
         for (const CryptomatteType& t : a.types()) {
-            if (const CryptomatteType* other = find_type(b, t.name())) pairs.emplace_back(&t, other);
+            if (const CryptomatteType* other = b.find_type(t.name())) pairs.emplace_back(&t, other);
             else report.types_only_in_a.push_back(t.name());
         }
         for (const CryptomatteType& t : b.types())
-            if (!find_type(a, t.name())) report.types_only_in_b.push_back(t.name());
+            if (!a.find_type(t.name())) report.types_only_in_b.push_back(t.name());
         if (pairs.empty())
             throw Error(a.path().string(), "",
                         fmt::format("no Cryptomatte type is in both files: this file has {}; {} has {}", type_list(a),

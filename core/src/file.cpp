@@ -268,6 +268,14 @@ void CryptomatteFile::read_headers(const detail::ExrInput& exr, const OpenOption
     }
 }
 
+const CryptomatteType* CryptomatteFile::find_type(std::string_view name) const noexcept {
+    for (const CryptomatteType& t : types_)
+        if (t.name() == name) return &t;
+    for (const CryptomatteType& t : types_)
+        if (t.metadata.key == name) return &t;
+    return nullptr;
+}
+
 const CryptomatteType& CryptomatteFile::type(std::string_view name) const {
     const CryptomatteType* found = nullptr;
     // Two metadata keys may name the same type: those are listed, and chosen, by key.

@@ -114,6 +114,9 @@ public:
     // listing the available types (or "did you mean") otherwise, or UnusableType with the
     // type's problem if it is unusable.
     const CryptomatteType& type(std::string_view name) const;
+    // The type whose name (or metadata key) is exactly `name`, or null: no loose matching and
+    // no error, for hosts that compare the types of two files.
+    const CryptomatteType* find_type(std::string_view name) const noexcept;
 
 private:
     void read_headers(const detail::ExrInput& exr, const OpenOptions& options);
