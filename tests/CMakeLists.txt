@@ -135,7 +135,8 @@ if(TARGET cryptomatte_cli AND TARGET cryptomatte_render AND EXISTS /usr/bin/pyth
   set_tests_properties(readme_commands PROPERTIES TIMEOUT 300)
 endif()
 
-# All of core as one translation unit (tests/unity_check.cmake): local names never collide.
+# What the unity build could hide (tests/unity_check.cmake): every core file compiles alone, and
+# all of core as one unit.
 get_target_property(_core_sources cryptomatte_core SOURCES)
 set(_core_files)
 foreach(_source IN LISTS _core_sources)
@@ -147,7 +148,14 @@ foreach(_dependency OpenEXR::OpenEXRConfig Imath::ImathConfig OpenEXR::OpenEXR)
   list(APPEND _core_includes ${_dirs})
 endforeach()
 list(APPEND _core_includes ${LIBDEFLATE_INCLUDE_DIRS})
-add_test(NAME core_compiles_as_one_unit
-  COMMAND ${CMAKE_COMMAND} -DCOMPILER=${CMAKE_CXX_COMPILER} "-DSOURCES=${_core_files}" "-DINCLUDES=${_core_includes}"
-    -DOUT=${CMAKE_CURRENT_BINARY_DIR}/core_as_one_unit.cpp -P ${CMAKE_CURRENT_SOURCE_DIR}/unity_check.cmake)
-set_tests_properties(core_compiles_as_one_unit PROPERTIES TIMEOUT 300 COST 30)
+foreach(_mode one-unit alone)
+  set(_name core_compiles_as_one_unit)
+  if(_mode STREQUAL "alone")
+    set(_name core_files_compile_alone)
+  endif()
+  add_test(NAME ${_name}
+    COMMAND ${CMAKE_COMMAND} -DMODE=${_mode} -DCOMPILER=${CMAKE_CXX_COMPILER} "-DSOURCES=${_core_files}"
+      "-DINCLUDES=${_core_includes}" -DOUT=${CMAKE_CURRENT_BINARY_DIR}/core_as_one_unit.cpp
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/unity_check.cmake)
+  set_tests_properties(${_name} PROPERTIES TIMEOUT 600 COST 60)
+endforeach()
