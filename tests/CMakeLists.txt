@@ -78,6 +78,15 @@ add_test(NAME consumer_find_package
     "-DEXPECTED=uCryptoWildcard 111733.5225\npng 111733.5"
     -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
 set_tests_properties(consumer_find_package PROPERTIES TIMEOUT 600 COST 50)
+if(CRYPTOMATTE_SANITIZE)
+  # clang 14's LeakSanitizer scans the dynamic TLS of the libraries OpenImageIO's plugin loads at
+  # the exit-time leak check, and on Debian 12's glibc one entry is garbage ("DTLS 5 at
+  # 0x1d3f-0x2c00002e41"): its tracer dies with signal 11, in some builds every time, whatever
+  # the program did. Leak checking is off for the consumer alone; AddressSanitizer's and UBSan's
+  # checks stay, and every other test (the CLI writing PNGs included) keeps leak checking.
+  set_tests_properties(consumer_find_package PROPERTIES
+    ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+endif()
 
 # Sequences and batches: patterns, frame ranges, discovery, outputs; the batch runner.
 cryptomatte_unit_test(test_sequence)
