@@ -16,9 +16,10 @@ option(CRYPTOMATTE_BUILD_RENDERER "Build the reference renderer cryptomatte-rend
 # turns them on.
 option(CRYPTOMATTE_BUILD_BENCHMARKS "Build the benchmarks in bench/ (not run by ctest)" OFF)
 option(CRYPTOMATTE_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
-# Core and the CLI compile as a few unity translation units (faster builds). Two ctests keep that
-# honest (tests/unity_check.cmake): every core file compiles alone (no include borrowed from a
-# neighbour), and all of core compiles as one unit (no two files' local names collide).
+# Core and the CLI compile as a few unity translation units (faster builds). The sanitized build
+# turns it off, and two ctests keep it honest (tests/unity_check.cmake): every core file compiles
+# alone (no include borrowed from a neighbour), and all of core as one unit (no two files' local
+# names collide).
 option(CRYPTOMATTE_UNITY_BUILD "Compile core and the CLI as unity translation units" ON)
 # Hostile input (docs/robustness.md): sanitizers on every target, and the libFuzzer targets of
 # tests/fuzz (clang only). One build holds both, the test suite and the fuzzers
