@@ -171,9 +171,10 @@ void run_corpus(const std::vector<std::string>& groups) {
     const std::vector<Case> cases = generate(corpus, groups);
     const Snapshot before = snapshot(corpus);
 
+    std::vector<std::string> skipped;  // cases this machine cannot make (as root: a mode-000 file)
     for (const Case& c : cases) {
         if (c.codes == "ssss") {
-            std::cout << "note: skipped the sub-case " << c.group << "/" << c.name << ": " << c.message << "\n";
+            skipped.push_back(c.group + "/" + c.name + ": " + c.message);
             continue;
         }
         ASSERT_EQ(c.codes.size(), 4u) << c.name;
@@ -235,6 +236,8 @@ void run_corpus(const std::vector<std::string>& groups) {
     }
     for (const auto& [path, entry] : after)
         if (!before.count(path)) ADD_FAILURE() << path << " was created in the input folder";
+    // Every other case ran and was checked above; the test says it is not whole.
+    if (!skipped.empty()) GTEST_SKIP() << "not run here: " << skipped.front();
 }
 
 }  // namespace
