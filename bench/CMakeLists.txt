@@ -19,6 +19,8 @@ target_link_libraries(bench_manifest PRIVATE cryptomatte::core fmt::fmt)
 # The phases of an extraction side by side: both decoders, and output writing alone.
 add_executable(extract_phases extract_phases.cpp)
 target_link_libraries(extract_phases PRIVATE cryptomatte::core CLI11::CLI11 fmt::fmt)
+# White-box: it times the EXR layouts of many mattes alone (core/src/output/exr_layouts.h).
+target_include_directories(extract_phases PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
 
 # Workloads as real renders are (names 20 to 80 bytes, every name visible, soft edges), written
 # by OpenEXR directly: not our renderer, not our writer.

@@ -15,6 +15,7 @@
 #include <fmt/format.h>
 
 #include "median_seconds.h"
+#include "output/exr_layouts.h"
 
 #include <algorithm>
 #include <chrono>

@@ -4,7 +4,7 @@
 #include <cryptomatte/file.h>
 #include <cryptomatte/lint.h>
 #include <cryptomatte/parallel.h>
-#include <cryptomatte/type_name.h>
+#include <cryptomatte/error.h>
 
 #include <fmt/format.h>
 

@@ -8,6 +8,7 @@
 #include <cryptomatte/frame.h>
 #include <cryptomatte/image_io.h>
 #include <cryptomatte/nodes/encryptomatte.h>
+#include <cryptomatte/writer.h>
 
 #include <fmt/format.h>
 

@@ -125,9 +125,14 @@ nlohmann::ordered_json extract_frame(const ExtractOptions& o, bool decrypt, cons
     context.warn(warnings);
     const std::vector<std::filesystem::path> outputs = decrypt_outputs(output, channels);
     if (skip_finished(context, o.input, outputs)) return frame_result(context, outputs, true, {});
-    const DecryptLayout layout = o.layout == "parts" ? DecryptLayout::Parts : DecryptLayout::Channels;
-    const std::vector<std::string> empty =
-        write_decrypt(file, type, channels, output, matte_options, write, layout, label, std::nullopt, context.threads);
+    DecryptRequest request;
+    request.channels = channels;
+    request.output = output;
+    request.layout = o.layout == "parts" ? DecryptLayout::Parts : DecryptLayout::Channels;
+    request.matte = matte_options;
+    request.write = write;
+    request.caller = label;
+    const std::vector<std::string> empty = write_decrypt(file, type, request, context.threads);
     if (!empty.empty() && !o.json) {
         // Said, not silent: these files or parts hold a single zero pixel.
         const std::size_t shown = std::min<std::size_t>(empty.size(), 5);

@@ -6,6 +6,7 @@
 #include <cryptomatte/frame.h>
 #include <cryptomatte/image_io.h>
 #include <cryptomatte/nodes/keyer.h>
+#include <cryptomatte/writer.h>
 
 namespace cryptomatte::cli {
 
@@ -29,7 +30,7 @@ Command add_key_command(CLI::App& app) {
             context.warn(selection);
             Frame keyed = keyer.evaluate(frame, std::nullopt, context.threads);
             std::size_t channels = keyed.image.channels.size();
-            for (const LoadedType& type : keyed.cryptomattes) channels += 2 * type.ranks->rank_count;
+            for (const LoadedType& type : keyed.cryptomattes) channels += 2 * type.ranks->rank_count();
             check_output_format(output, "key", {channels, !keyed.cryptomattes.empty()});
             write_frame(output, std::move(keyed), write, context.threads);
         });

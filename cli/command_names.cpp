@@ -4,12 +4,11 @@
 #include "console.h"
 #include "inputs.h"
 
-#include <cryptomatte/near_names.h>
+#include <cryptomatte/error.h>
 #include "json_output.h"
 
 #include <cryptomatte/file.h>
 #include <cryptomatte/matte_list.h>
-#include <cryptomatte/nuke_node.h>
 
 #include <fmt/format.h>
 

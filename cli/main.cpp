@@ -3,7 +3,7 @@
 #include "console.h"
 #include "usage.h"
 
-#include <cryptomatte/interrupt.h>
+#include <cryptomatte/image_io.h>
 #include <cryptomatte/parallel.h>
 
 #include <OpenEXR/OpenEXRConfig.h>

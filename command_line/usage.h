@@ -7,7 +7,7 @@
 #include "exit_code.h"
 
 #include <CLI/CLI.hpp>
-#include <cryptomatte/near_names.h>
+#include <cryptomatte/error.h>
 #include <fmt/format.h>
 
 #include <cstdio>

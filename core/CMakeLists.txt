@@ -42,9 +42,17 @@ add_library(cryptomatte_core
   src/nodes/encryptomatte.cpp
   src/nodes/keyer.cpp
   src/nodes/preview_node.cpp
-  # Outputs: image files, Cryptomatte EXRs, the OpenImageIO plugin, atomic writes, interrupts.
+  # Outputs: image files, Cryptomatte EXRs, the routes of write_decrypt, the OpenImageIO plugin,
+  # atomic writes, interrupts.
+  src/output/decrypt_channels.cpp
+  src/output/decrypt_files.cpp
+  src/output/decrypt_one_image.cpp
+  src/output/decrypt_parts.cpp
+  src/output/decrypt_plan.cpp
+  src/output/decrypt_streamed.cpp
   src/output/image_io.cpp
   src/output/interrupt.cpp
+  src/output/protected_outputs.cpp
   src/output/writer.cpp
 )
 add_library(cryptomatte::core ALIAS cryptomatte_core)

@@ -6,7 +6,7 @@
 #include <cryptomatte/labels.h>
 #include <cryptomatte/matte.h>
 #include <cryptomatte/pick.h>
-#include <cryptomatte/preview.h>
+#include <cryptomatte/nodes/preview_node.h>
 #include <cryptomatte/rank_image.h>
 
 #include <fmt/format.h>
@@ -43,23 +43,23 @@ MatteOptions matte_options(bool clamp) {
 // A float32 view of `count` planes of the rank image owned by `owner`.
 py::array rank_planes(py::object owner, std::size_t first, std::size_t count) {
     const auto& ranks = owner.cast<const RankImage&>();
-    const py::ssize_t h = ranks.window.empty() ? 0 : ranks.window.height();
-    const py::ssize_t w = ranks.window.empty() ? 0 : ranks.window.width();
+    const py::ssize_t h = ranks.window().empty() ? 0 : ranks.window().height();
+    const py::ssize_t w = ranks.window().empty() ? 0 : ranks.window().width();
     const py::ssize_t f = sizeof(float);
-    float* data = const_cast<float*>(ranks.planes.data()) + first * ranks.plane_size();
+    float* data = const_cast<float*>(ranks.planes().data()) + first * ranks.plane_size();
     if (count == 1) return py::array_t<float>({h, w}, {w * f, f}, data, owner);
     return py::array_t<float>({static_cast<py::ssize_t>(count), h, w}, {h * w * f, w * f, f}, data, owner);
 }
 
 std::size_t checked_rank(const RankImage& ranks, std::size_t r) {
-    if (r >= ranks.rank_count)
+    if (r >= ranks.rank_count())
         throw py::index_error("rank " + std::to_string(r) + " out of range: the image holds " +
-                              std::to_string(ranks.rank_count) + " ranks");
+                              std::to_string(ranks.rank_count()) + " ranks");
     return r;
 }
 
 void check_pixel(const RankImage& ranks, int x, int y) {
-    if (!ranks.window.contains(x, y))
+    if (!ranks.window().contains(x, y))
         throw py::index_error("pixel (" + std::to_string(x) + ", " + std::to_string(y) +
                               ") is outside the ranks' window");
 }
@@ -203,10 +203,10 @@ void bind_file(py::module_& m) {
                           "The ranks of one type in memory, for keying the same pixels many "
                           "times. ids(r) and coverages(r) are float32 views (h, w) over "
                           "`window` (the data window), rank 0 first.")
-        .def_property_readonly("window", [](const RankImage& r) { return to_tuple(r.window); },
+        .def_property_readonly("window", [](const RankImage& r) { return to_tuple(r.window()); },
                                "The pixels held: (xmin, ymin, xmax, ymax), display coordinates.")
-        .def_property_readonly("display_window", [](const RankImage& r) { return to_tuple(r.display_window); })
-        .def_property_readonly("rank_count", [](const RankImage& r) { return r.rank_count; })
+        .def_property_readonly("display_window", [](const RankImage& r) { return to_tuple(r.display_window()); })
+        .def_property_readonly("rank_count", [](const RankImage& r) { return r.rank_count(); })
         .def(
             "ids",
             [](py::object self, std::size_t r) {
@@ -222,7 +222,7 @@ void bind_file(py::module_& m) {
         .def_property_readonly(
             "planes",
             [](py::object self) {
-                return rank_planes(self, 0, 2 * self.cast<const RankImage&>().rank_count);
+                return rank_planes(self, 0, 2 * self.cast<const RankImage&>().rank_count());
             },
             "Every plane, (2 * rank_count, h, w): ID of rank r in plane 2r, coverage in 2r + 1.")
         .def(
@@ -261,7 +261,7 @@ void bind_file(py::module_& m) {
                 std::vector<IdSet> sets;
                 for (py::handle s : id_sets) sets.push_back(id_set_from_py(s));
                 const std::optional<Box> box = to_box(region);
-                check_dense({}, sets.size(), "mattes", box.value_or(ranks.display_window));
+                check_dense({}, sets.size(), "mattes", box.value_or(ranks.display_window()));
                 FloatImage image;
                 {
                     py::gil_scoped_release release;
@@ -291,9 +291,9 @@ void bind_file(py::module_& m) {
             "The keyable colour image in the Nuke palette, float32 (3, h, w) for R, G, B; mode "
             "'colors' or 'edges'; `highlight` IDs show yellow.")
         .def("__repr__", [](const RankImage& r) {
-            return "<cryptomatte.RankImage: " + std::to_string(r.rank_count) + " ranks, " +
-                   std::to_string(r.window.empty() ? 0 : r.window.width()) + "x" +
-                   std::to_string(r.window.empty() ? 0 : r.window.height()) + ">";
+            return "<cryptomatte.RankImage: " + std::to_string(r.rank_count()) + " ranks, " +
+                   std::to_string(r.window().empty() ? 0 : r.window().width()) + "x" +
+                   std::to_string(r.window().empty() ? 0 : r.window().height()) + ">";
         });
 
     auto open_file = [](const std::filesystem::path& path, bool allow_half, bool load_manifests) {

@@ -154,9 +154,9 @@ void bind_frame(py::module_& m) {
             "ranks", [](const LoadedType& t) { return t.ranks.get(); }, py::return_value_policy::reference_internal)
         .def_property_readonly(
             "manifest", [](const LoadedType& t) { return t.manifest.get(); }, py::return_value_policy::reference_internal)
-        .def_property_readonly("rank_count", [](const LoadedType& t) { return t.ranks->rank_count; })
+        .def_property_readonly("rank_count", [](const LoadedType& t) { return t.ranks->rank_count(); })
         .def("__repr__", [](const LoadedType& t) {
-            return "<cryptomatte.LoadedType '" + t.name + "': " + std::to_string(t.ranks->rank_count) + " ranks, " +
+            return "<cryptomatte.LoadedType '" + t.name + "': " + std::to_string(t.ranks->rank_count()) + " ranks, " +
                    std::to_string(t.manifest->size()) + " names>";
         });
     m.attr("Layer") = m.attr("LoadedType");  // the older name

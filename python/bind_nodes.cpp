@@ -7,7 +7,6 @@
 #include <cryptomatte/nodes/encryptomatte.h>
 #include <cryptomatte/nodes/keyer.h>
 #include <cryptomatte/nodes/preview_node.h>
-#include <cryptomatte/parameters.h>
 #include <cryptomatte/pick.h>
 
 #include <climits>

@@ -6,9 +6,9 @@
 
 #include <cryptomatte/error.h>
 #include <cryptomatte/id.h>
-#include <cryptomatte/id_set.h>
 #include <cryptomatte/image.h>
 #include <cryptomatte/matte_list.h>
+#include <cryptomatte/writer.h>
 
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>

@@ -1,7 +1,6 @@
 // cryptomatte-render: renders a JSON scene into a beauty + Cryptomatte EXR.
 #include <cryptomatte/error.h>
 #include <cryptomatte/image_io.h>
-#include <cryptomatte/interrupt.h>
 #include <cryptomatte/parallel.h>
 #include <cryptomatte/render/progress.h>
 #include <cryptomatte/render/render.h>

@@ -31,6 +31,8 @@ endfunction()
 foreach(t IN ITEMS test_id test_manifest test_matte_list test_colour_layers)
   cryptomatte_unit_test(${t})
 endforeach()
+# White-box for the metadata keys writers use (core/src/metadata.h).
+target_include_directories(test_id PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
 
 add_library(cryptomatte_test_support STATIC support/synthetic_exr.cpp support/run_command.cpp)
 cryptomatte_test_optimisation(cryptomatte_test_support)
@@ -47,6 +49,8 @@ function(cryptomatte_cli_test name)
 endfunction()
 
 cryptomatte_unit_test(test_file)
+# White-box for rank-channel discovery (core/src/layers.h).
+target_include_directories(test_file PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
 cryptomatte_unit_test(test_conformance)
 target_link_libraries(test_file PRIVATE cryptomatte_test_support)
 # White-box: the fast decoder is internal, so this test sees core/src.
@@ -104,6 +108,8 @@ target_link_libraries(test_labels PRIVATE cryptomatte_test_support)
 # Extraction straight from a file to images (extract.h), and errors that name their file and type.
 cryptomatte_unit_test(test_extract)
 target_link_libraries(test_extract PRIVATE cryptomatte_test_support)
+# White-box for what the routes of write_decrypt share (core/src/nodes, core/src/output).
+target_include_directories(test_extract PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
 # Picking and matte lists exactly as the Nuke gizmo does them.
 cryptomatte_unit_test(test_picking)
 target_link_libraries(test_picking PRIVATE cryptomatte_test_support)

@@ -3,6 +3,7 @@
 // --half, and the bundled samples. Each case also checks what other readers get: every name's
 // matte read back by OpenEXR (every pixel), OpenImageIO (every subimage) and our own reader
 // equals the single-matte extract bit for bit (half: half(value)).
+#include "nodes/decrypt_channels.h"
 #include "support/run_command.h"
 #include "support/synthetic_exr.h"
 
@@ -100,9 +101,9 @@ std::map<std::string, std::vector<float>> read_with_openexr(const fs::path& path
         for (auto c = part.header().channels().begin(); c != part.header().channels().end(); ++c) {
             std::vector<float>& plane = planes[c.name()];
             plane.assign(width * static_cast<std::size_t>(display.height()), 0.0f);
-            frame_buffer.insert(c.name(), Imf::Slice::Make(Imf::FLOAT, plane.data(), Imath::V2i(display.xmin, display.ymin),
-                                                           display.width(), display.height(), sizeof(float),
-                                                           sizeof(float) * width));
+            frame_buffer.insert(
+                c.name(), Imf::Slice::Make(Imf::FLOAT, plane.data(), Imath::V2i(display.xmin, display.ymin),
+                                           display.width(), display.height(), sizeof(float), sizeof(float) * width));
         }
         part.setFrameBuffer(frame_buffer);
         part.readPixels(dw.min.y, dw.max.y);
@@ -187,8 +188,11 @@ TEST_P(EveryLayout, LongAndUtf8NamesTakeTheFastPaths) {
     write.compression = c.compression;
     write.half = c.half;
     AcceleratorLog log;
-    write_decrypt(file, type, channels, output, {}, write,
-                  layout == "parts" ? DecryptLayout::Parts : DecryptLayout::Channels);
+    write_decrypt(file, type,
+                  {.channels = channels,
+                   .output = output,
+                   .layout = layout == "parts" ? DecryptLayout::Parts : DecryptLayout::Channels,
+                   .write = write});
 
     // Which paths ran: the decoder, and the chunk writer for every output, in every layout.
     const std::vector<AcceleratorReport> decoder = log.reports(kChunkDecoder);
@@ -252,7 +256,7 @@ TEST(Accelerators, AThousandNamesIn4KRowsTakeTheChunkWriter) {
     const std::vector<DecryptChannel>& channels = render.channels;
     ASSERT_EQ(channels.size(), 1000u);
     AcceleratorLog log;
-    write_decrypt(file, type, channels, dir / "all.exr");
+    write_decrypt(file, type, {.channels = channels, .output = dir / "all.exr"});
     const std::vector<AcceleratorReport> reports = log.reports();
     ASSERT_EQ(reports.size(), 2u);
     EXPECT_EQ(reports[0].text(), "chunk-decoder: used");
@@ -277,17 +281,19 @@ TEST(Accelerators, TheBundledSamplesSayWhichPathRan) {
         const CryptomatteFile file = CryptomatteFile::open(CRYPTOMATTE_SOURCE_DIR "/samples/psyop/multichannel.exr");
         const CryptomatteType& type = file.type("crypto_object");
         AcceleratorLog log;
-        write_decrypt(file, type, plan_all(*type.manifest), dir / "multichannel.exr");
+        write_decrypt(file, type, {.channels = plan_all(*type.manifest), .output = dir / "multichannel.exr"});
         const std::vector<AcceleratorReport> reports = log.reports();
         ASSERT_EQ(reports.size(), 2u);
-        EXPECT_EQ(reports[0].text(), "chunk-decoder: declined (not-scanline): part 0 is tiled; OpenEXR's reader reads it");
+        EXPECT_EQ(reports[0].text(),
+                  "chunk-decoder: declined (not-scanline): part 0 is tiled; OpenEXR's reader reads it");
         EXPECT_EQ(reports[1].text(), "chunk-writer: used");  // 407 names like /obj/instance1:instances:12
     }
     {
-        const CryptomatteFile file = CryptomatteFile::open(CRYPTOMATTE_SOURCE_DIR "/samples/psyop/cornellBox_CryptoWildcard.0001.exr");
+        const CryptomatteFile file =
+            CryptomatteFile::open(CRYPTOMATTE_SOURCE_DIR "/samples/psyop/cornellBox_CryptoWildcard.0001.exr");
         const CryptomatteType& type = file.type("");
         AcceleratorLog log;
-        write_decrypt(file, type, plan_all(*type.manifest), dir / "cornell.exr");
+        write_decrypt(file, type, {.channels = plan_all(*type.manifest), .output = dir / "cornell.exr"});
         const std::vector<AcceleratorReport> reports = log.reports();
         ASSERT_EQ(reports.size(), 2u);
         EXPECT_EQ(reports[0].text(), "chunk-decoder: used");
@@ -305,7 +311,7 @@ TEST(Accelerators, EveryDeclineSaysWhy) {
         // Boxes over the budget: the rows are streamed through OpenEXR's writer, and said so.
         ::setenv("CRYPTOMATTE_BOX_BUDGET_MB", "0", 1);
         AcceleratorLog log;
-        write_decrypt(file, type, channels, dir / "streamed.exr");
+        write_decrypt(file, type, {.channels = channels, .output = dir / "streamed.exr"});
         ::unsetenv("CRYPTOMATTE_BOX_BUDGET_MB");
         const std::vector<AcceleratorReport> writer = log.reports(kChunkWriter);
         ASSERT_EQ(writer.size(), 1u);
@@ -317,7 +323,7 @@ TEST(Accelerators, EveryDeclineSaysWhy) {
         ::setenv("CRYPTOMATTE_WRITER", "openexr", 1);
         ::setenv("CRYPTOMATTE_DECODER", "openexr", 1);
         AcceleratorLog log;
-        write_decrypt(file, type, channels, dir / "off.exr");
+        write_decrypt(file, type, {.channels = channels, .output = dir / "off.exr"});
         ::unsetenv("CRYPTOMATTE_WRITER");
         ::unsetenv("CRYPTOMATTE_DECODER");
         const std::vector<AcceleratorReport> reports = log.reports();
@@ -335,9 +341,11 @@ TEST(Accelerators, EveryDeclineSaysWhy) {
         spec.compression = Imf::B44_COMPRESSION;
         write_exr(dir / "b44.exr", spec);
         for (const auto& [name, text] :
-             {std::pair{"tiled.exr", "chunk-decoder: declined (not-scanline): part 0 is tiled; OpenEXR's reader reads it"},
-              std::pair{"b44.exr", "chunk-decoder: declined (compression): part 0 is b44-compressed; the chunk decoder "
-                                   "reads none, rle, zips, zip and piz"}}) {
+             {std::pair{"tiled.exr",
+                        "chunk-decoder: declined (not-scanline): part 0 is tiled; OpenEXR's reader reads it"},
+              std::pair{"b44.exr",
+                        "chunk-decoder: declined (compression): part 0 is b44-compressed; the chunk decoder "
+                        "reads none, rle, zips, zip and piz"}}) {
             const CryptomatteFile f = CryptomatteFile::open(dir / name);
             AcceleratorLog log;
             compute_matte(f, f.type(""), IdSet{id_from_name("a")});
@@ -358,7 +366,7 @@ TEST(Accelerators, ANameLongerThanExrHoldsIsRefusedBeforeAnyWork) {
     const std::string channel = "_very_long_" + std::string(229, 'n');
     AcceleratorLog log;
     try {
-        write_decrypt(file, type, channels, dir / "all.exr");
+        write_decrypt(file, type, {.channels = channels, .output = dir / "all.exr"});
         ADD_FAILURE() << "written";
     } catch (const Error& e) {
         EXPECT_EQ(std::string(e.what()),
@@ -369,10 +377,12 @@ TEST(Accelerators, ANameLongerThanExrHoldsIsRefusedBeforeAnyWork) {
     EXPECT_TRUE(log.reports().empty());  // nothing was read: refused before any work
     EXPECT_FALSE(fs::exists(dir / "all.exr"));
     // The parts layout records the names in the same attributes: refused too.
-    EXPECT_THROW(write_decrypt(file, type, channels, dir / "parts.exr", {}, {}, DecryptLayout::Parts), Error);
+    EXPECT_THROW(
+        write_decrypt(file, type, {.channels = channels, .output = dir / "parts.exr", .layout = DecryptLayout::Parts}),
+        Error);
     EXPECT_FALSE(fs::exists(dir / "parts.exr"));
     // One file per name needs no such attribute: the name is a value, any length.
-    write_decrypt(file, type, channels, dir / "m_{name}.exr");
+    write_decrypt(file, type, {.channels = channels, .output = dir / "m_{name}.exr"});
     const FloatImage longest = read_image(dir / ("m_" + channel + ".exr"));
     EXPECT_EQ(longest.metadata.at("cryptomatteMatte/name"), names.back());
 }
@@ -381,7 +391,8 @@ TEST(Accelerators, TheCommandSaysWhichPathRanInVerboseAndJson) {
     TempDir dir;
     const fs::path render = write_render(dir / "render.exr", real_names(20), {0, 0, 23, 15});
     const CommandResult verbose = run_command(
-        CRYPTOMATTE_CLI, {"extract", render.string(), "--all", "-o", (dir / "parts.exr").string(), "--layout", "parts", "-v"});
+        CRYPTOMATTE_CLI,
+        {"extract", render.string(), "--all", "-o", (dir / "parts.exr").string(), "--layout", "parts", "-v"});
     ASSERT_EQ(verbose.exit_code, 0) << verbose.err;
     EXPECT_EQ(verbose.err, fmt::format("cryptomatte: verbose: {}: chunk-decoder: used\n"
                                        "cryptomatte: verbose: {}: chunk-writer: used\n",

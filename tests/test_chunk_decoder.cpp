@@ -4,7 +4,7 @@
 #include <cryptomatte/file.h>
 #include <cryptomatte/id.h>
 #include <cryptomatte/rank_image.h>
-#include <cryptomatte/zeroed_floats.h>
+#include "zeroed_floats.h"
 
 #include "exr/chunk_decoder.h"
 #include "exr/core_context.h"
@@ -73,9 +73,9 @@ bool fast_path_taken(const fs::path& path) {
 }
 
 void expect_identical(const RankImage& a, const RankImage& b) {
-    ASSERT_EQ(a.window, b.window);
-    ASSERT_EQ(a.planes.size(), b.planes.size());
-    EXPECT_EQ(std::memcmp(a.planes.data(), b.planes.data(), a.planes.size() * sizeof(float)), 0);
+    ASSERT_EQ(a.window(), b.window());
+    ASSERT_EQ(a.planes().size(), b.planes().size());
+    EXPECT_EQ(std::memcmp(a.planes().data(), b.planes().data(), a.planes().size() * sizeof(float)), 0);
 }
 
 std::string error_of(const fs::path& path, const char* decoder) {
@@ -283,7 +283,7 @@ TEST(RankImageReader, BandsDecodedInPlaceEqualOneRead) {
         const CryptomatteType& type = file.type("CryptoObject");
         const RankImage whole = read_ranks(file, type, type.data_window, 2);
         RankImageReader reader(file, type, 2);
-        EXPECT_EQ(reader.image().window, data);
+        EXPECT_EQ(reader.image().window(), data);
         reader.read(40, 60);
         reader.read(0, 12);  // clipped to the data window: rows 5 to 12
         // Rows not read yet are still ID 0, coverage 0; rows read are the file's.
@@ -300,22 +300,29 @@ TEST(RankImageReader, BandsDecodedInPlaceEqualOneRead) {
     }
 }
 
-TEST(ZeroedFloats, ZerosCopiesAndMoves) {
+TEST(ZeroedFloats, RankImagesStartAsZerosAndCopyWhole) {
     // 64 MB: calloc's fresh pages, in huge pages where the kernel agrees.
-    ZeroedFloats big(std::size_t{16} << 20);
-    ASSERT_EQ(big.size(), std::size_t{16} << 20);
-    EXPECT_TRUE(std::all_of(big.begin(), big.end(), [](float v) { return v == 0.0f; }));
-    big[123456] = 2.5f;
-    ZeroedFloats copy = big;
-    EXPECT_EQ(copy[123456], 2.5f);
-    copy[123456] = 1.0f;
-    EXPECT_EQ(big[123456], 2.5f);  // a copy, not a share
-    ZeroedFloats moved = std::move(big);
-    EXPECT_EQ(moved[123456], 2.5f);
-    EXPECT_EQ(moved.size(), std::size_t{16} << 20);
+    const std::size_t count = std::size_t{16} << 20;
+    const detail::ZeroedFloats zeros = detail::zeroed_floats(count);
+    ASSERT_NE(zeros.get(), nullptr);
+    EXPECT_TRUE(std::all_of(zeros.get(), zeros.get() + count, [](float v) { return v == 0.0f; }));
+    EXPECT_EQ(detail::zeroed_floats(0), nullptr);
+
+    // 2048 x 1024 pixels, 4 ranks: the same 64 MB as a RankImage's planes.
+    RankImage big(Box{0, 0, 2047, 1023}, Box{0, 0, 2047, 1023}, 4);
+    ASSERT_EQ(big.planes().size(), count);
+    EXPECT_TRUE(std::all_of(big.planes().begin(), big.planes().end(), [](float v) { return v == 0.0f; }));
+    big.planes()[123456] = 2.5f;
+    RankImage copy = big;
+    EXPECT_EQ(copy.planes()[123456], 2.5f);
+    copy.planes()[123456] = 1.0f;
+    EXPECT_EQ(big.planes()[123456], 2.5f);  // a copy, not a share
+    RankImage moved = std::move(big);
+    EXPECT_EQ(moved.planes()[123456], 2.5f);
+    EXPECT_EQ(moved.planes().size(), count);
     copy = moved;
-    EXPECT_EQ(copy[123456], 2.5f);
-    const ZeroedFloats none;
-    EXPECT_TRUE(none.empty());
-    EXPECT_EQ(none.begin(), none.end());
+    EXPECT_EQ(copy.planes()[123456], 2.5f);
+    const RankImage none;
+    EXPECT_TRUE(none.planes().empty());
+    EXPECT_EQ(none.rank_count(), 0u);
 }

@@ -2,6 +2,7 @@
 // writes must decode, through OpenEXR's reader, to exactly the pixels and header of OpenEXR's.
 #include "exr/chunk_writer.h"
 #include "exr/zip_seam.h"
+#include "output/exr_layouts.h"
 #include "support/synthetic_exr.h"
 
 #include <cryptomatte/error.h>

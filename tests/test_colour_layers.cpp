@@ -1,5 +1,5 @@
 // Colour layers and the beauty (colour_layers.h): the layouts renderers write.
-#include <cryptomatte/colour_layers.h>
+#include <cryptomatte/image.h>
 
 #include <gtest/gtest.h>
 

@@ -67,14 +67,14 @@ bool has_structure(const TypeDiff& t, const std::string& what, const std::string
 // The matte of `id` at (x, y): the sum over the ranks, as compute_matte sums it.
 float matte_at(const RankImage& r, Id id, int x, int y) {
     float sum = 0.0f;
-    for (std::size_t k = 0; k < r.rank_count; ++k)
+    for (std::size_t k = 0; k < r.rank_count(); ++k)
         if (r.id_at(x, y, k) == id) sum += r.coverage_at(x, y, k);
     return sum;
 }
 
 // Every sample of `id`, in every pixel and rank, times `factor`.
 void scale_coverage(RankImage& ranks, Id id, float factor) {
-    for (std::size_t r = 0; r < ranks.rank_count; ++r)
+    for (std::size_t r = 0; r < ranks.rank_count(); ++r)
         for (std::size_t i = 0; i < ranks.plane_size(); ++i)
             if (id_from_float(ranks.ids(r)[i]) == id) ranks.coverages(r)[i] *= factor;
 }
@@ -150,8 +150,8 @@ TEST(Diff, RotatedRankLayersAreEqual) {
 TEST(Diff, EightRanksInsteadOfSixAreEqual) {
     TempDir dir;
     const Source s = load(kCornell, kType);
-    Source eight{s.name, RankImage(s.ranks.window, s.ranks.display_window, 8), s.manifest};
-    std::copy(s.ranks.planes.begin(), s.ranks.planes.end(), eight.ranks.planes.begin());
+    Source eight{s.name, RankImage(s.ranks.window(), s.ranks.display_window(), 8), s.manifest};
+    std::copy(s.ranks.planes().begin(), s.ranks.planes().end(), eight.ranks.planes().begin());
     write(dir / "eight.exr", {eight});
     const DiffReport r = compare(kCornell, dir / "eight.exr");
     expect_equal_everywhere(r);

@@ -1,6 +1,8 @@
 // Extraction straight from a file (cryptomatte/extract.h): the matte of a selection and
 // Decryptomatte's channels written to files, streamed or one file per name, with their
 // provenance; and errors and warnings that name the file and type where they are made.
+#include "nodes/decrypt_channels.h"
+#include "output/exr_layouts.h"
 #include "support/fixtures.h"
 #include "support/synthetic_exr.h"
 
@@ -72,7 +74,7 @@ TEST(Extract, DecryptStreamsEveryChannelIntoOneExr) {
     const CryptomatteFile file = CryptomatteFile::open(write_sample(dir));
     const CryptomatteType& type = file.type("");
     const auto channels = plan_all(*type.manifest);
-    write_decrypt(file, type, channels, dir / "all.exr");
+    write_decrypt(file, type, {.channels = channels, .output = dir / "all.exr"});
     const FloatImage all = read_image(dir / "all.exr");
     ASSERT_EQ(all.channels, (std::vector<std::string>{"a", "b"}));
     EXPECT_DOUBLE_EQ(all.sum(0), 24 * 0.75);
@@ -84,11 +86,12 @@ TEST(Extract, DecryptStreamsEveryChannelIntoOneExr) {
     // The sink gets the same pixels, band by band, top to bottom.
     double b_sum = 0;
     int rows = 0;
-    stream_decrypt(file, type, channels, {}, [&](const FloatImage& band) {
-        EXPECT_EQ(band.window.ymin, rows);
-        rows += band.window.height();
-        b_sum += band.sum(1);
-    });
+    stream_mattes(file, type, decrypt_id_sets(channels), {}, decrypt_channel_names(channels),
+                  [&](const FloatImage& band) {
+                      EXPECT_EQ(band.window.ymin, rows);
+                      rows += band.window.height();
+                      b_sum += band.sum(1);
+                  });
     EXPECT_EQ(rows, 6);
     EXPECT_DOUBLE_EQ(b_sum, all.sum(1));
 }
@@ -103,7 +106,7 @@ TEST(Extract, DecryptWritesOneFilePerNameForAPattern) {
     const auto files = decrypt_outputs(pattern, channels);
     ASSERT_EQ(files, (std::vector<fs::path>{dir / "m_a.png", dir / "m_b.png"}));
     EXPECT_EQ(decrypt_outputs(dir / "all.exr", channels), std::vector<fs::path>{dir / "all.exr"});
-    write_decrypt(file, type, channels, pattern);
+    write_decrypt(file, type, {.channels = channels, .output = pattern});
     const FloatImage b = read_image(files[1]);
     ASSERT_EQ(b.channels.size(), 1u);
     EXPECT_NEAR(b.sum(0), 24 * 0.25 + 24 * 1.0, 1e-3);  // 16-bit PNG
@@ -114,13 +117,21 @@ TEST(Extract, RefusesWhatItCannotDoBeforeAnyOutput) {
     const CryptomatteFile file = CryptomatteFile::open(write_sample(dir));
     const CryptomatteType& type = file.type("");
     const std::string where = file.path().string() + ": CryptoObject: ";
-    EXPECT_EQ(error_text([&] { write_decrypt(file, type, {}, dir / "none.exr"); }), where + "nothing selected");
+    EXPECT_EQ(error_text([&] { write_decrypt(file, type, {.output = dir / "none.exr"}); }), where + "nothing selected");
     // Five channels do not fit in a PNG; the EXR that is read is never overwritten.
     Manifest five;
     for (const char* name : {"a", "b", "c", "d", "e"}) five.add(name, id_from_name(name));
-    EXPECT_EQ(error_text([&] { write_decrypt(file, type, plan_all(five), dir / "x.png", {}, {}, DecryptLayout::Channels, "decrypt"); }),
+    EXPECT_EQ(error_text([&] {
+                  write_decrypt(file, type,
+                                {.channels = plan_all(five),
+                                 .output = dir / "x.png",
+                                 .layout = DecryptLayout::Channels,
+                                 .caller = "decrypt"});
+              }),
               (dir / "x.png").string() + ": decrypt writes 5 channels; only .exr and .tif hold them");
-    EXPECT_NE(error_text([&] { write_decrypt(file, type, plan_all(*type.manifest), file.path()); }), "(no error)");
+    EXPECT_NE(
+        error_text([&] { write_decrypt(file, type, {.channels = plan_all(*type.manifest), .output = file.path()}); }),
+        "(no error)");
     EXPECT_NE(error_text([&] { extract_matte(file, type, {kA}, "a", file.path()); }), "(no error)");
     EXPECT_FALSE(fs::exists(dir / "none.exr"));
     EXPECT_FALSE(fs::exists(dir / "x.png"));
@@ -184,7 +195,8 @@ TEST(CroppedMattes, TheDenseMattesBitForBitInTheirTrueBoxes) {
     const auto names = decrypt_channel_names(channels);
     const FloatImage dense = compute_mattes(file, type, sets, {}, names);
     for (int threads : {1, 2}) {
-        const std::vector<FloatImage> cropped = compute_cropped_mattes(file, type, sets, {}, names, std::nullopt, threads);
+        const std::vector<FloatImage> cropped =
+            compute_cropped_mattes(file, type, sets, {}, names, std::nullopt, threads);
         ASSERT_EQ(cropped.size(), channels.size());
         int empty = 0;
         for (std::size_t c = 0; c < channels.size(); ++c) {
@@ -213,7 +225,7 @@ TEST(CroppedMattes, PartsReadBackBitExactThroughEveryReader) {
     const FloatImage dense =
         compute_mattes(file, type, decrypt_id_sets(channels), {}, decrypt_channel_names(channels));
     const fs::path out = dir / "parts.exr";
-    EXPECT_EQ(write_decrypt(file, type, channels, out, {}, {}, DecryptLayout::Parts),
+    EXPECT_EQ(write_decrypt(file, type, {.channels = channels, .output = out, .layout = DecryptLayout::Parts}),
               std::vector<std::string>{"not_there"});
 
     // OpenEXR: one part per name, named as its channel, the true box as its data window.
@@ -269,7 +281,8 @@ TEST(CroppedMattes, OneFilePerNameCroppedOrWholeByFormat) {
     const CryptomatteType& type = file.type("");
     auto channels = plan_all(*type.manifest);
     channels.push_back({"c", "c", {id_from_name("c")}, "c"});
-    EXPECT_EQ(write_decrypt(file, type, channels, dir / "m_{name}.exr"), std::vector<std::string>{"c"});
+    EXPECT_EQ(write_decrypt(file, type, {.channels = channels, .output = dir / "m_{name}.exr"}),
+              std::vector<std::string>{"c"});
     // a covers the left half only: its file's data window is that half, its display the frame.
     Imf::MultiPartInputFile a((dir / "m_a.exr").c_str());
     EXPECT_EQ(exr_box(a.header(0).dataWindow()), (Box{0, 0, 3, 5}));
@@ -282,14 +295,20 @@ TEST(CroppedMattes, OneFilePerNameCroppedOrWholeByFormat) {
     EXPECT_EQ(c.window, (Box{0, 0, 0, 0}));  // nothing: one pixel of 0
     EXPECT_EQ(c.at(0, 0), 0.0f);
     // PNG has no data window: the whole frame.
-    write_decrypt(file, type, channels, dir / "p_{name}.png");
+    write_decrypt(file, type, {.channels = channels, .output = dir / "p_{name}.png"});
     EXPECT_EQ(read_image(dir / "p_a.png").window, (Box{0, 0, 7, 5}));
     EXPECT_NEAR(read_image(dir / "p_a.png").sum(0), 24 * 0.75, 1e-3);
     // The parts layout is one EXR.
-    EXPECT_EQ(error_text([&] { write_decrypt(file, type, channels, dir / "x_{name}.exr", {}, {}, DecryptLayout::Parts); }),
+    EXPECT_EQ(error_text([&] {
+                  write_decrypt(file, type,
+                                {.channels = channels, .output = dir / "x_{name}.exr", .layout = DecryptLayout::Parts});
+              }),
               (dir / "x_{name}.exr").string() +
                   ": the parts layout writes one file; a {name} pattern writes one file per name");
-    EXPECT_EQ(error_text([&] { write_decrypt(file, type, channels, dir / "x.tif", {}, {}, DecryptLayout::Parts); }),
+    EXPECT_EQ(error_text([&] {
+                  write_decrypt(file, type,
+                                {.channels = channels, .output = dir / "x.tif", .layout = DecryptLayout::Parts});
+              }),
               (dir / "x.tif").string() + ": the parts layout is EXR only; use .exr");
 }
 
@@ -304,7 +323,7 @@ TEST(CroppedMattes, HalfOutputsRoundEveryValueAndFloatStaysExact) {
     half_write.half = true;
     for (const DecryptLayout layout : {DecryptLayout::Channels, DecryptLayout::Parts}) {
         const fs::path out = dir / (layout == DecryptLayout::Parts ? "parts.exr" : "channels.exr");
-        write_decrypt(file, type, channels, out, {}, half_write, layout);
+        write_decrypt(file, type, {.channels = channels, .output = out, .layout = layout, .write = half_write});
         Imf::MultiPartInputFile exr(out.c_str());
         EXPECT_EQ(exr.header(0).channels().begin().channel().type, Imf::HALF);
         const FloatImage back = read_image(out);
@@ -319,7 +338,7 @@ TEST(CroppedMattes, HalfOutputsRoundEveryValueAndFloatStaysExact) {
                 }
         EXPECT_GT(rounded, 1000u);  // soft edges do round
     }
-    write_decrypt(file, type, channels, dir / "float.exr");
+    write_decrypt(file, type, {.channels = channels, .output = dir / "float.exr"});
     Imf::MultiPartInputFile exr((dir / "float.exr").c_str());
     EXPECT_EQ(exr.header(0).channels().begin().channel().type, Imf::FLOAT);
 }
@@ -366,7 +385,7 @@ TEST(CroppedMattes, ChannelsLayoutFromTheBoxesOrStreamedIsTheDenseMattes) {
     for (const char* budget : {"2048", "0"}) {
         SCOPED_TRACE(budget);
         setenv("CRYPTOMATTE_BOX_BUDGET_MB", budget, 1);
-        write_decrypt(file, type, channels, dir / "all.exr");
+        write_decrypt(file, type, {.channels = channels, .output = dir / "all.exr"});
         unsetenv("CRYPTOMATTE_BOX_BUDGET_MB");
         const FloatImage back = read_image(dir / "all.exr");
         ASSERT_EQ(back.channels.size(), names.size());

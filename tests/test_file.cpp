@@ -1,12 +1,13 @@
 // Layer discovery, file opening, mattes and picking on synthetic files whose every
 // rank is known, covering the layouts of INTEROP.md.
+#include "output/exr_layouts.h"
 #include "support/fixtures.h"
 #include "support/synthetic_exr.h"
 
 #include <cryptomatte/file.h>
 #include <cryptomatte/frame.h>
 #include <cryptomatte/image_io.h>
-#include <cryptomatte/layers.h>
+#include "layers.h"
 #include <cryptomatte/lint.h>
 #include <cryptomatte/matte.h>
 #include <cryptomatte/pick.h>
@@ -434,8 +435,8 @@ TEST(File, RanksInMemoryGiveTheSameMattes) {
     const auto file = CryptomatteFile::open(dir / "s.exr");
     const CryptomatteType& t = file.type("");
     const RankImage ranks = read_ranks(file, t);
-    EXPECT_EQ(ranks.window, (Box{10, 4, 17, 9}));
-    EXPECT_EQ(ranks.rank_count, 6u);
+    EXPECT_EQ(ranks.window(), (Box{10, 4, 17, 9}));
+    EXPECT_EQ(ranks.rank_count(), 6u);
     EXPECT_EQ(ranks.id_at(10, 4, 0), kA);
     EXPECT_FLOAT_EQ(ranks.coverage_at(10, 4, 1), 0.25f);
     EXPECT_EQ(ranks.id_at(17, 9, 0), kC);

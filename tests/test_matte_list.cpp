@@ -1,6 +1,5 @@
 #include <cryptomatte/error.h>
 #include <cryptomatte/matte_list.h>
-#include <cryptomatte/nuke_node.h>
 
 #include <gtest/gtest.h>
 

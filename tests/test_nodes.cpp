@@ -10,7 +10,6 @@
 #include <cryptomatte/nodes/encryptomatte.h>
 #include <cryptomatte/nodes/keyer.h>
 #include <cryptomatte/nodes/preview_node.h>
-#include <cryptomatte/preview.h>
 
 #include <gtest/gtest.h>
 
@@ -212,7 +211,7 @@ TEST(Keyer, MatteIntoChannelWithPreview) {
 TEST(Keyer, UnpremultiplyAndClamp) {
     TempDir dir;
     Frame frame = standard_frame(dir);
-    frame.image = FloatImage(frame.cryptomatte("").ranks->window, frame.display_window(), {"A"});
+    frame.image = FloatImage(frame.cryptomatte("").ranks->window(), frame.display_window(), {"A"});
     std::fill(frame.image.pixels.begin(), frame.image.pixels.end(), 0.5f);
     frame.image.pixels[frame.image.index(7, 0)] = 0.0f;
     Keyer keyer;
@@ -395,7 +394,7 @@ TEST(Encryptomatte, NewTypeRoundTrip) {
     const Frame out = e.evaluate(inputs);
     const LoadedType& type = out.cryptomatte("CryptoObject");
     EXPECT_EQ(type.manifest->find("hero"), id_from_name("hero"));
-    EXPECT_EQ(type.ranks->rank_count, 6u);
+    EXPECT_EQ(type.ranks->rank_count(), 6u);
     // Over a fresh type: hero m, background 1 - m, sorted by coverage.
     EXPECT_EQ(type.ranks->id_at(9, 0, 0), id_from_name("hero"));
     EXPECT_EQ(type.ranks->id_at(0, 0, 0), kBackgroundId);
@@ -450,6 +449,6 @@ TEST(Encryptomatte, OverAndUnderAnExistingType) {
     e.parameters().set("ranks", 2);
     const Frame cut_frame = e.evaluate(inputs);
     const LoadedType& cut = cut_frame.cryptomatte("CryptoObject");
-    EXPECT_EQ(cut.ranks->rank_count, 2u);
+    EXPECT_EQ(cut.ranks->rank_count(), 2u);
     EXPECT_EQ(cut.ranks->id_at(1, 1, 1), kD);
 }

@@ -9,9 +9,9 @@
 #include <cryptomatte/file.h>
 #include <cryptomatte/image_io.h>
 #include <cryptomatte/matte.h>
-#include <cryptomatte/metadata.h>
-#include <cryptomatte/parameters.h>
-#include <cryptomatte/type_name.h>
+#include "metadata.h"
+#include <cryptomatte/node.h>
+#include "type_name.h"
 #include <cryptomatte/rank_image.h>
 #include <cryptomatte/writer.h>
 
@@ -98,11 +98,11 @@ const char* suffix_text(ChannelSuffixes s) {
 }
 
 void expect_same_ranks(const RankImage& actual, const RankImage& expected) {
-    ASSERT_EQ(actual.window, expected.window);
-    ASSERT_EQ(actual.display_window, expected.display_window);
-    ASSERT_EQ(actual.rank_count, expected.rank_count);
-    for (std::size_t i = 0; i < actual.planes.size(); ++i)
-        ASSERT_EQ(id_from_float(actual.planes[i]), id_from_float(expected.planes[i]))
+    ASSERT_EQ(actual.window(), expected.window());
+    ASSERT_EQ(actual.display_window(), expected.display_window());
+    ASSERT_EQ(actual.rank_count(), expected.rank_count());
+    for (std::size_t i = 0; i < actual.planes().size(); ++i)
+        ASSERT_EQ(id_from_float(actual.planes()[i]), id_from_float(expected.planes()[i]))
             << "value " << i;
 }
 
@@ -146,7 +146,7 @@ TEST(Writer, EveryVariantReadsBackExactly) {
                         EXPECT_EQ(type.compression, options.compression);
                         EXPECT_EQ(type.data_window, kData);
                         EXPECT_EQ(type.display_window, kDisplay);
-                        ASSERT_EQ(type.rank_count(), source.ranks->rank_count);
+                        ASSERT_EQ(type.rank_count(), source.ranks->rank_count());
                         const std::string suffix = suffix_text(suffixes);
                         EXPECT_EQ(type.layout.ranks[0].id.name,
                                   fmt::format("{}00.{}", source.name, suffix));
@@ -169,7 +169,7 @@ TEST(Writer, EveryVariantReadsBackExactly) {
                             const FloatImage matte =
                                 compute_matte(file, type, IdSet{*type.manifest->find(name)});
                             double expected = 0.0;
-                            for (std::size_t r = 0; r < source.ranks->rank_count; ++r)
+                            for (std::size_t r = 0; r < source.ranks->rank_count(); ++r)
                                 for (std::size_t i = 0; i < source.ranks->plane_size(); ++i)
                                     if (id_from_float(source.ranks->ids(r)[i]) == id_from_name(name))
                                         expected += source.ranks->coverages(r)[i];

@@ -1,5 +1,5 @@
-#include <cryptomatte/colour_layers.h>
-#include <cryptomatte/layers.h>
+#include <cryptomatte/image.h>
+#include "layers.h"
 
 #include "ascii.h"
 

@@ -7,6 +7,10 @@
 
 #include "exr/compression.h"
 #include "exr/rank_reader.h"
+#include "layers.h"
+#include "nodes/decrypt_channels.h"
+#include "output/protected_outputs.h"
+#include "type_name.h"
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>

@@ -1,5 +1,8 @@
 #include <cryptomatte/file.h>
-#include <cryptomatte/near_names.h>
+#include "layers.h"
+#include "metadata.h"
+#include "near_names.h"
+#include "type_name.h"
 
 #include "exr/chunk_table.h"
 #include "exr/compression.h"

@@ -1,8 +1,10 @@
 #include <cryptomatte/frame.h>
 #include <cryptomatte/image_io.h>
+#include <cryptomatte/writer.h>
 
 #include "exr/exr_access.h"
 #include "exr/rank_reader.h"
+#include "type_name.h"
 
 #include <ImfChannelList.h>
 #include <ImfHeader.h>
@@ -116,7 +118,7 @@ LoadedType* Frame::find_cryptomatte(std::string_view name) noexcept {
 
 Box Frame::display_window() const noexcept {
     if (!image.display_window.empty() || cryptomattes.empty()) return image.display_window;
-    return cryptomattes.front().ranks->display_window;
+    return cryptomattes.front().ranks->display_window();
 }
 
 Frame load_frame(const CryptomatteFile& file, const FrameLoadOptions& options, int threads) {
@@ -148,7 +150,7 @@ Frame load_frame(const CryptomatteFile& file, const FrameLoadOptions& options, i
         if (!frame.find_cryptomatte(name)) file.type(name);  // names the missing type
     if (options.image_channels) frame.image = read_other_channels(file);
     else if (!frame.cryptomattes.empty())
-        frame.image.display_window = frame.cryptomattes.front().ranks->display_window;
+        frame.image.display_window = frame.cryptomattes.front().ranks->display_window();
     return frame;
 }
 
@@ -166,13 +168,13 @@ void write_frame(const std::filesystem::path& path, Frame frame, const Cryptomat
     }
     // One EXR has one data window: bring the image and every type onto their union.
     const bool with_image = !frame.image.channels.empty();
-    Box window = with_image ? frame.image.window : frame.cryptomattes.front().ranks->window;
+    Box window = with_image ? frame.image.window : frame.cryptomattes.front().ranks->window();
     for (const LoadedType& type : frame.cryptomattes) {
-        window = window.united(type.ranks->window);
+        window = window.united(type.ranks->window());
     }
     // `frame` is this function's copy: cropping replaces its pointers, never the shared ranks.
     for (LoadedType& type : frame.cryptomattes)
-        if (type.ranks->window != window)
+        if (type.ranks->window() != window)
             type.ranks = std::make_shared<const RankImage>(type.ranks->cropped(window));
     if (with_image && frame.image.window != window) frame.image = frame.image.cropped(window);
     write_cryptomatte_exr(path, frame.cryptomattes, with_image ? &frame.image : nullptr, options, threads);

@@ -2,6 +2,7 @@
 
 #include <cryptomatte/parallel.h>
 #include "exr/rank_reader.h"
+#include "type_name.h"
 
 #include <algorithm>
 #include <unordered_map>
@@ -125,15 +126,15 @@ LabelMap compute_labels(const CryptomatteFile& file, const CryptomatteType& type
 
 LabelMap compute_labels(const RankImage& ranks, const IdSet* selected, const std::optional<Box>& region,
                         int threads) {
-    Winners winners(region.value_or(ranks.display_window));
-    const Box active = winners.window.intersect(ranks.window);
+    Winners winners(region.value_or(ranks.display_window()));
+    const Box active = winners.window.intersect(ranks.window());
     if (!nothing_to_label(active, selected))
-        winners.decide_rows(active.ymin, active.ymax, active, ranks.rank_count, 2 * ranks.plane_size(), selected,
+        winners.decide_rows(active.ymin, active.ymax, active, ranks.rank_count(), 2 * ranks.plane_size(), selected,
                             thread_count(threads), [&](int y) {
                                 const std::size_t in = ranks.index(active.xmin, y);
                                 return std::pair{ranks.ids(0) + in, ranks.coverages(0) + in};
                             });
-    return winners.numbered(ranks.display_window);
+    return winners.numbered(ranks.display_window());
 }
 
 }  // namespace cryptomatte

@@ -1,4 +1,4 @@
-#include <cryptomatte/layers.h>
+#include "layers.h"
 #include "ascii.h"
 
 #include <fmt/format.h>

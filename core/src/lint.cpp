@@ -62,7 +62,7 @@ void lint_pixels(const CryptomatteFile& file, const CryptomatteType& type, const
     const bool check_manifest = type.manifest_source != ManifestSource::None;
     for (std::size_t i = 0; i < ranks.plane_size(); ++i) {
         double sum = 0.0;
-        for (std::size_t r = 0; r < ranks.rank_count; ++r) {
+        for (std::size_t r = 0; r < ranks.rank_count(); ++r) {
             const float coverage = ranks.coverages(r)[i];
             const Id id = id_from_float(ranks.ids(r)[i]);
             const std::uint32_t exponent = (id >> 23) & 0xffu;

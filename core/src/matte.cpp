@@ -1,6 +1,7 @@
 #include <cryptomatte/matte.h>
 
 #include "exr/exr_access.h"
+#include "type_name.h"
 #include <cryptomatte/parallel.h>
 #include "huge_pages.h"
 #include "exr/rank_reader.h"
@@ -302,16 +303,16 @@ FloatImage compute_mattes(const RankImage& ranks, const std::vector<IdSet>& sets
                           const std::optional<Box>& requested, int threads) {
     if (!names.empty() && names.size() != sets.size())
         throw Error(fmt::format("{} channel names given for {} mattes", names.size(), sets.size()));
-    const Box region = requested.value_or(ranks.display_window);
-    FloatImage image = blank_mattes(region, ranks.display_window, sets.size(), names);
-    const Box active = region.intersect(ranks.window);
+    const Box region = requested.value_or(ranks.display_window());
+    FloatImage image = blank_mattes(region, ranks.display_window(), sets.size(), names);
+    const Box active = region.intersect(ranks.window());
     const ChannelLookup lookup(sets);
     if (active.empty() || lookup.empty()) return image;
 
     for_rows(active.ymin, active.ymax, thread_count(threads), [&](int y) {
         const std::size_t out = image.index(active.xmin, y);
         const std::size_t in = ranks.index(active.xmin, y);
-        for (std::size_t r = 0; r < ranks.rank_count; ++r)
+        for (std::size_t r = 0; r < ranks.rank_count(); ++r)
             accumulate(lookup, ranks.ids(r) + in, ranks.coverages(r) + in, active.width(), image, out);
     });
     finish(image, options);

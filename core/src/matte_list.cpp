@@ -1,7 +1,7 @@
 #include <cryptomatte/error.h>
 #include <cryptomatte/matte_list.h>
 
-#include <cryptomatte/near_names.h>
+#include "near_names.h"
 
 #include <fmt/format.h>
 

@@ -1,5 +1,5 @@
 #include <cryptomatte/id.h>
-#include <cryptomatte/metadata.h>
+#include "metadata.h"
 
 #include <fmt/format.h>
 

@@ -1,6 +1,10 @@
-#include <cryptomatte/near_names.h>
+#include "near_names.h"
+
+#include <cryptomatte/error.h>
 
 #include <algorithm>
+#include <string>
+#include <vector>
 
 namespace cryptomatte {
 

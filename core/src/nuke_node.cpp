@@ -1,4 +1,4 @@
-#include <cryptomatte/nuke_node.h>
+#include <cryptomatte/matte_list.h>
 
 #include <fmt/format.h>
 

@@ -1,5 +1,5 @@
 #include <cryptomatte/error.h>
-#include <cryptomatte/parameters.h>
+#include <cryptomatte/node.h>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>

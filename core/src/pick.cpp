@@ -1,6 +1,7 @@
 #include <cryptomatte/pick.h>
 
 #include "exr/rank_reader.h"
+#include "type_name.h"
 
 namespace cryptomatte {
 

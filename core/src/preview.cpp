@@ -1,6 +1,6 @@
 #include <cryptomatte/matte.h>
 #include <cryptomatte/parallel.h>
-#include <cryptomatte/preview.h>
+#include <cryptomatte/nodes/preview_node.h>
 
 #include "exr/exr_access.h"
 
@@ -26,15 +26,15 @@ std::array<float, 3> preview_color(Id id) noexcept {
 
 FloatImage compute_preview(const RankImage& ranks, PreviewMode mode, const IdSet* highlight,
                            const std::optional<Box>& region_, int threads) {
-    const Box region = region_.value_or(ranks.display_window);
-    FloatImage image(region, ranks.display_window, {"R", "G", "B"});
-    const Box active = region.intersect(ranks.window);
+    const Box region = region_.value_or(ranks.display_window());
+    FloatImage image(region, ranks.display_window(), {"R", "G", "B"});
+    const Box active = region.intersect(ranks.window());
     if (active.empty()) return image;
 
     FloatImage matte;
     if (highlight) matte = compute_mattes(ranks, {*highlight}, {}, {}, region, threads);
     // The gizmo's palette sums the first four ranks.
-    const std::size_t palette_ranks = std::min<std::size_t>(4, ranks.rank_count);
+    const std::size_t palette_ranks = std::min<std::size_t>(4, ranks.rank_count());
     parallel_for(active.ymin, active.ymax + 1, thread_count(threads),
                          [&](int from, int to) {
         // Neighbouring pixels mostly hold the same IDs: each rank keeps its last colour.
@@ -60,7 +60,7 @@ FloatImage compute_preview(const RankImage& ranks, PreviewMode mode, const IdSet
                     const auto& colour = last_colour[r];
                     for (int c = 0; c < 3; ++c) rgb[c] += colour[c] * coverage;
                 }
-                if (mode == PreviewMode::Edges && ranks.rank_count > 1) {
+                if (mode == PreviewMode::Edges && ranks.rank_count() > 1) {
                     const float e = std::min(1.0f, 2.0f * ranks.coverages(1)[in]);
                     for (float& v : rgb) v = v * (1.0f - e) + e;
                 }

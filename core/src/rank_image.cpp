@@ -4,6 +4,8 @@
 
 #include "exr/exr_access.h"
 #include "exr/rank_reader.h"
+#include "type_name.h"
+#include "zeroed_floats.h"
 
 #include <algorithm>
 #include <cmath>
@@ -11,20 +13,29 @@
 
 namespace cryptomatte {
 
-RankImage::RankImage(Box window_, Box display_window_, std::size_t ranks)
-    : window(window_), display_window(display_window_), rank_count(ranks) {
-    planes = ZeroedFloats(2 * rank_count * plane_size());
+RankImage::RankImage(Box window, Box display_window, std::size_t rank_count)
+    : window_(window), display_window_(display_window), rank_count_(rank_count),
+      planes_(detail::zeroed_floats(2 * rank_count * plane_size())) {}
+
+RankImage::RankImage(const RankImage& other)
+    : RankImage(other.window_, other.display_window_, other.rank_count_) {
+    std::copy(other.planes().begin(), other.planes().end(), planes().begin());
+}
+
+RankImage& RankImage::operator=(const RankImage& other) {
+    if (this != &other) *this = RankImage(other);
+    return *this;
 }
 
 RankImage RankImage::cropped(const Box& region) const {
-    RankImage out(region, display_window, rank_count);
-    const Box common = region.intersect(window);
+    RankImage out(region, display_window_, rank_count_);
+    const Box common = region.intersect(window_);
     if (common.empty()) return out;
     const auto width = static_cast<std::size_t>(common.width());
-    for (std::size_t p = 0; p < 2 * rank_count; ++p)
+    for (std::size_t p = 0; p < 2 * rank_count_; ++p)
         for (int y = common.ymin; y <= common.ymax; ++y)
-            std::memcpy(out.planes.data() + p * out.plane_size() + out.index(common.xmin, y),
-                        planes.data() + p * plane_size() + index(common.xmin, y), width * sizeof(float));
+            std::memcpy(out.planes_.get() + p * out.plane_size() + out.index(common.xmin, y),
+                        planes_.get() + p * plane_size() + index(common.xmin, y), width * sizeof(float));
     return out;
 }
 
@@ -45,7 +56,7 @@ RankImage read_ranks(const CryptomatteFile& file, const CryptomatteType& type,
     const int column = wanted.xmin - reader.xmin();
     reader.for_each_block(wanted.ymin, wanted.ymax, [&](int y0, int y1) {
         for (int y = y0; y <= y1; ++y)
-            for (std::size_t r = 0; r < image.rank_count; ++r) {
+            for (std::size_t r = 0; r < image.rank_count(); ++r) {
                 const std::size_t at = image.index(wanted.xmin, y);
                 std::memcpy(image.ids(r) + at, reader.ids(r, y) + column, width * sizeof(float));
                 std::memcpy(image.coverages(r) + at, reader.coverages(r, y) + column,
@@ -62,9 +73,9 @@ RankImageReader::RankImageReader(const CryptomatteFile& file, const CryptomatteT
 RankImageReader::~RankImageReader() = default;
 
 void RankImageReader::read(int y0, int y1) {
-    y0 = std::max(y0, image_.window.ymin);
-    y1 = std::min(y1, image_.window.ymax);
-    if (y0 > y1 || image_.window.empty()) return;
+    y0 = std::max(y0, image_.window().ymin);
+    y1 = std::min(y1, image_.window().ymax);
+    if (y0 > y1 || image_.window().empty()) return;
     reader_->read_into(y0, y1, image_);
 }
 
@@ -77,7 +88,7 @@ void check_half_ids(const CryptomatteFile& file, const CryptomatteType& type, in
     const RankImage ranks = read_ranks(file, type, type.data_window, threads);
     const bool named = type.manifest && !type.manifest->empty();
     bool lost = false, any_known = false, any_covered = false;
-    for (std::size_t r = 0; r < ranks.rank_count && !lost; ++r)
+    for (std::size_t r = 0; r < ranks.rank_count() && !lost; ++r)
         for (std::size_t i = 0; i < ranks.plane_size(); ++i) {
             if (!(ranks.coverages(r)[i] > 0.0f)) continue;
             const float value = ranks.ids(r)[i];

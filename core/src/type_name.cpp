@@ -1,6 +1,6 @@
-#include <cryptomatte/type_name.h>
+#include "type_name.h"
 
-#include <cryptomatte/near_names.h>
+#include "near_names.h"
 
 #include <fmt/format.h>
 

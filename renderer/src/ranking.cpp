@@ -13,14 +13,14 @@ void sort_by_rank(std::vector<IdWeight>& entries) {
 double write_ranks(std::vector<IdWeight>& entries, double total, bool empty_is_background,
                    RankImage& out, std::size_t at) {
     if (!(total > 0.0)) {
-        if (empty_is_background && out.rank_count > 0) {
+        if (empty_is_background && out.rank_count() > 0) {
             out.ids(0)[at] = id_to_float(kBackgroundId);
             out.coverages(0)[at] = 1.0f;
         }
         return 0.0;
     }
     sort_by_rank(entries);
-    const std::size_t kept = std::min(entries.size(), out.rank_count);
+    const std::size_t kept = std::min(entries.size(), out.rank_count());
     for (std::size_t r = 0; r < kept; ++r) {
         out.ids(r)[at] = id_to_float(entries[r].id);
         out.coverages(r)[at] = static_cast<float>(entries[r].weight / total);

@@ -169,7 +169,7 @@ void render_tile(Job& job, const Kernel& kernel, std::size_t tile_index, Scratch
                     write_ranks(entries, total, explicit_background, job.ranks[k], at);
                 TypeStats& t = stats.types[k];
                 t.max_ids = std::max(t.max_ids, entries.size());
-                if (entries.size() > job.ranks[k].rank_count) {
+                if (entries.size() > job.ranks[k].rank_count()) {
                     ++t.pixels_with_drops;
                     t.dropped_coverage += dropped;
                     t.max_dropped = std::max(t.max_dropped, dropped);

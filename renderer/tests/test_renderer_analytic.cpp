@@ -143,9 +143,9 @@ void expect_identical(const RenderResult& a, const RenderResult& b) {
               0);
     ASSERT_EQ(a.types.size(), b.types.size());
     for (std::size_t k = 0; k < a.types.size(); ++k) {
-        ASSERT_EQ(a.types[k].ranks->planes.size(), b.types[k].ranks->planes.size());
-        EXPECT_EQ(std::memcmp(a.types[k].ranks->planes.data(), b.types[k].ranks->planes.data(),
-                              a.types[k].ranks->planes.size() * sizeof(float)),
+        ASSERT_EQ(a.types[k].ranks->planes().size(), b.types[k].ranks->planes().size());
+        EXPECT_EQ(std::memcmp(a.types[k].ranks->planes().data(), b.types[k].ranks->planes().data(),
+                              a.types[k].ranks->planes().size() * sizeof(float)),
                   0)
             << a.types[k].name;
     }
@@ -358,7 +358,7 @@ TEST(Invariants, HoldOnEveryBundledScene) {
             const bool drops = r.stats.types[k].pixels_with_drops > 0;
             for (std::size_t i = 0; i < ranks.plane_size(); ++i) {
                 double sum = 0.0;
-                for (std::size_t rank = 0; rank < ranks.rank_count; ++rank) {
+                for (std::size_t rank = 0; rank < ranks.rank_count(); ++rank) {
                     const Id id = id_from_float(ranks.ids(rank)[i]);
                     const float c = ranks.coverages(rank)[i];
                     sum += c;
@@ -400,7 +400,7 @@ TEST(Determinism, SameOutputAtAnyThreadCountTileSizeAndCrop) {
             for (std::size_t c = 0; c < 4; ++c)
                 ASSERT_EQ(crop.beauty.at(x, y, c), one.beauty.at(x, y, c));
             for (std::size_t k = 0; k < crop.types.size(); ++k)
-                for (std::size_t rank = 0; rank < crop.types[k].ranks->rank_count; ++rank) {
+                for (std::size_t rank = 0; rank < crop.types[k].ranks->rank_count(); ++rank) {
                     ASSERT_EQ(crop.types[k].ranks->id_at(x, y, rank),
                               one.types[k].ranks->id_at(x, y, rank));
                     ASSERT_EQ(crop.types[k].ranks->coverage_at(x, y, rank),

@@ -222,7 +222,7 @@ TEST(RenderCommand, VariantsAsTheDecoderSeesThem) {
     EXPECT_EQ(type.data_window, (Box{2, 3, 20, 12}));
     EXPECT_EQ(type.display_window, (Box{0, 0, 23, 15}));
     const RankImage ranks = read_ranks(file, type);
-    for (std::size_t r = 0; r < ranks.rank_count; ++r)
+    for (std::size_t r = 0; r < ranks.rank_count(); ++r)
         for (std::size_t i = 0; i < ranks.plane_size(); ++i)
             if (ranks.coverages(r)[i] > 0.0f)
                 EXPECT_NE(id_from_float(ranks.ids(r)[i]), kBackgroundId);

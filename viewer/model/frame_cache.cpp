@@ -8,7 +8,7 @@ namespace cryptomatte::viewer {
 
 std::size_t frame_bytes(const Frame& frame) {
     std::size_t bytes = frame.image.pixels.size() * sizeof(float);
-    for (const LoadedType& t : frame.cryptomattes) bytes += t.ranks->planes.size() * sizeof(float);
+    for (const LoadedType& t : frame.cryptomattes) bytes += t.ranks->planes().size() * sizeof(float);
     return bytes;
 }
 

@@ -2,7 +2,7 @@
 
 #include <cryptomatte/error.h>
 #include <cryptomatte/parallel.h>
-#include <cryptomatte/preview.h>
+#include <cryptomatte/nodes/preview_node.h>
 #include <cryptomatte/rank_image.h>
 
 #include <algorithm>

@@ -2,7 +2,7 @@
 
 #include <cryptomatte/image_io.h>
 #include <cryptomatte/matte.h>
-#include <cryptomatte/nuke_node.h>
+#include <cryptomatte/matte_list.h>
 
 #include <algorithm>
 
@@ -93,7 +93,7 @@ Box ImageModel::display_window() const noexcept {
 }
 
 Box ImageModel::data_window() const noexcept {
-    if (const LoadedType* t = loaded_type()) return t->ranks->window;
+    if (const LoadedType* t = loaded_type()) return t->ranks->window();
     if (file_)
         for (const CryptomatteType& t : file_->types())
             if (t.name() == type_) return t.data_window;
@@ -264,10 +264,10 @@ PixelReadout ImageModel::readout(int x, int y) const {
         return r;
     }
     const RankImage& ranks = *loaded->ranks;
-    r.inside_data = ranks.window.contains(x, y);
+    r.inside_data = ranks.window().contains(x, y);
     r.decoded = true;
     if (!r.inside_data) return r;
-    for (std::size_t k = 0; k < ranks.rank_count; ++k) {
+    for (std::size_t k = 0; k < ranks.rank_count(); ++k) {
         RankReading reading;
         reading.rank = static_cast<int>(k);
         reading.id = ranks.id_at(x, y, k);

@@ -7,11 +7,11 @@
 #include "model/frame_loader.h"
 #include "model/pixel_readout.h"
 
-#include <cryptomatte/colour_layers.h>
-#include <cryptomatte/id_set.h>
+#include <cryptomatte/image.h>
+#include <cryptomatte/id.h>
 #include <cryptomatte/matte_list.h>
 #include <cryptomatte/nodes/keyer.h>
-#include <cryptomatte/preview.h>
+#include <cryptomatte/nodes/preview_node.h>
 
 #include <filesystem>
 #include <map>

@@ -57,7 +57,7 @@ private slots:
         QCOMPARE(model_.display_window(), (Box{0, 0, 959, 539}));
         QCOMPARE(model_.data_window(), (Box{167, 0, 792, 539}));
         QVERIFY(model_.loaded_type() != nullptr);
-        QCOMPARE(model_.loaded_type()->ranks->rank_count, std::size_t{6});
+        QCOMPARE(model_.loaded_type()->ranks->rank_count(), std::size_t{6});
         QCOMPARE(model_.loaded_type()->manifest->size(), std::size_t{7});
         QVERIFY(model_.has_beauty());
     }

@@ -13,7 +13,7 @@
 
 #include "app/text_fit.h"
 
-#include <cryptomatte/nuke_node.h>
+#include <cryptomatte/matte_list.h>
 
 #include <cryptomatte/image_io.h>
 

@@ -5,6 +5,7 @@
 
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace cryptomatte {
@@ -53,6 +54,14 @@ private:
     HostHint hint_ = HostHint::None;
 };
 
+// A type asked for that is not there, ambiguous, or not given where several exist. Hosts
+// may add how to choose one (the CLI names its -l flag); the reason names no host's flags.
+class UnknownType : public Error {
+public:
+    UnknownType(std::string file, std::string type, std::string reason)
+        : Error(std::move(file), std::move(type), std::move(reason), "unknown-type", HostHint::ChooseType) {}
+};
+
 // Something recoverable that a person should still hear about (a repaired manifest,
 // a suspicious channel). Collected, never printed by the library itself.
 struct Warning {
@@ -71,5 +80,13 @@ using Warnings = std::vector<Warning>;
 // Joins the non-empty parts with ": ".
 std::string join_location(const std::string& file, const std::string& type,
                           const std::string& message);
+
+// "Did you mean": the names close to one a person typed (a type, a manifest name, an option),
+// for the reasons of errors and warnings.
+// Those of `candidates` a typo away from `wanted`, in their order.
+std::vector<std::string> similar_names(std::string_view wanted, const std::vector<std::string>& candidates);
+
+// "a", "a or b", "a, b or c".
+std::string or_list(const std::vector<std::string>& names);
 
 }  // namespace cryptomatte

@@ -8,7 +8,7 @@
 //   cryptomatteMatte/layer      the type
 //   cryptomatteMatte/selection  the matte list (extract_matte)
 //   cryptomatteMatte/name       the manifest name (one file per Decryptomatte channel)
-//   decryptomatte/layer, decryptomatte/channel/<channel> = <name>  (record_decrypt_metadata)
+//   decryptomatte/layer, decryptomatte/channel/<channel> = <name>  (one image of many mattes)
 #pragma once
 
 #include <cryptomatte/error.h>
@@ -21,6 +21,8 @@
 
 #include <filesystem>
 #include <functional>
+#include <optional>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -47,23 +49,9 @@ void extract_matte(const CryptomatteFile& file, const CryptomatteType& type, con
 inline constexpr std::string_view kDecryptNameToken = "{name}";
 
 bool is_per_channel_pattern(const std::filesystem::path& output);
-// `pattern` with every {name} replaced by `stem` (a NamedStem's).
-std::filesystem::path output_for_stem(const std::filesystem::path& pattern, const std::string& stem);
-
-// `write` with the EXR of `type` and its sidecar manifest added to the inputs it must not overwrite.
-WriteOptions protecting_inputs(const CryptomatteFile& file, const CryptomatteType& type, WriteOptions write);
-
 // The files write_decrypt() writes: `output` itself, or one per channel for a {name} pattern.
 std::vector<std::filesystem::path> decrypt_outputs(const std::filesystem::path& output,
                                                    const std::vector<DecryptChannel>& channels);
-
-// Decryptomatte's `channels` of `type`, handed to `sink` a band of rows at a time (in order,
-// covering the region; see stream_mattes), never whole in memory. Channels are named
-// DecryptChannel::channel.
-void stream_decrypt(const CryptomatteFile& file, const CryptomatteType& type,
-                    const std::vector<DecryptChannel>& channels, const MatteOptions& options,
-                    const std::function<void(const FloatImage& band)>& sink,
-                    const std::optional<Box>& region = std::nullopt, int threads = 0);
 
 // How write_decrypt lays out one EXR of many mattes (docs/cli.md, "Layouts").
 enum class DecryptLayout {
@@ -75,19 +63,28 @@ enum class DecryptLayout {
     Parts,
 };
 
-// Writes Decryptomatte's `channels`: into one image (Channels: an EXR is streamed band by band,
-// so hundreds of full-size channels need not fit in memory; Parts: one cropped part each), or
-// one single-channel image per channel when `output` is a {name} pattern (each EXR cropped to
-// its matte's box, written in parallel). Throws Error naming the file and type when there is
-// no channel ("nothing selected"), or, before any work, when the format cannot hold them;
-// `what` names the caller in that message ("decrypt writes 44 channels; only .exr and .tif
-// hold them"). Returns the names whose matte is 0 everywhere when it knows them (the cropped
+// What write_decrypt writes, where and how.
+struct DecryptRequest {
+    std::vector<DecryptChannel> channels;  // Decryptomatte::plan's
+    // One image of every channel, or one file per channel for a {name} pattern.
+    std::filesystem::path output;
+    DecryptLayout layout = DecryptLayout::Channels;  // for one EXR of every channel
+    MatteOptions matte;
+    WriteOptions write;
+    std::optional<Box> region;  // default: the display window
+    // Who asks, for the messages: "decrypt writes 44 channels; only .exr and .tif hold them".
+    std::string caller = "Decryptomatte";
+};
+
+// Writes the request's channels of `type`: into one image (Channels: an EXR written from each
+// matte's box, or streamed band by band when the boxes would hold more than a budget, so that
+// hundreds of full-size channels need not fit in memory; Parts: one cropped part each; PNG or
+// TIFF: computed whole), or one single-channel image per channel for a {name} pattern (each
+// EXR cropped to its matte's box, written in parallel). Throws Error naming the file and type
+// when there is no channel ("nothing selected"), or, before any work, when the format cannot
+// hold them. Returns the names whose matte is 0 everywhere when it knows them (the cropped
 // outputs), each written with a one-pixel window, as EXR has no empty one.
 std::vector<std::string> write_decrypt(const CryptomatteFile& file, const CryptomatteType& type,
-                                       const std::vector<DecryptChannel>& channels,
-                                       const std::filesystem::path& output, const MatteOptions& options = {},
-                                       const WriteOptions& write = {}, DecryptLayout layout = DecryptLayout::Channels,
-                                       std::string_view what = "Decryptomatte",
-                                       const std::optional<Box>& region = std::nullopt, int threads = 0);
+                                       const DecryptRequest& request, int threads = 0);
 
 }  // namespace cryptomatte

@@ -5,18 +5,54 @@
 
 #include <cryptomatte/error.h>
 #include <cryptomatte/image.h>
-#include <cryptomatte/layers.h>
 #include <cryptomatte/manifest.h>
-#include <cryptomatte/metadata.h>
-#include <cryptomatte/type_name.h>
 
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
 
 namespace cryptomatte {
+
+// The rank channels of a type: which channels hold its ranked ID/coverage pairs.
+enum class ChannelType { UInt, Half, Float };
+const char* to_string(ChannelType type) noexcept;
+
+// One channel of one part of the file.
+struct ChannelRef {
+    int part = 0;
+    std::string name;
+    ChannelType type = ChannelType::Float;
+};
+
+struct Rank {
+    ChannelRef id;
+    ChannelRef coverage;
+};
+
+struct RankLayout {
+    std::vector<Rank> ranks;                  // rank 0 first
+    std::vector<std::string> rank_layers;     // EXR layers of the ranks, e.g. "CryptoObject00"
+    std::vector<ChannelRef> preview;          // the un-numbered <name>.rgb(a), never a rank
+    bool has_half_ranks = false;
+};
+
+// A type's header metadata: cryptomatte/<key>/{name,hash,conversion,manifest,manif_file}, also
+// under Nuke's "exr/" prefix.
+struct TypeMetadata {
+    std::string key;     // as found in the header, never derived
+    std::string prefix;  // "cryptomatte/" or "exr/cryptomatte/"
+    std::string name;
+    std::string hash;
+    std::string conversion;
+    std::optional<std::string> manifest;    // embedded JSON
+    std::optional<std::string> manif_file;  // sidecar path, relative to the EXR
+
+    // Empty when supported, else why not ("unsupported hash 'md5' ...").
+    std::string unsupported_reason() const;
+};
 
 struct OpenOptions {
     // Half-float IDs cannot be matched reliably; refuse them unless asked.
@@ -132,9 +168,5 @@ private:
 
     friend const std::shared_ptr<const detail::CoreReadContext>& detail::core_context(const CryptomatteFile&) noexcept;
 };
-
-// Throws Error(FILE, TYPE, problem) when `type` of `file` cannot be decoded; for every
-// operation that reads its pixels.
-void require_usable(const CryptomatteFile& file, const CryptomatteType& type);
 
 }  // namespace cryptomatte

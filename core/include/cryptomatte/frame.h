@@ -4,17 +4,33 @@
 
 #include <cryptomatte/file.h>
 #include <cryptomatte/image.h>
-#include <cryptomatte/writer.h>
+#include <cryptomatte/manifest.h>
+#include <cryptomatte/rank_image.h>
 
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
 
 namespace cryptomatte {
 
+// A Cryptomatte type decoded into memory (Frame::cryptomattes; an UnloadedType is a type that
+// could not be): its name, ranks and manifest. The ranks and manifest are loaded
+// once and shared read-only, so copying a LoadedType (a node passing its input through, a
+// copied Frame) copies two pointers; whatever makes new ranks or a new manifest makes new
+// shared objects. Neither pointer is ever null.
+struct LoadedType {
+    std::string name;  // the type name, e.g. "CryptoObject"; the prefix of its rank layers too
+    std::shared_ptr<const RankImage> ranks;
+    std::shared_ptr<const Manifest> manifest;
+};
+
+// A LoadedType of new ranks and a new manifest, moved into shared objects: for encoders.
+LoadedType make_loaded_type(std::string name, RankImage ranks, Manifest manifest = {});
+
 // A type of the file that load_frame could not decode, and why (half-float ranks, an
-// unsupported hash, an unreadable manifest, ...); a decoded one is a LoadedType (writer.h).
+// unsupported hash, an unreadable manifest, ...); a decoded one is a LoadedType.
 struct UnloadedType {
     std::string name;
     std::string reason;
@@ -56,11 +72,5 @@ struct FrameLoadOptions {
 
 // The ranks of each type are its whole data window, overscan included.
 Frame load_frame(const CryptomatteFile& file, const FrameLoadOptions& options = {}, int threads = 0);
-
-// With Cryptomatte types, writes through write_cryptomatte_exr (keys and manifests
-// regenerated); without, as a plain image through write_image. Never over `frame.source`, the
-// file it was read from, whether or not options.inputs lists it.
-void write_frame(const std::filesystem::path& path, Frame frame,
-                 const CryptomatteWriteOptions& options = {}, int threads = 0);
 
 }  // namespace cryptomatte

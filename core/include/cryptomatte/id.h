@@ -8,6 +8,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <unordered_set>
 
 namespace cryptomatte {
 
@@ -42,5 +43,8 @@ std::optional<std::uint32_t> parse_hex32(std::string_view text) noexcept;
 std::optional<Id> parse_float_id(std::string_view text) noexcept;
 // "<%.12g>", as the Nuke gizmo prints IDs that have no name.
 std::string format_float_id(Id id);
+
+// A set of IDs: what a matte list resolves to, and what a matte sums coverage over.
+using IdSet = std::unordered_set<Id>;
 
 }  // namespace cryptomatte

@@ -3,7 +3,6 @@
 
 #include <cryptomatte/file.h>
 #include <cryptomatte/id.h>
-#include <cryptomatte/id_set.h>
 #include <cryptomatte/image.h>
 #include <cryptomatte/rank_image.h>
 

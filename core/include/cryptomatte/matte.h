@@ -2,7 +2,7 @@
 #pragma once
 
 #include <cryptomatte/file.h>
-#include <cryptomatte/id_set.h>
+#include <cryptomatte/id.h>
 #include <cryptomatte/image.h>
 #include <cryptomatte/rank_image.h>
 

@@ -1,11 +1,11 @@
 // The matte list: the selection text a compositor types into the Nuke gizmo's knob,
 // e.g.  bunny, "name, with comma", sphere_*, -sphere_2, <1.2e-5>
-// The grammar is documented in docs/matte-list.md.
+// The grammar is documented in docs/matte-list.md. Also the text Nuke pastes as the gizmo that
+// keys a matte list.
 #pragma once
 
 #include <cryptomatte/error.h>
 #include <cryptomatte/id.h>
-#include <cryptomatte/id_set.h>
 #include <cryptomatte/manifest.h>
 
 #include <string>
@@ -98,5 +98,18 @@ bool wildcard_match(std::string_view glob, std::string_view name) noexcept;
 
 // The glob that matches exactly `literal` (escapes * ? [ ] \).
 std::string escape_wildcards(std::string_view literal);
+
+// Nuke's copy-paste text for one Cryptomatte gizmo (Psyop's, node class `Cryptomatte`), so a
+// selection made here is pasted into Nuke's node graph as the node that keys it.
+//
+// The node as Nuke writes it to the clipboard: pasted over a selected node it connects to it.
+// Knobs from the gizmo's own file (nuke/Cryptomatte.gizmo): `cryptoLayer` (its stored layer
+// selection), `cryptoLayerLock` (set, so the gizmo keeps that layer instead of switching to the
+// input's first) and `matteList` (matte-list text, the grammar the gizmo reads,
+// MatteList::format()). Values are quoted and escaped for Nuke's Tcl.
+std::string nuke_cryptomatte_node(std::string_view layer, std::string_view matte_list);
+
+// `text` as one Tcl word in double quotes: \ " [ ] $ { } escaped, so Nuke reads it back as is.
+std::string nuke_quoted(std::string_view text);
 
 }  // namespace cryptomatte

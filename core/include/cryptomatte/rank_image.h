@@ -5,11 +5,11 @@
 
 #include <cryptomatte/id.h>
 #include <cryptomatte/image.h>
-#include <cryptomatte/zeroed_floats.h>
 
 #include <cstddef>
 #include <memory>
 #include <optional>
+#include <span>
 #include <vector>
 
 namespace cryptomatte {
@@ -17,37 +17,59 @@ namespace cryptomatte {
 class CryptomatteFile;
 struct CryptomatteType;
 
-struct RankImage {
-    Box window;          // pixels held, display coordinates
-    Box display_window;
-    std::size_t rank_count = 0;
-    ZeroedFloats planes;  // 2 * rank_count planes of plane_size() floats
+namespace detail {
+struct FreeFloats {
+    void operator()(float* p) const noexcept;
+};
+}  // namespace detail
 
+class RankImage {
+public:
     RankImage() = default;
-    // Every rank starts as ID 0 with coverage 0.
+    // Every rank starts as ID 0 with coverage 0. Throws std::bad_alloc when there is no memory
+    // for them.
     RankImage(Box window, Box display_window, std::size_t rank_count);
+    RankImage(const RankImage& other);
+    RankImage& operator=(const RankImage& other);
+    RankImage(RankImage&&) noexcept = default;
+    RankImage& operator=(RankImage&&) noexcept = default;
+    ~RankImage() = default;
+
+    const Box& window() const noexcept { return window_; }  // pixels held, display coordinates
+    const Box& display_window() const noexcept { return display_window_; }
+    std::size_t rank_count() const noexcept { return rank_count_; }
 
     std::size_t plane_size() const noexcept {
-        return window.empty() ? 0
-                              : static_cast<std::size_t>(window.width()) *
-                                    static_cast<std::size_t>(window.height());
+        return window_.empty() ? 0
+                               : static_cast<std::size_t>(window_.width()) *
+                                     static_cast<std::size_t>(window_.height());
     }
-    float* ids(std::size_t r) noexcept { return planes.data() + 2 * r * plane_size(); }
-    const float* ids(std::size_t r) const noexcept { return planes.data() + 2 * r * plane_size(); }
-    float* coverages(std::size_t r) noexcept { return planes.data() + (2 * r + 1) * plane_size(); }
-    const float* coverages(std::size_t r) const noexcept {
-        return planes.data() + (2 * r + 1) * plane_size();
-    }
-    // Index of (x, y), display coordinates inside `window`, within a plane.
+    float* ids(std::size_t r) noexcept { return planes_.get() + 2 * r * plane_size(); }
+    const float* ids(std::size_t r) const noexcept { return planes_.get() + 2 * r * plane_size(); }
+    float* coverages(std::size_t r) noexcept { return planes_.get() + (2 * r + 1) * plane_size(); }
+    const float* coverages(std::size_t r) const noexcept { return planes_.get() + (2 * r + 1) * plane_size(); }
+    // Every plane, 2 * rank_count() of plane_size() floats: for bulk copies and for bindings that
+    // share the memory (Python's arrays).
+    std::span<float> planes() noexcept { return {planes_.get(), 2 * rank_count_ * plane_size()}; }
+    std::span<const float> planes() const noexcept { return {planes_.get(), 2 * rank_count_ * plane_size()}; }
+    // Index of (x, y), display coordinates inside `window()`, within a plane.
     std::size_t index(int x, int y) const noexcept {
-        return static_cast<std::size_t>(y - window.ymin) * static_cast<std::size_t>(window.width()) +
-               static_cast<std::size_t>(x - window.xmin);
+        return static_cast<std::size_t>(y - window_.ymin) * static_cast<std::size_t>(window_.width()) +
+               static_cast<std::size_t>(x - window_.xmin);
     }
-    // The same ranks over `region`: pixels outside `window` hold ID 0, coverage 0.
+    // The same ranks over `region`: pixels outside `window()` hold ID 0, coverage 0.
     RankImage cropped(const Box& region) const;
 
     Id id_at(int x, int y, std::size_t r) const noexcept { return id_from_float(ids(r)[index(x, y)]); }
     float coverage_at(int x, int y, std::size_t r) const noexcept { return coverages(r)[index(x, y)]; }
+
+private:
+    Box window_;
+    Box display_window_;
+    std::size_t rank_count_ = 0;
+    // Zeros that cost nothing until written (core/src/zeroed_floats.h): a 4K frame's ranks are
+    // not zero-filled by one thread before the decoder's threads fill them.
+    std::unique_ptr<float[], detail::FreeFloats> planes_;
 };
 
 // Decodes the rank channels of `type` over `region` (default the display window), clipped to

@@ -3,32 +3,16 @@
 // this, so keys, manifests and channel layout have one implementation.
 #pragma once
 
+#include <cryptomatte/frame.h>
 #include <cryptomatte/image.h>
-#include <cryptomatte/manifest.h>
-#include <cryptomatte/rank_image.h>
 
 #include <filesystem>
-#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
 
 namespace cryptomatte {
-
-// A Cryptomatte type decoded into memory (Frame::cryptomattes; UnloadedType in frame.h is a
-// type that could not be): its name, ranks and manifest. The ranks and manifest are loaded
-// once and shared read-only, so copying a LoadedType (a node passing its input through, a
-// copied Frame) copies two pointers; whatever makes new ranks or a new manifest makes new
-// shared objects. Neither pointer is ever null.
-struct LoadedType {
-    std::string name;  // the type name, e.g. "CryptoObject"; the prefix of its rank layers too
-    std::shared_ptr<const RankImage> ranks;
-    std::shared_ptr<const Manifest> manifest;
-};
-
-// A LoadedType of new ranks and a new manifest, moved into shared objects: for encoders.
-LoadedType make_loaded_type(std::string name, RankImage ranks, Manifest manifest = {});
 
 enum class ChannelSuffixes {
     UpperLetters,  // .R .G .B .A (Arnold, V-Ray, Karma); the default
@@ -71,5 +55,11 @@ void write_cryptomatte_exr(const std::filesystem::path& path,
                            const std::vector<LoadedType>& types,
                            const FloatImage* beauty = nullptr,
                            const CryptomatteWriteOptions& options = {}, int threads = 0);
+
+// A frame: with Cryptomatte types, writes through write_cryptomatte_exr (keys and manifests
+// regenerated); without, as a plain image through write_image. Never over `frame.source`, the
+// file it was read from, whether or not options.inputs lists it.
+void write_frame(const std::filesystem::path& path, Frame frame,
+                 const CryptomatteWriteOptions& options = {}, int threads = 0);
 
 }  // namespace cryptomatte

@@ -3,7 +3,7 @@
 
 #include <cryptomatte/error.h>
 #include <cryptomatte/image.h>
-#include <cryptomatte/layers.h>
+#include "layers.h"
 
 #include <ImfCompression.h>
 #include <ImfHeader.h>

@@ -1,4 +1,6 @@
 #include <cryptomatte/matte.h>
+
+#include "nodes/decrypt_channels.h"
 #include <cryptomatte/matte_list.h>
 #include <cryptomatte/nodes/decryptomatte.h>
 

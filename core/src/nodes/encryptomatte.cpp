@@ -2,6 +2,7 @@
 #include <cryptomatte/parallel.h>
 
 #include "exr/exr_access.h"
+#include "type_name.h"
 
 #include <fmt/format.h>
 
@@ -86,8 +87,8 @@ Frame Encryptomatte::evaluate(std::span<const Frame* const> inputs, const std::o
             for (int x = region.xmin; x <= region.xmax; ++x) {
                 entries.clear();
                 if (fresh) entries.emplace_back(kBackgroundId, 1.0f);
-                else if (old->window.contains(x, y))
-                    for (std::size_t r = 0; r < old->rank_count; ++r)
+                else if (old->window().contains(x, y))
+                    for (std::size_t r = 0; r < old->rank_count(); ++r)
                         if (const float c = old->coverage_at(x, y, r); c != 0.0f)
                             entries.emplace_back(old->id_at(x, y, r), c);
                 const float m = matte.window.contains(x, y) ? matte.at(x, y, *matte_channel) : 0.0f;

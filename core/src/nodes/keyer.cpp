@@ -1,6 +1,6 @@
 #include <cryptomatte/matte.h>
 #include <cryptomatte/nodes/keyer.h>
-#include <cryptomatte/preview.h>
+#include <cryptomatte/nodes/preview_node.h>
 
 #include <algorithm>
 
@@ -85,14 +85,14 @@ std::optional<MatteEntry> Keyer::pick(const Frame& input, int x, int y, PickActi
     const bool replace = action == PickAction::Add && parameters().get_bool("single_selection");
     MatteList list = replace ? MatteList() : MatteList::parse(parameters().get_string("matte_list"));
     if (replace) parameters().set("matte_list", std::string());
-    if (!ranks.window.contains(x, y)) return std::nullopt;
+    if (!ranks.window().contains(x, y)) return std::nullopt;
     const IdSet selected = list.resolve(type.manifest.get());
 
     // The gizmo's walk: the first rank not yet selected (Add) or selected (Remove), so repeated
     // clicks reach deeper ranks. Background (ID 0 or no coverage) is stepped over once; a
     // second one ends the walk.
     bool saw_background = false;
-    for (std::size_t r = 0; r < ranks.rank_count; ++r) {
+    for (std::size_t r = 0; r < ranks.rank_count(); ++r) {
         const Id id = ranks.id_at(x, y, r);
         if (id_to_float(id) == 0.0f || ranks.coverage_at(x, y, r) == 0.0f) {
             if (saw_background) break;

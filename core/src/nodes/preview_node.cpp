@@ -1,6 +1,5 @@
 #include <cryptomatte/matte_list.h>
 #include <cryptomatte/nodes/preview_node.h>
-#include <cryptomatte/preview.h>
 
 namespace cryptomatte {
 

@@ -3,6 +3,7 @@
 #include <cryptomatte/image_io.h>
 
 #include "ascii.h"
+#include "output/exr_layouts.h"
 #include <cryptomatte/parallel.h>
 
 #include <ImfChannelList.h>

@@ -1,4 +1,4 @@
-#include <cryptomatte/interrupt.h>
+#include <cryptomatte/image_io.h>
 
 #include "output/atomic_write.h"
 

@@ -1,5 +1,6 @@
 #include <cryptomatte/image_io.h>
-#include <cryptomatte/metadata.h>
+#include "metadata.h"
+#include "output/exr_layouts.h"
 #include <cryptomatte/parallel.h>
 #include <cryptomatte/writer.h>
 
@@ -87,9 +88,9 @@ void check_inputs(const std::string& file, const std::vector<LoadedType>& types,
                   const FloatImage* beauty, const CryptomatteWriteOptions& options) {
     if (types.empty() && !beauty)
         throw Error(file, {}, "nothing to write: no Cryptomatte layers and no beauty");
-    const Box window = types.empty() ? beauty->window : types.front().ranks->window;
+    const Box window = types.empty() ? beauty->window : types.front().ranks->window();
     const Box display =
-        types.empty() ? beauty->display_window : types.front().ranks->display_window;
+        types.empty() ? beauty->display_window : types.front().ranks->display_window();
     if (window.empty()) throw Error(file, {}, "the data window is empty");
 
     std::set<std::string> names;
@@ -107,13 +108,13 @@ void check_inputs(const std::string& file, const std::vector<LoadedType>& types,
         if (const auto [it, inserted] = keys.emplace(key, type.name); !inserted)
             throw Error(file, type.name,
                         fmt::format("its metadata key {} is also {}'s", key, it->second));
-        if (ranks.window != window || ranks.display_window != display)
+        if (ranks.window() != window || ranks.display_window() != display)
             throw Error(file, type.name, "the layers' windows differ");
-        if (ranks.rank_count == 0 || ranks.rank_count > kMaxRanks)
+        if (ranks.rank_count() == 0 || ranks.rank_count() > kMaxRanks)
             throw Error(file, type.name,
-                        fmt::format("{} ranks; between 1 and {} can be written", ranks.rank_count,
+                        fmt::format("{} ranks; between 1 and {} can be written", ranks.rank_count(),
                                     kMaxRanks));
-        if (ranks.planes.size() != 2 * ranks.rank_count * ranks.plane_size())
+        if (ranks.planes().size() != 2 * ranks.rank_count() * ranks.plane_size())
             throw Error(file, type.name, "the rank planes do not match the window and rank count");
     }
     if (beauty) {
@@ -202,7 +203,7 @@ std::vector<Part> exr_parts(const std::vector<LoadedType>& types, const FloatIma
     }
     for (const LoadedType& type : types) {
         Part& part = options.multi_part || parts.empty() ? new_part(type.name) : parts.front();
-        for (std::size_t r = 0; r < type.ranks->rank_count; ++r) {
+        for (std::size_t r = 0; r < type.ranks->rank_count(); ++r) {
             // Layer r/2 holds rank r in R, G (even r) or B, A (odd r).
             const std::size_t component = 2 * (r % 2);
             const std::string prefix = fmt::format("{}{:02d}.", type.name, r / 2);
@@ -284,20 +285,22 @@ void write_cryptomatte_exr(const fs::path& path, const std::vector<LoadedType>& 
     // OpenEXR's writer would cut a name over 255 bytes short: refused before anything is written.
     // A type's longest channel name is its last rank layer's word suffix ("<Type>07.alpha").
     for (const LoadedType& t : types)
-        check_exr_name(path, fmt::format("{}{:02}.alpha", t.name, t.ranks ? (t.ranks->rank_count + 1) / 2 : 0), "channel");
+        check_exr_name(path, fmt::format("{}{:02}.alpha", t.name, t.ranks ? (t.ranks->rank_count() + 1) / 2 : 0),
+                       "channel");
     if (beauty) {
         for (const std::string& c : beauty->channels) check_exr_name(path, c, "channel");
         for (const auto& [key, value] : beauty->metadata) check_exr_name(path, key, "attribute");
     }
     const Imf::Compression compression = detail::lossless_compression(options.compression, file);
-    const Box window = types.empty() ? beauty->window : types.front().ranks->window;
-    const Box display_raw = types.empty() ? beauty->display_window : types.front().ranks->display_window;
+    const Box window = types.empty() ? beauty->window : types.front().ranks->window();
+    const Box display_raw = types.empty() ? beauty->display_window : types.front().ranks->display_window();
     const Box display = display_raw.empty() ? window : display_raw;
 
     // Metadata first: it names the sidecars, which must be refused before anything is written.
     Metadata metadata = type_metadata(path, types, beauty, options);
     std::vector<std::unique_ptr<detail::AtomicOutput>> outputs;
-    for (const fs::path& sidecar : metadata.sidecars) outputs.push_back(std::make_unique<detail::AtomicOutput>(sidecar));
+    for (const fs::path& sidecar : metadata.sidecars)
+        outputs.push_back(std::make_unique<detail::AtomicOutput>(sidecar));
     outputs.push_back(std::make_unique<detail::AtomicOutput>(path));
     Planes planes;
     const std::vector<Part> parts =

@@ -3,7 +3,7 @@
 // the metadata as decryptomatte/channel/<channel> = <name>.
 #pragma once
 
-#include <cryptomatte/id_set.h>
+#include <cryptomatte/id.h>
 #include <cryptomatte/manifest.h>
 #include <cryptomatte/node.h>
 
@@ -41,32 +41,10 @@ public:
                                      const Location& where = {}) const;
 };
 
-// The ID sets and channel names of `channels`, in order, as compute_mattes and stream_mattes take them.
-std::vector<IdSet> decrypt_id_sets(const std::vector<DecryptChannel>& channels);
-std::vector<std::string> decrypt_channel_names(const std::vector<DecryptChannel>& channels);
-
 // [A-Za-z0-9_] kept, anything else '_'; a leading digit gets a '_' in front.
 std::string sanitize_channel_name(std::string_view name);
 
-// A name with its stem: sanitised (sanitize_channel_name; "id_<hex>" for a <float> ID) and unique
-// among the names given. When sanitising leaves no letter or digit, or two names would collide,
-// the ID is appended ("_9623511e"). Decryptomatte's channel names and {name} in file names.
-struct NamedStem {
-    std::string name;
-    Id id = 0;
-    std::string stem;
-};
-// The stems of (name, ID) pairs, in order, each name once.
-std::vector<NamedStem> unique_stems(const std::vector<std::pair<std::string, Id>>& named);
-
 // Throws Error unless `prefix` is a usable channel prefix: [A-Za-z0-9_.] only, e.g. "matte.".
 void check_channel_prefix(std::string_view prefix);
-
-// The attribute naming a channel's name: "decryptomatte/channel/<channel>".
-std::string decrypt_channel_attribute(std::string_view channel);
-
-// The metadata Decryptomatte records for its channels.
-void record_decrypt_metadata(FloatImage& image, std::string_view type,
-                             const std::vector<DecryptChannel>& channels);
 
 }  // namespace cryptomatte

@@ -1,23 +1,15 @@
-// Rank-channel discovery: which channels hold the ranked ID/coverage pairs of a type.
+// Rank-channel discovery: which channels of a file's headers hold the ranked ID/coverage pairs
+// of a type (the RankLayout of file.h).
 #pragma once
 
-#include <cryptomatte/error.h>
+#include <cryptomatte/file.h>
 
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace cryptomatte {
-
-enum class ChannelType { UInt, Half, Float };
-const char* to_string(ChannelType type) noexcept;
-
-// One channel of one part of the file.
-struct ChannelRef {
-    int part = 0;
-    std::string name;
-    ChannelType type = ChannelType::Float;
-};
 
 // A channel as a header lists it, for discovery.
 struct PartChannels {
@@ -26,24 +18,11 @@ struct PartChannels {
     std::vector<std::pair<std::string, ChannelType>> channels;
 };
 
-struct Rank {
-    ChannelRef id;
-    ChannelRef coverage;
-};
-
-struct RankLayout {
-    std::vector<Rank> ranks;                  // rank 0 first
-    std::vector<std::string> rank_layers;     // EXR layers of the ranks, e.g. "CryptoObject00"
-    std::vector<ChannelRef> preview;          // the un-numbered <name>.rgb(a), never a rank
-    bool has_half_ranks = false;
-};
-
 // Finds `<type_name>NN.<suffix>` channels (suffix R/G/B/A or r/g/b/a, or red/green/blue/alpha
 // in any case), also prefixed by the part's name in multi-part files. When the exact name has
 // none, the names Nuke gives the layer when it writes the file again are tried (see
 // nuke_layer_names), so a Blender `custom.crypto` read back as `custom_crypto00.red` is found.
-// Layer i
-// holds ranks 2i and 2i+1; the last layer may hold only rank 2i. Throws Error for a
+// Layer i holds ranks 2i and 2i+1; the last layer may hold only rank 2i. Throws Error for a
 // gap in the layer numbers (00 and 02 without 01), a layer missing an ID or coverage
 // channel, or a non-float channel.
 RankLayout find_rank_layout(const std::vector<PartChannels>& parts, std::string_view type_name,

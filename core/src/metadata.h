@@ -1,11 +1,10 @@
-// Cryptomatte header metadata: cryptomatte/<key>/{name,hash,conversion,manifest,
-// manif_file}, also under Nuke's "exr/" prefix.
+// Reading and writing Cryptomatte header metadata (the TypeMetadata of file.h).
 #pragma once
 
-#include <cryptomatte/error.h>
+#include <cryptomatte/file.h>
 
-#include <optional>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -13,19 +12,6 @@ namespace cryptomatte {
 
 inline constexpr const char* kSupportedHash = "MurmurHash3_32";
 inline constexpr const char* kSupportedConversion = "uint32_to_float32";
-
-struct TypeMetadata {
-    std::string key;     // as found in the header, never derived
-    std::string prefix;  // "cryptomatte/" or "exr/cryptomatte/"
-    std::string name;
-    std::string hash;
-    std::string conversion;
-    std::optional<std::string> manifest;    // embedded JSON
-    std::optional<std::string> manif_file;  // sidecar path, relative to the EXR
-
-    // Empty when supported, else why not ("unsupported hash 'md5' ...").
-    std::string unsupported_reason() const;
-};
 
 // All types described by these string attributes (name, value), in key order. Keys
 // without a name are reported as warnings and skipped. When the same key appears with

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cryptomatte/error.h>
+#include <cryptomatte/file.h>
 
 #include <optional>
 #include <string>
@@ -12,13 +13,6 @@
 
 namespace cryptomatte {
 
-// A type asked for that is not there, ambiguous, or not given where several exist. Hosts
-// may add how to choose one (the CLI names its -l flag); the reason names no host's flags.
-class UnknownType : public Error {
-public:
-    UnknownType(std::string file, std::string type, std::string reason)
-        : Error(std::move(file), std::move(type), std::move(reason), "unknown-type", HostHint::ChooseType) {}
-};
 
 // The index in `names` of the type `wanted` names: the exact name first; else the only name
 // equal to it ignoring case, '_', '.', a view-layer prefix ("ViewLayer.") and a leading
@@ -35,5 +29,9 @@ std::vector<std::string> similar_type_names(std::string_view wanted, const std::
 // CryptoObject?" when one is close, else "no such Cryptomatte type; available: `available`".
 UnknownType no_such_type(const std::string& file, std::string_view wanted, const std::vector<std::string>& names,
                          const std::string& available);
+
+// Throws Error(FILE, TYPE, problem) when `type` of `file` cannot be decoded; for every
+// operation that reads its pixels.
+void require_usable(const CryptomatteFile& file, const CryptomatteType& type);
 
 }  // namespace cryptomatte
