@@ -4,6 +4,7 @@
 #include <cryptomatte/matte.h>
 #include <cryptomatte/matte_list.h>
 #include <cryptomatte/pick.h>
+#include <cryptomatte/rank_image.h>
 
 #include <gtest/gtest.h>
 
@@ -115,6 +116,23 @@ TEST(Conformance, CornellBoxNukePickPositions) {
     const PickResult edge = pick(file, t, 100, row);
     EXPECT_TRUE(edge.inside_display_window);
     EXPECT_FALSE(edge.inside_data_window);
+
+    // From the ranks in memory (the viewer's pick): the same samples, reading nothing.
+    const RankImage ranks = read_ranks(file, t, t.data_window);
+    for (const int x : {600, 350, 100}) {
+        const PickResult from_file = pick(file, t, x, row);
+        const PickResult held = pick(ranks, *t.manifest, x, row);
+        EXPECT_EQ(held.inside_display_window, from_file.inside_display_window) << x;
+        EXPECT_EQ(held.inside_data_window, from_file.inside_data_window) << x;
+        ASSERT_EQ(held.ranks.size(), from_file.ranks.size()) << x;
+        for (std::size_t r = 0; r < held.ranks.size(); ++r) {
+            EXPECT_EQ(held.ranks[r].id, from_file.ranks[r].id) << x << " rank " << r;
+            EXPECT_EQ(held.ranks[r].coverage, from_file.ranks[r].coverage) << x << " rank " << r;
+            EXPECT_EQ(held.ranks[r].names, from_file.ranks[r].names) << x << " rank " << r;
+        }
+    }
+    EXPECT_EQ(pick(ranks, *t.manifest, 600, row).ranks[0].names, std::vector<std::string>{"has_*_asterisk"});
+    EXPECT_FALSE(pick(ranks, *t.manifest, 600, row).ranks[0].empty());
 }
 
 TEST(Conformance, CornellBoxGizmoPairs) {

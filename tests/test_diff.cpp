@@ -209,6 +209,40 @@ TEST(Diff, ANameLosingCoverageInABlockFailsAloneWithItsExactMaximum) {
     EXPECT_EQ(t.totals.max_abs, lost.max_abs);
 }
 
+TEST(Diff, ARegionComparesOnlyItsPixels) {
+    TempDir dir;
+    Source s = load(kCornell, kType);
+    const Id id = *s.manifest.find(kName);
+    for (int y = kBlock.ymin; y <= kBlock.ymax; ++y)
+        for (int x = kBlock.xmin; x <= kBlock.xmax; ++x)
+            for (std::size_t r = 0; r < 6; ++r)
+                if (s.ranks.id_at(x, y, r) == id) s.ranks.coverages(r)[s.ranks.index(x, y)] = 0.0f;
+    write(dir / "lost.exr", {s});
+    // Beside the changed block: nothing differs, and only the region's pixels are counted.
+    DiffOptions beside;
+    beside.region = Box{0, 0, kBlock.xmin - 1, 539};
+    const DiffReport clean = compare(kCornell, dir / "lost.exr", beside);
+    EXPECT_EQ(clean.verdict, DiffVerdict::Pass);
+    EXPECT_EQ(clean.types[0].region, (Box{0, 0, kBlock.xmin - 1, 539}));
+    EXPECT_EQ(clean.types[0].pixels, static_cast<std::size_t>(kBlock.xmin) * 540u);
+    // Over the block: the same failure as the whole frame's.
+    DiffOptions over;
+    over.region = kBlock;
+    const DiffReport r = compare(kCornell, dir / "lost.exr", over);
+    const DiffReport whole = compare(kCornell, dir / "lost.exr");
+    EXPECT_EQ(r.verdict, DiffVerdict::Fail);
+    EXPECT_EQ(named(r.types[0], kName).max_abs, named(whole.types[0], kName).max_abs);
+    EXPECT_EQ(named(r.types[0], kName).pixels_over_fail, named(whole.types[0], kName).pixels_over_fail);
+    EXPECT_EQ(r.types[0].pixels, static_cast<std::size_t>(kBlock.width()) * static_cast<std::size_t>(kBlock.height()));
+    // Outside both display windows: nothing to compare, nothing differs.
+    DiffOptions outside;
+    outside.region = Box{2000, 2000, 2010, 2010};
+    const DiffReport none = compare(kCornell, dir / "lost.exr", outside);
+    EXPECT_TRUE(none.types[0].region.empty());
+    EXPECT_EQ(none.types[0].pixels, 0u);
+    EXPECT_EQ(none.verdict, DiffVerdict::Pass);
+}
+
 TEST(Diff, CoverageMovedToTheBackgroundFailsOnTheTotalsButMovedToAnotherNameDoesNot) {
     TempDir dir;
     const Source s = load(kCornell, kType);

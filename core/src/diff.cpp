@@ -286,6 +286,7 @@ public:
         : fa_(fa), fb_(fb), ta_(ta), tb_(tb), options_(options), registry_(subjects_) {
         result_.type = ta.name();
         result_.region = ta.display_window.united(tb.display_window);
+        if (options.region) result_.region = result_.region.intersect(*options.region);
         result_.pixels = result_.region.empty() ? 0 : static_cast<std::size_t>(result_.region.width()) *
                                                           static_cast<std::size_t>(result_.region.height());
         result_.structure = structure(fa, ta, fb, tb);

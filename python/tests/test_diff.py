@@ -47,3 +47,17 @@ def test_the_next_frame_differs_and_the_paths_form():
 def test_no_common_type_raises():
     with pytest.raises(cryptomatte.Error, match="no Cryptomatte type is in both files"):
         cryptomatte.diff(CORNELL, MULTICHANNEL)
+
+
+def test_a_region_compares_only_its_pixels():
+    second = SAMPLES / "second_frame" / "cornellBox_CryptoWildcard.0002.exr"
+    (t,) = cryptomatte.diff(CORNELL, second, select="has_*", region=(600, 380, 609, 389))["types"]
+    assert t["region"] == [600, 380, 609, 389]
+    assert t["pixels"] == 100
+    # The union of the display windows, when no region is given.
+    (whole,) = cryptomatte.diff(CORNELL, second, select="has_*")["types"]
+    xmin, ymin, xmax, ymax = whole["region"]
+    assert whole["pixels"] == (xmax - xmin + 1) * (ymax - ymin + 1) > 100
+    sums = {n["name"]: n["sum_a"] for n in t["names"]}
+    # has_*_asterisk covers every pixel of that 10 x 10 square in frame 1.
+    assert sums["has_*_asterisk"] == pytest.approx(100.0, abs=1e-4)

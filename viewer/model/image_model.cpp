@@ -264,18 +264,11 @@ PixelReadout ImageModel::readout(int x, int y) const {
         return r;
     }
     const RankImage& ranks = *loaded->ranks;
-    r.inside_data = ranks.window().contains(x, y);
+    PickResult picked = cryptomatte::pick(ranks, *loaded->manifest, x, y);
+    r.inside_data = picked.inside_data_window;
     r.decoded = true;
     if (!r.inside_data) return r;
-    for (std::size_t k = 0; k < ranks.rank_count(); ++k) {
-        RankReading reading;
-        reading.rank = static_cast<int>(k);
-        reading.id = ranks.id_at(x, y, k);
-        reading.coverage = ranks.coverage_at(x, y, k);
-        for (std::string_view name : loaded->manifest->names_for(reading.id))
-            reading.names.emplace_back(name);
-        r.ranks.push_back(std::move(reading));
-    }
+    r.ranks = std::move(picked.ranks);
     r.matte = compute_mattes(ranks, {selection_}, {}, {}, Box{x, y, x, y}).at(x, y);
     return r;
 }

@@ -4,11 +4,11 @@
 
 namespace cryptomatte::viewer {
 
-std::string RankReading::label() const {
-    if (id == kBackgroundId) return "(background)";
-    if (names.empty()) return format_float_id(id);
+std::string rank_label(const RankSample& rank) {
+    if (rank.id == kBackgroundId) return "(background)";
+    if (rank.names.empty()) return format_float_id(rank.id);
     std::string out;
-    for (const std::string& name : names) out += (out.empty() ? "" : " | ") + name;
+    for (const std::string& name : rank.names) out += (out.empty() ? "" : " | ") + name;
     return out;
 }
 
@@ -23,13 +23,13 @@ std::string PixelReadout::text(const FitName& fit_name) const {
     if (!inside_data) return out + "\noutside the data window";
     if (!decoded) return out + "\nranks still loading";
     if (matte) out += fmt::format("\nmatte {:.4f}", *matte);
-    for (const RankReading& r : ranks) {
+    for (const RankSample& r : ranks) {
         if (r.empty())
             out += fmt::format("\nrank {}  (empty)", r.rank);
         else {
             const std::string prefix = fmt::format("rank {}  {}  {:.4f}  ", r.rank, id_to_hex(r.id), r.coverage);
             const bool named = r.id != kBackgroundId && !r.names.empty();
-            out += "\n" + prefix + (named && fit_name ? fit_name(prefix, r.label()) : r.label());
+            out += "\n" + prefix + (named && fit_name ? fit_name(prefix, rank_label(r)) : rank_label(r));
         }
     }
     return out;

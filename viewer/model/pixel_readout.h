@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cryptomatte/id.h>
+#include <cryptomatte/pick.h>
 
 #include <functional>
 #include <optional>
@@ -13,16 +14,8 @@
 
 namespace cryptomatte::viewer {
 
-struct RankReading {
-    int rank = 0;
-    Id id = 0;
-    float coverage = 0.0f;
-    std::vector<std::string> names;  // from the manifest; several on a collision
-
-    bool empty() const noexcept { return id == kBackgroundId && coverage == 0.0f; }
-    // The names joined by " | ", "<float>" when unnamed, "(background)" for ID 0.
-    std::string label() const;
-};
+// A rank's names joined by " | ", "<float>" when unnamed, "(background)" for ID 0.
+std::string rank_label(const RankSample& rank);
 
 struct PixelReadout {
     int x = 0;  // display coordinates, top-down
@@ -30,7 +23,7 @@ struct PixelReadout {
     bool inside_display = false;
     bool inside_data = false;
     bool decoded = false;  // false while the ranks of a large file are still loading
-    std::vector<RankReading> ranks;  // every rank, as stored
+    std::vector<RankSample> ranks;  // every rank, as stored (core's pick)
     std::vector<std::pair<std::string, float>> channels;  // R, G, B, A when present
     std::optional<float> matte;
 

@@ -66,7 +66,7 @@ private slots:
         const PixelReadout r = model_.readout(kAsteriskX, kPickY);
         QVERIFY(r.inside_display && r.inside_data && r.decoded);
         QCOMPARE(r.ranks.size(), std::size_t{6});
-        const auto it = std::find_if(r.ranks.begin(), r.ranks.end(), [](const RankReading& k) {
+        const auto it = std::find_if(r.ranks.begin(), r.ranks.end(), [](const RankSample& k) {
             return k.names == std::vector<std::string>{"has_*_asterisk"};
         });
         QVERIFY(it != r.ranks.end());

@@ -42,6 +42,9 @@ struct DiffOptions {
     // manifest and every ID the pixels hold.
     std::string selection;
     DiffThresholds thresholds;
+    // The pixels compared, display coordinates; default the union of the two display windows
+    // (a region outside it compares nothing).
+    std::optional<Box> region;
     // Fill TypeDiff::image: per pixel, the largest difference and whose it is.
     bool image = false;
 };
@@ -87,7 +90,7 @@ struct StructureDifference {
 
 struct TypeDiff {
     std::string type;
-    Box region;              // the union of the display windows
+    Box region;              // the union of the display windows, within DiffOptions::region
     std::size_t pixels = 0;  // in it
     // Every compared name, sorted, then the IDs no manifest names, by ID.
     std::vector<CoverageDiff> names;
