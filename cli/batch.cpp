@@ -12,7 +12,6 @@
 #include <atomic>
 #include <cstdio>
 #include <mutex>
-#include <thread>
 
 namespace cryptomatte::cli {
 
@@ -24,9 +23,8 @@ BatchConsole BatchConsole::standard() {
             write_stderr, stderr_is_terminal};
 }
 
-BatchThreads plan_batch_threads(std::size_t frames, int parallel_frames, int threads,
-                                unsigned hardware) {
-    const int budget = threads > 0 ? threads : static_cast<int>(std::max(1u, hardware));
+BatchThreads plan_batch_threads(std::size_t frames, int parallel_frames, int budget) {
+    budget = std::max(1, budget);
     const int wanted = parallel_frames > 0 ? parallel_frames : budget;
     const int frame_count = static_cast<int>(std::min<std::size_t>(frames, 1'000'000));
     BatchThreads plan;
@@ -105,13 +103,64 @@ std::string current_error_code() {
     }
 }
 
-struct Slot {
-    bool done = false;
+// One frame's outcome, kept until every earlier frame has been printed.
+struct FrameOutcome {
+    bool done = false;     // ran, or was skipped
+    bool skipped = false;  // not run: an earlier frame failed under fail_fast
     std::vector<FrameContext::Chunk> chunks;
     std::optional<Error> error;
     std::string code;
     bool matched_nothing = false;
 };
+
+// The progress bar of a batch, as its options and console ask.
+ProgressBar batch_progress_bar(std::size_t frames, const BatchOptions& options) {
+    ProgressOptions progress_options;
+    progress_options.label = options.label;
+    progress_options.quiet = options.quiet;
+    // A bar for one file would only be noise.
+    const bool terminal = frames > 1 && options.console.err_is_terminal && options.console.err_is_terminal();
+    progress_options.is_terminal = [terminal] { return terminal; };
+    progress_options.write = options.console.err;
+    progress_options.now = options.now;
+    progress_options.min_interval = options.progress_interval;
+    return ProgressBar(frames, progress_options);
+}
+
+// Runs one frame and returns what it printed and how it ended.
+FrameOutcome run_frame(const SequenceFrame& input, std::size_t index, const std::function<void(FrameContext&)>& fn,
+                       const BatchOptions& options, int threads) {
+    FrameContext context(input, index, threads, options.strict);
+    FrameOutcome outcome;
+    try {
+        fn(context);
+    } catch (...) {
+        outcome.error = frame_error(input);
+        outcome.code = current_error_code();
+    }
+    if (options.verbose)
+        for (const AcceleratorReport& report : context.accelerators())
+            context.err(fmt::format("cryptomatte: verbose: {}: {}\n", report.file, report.text()));
+    outcome.done = true;
+    outcome.chunks = std::move(context.chunks());
+    outcome.matched_nothing = context.matched_nothing();
+    return outcome;
+}
+
+// The summary's counts and lists from the outcomes, in frame order.
+void summarise(const std::vector<SequenceFrame>& frames, const std::vector<FrameOutcome>& outcomes,
+               BatchSummary& summary) {
+    for (std::size_t i = 0; i < frames.size(); ++i) {
+        const FrameOutcome& o = outcomes[i];
+        if (o.skipped || !o.done)
+            ++summary.not_run;
+        else if (o.error)
+            summary.failures.push_back({frames[i].frame, frames[i].path, *o.error, o.code});
+        else
+            ++summary.succeeded;
+        if (o.done && !o.skipped && !o.error && o.matched_nothing) summary.matched_nothing.push_back(frames[i]);
+    }
+}
 
 }  // namespace
 
@@ -121,30 +170,18 @@ BatchSummary run_batch_frames(const std::vector<SequenceFrame>& frames,
     const std::size_t n = frames.size();
     BatchSummary summary;
     summary.total = n;
-    summary.threads = plan_batch_threads(n, options.parallel_frames, options.threads,
-                                         std::thread::hardware_concurrency());
+    summary.threads = plan_batch_threads(n, options.parallel_frames, thread_count(options.threads));
     if (n == 0) return summary;
     const bool is_sequence = n > 1 || frames.front().frame.has_value();
     const BatchConsole& console = options.console;
+    ProgressBar bar = batch_progress_bar(n, options);
 
-    ProgressOptions progress_options;
-    progress_options.label = options.label;
-    progress_options.quiet = options.quiet;
-    // A bar for one file would only be noise.
-    const bool terminal = n > 1 && console.err_is_terminal && console.err_is_terminal();
-    progress_options.is_terminal = [terminal] { return terminal; };
-    progress_options.write = console.err;
-    progress_options.now = options.now;
-    progress_options.min_interval = options.progress_interval;
-    ProgressBar bar(n, progress_options);
-
-    std::vector<Slot> slots(n);
-    std::mutex mutex;  // guards slots, counts, the console and the bar
+    std::vector<FrameOutcome> outcomes(n);
+    std::mutex mutex;  // guards outcomes, counts, the console and the bar
     std::size_t next_print = 0;
     std::size_t completed = 0;
     std::size_t failed = 0;
-    std::atomic<std::size_t> next_frame{0};
-    std::atomic<bool> stop{false};
+    std::atomic<bool> stop{false};  // fail_fast: frames not started yet are skipped
 
     // Prints every finished frame that has no unprinted frame before it. Locked.
     auto print_ready = [&] {
@@ -154,45 +191,11 @@ BatchSummary run_batch_frames(const std::vector<SequenceFrame>& frames,
             cleared = true;
             (to_err ? console.err : console.out)(text);
         };
-        for (; next_print < n && slots[next_print].done; ++next_print) {
-            Slot& slot = slots[next_print];
-            for (const FrameContext::Chunk& chunk : slot.chunks) write(chunk.to_err, chunk.text);
-            if (slot.error)
-                write(true, fmt::format("cryptomatte: error: {}\n", error_text(*slot.error)));
-            slot.chunks = {};
-        }
-    };
-
-    auto worker = [&] {
-        while (!stop.load()) {
-            const std::size_t i = next_frame.fetch_add(1);
-            if (i >= n) return;
-            FrameContext context(frames[i], i, summary.threads.threads_per_frame, options.strict);
-            std::optional<Error> error;
-            std::string code;
-            try {
-                fn(context);
-            } catch (...) {
-                error = frame_error(frames[i]);
-                code = current_error_code();
-            }
-            if (options.verbose)
-                for (const AcceleratorReport& report : context.accelerators())
-                    context.err(fmt::format("cryptomatte: verbose: {}: {}\n", report.file, report.text()));
-            const std::lock_guard lock(mutex);
-            Slot& slot = slots[i];
-            slot.done = true;
-            slot.chunks = std::move(context.chunks());
-            slot.matched_nothing = context.matched_nothing();
-            ++completed;
-            if (error) {
-                ++failed;
-                if (options.fail_fast) stop = true;
-                slot.error = std::move(error);
-                slot.code = std::move(code);
-            }
-            print_ready();
-            bar.update(completed, failed);
+        for (; next_print < n && outcomes[next_print].done; ++next_print) {
+            FrameOutcome& outcome = outcomes[next_print];
+            for (const FrameContext::Chunk& chunk : outcome.chunks) write(chunk.to_err, chunk.text);
+            if (outcome.error) write(true, fmt::format("cryptomatte: error: {}\n", error_text(*outcome.error)));
+            outcome.chunks = {};
         }
     };
 
@@ -200,20 +203,31 @@ BatchSummary run_batch_frames(const std::vector<SequenceFrame>& frames,
         const std::lock_guard lock(mutex);
         bar.update(0);
     }
-    // Frames on core's shared pool; each worker takes the next frame until none are left.
-    parallel_chunks(0, summary.threads.workers, 1, summary.threads.workers, [&](int, int, int) { worker(); });
-
-    // Frames are taken in order, so the ones that ran are a prefix; all have been printed.
-    const std::size_t started = std::min(next_frame.load(), n);
+    // One frame per chunk of core's shared pool, handed out in order as threads come free.
+    parallel_chunks(0, static_cast<int>(n), 1, summary.threads.workers,
+                    [&](int from, int, int) {
+        const auto i = static_cast<std::size_t>(from);
+        FrameOutcome outcome;
+        if (stop.load()) {
+            outcome.done = outcome.skipped = true;
+        } else {
+            outcome = run_frame(frames[i], i, fn, options, summary.threads.threads_per_frame);
+        }
+        const std::lock_guard lock(mutex);
+        if (!outcome.skipped) {
+            ++completed;
+            if (outcome.error) {
+                ++failed;
+                if (options.fail_fast) stop = true;
+            }
+        }
+        outcomes[i] = std::move(outcome);
+        print_ready();
+        bar.update(completed, failed);
+    });
     bar.finish();
-    summary.not_run = n - started;
-    for (std::size_t i = 0; i < started; ++i) {
-        if (slots[i].error)
-            summary.failures.push_back({frames[i].frame, frames[i].path, *slots[i].error, slots[i].code});
-        else
-            ++summary.succeeded;
-        if (!slots[i].error && slots[i].matched_nothing) summary.matched_nothing.push_back(frames[i]);
-    }
+
+    summarise(frames, outcomes, summary);
     if (options.print_failures && is_sequence && !summary.matched_nothing.empty())
         console.err(matched_nothing_listing(summary));
     if (options.print_failures && is_sequence && !summary.failures.empty())

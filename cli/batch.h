@@ -57,9 +57,8 @@ struct BatchThreads {
     int workers = 1;
     int threads_per_frame = 1;
 };
-// `hardware` is std::thread::hardware_concurrency() (0, "unknown", counts as 1).
-BatchThreads plan_batch_threads(std::size_t frames, int parallel_frames, int threads,
-                                unsigned hardware);
+// `budget` is the batch's thread_count(threads): what -j allows, else every core.
+BatchThreads plan_batch_threads(std::size_t frames, int parallel_frames, int budget);
 
 // What a per-frame function sees. Its output is buffered and printed when every earlier
 // frame has been printed, so a batch prints in frame order whatever finished first;

@@ -1,6 +1,8 @@
 #include "batch.h"
 #include "progress.h"
 
+#include <cryptomatte/parallel.h>
+
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
@@ -233,19 +235,34 @@ TEST(Batch, TypedResultsAreEmptyForFailedFrames) {
 // Threads
 
 TEST(Batch, PlanThreads) {
-    auto plan = [](std::size_t frames, int parallel, int threads, unsigned hardware) {
-        const BatchThreads t = plan_batch_threads(frames, parallel, threads, hardware);
+    auto plan = [](std::size_t frames, int parallel, int budget) {
+        const BatchThreads t = plan_batch_threads(frames, parallel, budget);
         return std::pair(t.workers, t.threads_per_frame);
     };
-    EXPECT_EQ(plan(10, 0, 0, 8), std::pair(8, 1));   // min(frames, cores)
-    EXPECT_EQ(plan(3, 0, 0, 8), std::pair(3, 2));    // spare cores go to each frame
-    EXPECT_EQ(plan(1, 0, 0, 16), std::pair(1, 16));  // one frame gets them all
-    EXPECT_EQ(plan(10, 0, 4, 8), std::pair(4, 1));   // -j caps the frames in flight
-    EXPECT_EQ(plan(10, 2, 8, 8), std::pair(2, 4));
-    EXPECT_EQ(plan(10, 4, 2, 8), std::pair(4, 1));   // asked-for frames win over the budget
-    EXPECT_EQ(plan(2, 6, 0, 8), std::pair(2, 4));    // never more workers than frames
-    EXPECT_EQ(plan(0, 0, 0, 8), std::pair(1, 8));
-    EXPECT_EQ(plan(10, 0, 0, 0), std::pair(1, 1));   // unknown core count
+    EXPECT_EQ(plan(10, 0, 8), std::pair(8, 1));   // min(frames, cores)
+    EXPECT_EQ(plan(3, 0, 8), std::pair(3, 2));    // spare cores go to each frame
+    EXPECT_EQ(plan(1, 0, 16), std::pair(1, 16));  // one frame gets them all
+    EXPECT_EQ(plan(10, 0, 4), std::pair(4, 1));   // -j caps the frames in flight
+    EXPECT_EQ(plan(10, 2, 8), std::pair(2, 4));
+    EXPECT_EQ(plan(10, 4, 2), std::pair(4, 1));   // asked-for frames win over the budget
+    EXPECT_EQ(plan(2, 6, 8), std::pair(2, 4));    // never more workers than frames
+    EXPECT_EQ(plan(0, 0, 8), std::pair(1, 8));
+    EXPECT_EQ(plan(10, 0, 1), std::pair(1, 1));   // one core
+}
+
+TEST(Batch, ThreadsZeroMeansEveryCoreAsEverywhere) {
+    Captured captured;
+    BatchOptions options;
+    options.console = captured.console(false);
+    const BatchSummary one = run_batch(frames(1, 1), [](FrameContext& frame) {
+        EXPECT_EQ(frame.threads, thread_count(0));
+    }, options);
+    EXPECT_EQ(one.threads.workers, 1);
+    EXPECT_EQ(one.threads.threads_per_frame, thread_count(0));
+    options.threads = 1;
+    const BatchSummary capped = run_batch(frames(1, 4), [](FrameContext& frame) { EXPECT_EQ(frame.threads, 1); }, options);
+    EXPECT_EQ(capped.threads.workers, 1);
+    EXPECT_EQ(capped.succeeded, 4u);
 }
 
 TEST(Batch, RunsAtMostTheWorkersAtOnceAndTellsEachFrameItsThreads) {
