@@ -620,6 +620,198 @@ ChunkWriteOutcome chunk_writer_declines(const Box& window, std::size_t channels,
     return {};
 }
 
+namespace {
+
+// One part as it is laid out in the file: channels in EXR's order, its line's bytes, its index.
+struct WrittenPart {
+    const PartPixels* part;
+    std::vector<const ChannelPixels*> channels;
+    std::size_t width = 0;
+    std::size_t line_bytes = 0;
+    int index = 0;
+};
+
+// One chunk of one part: the rows from y0.
+struct WrittenChunk {
+    const WrittenPart* layout;
+    int y0;
+};
+
+// A multi-part file written chunk by chunk through OpenEXRCore: plan the layouts, write the
+// header, then pack chunks in parallel and write them in file order. Past the plan nothing
+// declines: a failure is an Error, and the file this write made is removed.
+class PartChunkWrite {
+public:
+    PartChunkWrite(const std::filesystem::path& path, Imf::Compression compression, Imf::PixelType type)
+        : path_(path), name_(path.string()), compression_(compression), bytes_(type == Imf::FLOAT ? 4 : 2),
+          lines_(lines_per_chunk(compression)) {}
+    PartChunkWrite(const PartChunkWrite&) = delete;
+    PartChunkWrite& operator=(const PartChunkWrite&) = delete;
+    ~PartChunkWrite() {
+        if (context_) exr_finish(&context_);
+    }
+
+    // Each part's layout; the largest chunk's bytes and whether names need EXR's long-name flag.
+    void plan(const std::vector<PartPixels>& given) {
+        for (const PartPixels& p : given) {
+            WrittenPart& layout = parts_.emplace_back();
+            layout.part = &p;
+            // EXR lines hold the channels in name order (strcmp's, as OpenEXR sorts them).
+            for (const ChannelPixels& c : p.channels) layout.channels.push_back(&c);
+            std::sort(layout.channels.begin(), layout.channels.end(), [](const ChannelPixels* a, const ChannelPixels* b) {
+                return std::strcmp(a->name.c_str(), b->name.c_str()) < 0;
+            });
+            for (std::size_t i = 1; i < layout.channels.size(); ++i)
+                if (layout.channels[i]->name == layout.channels[i - 1]->name)
+                    throw Error(name_, {}, fmt::format("two channels are named {}", layout.channels[i]->name));
+            layout.width = static_cast<std::size_t>(p.window.width());
+            layout.line_bytes = p.channels.size() * layout.width * static_cast<std::size_t>(bytes_);
+            largest_chunk_ = std::max(largest_chunk_, static_cast<std::size_t>(lines_) * layout.line_bytes);
+            // Names over 31 bytes (real manifest names are) need EXR's long-name flag; over 255,
+            // the callers refuse them before any work (check_exr_name).
+            long_names_ |= p.name.size() > kShortExrName;
+            for (const ChannelPixels* c : layout.channels) long_names_ |= c->name.size() > kShortExrName;
+            if (p.metadata)
+                for (const auto& [key, value] : *p.metadata) long_names_ |= key.size() > kShortExrName;
+        }
+        for (const WrittenPart& layout : parts_)
+            for (int y0 = layout.part->window.ymin; y0 <= layout.part->window.ymax; y0 += lines_)
+                jobs_.push_back({&layout, y0});
+    }
+
+    // The header first: OpenEXRCore's compressors work on a context that is writing data. Core's
+    // messages are kept for the Error a failed write throws (compressors may fail on any worker
+    // thread).
+    void write_header(const Box& display_window, Imf::PixelType type) {
+        exr_context_initializer_t init = core_initializer(&messages_);
+        const Box& d = display_window.empty() ? parts_.front().part->window : display_window;
+        const exr_attr_box2i_t display{{d.xmin, d.ymin}, {d.xmax, d.ymax}};
+        const exr_attr_v2f_t centre{0.0f, 0.0f};
+        created_ = exr_start_write(&context_, name_.c_str(), EXR_WRITE_FILE_DIRECTLY, &init) == EXR_ERR_SUCCESS;
+        if (!created_) fail("opening");
+        bool written = !long_names_ || exr_set_longname_support(context_, 1) == EXR_ERR_SUCCESS;
+        for (WrittenPart& layout : parts_) {
+            const PartPixels& p = *layout.part;
+            const exr_attr_box2i_t data{{p.window.xmin, p.window.ymin}, {p.window.xmax, p.window.ymax}};
+            written = written &&
+                      exr_add_part(context_, p.name.empty() ? nullptr : p.name.c_str(), EXR_STORAGE_SCANLINE,
+                                   &layout.index) == EXR_ERR_SUCCESS &&
+                      exr_initialize_required_attr(context_, layout.index, &display, &data, 1.0f, &centre, 1.0f,
+                                                   EXR_LINEORDER_INCREASING_Y, core_compression(compression_)) ==
+                          EXR_ERR_SUCCESS;
+            for (std::size_t c = 0; written && c < layout.channels.size(); ++c)
+                written = exr_add_channel(context_, layout.index, layout.channels[c]->name.c_str(),
+                                          type == Imf::FLOAT ? EXR_PIXEL_FLOAT : EXR_PIXEL_HALF,
+                                          EXR_PERCEPTUALLY_LOGARITHMIC, 1, 1) == EXR_ERR_SUCCESS;
+            if (p.metadata)
+                for (auto it = p.metadata->begin(); written && it != p.metadata->end(); ++it)
+                    written = set_by_the_writer(it->first) ||
+                              exr_attr_set_string(context_, layout.index, it->first.c_str(), it->second.c_str()) ==
+                                  EXR_ERR_SUCCESS;
+        }
+        if (!written || exr_write_header(context_) != EXR_ERR_SUCCESS) fail("the header");
+    }
+
+    // Every chunk, packed in parallel a batch at a time and written in file order. A batch holds
+    // about kBatchBytes of raw chunks, or 16 times that in ZIP, whose packed chunks of mattes are
+    // a small part of their raw bytes; and at least a chunk per thread.
+    void write_chunks(int threads, std::size_t batch_bytes) {
+        const int chunks = static_cast<int>(jobs_.size());
+        const bool zip = compression_ == Imf::ZIP_COMPRESSION || compression_ == Imf::ZIPS_COMPRESSION;
+        if (batch_bytes == 0) batch_bytes = (zip ? 16 : 1) * kBatchBytes;
+        const auto workers = static_cast<std::size_t>(thread_count(threads));
+        const std::size_t per_batch = std::max(workers, batch_bytes / largest_chunk_);
+        const int batch = static_cast<int>(std::min<std::size_t>(per_batch, static_cast<std::size_t>(chunks)));
+        std::vector<std::unique_ptr<ChunkPacker>> packers(workers);
+        std::vector<std::vector<unsigned char>> packed(static_cast<std::size_t>(batch));
+        for (int first = 0; first < chunks; first += batch) {
+            const int last = std::min(chunks, first + batch);
+            parallel_chunks(first, last, 1, threads, [&](int from, int to, int slot) {
+                std::unique_ptr<ChunkPacker>& packer = packers[static_cast<std::size_t>(slot)];
+                if (!packer) packer = std::make_unique<ChunkPacker>(bytes_, compression_, context_);
+                for (int k = from; k < to; ++k)
+                    pack(jobs_[static_cast<std::size_t>(k)], *packer, packed[static_cast<std::size_t>(k - first)]);
+            });
+            for (int k = first; k < last; ++k) {
+                std::vector<unsigned char>& chunk = packed[static_cast<std::size_t>(k - first)];
+                const WrittenChunk& job = jobs_[static_cast<std::size_t>(k)];
+                if (exr_write_scanline_chunk(context_, job.layout->index, job.y0, chunk.data(), chunk.size()) !=
+                    EXR_ERR_SUCCESS)
+                    fail("a chunk");
+                std::vector<unsigned char>().swap(chunk);
+            }
+        }
+    }
+
+    void finish() {
+        const exr_result_t result = exr_finish(&context_);
+        context_ = nullptr;
+        if (result != EXR_ERR_SUCCESS) fail("closing");
+    }
+
+    // Ends the write as failed at `step`: the context closed, the file removed, the Error thrown.
+    [[noreturn]] void fail(std::string_view step) {
+        std::string reason;
+        {
+            const std::lock_guard lock(messages_.mutex);
+            reason = messages_.first.empty() ? std::string("OpenEXRCore failed") : messages_.first;
+        }
+        abandon();
+        throw Error(name_, {}, fmt::format("cannot write ({}): {}", step, reason));
+    }
+
+    // The context closed and the file this write made removed.
+    void abandon() noexcept {
+        if (context_) exr_finish(&context_);
+        context_ = nullptr;
+        std::error_code ec;
+        if (created_) std::filesystem::remove(path_, ec);
+        created_ = false;
+    }
+
+    const std::string& name() const noexcept { return name_; }
+
+private:
+    // The non-zero pieces of one chunk's rows, packed by `packer` into `out`.
+    void pack(const WrittenChunk& job, ChunkPacker& packer, std::vector<unsigned char>& out) const {
+        const WrittenPart& layout = *job.layout;
+        const Box& w = layout.part->window;
+        const int n = std::min(lines_, w.ymax - job.y0 + 1);
+        std::vector<Piece>& pieces = packer.row_pieces;
+        pieces.clear();
+        for (int l = 0; l < n; ++l)
+            for (std::size_t c = 0; c < layout.channels.size(); ++c) {
+                const ChannelPixels& ch = *layout.channels[c];
+                const int y = job.y0 + l;
+                const int x0 = std::max(ch.box.xmin, w.xmin), x1 = std::min(ch.box.xmax, w.xmax);
+                if (ch.box.empty() || y < ch.box.ymin || y > ch.box.ymax || x0 > x1) continue;
+                const float* row = ch.pixels + static_cast<std::size_t>(y - ch.box.ymin) * ch.stride +
+                                   static_cast<std::size_t>(x0 - ch.box.xmin);
+                const std::size_t at =
+                    static_cast<std::size_t>(l) * layout.line_bytes +
+                    (c * layout.width + static_cast<std::size_t>(x0 - w.xmin)) * static_cast<std::size_t>(bytes_);
+                add_nonzero_pieces(row, static_cast<std::size_t>(x1 - x0 + 1), at, static_cast<std::size_t>(bytes_),
+                                   pieces);
+            }
+        packer.pack(pieces, static_cast<std::size_t>(n) * layout.line_bytes, layout.index, job.y0, out);
+    }
+
+    const std::filesystem::path path_;
+    const std::string name_;
+    const Imf::Compression compression_;
+    const int bytes_;
+    const int lines_;
+    CoreMessages messages_;
+    exr_context_t context_ = nullptr;
+    bool created_ = false;  // only a file this write made is removed
+    std::vector<WrittenPart> parts_;
+    std::vector<WrittenChunk> jobs_;
+    std::size_t largest_chunk_ = 1;
+    bool long_names_ = false;
+};
+
+}  // namespace
+
 ChunkWriteOutcome write_exr_part_chunks(const std::filesystem::path& path, const Box& display_window,
                                         const std::vector<PartPixels>& given, Imf::Compression compression,
                                         Imf::PixelType type, int threads, std::size_t batch_bytes) {
@@ -628,157 +820,19 @@ ChunkWriteOutcome write_exr_part_chunks(const std::filesystem::path& path, const
         if (ChunkWriteOutcome declined = chunk_writer_declines(p.window, p.channels.size(), compression, type);
             !declined.written())
             return declined;
-    const int lines = lines_per_chunk(compression);
-    const int bytes = type == Imf::FLOAT ? 4 : 2;
-    const std::string name = path.string();
-    CoreMessages messages;
-    exr_context_t context = nullptr;
-    bool created = false;  // only a file this call made is removed
-    // Past this point nothing declines: a failure is an error, the file removed.
-    const auto fail = [&](std::string_view step) {
-        if (context) exr_finish(&context);
-        std::error_code ec;
-        if (created) std::filesystem::remove(path, ec);
-        const std::lock_guard lock(messages.mutex);
-        throw Error(name, {},
-                    fmt::format("cannot write ({}): {}", step,
-                                messages.first.empty() ? std::string("OpenEXRCore failed") : messages.first));
-    };
-    // Each part as it is laid out: channels in EXR's order, its line's bytes, its chunks.
-    struct Layout {
-        const PartPixels* part;
-        std::vector<const ChannelPixels*> channels;
-        std::size_t width = 0, line_bytes = 0;
-        int index = 0;
-    };
+    PartChunkWrite write(path, compression, type);
     try {
-        std::vector<Layout> parts;
-        bool long_names = false;
-        std::size_t largest_chunk = 1;
-        for (const PartPixels& p : given) {
-            Layout& layout = parts.emplace_back();
-            layout.part = &p;
-            // EXR lines hold the channels in name order (strcmp's, as OpenEXR sorts them).
-            for (const ChannelPixels& c : p.channels) layout.channels.push_back(&c);
-            std::sort(layout.channels.begin(), layout.channels.end(),
-                      [](const ChannelPixels* a, const ChannelPixels* b) { return std::strcmp(a->name.c_str(), b->name.c_str()) < 0; });
-            for (std::size_t i = 1; i < layout.channels.size(); ++i)
-                if (layout.channels[i]->name == layout.channels[i - 1]->name)
-                    throw Error(name, {}, fmt::format("two channels are named {}", layout.channels[i]->name));
-            layout.width = static_cast<std::size_t>(p.window.width());
-            layout.line_bytes = p.channels.size() * layout.width * static_cast<std::size_t>(bytes);
-            largest_chunk = std::max(largest_chunk, static_cast<std::size_t>(lines) * layout.line_bytes);
-            // Names over 31 bytes (real manifest names are) need EXR's long-name flag; over 255,
-            // the callers refuse them before any work (check_exr_name).
-            long_names |= p.name.size() > kShortExrName;
-            for (const ChannelPixels* c : layout.channels) long_names |= c->name.size() > kShortExrName;
-            if (p.metadata)
-                for (const auto& [key, value] : *p.metadata) long_names |= key.size() > kShortExrName;
-        }
-
-        // The header first: OpenEXRCore's compressors work on a context that is writing data.
-        // Core's messages are kept for the Error a failed write throws (compressors may fail on
-        // any worker thread).
-        exr_context_initializer_t init = core_initializer(&messages);
-        const Box& d = display_window.empty() ? given.front().window : display_window;
-        const exr_attr_box2i_t display{{d.xmin, d.ymin}, {d.xmax, d.ymax}};
-        const exr_attr_v2f_t centre{0.0f, 0.0f};
-        created = exr_start_write(&context, name.c_str(), EXR_WRITE_FILE_DIRECTLY, &init) == EXR_ERR_SUCCESS;
-        if (!created) fail("opening");
-        bool written = !long_names || exr_set_longname_support(context, 1) == EXR_ERR_SUCCESS;
-        for (Layout& layout : parts) {
-            const PartPixels& p = *layout.part;
-            const exr_attr_box2i_t data{{p.window.xmin, p.window.ymin}, {p.window.xmax, p.window.ymax}};
-            written = written &&
-                      exr_add_part(context, p.name.empty() ? nullptr : p.name.c_str(), EXR_STORAGE_SCANLINE,
-                                   &layout.index) == EXR_ERR_SUCCESS &&
-                      exr_initialize_required_attr(context, layout.index, &display, &data, 1.0f, &centre, 1.0f,
-                                                   EXR_LINEORDER_INCREASING_Y, core_compression(compression)) ==
-                          EXR_ERR_SUCCESS;
-            for (std::size_t c = 0; written && c < layout.channels.size(); ++c)
-                written = exr_add_channel(context, layout.index, layout.channels[c]->name.c_str(),
-                                          type == Imf::FLOAT ? EXR_PIXEL_FLOAT : EXR_PIXEL_HALF,
-                                          EXR_PERCEPTUALLY_LOGARITHMIC, 1, 1) == EXR_ERR_SUCCESS;
-            if (p.metadata)
-                for (auto it = p.metadata->begin(); written && it != p.metadata->end(); ++it)
-                    written = set_by_the_writer(it->first) ||
-                              exr_attr_set_string(context, layout.index, it->first.c_str(), it->second.c_str()) ==
-                                  EXR_ERR_SUCCESS;
-        }
-        written = written && exr_write_header(context) == EXR_ERR_SUCCESS;
-        if (!written) fail("the header");
-
-        // Every chunk of every part, in file order.
-        struct Job {
-            const Layout* layout;
-            int y0;
-        };
-        std::vector<Job> jobs;
-        for (const Layout& layout : parts)
-            for (int y0 = layout.part->window.ymin; y0 <= layout.part->window.ymax; y0 += lines)
-                jobs.push_back({&layout, y0});
-        const int chunks = static_cast<int>(jobs.size());
-        // Chunks packed in parallel, a batch at a time, each batch written in order. A batch
-        // holds about kBatchBytes of raw chunks, or 16 times that in ZIP, whose packed chunks
-        // of mattes are a small part of their raw bytes; and at least a chunk per thread.
-        const bool zip = compression == Imf::ZIP_COMPRESSION || compression == Imf::ZIPS_COMPRESSION;
-        if (batch_bytes == 0) batch_bytes = (zip ? 16 : 1) * kBatchBytes;
-        const std::size_t per_batch =
-            std::max<std::size_t>(static_cast<std::size_t>(thread_count(threads)), batch_bytes / largest_chunk);
-        const int batch = static_cast<int>(std::min<std::size_t>(per_batch, static_cast<std::size_t>(chunks)));
-        std::vector<std::unique_ptr<ChunkPacker>> packers(static_cast<std::size_t>(thread_count(threads)));
-        std::vector<std::vector<unsigned char>> packed(static_cast<std::size_t>(batch));
-        for (int first = 0; first < chunks; first += batch) {
-            const int last = std::min(chunks, first + batch);
-            parallel_chunks(first, last, 1, threads, [&](int from, int to, int slot) {
-                std::unique_ptr<ChunkPacker>& packer = packers[static_cast<std::size_t>(slot)];
-                if (!packer) packer = std::make_unique<ChunkPacker>(bytes, compression, context);
-                std::vector<Piece>& pieces = packer->row_pieces;
-                for (int k = from; k < to; ++k) {
-                    const Layout& layout = *jobs[static_cast<std::size_t>(k)].layout;
-                    const Box& w = layout.part->window;
-                    const int y0 = jobs[static_cast<std::size_t>(k)].y0;
-                    const int n = std::min(lines, w.ymax - y0 + 1);
-                    pieces.clear();
-                    for (int l = 0; l < n; ++l)
-                        for (std::size_t c = 0; c < layout.channels.size(); ++c) {
-                            const ChannelPixels& ch = *layout.channels[c];
-                            const int y = y0 + l;
-                            const int x0 = std::max(ch.box.xmin, w.xmin), x1 = std::min(ch.box.xmax, w.xmax);
-                            if (ch.box.empty() || y < ch.box.ymin || y > ch.box.ymax || x0 > x1) continue;
-                            const float* row = ch.pixels + static_cast<std::size_t>(y - ch.box.ymin) * ch.stride +
-                                               static_cast<std::size_t>(x0 - ch.box.xmin);
-                            const std::size_t at = static_cast<std::size_t>(l) * layout.line_bytes +
-                                                   (c * layout.width + static_cast<std::size_t>(x0 - w.xmin)) *
-                                                       static_cast<std::size_t>(bytes);
-                            add_nonzero_pieces(row, static_cast<std::size_t>(x1 - x0 + 1), at,
-                                               static_cast<std::size_t>(bytes), pieces);
-                        }
-                    packer->pack(pieces, static_cast<std::size_t>(n) * layout.line_bytes, layout.index, y0,
-                                 packed[static_cast<std::size_t>(k - first)]);
-                }
-            });
-            for (int k = first; written && k < last; ++k) {
-                std::vector<unsigned char>& chunk = packed[static_cast<std::size_t>(k - first)];
-                const Job& job = jobs[static_cast<std::size_t>(k)];
-                written = exr_write_scanline_chunk(context, job.layout->index, job.y0, chunk.data(), chunk.size()) ==
-                          EXR_ERR_SUCCESS;
-                std::vector<unsigned char>().swap(chunk);
-            }
-            if (!written) fail("a chunk");
-        }
-        if (exr_finish(&context) != EXR_ERR_SUCCESS) {
-            context = nullptr;
-            fail("closing");
-        }
+        write.plan(given);
+        write.write_header(display_window, type);
+        write.write_chunks(threads, batch_bytes);
+        write.finish();
         return {};
     } catch (const Error&) {
+        write.abandon();
         throw;
     } catch (const std::exception& e) {
-        if (context) exr_finish(&context);
-        std::error_code ec;
-        if (created) std::filesystem::remove(path, ec);
-        throw Error(name, {}, fmt::format("cannot write: {}", e.what()));
+        write.abandon();
+        throw Error(write.name(), {}, fmt::format("cannot write: {}", e.what()));
     }
 }
 
