@@ -111,13 +111,10 @@ struct Compared {
     nlohmann::ordered_json json;
 };
 
-}  // namespace
-
-Command add_diff_command(CLI::App& app) {
-    auto options = std::make_shared<DiffCommandOptions>();
+// The options and flags of `diff`, into `o`.
+CLI::App* add_diff_options(CLI::App& app, DiffCommandOptions& o) {
     CLI::App* cmd = app.add_subcommand(
         "diff", "Compare the mattes of two files or sequences name by name (exit 0 pass, 3 warn, 1 fail)");
-    DiffCommandOptions& o = *options;
     cmd->add_option("A", o.a, "Cryptomatte EXR or sequence pattern")->required();
     cmd->add_option("B", o.b, "Cryptomatte EXR or sequence pattern to compare with")->required();
     cmd->add_option("-l,--layer,--type", o.diff.type, "Compare only this Cryptomatte type (default: every type both hold)");
@@ -146,7 +143,74 @@ Command add_diff_command(CLI::App& app) {
                     "{name}, one file per differing name");
     add_open_options(cmd, o.open);
     add_input_options(cmd, o.input);
+    return cmd;
+}
 
+// One pair of frames compared: the report printed (or kept as JSON) and the diff image written.
+Compared compare_frame(const DiffCommandOptions& o, const Pairs& pairs, const std::filesystem::path& output,
+                       bool per_name, FrameContext& context) {
+    const std::filesystem::path b_path = context.input.frame ? pairs.b.path_for(*context.input.frame)
+                                                             : pairs.b.path_for(0);
+    const CryptomatteFile a = CryptomatteFile::open(context.input.path, o.open);
+    const CryptomatteFile b = CryptomatteFile::open(b_path, o.open);
+    DiffOptions diff_options = o.diff;
+    diff_options.image = !o.output.empty() && !per_name;
+    const DiffReport report = diff(a, b, diff_options, context.threads);
+    context.warn(report.warnings);  // before any output: --strict makes them errors
+    std::vector<std::filesystem::path> written;
+    if (!o.output.empty()) written = write_diff(a, b, report, output, {}, context.threads);
+    Compared compared{report.verdict, {}};
+    if (o.json) {
+        compared.json = {{"file", a.path().string()}, {"frame", frame_json(context.input)}};
+        const nlohmann::ordered_json fields = nlohmann::ordered_json::parse(to_json(report));
+        for (const auto& [key, value] : fields.items()) compared.json[key] = value;
+        std::vector<std::string> files;
+        for (const auto& p : written) files.push_back(p.string());
+        compared.json["outputs"] = files;
+    } else {
+        std::string text = report_text(report, o.diff.thresholds);
+        if (per_name && written.empty()) text += "  no name differs: no diff image written\n";
+        for (const auto& p : written) text += fmt::format("  wrote {}\n", p.string());
+        context.out(text);
+    }
+    return compared;
+}
+
+// The verdict over every frame: the summary printed, and the exit code.
+int finish_diff(const DiffCommandOptions& o, const Inputs& inputs, const BatchResult<Compared>& batch) {
+    std::size_t counts[3] = {0, 0, 0};
+    DiffVerdict overall = DiffVerdict::Pass;
+    std::vector<std::optional<nlohmann::ordered_json>> results;
+    for (const auto& r : batch.results) {
+        if (r) {
+            ++counts[static_cast<int>(r->verdict)];
+            overall = std::max(overall, r->verdict);
+            results.emplace_back(r->json);
+        } else {
+            results.emplace_back();
+        }
+    }
+    if (o.json) {
+        print_files_json(inputs.frames, results, batch.summary,
+                         {{"verdict", batch.summary.ok() ? to_string(overall) : "error"},
+                          {"summary",
+                           {{"pass", counts[0]}, {"warn", counts[1]}, {"fail", counts[2]},
+                            {"errors", batch.summary.failures.size() + batch.summary.not_run}}}});
+    } else if (inputs.frames.size() > 1) {
+        fmt::print("{} frames: {} pass, {} warn, {} fail, {} not compared\n", inputs.frames.size(), counts[0],
+                   counts[1], counts[2], batch.summary.failures.size() + batch.summary.not_run);
+    }
+    if (!batch.summary.ok()) return static_cast<int>(kNotCompared);
+    if (overall == DiffVerdict::Fail) return static_cast<int>(kFailure);
+    if (overall == DiffVerdict::Warn) return static_cast<int>(kWarningsOnly);
+    return static_cast<int>(kSuccess);
+}
+
+}  // namespace
+
+Command add_diff_command(CLI::App& app) {
+    auto options = std::make_shared<DiffCommandOptions>();
+    CLI::App* cmd = add_diff_options(app, *options);
     return {cmd, [options] {
         const DiffCommandOptions& o = *options;
         const bool per_name = !o.output.empty() && is_per_channel_pattern(o.output);
@@ -168,61 +232,10 @@ Command add_diff_command(CLI::App& app) {
                 throw UsageError(e);
             }
         }
-
-        auto batch = run_batch(inputs.frames, [&](FrameContext& context) {
-            const std::filesystem::path b_path = context.input.frame ? pairs.b.path_for(*context.input.frame)
-                                                                     : pairs.b.path_for(0);
-            const CryptomatteFile a = CryptomatteFile::open(context.input.path, o.open);
-            const CryptomatteFile b = CryptomatteFile::open(b_path, o.open);
-            DiffOptions diff_options = o.diff;
-            diff_options.image = !o.output.empty() && !per_name;
-            const DiffReport report = diff(a, b, diff_options, context.threads);
-            context.warn(report.warnings);  // before any output: --strict makes them errors
-            std::vector<std::filesystem::path> written;
-            if (!o.output.empty()) written = write_diff(a, b, report, outputs[context.index], {}, context.threads);
-            Compared compared{report.verdict, {}};
-            if (o.json) {
-                compared.json = {{"file", a.path().string()}, {"frame", frame_json(context.input)}};
-                const nlohmann::ordered_json fields = nlohmann::ordered_json::parse(to_json(report));
-                for (const auto& [key, value] : fields.items()) compared.json[key] = value;
-                std::vector<std::string> files;
-                for (const auto& p : written) files.push_back(p.string());
-                compared.json["outputs"] = files;
-            } else {
-                std::string text = report_text(report, o.diff.thresholds);
-                if (per_name && written.empty()) text += "  no name differs: no diff image written\n";
-                for (const auto& p : written) text += fmt::format("  wrote {}\n", p.string());
-                context.out(text);
-            }
-            return compared;
+        const auto batch = run_batch(inputs.frames, [&](FrameContext& context) {
+            return compare_frame(o, pairs, outputs[context.index], per_name, context);
         }, batch_options(o.input, inputs, "diff"));
-
-        std::size_t counts[3] = {0, 0, 0};
-        DiffVerdict overall = DiffVerdict::Pass;
-        std::vector<std::optional<nlohmann::ordered_json>> results;
-        for (const auto& r : batch.results) {
-            if (r) {
-                ++counts[static_cast<int>(r->verdict)];
-                overall = std::max(overall, r->verdict);
-                results.emplace_back(r->json);
-            } else {
-                results.emplace_back();
-            }
-        }
-        if (o.json) {
-            print_files_json(inputs.frames, results, batch.summary,
-                             {{"verdict", batch.summary.ok() ? to_string(overall) : "error"},
-                              {"summary",
-                               {{"pass", counts[0]}, {"warn", counts[1]}, {"fail", counts[2]},
-                                {"errors", batch.summary.failures.size() + batch.summary.not_run}}}});
-        } else if (inputs.frames.size() > 1) {
-            fmt::print("{} frames: {} pass, {} warn, {} fail, {} not compared\n", inputs.frames.size(), counts[0],
-                       counts[1], counts[2], batch.summary.failures.size() + batch.summary.not_run);
-        }
-        if (!batch.summary.ok()) return static_cast<int>(kNotCompared);
-        if (overall == DiffVerdict::Fail) return static_cast<int>(kFailure);
-        if (overall == DiffVerdict::Warn) return static_cast<int>(kWarningsOnly);
-        return static_cast<int>(kSuccess);
+        return finish_diff(o, inputs, batch);
     }};
 }
 
