@@ -1,5 +1,5 @@
 // An opened Cryptomatte EXR, its types, mattes as numpy arrays, picking, and ranks in memory
-// (cryptomatte/file.h, matte.h, pick.h, rank_image.h, preview.h).
+// (cryptomatte/file.h, matte.h, pick.h, rank_image.h, nodes/preview_node.h).
 #include "bindings.h"
 
 #include <cryptomatte/file.h>

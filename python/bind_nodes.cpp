@@ -1,5 +1,5 @@
 // The host-neutral nodes: parameters, and Keyer, Decryptomatte, Encryptomatte and Preview
-// run on Frames (cryptomatte/node.h, parameters.h, nodes/*.h).
+// run on Frames (cryptomatte/node.h, nodes/*.h).
 #include "bindings.h"
 
 #include <cryptomatte/node.h>

@@ -1,10 +1,8 @@
 // Uses the installed cryptomatte::core as a studio's tool would: prints the coverage sum of a
 // matte list, then writes the matte as a 16-bit PNG (through the installed OpenImageIO plugin)
-// and prints the sum read back from it.
-#include <cryptomatte/file.h>
-#include <cryptomatte/image_io.h>
-#include <cryptomatte/matte.h>
-#include <cryptomatte/matte_list.h>
+// and prints the sum read back from it. Through the one header that includes every installed
+// header, so each compiles outside the source tree.
+#include <cryptomatte/cryptomatte.h>
 
 #include <cstdio>
 

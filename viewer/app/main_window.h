@@ -94,7 +94,7 @@ public:
     // Writes the matte; returns the error text, empty on success.
     QString export_matte(const QString& path);
     void copy_matte_list();
-    // A Cryptomatte gizmo keying the type and matte list, in Nuke's paste format (nuke_node.h).
+    // A Cryptomatte gizmo keying the type and matte list, in Nuke's paste format (matte_list.h).
     void copy_nuke_node();
     bool loading() const;
 

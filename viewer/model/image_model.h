@@ -94,7 +94,7 @@ public:
     // A Cryptomatte gizmo on this type with that list, in Nuke's paste format.
     std::string nuke_node_for_clipboard() const;
 
-    // ---- The beauty: one of the frame's colour layers (colour_layers.h).
+    // ---- The beauty: one of the frame's colour layers (image.h).
     const std::vector<ColourLayer>& colour_layers() const noexcept { return colour_layers_; }
     // The layer shown as the beauty: the one chosen with set_beauty (kept across the frames that
     // hold it), else find_beauty's; none when the frame has no colour layer that is a beauty.
