@@ -1,6 +1,8 @@
 // The fast chunk decoder (core/src/chunk_decoder.h) against OpenEXR's reader: every layout it
 // takes must decode bit-identically, every layout it does not take must fall back, and a
 // damaged chunk must give OpenEXR's own error.
+#include "support/fixtures.h"
+
 #include <cryptomatte/file.h>
 #include <cryptomatte/id.h>
 #include <cryptomatte/rank_image.h>
@@ -248,7 +250,7 @@ TEST(ChunkDecoder, DamagedChunksGiveOpenExrsError) {
 
 TEST(ChunkDecoder, PsyopSamplesBitIdentical) {
     // The bundled copies (samples/psyop), so this runs from a bare clone.
-    const fs::path dir = fs::path(CRYPTOMATTE_SOURCE_DIR) / "samples/psyop";
+    const fs::path dir = kSamples;
     int compared = 0;
     for (const auto& entry : fs::recursive_directory_iterator(dir)) {
         if (entry.path().extension() != ".exr") continue;

@@ -365,8 +365,7 @@ TEST(Cli, LintGradesBlendersSumsAboveOneAsInfo) {
     TempDir dir;
     SyntheticExr spec;
     spec.pixel = [](int, int) -> RankList { return {{id_from_name("a"), 0.8f}, {id_from_name("b"), 0.32f}}; };
-    spec.with_metadata(R"({"a":")" + id_to_hex(id_from_name("a")) + R"(","b":")" + id_to_hex(id_from_name("b")) +
-                       R"("})");
+    spec.with_metadata(manifest_of({"a", "b"}));
     write_exr(dir / "other.exr", spec);
     spec.attributes.emplace_back("BlenderMultiChannel", "Blender V2.55.1 and newer");
     write_exr(dir / "blender.exr", spec);

@@ -1,5 +1,6 @@
 // The pipeline commands: names, pick, extract --all/--split, decrypt, preview, lint, key,
 // encrypt, and sequences with bad frames. JSON outputs are parsed, not grepped.
+#include "support/fixtures.h"
 #include "support/run_command.h"
 #include "support/synthetic_exr.h"
 
@@ -20,12 +21,6 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 namespace {
-
-const fs::path kSamples = fs::path(CRYPTOMATTE_SOURCE_DIR) / "samples/psyop";
-const std::string kCornell = (kSamples / "cornellBox_CryptoWildcard.0001.exr").string();
-const std::string kMulti = (kSamples / "multichannel.exr").string();
-
-CommandResult cli(const std::vector<std::string>& args) { return run_command(CRYPTOMATTE_CLI, args); }
 
 double channel_sum(const fs::path& path, const std::string& channel) {
     OIIO::ImageBuf image(path.string());
@@ -153,7 +148,7 @@ TEST(CliPreviewAndKey, TypesThatCannotBeDecodedAreNotDroppedSilently) {
     SyntheticExr spec;
     const Id a = id_from_name("a");
     spec.pixel = [a](int, int) { return RankList{{a, 1.0f}}; };
-    spec.with_metadata(R"({"a":")" + id_to_hex(a) + R"("})");
+    spec.with_metadata(manifest_of({"a"}));
     add_undecodable_type(spec);
     const std::string in = (dir / "two.exr").string();
     write_exr(in, spec);

@@ -1,5 +1,7 @@
 // The official Psyop sample images, bundled in samples/psyop, with their known values
 // (docs/conformance.md). Every clone runs them all: nothing here skips.
+#include "support/fixtures.h"
+
 #include <cryptomatte/file.h>
 #include <cryptomatte/matte.h>
 #include <cryptomatte/matte_list.h>
@@ -11,11 +13,12 @@
 #include <filesystem>
 
 using namespace cryptomatte;
+using namespace cryptomatte::test;
 namespace fs = std::filesystem;
 
 namespace {
 
-const fs::path kDir = fs::path(CRYPTOMATTE_SOURCE_DIR) / "samples/psyop";
+const fs::path kDir = kSamples;
 
 double named_sum(const CryptomatteFile& file, const CryptomatteType& type, const std::string& list) {
     return compute_matte(file, type, MatteList::parse(list).resolve(type.manifest.get())).sum();

@@ -1,5 +1,6 @@
 // The semantic diff (diff.h, `cryptomatte diff`): files that store the same mattes differently
 // are equal, and a real change is found, named and measured exactly.
+#include "support/fixtures.h"
 #include "support/run_command.h"
 #include "support/synthetic_exr.h"
 
@@ -23,9 +24,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const fs::path kSamples = fs::path(CRYPTOMATTE_SOURCE_DIR) / "samples/psyop";
-const fs::path kCornell = kSamples / "cornellBox_CryptoWildcard.0001.exr";
-const fs::path kMultichannel = kSamples / "multichannel.exr";
+const fs::path kMultichannel = kMulti;
 constexpr const char* kType = "uCryptoWildcard";
 // A name with coverage in a block of rows of the cornell box (display coordinates).
 constexpr const char* kName = "Rect_[]_right";
@@ -459,7 +458,7 @@ TEST(Diff, TypesOnlyInOneFileWarnAndNoCommonTypeIsAnError) {
     } catch (const Error& e) {
         EXPECT_EQ(std::string(e.what()),
                   kMultichannel.string() + ": no Cryptomatte type is in both files: this file has crypto_asset, "
-                                           "crypto_material, crypto_object; " + kCornell.string() +
+                                           "crypto_material, crypto_object; " + kCornell +
                       " has uCryptoWildcard");
     }
 }
@@ -483,7 +482,6 @@ TEST(Diff, JsonHoldsTheSchemaFields) {
 
 namespace {
 
-CommandResult cli(const std::vector<std::string>& args) { return run_command(CRYPTOMATTE_CLI, args); }
 
 }  // namespace
 
@@ -491,7 +489,7 @@ TEST(CliDiff, ExitCodesAndTheReport) {
     TempDir dir;
     write(dir / "same.exr", {load(kCornell, kType)});
     write_without_name(dir / "lost.exr");
-    const std::string a = kCornell.string();
+    const std::string a = kCornell;
 
     CommandResult same = cli({"diff", a, (dir / "same.exr").string()});
     EXPECT_EQ(same.exit_code, 0) << same.err;
@@ -529,7 +527,7 @@ TEST(CliDiff, ExitCodesAndTheReport) {
 
 TEST(CliDiff, JsonAndDiffImage) {
     TempDir dir;
-    const std::string a = kCornell.string();
+    const std::string a = kCornell;
     CommandResult r = cli({"diff", a, a, "--json", "-o", (dir / "d.exr").string()});
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const nlohmann::json j = nlohmann::json::parse(r.out);

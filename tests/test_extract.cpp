@@ -40,7 +40,7 @@ fs::path write_sample(const TempDir& dir) {
         if (x < 4) return {{kA, 0.75f}, {kB, 0.25f}};
         return {{kB, 1.0f}};
     };
-    spec.with_metadata(R"({"a":")" + id_to_hex(kA) + R"(","b":")" + id_to_hex(kB) + R"("})");
+    spec.with_metadata(manifest_of({"a", "b"}));
     write_exr(dir / "s.exr", spec);
     return dir / "s.exr";
 }

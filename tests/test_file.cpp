@@ -24,8 +24,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const std::string kManifest = R"({"a":")" + id_to_hex(kA) + R"(","b":")" + id_to_hex(kB) +
-                              R"(","c":")" + id_to_hex(kC) + R"("})";
+const std::string kManifest = manifest_of({"a", "b", "c"});
 
 // Left half: a 0.75 over b 0.25. Right half: b 1.0. Bottom row: c 0.5, background 0.5.
 RankList standard_pixel(int x, int y) {
@@ -39,6 +38,16 @@ SyntheticExr standard() {
     spec.pixel = standard_pixel;
     spec.with_metadata(kManifest);
     return spec;
+}
+
+// The standard pixels in a data window of 8x6 at (10, 4), inside a 20x10 display window.
+CryptomatteFile open_inset(const TempDir& dir) {
+    SyntheticExr spec = standard();
+    spec.display = {0, 0, 19, 9};
+    spec.data = {10, 4, 17, 9};
+    spec.pixel = [](int x, int y) { return standard_pixel(x - 10, y - 4); };
+    write_exr(dir / "s.exr", spec);
+    return CryptomatteFile::open(dir / "s.exr");
 }
 
 double matte_sum(const CryptomatteFile& file, const std::string& layer, const IdSet& set) {
@@ -235,12 +244,7 @@ TEST(File, HalfRanksNeedOptIn) {
 
 TEST(File, DataWindowInsideDisplayWindow) {
     TempDir dir;
-    SyntheticExr spec = standard();
-    spec.display = {0, 0, 19, 9};
-    spec.data = {10, 4, 17, 9};
-    spec.pixel = [](int x, int y) { return standard_pixel(x - 10, y - 4); };
-    write_exr(dir / "s.exr", spec);
-    const auto file = CryptomatteFile::open(dir / "s.exr");
+    const auto file = open_inset(dir);
     const CryptomatteType& t = file.type("");
     const FloatImage matte = compute_matte(file, t, {kA});
     EXPECT_EQ(matte.window, (Box{0, 0, 19, 9}));
@@ -427,12 +431,7 @@ TEST(File, LossyCompressionInAnyPartWarns) {
 
 TEST(File, RanksInMemoryGiveTheSameMattes) {
     TempDir dir;
-    SyntheticExr spec = standard();
-    spec.display = {0, 0, 19, 9};
-    spec.data = {10, 4, 17, 9};
-    spec.pixel = [](int x, int y) { return standard_pixel(x - 10, y - 4); };
-    write_exr(dir / "s.exr", spec);
-    const auto file = CryptomatteFile::open(dir / "s.exr");
+    const auto file = open_inset(dir);
     const CryptomatteType& t = file.type("");
     const RankImage ranks = read_ranks(file, t);
     EXPECT_EQ(ranks.window(), (Box{10, 4, 17, 9}));

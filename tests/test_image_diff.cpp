@@ -6,6 +6,7 @@
 // size or channels differ. References are rewritten only on purpose, by
 // `test_image_diff --regenerate-references` (scripts/regenerate-references): a mode of its
 // own that runs no test, so a test run can never pass by overwriting what it compares to.
+#include "support/fixtures.h"
 #include "support/run_command.h"
 #include "support/synthetic_exr.h"
 
@@ -22,7 +23,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const fs::path kSamples = fs::path(CRYPTOMATTE_SOURCE_DIR) / "samples/psyop";
 const fs::path kReferences = fs::path(CRYPTOMATTE_SOURCE_DIR) / "tests/ref";
 
 struct DiffCase {

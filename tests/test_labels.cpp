@@ -34,8 +34,7 @@ fs::path write_sample(const TempDir& dir) {
         default: return {};
         }
     };
-    spec.with_metadata(R"({"a":")" + id_to_hex(kA) + R"(","b":")" + id_to_hex(kB) + R"(","c":")" +
-                       id_to_hex(kC) + R"("})");
+    spec.with_metadata(manifest_of({"a", "b", "c"}));
     write_exr(dir / "labels.exr", spec);
     return dir / "labels.exr";
 }

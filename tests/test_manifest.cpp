@@ -1,3 +1,4 @@
+#include "support/fixtures.h"
 #include "support/synthetic_exr.h"
 
 #include <cryptomatte/manifest.h>
@@ -14,7 +15,7 @@ using cryptomatte::test::TempDir;
 
 namespace {
 
-const fs::path kConformance = fs::path(CRYPTOMATTE_SOURCE_DIR) / "samples/psyop";
+const fs::path kConformance = cryptomatte::test::kSamples;
 const fs::path kData = fs::path(CRYPTOMATTE_TEST_DATA_DIR) / "manifests";
 const std::string kFile = "shot.exr";
 const std::string kType = "CryptoObject";

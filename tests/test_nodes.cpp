@@ -34,8 +34,7 @@ Frame standard_frame(const TempDir& dir) {
         if (x < 4) return {{kA, 0.75f}, {kB, 0.25f}};
         return {{kB, 1.0f}};
     };
-    spec.with_metadata(R"({"a":")" + id_to_hex(kA) + R"(","b":")" + id_to_hex(kB) + R"(","c":")" +
-                       id_to_hex(kC) + R"("})");
+    spec.with_metadata(manifest_of({"a", "b", "c"}));
     write_exr(dir / "s.exr", spec);
     return load_frame(CryptomatteFile::open(dir / "s.exr"));
 }
@@ -145,7 +144,7 @@ TEST(Frame, TypesShareTheirRanksAndManifests) {
     TempDir dir;
     SyntheticExr spec;
     spec.pixel = [](int x, int) -> RankList { return {{x < 4 ? kA : kB, 1.0f}}; };
-    spec.with_metadata(R"({"a":")" + id_to_hex(kA) + R"(","b":")" + id_to_hex(kB) + R"("})");
+    spec.with_metadata(manifest_of({"a", "b"}));
     write_exr(dir / "s.exr", spec);
     const CryptomatteFile file = CryptomatteFile::open(dir / "s.exr");
     const Frame frame = load_frame(file);
@@ -327,7 +326,7 @@ TEST(Frame, TypesThatCannotBeDecodedAreReportedAndKeptAsChannels) {
     TempDir dir;
     SyntheticExr spec;
     spec.pixel = [](int, int) { return RankList{{kA, 1.0f}}; };
-    spec.with_metadata(R"({"a":")" + id_to_hex(kA) + R"("})");
+    spec.with_metadata(manifest_of({"a"}));
     add_undecodable_type(spec);
     write_exr(dir / "two.exr", spec);
     const CryptomatteFile file = CryptomatteFile::open(dir / "two.exr");

@@ -1,6 +1,8 @@
 // The execution model: core's one shared pool. Every index runs once, slots are private,
 // errors come back to the caller, nested calls finish, and mattes computed from several
 // threads at once, with different thread counts, equal the serial ones.
+#include "support/fixtures.h"
+
 #include <cryptomatte/file.h>
 #include <cryptomatte/matte.h>
 #include <cryptomatte/matte_list.h>
@@ -19,6 +21,7 @@
 #include <vector>
 
 using namespace cryptomatte;
+using namespace cryptomatte::test;
 namespace fs = std::filesystem;
 
 TEST(Parallel, EveryIndexOnceInChunksOfTheGrain) {
@@ -82,7 +85,7 @@ TEST(Parallel, NestedCallsFinish) {
 TEST(Parallel, ConcurrentMattesWithDifferentThreadCountsEqualTheSerialOnes) {
     // Two files with different decoders behind them: the chunk decoder (ZIP) and OpenEXR's
     // reader (multichannel.exr's PIZ), several threads at once, each with its own count.
-    const fs::path samples = fs::path(CRYPTOMATTE_SOURCE_DIR) / "samples/psyop";
+    const fs::path samples = kSamples;
     struct Case {
         CryptomatteFile file;
         std::string type;

@@ -1,5 +1,6 @@
-// Test support shared by the test files: the names a, b and c and their IDs, the bundled
-// samples, the text of the Error a call throws, and (in CLI tests) running `cryptomatte`.
+// Test support shared by the test files: the names a, b and c and their IDs, manifests of
+// names, the bundled samples, the text of the Error a call throws, and (in CLI tests) running
+// `cryptomatte`.
 #pragma once
 
 #include <cryptomatte/error.h>
@@ -7,6 +8,7 @@
 
 #include <filesystem>
 #include <functional>
+#include <initializer_list>
 #include <string>
 
 #ifdef CRYPTOMATTE_CLI
@@ -19,6 +21,15 @@ namespace cryptomatte::test {
 inline const Id kA = id_from_name("a");
 inline const Id kB = id_from_name("b");
 inline const Id kC = id_from_name("c");
+
+// A manifest's JSON of plain names (no quotes or backslashes), each with its own ID:
+// manifest_of({"a", "b"}) is {"a":"<hex of a>","b":"<hex of b>"}.
+inline std::string manifest_of(std::initializer_list<const char*> names) {
+    std::string json = "{";
+    for (const char* name : names)
+        json += (json.size() > 1 ? ",\"" : "\"") + std::string(name) + "\":\"" + id_to_hex(id_from_name(name)) + "\"";
+    return json + "}";
+}
 
 // The official Psyop samples, bundled in samples/psyop (tests never read ../shared).
 inline const std::filesystem::path kSamples = std::filesystem::path(CRYPTOMATTE_SOURCE_DIR) / "samples/psyop";
