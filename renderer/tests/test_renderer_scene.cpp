@@ -1,5 +1,6 @@
 // Scene files: what they say, and errors that name the file and the field (a JSON pointer),
 // with unknown keys caught.
+#include "support/fixtures.h"
 #include "support/synthetic_exr.h"
 
 #include <cryptomatte/render/scene_json.h>
@@ -15,13 +16,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string error_text(std::string_view text) {
-    try {
-        parse_scene(text, "scene.json");
-    } catch (const Error& e) {
-        return e.what();
-    }
-    return "(no error)";
+// The Error parsing `text` throws, "(no error)" when it parses.
+std::string scene_error(std::string_view text) {
+    return test::error_text([&] { parse_scene(text, "scene.json"); });
 }
 
 const char* kMinimal =
@@ -99,69 +96,69 @@ TEST(SceneFormat, DefaultsAreArnoldLike) {
 }
 
 TEST(SceneFormat, ErrorsNameTheFileAndTheField) {
-    EXPECT_EQ(error_text(R"({"camera": {"fov": "wide"}})"),
+    EXPECT_EQ(scene_error(R"({"camera": {"fov": "wide"}})"),
               "scene.json: /camera/fov: expected a number, not a string");
-    EXPECT_EQ(error_text(R"({"camera": {"resolution": [64]}})"),
+    EXPECT_EQ(scene_error(R"({"camera": {"resolution": [64]}})"),
               "scene.json: /camera/resolution: expected [width, height]");
-    EXPECT_EQ(error_text(R"({"materials": [{"name": "m", "opacity": 1.5}]})"),
+    EXPECT_EQ(scene_error(R"({"materials": [{"name": "m", "opacity": 1.5}]})"),
               "scene.json: /materials/0/opacity: 1.5 is out of range [0, 1]");
-    EXPECT_EQ(error_text(with_object(R"({"material": "m", "sphere": {"radius": 1}})")),
+    EXPECT_EQ(scene_error(with_object(R"({"material": "m", "sphere": {"radius": 1}})")),
               "scene.json: /objects/0/name: is required");
     EXPECT_EQ(
-        error_text(with_object(R"({"name": "a", "material": "nope", "sphere": {"radius": 1}})")),
+        scene_error(with_object(R"({"name": "a", "material": "nope", "sphere": {"radius": 1}})")),
         "scene.json: /objects/0/material: no material named 'nope' in /materials");
-    EXPECT_EQ(error_text(with_object(R"({"name": "a", "material": "m"})")),
+    EXPECT_EQ(scene_error(with_object(R"({"name": "a", "material": "m"})")),
               "scene.json: /objects/0: no shape: give one of sphere, quad, disc or mesh");
     EXPECT_EQ(
-        error_text(with_object(
+        scene_error(with_object(
             R"({"name": "a", "material": "m", "sphere": {"radius": 1}, "disc": {"radius": 1}})")),
         "scene.json: /objects/0/disc: an object has one shape; /objects/0/sphere is given too");
     EXPECT_EQ(
-        error_text(with_object(R"({"name": "a", "material": "m", "sphere": {"radius": -1}})")),
+        scene_error(with_object(R"({"name": "a", "material": "m", "sphere": {"radius": -1}})")),
         "scene.json: /objects/0/sphere/radius: -1 must be positive");
     EXPECT_EQ(
-        error_text(with_object(
+        scene_error(with_object(
             R"({"name": "a", "material": "m", "mesh": {"vertices": [[0,0,0]], "triangles": [[0, 0, 1]]}})")),
         "scene.json: /objects/0/mesh/triangles/0/2: 1 is out of range [0, 0]");
-    EXPECT_EQ(error_text(R"({"render": {"filter": {"type": "mitchell"}}})"),
+    EXPECT_EQ(scene_error(R"({"render": {"filter": {"type": "mitchell"}}})"),
               "scene.json: /render/filter/type: unknown filter 'mitchell'; use box, triangle, "
               "gaussian or blackman_harris");
-    EXPECT_EQ(error_text(R"({"render": {"background": "black"}})"),
+    EXPECT_EQ(scene_error(R"({"render": {"background": "black"}})"),
               "scene.json: /render/background: 'black' is not one of 'explicit', 'omit'");
-    EXPECT_EQ(error_text(R"({"render": {"crop": [0, 0, 400, 10]}})"),
+    EXPECT_EQ(scene_error(R"({"render": {"crop": [0, 0, 400, 10]}})"),
               "scene.json: /render/crop: the crop must be a non-empty box inside the 320x240 image "
               "(inclusive pixel bounds)");
-    EXPECT_EQ(error_text(R"({"render": {"types": ["CryptoObject", "CryptoObject"]}})"),
+    EXPECT_EQ(scene_error(R"({"render": {"types": ["CryptoObject", "CryptoObject"]}})"),
               "scene.json: /render/types/1: type CryptoObject is given twice");
-    EXPECT_EQ(error_text(R"({"output": {"compression": "dwaa"}})"),
+    EXPECT_EQ(scene_error(R"({"output": {"compression": "dwaa"}})"),
               "scene.json: /output/compression: 'dwaa' is not one of 'none', 'rle', 'zips', 'zip', "
               "'piz'");
-    EXPECT_EQ(error_text(R"({"camera": {"position": [0, 0, 0], "look_at": [0, 0, 0]}})"),
+    EXPECT_EQ(scene_error(R"({"camera": {"position": [0, 0, 0], "look_at": [0, 0, 0]}})"),
               "scene.json: /camera: position and look_at are the same point");
-    EXPECT_EQ(error_text(R"({"materials": [{"name": "m"}, {"name": "m", "opacity": 0.5}]})"),
+    EXPECT_EQ(scene_error(R"({"materials": [{"name": "m"}, {"name": "m", "opacity": 0.5}]})"),
               "scene.json: /materials/1/name: material 'm' is already defined with other values");
-    EXPECT_EQ(error_text(R"([1, 2])"), "scene.json: /: expected an object, not an array");
+    EXPECT_EQ(scene_error(R"([1, 2])"), "scene.json: /: expected an object, not an array");
 }
 
 TEST(SceneFormat, UnknownKeysAreReported) {
-    EXPECT_EQ(error_text(R"({"camrea": {}})"),
+    EXPECT_EQ(scene_error(R"({"camrea": {}})"),
               "scene.json: /camrea: unknown key 'camrea' (expected one of: camera, render, output, "
               "light, materials, objects, scatter)");
-    EXPECT_EQ(error_text(with_object(R"({"name": "a", "materal": "m", "sphere": {"radius": 1}})")),
+    EXPECT_EQ(scene_error(with_object(R"({"name": "a", "materal": "m", "sphere": {"radius": 1}})")),
               "scene.json: /objects/0/materal: unknown key 'materal' (expected one of: name, "
               "material, transform, sphere, quad, disc, mesh)");
     EXPECT_EQ(
-        error_text(with_object(
+        scene_error(with_object(
             R"({"name": "a", "material": "m", "sphere": {"radius": 1}, "transform": {"translate": [0,0,0], "rotation": [0,0,0]}})")),
         "scene.json: /objects/0/transform/rotation: unknown key 'rotation' (expected one of: "
         "translate, rotate, scale)");
     // Keys with '/' and '~' are escaped in the pointer.
-    EXPECT_EQ(error_text(R"({"render": {"a/b~c": 1}})").substr(0, 30),
+    EXPECT_EQ(scene_error(R"({"render": {"a/b~c": 1}})").substr(0, 30),
               "scene.json: /render/a~1b~0c: u");
 }
 
 TEST(SceneFormat, InvalidJsonGivesLineAndColumn) {
-    const std::string text = error_text("{\n  \"camera\": {\n    \"fov\": 40,\n  }\n}");
+    const std::string text = scene_error("{\n  \"camera\": {\n    \"fov\": 40,\n  }\n}");
     EXPECT_EQ(text.substr(0, 36), "scene.json: line 4, column 3: invali") << text;
 }
 
@@ -220,7 +217,7 @@ TEST(SceneFormat, ScatterMakesNumberedObjectsDeterministically) {
     }
     EXPECT_EQ(materials.size(), 2u);
     EXPECT_EQ(
-        error_text(
+        scene_error(
             R"({"materials": [{"name": "a"}], "scatter": [{"count": 2, "name": "x", "materials": ["a"], "disc": {"radius": 1}}]})"),
         "scene.json: /scatter/0/name: must contain {i}, which becomes the object's number");
 }
