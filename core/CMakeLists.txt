@@ -1,6 +1,7 @@
 add_library(cryptomatte_core
   src/accelerators.cpp
   src/colour_layers.cpp
+  src/coverage_stats.cpp
   src/diff.cpp
   src/error.cpp
   src/extract.cpp
@@ -61,7 +62,7 @@ add_library(cryptomatte::core ALIAS cryptomatte_core)
 # loops (decoding, summing, diffing) keep translation units of their own, so the optimiser sees
 # them as before and they build beside the rest on another core.
 set_target_properties(cryptomatte_core PROPERTIES UNITY_BUILD ${CRYPTOMATTE_UNITY_BUILD} UNITY_BUILD_BATCH_SIZE 0)
-set_source_files_properties(src/exr/chunk_decoder.cpp src/exr/chunk_writer.cpp src/exr/compression.cpp src/diff.cpp src/labels.cpp src/matte.cpp src/exr/rank_reader.cpp
+set_source_files_properties(src/exr/chunk_decoder.cpp src/exr/chunk_writer.cpp src/exr/compression.cpp src/coverage_stats.cpp src/diff.cpp src/labels.cpp src/matte.cpp src/exr/rank_reader.cpp
   src/pick.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 set_target_properties(cryptomatte_core PROPERTIES
   EXPORT_NAME core
