@@ -6,11 +6,14 @@
 
 #include "json_output.h"
 
+#include <cryptomatte/coverage_stats.h>
 #include <cryptomatte/error.h>
 #include <cryptomatte/file.h>
 #include <cryptomatte/matte_list.h>
 
 #include <fmt/format.h>
+
+#include <map>
 
 namespace cryptomatte::cli {
 
@@ -24,12 +27,29 @@ struct NamesOptions {
     bool quoted = false;
     bool json = false;
     bool nuke_node = false;
+    bool stats = false;    // per name: pixels, coverage area, top-rank pixels, box
+    bool visible = false;  // only the names some pixel holds
     InputOptions input;
 };
 
 struct Matched {
     const CryptomatteType* type;
     const ManifestEntry* entry;
+    const IdFigures* figures = nullptr;  // with --stats or --visible; null when no pixel holds it
+};
+
+// A name some pixel of a frame holds, kept for the union over a sequence (--visible).
+struct VisibleName {
+    std::string type;
+    std::string name;
+    Id id = 0;
+    IdFigures figures;
+};
+
+// What one frame of `names` gives the batch: its JSON, and the names it shows for the union.
+struct FrameNames {
+    nlohmann::ordered_json json;
+    std::vector<VisibleName> visible;
 };
 
 CLI::App* add_names_options(CLI::App& app, NamesOptions& o) {
@@ -46,8 +66,38 @@ CLI::App* add_names_options(CLI::App& app, NamesOptions& o) {
         ->excludes(count)
         ->excludes(json)
         ->excludes("--quoted");
+    cmd->add_flag("--stats", o.stats,
+                  "Add per name: pixels holding it, coverage area (the sum of its matte), pixels where it is the top "
+                  "rank, and bounding box")
+        ->excludes(count)
+        ->excludes("--quoted")
+        ->excludes("--nuke-node");
+    cmd->add_flag("--visible", o.visible,
+                  "Only the names some pixel holds; for a sequence, the union over its frames, listed once "
+                  "(per-frame figures in --json)");
     add_input_options(cmd, o.input);
     return cmd;
+}
+
+std::string bbox_text(const Box& box) {
+    return box.empty() ? "-" : fmt::format("{},{},{},{}", box.xmin, box.ymin, box.xmax, box.ymax);
+}
+
+nlohmann::ordered_json bbox_json(const Box& box) {
+    return box.empty() ? nlohmann::ordered_json(nullptr)
+                       : nlohmann::ordered_json::array({box.xmin, box.ymin, box.xmax, box.ymax});
+}
+
+// The figures' columns of a text line: pixels, area, top-rank pixels, box.
+std::string figures_text(const IdFigures& f) {
+    return fmt::format("{:>9}  {:>13.4f}  {:>9}  {:<19}", f.pixels, f.area, f.top_pixels, bbox_text(f.box));
+}
+
+void add_figures_json(nlohmann::ordered_json& into, const IdFigures& f) {
+    into["pixels"] = f.pixels;
+    into["area"] = f.area;
+    into["top_pixels"] = f.top_pixels;
+    into["bbox"] = bbox_json(f.box);
 }
 
 // The types listed: -l's, or the file's only one; without -l, every type of a file that holds
@@ -105,36 +155,59 @@ void warn_unmatched(const std::vector<MatteEntry>& entries, const std::vector<co
 
 // The names as text: IDs and names, a type column as wide as its longest name when several
 // types are listed (so the names line up), or matte-list entries with --quoted.
-std::string names_text(const std::vector<Matched>& matched, bool one_type, bool quoted) {
+std::string names_text(const std::vector<Matched>& matched, bool one_type, bool quoted, bool stats) {
     std::string text;
     std::size_t type_width = 0;
     for (const Matched& m : matched) type_width = std::max(type_width, m.type->name().size());
     for (const Matched& m : matched) {
-        if (quoted)
+        if (quoted) {
             text += MatteEntry::name(m.entry->name).format() + "\n";
-        else if (one_type)
-            text += fmt::format("{}  {}\n", id_to_hex(m.entry->id), m.entry->name);
-        else
-            text += fmt::format("{}  {:<{}}  {}\n", id_to_hex(m.entry->id), m.type->name(), type_width, m.entry->name);
+            continue;
+        }
+        text += id_to_hex(m.entry->id) + "  ";
+        if (!one_type) text += fmt::format("{:<{}}  ", m.type->name(), type_width);
+        if (stats) text += figures_text(m.figures ? *m.figures : IdFigures{}) + "  ";
+        text += m.entry->name + "\n";
     }
     return text;
 }
 
+// The header line of --stats text.
+std::string stats_header(bool one_type, std::size_t type_width) {
+    return fmt::format("{:<8}  {}{:>9}  {:>13}  {:>9}  {:<19}  name\n", "id",
+                       one_type ? std::string() : fmt::format("{:<{}}  ", "type", type_width), "pixels", "area",
+                       "top", "bbox");
+}
+
 // One frame's names, printed (or returned as JSON) as the options ask.
-nlohmann::ordered_json list_frame(const NamesOptions& o, const MatteList& selection,
-                                  const std::vector<MatteEntry>& given, bool any_sequence, FrameContext& context) {
+FrameNames list_frame(const NamesOptions& o, const MatteList& selection, const std::vector<MatteEntry>& given,
+                      bool any_sequence, FrameContext& context) {
     const CryptomatteFile file = CryptomatteFile::open(context.input.path);
     context.warn(file.warnings());
     const std::vector<const CryptomatteType*> types = listed_types(file, o, context);
     const bool one_type = types.size() == 1;
+    // Every pixel the file holds, overscan included, once per type.
+    std::vector<CoverageStats> stats(types.size());
+    if (o.stats || o.visible)
+        for (std::size_t t = 0; t < types.size(); ++t)
+            stats[t] = coverage_stats(file, *types[t], types[t]->data_window, context.threads);
     std::vector<Matched> matched;
-    for (const CryptomatteType* type : types) {
+    for (std::size_t t = 0; t < types.size(); ++t) {
+        const CryptomatteType* type = types[t];
         context.warn(type->warnings);
         const IdSet ids = selection.resolve(type->manifest.get());  // warned below, once
-        for (const ManifestEntry& e : type->manifest->entries())
-            if (ids.count(e.id)) matched.push_back({type, &e});
+        for (const ManifestEntry& e : type->manifest->entries()) {
+            if (!ids.count(e.id)) continue;
+            const IdFigures* figures = stats[t].find(e.id);
+            if (!o.visible || figures) matched.push_back({type, &e, figures});
+        }
     }
     warn_unmatched(given, types, context);
+    FrameNames result;
+    for (const Matched& m : matched)
+        if (m.figures) result.visible.push_back({m.type->name(), m.entry->name, m.entry->id, *m.figures});
+    // A sequence's visible names are listed once, after every frame (print_visible_union).
+    const bool union_later = o.visible && any_sequence;
 
     nlohmann::ordered_json json = {
         {"file", context.input.path.string()},
@@ -148,18 +221,84 @@ nlohmann::ordered_json list_frame(const NamesOptions& o, const MatteList& select
     } else if (o.json) {
         nlohmann::ordered_json names = nlohmann::ordered_json::array();
         if (!o.count)
-            for (const Matched& m : matched)
-                names.push_back({{"name", m.entry->name}, {"hex", id_to_hex(m.entry->id)},
-                                 {"id", static_cast<double>(id_to_float(m.entry->id))},
-                                 {"type", m.type->name()}, {"entry", MatteEntry::name(m.entry->name).format()}});
+            for (const Matched& m : matched) {
+                nlohmann::ordered_json one = {{"name", m.entry->name}, {"hex", id_to_hex(m.entry->id)},
+                                              {"id", static_cast<double>(id_to_float(m.entry->id))},
+                                              {"type", m.type->name()},
+                                              {"entry", MatteEntry::name(m.entry->name).format()}};
+                if (o.stats || o.visible) add_figures_json(one, m.figures ? *m.figures : IdFigures{});
+                names.push_back(std::move(one));
+            }
         json["names"] = names;
-    } else if (o.count) {
+    } else if (o.count && !union_later) {
         context.out(any_sequence ? fmt::format("{} {}\n", context.input.path.string(), matched.size())
                                  : fmt::format("{}\n", matched.size()));
-    } else {
-        context.out(names_text(matched, one_type, o.quoted));
+    } else if (!union_later) {
+        std::size_t type_width = 4;
+        for (const Matched& m : matched) type_width = std::max(type_width, m.type->name().size());
+        if (o.stats && !matched.empty()) context.out(stats_header(one_type, type_width));
+        context.out(names_text(matched, one_type, o.quoted, o.stats));
     }
-    return json;
+    result.json = std::move(json);
+    return result;
+}
+
+// The names some frame of a sequence holds, each once (by type, then name), with the frames
+// holding it and its figures added over them (the box their union).
+std::vector<std::pair<VisibleName, std::size_t>> visible_union(const BatchResult<FrameNames>& batch) {
+    std::map<std::pair<std::string, std::string>, std::pair<VisibleName, std::size_t>> all;
+    for (const std::optional<FrameNames>& frame : batch.results) {
+        if (!frame) continue;
+        for (const VisibleName& v : frame->visible) {
+            auto [it, added] = all.try_emplace({v.type, v.name}, v, 0);
+            IdFigures& f = it->second.first.figures;
+            if (!added) {
+                f.pixels += v.figures.pixels;
+                f.area += v.figures.area;
+                f.top_pixels += v.figures.top_pixels;
+                f.box = f.box.united(v.figures.box);
+            }
+            ++it->second.second;
+        }
+    }
+    std::vector<std::pair<VisibleName, std::size_t>> out;
+    for (auto& [key, value] : all) out.push_back(std::move(value));
+    return out;
+}
+
+// --visible on a sequence: the union as text (a "frames" column: how many frames hold the name)
+// or as the JSON's top-level "visible" list.
+void print_visible_union(const NamesOptions& o, const BatchResult<FrameNames>& batch, nlohmann::ordered_json& extra) {
+    const auto names = visible_union(batch);
+    if (o.json) {
+        nlohmann::ordered_json list = nlohmann::ordered_json::array();
+        for (const auto& [v, frames] : names) {
+            nlohmann::ordered_json one = {{"name", v.name}, {"hex", id_to_hex(v.id)}, {"type", v.type},
+                                          {"frames", frames}};
+            add_figures_json(one, v.figures);
+            list.push_back(std::move(one));
+        }
+        extra["visible"] = std::move(list);
+        return;
+    }
+    if (o.count) {
+        fmt::print("{}\n", names.size());
+        return;
+    }
+    std::string text;
+    if (o.stats && !names.empty())
+        text += fmt::format("{:<8}  {:<16}  {:>6}  {:>9}  {:>13}  {:>9}  {:<19}  name\n", "id", "type", "frames",
+                            "pixels", "area", "top", "bbox");
+    for (const auto& [v, frames] : names) {
+        if (o.quoted) {
+            text += MatteEntry::name(v.name).format() + "\n";
+            continue;
+        }
+        text += fmt::format("{}  {:<16}  {:>6}  ", id_to_hex(v.id), v.type, frames);
+        if (o.stats) text += figures_text(v.figures) + "  ";
+        text += v.name + "\n";
+    }
+    fmt::print("{}", text);
 }
 
 }  // namespace
@@ -182,11 +321,17 @@ Command add_names_command(CLI::App& app) {
         // The gizmo keys one list on every frame: the names of one frame would be a silent guess.
         if (options->nuke_node && inputs.any_sequence)
             throw UsageError("--nuke-node lists the names of one file, not of a sequence");
-        auto batch = run_batch(inputs.frames, [&](FrameContext& context) {
+        const auto batch = run_batch(inputs.frames, [&](FrameContext& context) {
             return list_frame(*options, selection, given, inputs.any_sequence, context);
         }, batch_options(options->input, inputs, "names"));
 
-        if (options->json) print_files_json(inputs.frames, batch.results, batch.summary);
+        nlohmann::ordered_json extra;
+        if (options->visible && inputs.any_sequence) print_visible_union(*options, batch, extra);
+        if (options->json) {
+            std::vector<std::optional<nlohmann::ordered_json>> results;
+            for (const auto& r : batch.results) results.push_back(r ? std::optional(r->json) : std::nullopt);
+            print_files_json(inputs.frames, results, batch.summary, std::move(extra));
+        }
         if (batch_exit_code(batch.summary) != 0) return batch_exit_code(batch.summary);
         return batch.summary.matched_nothing.empty() ? static_cast<int>(kSuccess) : static_cast<int>(kFailure);
     }};

@@ -14,6 +14,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <map>
 
 using namespace cryptomatte;
 using namespace cryptomatte::test;
@@ -67,6 +68,54 @@ TEST(CliNames, TextCountAndJson) {
     const CommandResult every_type = cli({"names", kMulti, "--count"});
     EXPECT_EQ(every_type.exit_code, 0) << every_type.err;
     EXPECT_EQ(every_type.out, "413\n");
+}
+
+TEST(CliNames, StatsAndVisibleNames) {
+    // INTEROP.md's known sum of has_*_asterisk's matte is its area.
+    const CommandResult stats = cli({"names", kCornell, R"(has_\*_asterisk)", "--stats"});
+    ASSERT_EQ(stats.exit_code, 0) << stats.err;
+    EXPECT_EQ(stats.out,
+              "id           pixels           area        top  bbox                 name\n"
+              "5def0d04      38872     37868.6224      37872  547,273,710,520      has_*_asterisk\n");
+    const json one = json::parse(cli({"names", kCornell, R"(has_\*_asterisk)", "--stats", "--json"}).out)["files"][0];
+    ASSERT_EQ(one["names"].size(), 1u);
+    EXPECT_NEAR(one["names"][0]["area"].get<double>(), 37868.6224, 1e-4);
+    EXPECT_EQ(one["names"][0]["pixels"], 38872);
+    EXPECT_EQ(one["names"][0]["top_pixels"], 37872);
+    EXPECT_EQ(one["names"][0]["bbox"], json::array({547, 273, 710, 520}));
+    // A real render's manifest lists names no pixel holds: 300 of crypto_object's 407 are seen.
+    EXPECT_EQ(cli({"names", kMulti, "-l", "crypto_object", "--count"}).out, "407\n");
+    EXPECT_EQ(cli({"names", kMulti, "-l", "crypto_object", "--visible", "--count"}).out, "300\n");
+
+    // A sequence: the union over its frames, once, with how many frames hold each name; frame 2
+    // holds sphere_*_1, frame 1 does not.
+    TempDir dir;
+    fs::copy_file(kCornell, dir / "shot.0001.exr");
+    fs::copy_file(kSamples / "second_frame/cornellBox_CryptoWildcard.0002.exr", dir / "shot.0002.exr");
+    const std::string pattern = (dir / "shot.####.exr").string();
+    const CommandResult both = cli({"names", pattern, "sphere*", "--visible"});
+    ASSERT_EQ(both.exit_code, 0) << both.err;
+    EXPECT_EQ(both.out,
+              "dc3eddb5  uCryptoWildcard        1  sphere_*_1\n"
+              "86de553a  uCryptoWildcard        1  sphere_?_2\n");
+    const json j = json::parse(cli({"names", pattern, "--visible", "--json"}).out);
+    ASSERT_EQ(j["files"].size(), 2u);
+    EXPECT_EQ(j["files"][0]["count"], 7);
+    EXPECT_EQ(j["files"][1]["count"], 7);
+    ASSERT_EQ(j["visible"].size(), 8u);
+    std::map<std::string, int> frames;
+    double asterisk_area = 0;
+    for (const json& v : j["visible"]) {
+        frames[v["name"]] = v["frames"];
+        if (v["name"] == "has_*_asterisk") asterisk_area = v["area"];
+    }
+    EXPECT_EQ(frames["sphere_*_1"], 1);
+    EXPECT_EQ(frames["sphere_?_2"], 1);
+    EXPECT_EQ(frames["has_*_asterisk"], 2);
+    // Summed over the frames: frame 1's area and frame 2's.
+    const double second = json::parse(cli({"names", (dir / "shot.0002.exr").string(), R"(has_\*_asterisk)", "--stats",
+                                           "--json"}).out)["files"][0]["names"][0]["area"];
+    EXPECT_NEAR(asterisk_area, 37868.6224 + second, 1e-3);
 }
 
 TEST(CliPick, NukeAndDisplayCoordinates) {
