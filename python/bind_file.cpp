@@ -2,6 +2,7 @@
 // (cryptomatte/file.h, matte.h, pick.h, rank_image.h, nodes/preview_node.h).
 #include "bindings.h"
 
+#include <cryptomatte/coverage_stats.h>
 #include <cryptomatte/file.h>
 #include <cryptomatte/labels.h>
 #include <cryptomatte/matte.h>
@@ -38,6 +39,40 @@ MatteOptions matte_options(bool clamp) {
     MatteOptions options;
     options.clamp = clamp;
     return options;
+}
+
+// Type.stats(): the figures as arrays, one entry per ID.
+py::dict stats_dict(const CryptomatteType& type, const CoverageStats& stats) {
+    const auto n = static_cast<py::ssize_t>(stats.ids.size());
+    py::array_t<std::uint32_t> ids(n);
+    py::array_t<std::uint64_t> pixels(n), top(n);
+    py::array_t<double> area(n);
+    py::array_t<std::int32_t> bbox({n, py::ssize_t{4}});
+    py::list names;
+    auto id = ids.mutable_unchecked<1>();
+    auto px = pixels.mutable_unchecked<1>();
+    auto tp = top.mutable_unchecked<1>();
+    auto ar = area.mutable_unchecked<1>();
+    auto bx = bbox.mutable_unchecked<2>();
+    for (py::ssize_t i = 0; i < n; ++i) {
+        const IdFigures& f = stats.ids[static_cast<std::size_t>(i)];
+        id(i) = f.id;
+        px(i) = f.pixels;
+        tp(i) = f.top_pixels;
+        ar(i) = f.area;
+        const int box[4] = {f.box.xmin, f.box.ymin, f.box.xmax, f.box.ymax};
+        for (py::ssize_t k = 0; k < 4; ++k) bx(i, k) = box[k];
+        const auto named = type.manifest->names_for(f.id);
+        names.append(named.empty() ? format_float_id(f.id) : std::string(named.front()));
+    }
+    py::dict out;
+    out["id"] = ids;
+    out["name"] = names;
+    out["pixels"] = pixels;
+    out["area"] = area;
+    out["top_pixels"] = top;
+    out["bbox"] = bbox;
+    return out;
 }
 
 // A float32 view of `count` planes of the rank image owned by `owner`.
@@ -194,6 +229,25 @@ void bind_file(py::module_& m) {
             },
             py::arg("matte_list"), py::arg("clamp") = false, py::arg("region") = py::none(), py::arg("threads") = 0,
             "The matte of a selection in this type, as File.matte(type.name, matte_list).")
+        .def(
+            "stats",
+            [](py::object self, std::optional<BoxTuple> region, int threads) {
+                const auto& file = self.attr("_file").cast<const CryptomatteFile&>();
+                const CryptomatteType& type = file.type(self.cast<const CryptomatteType&>().metadata.key);
+                CoverageStats stats;
+                {
+                    py::gil_scoped_release release;
+                    stats = coverage_stats(file, type, to_box(region), threads);
+                }
+                return stats_dict(type, stats);
+            },
+            py::arg("region") = py::none(), py::arg("threads") = 0,
+            "What the frame holds of each ID, from one pass over the ranks: a dict of arrays, one entry "
+            "per ID some pixel holds, by ID: 'id' (uint32 bits), 'name' (list of str: the manifest's "
+            "name, '<float>' when it has none), 'pixels' (uint64: pixels holding it), 'area' (float64: "
+            "its coverage summed, the sum of its matte), 'top_pixels' (uint64: pixels where it is the "
+            "top rank, by coverage summed over its ranks) and 'bbox' (int32 (n, 4): xmin, ymin, xmax, "
+            "ymax, inclusive). `region` (xmin, ymin, xmax, ymax) defaults to the display window.")
         .def("__repr__", [](const CryptomatteType& t) {
             return "<cryptomatte.Type '" + t.name() + "': " + std::to_string(t.rank_count()) + " ranks, " +
                    std::to_string(t.manifest->size()) + " names>";

@@ -135,3 +135,27 @@ def test_a_name_a_typo_away_suggests_the_manifest_name(cornell):
     assert str(record[0].message) == (
         f"{cornell.path}: {TYPE}: has_n_asteriks is not in the manifest; selecting its hash "
         "<7.14803590072e-24>; did you mean has_n_asterisk?")
+
+
+def test_type_stats_are_the_figures_of_what_the_frame_holds(cornell):
+    (t,) = cornell.types
+    s = t.stats()
+    assert set(s) == {"id", "name", "pixels", "area", "top_pixels", "bbox"}
+    assert sorted(s["name"]) == sorted(CORNELL_SUMS)
+    assert s["id"].dtype == np.uint32 and list(s["id"]) == sorted(s["id"])
+    assert s["bbox"].shape == (7, 4) and s["bbox"].dtype == np.int32
+    for k, name in enumerate(s["name"]):
+        # Each name's area is the sum of its matte (docs/conformance.md's figures).
+        assert s["area"][k] == pytest.approx(CORNELL_SUMS[name], abs=1e-3)
+        assert int(s["id"][k]) == int(np.float32(cryptomatte.hash_name(name)).view(np.uint32))
+        assert s["top_pixels"][k] <= s["pixels"][k]
+    k = s["name"].index("has_*_asterisk")
+    assert (s["pixels"][k], s["top_pixels"][k]) == (38872, 37872)
+    assert list(s["bbox"][k]) == [547, 273, 710, 520]
+    # The pixels holding it, counted from the matte itself: where it is above zero.
+    matte = cornell.matte("", r'"has_\*_asterisk"')
+    assert int((matte > 0).sum()) == s["pixels"][k]
+    # A region: only its pixels.
+    part = t.stats(region=(547, 273, 556, 282))
+    kk = part["name"].index("has_*_asterisk")
+    assert part["pixels"][kk] <= 100 and tuple(part["bbox"][kk]) == (547, 273, 556, 282)
