@@ -38,6 +38,7 @@ add_library(cryptomatte_core
   # Manifests: parsing, the name and ID index, sidecars.
   src/manifest/manifest.cpp
   src/manifest/manifest_parse.cpp
+  src/manifest/manifest_tree.cpp
   src/manifest/sidecar.cpp
   src/nodes/decryptomatte.cpp
   src/nodes/encryptomatte.cpp

@@ -107,6 +107,8 @@ cryptomatte_unit_test(test_labels)
 target_link_libraries(test_labels PRIVATE cryptomatte_test_support)
 cryptomatte_unit_test(test_coverage_stats)
 target_link_libraries(test_coverage_stats PRIVATE cryptomatte_test_support)
+cryptomatte_unit_test(test_manifest_tree)
+target_link_libraries(test_manifest_tree PRIVATE cryptomatte_test_support)
 # Extraction straight from a file to images (extract.h), and errors that name their file and type.
 cryptomatte_unit_test(test_extract)
 target_link_libraries(test_extract PRIVATE cryptomatte_test_support)

@@ -1,0 +1,69 @@
+// A manifest's names as a tree by namespace: `/set/room/chair01/leg2`, `chair01:seat` and
+// `/obj/instance1:instances:12` split at separators ('/' and ':' by default), for hosts that
+// browse large manifests (the viewer, `names --tree`, Python's Type.tree), with the frame's
+// figures summed per node and the matte-list entries that select a node's subtree.
+#pragma once
+
+#include <cryptomatte/coverage_stats.h>
+#include <cryptomatte/id.h>
+#include <cryptomatte/manifest.h>
+#include <cryptomatte/matte_list.h>
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace cryptomatte {
+
+using TreeIndex = std::uint32_t;
+
+struct TreeNode {
+    // The name prefix the node stands for, up to a separator or the end: "/set/room". The
+    // root's is empty. Views into the manifest's names, which must outlive the tree.
+    std::string_view path;
+    // Where this level's text starts in `path`: its separator, then its text ("/room",
+    // ":seat"); a first level that starts with no separator is its text alone ("chair01"). An
+    // empty segment (`a//b`, a trailing ':') is its separator alone.
+    std::size_t label_start = 0;
+    // A node whose path is itself a name (`/a` beside `/a/b`) is one node, a leaf too.
+    bool is_name = false;
+    Id id = 0;  // the name's ID, when is_name
+    TreeIndex parent = 0;
+    std::vector<TreeIndex> children;  // in byte order of their labels
+    std::size_t names = 0;            // names in its subtree, itself included
+
+    std::string_view label() const noexcept { return path.substr(label_start); }
+};
+
+class ManifestTree {
+public:
+    // Splits every name of `manifest` before each byte of `separators` (ASCII; empty: a flat
+    // list). Throws Error for a separator that is not ASCII: a byte of a UTF-8 character would
+    // split the character.
+    explicit ManifestTree(const Manifest& manifest, std::string_view separators = "/:");
+
+    const std::vector<TreeNode>& nodes() const noexcept { return nodes_; }
+    const TreeNode& root() const noexcept { return nodes_.front(); }
+    const std::string& separators() const noexcept { return separators_; }
+
+    // The node of a name or prefix (`/set/room`), or nothing.
+    std::optional<TreeIndex> find(std::string_view path) const;
+
+    // The entries that select exactly the node's subtree, whatever the names hold: one pattern
+    // per separator its children start with (`/set/room/*`, `chair01:*`, escaped), and the name
+    // itself when the node is a name. Empty for the root.
+    std::vector<MatteEntry> subtree_entries(TreeIndex node) const;
+
+    // Per node, the frame's figures summed over its subtree: `pixels` and `top_pixels` add the
+    // names' own (a pixel two names share counts twice), `area` their coverage; `box` joins them.
+    // Names share figures when they share an ID.
+    std::vector<IdFigures> subtree_figures(const CoverageStats& stats) const;
+
+private:
+    std::string separators_;
+    std::vector<TreeNode> nodes_;
+};
+
+}  // namespace cryptomatte

@@ -1,0 +1,164 @@
+// Manifests as trees by namespace (cryptomatte/manifest_tree.h): the structure on hand-made
+// manifests, the entries that select a subtree exactly, and the figures summed per node.
+#include "support/fixtures.h"
+
+#include <cryptomatte/coverage_stats.h>
+#include <cryptomatte/file.h>
+#include <cryptomatte/manifest_tree.h>
+#include <cryptomatte/matte_list.h>
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <set>
+
+using namespace cryptomatte;
+using namespace cryptomatte::test;
+
+namespace {
+
+Manifest manifest_of_names(const std::vector<std::string>& names) {
+    Manifest m;
+    for (const std::string& name : names) m.add(name, id_from_name(name));
+    return m;
+}
+
+// The tree, one node a line, indented two spaces a level: "label (names)", '*' for a name.
+std::string outline(const ManifestTree& tree, TreeIndex at = 0, int depth = -1) {
+    std::string out;
+    const TreeNode& node = tree.nodes()[at];
+    if (at != 0)
+        out += std::string(static_cast<std::size_t>(2 * depth), ' ') + std::string(node.label()) +
+               (node.is_name ? "*" : "") + " (" + std::to_string(node.names) + ")\n";
+    for (const TreeIndex child : node.children) out += outline(tree, child, depth + 1);
+    return out;
+}
+
+// The names a node's subtree holds, from the tree itself.
+std::set<std::string> subtree_names(const ManifestTree& tree, TreeIndex at) {
+    std::set<std::string> out;
+    const TreeNode& node = tree.nodes()[at];
+    if (node.is_name) out.emplace(node.path);
+    for (const TreeIndex child : node.children) out.merge(subtree_names(tree, child));
+    return out;
+}
+
+// The names the node's entries select in the manifest, through the matte-list grammar's own
+// text (formatted and parsed back, as a host writes it into a matte list).
+std::set<std::string> selected_names(const ManifestTree& tree, TreeIndex at, const Manifest& manifest) {
+    const MatteList list = MatteList::parse(MatteList(tree.subtree_entries(at)).format());
+    const IdSet ids = list.resolve(&manifest);
+    std::set<std::string> out;
+    for (const ManifestEntry& e : manifest.entries())
+        if (ids.count(e.id)) out.insert(e.name);
+    return out;
+}
+
+}  // namespace
+
+TEST(ManifestTree, NamespacesParentsThatAreNamesAndSubtreeCounts) {
+    const Manifest m = manifest_of_names({"/set/room/chair01/leg2", "/set/room/chair01/leg1", "/set/room", "chair01:seat",
+                                          "chair01:back", "/obj/instance1:instances:12", "lamp"});
+    const ManifestTree tree(m);
+    EXPECT_EQ(outline(tree),
+              "/obj (1)\n"
+              "  /instance1 (1)\n"
+              "    :instances (1)\n"
+              "      :12* (1)\n"
+              "/set (3)\n"
+              "  /room* (3)\n"
+              "    /chair01 (2)\n"
+              "      /leg1* (1)\n"
+              "      /leg2* (1)\n"
+              "chair01 (2)\n"
+              "  :back* (1)\n"
+              "  :seat* (1)\n"
+              "lamp* (1)\n");
+    EXPECT_EQ(tree.root().names, 7u);
+    const std::optional<TreeIndex> room = tree.find("/set/room");
+    ASSERT_TRUE(room);
+    const TreeNode& node = tree.nodes()[*room];
+    EXPECT_TRUE(node.is_name);
+    EXPECT_EQ(node.id, id_from_name("/set/room"));
+    EXPECT_EQ(node.path, "/set/room");
+    EXPECT_EQ(node.label(), "/room");
+    EXPECT_EQ(tree.nodes()[node.parent].path, "/set");
+    EXPECT_FALSE(tree.find("/set/roo"));
+    EXPECT_FALSE(tree.find("/set/room/chair02"));
+    EXPECT_EQ(tree.find(""), TreeIndex{0});
+}
+
+TEST(ManifestTree, EmptySegmentsUtf8AndOtherSeparators) {
+    const Manifest m = manifest_of_names({"a//b", "a:", "a", "/", "кролик/уши", "кролик/лапа", "x.y.z"});
+    const ManifestTree tree(m);
+    EXPECT_EQ(outline(tree),
+              "/* (1)\n"
+              "a* (3)\n"
+              "  / (1)\n"
+              "    /b* (1)\n"
+              "  :* (1)\n"
+              "x.y.z* (1)\n"
+              "кролик (2)\n"
+              "  /лапа* (1)\n"
+              "  /уши* (1)\n");
+    // Separators changed: '.' splits, '/' and ':' do not.
+    EXPECT_EQ(outline(ManifestTree(m, ".")),
+              "/* (1)\n"
+              "a* (1)\n"
+              "a//b* (1)\n"
+              "a:* (1)\n"
+              "x (1)\n"
+              "  .y (1)\n"
+              "    .z* (1)\n"
+              "кролик/лапа* (1)\n"
+              "кролик/уши* (1)\n");
+    // No separators: a flat list.
+    EXPECT_EQ(ManifestTree(m, "").root().children.size(), 7u);
+    EXPECT_EQ(error_text([&] { ManifestTree(m, "/\xc3\xa9"); }),
+              "the tree's separators '/\xc3\xa9' must be ASCII: a byte of a UTF-8 character would split the character");
+}
+
+TEST(ManifestTree, SubtreeEntriesSelectExactlyTheSubtreeWhateverTheNamesHold) {
+    const Manifest m = manifest_of_names({"/set/r*om/a", "/set/r*om/b", "/set/r*om", "/set/r*omX", "/set/rXom/c",
+                                          "/set/r?om:d", "/set/r?om/e", "/set/[ab]/f", "/set/[ab]", "/set/a/g",
+                                          "/set/back\\slash/h", "/set/\"quoted\"/i", "/set/\"quoted\"x", "/set2/j",
+                                          "ns:obj:1", "ns:obj:10", "ns:obj", "ns:objX"});
+    const ManifestTree tree(m);
+    std::size_t checked = 0;
+    for (TreeIndex i = 1; i < tree.nodes().size(); ++i) {
+        EXPECT_EQ(selected_names(tree, i, m), subtree_names(tree, i)) << tree.nodes()[i].path;
+        ++checked;
+    }
+    EXPECT_GT(checked, 20u);
+    // The entries as a host writes them: a name and a pattern per separator.
+    EXPECT_EQ(MatteList(tree.subtree_entries(*tree.find("/set/r*om"))).format(), R"("/set/r\*om", "/set/r\*om/*")");
+    EXPECT_EQ(MatteList(tree.subtree_entries(*tree.find("/set/r?om"))).format(), R"("/set/r\?om/*", "/set/r\?om:*")");
+    EXPECT_EQ(MatteList(tree.subtree_entries(*tree.find("ns"))).format(), "ns:*");
+    EXPECT_TRUE(tree.subtree_entries(0).empty());
+}
+
+TEST(ManifestTree, FiguresSumOverSubtrees) {
+    const CryptomatteFile file = CryptomatteFile::open(kMulti);
+    const CryptomatteType& type = file.type("crypto_material");
+    const ManifestTree tree(*type.manifest);
+    const CoverageStats stats = coverage_stats(file, type);
+    const std::vector<IdFigures> figures = tree.subtree_figures(stats);
+    ASSERT_EQ(figures.size(), tree.nodes().size());
+    // Every node's area is its names' own, added; the root's is every named ID's.
+    for (TreeIndex i = 0; i < tree.nodes().size(); ++i) {
+        double area = 0.0;
+        std::size_t pixels = 0;
+        for (const std::string& name : subtree_names(tree, i))
+            if (const IdFigures* f = stats.find(*type.manifest->find(name))) area += f->area, pixels += f->pixels;
+        EXPECT_NEAR(figures[i].area, area, 1e-6 * std::max(1.0, area)) << tree.nodes()[i].path;
+        EXPECT_EQ(figures[i].pixels, pixels) << tree.nodes()[i].path;
+    }
+    // /shop/mat3 holds standard_surface1 and standard_surface1_3: its box joins theirs.
+    const std::optional<TreeIndex> mat3 = tree.find("/shop/mat3");
+    ASSERT_TRUE(mat3);
+    const IdFigures* one = stats.find(*type.manifest->find("/shop/mat3/standard_surface1"));
+    const IdFigures* three = stats.find(*type.manifest->find("/shop/mat3/standard_surface1_3"));
+    ASSERT_TRUE(one && three);
+    EXPECT_EQ(figures[*mat3].box, one->box.united(three->box));
+    EXPECT_EQ(figures[*mat3].top_pixels, one->top_pixels + three->top_pixels);
+}
