@@ -1,6 +1,8 @@
-// Manifest at scale: a 1,000,000-name manifest parsed and indexed both ways, and the
-// pattern *foo* resolved over it. Prints median seconds, one "measure seconds" line each.
+// Manifest at scale: a 1,000,000-name manifest parsed and indexed both ways, the pattern *foo*
+// resolved over it, and its tree by namespace built (with the memory the tree holds). Prints
+// median seconds, one "measure value" line each.
 #include <cryptomatte/manifest.h>
+#include <cryptomatte/manifest_tree.h>
 #include <cryptomatte/matte_list.h>
 
 #include <fmt/format.h>
@@ -9,9 +11,17 @@
 
 #include <algorithm>
 #include <chrono>
+#include <fstream>
 #include <functional>
 #include <string>
 #include <vector>
+
+// The process's resident memory, in KB (/proc/self/statm's second field, in pages).
+long resident_kb() {
+    long pages = 0, resident = 0;
+    std::ifstream("/proc/self/statm") >> pages >> resident;
+    return resident * 4;
+}
 
 int main(int argc, char** argv) {
     const int names = argc > 1 ? std::stoi(argv[1]) : 1'000'000;
@@ -29,8 +39,18 @@ int main(int argc, char** argv) {
     const auto list = cryptomatte::MatteList::parse("*foo*");
     std::size_t matched = 0;
     const double resolve = median_seconds(runs, [&] { matched = list.resolve(&manifest).size(); });
+    // The tree's memory first, from one kept tree; then its build time.
+    const long before = resident_kb();
+    long held_kb = 0;
+    std::size_t nodes = 0;
+    {
+        const cryptomatte::ManifestTree kept(manifest);
+        held_kb = resident_kb() - before;
+        nodes = kept.nodes().size();
+    }
+    const double tree = median_seconds(runs, [&] { nodes = cryptomatte::ManifestTree(manifest).nodes().size(); });
     fmt::print("manifest_names {}\nmanifest_bytes {}\nmanifest_parse_index {:.4f}\npattern_resolve {:.4f}\n"
-               "pattern_matches {}\n",
-               manifest.size(), json.size(), parse, resolve, matched);
+               "pattern_matches {}\ntree_build {:.4f}\ntree_nodes {}\ntree_mb {}\n",
+               manifest.size(), json.size(), parse, resolve, matched, tree, nodes, held_kb / 1024);
     return manifest.size() == static_cast<std::size_t>(names) ? 0 : 1;
 }

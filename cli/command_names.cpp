@@ -9,6 +9,7 @@
 #include <cryptomatte/coverage_stats.h>
 #include <cryptomatte/error.h>
 #include <cryptomatte/file.h>
+#include <cryptomatte/manifest_tree.h>
 #include <cryptomatte/matte_list.h>
 
 #include <fmt/format.h>
@@ -29,6 +30,8 @@ struct NamesOptions {
     bool nuke_node = false;
     bool stats = false;    // per name: pixels, coverage area, top-rank pixels, box
     bool visible = false;  // only the names some pixel holds
+    bool tree = false;     // the hierarchy, split at `separators`
+    std::string separators = "/:";
     InputOptions input;
 };
 
@@ -75,6 +78,15 @@ CLI::App* add_names_options(CLI::App& app, NamesOptions& o) {
     cmd->add_flag("--visible", o.visible,
                   "Only the names some pixel holds; for a sequence, the union over its frames, listed once "
                   "(per-frame figures in --json)");
+    CLI::Option* tree = cmd->add_flag("--tree", o.tree,
+                                      "Print the names as a tree by namespace, split before each separator (with "
+                                      "--json, nested)")
+                            ->excludes(count)
+                            ->excludes("--quoted")
+                            ->excludes("--nuke-node");
+    cmd->add_option("--separators", o.separators, "The separators --tree splits names at")
+        ->capture_default_str()
+        ->needs(tree);
     add_input_options(cmd, o.input);
     return cmd;
 }
@@ -98,6 +110,37 @@ void add_figures_json(nlohmann::ordered_json& into, const IdFigures& f) {
     into["area"] = f.area;
     into["top_pixels"] = f.top_pixels;
     into["bbox"] = bbox_json(f.box);
+}
+
+// The tree of one type's listed names, as text: a node a line, two spaces a level, a name's
+// hex ID after it, how many names a node with children holds, and with --stats its figures.
+void tree_text(const ManifestTree& tree, const std::vector<IdFigures>* figures, TreeIndex at, int depth,
+               std::string& out) {
+    if (at != 0) {
+        const TreeNode& node = tree.nodes()[at];
+        std::string line = std::string(static_cast<std::size_t>(2 * depth), ' ') + std::string(node.label());
+        if (node.is_name) line += "  " + id_to_hex(node.id);
+        if (node.child_count > 0) line += fmt::format("  ({} name{})", node.names, node.names == 1 ? "" : "s");
+        if (figures) {
+            const IdFigures& f = (*figures)[at];
+            line += fmt::format("  pixels {} area {:.4f} top {} bbox {}", f.pixels, f.area, f.top_pixels,
+                                bbox_text(f.box));
+        }
+        out += line + "\n";
+    }
+    for (const TreeIndex child : tree.children(at)) tree_text(tree, figures, child, depth + 1, out);
+}
+
+nlohmann::ordered_json tree_json(const ManifestTree& tree, const std::vector<IdFigures>* figures, TreeIndex at) {
+    const TreeNode& node = tree.nodes()[at];
+    nlohmann::ordered_json out = {{"label", std::string(node.label())}, {"path", std::string(node.path)},
+                                  {"name", node.is_name}, {"names", node.names}};
+    if (node.is_name) out["hex"] = id_to_hex(node.id);
+    if (figures) add_figures_json(out, (*figures)[at]);
+    nlohmann::ordered_json children = nlohmann::ordered_json::array();
+    for (const TreeIndex child : tree.children(at)) children.push_back(tree_json(tree, figures, child));
+    out["children"] = std::move(children);
+    return out;
 }
 
 // The types listed: -l's, or the file's only one; without -l, every type of a file that holds
@@ -214,7 +257,30 @@ FrameNames list_frame(const NamesOptions& o, const MatteList& selection, const s
         {"frame", frame_json(context.input)},
         {"layer", one_type ? nlohmann::ordered_json(types.front()->name()) : nlohmann::ordered_json(nullptr)},
         {"count", matched.size()}};
-    if (o.nuke_node) {
+    if (o.tree) {
+        // One tree per type, of the names listed.
+        nlohmann::ordered_json trees = nlohmann::ordered_json::array();
+        std::string text;
+        for (std::size_t t = 0; t < types.size(); ++t) {
+            Manifest listed;
+            for (const Matched& m : matched)
+                if (m.type == types[t]) listed.add(m.entry->name, m.entry->id);
+            const ManifestTree tree(listed, o.separators);
+            std::vector<IdFigures> figures;
+            if (o.stats) figures = tree.subtree_figures(stats[t]);
+            const std::vector<IdFigures>* shown = o.stats ? &figures : nullptr;
+            if (o.json) {
+                nlohmann::ordered_json one = tree_json(tree, shown, 0);
+                one["type"] = types[t]->name();
+                trees.push_back(std::move(one));
+            } else {
+                if (!one_type) text += types[t]->name() + "\n";
+                tree_text(tree, shown, 0, one_type ? -1 : 0, text);
+            }
+        }
+        if (o.json) json["trees"] = std::move(trees);
+        else if (!union_later) context.out(text);
+    } else if (o.nuke_node) {
         std::vector<MatteEntry> names;
         for (const Matched& m : matched) names.push_back(MatteEntry::name(m.entry->name));
         if (!names.empty()) context.out(nuke_cryptomatte_node(types.front()->name(), MatteList(names).format()));
@@ -283,6 +349,28 @@ void print_visible_union(const NamesOptions& o, const BatchResult<FrameNames>& b
     }
     if (o.count) {
         fmt::print("{}\n", names.size());
+        return;
+    }
+    if (o.tree) {
+        // A tree per type of the union, the figures added over the frames.
+        std::map<std::string, std::vector<const VisibleName*>> by_type;
+        for (const auto& [v, frames] : names) by_type[v.type].push_back(&v);
+        std::string text;
+        for (const auto& [type, listed] : by_type) {
+            Manifest manifest;
+            CoverageStats stats;
+            for (const VisibleName* v : listed) {
+                manifest.add(v->name, v->id);
+                stats.ids.push_back(v->figures);
+                stats.ids.back().id = v->id;
+            }
+            std::sort(stats.ids.begin(), stats.ids.end(), [](const IdFigures& a, const IdFigures& b) { return a.id < b.id; });
+            const ManifestTree tree(manifest, o.separators);
+            const std::vector<IdFigures> figures = tree.subtree_figures(stats);
+            if (by_type.size() > 1) text += type + "\n";
+            tree_text(tree, o.stats ? &figures : nullptr, 0, by_type.size() > 1 ? 0 : -1, text);
+        }
+        fmt::print("{}", text);
         return;
     }
     std::string text;

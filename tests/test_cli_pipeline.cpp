@@ -118,6 +118,38 @@ TEST(CliNames, StatsAndVisibleNames) {
     EXPECT_NEAR(asterisk_area, 37868.6224 + second, 1e-3);
 }
 
+TEST(CliNames, TreeByNamespace) {
+    const CommandResult tree = cli({"names", kMulti, "-l", "crypto_material", "--tree"});
+    ASSERT_EQ(tree.exit_code, 0) << tree.err;
+    EXPECT_EQ(tree.out,
+              "/shop  (4 names)\n"
+              "  /mat1  (1 name)\n"
+              "    /standard_surface1  ff43f211\n"
+              "  /mat2  (1 name)\n"
+              "    /standard_surface1  33fa0e82\n"
+              "  /mat3  (2 names)\n"
+              "    /standard_surface1  0247c000\n"
+              "    /standard_surface1_3  f5809b3a\n");
+    // With --stats, each node's figures are its names' own, added.
+    const CommandResult stats = cli({"names", kMulti, "-l", "crypto_material", "/shop/mat3*", "--tree", "--stats"});
+    EXPECT_NE(stats.out.find("  /mat3  (2 names)  pixels 4337 area 2639.2884 top 3579 bbox 0,11,127,121\n"),
+              std::string::npos)
+        << stats.out;
+    // JSON nests; the separators can be set.
+    const json j = json::parse(cli({"names", kMulti, "-l", "crypto_object", "/obj/box*", "--tree", "--json"}).out);
+    const json& root = j["files"][0]["trees"][0];
+    EXPECT_EQ(root["type"], "crypto_object");
+    EXPECT_EQ(root["names"], 1);
+    const json& leaf = root["children"][0]["children"][0]["children"][0]["children"][0];  // /obj /box :polygons :1
+    EXPECT_EQ(leaf["path"], "/obj/box:polygons:1");
+    EXPECT_EQ(leaf["label"], ":1");
+    EXPECT_EQ(leaf["name"], true);
+    EXPECT_EQ(leaf["hex"], "9d416418");
+    const CommandResult slash_only = cli({"names", kMulti, "-l", "crypto_object", "/obj/box*", "--tree", "--separators", "/"});
+    EXPECT_EQ(slash_only.out, "/obj  (1 name)\n  /box:polygons:1  9d416418\n");
+    EXPECT_EQ(cli({"names", kMulti, "--separators", "/"}).exit_code, 2);  // only with --tree
+}
+
 TEST(CliPick, NukeAndDisplayCoordinates) {
     const CommandResult nuke = cli({"pick", kCornell, "600", "150", "--nuke", "--json"});
     ASSERT_EQ(nuke.exit_code, 0) << nuke.err;

@@ -30,7 +30,7 @@ std::string outline(const ManifestTree& tree, TreeIndex at = 0, int depth = -1) 
     if (at != 0)
         out += std::string(static_cast<std::size_t>(2 * depth), ' ') + std::string(node.label()) +
                (node.is_name ? "*" : "") + " (" + std::to_string(node.names) + ")\n";
-    for (const TreeIndex child : node.children) out += outline(tree, child, depth + 1);
+    for (const TreeIndex child : tree.children(at)) out += outline(tree, child, depth + 1);
     return out;
 }
 
@@ -39,7 +39,7 @@ std::set<std::string> subtree_names(const ManifestTree& tree, TreeIndex at) {
     std::set<std::string> out;
     const TreeNode& node = tree.nodes()[at];
     if (node.is_name) out.emplace(node.path);
-    for (const TreeIndex child : node.children) out.merge(subtree_names(tree, child));
+    for (const TreeIndex child : tree.children(at)) out.merge(subtree_names(tree, child));
     return out;
 }
 
@@ -113,7 +113,7 @@ TEST(ManifestTree, EmptySegmentsUtf8AndOtherSeparators) {
               "кролик/лапа* (1)\n"
               "кролик/уши* (1)\n");
     // No separators: a flat list.
-    EXPECT_EQ(ManifestTree(m, "").root().children.size(), 7u);
+    EXPECT_EQ(ManifestTree(m, "").children(0).size(), 7u);
     EXPECT_EQ(error_text([&] { ManifestTree(m, "/\xc3\xa9"); }),
               "the tree's separators '/\xc3\xa9' must be ASCII: a byte of a UTF-8 character would split the character");
 }

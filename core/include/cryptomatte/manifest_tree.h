@@ -11,6 +11,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -31,8 +32,9 @@ struct TreeNode {
     bool is_name = false;
     Id id = 0;  // the name's ID, when is_name
     TreeIndex parent = 0;
-    std::vector<TreeIndex> children;  // in byte order of their labels
-    std::size_t names = 0;            // names in its subtree, itself included
+    TreeIndex first_child = 0;  // where its children start in ManifestTree::children
+    TreeIndex child_count = 0;
+    std::size_t names = 0;  // names in its subtree, itself included
 
     std::string_view label() const noexcept { return path.substr(label_start); }
 };
@@ -47,6 +49,10 @@ public:
     const std::vector<TreeNode>& nodes() const noexcept { return nodes_; }
     const TreeNode& root() const noexcept { return nodes_.front(); }
     const std::string& separators() const noexcept { return separators_; }
+    // A node's children, in byte order of their labels.
+    std::span<const TreeIndex> children(TreeIndex node) const noexcept {
+        return {children_.data() + nodes_[node].first_child, nodes_[node].child_count};
+    }
 
     // The node of a name or prefix (`/set/room`), or nothing.
     std::optional<TreeIndex> find(std::string_view path) const;
@@ -64,6 +70,7 @@ public:
 private:
     std::string separators_;
     std::vector<TreeNode> nodes_;
+    std::vector<TreeIndex> children_;  // every node's children, one run per node
 };
 
 }  // namespace cryptomatte

@@ -3,9 +3,70 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <unordered_map>
+#include <functional>
 
 namespace cryptomatte {
+
+namespace {
+
+// The nodes made so far, by (parent, label): open addressing over node indices, each slot
+// holding the node's index and its hash's high half (0: empty), so a probe touches a node only
+// when the hashes agree; only the label is hashed, so a name costs its length once however deep
+// it is, and no node allocates.
+class NodeTable {
+public:
+    explicit NodeTable(std::size_t expected) : slots_(capacity_for(expected), 0) {}
+
+    // The index of the node (parent, label), or 0 when there is none yet; `slot` and `tag` are
+    // where and how it goes in when made.
+    template <typename Nodes>
+    TreeIndex find(const Nodes& nodes, TreeIndex parent, std::string_view label, std::size_t& slot,
+                   std::uint64_t& tag) const {
+        const std::uint64_t h = hash(parent, label);
+        tag = (h >> 32) | 1;  // never 0
+        const std::size_t mask = slots_.size() - 1;
+        for (slot = h & mask;; slot = (slot + 1) & mask) {
+            const std::uint64_t entry = slots_[slot];
+            if (entry == 0) return 0;
+            const auto at = static_cast<TreeIndex>(entry);
+            if ((entry >> 32) == tag && nodes[at].parent == parent && nodes[at].label() == label) return at;
+        }
+    }
+
+    template <typename Nodes>
+    void insert(const Nodes& nodes, std::size_t slot, std::uint64_t tag, TreeIndex node) {
+        slots_[slot] = (tag << 32) | node;
+        if (++used_ * 2 > slots_.size()) grow(nodes);
+    }
+
+private:
+    static std::size_t capacity_for(std::size_t expected) {
+        std::size_t capacity = 1024;
+        while (capacity < expected * 2) capacity *= 2;
+        return capacity;
+    }
+    static std::uint64_t hash(TreeIndex parent, std::string_view label) noexcept {
+        return std::hash<std::string_view>{}(label) ^ (static_cast<std::uint64_t>(parent) * 0x9E3779B97F4A7C15ull);
+    }
+    template <typename Nodes>
+    void grow(const Nodes& nodes) {
+        std::vector<std::uint64_t> old(slots_.size() * 2, 0);
+        old.swap(slots_);
+        const std::size_t mask = slots_.size() - 1;
+        for (const std::uint64_t entry : old) {
+            if (entry == 0) continue;
+            const auto at = static_cast<TreeIndex>(entry);
+            std::size_t slot = hash(nodes[at].parent, nodes[at].label()) & mask;
+            while (slots_[slot] != 0) slot = (slot + 1) & mask;
+            slots_[slot] = entry;
+        }
+    }
+
+    std::vector<std::uint64_t> slots_;
+    std::size_t used_ = 0;
+};
+
+}  // namespace
 
 ManifestTree::ManifestTree(const Manifest& manifest, std::string_view separators) : separators_(separators) {
     for (const char c : separators_)
@@ -16,22 +77,22 @@ ManifestTree::ManifestTree(const Manifest& manifest, std::string_view separators
     bool is_separator[256] = {};
     for (const char c : separators_) is_separator[static_cast<unsigned char>(c)] = true;
 
+    nodes_.reserve(manifest.size() * 2 + 1);
     nodes_.push_back({});
-    // Every prefix seen, for building; the finished tree is searched level by level instead.
-    std::unordered_map<std::string_view, TreeIndex> made;
-    made.reserve(manifest.size() * 2);
-    made.emplace(std::string_view(), 0);
+    NodeTable made(manifest.size() * 2);
     const auto node_for = [&](std::string_view path, TreeIndex parent) {
-        auto [it, added] = made.try_emplace(path, static_cast<TreeIndex>(nodes_.size()));
-        if (added) {
-            TreeNode node;
-            node.path = path;
-            node.label_start = nodes_[parent].path.size();
-            node.parent = parent;
-            nodes_.push_back(std::move(node));
-            nodes_[parent].children.push_back(it->second);
-        }
-        return it->second;
+        const std::string_view label = path.substr(nodes_[parent].path.size());
+        std::size_t slot = 0;
+        std::uint64_t tag = 0;
+        if (const TreeIndex found = made.find(nodes_, parent, label, slot, tag)) return found;
+        const auto index = static_cast<TreeIndex>(nodes_.size());
+        TreeNode node;
+        node.path = path;
+        node.label_start = nodes_[parent].path.size();
+        node.parent = parent;
+        nodes_.push_back(node);
+        made.insert(nodes_, slot, tag, index);
+        return index;
     };
     for (const ManifestEntry& entry : manifest.entries()) {
         const std::string_view name = entry.name;
@@ -46,9 +107,23 @@ ManifestTree::ManifestTree(const Manifest& manifest, std::string_view separators
     // Parents come before their children, so one backward pass sums the subtrees.
     for (TreeNode& node : nodes_) node.names = node.is_name ? 1 : 0;
     for (std::size_t i = nodes_.size(); i-- > 1;) nodes_[nodes_[i].parent].names += nodes_[i].names;
-    for (TreeNode& node : nodes_)
-        std::sort(node.children.begin(), node.children.end(),
-                  [this](TreeIndex a, TreeIndex b) { return nodes_[a].label() < nodes_[b].label(); });
+    // Children as one array, a run per parent, each run in label order.
+    for (std::size_t i = 1; i < nodes_.size(); ++i) ++nodes_[nodes_[i].parent].child_count;
+    TreeIndex next = 0;
+    for (TreeNode& node : nodes_) {
+        node.first_child = next;
+        next += node.child_count;
+    }
+    children_.resize(next);
+    std::vector<TreeIndex> filled(nodes_.size(), 0);
+    for (std::size_t i = 1; i < nodes_.size(); ++i) {
+        const TreeNode& parent = nodes_[nodes_[i].parent];
+        children_[parent.first_child + filled[nodes_[i].parent]++] = static_cast<TreeIndex>(i);
+    }
+    for (const TreeNode& node : nodes_)
+        if (node.child_count > 1)
+            std::sort(children_.begin() + node.first_child, children_.begin() + node.first_child + node.child_count,
+                      [this](TreeIndex a, TreeIndex b) { return nodes_[a].label() < nodes_[b].label(); });
 }
 
 std::optional<TreeIndex> ManifestTree::find(std::string_view path) const {
@@ -58,7 +133,7 @@ std::optional<TreeIndex> ManifestTree::find(std::string_view path) const {
     for (std::size_t i = 1; i <= path.size(); ++i) {
         if (i < path.size() && separators_.find(path[i]) == std::string::npos) continue;
         const std::string_view label = path.substr(start, i - start);
-        const std::vector<TreeIndex>& children = nodes_[at].children;
+        const std::span<const TreeIndex> children = this->children(at);
         const auto it = std::lower_bound(children.begin(), children.end(), label,
                                          [this](TreeIndex c, std::string_view l) { return nodes_[c].label() < l; });
         if (it == children.end() || nodes_[*it].label() != label) return std::nullopt;
@@ -76,7 +151,7 @@ std::vector<MatteEntry> ManifestTree::subtree_entries(TreeIndex index) const {
     // Every descendant's name starts with the path and then a separator: one pattern for each
     // separator the children start with, and nothing else matches it.
     std::string starts;
-    for (const TreeIndex child : node.children) {
+    for (const TreeIndex child : children(index)) {
         const char separator = nodes_[child].label().front();
         if (starts.find(separator) == std::string::npos) starts += separator;
     }
