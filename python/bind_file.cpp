@@ -4,6 +4,7 @@
 
 #include <cryptomatte/coverage_stats.h>
 #include <cryptomatte/file.h>
+#include <cryptomatte/manifest_tree.h>
 #include <cryptomatte/labels.h>
 #include <cryptomatte/matte.h>
 #include <cryptomatte/pick.h>
@@ -39,6 +40,21 @@ MatteOptions matte_options(bool clamp) {
     MatteOptions options;
     options.clamp = clamp;
     return options;
+}
+
+// Type.tree(): one node as a dict, its children nested.
+py::dict tree_node_dict(const ManifestTree& tree, TreeIndex at) {
+    const TreeNode& node = tree.nodes()[at];
+    py::dict out;
+    out["label"] = std::string(node.label());
+    out["path"] = std::string(node.path);
+    out["is_name"] = node.is_name;
+    out["hex"] = node.is_name ? py::object(py::str(id_to_hex(node.id))) : py::object(py::none());
+    out["names"] = node.names;
+    py::list children;
+    for (const TreeIndex child : tree.children(at)) children.append(tree_node_dict(tree, child));
+    out["children"] = children;
+    return out;
 }
 
 // Type.stats(): the figures as arrays, one entry per ID.
@@ -229,6 +245,17 @@ void bind_file(py::module_& m) {
             },
             py::arg("matte_list"), py::arg("clamp") = false, py::arg("region") = py::none(), py::arg("threads") = 0,
             "The matte of a selection in this type, as File.matte(type.name, matte_list).")
+        .def(
+            "tree",
+            [](const CryptomatteType& t, const std::string& separators) {
+                const ManifestTree tree(*t.manifest, separators);
+                return tree_node_dict(tree, 0);
+            },
+            py::arg("separators") = "/:",
+            "The manifest's names as a tree by namespace, split before each separator: the root as a "
+            "dict {'label', 'path', 'is_name', 'hex' (None unless a name), 'names' (in its subtree), "
+            "'children': [...]}, children in byte order of their labels. A name that is also a parent "
+            "('/a' beside '/a/b') is one node. As `cryptomatte names --tree`.")
         .def(
             "stats",
             [](py::object self, std::optional<BoxTuple> region, int threads) {

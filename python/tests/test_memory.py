@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 import cryptomatte
-from conftest import CORNELL_SUMS
+from conftest import CORNELL_SUMS, MULTICHANNEL
 
 TYPE = "uCryptoWildcard"
 
@@ -159,3 +159,22 @@ def test_type_stats_are_the_figures_of_what_the_frame_holds(cornell):
     part = t.stats(region=(547, 273, 556, 282))
     kk = part["name"].index("has_*_asterisk")
     assert part["pixels"][kk] <= 100 and tuple(part["bbox"][kk]) == (547, 273, 556, 282)
+
+
+def test_type_tree_nests_the_names_by_namespace():
+    f = cryptomatte.open(MULTICHANNEL)
+    material = next(t for t in f.types if t.name == "crypto_material")
+    root = material.tree()
+    assert root["path"] == "" and root["names"] == 4 and not root["is_name"]
+    (shop,) = root["children"]
+    assert (shop["label"], shop["names"]) == ("/shop", 4)
+    assert [c["label"] for c in shop["children"]] == ["/mat1", "/mat2", "/mat3"]
+    mat3 = shop["children"][2]
+    leaves = [(c["path"], c["is_name"], c["hex"]) for c in mat3["children"]]
+    assert leaves == [("/shop/mat3/standard_surface1", True, "0247c000"),
+                      ("/shop/mat3/standard_surface1_3", True, "f5809b3a")]
+    # Other separators: none here splits the names.
+    flat = material.tree(separators=".")
+    assert [c["is_name"] for c in flat["children"]] == [True] * 4
+    with pytest.raises(cryptomatte.Error, match="must be ASCII"):
+        material.tree(separators="é")
