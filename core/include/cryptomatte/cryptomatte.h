@@ -35,6 +35,7 @@
 #pragma once
 
 #include <cryptomatte/accelerators.h>
+#include <cryptomatte/coverage_stats.h>
 #include <cryptomatte/diff.h>
 #include <cryptomatte/error.h>
 #include <cryptomatte/extract.h>
@@ -46,6 +47,7 @@
 #include <cryptomatte/labels.h>
 #include <cryptomatte/lint.h>
 #include <cryptomatte/manifest.h>
+#include <cryptomatte/manifest_tree.h>
 #include <cryptomatte/matte.h>
 #include <cryptomatte/matte_list.h>
 #include <cryptomatte/node.h>
