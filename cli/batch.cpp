@@ -105,8 +105,7 @@ std::string current_error_code() {
 
 // One frame's outcome, kept until every earlier frame has been printed.
 struct FrameOutcome {
-    bool done = false;     // ran, or was skipped
-    bool skipped = false;  // not run: an earlier frame failed under fail_fast
+    bool done = false;  // ran; frames fail_fast left out never are
     std::vector<FrameContext::Chunk> chunks;
     std::optional<Error> error;
     std::string code;
@@ -152,13 +151,13 @@ void summarise(const std::vector<SequenceFrame>& frames, const std::vector<Frame
                BatchSummary& summary) {
     for (std::size_t i = 0; i < frames.size(); ++i) {
         const FrameOutcome& o = outcomes[i];
-        if (o.skipped || !o.done)
+        if (!o.done)
             ++summary.not_run;
         else if (o.error)
             summary.failures.push_back({frames[i].frame, frames[i].path, *o.error, o.code});
         else
             ++summary.succeeded;
-        if (o.done && !o.skipped && !o.error && o.matched_nothing) summary.matched_nothing.push_back(frames[i]);
+        if (o.done && !o.error && o.matched_nothing) summary.matched_nothing.push_back(frames[i]);
     }
 }
 
@@ -181,7 +180,7 @@ BatchSummary run_batch_frames(const std::vector<SequenceFrame>& frames,
     std::size_t next_print = 0;
     std::size_t completed = 0;
     std::size_t failed = 0;
-    std::atomic<bool> stop{false};  // fail_fast: frames not started yet are skipped
+    std::atomic<bool> stop{false};  // fail_fast: frames not started yet are not run
 
     // Prints every finished frame that has no unprinted frame before it. Locked.
     auto print_ready = [&] {
@@ -203,23 +202,20 @@ BatchSummary run_batch_frames(const std::vector<SequenceFrame>& frames,
         const std::lock_guard lock(mutex);
         bar.update(0);
     }
-    // One frame per chunk of core's shared pool, handed out in order as threads come free.
-    parallel_chunks(0, static_cast<int>(n), 1, summary.threads.workers,
-                    [&](int from, int, int) {
-        const auto i = static_cast<std::size_t>(from);
-        FrameOutcome outcome;
-        if (stop.load()) {
-            outcome.done = outcome.skipped = true;
-        } else {
-            outcome = run_frame(frames[i], i, fn, options, summary.threads.threads_per_frame);
-        }
+    // One frame per chunk of core's shared pool, the chunks handed out as threads come free.
+    // Each takes the next frame only while nothing has stopped the batch (--fail-fast), so the
+    // frames that ran are always the first ones, and the rest are not run.
+    std::atomic<std::size_t> next_frame{0};
+    parallel_chunks(0, static_cast<int>(n), 1, summary.threads.workers, [&](int, int, int) {
+        if (stop.load()) return;
+        const std::size_t i = next_frame.fetch_add(1);
+        if (i >= n) return;
+        FrameOutcome outcome = run_frame(frames[i], i, fn, options, summary.threads.threads_per_frame);
         const std::lock_guard lock(mutex);
-        if (!outcome.skipped) {
-            ++completed;
-            if (outcome.error) {
-                ++failed;
-                if (options.fail_fast) stop = true;
-            }
+        ++completed;
+        if (outcome.error) {
+            ++failed;
+            if (options.fail_fast) stop = true;
         }
         outcomes[i] = std::move(outcome);
         print_ready();

@@ -322,6 +322,12 @@ TEST(ZeroedFloats, RankImagesStartAsZerosAndCopyWhole) {
     RankImage moved = std::move(big);
     EXPECT_EQ(moved.planes()[123456], 2.5f);
     EXPECT_EQ(moved.planes().size(), count);
+    // The image moved from is empty, not a window over nothing, and copies as such.
+    EXPECT_TRUE(big.window().empty());
+    EXPECT_EQ(big.rank_count(), 0u);
+    EXPECT_TRUE(big.planes().empty());
+    const RankImage copy_of_moved = big;
+    EXPECT_TRUE(copy_of_moved.planes().empty());
     copy = moved;
     EXPECT_EQ(copy.planes()[123456], 2.5f);
     const RankImage none;

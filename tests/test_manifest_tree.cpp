@@ -112,7 +112,17 @@ TEST(ManifestTree, EmptySegmentsUtf8AndOtherSeparators) {
               "    .z* (1)\n"
               "кролик/лапа* (1)\n"
               "кролик/уши* (1)\n");
-    // No separators: a flat list.
+    // A name of 100,000 separators is split into kMaxTreeDepth levels, the rest kept in the last.
+    const std::string deep(100000, '/');
+    const Manifest hostile = manifest_of_names({deep + "x", "/a"});
+    const ManifestTree bounded(hostile);
+    std::size_t depth = 0;
+    TreeIndex at = *bounded.find(deep + "x");
+    for (; at != 0; at = bounded.nodes()[at].parent) ++depth;
+    EXPECT_EQ(depth, kMaxTreeDepth);
+    EXPECT_EQ(bounded.nodes()[*bounded.find(deep + "x")].label().size(), 100001 - (kMaxTreeDepth - 1));
+    EXPECT_TRUE(bounded.nodes()[*bounded.find(deep + "x")].is_name);
+        // No separators: a flat list.
     EXPECT_EQ(ManifestTree(m, "").children(0).size(), 7u);
     EXPECT_EQ(error_text([&] { ManifestTree(m, "/\xc3\xa9"); }),
               "the tree's separators '/\xc3\xa9' must be ASCII: a byte of a UTF-8 character would split the character");

@@ -129,7 +129,7 @@ CoverageStats coverage_stats(const CryptomatteFile& file, const CryptomatteType&
             });
         });
     }
-    return joined(wanted, tallies);
+    return joined(active, tallies);
 }
 
 CoverageStats coverage_stats(const RankImage& ranks, const std::optional<Box>& region, int threads_asked) {
@@ -143,7 +143,7 @@ CoverageStats coverage_stats(const RankImage& ranks, const std::optional<Box>& r
                        const std::size_t at = ranks.index(active.xmin, y);
                        return std::pair{ranks.ids(0) + at, ranks.coverages(0) + at};
                    });
-    return joined(wanted, tallies);
+    return joined(active, tallies);
 }
 
 }  // namespace cryptomatte

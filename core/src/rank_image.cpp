@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <utility>
 
 namespace cryptomatte {
 
@@ -24,6 +25,18 @@ RankImage::RankImage(const RankImage& other)
 
 RankImage& RankImage::operator=(const RankImage& other) {
     if (this != &other) *this = RankImage(other);
+    return *this;
+}
+
+RankImage::RankImage(RankImage&& other) noexcept
+    : window_(std::exchange(other.window_, Box{})), display_window_(std::exchange(other.display_window_, Box{})),
+      rank_count_(std::exchange(other.rank_count_, 0)), planes_(std::move(other.planes_)) {}
+
+RankImage& RankImage::operator=(RankImage&& other) noexcept {
+    window_ = std::exchange(other.window_, Box{});
+    display_window_ = std::exchange(other.display_window_, Box{});
+    rank_count_ = std::exchange(other.rank_count_, 0);
+    planes_ = std::move(other.planes_);
     return *this;
 }
 

@@ -29,7 +29,7 @@ struct IdFigures {
 };
 
 struct CoverageStats {
-    Box region;                  // the pixels looked at
+    Box region;                  // the pixels looked at: the region asked for, within the data window
     std::vector<IdFigures> ids;  // every non-zero ID some pixel holds, by ID
 
     // The figures of `id`, or null when no pixel holds it.

@@ -20,6 +20,11 @@ namespace cryptomatte {
 
 using TreeIndex = std::uint32_t;
 
+// A name is split into at most this many levels; the rest of it stays in the last level's label,
+// so every walk over a tree (printing it, nesting it as JSON or Python) is bounded however many
+// separators a hostile manifest's name holds.
+inline constexpr std::size_t kMaxTreeDepth = 256;
+
 struct TreeNode {
     // The name prefix the node stands for, up to a separator or the end: "/set/room". The
     // root's is empty. Views into the manifest's names, which must outlive the tree.
@@ -45,6 +50,8 @@ public:
     // list). Throws Error for a separator that is not ASCII: a byte of a UTF-8 character would
     // split the character.
     explicit ManifestTree(const Manifest& manifest, std::string_view separators = "/:");
+    // The nodes are views into the manifest's names: never of a temporary.
+    explicit ManifestTree(Manifest&& manifest, std::string_view separators = "/:") = delete;
 
     const std::vector<TreeNode>& nodes() const noexcept { return nodes_; }
     const TreeNode& root() const noexcept { return nodes_.front(); }
@@ -54,7 +61,8 @@ public:
         return {children_.data() + nodes_[node].first_child, nodes_[node].child_count};
     }
 
-    // The node of a name or prefix (`/set/room`), or nothing.
+    // The node of a name or prefix (`/set/room`), or nothing. An empty path is the root (an
+    // empty name, which a manifest may hold, is a leaf under the root with an empty label).
     std::optional<TreeIndex> find(std::string_view path) const;
 
     // The entries that select exactly the node's subtree, whatever the names hold: one pattern

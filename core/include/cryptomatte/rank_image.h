@@ -31,8 +31,9 @@ public:
     RankImage(Box window, Box display_window, std::size_t rank_count);
     RankImage(const RankImage& other);
     RankImage& operator=(const RankImage& other);
-    RankImage(RankImage&&) noexcept = default;
-    RankImage& operator=(RankImage&&) noexcept = default;
+    // A moved-from image is empty: no window, no ranks.
+    RankImage(RankImage&& other) noexcept;
+    RankImage& operator=(RankImage&& other) noexcept;
     ~RankImage() = default;
 
     const Box& window() const noexcept { return window_; }  // pixels held, display coordinates

@@ -98,8 +98,12 @@ ManifestTree::ManifestTree(const Manifest& manifest, std::string_view separators
         const std::string_view name = entry.name;
         TreeIndex at = 0;
         // A level ends before each separator; a leading separator belongs to the first level.
-        for (std::size_t i = 1; i < name.size(); ++i)
-            if (is_separator[static_cast<unsigned char>(name[i])]) at = node_for(name.substr(0, i), at);
+        std::size_t levels = 1;
+        for (std::size_t i = 1; i < name.size() && levels < kMaxTreeDepth; ++i)
+            if (is_separator[static_cast<unsigned char>(name[i])]) {
+                at = node_for(name.substr(0, i), at);
+                ++levels;
+            }
         at = node_for(name, at);
         nodes_[at].is_name = true;
         nodes_[at].id = entry.id;
@@ -130,8 +134,10 @@ std::optional<TreeIndex> ManifestTree::find(std::string_view path) const {
     if (path.empty()) return TreeIndex{0};
     TreeIndex at = 0;
     std::size_t start = 0;
+    std::size_t levels = 1;
     for (std::size_t i = 1; i <= path.size(); ++i) {
-        if (i < path.size() && separators_.find(path[i]) == std::string::npos) continue;
+        if (i < path.size() && (levels >= kMaxTreeDepth || separators_.find(path[i]) == std::string::npos)) continue;
+        ++levels;
         const std::string_view label = path.substr(start, i - start);
         const std::span<const TreeIndex> children = this->children(at);
         const auto it = std::lower_bound(children.begin(), children.end(), label,

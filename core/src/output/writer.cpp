@@ -114,8 +114,6 @@ void check_inputs(const std::string& file, const std::vector<LoadedType>& types,
             throw Error(file, type.name,
                         fmt::format("{} ranks; between 1 and {} can be written", ranks.rank_count(),
                                     kMaxRanks));
-        if (ranks.planes().size() != 2 * ranks.rank_count() * ranks.plane_size())
-            throw Error(file, type.name, "the rank planes do not match the window and rank count");
     }
     if (beauty) {
         if (beauty->window != window || beauty->display_window != display)
