@@ -86,7 +86,17 @@ CLI::App* add_names_options(CLI::App& app, NamesOptions& o) {
                             ->excludes("--nuke-node");
     cmd->add_option("--separators", o.separators, "The separators --tree splits names at")
         ->capture_default_str()
-        ->needs(tree);
+        ->needs(tree)
+        ->check(CLI::Validator(
+            [](std::string& text) -> std::string {
+                try {
+                    check_tree_separators(text);
+                    return {};
+                } catch (const Error& e) {
+                    return e.reason();
+                }
+            },
+            "ASCII"));
     add_input_options(cmd, o.input);
     return cmd;
 }

@@ -148,6 +148,11 @@ TEST(CliNames, TreeByNamespace) {
     const CommandResult slash_only = cli({"names", kMulti, "-l", "crypto_object", "/obj/box*", "--tree", "--separators", "/"});
     EXPECT_EQ(slash_only.out, "/obj  (1 name)\n  /box:polygons:1  9d416418\n");
     EXPECT_EQ(cli({"names", kMulti, "--separators", "/"}).exit_code, 2);  // only with --tree
+    const CommandResult not_ascii = cli({"names", kMulti, "--tree", "--separators", "/\xc3\xa9"});
+    EXPECT_EQ(not_ascii.exit_code, 2);
+    EXPECT_NE(not_ascii.err.find("must be ASCII: a byte of a UTF-8 character would split the character"),
+              std::string::npos)
+        << not_ascii.err;
 }
 
 TEST(CliPick, NukeAndDisplayCoordinates) {

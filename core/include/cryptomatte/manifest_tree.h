@@ -44,6 +44,10 @@ struct TreeNode {
     std::string_view label() const noexcept { return path.substr(label_start); }
 };
 
+// Throws Error unless every separator is ASCII (a byte of a UTF-8 character would split the
+// character): what ManifestTree takes, for hosts that check an option before any work.
+void check_tree_separators(std::string_view separators);
+
 class ManifestTree {
 public:
     // Splits every name of `manifest` before each byte of `separators` (ASCII; empty: a flat

@@ -68,12 +68,16 @@ private:
 
 }  // namespace
 
-ManifestTree::ManifestTree(const Manifest& manifest, std::string_view separators) : separators_(separators) {
-    for (const char c : separators_)
+void check_tree_separators(std::string_view separators) {
+    for (const char c : separators)
         if (static_cast<unsigned char>(c) >= 0x80)
             throw Error(fmt::format("the tree's separators '{}' must be ASCII: a byte of a UTF-8 character would "
                                     "split the character",
-                                    separators_));
+                                    separators));
+}
+
+ManifestTree::ManifestTree(const Manifest& manifest, std::string_view separators) : separators_(separators) {
+    check_tree_separators(separators_);
     bool is_separator[256] = {};
     for (const char c : separators_) is_separator[static_cast<unsigned char>(c)] = true;
 
