@@ -2,6 +2,7 @@
 // box, checked on hand-made ranks and, on the bundled samples, against the mattes and an
 // independent count from the ranks.
 #include "support/fixtures.h"
+#include "support/ranked_sample.h"
 #include "support/synthetic_exr.h"
 
 #include <cryptomatte/coverage_stats.h>
@@ -20,30 +21,6 @@ using namespace cryptomatte::test;
 namespace fs = std::filesystem;
 
 namespace {
-
-// 8x6:
-//  y 0: a 0.4, then b 0.3 twice (unsorted, as Blender writes): b holds the top with 0.6.
-//  y 1: a 0.5, b 0.5: a tie, to the smaller ID.
-//  y 2: a 0.3 alone (the background's 0.7 is never a top).
-//  y 3: ID 0 written as a rank (0.5), then a 0.5.
-//  y 4: c 1.0 in x < 4, nothing elsewhere.
-//  y 5: a with coverage 0: not held.
-fs::path write_sample(const TempDir& dir) {
-    SyntheticExr spec;
-    spec.pixel = [](int x, int y) -> RankList {
-        switch (y) {
-        case 0: return {{kA, 0.4f}, {kB, 0.3f}, {kB, 0.3f}};
-        case 1: return {{kA, 0.5f}, {kB, 0.5f}};
-        case 2: return {{kA, 0.3f}};
-        case 3: return {{kBackgroundId, 0.5f}, {kA, 0.5f}};
-        case 4: return x < 4 ? RankList{{kC, 1.0f}} : RankList{};
-        default: return {{kA, 0.0f}};
-        }
-    };
-    spec.with_metadata(manifest_of({"a", "b", "c"}));
-    write_exr(dir / "stats.exr", spec);
-    return dir / "stats.exr";
-}
 
 // The figures counted the plain way, from ranks in memory: for testing the one-pass tally.
 std::map<Id, IdFigures> counted(const RankImage& ranks) {
@@ -81,7 +58,7 @@ std::map<Id, IdFigures> counted(const RankImage& ranks) {
 
 TEST(CoverageStats, HandMadeRanks) {
     TempDir dir;
-    const CryptomatteFile file = CryptomatteFile::open(write_sample(dir));
+    const CryptomatteFile file = CryptomatteFile::open(write_ranked_sample(dir));
     const CryptomatteType& type = file.type("");
     const CoverageStats stats = coverage_stats(file, type);
     EXPECT_EQ(stats.region, (Box{0, 0, 7, 5}));
@@ -114,7 +91,7 @@ TEST(CoverageStats, HandMadeRanks) {
 
 TEST(CoverageStats, ARegionAndRanksInMemory) {
     TempDir dir;
-    const CryptomatteFile file = CryptomatteFile::open(write_sample(dir));
+    const CryptomatteFile file = CryptomatteFile::open(write_ranked_sample(dir));
     const CryptomatteType& type = file.type("");
     const CoverageStats part = coverage_stats(file, type, Box{0, 3, 1, 4});
     EXPECT_EQ(part.region, (Box{0, 3, 1, 4}));

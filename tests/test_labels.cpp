@@ -1,6 +1,7 @@
 // Label maps (cryptomatte/labels.h): each pixel's dominant ID by coverage summed over ranks,
 // never rank 0 alone; the background competes as ID 0; ties to the smaller ID.
 #include "support/fixtures.h"
+#include "support/ranked_sample.h"
 #include "support/synthetic_exr.h"
 
 #include <cryptomatte/file.h>
@@ -14,30 +15,6 @@ using namespace cryptomatte::test;
 namespace fs = std::filesystem;
 
 namespace {
-
-// 8x6, row by row:
-//  y 0: a 0.4 then b 0.3 + b 0.3 (unsorted, as Blender writes): b wins with 0.6, not rank 0's a.
-//  y 1: a 0.5, b 0.5: a tie, to the smaller ID.
-//  y 2: a 0.3, background 0.7: the background wins, unlabelled.
-//  y 3: a 0.5, ID 0 written as a rank with 0.5: a tie with the background, which wins it.
-//  y 4: c 1.0 in x < 4, nothing elsewhere.
-//  y 5: nothing.
-fs::path write_sample(const TempDir& dir) {
-    SyntheticExr spec;
-    spec.pixel = [](int x, int y) -> RankList {
-        switch (y) {
-        case 0: return {{kA, 0.4f}, {kB, 0.3f}, {kB, 0.3f}};
-        case 1: return {{kA, 0.5f}, {kB, 0.5f}};
-        case 2: return {{kA, 0.3f}};
-        case 3: return {{kBackgroundId, 0.5f}, {kA, 0.5f}};
-        case 4: return x < 4 ? RankList{{kC, 1.0f}} : RankList{};
-        default: return {};
-        }
-    };
-    spec.with_metadata(manifest_of({"a", "b", "c"}));
-    write_exr(dir / "labels.exr", spec);
-    return dir / "labels.exr";
-}
 
 Id label_id(const LabelMap& map, int x, int y) {
     const std::uint32_t k = map.at(x, y);
@@ -73,7 +50,7 @@ TEST(DominantId, ReadsRanksAStrideApart) {
 
 TEST(Labels, EveryPixelGetsItsDominantIdAndTheTableCountsWhatEachWins) {
     TempDir dir;
-    const CryptomatteFile file = CryptomatteFile::open(write_sample(dir));
+    const CryptomatteFile file = CryptomatteFile::open(write_ranked_sample(dir));
     const CryptomatteType& type = file.type("CryptoObject");
     const LabelMap map = compute_labels(file, type);
     ASSERT_EQ(map.window, (Box{0, 0, 7, 5}));
@@ -110,7 +87,7 @@ TEST(Labels, EveryPixelGetsItsDominantIdAndTheTableCountsWhatEachWins) {
 
 TEST(Labels, ASelectionKeepsOnlyItsIdsAndTheOthersStillCompete) {
     TempDir dir;
-    const CryptomatteFile file = CryptomatteFile::open(write_sample(dir));
+    const CryptomatteFile file = CryptomatteFile::open(write_ranked_sample(dir));
     const CryptomatteType& type = file.type("CryptoObject");
     const IdSet only_a{kA};
     const LabelMap map = compute_labels(file, type, &only_a);
@@ -131,7 +108,7 @@ TEST(Labels, ASelectionKeepsOnlyItsIdsAndTheOthersStillCompete) {
 
 TEST(Labels, ARegionOutsideTheDataWindowIsUnlabelledAndRanksInMemoryAgree) {
     TempDir dir;
-    const CryptomatteFile file = CryptomatteFile::open(write_sample(dir));
+    const CryptomatteFile file = CryptomatteFile::open(write_ranked_sample(dir));
     const CryptomatteType& type = file.type("CryptoObject");
     const Box region{2, 3, 9, 4};  // runs two columns past the data window
     const LabelMap from_file = compute_labels(file, type, nullptr, region, 2);
