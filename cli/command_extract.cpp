@@ -6,6 +6,7 @@
 #include "console.h"
 #include "inputs.h"
 #include "json_output.h"
+#include "validators.h"
 
 #include <cryptomatte/extract.h>
 #include <cryptomatte/rank_image.h>
@@ -59,16 +60,7 @@ void add_extract_options(CLI::App* cmd, ExtractOptions& o, bool decrypt) {
         ->capture_default_str();
     cmd->add_flag("--clamp", o.clamp, "Clamp mattes to [0, 1]");
     cmd->add_option("--prefix", o.prefix, "Put before every Decryptomatte channel name, e.g. 'matte.'")
-        ->check(CLI::Validator(
-            [](std::string& text) -> std::string {
-                try {
-                    check_channel_prefix(text);
-                    return {};
-                } catch (const Error& e) {
-                    return e.reason();
-                }
-            },
-            "", "prefix"));
+        ->check(core_check([](const std::string& text) { check_channel_prefix(text); }, "prefix"));
     cmd->add_flag("--json", o.json,
                   "Print what each frame wrote, its empty mattes and the fast paths taken, as JSON (docs/cli.md)");
     add_open_options(cmd, o.open);

@@ -5,6 +5,7 @@
 #include "inputs.h"
 
 #include "json_output.h"
+#include "validators.h"
 
 #include <cryptomatte/coverage_stats.h>
 #include <cryptomatte/error.h>
@@ -87,16 +88,7 @@ CLI::App* add_names_options(CLI::App& app, NamesOptions& o) {
     cmd->add_option("--separators", o.separators, "The separators --tree splits names at")
         ->capture_default_str()
         ->needs(tree)
-        ->check(CLI::Validator(
-            [](std::string& text) -> std::string {
-                try {
-                    check_tree_separators(text);
-                    return {};
-                } catch (const Error& e) {
-                    return e.reason();
-                }
-            },
-            "ASCII"));
+        ->check(core_check([](const std::string& text) { check_tree_separators(text); }, "separators"));
     add_input_options(cmd, o.input);
     return cmd;
 }

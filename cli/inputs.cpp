@@ -1,4 +1,5 @@
 #include "inputs.h"
+#include "validators.h"
 
 #include "console.h"
 
@@ -10,16 +11,7 @@ void add_input_options(CLI::App* cmd, InputOptions& options) {
     cmd->add_option("--frames", options.frames,
                     "Frames of a sequence pattern (name.####.exr, name.%04d.exr): 1001-1100, "
                     "1001-1100x2, 1,5,10-20; default: the frames on disk")
-        ->check(CLI::Validator(
-            [](std::string& text) -> std::string {
-                try {
-                    FrameRange::parse(text);
-                    return {};
-                } catch (const Error& e) {
-                    return e.reason();
-                }
-            },
-            "", "frame range"));
+        ->check(core_check([](const std::string& text) { FrameRange::parse(text); }, "frame range"));
     cmd->add_option("-j,--threads", options.threads, "Threads (0: all cores)")
         ->check(CLI::NonNegativeNumber);
     cmd->add_option("--parallel-frames", options.parallel_frames,
