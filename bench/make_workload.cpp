@@ -1,13 +1,15 @@
 // A Cryptomatte render as renderers write them, made without our renderer or writer (OpenEXR
 // directly), for benchmarks that do not flatter: names of real lengths (20 to 80 bytes,
-// namespaced paths, some UTF-8), every name visible, soft edges with several IDs in edge
+// namespaced paths, some UTF-8), every name visible (or --visible of them), soft edges with several IDs in edge
 // pixels, any rank count.
 //
-//   make_workload OUT.exr --names N --width W --height H [--ranks R] [--compression zip]
+//   make_workload OUT.exr --names N --width W --height H [--ranks R] [--compression zip] [--visible V]
 //
-// The frame is a grid of cells, one per name (the few left over are background); each pixel's coverage is a soft
+// The frame is a grid of cells, one per visible name (the few left over are background); each pixel's coverage is a soft
 // Voronoi of the jittered cell centres near it (one ID inside a cell, two to four across
-// its edges, a few pixels wide), sorted by coverage and cut to R ranks.
+// its edges, a few pixels wide), sorted by coverage and cut to R ranks. --visible V shows V of
+// the names, spread evenly over the manifest (a production manifest of 100,000 names of which a
+// frame shows a few hundred); by default every name is visible.
 #include <cryptomatte/id.h>
 
 #include <ImfChannelList.h>
@@ -48,7 +50,7 @@ std::string real_name(int i) {
 
 int main(int argc, char** argv) {
     std::string output;
-    int names = 250, width = 1920, height = 1080, ranks = 6;
+    int names = 250, width = 1920, height = 1080, ranks = 6, visible = 0;
     std::string compression = "zip";
     CLI::App app{"Write a Cryptomatte EXR with names and edges as real renders have"};
     app.add_option("OUT", output)->required();
@@ -56,6 +58,7 @@ int main(int argc, char** argv) {
     app.add_option("--width", width)->check(CLI::Range(1, 16384));
     app.add_option("--height", height)->check(CLI::Range(1, 16384));
     app.add_option("--ranks", ranks)->check(CLI::Range(1, 64));
+    app.add_option("--visible", visible, "names some pixel holds (default: all)")->check(CLI::Range(1, 1000000));
     app.add_option("--compression", compression)->check(CLI::IsMember({"none", "rle", "zips", "zip", "piz"}));
     CLI11_PARSE(app, argc, argv);
 
@@ -67,10 +70,16 @@ int main(int argc, char** argv) {
         manifest[name] = cryptomatte::id_to_hex(ids.back());
     }
 
-    // Cells of about the same size, at least one per name.
+    // The names the cells show: every one, or `visible` of them spread over the manifest.
+    if (visible == 0 || visible > names) visible = names;
+    std::vector<cryptomatte::Id> shown(static_cast<std::size_t>(visible));
+    for (int k = 0; k < visible; ++k)
+        shown[static_cast<std::size_t>(k)] = ids[static_cast<std::size_t>(static_cast<long long>(k) * names / visible)];
+
+    // Cells of about the same size, at least one per visible name.
     const double aspect = static_cast<double>(width) / height;
-    const int columns = std::max(1, static_cast<int>(std::ceil(std::sqrt(names * aspect))));
-    const int rows = (names + columns - 1) / columns;
+    const int columns = std::max(1, static_cast<int>(std::ceil(std::sqrt(visible * aspect))));
+    const int rows = (visible + columns - 1) / columns;
     const double cell_w = static_cast<double>(width) / columns, cell_h = static_cast<double>(height) / rows;
     const auto centre = [&](int cx, int cy, double& x, double& y) {
         const std::uint32_t h = static_cast<std::uint32_t>(cx * 73856093) ^ static_cast<std::uint32_t>(cy * 19349663);
@@ -109,8 +118,8 @@ int main(int argc, char** argv) {
                 const double w = std::exp(-(std::sqrt(distance[k]) - std::sqrt(nearest)));
                 if (w < 1e-3) continue;
                 total += w;
-                if (cell[k] >= names) continue;  // the background's share is left uncovered
-                samples.emplace_back(static_cast<float>(w), ids[static_cast<std::size_t>(cell[k])]);
+                if (cell[k] >= visible) continue;  // the background's share is left uncovered
+                samples.emplace_back(static_cast<float>(w), shown[static_cast<std::size_t>(cell[k])]);
             }
             // One ID may hold several cells: add them up, then rank by coverage.
             std::sort(samples.begin(), samples.end(), [](auto& a, auto& b) { return a.second < b.second; });
@@ -152,6 +161,7 @@ int main(int argc, char** argv) {
     Imf::OutputFile out(output.c_str(), header, 2);
     out.setFrameBuffer(frame_buffer);
     out.writePixels(height);
-    fmt::print("{}: {} names, {}x{}, {} ranks, {}\n", output, names, width, height, ranks, compression);
+    fmt::print("{}: {} names ({} visible), {}x{}, {} ranks, {}\n", output, names, visible, width, height, ranks,
+               compression);
     return 0;
 }

@@ -7,6 +7,7 @@
 #include <cryptomatte/manifest_tree.h>
 #include <cryptomatte/matte_list.h>
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -171,4 +172,104 @@ TEST(ManifestTree, FiguresSumOverSubtrees) {
     ASSERT_TRUE(one && three);
     EXPECT_EQ(figures[*mat3].box, one->box.united(three->box));
     EXPECT_EQ(figures[*mat3].top_pixels, one->top_pixels + three->top_pixels);
+}
+
+namespace {
+
+const Manifest& room_manifest() {
+    static const Manifest m = manifest_of_names({"/set/room/chair01/leg2", "/set/room/chair01/leg1", "/set/room",
+                                                 "/set/roomba", "/set/lamp", "chair01:seat", "chair01:back", "other"});
+    return m;
+}
+
+// The list after selecting (or with `selected` false, excluding) the node at `path`, as text.
+std::string after_selecting(const std::string& list_text, const std::string& path, bool selected) {
+    const ManifestTree tree(room_manifest());
+    MatteList list = MatteList::parse(list_text);
+    select_subtree(list, tree, *tree.find(path), selected);
+    return list.format();
+}
+
+}  // namespace
+
+TEST(SelectSubtree, ListsStayShortAndFollowTheHierarchy) {
+    // Adding a node writes its entries; names inside it give way to them, the rest stays.
+    EXPECT_EQ(after_selecting("", "/set/room", true), R"(/set/room, /set/room/*)");
+    EXPECT_EQ(after_selecting("/set/room/chair01/leg2, other, -/set/room/chair01/leg1", "/set/room", true),
+              R"(other, /set/room, /set/room/*)");
+    EXPECT_EQ(after_selecting("chair01:seat", "chair01", true), "chair01:*");
+    // A pattern inside the node goes too; /set/roomba is not inside /set/room, so /set/room* stays.
+    EXPECT_EQ(after_selecting("/set/room/chair01/*, /set/room*", "/set/room", true),
+              R"(/set/room*, /set/room, /set/room/*)");
+    // Removing what was added empties the list again rather than writing exclusions.
+    EXPECT_EQ(after_selecting("other, /set/room, /set/room/*", "/set/room", false), "other");
+    EXPECT_EQ(after_selecting("/set/room/chair01/leg2", "/set/room", false), "");
+    EXPECT_EQ(after_selecting("", "/set/room", false), "");
+    // Under a pattern that still selects it, the subtree becomes an exclusion.
+    EXPECT_EQ(after_selecting("/set/*", "/set/room/chair01", false), R"(/set/*, -/set/room/chair01/*)");
+    // A list of only exclusions (every name but those) stays one.
+    EXPECT_EQ(after_selecting("-other", "/set/room", false), R"(-other, -/set/room, -/set/room/*)");
+    EXPECT_EQ(after_selecting("-/set/room/chair01/leg1", "/set/room", true), "*");
+    EXPECT_EQ(after_selecting("-other, -/set/room/chair01/leg1", "/set/room", true), "-other");
+    // An ID entry of a name inside goes like the name.
+    EXPECT_EQ(after_selecting(fmt::format("<{}>", id_to_float(id_from_name("chair01:back"))), "chair01", true),
+              "chair01:*");
+}
+
+TEST(SelectSubtree, AnExclusionOutsideThatUndoesTheAddIsAnError) {
+    const ManifestTree tree(room_manifest());
+    MatteList list = MatteList::parse("*, -/set/*");
+    EXPECT_EQ(error_text([&] { select_subtree(list, tree, *tree.find("/set/room"), true); }),
+              "cannot add /set/room: the exclusion -/set/* still removes part of it; remove that exclusion first");
+    EXPECT_EQ(list.format(), "*, -/set/*");
+    EXPECT_EQ(error_text([&] { select_subtree(list, tree, 0, true); }),
+              "select_subtree: node 0 is not a subtree a matte list can name");
+}
+
+// For every node of a manifest whose names hold the grammar's special characters, and a range of
+// starting lists, the new list selects exactly the old selection plus or minus the subtree: set
+// arithmetic on resolved IDs, not the function's own rules.
+TEST(SelectSubtree, SelectsExactlyTheOldSelectionWithOrWithoutTheSubtree) {
+    const Manifest m = manifest_of_names({"/set/r*om/a", "/set/r*om/b", "/set/r*om", "/set/r*omX", "/set/rXom/c",
+                                          "/set/r?om:d", "/set/r?om/e", "/set/[ab]/f", "/set/[ab]", "/set/a/g",
+                                          "/set/back\\slash/h", "/set/\"quoted\"/i", "/set/\"quoted\"x", "/set2/j",
+                                          "ns:obj:1", "ns:obj:10", "ns:obj", "ns:objX", "a, b", "-dash"});
+    const ManifestTree tree(m);
+    const std::vector<std::string> lists = {"",
+                                            "*",
+                                            "/set/*",
+                                            "-ns:*",
+                                            "ns:obj:1, /set/r\\*om/a",
+                                            "/set/*, -/set/r\\*om/*",
+                                            "\"a, b\", \"-dash\", -/set/a/g",
+                                            "-\"a, b\"",
+                                            "ns:*, -ns:obj, /set/\\[ab\\]/f"};
+    std::size_t cases = 0, refused = 0;
+    for (const std::string& text : lists)
+        for (TreeIndex node = 1; node < tree.nodes().size(); ++node)
+            for (const bool selected : {true, false}) {
+                const MatteList before = MatteList::parse(text);
+                IdSet expected = before.resolve(&m);
+                for (const Id id : tree.subtree_ids(node)) {
+                    if (selected) expected.insert(id);
+                    else expected.erase(id);
+                }
+                MatteList after = before;
+                try {
+                    select_subtree(after, tree, node, selected);
+                } catch (const Error&) {
+                    ++refused;  // only an add undone by an exclusion outside
+                    EXPECT_TRUE(selected) << text << " " << tree.nodes()[node].path;
+                    EXPECT_EQ(after.format(), before.format());
+                    continue;
+                }
+                // Through the text a host writes and reads back.
+                EXPECT_EQ(MatteList::parse(after.format()).resolve(&m), expected)
+                    << "'" << text << "' " << (selected ? "+ " : "- ") << tree.nodes()[node].path << " -> "
+                    << after.format();
+                ++cases;
+            }
+    EXPECT_EQ(cases + refused, lists.size() * (tree.nodes().size() - 1) * 2);
+    EXPECT_GT(cases, 450u);
+    EXPECT_GT(refused, 0u);  // "/set/*, -/set/r\*om/*" + /set/r*om/a, "-ns:*" + ns:obj: refused
 }

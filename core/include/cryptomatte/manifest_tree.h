@@ -1,7 +1,8 @@
 // A manifest's names as a tree by namespace: `/set/room/chair01/leg2`, `chair01:seat` and
 // `/obj/instance1:instances:12` split at separators ('/' and ':' by default), for hosts that
 // browse large manifests (the viewer, `names --tree`, Python's Type.tree), with the frame's
-// figures summed per node and the matte-list entries that select a node's subtree.
+// figures summed per node, the matte-list entries that select a node's subtree, and what selecting
+// a node does to a matte list.
 #pragma once
 
 #include <cryptomatte/coverage_stats.h>
@@ -57,6 +58,7 @@ public:
     // The nodes are views into the manifest's names: never of a temporary.
     explicit ManifestTree(Manifest&& manifest, std::string_view separators = "/:") = delete;
 
+    const Manifest& manifest() const noexcept { return *manifest_; }
     const std::vector<TreeNode>& nodes() const noexcept { return nodes_; }
     const TreeNode& root() const noexcept { return nodes_.front(); }
     const std::string& separators() const noexcept { return separators_; }
@@ -73,6 +75,10 @@ public:
     // per separator its children start with (`/set/room/*`, `chair01:*`, escaped), and the name
     // itself when the node is a name. Empty for the root.
     std::vector<MatteEntry> subtree_entries(TreeIndex node) const;
+    // The IDs of the names in the node's subtree.
+    IdSet subtree_ids(TreeIndex node) const;
+    // Whether `node` is `ancestor` or lies below it.
+    bool in_subtree(TreeIndex node, TreeIndex ancestor) const noexcept;
 
     // Per node, the frame's figures summed over its subtree: `pixels` and `top_pixels` add the
     // names' own (a pixel two names share counts twice), `area` their coverage; `box` joins them.
@@ -80,9 +86,20 @@ public:
     std::vector<IdFigures> subtree_figures(const CoverageStats& stats) const;
 
 private:
+    const Manifest* manifest_;
     std::string separators_;
     std::vector<TreeNode> nodes_;
     std::vector<TreeIndex> children_;  // every node's children, one run per node
 };
+
+// Selecting a node as a host's tree does (a click; an exclusion with Ctrl, as a pick): afterwards
+// `list` selects what it did plus (`selected`) or minus exactly the node's subtree, and stays
+// short: the entries whose every match lies inside the subtree give way to the subtree's own
+// entries (`/set/room/*`, an exclusion `-/set/room/*` only when something outside still selects
+// part of it), so the list follows the hierarchy over a sequence. A list of only exclusions (every
+// name but those) stays one. Throws Error, leaving `list` unchanged, when adding is undone by an
+// exclusion outside the subtree (`-/set/*` while adding `/set/room`), naming that exclusion; and
+// for the root, which no entry of its own selects.
+void select_subtree(MatteList& list, const ManifestTree& tree, TreeIndex node, bool selected);
 
 }  // namespace cryptomatte

@@ -76,7 +76,8 @@ void check_tree_separators(std::string_view separators) {
                                     separators));
 }
 
-ManifestTree::ManifestTree(const Manifest& manifest, std::string_view separators) : separators_(separators) {
+ManifestTree::ManifestTree(const Manifest& manifest, std::string_view separators)
+    : manifest_(&manifest), separators_(separators) {
     check_tree_separators(separators_);
     bool is_separator[256] = {};
     for (const char c : separators_) is_separator[static_cast<unsigned char>(c)] = true;
@@ -172,6 +173,26 @@ std::vector<MatteEntry> ManifestTree::subtree_entries(TreeIndex index) const {
     return entries;
 }
 
+IdSet ManifestTree::subtree_ids(TreeIndex index) const {
+    IdSet ids;
+    if (index >= nodes_.size()) return ids;
+    ids.reserve(nodes_[index].names);
+    std::vector<TreeIndex> stack{index};
+    while (!stack.empty()) {
+        const TreeIndex at = stack.back();
+        stack.pop_back();
+        if (nodes_[at].is_name) ids.insert(nodes_[at].id);
+        for (const TreeIndex child : children(at)) stack.push_back(child);
+    }
+    return ids;
+}
+
+bool ManifestTree::in_subtree(TreeIndex node, TreeIndex ancestor) const noexcept {
+    // Parents come before their children: the walk up stops once it passes the ancestor.
+    while (node > ancestor) node = nodes_[node].parent;
+    return node == ancestor;
+}
+
 std::vector<IdFigures> ManifestTree::subtree_figures(const CoverageStats& stats) const {
     std::vector<IdFigures> figures(nodes_.size());
     for (std::size_t i = 0; i < nodes_.size(); ++i) {
@@ -192,6 +213,118 @@ std::vector<IdFigures> ManifestTree::subtree_figures(const CoverageStats& stats)
         parent.box = parent.box.united(figures[i].box);
     }
     return figures;
+}
+
+namespace {
+
+// The literal text a glob starts with, unescaped, up to its first wildcard (or a '[' that may
+// open a set, or a trailing '\\'): every name it matches starts with it.
+std::string literal_prefix(std::string_view glob) {
+    std::string prefix;
+    for (std::size_t i = 0; i < glob.size(); ++i) {
+        const char c = glob[i];
+        if (c == '*' || c == '?' || c == '[') break;
+        if (c == '\\') {
+            if (++i == glob.size()) break;
+            prefix += glob[i];
+            continue;
+        }
+        prefix += c;
+    }
+    return prefix;
+}
+
+// Whether every name `entry` can select lies in the subtree of `node`: a name of the subtree, an
+// ID that only its names have, or a pattern whose literal start is the node's path and then a
+// separator (so its matches are descendants; a node at the depth limit has none).
+bool only_inside(const MatteEntry& entry, const ManifestTree& tree, TreeIndex node, std::size_t depth) {
+    switch (entry.kind) {
+        case MatteEntry::Kind::Name: {
+            const auto at = tree.find(entry.text);
+            return at && tree.nodes()[*at].is_name && tree.in_subtree(*at, node);
+        }
+        case MatteEntry::Kind::Id: {
+            const std::vector<std::string_view> names = tree.manifest().names_for(entry.id);
+            return !names.empty() && std::all_of(names.begin(), names.end(), [&](std::string_view name) {
+                const auto at = tree.find(name);
+                return at && tree.in_subtree(*at, node);
+            });
+        }
+        case MatteEntry::Kind::Pattern: {
+            if (depth + 1 >= kMaxTreeDepth) return false;
+            const std::string prefix = literal_prefix(entry.text);
+            const std::string_view path = tree.nodes()[node].path;
+            return prefix.size() > path.size() && std::string_view(prefix).substr(0, path.size()) == path &&
+                   tree.separators().find(prefix[path.size()]) != std::string::npos;
+        }
+    }
+    return false;
+}
+
+}  // namespace
+
+void select_subtree(MatteList& list, const ManifestTree& tree, TreeIndex node, bool selected) {
+    if (node == 0 || node >= tree.nodes().size())
+        throw Error(fmt::format("select_subtree: node {} is not a subtree a matte list can name", node));
+    std::size_t depth = 0;
+    for (TreeIndex at = node; at != 0; at = tree.nodes()[at].parent) ++depth;
+
+    // Dropping entries whose matches all lie inside the subtree changes nothing outside it, so
+    // the subtree's own entries (or none) say the rest.
+    const bool was_empty = list.empty();
+    const bool had_inclusion =
+        std::any_of(list.entries().begin(), list.entries().end(), [](const MatteEntry& e) { return !e.exclude; });
+    MatteList kept;
+    for (const MatteEntry& e : list.entries())
+        if (!only_inside(e, tree, node, depth)) kept.add(e);
+    const bool kept_inclusion =
+        std::any_of(kept.entries().begin(), kept.entries().end(), [](const MatteEntry& e) { return !e.exclude; });
+    const IdSet subtree = tree.subtree_ids(node);
+
+    if (selected) {
+        if (!was_empty && !had_inclusion) {
+            // Every name but the exclusions: lifting those inside is all it takes.
+            if (kept.empty()) kept.add(MatteEntry::pattern("*"));
+        } else {
+            for (const MatteEntry& e : tree.subtree_entries(node)) kept.add(e);
+        }
+        const IdSet result = kept.resolve(&tree.manifest());
+        const bool whole = std::all_of(subtree.begin(), subtree.end(), [&](Id id) { return result.count(id) != 0; });
+        if (!whole) {
+            for (const MatteEntry& e : kept.entries()) {
+                if (!e.exclude) continue;
+                MatteEntry as_inclusion = e;
+                as_inclusion.exclude = false;
+                const IdSet removed = MatteList({as_inclusion}).resolve(&tree.manifest());
+                if (std::any_of(removed.begin(), removed.end(), [&](Id id) { return subtree.count(id) != 0; }))
+                    throw Error(fmt::format("cannot add {}: the exclusion {} still removes part of it; remove that "
+                                            "exclusion first",
+                                            tree.nodes()[node].path, e.format()));
+            }
+            throw Error(fmt::format("cannot add {}: the matte list still leaves part of it out", tree.nodes()[node].path));
+        }
+        list = std::move(kept);
+        return;
+    }
+
+    if (was_empty) return;
+    if (had_inclusion && !kept_inclusion) {
+        // Everything selected lay inside the subtree.
+        list = MatteList();
+        return;
+    }
+    // Exclude the subtree only where something left still selects part of it.
+    bool still_selected = !had_inclusion;
+    if (!still_selected) {
+        const IdSet result = kept.resolve(&tree.manifest());
+        still_selected = std::any_of(subtree.begin(), subtree.end(), [&](Id id) { return result.count(id) != 0; });
+    }
+    if (still_selected)
+        for (MatteEntry e : tree.subtree_entries(node)) {
+            e.exclude = true;
+            kept.add(std::move(e));
+        }
+    list = std::move(kept);
 }
 
 }  // namespace cryptomatte
