@@ -15,7 +15,10 @@
 #include <algorithm>
 #include <array>
 #include <cstring>
+#include <fcntl.h>
 #include <fstream>
+#include <sys/stat.h>
+#include <unistd.h>
 #include <map>
 #include <optional>
 
@@ -226,6 +229,67 @@ bool MemoryStream::read(char c[], int n) {
     return position_ < bytes_->size();
 }
 
+namespace {
+constexpr std::size_t kStreamBuffer = std::size_t(1) << 20;
+}
+
+BufferedFileStream::BufferedFileStream(const std::filesystem::path& path) : Imf::IStream(path.c_str()) {
+    fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    struct stat st {};
+    if (fd_ < 0 || ::fstat(fd_, &st) != 0) {
+        const int error = errno;
+        if (fd_ >= 0) ::close(fd_);
+        throw Error(path.string(), {}, fmt::format("cannot open: {}", std::strerror(error)), "unreadable");
+    }
+    size_ = static_cast<uint64_t>(st.st_size);
+    buffer_.resize(kStreamBuffer);
+}
+
+BufferedFileStream::~BufferedFileStream() { ::close(fd_); }
+
+void BufferedFileStream::fill() {
+    buffer_start_ = position_;
+    buffered_ = 0;
+    while (buffered_ < buffer_.size()) {
+        const ssize_t got = ::pread(fd_, buffer_.data() + buffered_, buffer_.size() - buffered_,
+                                    static_cast<off_t>(buffer_start_ + buffered_));
+        if (got < 0 && errno == EINTR) continue;
+        if (got < 0) Iex::throwErrnoExc();
+        if (got == 0) break;
+        buffered_ += static_cast<std::size_t>(got);
+    }
+}
+
+bool BufferedFileStream::read(char c[], int n) {
+    if (n < 0 || position_ > size_ || static_cast<uint64_t>(n) > size_ - position_)
+        throw Iex::InputExc("unexpected end of file");
+    auto wanted = static_cast<std::size_t>(n);
+    while (wanted > 0) {
+        if (position_ < buffer_start_ || position_ >= buffer_start_ + buffered_) {
+            if (wanted >= buffer_.size()) {
+                // A chunk larger than the buffer goes straight to its destination.
+                const ssize_t got = ::pread(fd_, c, wanted, static_cast<off_t>(position_));
+                if (got < 0 && errno == EINTR) continue;
+                if (got < 0) Iex::throwErrnoExc();
+                if (got == 0) throw Iex::InputExc("unexpected end of file");
+                c += got;
+                position_ += static_cast<uint64_t>(got);
+                wanted -= static_cast<std::size_t>(got);
+                continue;
+            }
+            fill();
+            if (buffered_ == 0) throw Iex::InputExc("unexpected end of file");
+        }
+        const std::size_t offset = static_cast<std::size_t>(position_ - buffer_start_);
+        const std::size_t take = std::min(wanted, buffered_ - offset);
+        std::memcpy(c, buffer_.data() + offset, take);
+        c += take;
+        position_ += take;
+        wanted -= take;
+    }
+    return position_ < size_;
+}
+
 ExrInput open_exr(const std::filesystem::path& path) {
     const std::string name = path.string();
     std::error_code ec;
@@ -247,8 +311,9 @@ ExrInput open_exr(const std::filesystem::path& path) {
     }, std::filesystem::file_size(path, ec), name);
 
     ExrInput input;
+    input.stream_ = std::make_unique<BufferedFileStream>(path);
     try {
-        input.file_ = std::make_unique<Imf::MultiPartInputFile>(name.c_str(), Imf::globalThreadCount());
+        input.file_ = std::make_unique<Imf::MultiPartInputFile>(*input.stream_, Imf::globalThreadCount());
     } catch (const std::exception& e) {
         throw Error(name, {}, fmt::format("cannot read EXR header: {}", e.what()), "bad-header");
     }

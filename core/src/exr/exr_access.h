@@ -41,7 +41,32 @@ private:
     uint64_t position_ = 0;
 };
 
-// An opened EXR and, for in-memory files, the stream it reads from.
+// A file read through a buffer of its own. OpenEXR 3.1 reads a string attribute a byte at a
+// time through its stream, and its std::ifstream stream costs ~20 ns a call: 1.6 s for the
+// 50 MB manifest of a million names, where this costs a copy from the buffer.
+class BufferedFileStream final : public Imf::IStream {
+public:
+    explicit BufferedFileStream(const std::filesystem::path& path);  // throws Error naming it
+    ~BufferedFileStream() override;
+    BufferedFileStream(const BufferedFileStream&) = delete;
+    BufferedFileStream& operator=(const BufferedFileStream&) = delete;
+    bool read(char c[], int n) override;
+    uint64_t tellg() override { return position_; }
+    void seekg(uint64_t position) override { position_ = position; }
+    void clear() override {}
+
+private:
+    void fill();
+
+    int fd_ = -1;
+    uint64_t size_ = 0;
+    uint64_t position_ = 0;
+    std::vector<char> buffer_;
+    uint64_t buffer_start_ = 0;  // the file offset of buffer_[0]
+    std::size_t buffered_ = 0;   // bytes valid in buffer_
+};
+
+// An opened EXR and the stream it reads from.
 class ExrInput {
 public:
     Imf::MultiPartInputFile& operator*() const noexcept { return *file_; }
@@ -51,7 +76,7 @@ public:
 private:
     friend ExrInput open_exr(const std::filesystem::path&);
     friend ExrInput open_exr_memory(std::shared_ptr<const std::string>, const std::string&);
-    std::unique_ptr<MemoryStream> stream_;
+    std::unique_ptr<Imf::IStream> stream_;
     std::unique_ptr<Imf::MultiPartInputFile> file_;
 };
 
