@@ -198,9 +198,13 @@ TEST(SelectSubtree, ListsStayShortAndFollowTheHierarchy) {
     EXPECT_EQ(after_selecting("/set/room/chair01/leg2, other, -/set/room/chair01/leg1", "/set/room", true),
               R"(other, /set/room, /set/room/*)");
     EXPECT_EQ(after_selecting("chair01:seat", "chair01", true), "chair01:*");
-    // A pattern inside the node goes too; /set/roomba is not inside /set/room, so /set/room* stays.
-    EXPECT_EQ(after_selecting("/set/room/chair01/*, /set/room*", "/set/room", true),
-              R"(/set/room*, /set/room, /set/room/*)");
+    // A pattern inside the node goes too; /set/room* also selects /set/roomba, so it stays, and
+    // since it selects the whole node already, nothing is added.
+    EXPECT_EQ(after_selecting("/set/room/chair01/*, /set/room*", "/set/room", true), "/set/room*");
+    EXPECT_EQ(after_selecting("/set/room/chair01/*, /set/roo?", "/set/room", true),
+              "/set/roo?, /set/room, /set/room/*");
+    // Adding back what a pattern selects lifts the exclusion, rather than writing the name again.
+    EXPECT_EQ(after_selecting("/set/*, -/set/lamp", "/set/lamp", true), "/set/*");
     // Removing what was added empties the list again rather than writing exclusions.
     EXPECT_EQ(after_selecting("other, /set/room, /set/room/*", "/set/room", false), "other");
     EXPECT_EQ(after_selecting("/set/room/chair01/leg2", "/set/room", false), "");

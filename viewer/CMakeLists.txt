@@ -16,6 +16,8 @@ add_library(cryptomatte_viewer_model STATIC
   model/frame_loader.cpp
   model/image_model.cpp
   model/image_source.cpp
+  model/manifest_outline.cpp
+  model/outline_builder.cpp
   model/pixel_readout.cpp
   model/view_mode.cpp
 )
@@ -31,6 +33,7 @@ add_library(cryptomatte_viewer_ui STATIC
   app/image_canvas.cpp app/image_canvas.h
   app/main_window.cpp app/main_window.h
   app/manifest_panel.cpp app/manifest_panel.h
+  app/manifest_tree_model.cpp app/manifest_tree_model.h
   app/text_fit.h
   app/wrapped_text.cpp app/wrapped_text.h
 )

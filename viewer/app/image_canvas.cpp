@@ -123,6 +123,12 @@ void ImageCanvas::update_hover(QPointF widget_pos) {
     refresh_readout();
 }
 
+void ImageCanvas::set_overlay(QImage overlay) {
+    if (overlay.isNull() && overlay_.isNull()) return;
+    overlay_ = std::move(overlay);
+    update();
+}
+
 void ImageCanvas::paintEvent(QPaintEvent*) {
     QPainter painter(this);
     painter.fillRect(rect(), QColor(48, 48, 48));
@@ -146,6 +152,7 @@ void ImageCanvas::paintEvent(QPaintEvent*) {
                 painter.drawImage(dest, qimage_, source);
             }
         }
+        if (!overlay_.isNull()) painter.drawImage(target, overlay_);
         painter.setPen(QColor(96, 96, 96));
         painter.setBrush(Qt::NoBrush);
         painter.drawRect(target.adjusted(-0.5, -0.5, 0.5, 0.5));

@@ -30,6 +30,9 @@ public:
     void image_updated();
     bool has_image() const noexcept { return image_ != nullptr; }
     QImage image() const { return qimage_; }
+    // Drawn over the image, pixel for pixel (a hovered node's pixels lit); null hides it.
+    void set_overlay(QImage overlay);
+    const QImage& overlay() const noexcept { return overlay_; }
     // A line over the image (a load error, "no beauty"); empty hides it.
     void set_message(const QString& text);
     const QString& message() const noexcept { return message_; }
@@ -92,6 +95,7 @@ private:
 
     std::shared_ptr<const DisplayImage> image_;
     QImage qimage_;  // a view of image_'s pixels, no copy
+    QImage overlay_;
     QString message_;
     QString notice_;
     double zoom_ = 1.0;

@@ -90,13 +90,22 @@ MainWindow::MainWindow(Options options, QWidget* parent)
             this, [this, shared] { on_update(*shared); }, Qt::QueuedConnection);
     });
 
+    outline_builder_ = std::make_unique<OutlineBuilder>([this](OutlineUpdate update) {
+        auto shared = std::make_shared<OutlineUpdate>(std::move(update));
+        QMetaObject::invokeMethod(
+            this, [this, shared] { on_outline(*shared); }, Qt::QueuedConnection);
+    });
+
     rebuild_recent_menu();
     if (options_.use_settings) restore_settings();
     refresh_display_menu();
     mode_actions_.at(mode_)->setChecked(true);
 }
 
-MainWindow::~MainWindow() { loader_.reset(); }
+MainWindow::~MainWindow() {
+    loader_.reset();
+    outline_builder_.reset();
+}
 
 void MainWindow::build_actions() {
     open_action_ = new QAction(tr("&Open..."), this);
@@ -360,7 +369,9 @@ void MainWindow::build_docks() {
 
     manifest_ = new ManifestPanel(this);
     manifest_->set_is_selected([this](Id id) { return model_.is_selected(id); });
-    connect(manifest_, &ManifestPanel::name_toggled, this, &MainWindow::on_name_toggled);
+    connect(manifest_, &ManifestPanel::node_toggled, this, &MainWindow::on_node_toggled);
+    connect(manifest_, &ManifestPanel::node_hovered, this, &MainWindow::on_node_hovered);
+    connect(manifest_, &ManifestPanel::separators_changed, this, &MainWindow::set_tree_separators);
     auto* manifest_dock = new QDockWidget(tr("Manifest"), this);
     manifest_dock->setObjectName(QStringLiteral("manifest_dock"));
     manifest_dock->setWidget(manifest_);
@@ -453,6 +464,9 @@ void MainWindow::on_update(const LoadUpdate& update) {
     switch (update.kind) {
         case LoadUpdate::Kind::Opened:
             refresh_type_chooser();
+            // The tree is split while the ranks decode.
+            if (const CryptomatteType* type = update.file ? choose_type(*update.file, update.type) : nullptr)
+                request_outline(type->manifest, nullptr);
             if (update.bands_total > 0) canvas_->set_message(QString());
             break;
         case LoadUpdate::Kind::Band:
@@ -578,9 +592,10 @@ void MainWindow::play_tick() {
 void MainWindow::refresh_after_frame() {
     refresh_type_chooser();
     refresh_beauty_chooser();
-    // A new frame or type: its manifest (rare enough to rebuild the list every time).
+    // A new frame or type: its tree (kept while the names stay) and the frame's figures.
     const LoadedType* type = model_.loaded_type();
-    manifest_->set_manifest(type ? type->manifest.get() : nullptr);
+    if (type) request_outline(type->manifest, type->ranks);
+    else if (model_.state() != ImageModel::State::Loading) request_outline(nullptr, nullptr);
     if (model_.state() != ImageModel::State::Failed) canvas_->set_message(QString());
     canvas_->set_notice(qstr(model_.notice()));
     refresh_selection_views();
@@ -729,6 +744,7 @@ void MainWindow::on_picked(int x, int y, Qt::KeyboardModifiers modifiers) {
     }
     show_status((remove ? tr("Removed %1") : tr("Added %1")).arg(qstr(entry->format())));
     refresh_selection_views();
+    if (entry->kind == MatteEntry::Kind::Name) manifest_->reveal(entry->text);
 }
 
 void MainWindow::on_matte_list_edited(const QString& text) {
@@ -754,9 +770,88 @@ void MainWindow::apply_matte_list() {
     refresh_selection_views();
 }
 
-void MainWindow::on_name_toggled(const QString& name, bool selected) {
-    model_.set_name_selected(name.toStdString(), selected);
+// A node checked in the tree: its subtree added, or with Ctrl (or the Remove toggle) removed,
+// as a pick does.
+void MainWindow::on_node_toggled(TreeIndex node, bool selected) {
+    const ManifestOutline* outline = manifest_->tree()->outline();
+    if (!outline || !model_.frame()) return;
+    if (remove_action_->isChecked() || (QApplication::keyboardModifiers() & Qt::ControlModifier)) selected = false;
+    if (const auto error = model_.select_node(outline->tree(), node, selected)) {
+        show_status(qstr(*error));
+        manifest_->refresh_checks();  // the box the click flipped shows the selection again
+        return;
+    }
     refresh_selection_views();
+}
+
+// A hovered row lights its subtree's pixels on the canvas.
+void MainWindow::on_node_hovered(TreeIndex node) {
+    if (node == hovered_node_) return;
+    hovered_node_ = node;
+    const ManifestOutline* outline = manifest_->tree()->outline();
+    if (node == 0 || !outline || !model_.frame()) {
+        canvas_->set_overlay({});
+        return;
+    }
+    const FloatImage matte = model_.matte_of(outline->tree().subtree_ids(node));
+    QImage overlay(matte.window.width(), matte.window.height(), QImage::Format_ARGB32_Premultiplied);
+    const float* a = matte.plane(0);
+    for (int y = 0; y < matte.window.height(); ++y) {
+        auto* row = reinterpret_cast<QRgb*>(overlay.scanLine(y));
+        for (int x = 0; x < matte.window.width(); ++x) {
+            // A cyan tint, strong enough to find a small object, light enough to see it.
+            const float alpha = 0.6f * std::clamp(a[static_cast<std::size_t>(y) * matte.window.width() + x], 0.0f, 1.0f);
+            row[x] = qPremultiply(qRgba(60, 220, 255, static_cast<int>(alpha * 255.0f + 0.5f)));
+        }
+    }
+    canvas_->set_overlay(std::move(overlay));
+}
+
+void MainWindow::request_outline(std::shared_ptr<const Manifest> manifest, std::shared_ptr<const RankImage> ranks) {
+    if (!manifest) {
+        outline_manifest_.reset();
+        outline_ranks_.reset();
+        ++outline_request_;  // what is on its way is stale
+        outline_pending_ = false;
+        hovered_node_ = 0;
+        canvas_->set_overlay({});
+        manifest_->set_outline(nullptr);
+        emit outline_updated();
+        return;
+    }
+    if (manifest == outline_manifest_ && ranks == outline_ranks_ && tree_separators_ == outline_separators_) return;
+    outline_manifest_ = manifest;
+    outline_ranks_ = ranks;
+    outline_separators_ = tree_separators_;
+    outline_pending_ = true;
+    outline_request_ = outline_builder_->build({std::move(manifest), tree_separators_.toStdString(), std::move(ranks)});
+}
+
+void MainWindow::on_outline(const OutlineUpdate& update) {
+    if (update.request != outline_request_) return;  // superseded
+    if (!update.error.empty()) {
+        outline_pending_ = false;
+        show_status(qstr(update.error));
+        emit outline_updated();
+        return;
+    }
+    if (update.outline.get() != manifest_->tree()->outline()) {
+        hovered_node_ = 0;
+        canvas_->set_overlay({});
+        manifest_->set_outline(update.outline);
+    }
+    if (update.figures) manifest_->set_figures(update.figures);
+    // Done when the figures are in, or when there are no ranks to count them from.
+    outline_pending_ = !update.figures && outline_ranks_ != nullptr;
+    emit outline_updated();
+}
+
+void MainWindow::set_tree_separators(const QString& separators) {
+    manifest_->set_separators(separators);
+    if (separators == tree_separators_) return;
+    tree_separators_ = separators;
+    if (options_.use_settings) QSettings().setValue(QStringLiteral("tree_separators"), separators);
+    if (outline_manifest_) request_outline(outline_manifest_, outline_ranks_);
 }
 
 void MainWindow::refresh_selection_views() {
@@ -869,6 +964,8 @@ void MainWindow::restore_settings() {
     set_exposure(settings.value(QStringLiteral("exposure"), 0.0).toDouble());
     recent_ = settings.value(QStringLiteral("recent_files")).toStringList();
     rebuild_recent_menu();
+    tree_separators_ = settings.value(QStringLiteral("tree_separators"), tree_separators_).toString();
+    manifest_->set_separators(tree_separators_);
 }
 
 void MainWindow::save_settings() const {

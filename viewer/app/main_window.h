@@ -9,6 +9,7 @@
 #include "model/frame_loader.h"
 #include "model/image_model.h"
 #include "model/image_source.h"
+#include "model/outline_builder.h"
 #include "model/view_mode.h"
 
 #include <QMainWindow>
@@ -97,6 +98,10 @@ public:
     // A Cryptomatte gizmo keying the type and matte list, in Nuke's paste format (matte_list.h).
     void copy_nuke_node();
     bool loading() const;
+    // The manifest's tree or the frame's figures are still being made (OutlineBuilder).
+    bool outline_pending() const noexcept { return outline_pending_; }
+    // What the tree splits names at; remembered in the settings.
+    void set_tree_separators(const QString& separators);
 
     const ImageModel& model() const noexcept { return model_; }
     const DisplayTransform& display_transform() const noexcept { return transform_; }
@@ -129,6 +134,8 @@ signals:
     void load_finished();
     // The canvas got a new or updated image.
     void display_updated();
+    // The manifest panel got a new tree or the frame's figures.
+    void outline_updated();
 
 protected:
     void closeEvent(QCloseEvent* event) override;
@@ -145,7 +152,12 @@ private:
     void on_update(const LoadUpdate& update);
     void on_picked(int x, int y, Qt::KeyboardModifiers modifiers);
     void on_matte_list_edited(const QString& text);
-    void on_name_toggled(const QString& name, bool selected);
+    void on_node_toggled(TreeIndex node, bool selected);
+    void on_node_hovered(TreeIndex node);
+    void on_outline(const OutlineUpdate& update);
+    // Asks for the tree of `manifest` and, with `ranks`, the frame's figures, unless those are
+    // what was asked last.
+    void request_outline(std::shared_ptr<const Manifest> manifest, std::shared_ptr<const RankImage> ranks);
 
     void refresh_display();
     void refresh_after_frame();
@@ -228,7 +240,16 @@ private:
     QMenu* recent_menu_ = nullptr;
     QMenu* display_menu_ = nullptr;
 
+    QString tree_separators_ = QStringLiteral("/:");
+    std::uint64_t outline_request_ = 0;
+    bool outline_pending_ = false;
+    std::shared_ptr<const Manifest> outline_manifest_;  // what was asked last
+    std::shared_ptr<const RankImage> outline_ranks_;
+    QString outline_separators_;
+    TreeIndex hovered_node_ = 0;
+
     // Last, so they are destroyed first: their threads stop before the model goes.
+    std::unique_ptr<OutlineBuilder> outline_builder_;
     std::unique_ptr<FrameCache> cache_;
     std::unique_ptr<FrameLoader> loader_;
 };

@@ -1,146 +1,97 @@
 #include "app/manifest_panel.h"
 
-#include "app/text_fit.h"
-
-#include <QBrush>
-#include <QColor>
+#include <QCheckBox>
+#include <QEvent>
+#include <QHBoxLayout>
 #include <QHeaderView>
 #include <QLabel>
 #include <QLineEdit>
-#include <QSortFilterProxyModel>
+#include <QLocale>
 #include <QTreeView>
 #include <QVBoxLayout>
 
-#include <unordered_map>
-
 namespace cryptomatte::viewer {
 
-ManifestListModel::ManifestListModel(QObject* parent) : QAbstractTableModel(parent) {}
-
-void ManifestListModel::set_manifest(const Manifest* manifest) {
-    beginResetModel();
-    rows_.clear();
-    collisions_.clear();
-    if (manifest) {
-        collisions_ = manifest->collisions();
-        std::unordered_map<Id, const Collision*> collided;
-        for (const Collision& c : collisions_) collided.emplace(c.id, &c);
-        rows_.reserve(manifest->size());
-        for (const ManifestEntry& e : manifest->entries()) {
-            Row row{
-                QString::fromStdString(e.name), e.id, QString::fromStdString(id_to_hex(e.id)), {}};
-            if (const auto it = collided.find(e.id); it != collided.end())
-                for (const std::string& other : it->second->names)
-                    if (other != e.name)
-                        row.shares +=
-                            (row.shares.isEmpty() ? "" : ", ") + QString::fromStdString(other);
-            rows_.push_back(std::move(row));
-        }
-    }
-    endResetModel();
-}
-
-void ManifestListModel::refresh_checks() {
-    if (!rows_.empty())
-        emit dataChanged(index(0, NameColumn),
-                         index(static_cast<int>(rows_.size()) - 1, NameColumn),
-                         {Qt::CheckStateRole});
-}
-
-int ManifestListModel::rowCount(const QModelIndex& parent) const {
-    return parent.isValid() ? 0 : static_cast<int>(rows_.size());
-}
-
-int ManifestListModel::columnCount(const QModelIndex& parent) const {
-    return parent.isValid() ? 0 : ColumnCount;
-}
-
-QVariant ManifestListModel::data(const QModelIndex& index, int role) const {
-    if (!index.isValid() || index.row() >= static_cast<int>(rows_.size())) return {};
-    const Row& row = rows_[static_cast<std::size_t>(index.row())];
-    const bool collides = !row.shares.isEmpty();
-    switch (role) {
-        case Qt::DisplayRole:
-            if (index.column() == IdColumn) return row.hex;
-            return collides ? row.name + QStringLiteral("  (collision)") : row.name;
-        case Qt::EditRole: return index.column() == IdColumn ? row.hex : row.name;
-        case Qt::CheckStateRole:
-            if (index.column() != NameColumn) return {};
-            return is_selected_ && is_selected_(row.id) ? Qt::Checked : Qt::Unchecked;
-        case Qt::ToolTipRole:
-            // The whole name, unless it would run off the screen: then both of its ends.
-            if (collides)
-                return QStringLiteral("%1 shares ID %2 with %3: their mattes cannot be told apart")
-                    .arg(elide_middle(row.name, kTooltipChars), row.hex, elide_middle(row.shares, kTooltipChars));
-            return QStringLiteral("%1  %2").arg(row.hex, elide_middle(row.name, kTooltipChars));
-        case Qt::ForegroundRole:
-            if (collides) return QBrush(QColor(230, 140, 40));
-            return {};
-        default: return {};
-    }
-}
-
-QVariant ManifestListModel::headerData(int section, Qt::Orientation orientation, int role) const {
-    if (orientation != Qt::Horizontal || role != Qt::DisplayRole) return {};
-    return section == NameColumn ? QStringLiteral("Name") : QStringLiteral("ID");
-}
-
-Qt::ItemFlags ManifestListModel::flags(const QModelIndex& index) const {
-    if (!index.isValid()) return Qt::NoItemFlags;
-    Qt::ItemFlags f = Qt::ItemIsEnabled | Qt::ItemIsSelectable;
-    if (index.column() == NameColumn) f |= Qt::ItemIsUserCheckable;
-    return f;
-}
-
-bool ManifestListModel::setData(const QModelIndex& index, const QVariant& value, int role) {
-    if (role != Qt::CheckStateRole || !index.isValid() || index.column() != NameColumn)
-        return false;
-    const Row& row = rows_[static_cast<std::size_t>(index.row())];
-    emit toggled(row.name, value.toInt() == Qt::Checked);
-    return true;
-}
-
 ManifestPanel::ManifestPanel(QWidget* parent) : QWidget(parent) {
-    model_ = new ManifestListModel(this);
-    proxy_ = new QSortFilterProxyModel(this);
-    proxy_->setSourceModel(model_);
-    proxy_->setFilterKeyColumn(ManifestListModel::NameColumn);
-    proxy_->setFilterRole(Qt::EditRole);
-    proxy_->setFilterCaseSensitivity(Qt::CaseInsensitive);
+    model_ = new ManifestTreeModel(this);
 
     search_ = new QLineEdit(this);
     search_->setPlaceholderText(tr("Search names"));
     search_->setClearButtonEnabled(true);
+    separators_ = new QLineEdit(QStringLiteral("/:"), this);
+    separators_->setToolTip(tr("The characters names are split at into the tree (none: a flat list)"));
+    separators_->setMaximumWidth(separators_->fontMetrics().horizontalAdvance(QLatin1Char('0')) * 8);
+    auto* split_label = new QLabel(tr("Split at"), this);
+    split_label->setBuddy(separators_);
+    visible_ = new QCheckBox(tr("Only in this frame"), this);
+    visible_->setToolTip(tr("Hide the names no pixel of the frame holds"));
     summary_ = new QLabel(this);
     summary_->setWordWrap(true);
+
     view_ = new QTreeView(this);
-    view_->setModel(proxy_);
-    view_->setRootIsDecorated(false);
-    view_->setUniformRowHeights(true);  // fast with a hundred thousand names
+    view_->setModel(model_);
+    view_->setUniformRowHeights(true);  // rows are laid out by count, never measured one by one
     // Long names differ at their ends (build://project/SHOT/.../leaf_012): keep both ends.
     view_->setTextElideMode(Qt::ElideMiddle);
     view_->setAlternatingRowColors(true);
+    view_->setSortingEnabled(true);
+    view_->sortByColumn(ManifestTreeModel::NameColumn, Qt::AscendingOrder);
+    view_->setMouseTracking(true);
+    view_->viewport()->installEventFilter(this);
     view_->header()->setStretchLastSection(false);
-    view_->header()->setSectionResizeMode(ManifestListModel::NameColumn, QHeaderView::Stretch);
-    view_->header()->setSectionResizeMode(ManifestListModel::IdColumn,
-                                          QHeaderView::ResizeToContents);
+    view_->header()->setSectionResizeMode(ManifestTreeModel::NameColumn, QHeaderView::Stretch);
+    for (int c = ManifestTreeModel::NamesColumn; c < ManifestTreeModel::ColumnCount; ++c)
+        view_->header()->setSectionResizeMode(c, QHeaderView::Interactive);
+    const int digit = view_->fontMetrics().horizontalAdvance(QLatin1Char('0'));
+    view_->header()->resizeSection(ManifestTreeModel::NamesColumn, digit * 8);
+    view_->header()->resizeSection(ManifestTreeModel::AreaColumn, digit * 10);
+    view_->header()->resizeSection(ManifestTreeModel::TopColumn, digit * 9);
+    view_->header()->resizeSection(ManifestTreeModel::IdColumn, digit * 10);
 
+    auto* options = new QHBoxLayout;
+    options->addWidget(visible_);
+    options->addStretch();
+    options->addWidget(split_label);
+    options->addWidget(separators_);
     auto* layout = new QVBoxLayout(this);
     layout->setContentsMargins(4, 4, 4, 4);
     layout->addWidget(search_);
+    layout->addLayout(options);
     layout->addWidget(summary_);
     layout->addWidget(view_);
 
     connect(search_, &QLineEdit::textChanged, this, &ManifestPanel::set_filter);
-    connect(model_, &ManifestListModel::toggled, this, &ManifestPanel::name_toggled);
+    connect(visible_, &QCheckBox::clicked, this, [this](bool on) {
+        visible_set_by_hand_ = true;
+        set_visible_only(on);
+    });
+    connect(separators_, &QLineEdit::editingFinished, this, [this] { emit separators_changed(separators_->text()); });
+    connect(model_, &ManifestTreeModel::toggled, this, &ManifestPanel::node_toggled);
+    // A double click (or Return) on a row adds its subtree, as checking it does.
+    connect(view_, &QTreeView::activated, this, [this](const QModelIndex& index) {
+        if (index.isValid()) emit node_toggled(ManifestTreeModel::node_of(index), true);
+    });
+    connect(view_, &QTreeView::entered, this,
+            [this](const QModelIndex& index) { emit node_hovered(ManifestTreeModel::node_of(index)); });
 }
 
-void ManifestPanel::set_manifest(const Manifest* manifest) {
-    model_->set_manifest(manifest);
-    summary_->setText(collisions_text());
+void ManifestPanel::set_outline(std::shared_ptr<const ManifestOutline> outline) {
+    if (outline && !visible_set_by_hand_) {
+        const bool on = outline->manifest()->size() > kVisibleOnlyAbove;
+        visible_->setChecked(on);
+        model_->set_visible_only(on);
+    }
+    model_->set_outline(std::move(outline));
+    expand_small_search();
+    refresh_summary();
 }
 
-void ManifestPanel::set_is_selected(ManifestListModel::IsSelected is_selected) {
+void ManifestPanel::set_figures(std::shared_ptr<const OutlineFigures> figures) {
+    model_->set_figures(std::move(figures));
+    refresh_summary();
+}
+
+void ManifestPanel::set_is_selected(ManifestTreeModel::IsSelected is_selected) {
     model_->set_is_selected(std::move(is_selected));
 }
 
@@ -148,27 +99,84 @@ void ManifestPanel::refresh_checks() { model_->refresh_checks(); }
 
 void ManifestPanel::set_filter(const QString& text) {
     if (search_->text() != text) search_->setText(text);
-    proxy_->setFilterFixedString(text);
+    model_->set_search(text.toStdString());
+    expand_small_search();
+    refresh_summary();
 }
 
-QString ManifestPanel::collisions_text() const {
-    const int names = model_->rowCount();
-    const auto& collisions = model_->collisions();
-    QString text = names == 1 ? tr("1 name") : tr("%1 names").arg(names);
-    if (collisions.empty()) return text + tr(", no collisions");
-    text += collisions.size() == 1 ? tr(", 1 collision:")
-                                   : tr(", %1 collisions:").arg(collisions.size());
+void ManifestPanel::set_visible_only(bool on) {
+    if (visible_->isChecked() != on) visible_->setChecked(on);
+    model_->set_visible_only(on);
+    refresh_summary();
+}
+
+QString ManifestPanel::separators() const { return separators_->text(); }
+
+void ManifestPanel::set_separators(const QString& separators) {
+    if (separators_->text() != separators) separators_->setText(separators);
+}
+
+void ManifestPanel::expand_small_search() {
+    if (model_->search().empty() || model_->search_matches() > kExpandMatchesUpTo) return;
+    view_->expandAll();  // only the matches and their parents are rows
+}
+
+bool ManifestPanel::reveal(const std::string& name) {
+    const ManifestOutline* outline = model_->outline();
+    if (!outline) return false;
+    const auto node = outline->tree().find(name);
+    if (!node || !outline->tree().nodes()[*node].is_name) return false;
+    QModelIndex index = model_->index_of(*node);
+    if (!index.isValid() && !model_->search().empty()) {
+        set_filter(QString());
+        index = model_->index_of(*node);
+    }
+    if (!index.isValid()) return false;  // the visible switch hides it: the frame does not show it
+    for (QModelIndex up = index.parent(); up.isValid(); up = up.parent()) view_->expand(up);
+    view_->setCurrentIndex(index);
+    view_->scrollTo(index, QAbstractItemView::PositionAtCenter);
+    return true;
+}
+
+bool ManifestPanel::eventFilter(QObject* watched, QEvent* event) {
+    if (watched == view_->viewport() && event->type() == QEvent::Leave) emit node_hovered(0);
+    return QWidget::eventFilter(watched, event);
+}
+
+QString ManifestPanel::summary_text() const { return summary_->text(); }
+
+void ManifestPanel::refresh_summary() {
+    const ManifestOutline* outline = model_->outline();
+    if (!outline) {
+        summary_->setText(QString());
+        return;
+    }
+    const QLocale locale;
+    const std::size_t names = outline->manifest()->size();
+    QString text = names == 1 ? tr("1 name") : tr("%1 names").arg(locale.toString(static_cast<qulonglong>(names)));
+    if (const OutlineFigures* f = model_->figures())
+        text += tr(", %1 in this frame").arg(locale.toString(static_cast<qulonglong>(f->visible_names)));
+    else if (model_->visible_only())
+        text += tr(", finding what this frame shows...");
+    if (!model_->search().empty())
+        text += model_->search_matches() == 1
+                    ? tr(", 1 found")
+                    : tr(", %1 found").arg(locale.toString(static_cast<qulonglong>(model_->search_matches())));
+    const auto& collisions = outline->collisions();
+    if (collisions.empty()) {
+        summary_->setText(text + tr(", no collisions"));
+        return;
+    }
+    text += collisions.size() == 1 ? tr(", 1 collision:") : tr(", %1 collisions:").arg(collisions.size());
     constexpr std::size_t kListed = 5;
     for (std::size_t i = 0; i < collisions.size() && i < kListed; ++i) {
         QStringList names_of;
         for (const std::string& n : collisions[i].names) names_of << QString::fromStdString(n);
         text += QStringLiteral("\n%1 share %2")
-                    .arg(names_of.join(QStringLiteral(", ")),
-                         QString::fromStdString(id_to_hex(collisions[i].id)));
+                    .arg(names_of.join(QStringLiteral(", ")), QString::fromStdString(id_to_hex(collisions[i].id)));
     }
-    if (collisions.size() > kListed)
-        text += tr("\n... and %1 more").arg(collisions.size() - kListed);
-    return text;
+    if (collisions.size() > kListed) text += tr("\n... and %1 more").arg(collisions.size() - kListed);
+    summary_->setText(text);
 }
 
 }  // namespace cryptomatte::viewer

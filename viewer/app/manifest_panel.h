@@ -1,86 +1,76 @@
-// The manifest as a searchable list with check boxes: a checked name is selected. Names that
-// share their ID with another (a collision: their mattes cannot be told apart) are marked,
-// and the collisions are listed above the list. Checking only asks: the window changes the
-// selection and calls refresh_checks().
+// The manifest as a tree by namespace (names split at '/' and ':', or the separators set in
+// the panel), with a search field, a switch that keeps only what the frame shows, and the
+// collisions listed above the tree. A node's check box asks to add or remove its subtree; the
+// window decides (Ctrl or the Remove toggle make it an exclusion) and changes the selection.
+// Hovering a row reports its node, so the window can light its pixels on the canvas.
 #pragma once
 
-#include <cryptomatte/manifest.h>
+#include "app/manifest_tree_model.h"
 
-#include <QAbstractTableModel>
 #include <QWidget>
 
-#include <functional>
-#include <vector>
+#include <memory>
+#include <string>
 
+class QCheckBox;
 class QLabel;
 class QLineEdit;
-class QSortFilterProxyModel;
 class QTreeView;
 
 namespace cryptomatte::viewer {
-
-class ManifestListModel : public QAbstractTableModel {
-    Q_OBJECT
-
-public:
-    enum Column { NameColumn, IdColumn, ColumnCount };
-
-    using IsSelected = std::function<bool(Id)>;
-    explicit ManifestListModel(QObject* parent = nullptr);
-
-    void set_manifest(const Manifest* manifest);
-    void set_is_selected(IsSelected is_selected) { is_selected_ = std::move(is_selected); }
-    void refresh_checks();
-
-    int rowCount(const QModelIndex& parent = {}) const override;
-    int columnCount(const QModelIndex& parent = {}) const override;
-    QVariant data(const QModelIndex& index, int role) const override;
-    QVariant headerData(int section, Qt::Orientation orientation, int role) const override;
-    Qt::ItemFlags flags(const QModelIndex& index) const override;
-    bool setData(const QModelIndex& index, const QVariant& value, int role) override;
-
-    const std::vector<Collision>& collisions() const noexcept { return collisions_; }
-
-signals:
-    void toggled(const QString& name, bool selected);
-
-private:
-    struct Row {
-        QString name;
-        Id id = 0;
-        QString hex;
-        QString shares;  // the other names with this ID, on a collision
-    };
-    std::vector<Row> rows_;
-    std::vector<Collision> collisions_;
-    IsSelected is_selected_;
-};
 
 class ManifestPanel : public QWidget {
     Q_OBJECT
 
 public:
+    // The visible switch starts on for manifests of more names than this.
+    static constexpr std::size_t kVisibleOnlyAbove = 1000;
+    // A search that finds at most this many names opens the tree to show them all.
+    static constexpr std::size_t kExpandMatchesUpTo = 200;
+
     explicit ManifestPanel(QWidget* parent = nullptr);
 
-    void set_manifest(const Manifest* manifest);
-    void set_is_selected(ManifestListModel::IsSelected is_selected);
+    // A new tree (null: none). The visible switch takes its default for the manifest's size
+    // unless it was set by hand.
+    void set_outline(std::shared_ptr<const ManifestOutline> outline);
+    void set_figures(std::shared_ptr<const OutlineFigures> figures);
+    void set_is_selected(ManifestTreeModel::IsSelected is_selected);
     void refresh_checks();
-    // Case-insensitive substring search over the names.
+    // The search: names holding the text, ASCII letters in either case; matches keep their parents.
     void set_filter(const QString& text);
+    void set_visible_only(bool on);
+    // The separators the tree splits at, as the field shows them.
+    QString separators() const;
+    void set_separators(const QString& separators);
+    // Shows the node of `name`: clears a search that hides it, opens its parents, scrolls to it
+    // and makes it current. False when the tree has no such name.
+    bool reveal(const std::string& name);
 
     QLineEdit* search() const noexcept { return search_; }
+    QLineEdit* separators_field() const noexcept { return separators_; }
+    QCheckBox* visible_switch() const noexcept { return visible_; }
     QTreeView* view() const noexcept { return view_; }
-    ManifestListModel* list() const noexcept { return model_; }
-    QSortFilterProxyModel* filtered() const noexcept { return proxy_; }
-    QString collisions_text() const;
+    ManifestTreeModel* tree() const noexcept { return model_; }
+    QString summary_text() const;
 
 signals:
-    void name_toggled(const QString& name, bool selected);
+    void node_toggled(TreeIndex node, bool selected);
+    // The node under the cursor; 0 when the cursor left the rows.
+    void node_hovered(TreeIndex node);
+    void separators_changed(const QString& separators);
+
+protected:
+    bool eventFilter(QObject* watched, QEvent* event) override;
 
 private:
-    ManifestListModel* model_;
-    QSortFilterProxyModel* proxy_;
+    void refresh_summary();
+    void expand_small_search();
+
+    ManifestTreeModel* model_;
     QLineEdit* search_;
+    QLineEdit* separators_;
+    QCheckBox* visible_;
+    bool visible_set_by_hand_ = false;
     QLabel* summary_;
     QTreeView* view_;
 };

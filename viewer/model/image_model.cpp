@@ -189,15 +189,16 @@ std::optional<MatteEntry> ImageModel::pick(int x, int y, Keyer::PickAction actio
     return entry;
 }
 
-void ImageModel::set_name_selected(const std::string& name, bool selected) {
+std::optional<std::string> ImageModel::select_node(const ManifestTree& tree, TreeIndex node, bool selected) {
     MatteList list = MatteList::parse(matte_list());
-    const Manifest* manifest = loaded_type() ? loaded_type()->manifest.get() : nullptr;
-    const auto found = manifest ? manifest->find(name) : std::nullopt;
-    const Id id = found ? *found : id_from_name(name);
-    if (selected) list.add_id(id, manifest);
-    else list.remove_id(id, manifest);
+    try {
+        select_subtree(list, tree, node, selected);
+    } catch (const Error& e) {
+        return std::string(e.what());
+    }
     keyer_.parameters().set("matte_list", list.format());
     refresh_selection();
+    return std::nullopt;
 }
 
 std::string ImageModel::matte_list_for_clipboard() const {
@@ -277,6 +278,12 @@ FloatImage ImageModel::matte() const {
     const LoadedType* t = loaded_type();
     if (!t) return FloatImage(display_window(), display_window(), {"A"});
     return compute_mattes(*t->ranks, {selection_}, {}, {"A"});
+}
+
+FloatImage ImageModel::matte_of(const IdSet& ids) const {
+    const LoadedType* t = loaded_type();
+    if (!t) return FloatImage(display_window(), display_window(), {"A"});
+    return compute_mattes(*t->ranks, {ids}, {}, {"A"});
 }
 
 FloatImage ImageModel::preview(PreviewMode mode, bool highlight) const {

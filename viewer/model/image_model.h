@@ -9,6 +9,7 @@
 
 #include <cryptomatte/image.h>
 #include <cryptomatte/id.h>
+#include <cryptomatte/manifest_tree.h>
 #include <cryptomatte/matte_list.h>
 #include <cryptomatte/nodes/keyer.h>
 #include <cryptomatte/nodes/preview_node.h>
@@ -84,9 +85,10 @@ public:
     const Warnings& selection_warnings() const noexcept { return selection_warnings_; }
     // The Nuke picker (Keyer::pick) at display pixel (x, y); the entry added or removed.
     std::optional<MatteEntry> pick(int x, int y, Keyer::PickAction action);
-    // A manifest name checked or unchecked: added, or removed; a name selected through a
-    // pattern is excluded with '-', as picking does.
-    void set_name_selected(const std::string& name, bool selected);
+    // A node of the manifest's tree checked (its subtree added) or unchecked (removed; an
+    // exclusion where a pattern still selects it), by core's select_subtree. Returns its error
+    // (an exclusion outside the node undoes the add) and keeps the list then.
+    std::optional<std::string> select_node(const ManifestTree& tree, TreeIndex node, bool selected);
     bool is_selected(Id id) const { return selection_.count(id) != 0; }
     unsigned selection_revision() const noexcept { return selection_revision_; }
     // The gizmo's knob text, normalised, for the clipboard.
@@ -110,6 +112,8 @@ public:
     PixelReadout readout(int x, int y) const;
     // The selection's matte in channel "A" over the display window.
     FloatImage matte() const;
+    // The matte of other IDs (a hovered node's), the same way.
+    FloatImage matte_of(const IdSet& ids) const;
     // The palette, with the selection highlighted (when there is one) unless `highlight` is off.
     FloatImage preview(PreviewMode mode, bool highlight = true) const;
     // Writes matte() as EXR (float) or PNG/TIFF by extension; throws cryptomatte::Error.

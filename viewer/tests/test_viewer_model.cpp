@@ -1,6 +1,6 @@
 // The Qt-free model on the bundled cornellBox sample: loading (in one go, band by band,
 // superseded, broken), the readout, Nuke-rule picking through the Keyer, the matte list,
-// manifest toggles, mattes and their sums, sequences, export and colour management.
+// tree nodes checked (select_subtree), mattes and their sums, sequences, export and colour management.
 // moc reads this file: no raw string literals here (Qt 6.4 moc misparses them).
 #include "fixtures.h"
 
@@ -155,21 +155,30 @@ private slots:
         QVERIFY(!m.selection_warnings().empty());
     }
 
-    void manifest_toggles_edit_the_list() {
+    void tree_nodes_checked_edit_the_list() {
         ImageModel& m = model_;
         QVERIFY(!m.set_matte_list(""));
-        m.set_name_selected("Rect_]_left", true);
+        const ManifestTree tree(*m.loaded_type()->manifest);
+        const TreeIndex rect = *tree.find("Rect_]_left");
+        QVERIFY(!m.select_node(tree, rect, true));
         QCOMPARE(m.matte_list(), std::string("\"Rect_\\]_left\""));
-        m.set_name_selected("Rect_]_left", false);
+        QVERIFY(!m.select_node(tree, rect, false));
         QCOMPARE(m.matte_list(), std::string());
         // Unchecking a name selected through a pattern excludes it.
         QVERIFY(!m.set_matte_list("*Rect*"));
-        m.set_name_selected("Rect_]_left", false);
+        QVERIFY(!m.select_node(tree, rect, false));
+        QCOMPARE(QString::fromStdString(m.matte_list()), QString("*Rect*, -\"Rect_\\]_left\""));
         QCOMPARE(m.selection().size(), std::size_t{1});
         QVERIFY(!m.is_selected(id_from_name("Rect_]_left")));
-        m.set_name_selected("Rect_]_left", true);
+        QVERIFY(!m.select_node(tree, rect, true));
         QCOMPARE(m.matte_list(), std::string("*Rect*"));
         QCOMPARE(m.selection().size(), std::size_t{2});
+        // An exclusion outside the node that would undo the add: core's error, the list kept.
+        QVERIFY(!m.set_matte_list("*, -Rect*"));
+        QCOMPARE(m.select_node(tree, rect, true).value_or(""),
+                 std::string("cannot add Rect_]_left: the exclusion -Rect* still removes part of it; remove that "
+                             "exclusion first"));
+        QCOMPARE(m.matte_list(), std::string("*, -Rect*"));
     }
 
     void exports_the_matte() {

@@ -1,6 +1,6 @@
 // The window on the bundled cornellBox sample, driven like a user: hovering and clicking
 // known pixels through the canvas transform, Ctrl+click and the Remove toggle, the matte-list
-// field, the manifest list, types, sequences, broken files, drag and drop, export, the
+// field, the manifest tree, types, sequences, broken files, drag and drop, export, the
 // clipboard, shortcuts and remembered settings.
 // moc reads this file: no raw string literals here (Qt 6.4 moc misparses them).
 #include "window_helpers.h"
@@ -27,7 +27,7 @@
 #include <QProgressBar>
 #include <QSettings>
 #include <QSlider>
-#include <QSortFilterProxyModel>
+#include <QCheckBox>
 #include <QStatusBar>
 #include <QStandardPaths>
 #include <QTemporaryDir>
@@ -253,40 +253,41 @@ private slots:
         QCOMPARE(field->text(), QString("*Rect*, \"sphere_\\?_2\""));
     }
 
-    void manifest_list_searches_and_checks() {
+    void manifest_tree_searches_and_checks() {
         window_->matte_list_field()->clear();
         window_->apply_matte_list();
         ManifestPanel* panel = window_->manifest_panel();
-        QCOMPARE(panel->list()->rowCount(), 7);
-        QCOMPARE(panel->collisions_text(), QString("7 names, no collisions"));
+        ManifestTreeModel* tree = panel->tree();
+        // No separator in these names: a flat tree. Every name is in the frame.
+        QCOMPARE(tree->rowCount(), 7);
+        QCOMPARE(panel->summary_text(), QString("7 names, 7 in this frame, no collisions"));
+        QVERIFY(!panel->visible_switch()->isChecked());  // 1,000 names or fewer
         QTest::keyClicks(panel->search(), "RECT");
-        QCOMPARE(panel->filtered()->rowCount(), 4);
+        QCOMPARE(tree->rowCount(), 4);
+        QCOMPARE(panel->summary_text(), QString("7 names, 7 in this frame, 4 found, no collisions"));
         panel->search()->clear();
-        QCOMPARE(panel->filtered()->rowCount(), 7);
+        QCOMPARE(tree->rowCount(), 7);
 
-        QModelIndex sphere;
-        for (int r = 0; r < panel->list()->rowCount(); ++r) {
-            const QModelIndex i = panel->list()->index(r, ManifestListModel::NameColumn);
-            if (i.data(Qt::EditRole).toString() == "sphere_?_2") sphere = i;
-        }
+        const QModelIndex sphere = tree->index_of(*tree->outline()->tree().find("sphere_?_2"));
         QVERIFY(sphere.isValid());
+        QCOMPARE(sphere.data(Qt::EditRole).toString(), QString("sphere_?_2"));
         QCOMPARE(sphere.data(Qt::CheckStateRole).toInt(), int(Qt::Unchecked));
-        QCOMPARE(panel->list()->index(sphere.row(), ManifestListModel::IdColumn).data().toString(),
+        QCOMPARE(tree->index(sphere.row(), ManifestTreeModel::IdColumn).data().toString(),
                  QString::fromStdString(id_to_hex(id_from_name("sphere_?_2"))));
-        QVERIFY(panel->list()->setData(sphere, Qt::Checked, Qt::CheckStateRole));
+        QVERIFY(tree->setData(sphere, Qt::Checked, Qt::CheckStateRole));
         QCOMPARE(window_->matte_list_field()->text(), QString(kSphereList));
         QCOMPARE(sphere.data(Qt::CheckStateRole).toInt(), int(Qt::Checked));
         QVERIFY(std::abs(matte_sum(*window_) - kSphereSum) < kSumTolerance);
-        // A pick checks the name too.
+        // A pick checks the name too, and makes its row current.
         click(canvas(), kAsteriskX, kPickY);
-        for (int r = 0; r < panel->list()->rowCount(); ++r) {
-            const QModelIndex i = panel->list()->index(r, ManifestListModel::NameColumn);
+        for (int r = 0; r < tree->rowCount(); ++r) {
+            const QModelIndex i = tree->index(r, ManifestTreeModel::NameColumn);
             const bool selected = i.data(Qt::EditRole).toString() == "sphere_?_2" ||
                                   i.data(Qt::EditRole).toString() == "has_*_asterisk";
-            QCOMPARE(i.data(Qt::CheckStateRole).toInt(),
-                     int(selected ? Qt::Checked : Qt::Unchecked));
+            QCOMPARE(i.data(Qt::CheckStateRole).toInt(), int(selected ? Qt::Checked : Qt::Unchecked));
         }
-        QVERIFY(panel->list()->setData(sphere, Qt::Unchecked, Qt::CheckStateRole));
+        QCOMPARE(panel->view()->currentIndex().data(Qt::EditRole).toString(), QString("has_*_asterisk"));
+        QVERIFY(tree->setData(sphere, Qt::Unchecked, Qt::CheckStateRole));
         QCOMPARE(window_->matte_list_field()->text(), QString(kAsteriskList));
     }
 
@@ -299,13 +300,15 @@ private slots:
         ManifestPanel* panel = w->manifest_panel();
         const QString shared =
             QString::fromStdString(id_to_hex(id_from_name("flowerA.flowerA_stem.:2841")));
-        QCOMPARE(panel->collisions_text(),
-                 "3 names, 1 collision:\nflowerA.flowerA_stem.:2841, plant.smallLeaf2.:133 share " +
+        QCOMPARE(panel->summary_text(),
+                 "3 names, 3 in this frame, 1 collision:\nflowerA.flowerA_stem.:2841, plant.smallLeaf2.:133 share " +
                      shared);
-        const QModelIndex first = panel->list()->index(0, ManifestListModel::NameColumn);
-        QCOMPARE(first.data().toString(), QString("flowerA.flowerA_stem.:2841  (collision)"));
-        QVERIFY(first.data(Qt::ToolTipRole).toString().contains("plant.smallLeaf2.:133"));
-        QVERIFY(!panel->list()->index(2, 0).data().toString().contains("collision"));
+        ManifestTreeModel* tree = panel->tree();
+        const QModelIndex flower = tree->index_of(*tree->outline()->tree().find("flowerA.flowerA_stem.:2841"));
+        QCOMPARE(flower.data().toString(), QString(":2841  (collision)"));
+        QVERIFY(flower.data(Qt::ToolTipRole).toString().contains("plant.smallLeaf2.:133"));
+        const QModelIndex ground = tree->index_of(*tree->outline()->tree().find("ground"));
+        QCOMPARE(ground.data().toString(), QString("ground"));
         // Both names show under the cursor.
         QVERIFY(w->model().readout(1, 0).text().find(
                     "flowerA.flowerA_stem.:2841 | plant.smallLeaf2.:133") != std::string::npos);
@@ -325,7 +328,7 @@ private slots:
         // The first view: the type with the most names, an *Object* one (not crypto_asset,
         // whose one name has a black palette colour).
         QCOMPARE(w->type_chooser()->currentText(), QString("crypto_object"));
-        QCOMPARE(w->manifest_panel()->list()->rowCount(), 407);
+        QCOMPARE(w->manifest_panel()->tree()->outline()->manifest()->size(), std::size_t{407});
         QCOMPARE(w->set_type("crypto_asset"), QString());
         QCOMPARE(w->model().type(), std::string("crypto_asset"));
         QCOMPARE(w->type_chooser()->currentText(), QString("crypto_asset"));
@@ -355,7 +358,7 @@ private slots:
         QVERIFY(w.model().frame()->image.channels.empty());
         QCOMPARE(w.type_chooser()->count(), 3);  // every type of the file, as always
         QCOMPARE(w.set_type("crypto_material"), QString());  // --layer, applied after the load
-        QCOMPARE(w.manifest_panel()->list()->rowCount(), 4);
+        QCOMPARE(w.manifest_panel()->tree()->outline()->manifest()->size(), std::size_t{4});
         QVERIFY(w.canvas()->has_image());
         QVERIFY(!w.loading());
     }
@@ -851,10 +854,11 @@ private slots:
         QVERIFY(elide_middle(name, kTooltipChars).startsWith("build://project/"));
         QVERIFY(elide_middle(name, kTooltipChars).endsWith("/end"));
         QCOMPARE(elide_middle(QStringLiteral("short"), kTooltipChars), QString("short"));
-        // The tooltip of a row: its ID and the name.
+        // The tooltip of a row: its ID and the name, then what the frame shows of it.
         const QModelIndex row = view->model()->index(0, 0);
         const QString tip = row.data(Qt::ToolTipRole).toString();
-        QVERIFY2(tip.endsWith(row.data(Qt::EditRole).toString()), qPrintable(tip));
+        QVERIFY2(tip.section('\n', 0, 0).endsWith(row.data(Qt::EditRole).toString()), qPrintable(tip));
+        QVERIFY2(tip.section('\n', 1, 1).endsWith(" pixels, area 51411.45, top rank in 52520"), qPrintable(tip));
     }
 
     void the_highlight_shows_on_yellow_objects() {

@@ -27,11 +27,16 @@ inline std::unique_ptr<MainWindow> make_window(bool use_settings = false) {
     return std::make_unique<MainWindow>(window_options(use_settings));
 }
 
-// Opens `path` and waits for the whole frame (or the failure).
+// Waits until the manifest's tree and the frame's figures are in the panel.
+inline bool wait_for_outline(MainWindow& window, int timeout_ms = 60000) {
+    return QTest::qWaitFor([&] { return !window.outline_pending(); }, timeout_ms);
+}
+
+// Opens `path` and waits for the whole frame (or the failure), and its tree.
 inline bool open_and_wait(MainWindow& window, const QString& path, int timeout_ms = 60000) {
     QSignalSpy finished(&window, &MainWindow::load_finished);
     window.open(path);
-    return finished.count() > 0 || finished.wait(timeout_ms);
+    return (finished.count() > 0 || finished.wait(timeout_ms)) && wait_for_outline(window, timeout_ms);
 }
 
 // A widget position inside image pixel (x, y): the one under its centre. Mouse positions

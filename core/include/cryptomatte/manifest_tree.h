@@ -95,8 +95,9 @@ private:
 // Selecting a node as a host's tree does (a click; an exclusion with Ctrl, as a pick): afterwards
 // `list` selects what it did plus (`selected`) or minus exactly the node's subtree, and stays
 // short: the entries whose every match lies inside the subtree give way to the subtree's own
-// entries (`/set/room/*`, an exclusion `-/set/room/*` only when something outside still selects
-// part of it), so the list follows the hierarchy over a sequence. A list of only exclusions (every
+// entries (`/set/room/*`; none when a pattern above it selects it already; an exclusion
+// `-/set/room/*` only when something outside still selects part of it), so the list follows the
+// hierarchy over a sequence. A list of only exclusions (every
 // name but those) stays one. Throws Error, leaving `list` unchanged, when adding is undone by an
 // exclusion outside the subtree (`-/set/*` while adding `/set/room`), naming that exclusion; and
 // for the root, which no entry of its own selects.

@@ -285,12 +285,17 @@ void select_subtree(MatteList& list, const ManifestTree& tree, TreeIndex node, b
         if (!was_empty && !had_inclusion) {
             // Every name but the exclusions: lifting those inside is all it takes.
             if (kept.empty()) kept.add(MatteEntry::pattern("*"));
-        } else {
-            for (const MatteEntry& e : tree.subtree_entries(node)) kept.add(e);
         }
-        const IdSet result = kept.resolve(&tree.manifest());
-        const bool whole = std::all_of(subtree.begin(), subtree.end(), [&](Id id) { return result.count(id) != 0; });
-        if (!whole) {
+        const auto holds_subtree = [&](const IdSet& ids) {
+            return std::all_of(subtree.begin(), subtree.end(), [&](Id id) { return ids.count(id) != 0; });
+        };
+        IdSet result = kept.resolve(&tree.manifest());
+        // The subtree's own entries, unless what is left selects it already (a pattern above it).
+        if (!holds_subtree(result) && (was_empty || had_inclusion)) {
+            for (const MatteEntry& e : tree.subtree_entries(node)) kept.add(e);
+            result = kept.resolve(&tree.manifest());
+        }
+        if (!holds_subtree(result)) {
             for (const MatteEntry& e : kept.entries()) {
                 if (!e.exclude) continue;
                 MatteEntry as_inclusion = e;

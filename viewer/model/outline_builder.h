@@ -1,0 +1,62 @@
+// Building the manifest's outline and a frame's figures in the background: a million names take
+// about a second to split into a tree, so the window asks and carries on. The latest request
+// wins; an outline is reused while the manifest and separators stay (a sequence's frames), so a
+// new frame costs only its figures. Results are published on the builder's thread, in order:
+// the outline as soon as it is built, then the frame's figures.
+#pragma once
+
+#include "model/manifest_outline.h"
+
+#include <condition_variable>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+
+namespace cryptomatte::viewer {
+
+struct OutlineRequest {
+    std::shared_ptr<const Manifest> manifest;
+    std::string separators;
+    std::shared_ptr<const RankImage> ranks;  // null: the outline alone (the ranks are still loading)
+};
+
+struct OutlineUpdate {
+    std::uint64_t request = 0;
+    std::shared_ptr<const ManifestOutline> outline;
+    std::shared_ptr<const OutlineFigures> figures;  // null in the update that brings a new outline
+    std::string error;                              // the separators were refused
+    double build_seconds = 0.0;                     // the tree's or the figures' time
+};
+
+class OutlineBuilder {
+public:
+    using Publish = std::function<void(OutlineUpdate)>;
+    explicit OutlineBuilder(Publish publish);
+    ~OutlineBuilder();  // joins
+    OutlineBuilder(const OutlineBuilder&) = delete;
+    OutlineBuilder& operator=(const OutlineBuilder&) = delete;
+
+    // Supersedes any earlier request; returns its number (increasing from 1).
+    std::uint64_t build(OutlineRequest request);
+    bool busy() const;
+
+private:
+    void run();
+    bool current(std::uint64_t id) const;
+
+    Publish publish_;
+    mutable std::mutex mutex_;
+    std::condition_variable wake_;
+    std::optional<std::pair<std::uint64_t, OutlineRequest>> pending_;
+    std::uint64_t latest_ = 0;
+    bool running_ = false;
+    bool stop_ = false;
+    std::shared_ptr<const ManifestOutline> last_;  // reused while manifest and separators stay
+    std::thread thread_;
+};
+
+}  // namespace cryptomatte::viewer
