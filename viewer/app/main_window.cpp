@@ -770,12 +770,12 @@ void MainWindow::apply_matte_list() {
     refresh_selection_views();
 }
 
-// A node checked in the tree: its subtree added, or with Ctrl (or the Remove toggle) removed,
+// A node checked in the tree: its subtree added, or unchecked (Ctrl, the Remove toggle) removed,
 // as a pick does.
 void MainWindow::on_node_toggled(TreeIndex node, bool selected) {
     const ManifestOutline* outline = manifest_->tree()->outline();
     if (!outline || !model_.frame()) return;
-    if (remove_action_->isChecked() || (QApplication::keyboardModifiers() & Qt::ControlModifier)) selected = false;
+    if (remove_action_->isChecked()) selected = false;
     if (const auto error = model_.select_node(outline->tree(), node, selected)) {
         show_status(qstr(*error));
         manifest_->refresh_checks();  // the box the click flipped shows the selection again
@@ -847,6 +847,13 @@ void MainWindow::on_outline(const OutlineUpdate& update) {
 }
 
 void MainWindow::set_tree_separators(const QString& separators) {
+    try {
+        check_tree_separators(separators.toStdString());
+    } catch (const Error& e) {
+        manifest_->set_separators(tree_separators_);
+        show_status(qstr(e.what()));
+        return;
+    }
     manifest_->set_separators(separators);
     if (separators == tree_separators_) return;
     tree_separators_ = separators;

@@ -2,6 +2,7 @@
 
 #include <QCheckBox>
 #include <QEvent>
+#include <QInputEvent>
 #include <QHBoxLayout>
 #include <QHeaderView>
 #include <QLabel>
@@ -42,11 +43,14 @@ ManifestPanel::ManifestPanel(QWidget* parent) : QWidget(parent) {
     view_->header()->setSectionResizeMode(ManifestTreeModel::NameColumn, QHeaderView::Stretch);
     for (int c = ManifestTreeModel::NamesColumn; c < ManifestTreeModel::ColumnCount; ++c)
         view_->header()->setSectionResizeMode(c, QHeaderView::Interactive);
+    // The names get the room: the figures are narrow, and the ID (in every row's tooltip) is
+    // hidden until the panel is wide enough for it.
     const int digit = view_->fontMetrics().horizontalAdvance(QLatin1Char('0'));
-    view_->header()->resizeSection(ManifestTreeModel::NamesColumn, digit * 8);
-    view_->header()->resizeSection(ManifestTreeModel::AreaColumn, digit * 10);
-    view_->header()->resizeSection(ManifestTreeModel::TopColumn, digit * 9);
+    view_->header()->resizeSection(ManifestTreeModel::NamesColumn, digit * 7);
+    view_->header()->resizeSection(ManifestTreeModel::AreaColumn, digit * 9);
+    view_->header()->resizeSection(ManifestTreeModel::TopColumn, digit * 8);
     view_->header()->resizeSection(ManifestTreeModel::IdColumn, digit * 10);
+    view_->setColumnHidden(ManifestTreeModel::IdColumn, true);
 
     auto* options = new QHBoxLayout;
     options->addWidget(visible_);
@@ -66,10 +70,13 @@ ManifestPanel::ManifestPanel(QWidget* parent) : QWidget(parent) {
         set_visible_only(on);
     });
     connect(separators_, &QLineEdit::editingFinished, this, [this] { emit separators_changed(separators_->text()); });
-    connect(model_, &ManifestTreeModel::toggled, this, &ManifestPanel::node_toggled);
+    view_->installEventFilter(this);
+    connect(model_, &ManifestTreeModel::toggled, this, [this](TreeIndex node, bool selected) {
+        emit node_toggled(node, selected && !(modifiers_ & Qt::ControlModifier));
+    });
     // A double click (or Return) on a row adds its subtree, as checking it does.
     connect(view_, &QTreeView::activated, this, [this](const QModelIndex& index) {
-        if (index.isValid()) emit node_toggled(ManifestTreeModel::node_of(index), true);
+        if (index.isValid()) emit node_toggled(ManifestTreeModel::node_of(index), !(modifiers_ & Qt::ControlModifier));
     });
     connect(view_, &QTreeView::entered, this,
             [this](const QModelIndex& index) { emit node_hovered(ManifestTreeModel::node_of(index)); });
@@ -138,8 +145,21 @@ bool ManifestPanel::reveal(const std::string& name) {
     return true;
 }
 
+void ManifestPanel::resizeEvent(QResizeEvent* event) {
+    QWidget::resizeEvent(event);
+    const int digit = view_->fontMetrics().horizontalAdvance(QLatin1Char('0'));
+    view_->setColumnHidden(ManifestTreeModel::IdColumn, width() < digit * 80);
+}
+
 bool ManifestPanel::eventFilter(QObject* watched, QEvent* event) {
     if (watched == view_->viewport() && event->type() == QEvent::Leave) emit node_hovered(0);
+    switch (event->type()) {
+        case QEvent::MouseButtonPress:
+        case QEvent::MouseButtonRelease:
+        case QEvent::MouseButtonDblClick:
+        case QEvent::KeyPress: modifiers_ = static_cast<QInputEvent*>(event)->modifiers(); break;
+        default: break;
+    }
     return QWidget::eventFilter(watched, event);
 }
 

@@ -1,7 +1,8 @@
 // The manifest as a tree by namespace (names split at '/' and ':', or the separators set in
 // the panel), with a search field, a switch that keeps only what the frame shows, and the
-// collisions listed above the tree. A node's check box asks to add or remove its subtree; the
-// window decides (Ctrl or the Remove toggle make it an exclusion) and changes the selection.
+// collisions listed above the tree. A node's check box (or a double click) asks to add its
+// subtree, or to remove it: unchecking, or with Ctrl, as a Ctrl+click on the canvas removes. The
+// window changes the selection.
 // Hovering a row reports its node, so the window can light its pixels on the canvas.
 #pragma once
 
@@ -61,9 +62,12 @@ signals:
 
 protected:
     bool eventFilter(QObject* watched, QEvent* event) override;
+    void resizeEvent(QResizeEvent* event) override;
 
 private:
     void refresh_summary();
+    // The modifiers of the click or key that toggled a box: Ctrl makes it a removal.
+    Qt::KeyboardModifiers modifiers_;
     void expand_small_search();
 
     ManifestTreeModel* model_;

@@ -22,6 +22,7 @@ cryptomatte_viewer_test(test_viewer_window)
 target_link_libraries(test_viewer_window PRIVATE cryptomatte_test_support)
 target_include_directories(test_viewer_window PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 cryptomatte_viewer_test(test_viewer_render)
+cryptomatte_viewer_test(test_viewer_tree)
 
 # The command line, run as a process: --help without a display, usage errors (exit 2), and
 # --screenshot's exit codes.
