@@ -116,7 +116,7 @@ void add_figures_json(nlohmann::ordered_json& into, const IdFigures& f) {
 
 // The tree of one type's listed names, as text: a node a line, two spaces a level, a name's
 // hex ID after it, how many names a node with children holds, and with --stats its figures.
-void tree_text(const ManifestTree& tree, const std::vector<IdFigures>* figures, TreeIndex at, int depth,
+void tree_text(const ManifestTree& tree, const TreeFigures* figures, TreeIndex at, int depth,
                std::string& out) {
     if (at != 0) {
         const TreeNode& node = tree.nodes()[at];
@@ -133,7 +133,7 @@ void tree_text(const ManifestTree& tree, const std::vector<IdFigures>* figures, 
     for (const TreeIndex child : tree.children(at)) tree_text(tree, figures, child, depth + 1, out);
 }
 
-nlohmann::ordered_json tree_json(const ManifestTree& tree, const std::vector<IdFigures>* figures, TreeIndex at) {
+nlohmann::ordered_json tree_json(const ManifestTree& tree, const TreeFigures* figures, TreeIndex at) {
     const TreeNode& node = tree.nodes()[at];
     nlohmann::ordered_json out = {{"label", std::string(node.label())}, {"path", std::string(node.path)},
                                   {"name", node.is_name}, {"names", node.names}};
@@ -268,9 +268,9 @@ FrameNames list_frame(const NamesOptions& o, const MatteList& selection, const s
             for (const Matched& m : matched)
                 if (m.type == types[t]) listed.add(m.entry->name, m.entry->id);
             const ManifestTree tree(listed, o.separators);
-            std::vector<IdFigures> figures;
+            TreeFigures figures;
             if (o.stats) figures = tree.subtree_figures(stats[t]);
-            const std::vector<IdFigures>* shown = o.stats ? &figures : nullptr;
+            const TreeFigures* shown = o.stats ? &figures : nullptr;
             if (o.json) {
                 nlohmann::ordered_json one = tree_json(tree, shown, 0);
                 one["type"] = types[t]->name();
@@ -368,7 +368,7 @@ void print_visible_union(const NamesOptions& o, const BatchResult<FrameNames>& b
             }
             std::sort(stats.ids.begin(), stats.ids.end(), [](const IdFigures& a, const IdFigures& b) { return a.id < b.id; });
             const ManifestTree tree(manifest, o.separators);
-            const std::vector<IdFigures> figures = tree.subtree_figures(stats);
+            const TreeFigures figures = tree.subtree_figures(stats);
             if (by_type.size() > 1) text += type + "\n";
             tree_text(tree, o.stats ? &figures : nullptr, 0, by_type.size() > 1 ? 0 : -1, text);
         }

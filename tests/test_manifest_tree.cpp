@@ -153,8 +153,7 @@ TEST(ManifestTree, FiguresSumOverSubtrees) {
     const CryptomatteType& type = file.type("crypto_material");
     const ManifestTree tree(*type.manifest);
     const CoverageStats stats = coverage_stats(file, type);
-    const std::vector<IdFigures> figures = tree.subtree_figures(stats);
-    ASSERT_EQ(figures.size(), tree.nodes().size());
+    const TreeFigures figures = tree.subtree_figures(stats);
     // Every node's area is its names' own, added; the root's is every named ID's.
     for (TreeIndex i = 0; i < tree.nodes().size(); ++i) {
         double area = 0.0;

@@ -5,10 +5,12 @@
 //   (d) the 4K load against the floor (bench/decode_floor: OpenEXR's reader decoding the type's
 //       rank channels, 2 threads), whole process: every rank in memory and the matte drawn, and
 //       `cryptomatte-viewer --screenshot` from start to the written PNG: targets <= 0.5x
+//   (e) with --tree FILE, the manifest tree on a file of many names (bench_tree)
 // Not a test: run it by hand (see docs/viewer.md). The file is written once with core's
 // write_cryptomatte_exr (ZIP) and reused; pass --regenerate to write it again.
 #include "app/image_canvas.h"
 #include "app/main_window.h"
+#include "app/manifest_panel.h"
 #include "model/allocator.h"
 
 #include <cryptomatte/error.h>
@@ -17,6 +19,8 @@
 #include <QApplication>
 #include <QEventLoop>
 #include <QLineEdit>
+#include <QScrollBar>
+#include <QTreeView>
 #include <QTimer>
 
 #include <fmt/format.h>
@@ -223,6 +227,157 @@ double ms_since_process_start() {
 
 }  // namespace
 
+// Resident memory now, in MB (VmRSS).
+double rss_mb() {
+    std::FILE* status = std::fopen("/proc/self/status", "r");
+    if (!status) return -1;
+    char line[256];
+    double kb = -1;
+    while (std::fgets(line, sizeof line, status))
+        if (std::strncmp(line, "VmRSS:", 6) == 0) kb = std::atof(line + 6);
+    std::fclose(status);
+    return kb / 1024.0;
+}
+
+// Spins the event loop until `done` or `timeout_ms`; false on the timeout.
+template <typename Done>
+bool wait_until(Done done, double timeout_ms = 120000) {
+    const auto start = Clock::now();
+    while (!done()) {
+        if (ms_since(start) > timeout_ms) return false;
+        QApplication::processEvents(QEventLoop::AllEvents, 5);
+    }
+    return true;
+}
+
+// (e) The manifest tree on a file of many names (bench/make_workload --names 1000000 --visible
+// 300): a window from nothing to interactive with the tree and the frame's figures in; search
+// keystrokes to the updated tree; expanding the node with the most children; the figures
+// against decoding the ranks; the tree's memory. Targets: <= 2 s, <= 50 ms, <= 50 ms, <= 1.2x,
+// <= 300 MB.
+int bench_tree(const std::filesystem::path& file, int runs) {
+    MainWindow::Options options;
+    options.ocio_configs = {CRYPTOMATTE_VIEWER_SOURCE_OCIO};
+    options.use_settings = false;
+    const QString path = QString::fromStdString(file.string());
+    fmt::print("tree benchmark on {} ({:.1f} MB)\n", file.string(),
+               static_cast<double>(std::filesystem::file_size(file)) / 1e6);
+
+    std::vector<double> interactive;
+    std::unique_ptr<MainWindow> window;
+    double rss_before = 0, rss_loaded = 0;
+    for (int r = 0; r < runs; ++r) {
+        window.reset();
+        QApplication::processEvents();
+        rss_before = rss_mb();
+        const auto start = Clock::now();
+        window = std::make_unique<MainWindow>(options);
+        window->resize(1600, 1000);
+        window->show();
+        bool finished = false;
+        double finished_ms = 0, tree_ms = 0;
+        QObject::connect(window.get(), &MainWindow::load_finished, [&] {
+            finished = true;
+            finished_ms = ms_since(start);
+        });
+        QObject::connect(window.get(), &MainWindow::outline_updated, [&] {
+            if (tree_ms == 0 && window->manifest_panel()->tree()->outline()) tree_ms = ms_since(start);
+        });
+        window->open(path);
+        if (!wait_until([&] { return finished && !window->outline_pending(); })) {
+            fmt::print(stderr, "bench_viewer: the tree did not come in 120 s\n");
+            return 1;
+        }
+        QApplication::processEvents();  // the panel painted
+        interactive.push_back(ms_since(start));
+        rss_loaded = rss_mb();
+        fmt::print("  run {}: window to interactive with the tree and figures: {:.0f} ms (tree shown at {:.0f} ms, "
+                   "whole frame loaded at {:.0f} ms)\n",
+                   r + 1, interactive.back(), tree_ms, finished_ms);
+    }
+    ManifestPanel* panel = window->manifest_panel();
+    ManifestTreeModel* tree = panel->tree();
+    const ManifestOutline* outline = tree->outline();
+    const std::size_t nodes = outline->tree().nodes().size();
+    const double tree_mb = static_cast<double>(outline->memory_bytes()) / 1e6;
+    const double figures_mb =
+        static_cast<double>(tree->figures()->nodes.entries().capacity() * sizeof(std::pair<TreeIndex, IdFigures>)) /
+        1e6;
+
+    // Search: typing a name one key at a time, each keystroke to the tree laid out and painted.
+    panel->set_visible_only(false);
+    QApplication::processEvents();
+    const std::string typed = "instances:12345";
+    double worst_key = 0, total_key = 0;
+    std::size_t last_matches = 0;
+    for (std::size_t n = 1; n <= typed.size(); ++n) {
+        const auto t = Clock::now();
+        panel->set_filter(QString::fromStdString(typed.substr(0, n)));
+        panel->view()->viewport()->repaint();
+        const double ms = ms_since(t);
+        worst_key = std::max(worst_key, ms);
+        total_key += ms;
+        last_matches = tree->search_matches();
+    }
+    const auto t_clear = Clock::now();
+    panel->set_filter(QString());
+    panel->view()->viewport()->repaint();
+    const double clear_ms = ms_since(t_clear);
+
+    // Expanding the node with the most children (the view makes rows for the visible ones only).
+    TreeIndex widest = 0;
+    for (TreeIndex i = 1; i < nodes; ++i)
+        if (outline->tree().nodes()[i].child_count > outline->tree().nodes()[widest].child_count) widest = i;
+    const TreeNode& wide = outline->tree().nodes()[widest];
+    for (QModelIndex up = tree->index_of(wide.parent); up.isValid(); up = up.parent()) panel->view()->expand(up);
+    QApplication::processEvents();
+    const auto t_expand = Clock::now();
+    panel->view()->expand(tree->index_of(widest));
+    panel->view()->scrollTo(tree->index_of(widest), QAbstractItemView::PositionAtTop);
+    panel->view()->viewport()->repaint();
+    const double expand_ms = ms_since(t_expand);
+    // Proof that the rows are laid out: the scroll range spans them.
+    const int scroll_rows = panel->view()->verticalScrollBar()->maximum();
+    if (!panel->view()->isExpanded(tree->index_of(widest)) || scroll_rows < static_cast<int>(wide.child_count) / 2) {
+        fmt::print(stderr, "bench_viewer: {} did not expand ({} rows of scroll)\n", std::string(wide.path), scroll_rows);
+        return 1;
+    }
+
+    // The figures against decoding the ranks, in this process, same thread count (2 cores).
+    const CryptomatteFile opened = CryptomatteFile::open(file);
+    const CryptomatteType& type = opened.type(window->model().type());
+    std::vector<double> decode, figures;
+    auto shared_outline = tree->figures()->outline;
+    for (int r = 0; r < 3; ++r) {
+        auto t = Clock::now();
+        const RankImage ranks = read_ranks(opened, type);
+        decode.push_back(ms_since(t));
+        t = Clock::now();
+        const OutlineFigures f = outline_figures(shared_outline, ranks);
+        figures.push_back(ms_since(t));
+    }
+    const double decode_ms = *std::min_element(decode.begin(), decode.end());
+    const double figures_ms = *std::min_element(figures.begin(), figures.end());
+
+    fmt::print("names {}, tree nodes {}, visible names {}\n", outline->manifest()->size(), nodes,
+               tree->figures()->visible_names);
+    fmt::print("| measure | measured | goal |\n|---|---|---|\n");
+    fmt::print("| window to interactive, tree and figures in (best of {}) | {:.0f} ms | <= 2000 ms |\n", runs,
+               *std::min_element(interactive.begin(), interactive.end()));
+    fmt::print("| search keystroke to the tree painted (worst of {} keys typing \"{}\"; {} found at the end) "
+               "| {:.1f} ms (mean {:.1f}; clearing {:.1f}) | <= 50 ms |\n",
+               typed.size(), typed, last_matches, worst_key, total_key / typed.size(), clear_ms);
+    fmt::print("| expanding {} ({} children) to painted | {:.1f} ms (the view scrolls over {} rows) | <= 50 ms |\n",
+               std::string(wide.path), wide.child_count, expand_ms, scroll_rows);
+    fmt::print("| figures for every name (coverage_stats + subtree sums) vs decoding the ranks | {:.0f} ms vs {:.0f} ms: "
+               "{:.2f}x alone, {:.2f}x with the decode | <= 1.2x |\n",
+               figures_ms, decode_ms, figures_ms / decode_ms, (decode_ms + figures_ms) / decode_ms);
+    fmt::print("| tree memory: tree and search text {:.0f} MB + figures {:.0f} MB | {:.0f} MB (process RSS {:.0f} -> "
+               "{:.0f} MB with the file loaded) | <= 300 MB |\n",
+               tree_mb, figures_mb, tree_mb + figures_mb, rss_before, rss_loaded);
+    return 0;
+}
+
 int main(int argc, char** argv) {
     keep_freed_memory();  // as the viewer does
     if (!std::getenv("QT_QPA_PLATFORM")) setenv("QT_QPA_PLATFORM", "offscreen", 1);
@@ -230,6 +385,7 @@ int main(int argc, char** argv) {
         std::filesystem::temp_directory_path() / "cryptomatte_bench_4k.exr";
     bool regenerate = false;
     int runs = 3, picks = 2000;
+    std::filesystem::path tree_file;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         if (a == "--file" && i + 1 < argc)
@@ -240,13 +396,23 @@ int main(int argc, char** argv) {
             runs = std::max(1, std::atoi(argv[++i]));
         else if (a == "--picks" && i + 1 < argc)
             picks = std::max(1, std::atoi(argv[++i]));
+        else if (a == "--tree" && i + 1 < argc)
+            tree_file = argv[++i];
         else {
             fmt::print(stderr,
-                       "usage: bench_viewer [--file PATH] [--regenerate] [--runs N] [--picks N]\n");
+                       "usage: bench_viewer [--file PATH] [--regenerate] [--runs N] [--picks N] [--tree FILE]\n");
             return 2;
         }
     }
     QApplication app(argc, argv);
+    if (!tree_file.empty()) {
+        try {
+            return bench_tree(tree_file, runs);
+        } catch (const Error& e) {
+            fmt::print(stderr, "bench_viewer: error: {}\n", e.what());
+            return 1;
+        }
+    }
     try {
         if (regenerate || !std::filesystem::exists(file)) {
             const auto t = Clock::now();

@@ -85,7 +85,7 @@ bool ManifestTreeModel::shown(TreeIndex node) const {
 }
 
 const IdFigures* ManifestTreeModel::figures_of(TreeIndex node) const {
-    return figures_ && node < figures_->nodes.size() ? &figures_->nodes[node] : nullptr;
+    return figures_ ? &figures_->nodes[node] : nullptr;  // zeros for a node the frame does not show
 }
 
 const std::vector<TreeIndex>& ManifestTreeModel::rows_of(TreeIndex node) const {

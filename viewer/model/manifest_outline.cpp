@@ -77,8 +77,8 @@ OutlineFigures outline_figures(std::shared_ptr<const ManifestOutline> outline, c
     OutlineFigures figures;
     const CoverageStats stats = coverage_stats(ranks, std::nullopt, threads);
     figures.nodes = outline->tree().subtree_figures(stats);
-    for (TreeIndex i = 0; i < figures.nodes.size(); ++i)
-        if (outline->tree().nodes()[i].is_name && figures.nodes[i].pixels > 0) ++figures.visible_names;
+    for (const auto& [node, f] : figures.nodes.entries())
+        if (outline->tree().nodes()[node].is_name) ++figures.visible_names;
     figures.outline = std::move(outline);
     return figures;
 }

@@ -54,7 +54,7 @@ private:
 // (ManifestTree::subtree_figures), from one pass over the frame's ranks.
 struct OutlineFigures {
     std::shared_ptr<const ManifestOutline> outline;
-    std::vector<IdFigures> nodes;  // by node index
+    TreeFigures nodes;  // by node index
     std::size_t visible_names = 0;  // names some pixel holds
 };
 

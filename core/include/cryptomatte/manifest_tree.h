@@ -45,6 +45,24 @@ struct TreeNode {
     std::string_view label() const noexcept { return path.substr(label_start); }
 };
 
+// A frame's figures per node of a tree: held only for the nodes whose subtree some pixel holds,
+// so a manifest of a million names of which a frame shows 300 costs a few hundred entries.
+class TreeFigures {
+public:
+    TreeFigures() = default;
+    explicit TreeFigures(std::vector<std::pair<TreeIndex, IdFigures>> by_node);  // sorted by node
+
+    // The node's figures; zeros (an empty box) for a node no pixel of the frame holds.
+    const IdFigures& operator[](TreeIndex node) const noexcept;
+    // The same, or null for a node no pixel holds.
+    const IdFigures* find(TreeIndex node) const noexcept;
+    // The nodes with figures, by node index.
+    const std::vector<std::pair<TreeIndex, IdFigures>>& entries() const noexcept { return by_node_; }
+
+private:
+    std::vector<std::pair<TreeIndex, IdFigures>> by_node_;
+};
+
 // Throws Error unless every separator is ASCII (a byte of a UTF-8 character would split the
 // character): what ManifestTree takes, for hosts that check an option before any work.
 void check_tree_separators(std::string_view separators);
@@ -82,8 +100,8 @@ public:
 
     // Per node, the frame's figures summed over its subtree: `pixels` and `top_pixels` add the
     // names' own (a pixel two names share counts twice), `area` their coverage; `box` joins them.
-    // Names share figures when they share an ID.
-    std::vector<IdFigures> subtree_figures(const CoverageStats& stats) const;
+    // Names share figures when they share an ID. Costs the IDs the frame holds, not the names.
+    TreeFigures subtree_figures(const CoverageStats& stats) const;
 
 private:
     const Manifest* manifest_;

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <functional>
+#include <unordered_map>
 
 namespace cryptomatte {
 
@@ -113,6 +114,7 @@ ManifestTree::ManifestTree(const Manifest& manifest, std::string_view separators
         nodes_[at].is_name = true;
         nodes_[at].id = entry.id;
     }
+    nodes_.shrink_to_fit();  // the reserve guessed; a million names can leave 100 MB unused
     // Parents come before their children, so one backward pass sums the subtrees.
     for (TreeNode& node : nodes_) node.names = node.is_name ? 1 : 0;
     for (std::size_t i = nodes_.size(); i-- > 1;) nodes_[nodes_[i].parent].names += nodes_[i].names;
@@ -193,26 +195,60 @@ bool ManifestTree::in_subtree(TreeIndex node, TreeIndex ancestor) const noexcept
     return node == ancestor;
 }
 
-std::vector<IdFigures> ManifestTree::subtree_figures(const CoverageStats& stats) const {
-    std::vector<IdFigures> figures(nodes_.size());
-    for (std::size_t i = 0; i < nodes_.size(); ++i) {
-        figures[i].id = nodes_[i].id;
-        if (!nodes_[i].is_name) continue;
-        if (const IdFigures* f = stats.find(nodes_[i].id)) {
-            figures[i].pixels = f->pixels;
-            figures[i].area = f->area;
-            figures[i].top_pixels = f->top_pixels;
-            figures[i].box = f->box;
+TreeFigures::TreeFigures(std::vector<std::pair<TreeIndex, IdFigures>> by_node) : by_node_(std::move(by_node)) {}
+
+const IdFigures* TreeFigures::find(TreeIndex node) const noexcept {
+    const auto it = std::lower_bound(by_node_.begin(), by_node_.end(), node,
+                                     [](const auto& entry, TreeIndex n) { return entry.first < n; });
+    return it != by_node_.end() && it->first == node ? &it->second : nullptr;
+}
+
+const IdFigures& TreeFigures::operator[](TreeIndex node) const noexcept {
+    static const IdFigures none;
+    const IdFigures* f = find(node);
+    return f ? *f : none;
+}
+
+TreeFigures ManifestTree::subtree_figures(const CoverageStats& stats) const {
+    std::vector<std::pair<TreeIndex, IdFigures>> by_node;
+    const auto add = [](IdFigures& sum, const IdFigures& f) {
+        sum.pixels += f.pixels;
+        sum.area += f.area;
+        sum.top_pixels += f.top_pixels;
+        sum.box = sum.box.united(f.box);
+    };
+    if (stats.ids.size() * 8 < nodes_.size()) {
+        // Few IDs for many names: each ID's names, found through the manifest's index, and their
+        // parents; a node's figures are added up as often as names below it are seen.
+        std::unordered_map<TreeIndex, IdFigures> sums;
+        for (const IdFigures& f : stats.ids)
+            for (const std::string_view name : manifest_->names_for(f.id)) {
+                const std::optional<TreeIndex> at = find(name);
+                if (!at || !nodes_[*at].is_name) continue;
+                for (TreeIndex n = *at;; n = nodes_[n].parent) {
+                    add(sums[n], f);
+                    if (n == 0) break;
+                }
+            }
+        by_node.reserve(sums.size());
+        for (auto& [node, f] : sums) {
+            f.id = nodes_[node].id;
+            by_node.emplace_back(node, f);
         }
+        std::sort(by_node.begin(), by_node.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+        return TreeFigures(std::move(by_node));
     }
-    for (std::size_t i = nodes_.size(); i-- > 1;) {
-        IdFigures& parent = figures[nodes_[i].parent];
-        parent.pixels += figures[i].pixels;
-        parent.area += figures[i].area;
-        parent.top_pixels += figures[i].top_pixels;
-        parent.box = parent.box.united(figures[i].box);
+    // Many IDs: one pass over every node, parents after their children.
+    std::vector<IdFigures> dense(nodes_.size());
+    for (std::size_t i = 0; i < nodes_.size(); ++i) {
+        dense[i].id = nodes_[i].id;
+        if (!nodes_[i].is_name) continue;
+        if (const IdFigures* f = stats.find(nodes_[i].id)) add(dense[i], *f);
     }
-    return figures;
+    for (std::size_t i = nodes_.size(); i-- > 1;) add(dense[nodes_[i].parent], dense[i]);
+    for (TreeIndex i = 0; i < dense.size(); ++i)
+        if (dense[i].pixels > 0) by_node.emplace_back(i, dense[i]);
+    return TreeFigures(std::move(by_node));
 }
 
 namespace {
