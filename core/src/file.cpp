@@ -125,15 +125,17 @@ CryptomatteFile CryptomatteFile::open_memory(std::string bytes, const std::files
 
 namespace {
 
-// Every part's string attributes (the first of each name) and channels.
+// Every part's string attributes (the first of each name) and channels. The values are views
+// into the opened file's headers: a manifest of a million names is 50 MB, copied once, into
+// its type's metadata.
 struct Headers {
-    std::vector<std::pair<std::string, std::string>> attributes;
+    std::vector<std::pair<std::string, std::string_view>> attributes;
     std::vector<PartChannels> parts;
 };
 
 Headers read_part_headers(const detail::ExrInput& exr, const std::string& file, Warnings& warnings) {
     Headers out;
-    std::map<std::string, std::string> seen;
+    std::map<std::string, std::string_view> seen;
     for (int p = 0; p < exr->parts(); ++p) {
         const Imf::Header& header = exr->header(p);
         for (auto it = header.begin(); it != header.end(); ++it) {
@@ -240,7 +242,7 @@ void CryptomatteFile::read_headers(const detail::ExrInput& exr, const OpenOption
     const Headers headers = read_part_headers(exr, file, warnings_);
     for (const auto& [key, value] : headers.attributes) {
         if (key == "BlenderMultiChannel") software_ = "Blender";
-        else if (key == "Software" && software_.empty()) software_ = value.starts_with("Blender") ? "Blender" : value;
+        else if (key == "Software" && software_.empty()) software_ = value.starts_with("Blender") ? "Blender" : std::string(value);
     }
     for (TypeMetadata& meta : scan_metadata(headers.attributes, file, &warnings_))
         types_.push_back(describe_type(std::move(meta), headers, exr, options, path_));

@@ -27,7 +27,7 @@ std::string TypeMetadata::unsupported_reason() const {
 }
 
 std::vector<TypeMetadata> scan_metadata(
-    const std::vector<std::pair<std::string, std::string>>& string_attributes,
+    const std::vector<std::pair<std::string, std::string_view>>& string_attributes,
     const std::string& file, Warnings* warnings) {
     // key -> (prefix index -> metadata); the unprefixed spelling wins when both exist.
     std::map<std::string, std::map<std::size_t, TypeMetadata>> found;
@@ -43,11 +43,11 @@ std::vector<TypeMetadata> scan_metadata(
             TypeMetadata& meta = found[key][p];
             meta.key = key;
             meta.prefix = std::string(prefix);
-            if (field == "name") meta.name = value;
-            else if (field == "hash") meta.hash = value;
-            else if (field == "conversion") meta.conversion = value;
-            else if (field == "manifest") meta.manifest = value;
-            else if (field == "manif_file") meta.manif_file = value;
+            if (field == "name") meta.name = std::string(value);
+            else if (field == "hash") meta.hash = std::string(value);
+            else if (field == "conversion") meta.conversion = std::string(value);
+            else if (field == "manifest") meta.manifest = std::string(value);
+            else if (field == "manif_file") meta.manif_file = std::string(value);
             else if (warnings)
                 warnings->push_back({file, {}, fmt::format("unknown metadata attribute '{}' ignored",
                                                            attribute)});

@@ -17,7 +17,7 @@ inline constexpr const char* kSupportedConversion = "uint32_to_float32";
 // without a name are reported as warnings and skipped. When the same key appears with
 // and without "exr/", the unprefixed one wins, with a warning.
 std::vector<TypeMetadata> scan_metadata(
-    const std::vector<std::pair<std::string, std::string>>& string_attributes,
+    const std::vector<std::pair<std::string, std::string_view>>& string_attributes,
     const std::string& file, Warnings* warnings = nullptr);
 
 // The key a writer should use for a type name: the first 7 hex digits of its ID.

@@ -155,6 +155,23 @@ int main(int argc, char** argv) {
     if (args.exposure) window.set_exposure(*args.exposure);
     window.show();
 
+    // The screenshot, once: after the line edit's clear button has faded in (160 ms) and the
+    // manifest's columns are laid out.
+    bool shot = false;
+    const auto shoot = [&] {
+        if (shot || window.outline_pending()) return;
+        shot = true;
+        QTimer::singleShot(200, &window, [&] {
+            const QString out = *args.screenshot;
+            if (!window.grab().save(out)) {
+                std::fprintf(stderr, "cryptomatte-viewer: error: %s: cannot write the screenshot\n", qPrintable(out));
+                QApplication::exit(1);
+                return;
+            }
+            QApplication::exit(0);
+        });
+    };
+
     // The first load finishing applies --layer and --select (a type needs the frame).
     bool applied = false;
     QObject::connect(&window, &MainWindow::load_finished, &window, [&] {
@@ -181,17 +198,13 @@ int main(int argc, char** argv) {
             QApplication::exit(1);
             return;
         }
-        // After the line edit's clear button has faded in (160 ms) and the manifest's
-        // columns are laid out.
-        QTimer::singleShot(200, &window, [&] {
-            const QString out = *args.screenshot;
-            if (!window.grab().save(out)) {
-                std::fprintf(stderr, "cryptomatte-viewer: error: %s: cannot write the screenshot\n", qPrintable(out));
-                QApplication::exit(1);
-                return;
-            }
-            QApplication::exit(0);
-        });
+        shoot();
+    });
+    // Once the manifest's tree and the frame's figures are in too, so the picture is the window as a user
+    // gets it, and the same every run.
+    QObject::connect(&window, &MainWindow::outline_updated, &window, [&] {
+        if (applied && args.screenshot && !window.loading() && window.model().state() != ImageModel::State::Failed)
+            shoot();
     });
 
     if (args.file) {

@@ -261,6 +261,11 @@ void BufferedFileStream::fill() {
 }
 
 bool BufferedFileStream::read(char c[], int n) {
+    // A string attribute comes a byte a call: no library call for those.
+    if (n == 1 && position_ >= buffer_start_ && position_ < buffer_start_ + buffered_) {
+        *c = buffer_[static_cast<std::size_t>(position_++ - buffer_start_)];
+        return position_ < size_;
+    }
     if (n < 0 || position_ > size_ || static_cast<uint64_t>(n) > size_ - position_)
         throw Iex::InputExc("unexpected end of file");
     auto wanted = static_cast<std::size_t>(n);
