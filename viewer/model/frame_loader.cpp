@@ -38,13 +38,8 @@ FrameLoader::FrameLoader(Publish publish)
     : publish_(std::move(publish)), thread_([this] { run(); }) {}
 
 FrameLoader::~FrameLoader() {
-    {
-        std::lock_guard lock(mutex_);
-        stop_ = true;
-        pending_.reset();
-    }
+    jobs_.stop();
     cancel();
-    wake_.notify_all();
     thread_.join();
 }
 
@@ -56,11 +51,7 @@ std::uint64_t FrameLoader::load(LoadRequest request) {
         id = latest_.load() + 1;
         latest_.store(id);
     }
-    {
-        std::lock_guard lock(mutex_);
-        pending_.emplace(id, std::move(request));
-    }
-    wake_.notify_all();
+    jobs_.push(id, std::move(request));
     return id;
 }
 
@@ -69,36 +60,19 @@ void FrameLoader::cancel() {
     latest_.store(latest_.load() + 1);
 }
 
-bool FrameLoader::busy() const {
-    std::lock_guard lock(mutex_);
-    return running_ || pending_.has_value();
-}
+bool FrameLoader::busy() const { return jobs_.busy(); }
 
 bool FrameLoader::publish(LoadUpdate update) {
     std::lock_guard publishing(publish_mutex_);
     if (!current(update.request)) return false;
-    if (update.kind == LoadUpdate::Kind::Complete || update.kind == LoadUpdate::Kind::Failed) {
-        // The last word on this request: idle from here on, before the host hears of it, so
-        // a host that asks busy() on that word never sees the thread still winding down.
-        std::lock_guard lock(mutex_);
-        running_ = false;
-    }
+    if (update.kind == LoadUpdate::Kind::Complete || update.kind == LoadUpdate::Kind::Failed) jobs_.idle();
     publish_(std::move(update));
     return true;
 }
 
 void FrameLoader::run() {
-    for (;;) {
-        std::pair<std::uint64_t, LoadRequest> job;
-        {
-            std::unique_lock lock(mutex_);
-            running_ = false;
-            wake_.wait(lock, [this] { return stop_ || pending_.has_value(); });
-            if (stop_) return;
-            job = std::move(*pending_);
-            pending_.reset();
-            running_ = true;
-        }
+    while (std::optional<JobQueue<LoadRequest>::Job> next = jobs_.pop()) {
+        const auto& job = *next;
         if (!current(job.first)) continue;
         try {
             load_one(job.first, job.second);

@@ -21,10 +21,11 @@
 // arrive in request order and a stale load never replaces a newer one.
 #pragma once
 
+#include "model/job_queue.h"
+
 #include <cryptomatte/frame.h>
 
 #include <atomic>
-#include <condition_variable>
 #include <cstdint>
 #include <filesystem>
 #include <functional>
@@ -116,12 +117,8 @@ private:
     bool current(std::uint64_t id) const noexcept { return latest_.load() == id; }
 
     Publish publish_;
-    mutable std::mutex mutex_;  // pending_, stop_, running_
     std::mutex publish_mutex_;  // orders publishing against supersession
-    std::condition_variable wake_;
-    std::optional<std::pair<std::uint64_t, LoadRequest>> pending_;
-    bool stop_ = false;
-    bool running_ = false;
+    JobQueue<LoadRequest> jobs_;
     std::atomic<std::uint64_t> latest_{0};
     std::thread thread_;
 };

@@ -24,49 +24,25 @@ bool same_names(const Manifest& a, const Manifest& b) {
 OutlineBuilder::OutlineBuilder(Publish publish) : publish_(std::move(publish)), thread_([this] { run(); }) {}
 
 OutlineBuilder::~OutlineBuilder() {
-    {
-        const std::lock_guard lock(mutex_);
-        stop_ = true;
-        pending_.reset();
-    }
-    wake_.notify_all();
+    latest_.store(0);  // nothing in flight is current any more
+    jobs_.stop();
     thread_.join();
 }
 
 std::uint64_t OutlineBuilder::build(OutlineRequest request) {
-    std::uint64_t id = 0;
-    {
-        const std::lock_guard lock(mutex_);
-        id = ++latest_;
-        pending_.emplace(id, std::move(request));
-    }
-    wake_.notify_all();
+    const std::uint64_t id = ++requested_;
+    latest_.store(id);
+    jobs_.push(id, std::move(request));
     return id;
 }
 
-bool OutlineBuilder::busy() const {
-    const std::lock_guard lock(mutex_);
-    return running_ || pending_.has_value();
-}
+bool OutlineBuilder::busy() const { return jobs_.busy(); }
 
-bool OutlineBuilder::current(std::uint64_t id) const {
-    const std::lock_guard lock(mutex_);
-    return !stop_ && latest_ == id;
-}
+bool OutlineBuilder::current(std::uint64_t id) const { return latest_.load() == id; }
 
 void OutlineBuilder::run() {
-    for (;;) {
-        std::pair<std::uint64_t, OutlineRequest> job;
-        {
-            std::unique_lock lock(mutex_);
-            running_ = false;
-            wake_.wait(lock, [this] { return stop_ || pending_.has_value(); });
-            if (stop_) return;
-            job = std::move(*pending_);
-            pending_.reset();
-            running_ = true;
-        }
-        const auto& [id, request] = job;
+    while (std::optional<JobQueue<OutlineRequest>::Job> job = jobs_.pop()) {
+        const auto& [id, request] = *job;
         if (!request.manifest) continue;
         std::shared_ptr<const ManifestOutline> outline = last_;
         if (!outline || !same_names(*outline->manifest(), *request.manifest) || outline->separators() != request.separators) {

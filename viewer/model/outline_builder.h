@@ -5,14 +5,13 @@
 // the outline as soon as it is built, then the frame's figures.
 #pragma once
 
+#include "model/job_queue.h"
 #include "model/manifest_outline.h"
 
-#include <condition_variable>
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <memory>
-#include <mutex>
-#include <optional>
 #include <string>
 #include <thread>
 
@@ -49,12 +48,9 @@ private:
     bool current(std::uint64_t id) const;
 
     Publish publish_;
-    mutable std::mutex mutex_;
-    std::condition_variable wake_;
-    std::optional<std::pair<std::uint64_t, OutlineRequest>> pending_;
-    std::uint64_t latest_ = 0;
-    bool running_ = false;
-    bool stop_ = false;
+    JobQueue<OutlineRequest> jobs_;
+    std::uint64_t requested_ = 0;  // on the host's thread
+    std::atomic<std::uint64_t> latest_{0};
     std::shared_ptr<const ManifestOutline> last_;  // reused while manifest and separators stay
     std::thread thread_;
 };
