@@ -276,3 +276,36 @@ TEST(SelectSubtree, SelectsExactlyTheOldSelectionWithOrWithoutTheSubtree) {
     EXPECT_GT(cases, 450u);
     EXPECT_GT(refused, 0u);  // "/set/*, -/set/r\*om/*" + /set/r*om/a, "-ns:*" + ns:obj: refused
 }
+
+// Levels a name shares with the one before are reused without a lookup, and children sorted
+// only when they come unsorted: the tree must not depend on the order of the names. Random
+// names over an alphabet of separators and the bytes around '/' in sort order ('!', '0'), in
+// their order, sorted and reversed, give the same tree, and every name is found as a name.
+TEST(ManifestTree, TheSameTreeWhateverTheOrderOfTheNames) {
+    std::uint32_t state = 12345;
+    const auto next = [&state] { return state = state * 1664525u + 1013904223u; };
+    const std::string alphabet = "ab/:!0";
+    std::set<std::string> unique;
+    while (unique.size() < 400) {
+        std::string name;
+        const std::size_t length = 1 + next() % 9;
+        for (std::size_t i = 0; i < length; ++i) name += alphabet[(next() >> 8) % alphabet.size()];
+        unique.insert(name);
+    }
+    std::vector<std::string> names(unique.begin(), unique.end());
+    std::vector<std::string> shuffled = names;
+    for (std::size_t i = shuffled.size(); i > 1; --i) std::swap(shuffled[i - 1], shuffled[next() % i]);
+    std::vector<std::string> reversed(names.rbegin(), names.rend());
+    const Manifest sorted_m = manifest_of_names(names), shuffled_m = manifest_of_names(shuffled),
+                   reversed_m = manifest_of_names(reversed);
+    const ManifestTree sorted(sorted_m), mixed(shuffled_m), backwards(reversed_m);
+    EXPECT_EQ(outline(mixed), outline(sorted));
+    EXPECT_EQ(outline(backwards), outline(sorted));
+    EXPECT_EQ(mixed.nodes().size(), sorted.nodes().size());
+    for (const std::string& name : names) {
+        const auto at = mixed.find(name);
+        ASSERT_TRUE(at) << name;
+        EXPECT_TRUE(mixed.nodes()[*at].is_name) << name;
+        EXPECT_EQ(mixed.nodes()[*at].path, name);
+    }
+}

@@ -368,7 +368,7 @@ void MainWindow::build_docks() {
     addDockWidget(Qt::RightDockWidgetArea, readout_dock);
 
     manifest_ = new ManifestPanel(this);
-    manifest_->set_is_selected([this](Id id) { return model_.is_selected(id); });
+    manifest_->set_selection(&model_.selection());
     connect(manifest_, &ManifestPanel::node_toggled, this, &MainWindow::on_node_toggled);
     connect(manifest_, &ManifestPanel::node_hovered, this, &MainWindow::on_node_hovered);
     connect(manifest_, &ManifestPanel::separators_changed, this, &MainWindow::set_tree_separators);

@@ -98,9 +98,7 @@ void ManifestPanel::set_figures(std::shared_ptr<const OutlineFigures> figures) {
     refresh_summary();
 }
 
-void ManifestPanel::set_is_selected(ManifestTreeModel::IsSelected is_selected) {
-    model_->set_is_selected(std::move(is_selected));
-}
+void ManifestPanel::set_selection(const IdSet* selection) { model_->set_selection(selection); }
 
 void ManifestPanel::refresh_checks() { model_->refresh_checks(); }
 

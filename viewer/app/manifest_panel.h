@@ -35,7 +35,7 @@ public:
     // unless it was set by hand.
     void set_outline(std::shared_ptr<const ManifestOutline> outline);
     void set_figures(std::shared_ptr<const OutlineFigures> figures);
-    void set_is_selected(ManifestTreeModel::IsSelected is_selected);
+    void set_selection(const IdSet* selection);
     void refresh_checks();
     // The search: names holding the text, ASCII letters in either case; matches keep their parents.
     void set_filter(const QString& text);

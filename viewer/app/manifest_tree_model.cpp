@@ -64,12 +64,19 @@ std::size_t ManifestTreeModel::set_search(const std::string& text) {
 
 void ManifestTreeModel::refresh_checks() {
     if (!outline_) return;
-    const std::vector<TreeNode>& nodes = outline_->tree().nodes();
+    const ManifestTree& tree = outline_->tree();
+    const std::vector<TreeNode>& nodes = tree.nodes();
     selected_.assign(nodes.size(), 0);
-    if (is_selected_)
-        for (TreeIndex i = 0; i < nodes.size(); ++i) selected_[i] = nodes[i].is_name && is_selected_(nodes[i].id);
-    // Parents come before their children: one backward pass sums the subtrees.
-    for (std::size_t i = nodes.size(); i-- > 1;) selected_[nodes[i].parent] += selected_[i];
+    if (selection_ && selection_->size() * 8 < nodes.size()) {
+        for (const Id id : *selection_)
+            for (const std::string_view name : outline_->manifest()->names_for(id))
+                if (const auto at = tree.find(name); at && nodes[*at].is_name)
+                    for (TreeIndex n = *at; n != 0; n = nodes[n].parent) ++selected_[n];
+    } else if (selection_) {
+        for (TreeIndex i = 0; i < nodes.size(); ++i) selected_[i] = nodes[i].is_name && selection_->count(nodes[i].id);
+        // Parents come before their children: one backward pass sums the subtrees.
+        for (std::size_t i = nodes.size(); i-- > 1;) selected_[nodes[i].parent] += selected_[i];
+    }
     repaint_rows();
 }
 

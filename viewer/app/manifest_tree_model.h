@@ -24,7 +24,6 @@ class ManifestTreeModel : public QAbstractItemModel {
 
 public:
     enum Column { NameColumn, NamesColumn, AreaColumn, TopColumn, IdColumn, ColumnCount };
-    using IsSelected = std::function<bool(Id)>;
 
     explicit ManifestTreeModel(QObject* parent = nullptr);
 
@@ -42,8 +41,10 @@ public:
     const std::string& search() const noexcept { return search_; }
     std::size_t search_matches() const noexcept { return matches_; }
 
-    void set_is_selected(IsSelected is_selected) { is_selected_ = std::move(is_selected); }
-    // Counts again the selected names of every node, after the selection changed.
+    // The selection the check boxes show (the host's, which outlives the model).
+    void set_selection(const IdSet* selection) { selection_ = selection; }
+    // Counts again the selected names of every node, after the selection changed: through the
+    // selected IDs' names when they are few, so a click costs the selection, not the manifest.
     void refresh_checks();
     // Per node: the names of its subtree the selection holds.
     std::size_t selected_names(TreeIndex node) const { return node < selected_.size() ? selected_[node] : 0; }
@@ -86,7 +87,7 @@ private:
     std::size_t matches_ = 0;
     int sort_column_ = NameColumn;
     Qt::SortOrder sort_order_ = Qt::AscendingOrder;
-    IsSelected is_selected_;
+    const IdSet* selection_ = nullptr;
     std::vector<std::uint32_t> selected_;
     mutable std::unordered_map<TreeIndex, std::vector<TreeIndex>> rows_;
     mutable std::vector<std::uint32_t> row_of_;  // a node's row under its parent, once that is made

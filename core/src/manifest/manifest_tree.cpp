@@ -100,16 +100,29 @@ ManifestTree::ManifestTree(const Manifest& manifest, std::string_view separators
         made.insert(nodes_, slot, tag, index);
         return index;
     };
+    // The levels of the name before, (end, node): manifests list names of one namespace
+    // together (often sorted), so the levels a name shares with the one before need no lookup.
+    std::vector<std::pair<std::size_t, TreeIndex>> previous;
+    std::string_view previous_name;
     for (const ManifestEntry& entry : manifest.entries()) {
         const std::string_view name = entry.name;
-        TreeIndex at = 0;
+        const std::size_t limit = std::min(name.size(), previous_name.size());
+        std::size_t common = 0;
+        while (common < limit && name[common] == previous_name[common]) ++common;
+        // A level that ends before the first byte that differs is the same node.
+        std::size_t kept = 0;
+        while (kept < previous.size() && previous[kept].first < common) ++kept;
+        previous.resize(kept);
+        TreeIndex at = kept ? previous.back().second : 0;
         // A level ends before each separator; a leading separator belongs to the first level.
-        std::size_t levels = 1;
-        for (std::size_t i = 1; i < name.size() && levels < kMaxTreeDepth; ++i)
+        std::size_t levels = kept + 1;
+        for (std::size_t i = kept ? previous.back().first + 1 : 1; i < name.size() && levels < kMaxTreeDepth; ++i)
             if (is_separator[static_cast<unsigned char>(name[i])]) {
                 at = node_for(name.substr(0, i), at);
+                previous.emplace_back(i, at);
                 ++levels;
             }
+        previous_name = name;
         at = node_for(name, at);
         nodes_[at].is_name = true;
         nodes_[at].id = entry.id;
@@ -131,10 +144,12 @@ ManifestTree::ManifestTree(const Manifest& manifest, std::string_view separators
         const TreeNode& parent = nodes_[nodes_[i].parent];
         children_[parent.first_child + filled[nodes_[i].parent]++] = static_cast<TreeIndex>(i);
     }
-    for (const TreeNode& node : nodes_)
-        if (node.child_count > 1)
-            std::sort(children_.begin() + node.first_child, children_.begin() + node.first_child + node.child_count,
-                      [this](TreeIndex a, TreeIndex b) { return nodes_[a].label() < nodes_[b].label(); });
+    const auto by_label = [this](TreeIndex a, TreeIndex b) { return nodes_[a].label() < nodes_[b].label(); };
+    for (const TreeNode& node : nodes_) {
+        const auto first = children_.begin() + node.first_child, last = first + node.child_count;
+        // Children come in the order first seen, already sorted for a sorted manifest.
+        if (node.child_count > 1 && !std::is_sorted(first, last, by_label)) std::sort(first, last, by_label);
+    }
 }
 
 std::optional<TreeIndex> ManifestTree::find(std::string_view path) const {
