@@ -292,6 +292,14 @@ TEST(ManifestTree, TheSameTreeWhateverTheOrderOfTheNames) {
         for (std::size_t i = 0; i < length; ++i) name += alphabet[(next() >> 8) % alphabet.size()];
         unique.insert(name);
     }
+    // And a node of hundreds of children that share a start (`ns:item_...`), sorted by key.
+    const std::string leaf_alphabet = "ab!0\x01\xff";
+    for (int i = 0; i < 300; ++i) {
+        std::string name = "ns:item_";
+        const std::size_t length = next() % 11;
+        for (std::size_t k = 0; k < length; ++k) name += leaf_alphabet[(next() >> 8) % leaf_alphabet.size()];
+        unique.insert(name);
+    }
     std::vector<std::string> names(unique.begin(), unique.end());
     std::vector<std::string> shuffled = names;
     for (std::size_t i = shuffled.size(); i > 1; --i) std::swap(shuffled[i - 1], shuffled[next() % i]);
@@ -302,6 +310,11 @@ TEST(ManifestTree, TheSameTreeWhateverTheOrderOfTheNames) {
     EXPECT_EQ(outline(mixed), outline(sorted));
     EXPECT_EQ(outline(backwards), outline(sorted));
     EXPECT_EQ(mixed.nodes().size(), sorted.nodes().size());
+    const std::span<const TreeIndex> items = mixed.children(*mixed.find("ns"));
+    EXPECT_GT(items.size(), 64u);
+    EXPECT_TRUE(std::is_sorted(items.begin(), items.end(), [&](TreeIndex a, TreeIndex b) {
+        return mixed.nodes()[a].label() < mixed.nodes()[b].label();
+    }));
     for (const std::string& name : names) {
         const auto at = mixed.find(name);
         ASSERT_TRUE(at) << name;

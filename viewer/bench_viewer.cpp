@@ -359,8 +359,20 @@ int bench_tree(const std::filesystem::path& file, int runs) {
     const double decode_ms = *std::min_element(decode.begin(), decode.end());
     const double figures_ms = *std::min_element(figures.begin(), figures.end());
 
-    fmt::print("names {}, tree nodes {}, visible names {}\n", outline->manifest()->size(), nodes,
-               tree->figures()->visible_names);
+    // Where the outline's time goes, in this process on the manifest loaded.
+    const auto t_tree = Clock::now();
+    const std::size_t built = ManifestTree(*outline->manifest()).nodes().size();
+    const double tree_build_ms = ms_since(t_tree);
+    const auto t_collisions = Clock::now();
+    const std::size_t collisions = outline->manifest()->collisions().size();
+    const double collisions_ms = ms_since(t_collisions);
+    const auto t_outline = Clock::now();
+    const ManifestOutline again(outline->manifest(), "/:");
+    const double outline_ms = ms_since(t_outline);
+    fmt::print("names {}, tree nodes {}, visible names {}; the outline {:.0f} ms: the tree {:.0f} ms ({} nodes), "
+               "collisions {:.0f} ms ({})\n",
+               outline->manifest()->size(), nodes, tree->figures()->visible_names, outline_ms, tree_build_ms, built,
+               collisions_ms, collisions);
     fmt::print("| measure | measured | goal |\n|---|---|---|\n");
     fmt::print("| window to interactive, tree and figures in (best of {}) | {:.0f} ms | <= 2000 ms |\n", runs,
                *std::min_element(interactive.begin(), interactive.end()));

@@ -69,8 +69,9 @@ std::vector<std::uint8_t> ManifestOutline::search(std::string_view text, std::si
 }
 
 std::size_t ManifestOutline::memory_bytes() const noexcept {
-    return tree_.nodes().capacity() * sizeof(TreeNode) + tree_.nodes().size() * sizeof(TreeIndex) +
-           folded_.capacity() + starts_.capacity() * sizeof(std::uint64_t) + name_nodes_.capacity() * sizeof(TreeIndex);
+    // Nodes in use: what the tree reserved beyond them is never touched, so never resident.
+    return tree_.nodes().size() * sizeof(TreeNode) + tree_.nodes().size() * sizeof(TreeIndex) + folded_.size() +
+           starts_.size() * sizeof(std::uint64_t) + name_nodes_.size() * sizeof(TreeIndex);
 }
 
 OutlineFigures outline_figures(std::shared_ptr<const ManifestOutline> outline, const RankImage& ranks, int threads) {

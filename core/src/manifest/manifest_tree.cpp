@@ -83,9 +83,21 @@ ManifestTree::ManifestTree(const Manifest& manifest, std::string_view separators
     bool is_separator[256] = {};
     for (const char c : separators_) is_separator[static_cast<unsigned char>(c)] = true;
 
-    nodes_.reserve(manifest.size() * 2 + 1);
+    // As many nodes as levels at most: counted first, so the array is never moved while it
+    // grows (a million names make 120 MB of nodes, and every move faults its pages in again).
+    // Capped for hostile names of thousands of levels; past that it grows as vectors do.
+    std::size_t levels_upper = 1;
+    for (const ManifestEntry& entry : manifest.entries()) {
+        std::size_t levels = 1;
+        for (std::size_t i = 1; i < entry.name.size() && levels < kMaxTreeDepth; ++i)
+            levels += is_separator[static_cast<unsigned char>(entry.name[i])];
+        levels_upper += levels;
+    }
+    const std::size_t expected = std::min(levels_upper, manifest.size() * 8 + 1);
+    nodes_.reserve(expected);
     nodes_.push_back({});
-    NodeTable made(manifest.size() * 2);
+    // Sized for the nodes a namespaced manifest makes (two or three a name); it grows past that.
+    NodeTable made(std::min(expected, manifest.size() * 3));
     const auto node_for = [&](std::string_view path, TreeIndex parent) {
         const std::string_view label = path.substr(nodes_[parent].path.size());
         std::size_t slot = 0;
@@ -127,7 +139,6 @@ ManifestTree::ManifestTree(const Manifest& manifest, std::string_view separators
         nodes_[at].is_name = true;
         nodes_[at].id = entry.id;
     }
-    nodes_.shrink_to_fit();  // the reserve guessed; a million names can leave 100 MB unused
     // Parents come before their children, so one backward pass sums the subtrees.
     for (TreeNode& node : nodes_) node.names = node.is_name ? 1 : 0;
     for (std::size_t i = nodes_.size(); i-- > 1;) nodes_[nodes_[i].parent].names += nodes_[i].names;
@@ -145,10 +156,38 @@ ManifestTree::ManifestTree(const Manifest& manifest, std::string_view separators
         children_[parent.first_child + filled[nodes_[i].parent]++] = static_cast<TreeIndex>(i);
     }
     const auto by_label = [this](TreeIndex a, TreeIndex b) { return nodes_[a].label() < nodes_[b].label(); };
+    std::vector<std::pair<std::uint64_t, TreeIndex>> keyed;
     for (const TreeNode& node : nodes_) {
         const auto first = children_.begin() + node.first_child, last = first + node.child_count;
         // Children come in the order first seen, already sorted for a sorted manifest.
-        if (node.child_count > 1 && !std::is_sorted(first, last, by_label)) std::sort(first, last, by_label);
+        if (node.child_count < 2 || std::is_sorted(first, last, by_label)) continue;
+        if (node.child_count < 64) {
+            std::sort(first, last, by_label);
+            continue;
+        }
+        // Many children (`:asset_0` to `:asset_99999`): sorted by the 8 bytes after the start
+        // they all share, held beside each index, so most comparisons read no label.
+        const std::string_view head = nodes_[*first].label();
+        std::size_t shared = head.size();
+        for (auto it = first + 1; it != last && shared > 0; ++it) {
+            const std::string_view l = nodes_[*it].label();
+            std::size_t n = 0;
+            while (n < shared && n < l.size() && l[n] == head[n]) ++n;
+            shared = n;
+        }
+        keyed.clear();
+        for (auto it = first; it != last; ++it) {
+            const std::string_view l = nodes_[*it].label();
+            std::uint64_t key = 0;
+            for (std::size_t i = shared; i < shared + 8; ++i)
+                key = (key << 8) | (i < l.size() ? static_cast<unsigned char>(l[i]) : 0u);
+            keyed.emplace_back(key, *it);
+        }
+        std::sort(keyed.begin(), keyed.end(), [&](const auto& a, const auto& b) {
+            if (a.first != b.first) return a.first < b.first;
+            return nodes_[a.second].label().substr(shared) < nodes_[b.second].label().substr(shared);
+        });
+        for (std::size_t i = 0; i < keyed.size(); ++i) first[static_cast<std::ptrdiff_t>(i)] = keyed[i].second;
     }
 }
 
