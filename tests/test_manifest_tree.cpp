@@ -246,7 +246,12 @@ TEST(SelectSubtree, SelectsExactlyTheOldSelectionWithOrWithoutTheSubtree) {
                                             "/set/*, -/set/r\\*om/*",
                                             "\"a, b\", \"-dash\", -/set/a/g",
                                             "-\"a, b\"",
-                                            "ns:*, -ns:obj, /set/\\[ab\\]/f"};
+                                            "ns:*, -ns:obj, /set/\\[ab\\]/f",
+                                            // Inclusions all inside one node, an exclusion outside.
+                                            "ns:obj:1, -/set/a/g",
+                                            // Only exclusions that match nothing: nothing selected.
+                                            "-nomatch*",
+                                            "-/set/\\[ab\\]/f, -nomatch*"};
     std::size_t cases = 0, refused = 0;
     for (const std::string& text : lists)
         for (TreeIndex node = 1; node < tree.nodes().size(); ++node)
@@ -273,7 +278,7 @@ TEST(SelectSubtree, SelectsExactlyTheOldSelectionWithOrWithoutTheSubtree) {
                 ++cases;
             }
     EXPECT_EQ(cases + refused, lists.size() * (tree.nodes().size() - 1) * 2);
-    EXPECT_GT(cases, 450u);
+    EXPECT_GT(cases, 600u);
     EXPECT_GT(refused, 0u);  // "/set/*, -/set/r\*om/*" + /set/r*om/a, "-ns:*" + ns:obj: refused
 }
 
@@ -321,4 +326,35 @@ TEST(ManifestTree, TheSameTreeWhateverTheOrderOfTheNames) {
         EXPECT_TRUE(mixed.nodes()[*at].is_name) << name;
         EXPECT_EQ(mixed.nodes()[*at].path, name);
     }
+}
+
+// The empty name is a leaf under the root: found as a name, counted in the figures whichever way
+// they are summed, and selected through its node like any other.
+TEST(ManifestTree, TheEmptyNameIsANodeLikeAnyOther) {
+    // Enough names that one ID is "few" (the sum through the manifest's index, not every node).
+    const Manifest m = manifest_of_names({"", "a/b", "a/c", "a/d", "a/e", "a/f", "a/g", "a/h", "a/i", "a/j"});
+    const ManifestTree tree(m);
+    const std::optional<TreeIndex> empty = tree.find_name("");
+    ASSERT_TRUE(empty);
+    EXPECT_TRUE(tree.nodes()[*empty].is_name);
+    EXPECT_EQ(tree.nodes()[*empty].id, id_from_name(""));
+    EXPECT_FALSE(tree.find_name("a"));  // a prefix, not a name
+    ASSERT_GT(tree.nodes().size(), 8u);
+    // Figures of a frame that shows the empty name alone.
+    CoverageStats stats;
+    IdFigures f;
+    f.id = id_from_name("");
+    f.pixels = 3;
+    f.area = 2.5;
+    f.top_pixels = 2;
+    f.box = Box{0, 0, 2, 0};
+    stats.ids.push_back(f);
+    const TreeFigures figures = tree.subtree_figures(stats);
+    EXPECT_EQ(figures[*empty].pixels, 3u);
+    EXPECT_EQ(figures[0].area, 2.5);
+    EXPECT_EQ(figures[*tree.find("a")].pixels, 0u);
+    MatteList list;
+    select_subtree(list, tree, *empty, true);
+    EXPECT_EQ(list.format(), "\"\"");
+    EXPECT_EQ(list.resolve(&m), (IdSet{id_from_name("")}));
 }

@@ -56,7 +56,7 @@ std::vector<TypeMetadata> scan_metadata(
 
     std::vector<TypeMetadata> types;
     for (auto& [key, spellings] : found) {
-        TypeMetadata meta = spellings.begin()->second;
+        TypeMetadata meta = std::move(spellings.begin()->second);
         if (spellings.size() > 1 && warnings)
             warnings->push_back({file, meta.name,
                                  fmt::format("metadata key '{}' appears both with and without "

@@ -208,7 +208,8 @@ int main(int argc, char** argv) {
     });
 
     if (args.file) {
-        window.open(*args.file);
+        // From the event loop: a file that fails at once finishes its load there, where exiting works.
+        QTimer::singleShot(0, &window, [&] { window.open(*args.file); });
     } else if (args.screenshot) {
         QTimer::singleShot(200, &window, [&] { QApplication::exit(window.grab().save(*args.screenshot) ? 0 : 1); });
     }

@@ -45,6 +45,8 @@ constexpr int kMaxRecent = 10;
 constexpr int kMatteListDelayMs = 300;
 constexpr int kTransientStatusMs = 4000;
 constexpr int kReadoutColumns = 48;
+// A hovered manifest row lights its pixels after the cursor rests this long.
+constexpr int kHoverDelayMs = 40;
 
 QString qstr(const std::string& s) { return QString::fromStdString(s); }
 
@@ -369,6 +371,10 @@ void MainWindow::build_docks() {
 
     manifest_ = new ManifestPanel(this);
     manifest_->set_selection(&model_.selection());
+    hover_timer_ = new QTimer(this);
+    hover_timer_->setSingleShot(true);
+    hover_timer_->setInterval(kHoverDelayMs);
+    connect(hover_timer_, &QTimer::timeout, this, &MainWindow::refresh_hover_overlay);
     connect(manifest_, &ManifestPanel::node_toggled, this, &MainWindow::on_node_toggled);
     connect(manifest_, &ManifestPanel::node_hovered, this, &MainWindow::on_node_hovered);
     connect(manifest_, &ManifestPanel::separators_changed, this, &MainWindow::set_tree_separators);
@@ -784,10 +790,21 @@ void MainWindow::on_node_toggled(TreeIndex node, bool selected) {
     refresh_selection_views();
 }
 
-// A hovered row lights its subtree's pixels on the canvas.
+// A hovered row lights its subtree's pixels on the canvas, once the cursor rests on it (a row of
+// a million names costs their IDs and a matte; sweeping over rows costs nothing).
 void MainWindow::on_node_hovered(TreeIndex node) {
     if (node == hovered_node_) return;
     hovered_node_ = node;
+    if (node == 0) {
+        hover_timer_->stop();
+        canvas_->set_overlay({});
+        return;
+    }
+    hover_timer_->start();
+}
+
+void MainWindow::refresh_hover_overlay() {
+    const TreeIndex node = hovered_node_;
     const ManifestOutline* outline = manifest_->tree()->outline();
     if (node == 0 || !outline || !model_.frame()) {
         canvas_->set_overlay({});
@@ -811,7 +828,7 @@ void MainWindow::request_outline(std::shared_ptr<const Manifest> manifest, std::
     if (!manifest) {
         outline_manifest_.reset();
         outline_ranks_.reset();
-        ++outline_request_;  // what is on its way is stale
+        outline_request_ = outline_builder_->build({});  // what is on its way is stale; the last tree may go
         outline_pending_ = false;
         hovered_node_ = 0;
         canvas_->set_overlay({});
@@ -820,6 +837,13 @@ void MainWindow::request_outline(std::shared_ptr<const Manifest> manifest, std::
         return;
     }
     if (manifest == outline_manifest_ && ranks == outline_ranks_ && tree_separators_ == outline_separators_) return;
+    // Another file's or type's names: the tree on show is not theirs, so it goes until theirs is
+    // built, and no click or hover acts on the wrong names meanwhile.
+    if (const ManifestOutline* shown = manifest_->tree()->outline(); shown && !same_names(*shown->manifest(), *manifest)) {
+        hovered_node_ = 0;
+        canvas_->set_overlay({});
+        manifest_->set_outline(nullptr);
+    }
     outline_manifest_ = manifest;
     outline_ranks_ = ranks;
     outline_separators_ = tree_separators_;
@@ -840,7 +864,10 @@ void MainWindow::on_outline(const OutlineUpdate& update) {
         canvas_->set_overlay({});
         manifest_->set_outline(update.outline);
     }
-    if (update.figures) manifest_->set_figures(update.figures);
+    if (update.figures) {
+        manifest_->set_figures(update.figures);
+        if (hovered_node_ != 0) refresh_hover_overlay();  // the new frame's pixels
+    }
     // Done when the figures are in, or when there are no ranks to count them from.
     outline_pending_ = !update.figures && outline_ranks_ != nullptr;
     emit outline_updated();

@@ -154,6 +154,7 @@ private:
     void on_matte_list_edited(const QString& text);
     void on_node_toggled(TreeIndex node, bool selected);
     void on_node_hovered(TreeIndex node);
+    void refresh_hover_overlay();
     void on_outline(const OutlineUpdate& update);
     // Asks for the tree of `manifest` and, with `ranks`, the frame's figures, unless those are
     // what was asked last.
@@ -247,6 +248,7 @@ private:
     std::shared_ptr<const RankImage> outline_ranks_;
     QString outline_separators_;
     TreeIndex hovered_node_ = 0;
+    QTimer* hover_timer_ = nullptr;
 
     // Last, so they are destroyed first: their threads stop before the model goes.
     std::unique_ptr<OutlineBuilder> outline_builder_;

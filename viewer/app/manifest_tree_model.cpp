@@ -158,6 +158,7 @@ void ManifestTreeModel::repaint_rows() {
 
 QModelIndex ManifestTreeModel::index(int row, int column, const QModelIndex& parent) const {
     if (!outline_ || row < 0 || column < 0 || column >= ColumnCount) return {};
+    if (parent.isValid() && parent.column() != NameColumn) return {};  // only the first column has children
     const std::vector<TreeIndex>& rows = rows_of(node_of(parent));
     if (static_cast<std::size_t>(row) >= rows.size()) return {};
     return createIndex(row, column, static_cast<quintptr>(rows[static_cast<std::size_t>(row)]));

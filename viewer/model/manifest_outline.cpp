@@ -74,6 +74,14 @@ std::size_t ManifestOutline::memory_bytes() const noexcept {
            starts_.size() * sizeof(std::uint64_t) + name_nodes_.size() * sizeof(TreeIndex);
 }
 
+bool same_names(const Manifest& a, const Manifest& b) {
+    if (&a == &b) return true;
+    if (a.size() != b.size()) return false;
+    for (std::size_t i = 0; i < a.size(); ++i)
+        if (a.entries()[i].id != b.entries()[i].id || a.entries()[i].name != b.entries()[i].name) return false;
+    return true;
+}
+
 OutlineFigures outline_figures(std::shared_ptr<const ManifestOutline> outline, const RankImage& ranks, int threads) {
     OutlineFigures figures;
     const CoverageStats stats = coverage_stats(ranks, std::nullopt, threads);

@@ -50,6 +50,10 @@ private:
     std::vector<TreeIndex> name_nodes_;  // the name node of each path in folded_
 };
 
+// Whether two manifests hold the same names with the same IDs, in the same order: a sequence's
+// frames each parse their own manifest, mostly of the same names, and those keep their tree.
+bool same_names(const Manifest& a, const Manifest& b);
+
 // A frame's figures per node of an outline: IdFigures summed over each subtree
 // (ManifestTree::subtree_figures), from one pass over the frame's ranks.
 struct OutlineFigures {

@@ -27,7 +27,7 @@ struct OutlineUpdate {
     std::uint64_t request = 0;
     std::shared_ptr<const ManifestOutline> outline;
     std::shared_ptr<const OutlineFigures> figures;  // null in the update that brings a new outline
-    std::string error;                              // the separators were refused
+    std::string error;                              // the tree could not be built
     double build_seconds = 0.0;                     // the tree's or the figures' time
 };
 
@@ -39,12 +39,13 @@ public:
     OutlineBuilder(const OutlineBuilder&) = delete;
     OutlineBuilder& operator=(const OutlineBuilder&) = delete;
 
-    // Supersedes any earlier request; returns its number (increasing from 1).
+    // Supersedes any earlier request; returns its number (increasing from 1). A request of no
+    // manifest lets the last tree go.
     std::uint64_t build(OutlineRequest request);
-    bool busy() const;
 
 private:
     void run();
+    void run_one(std::uint64_t id, const OutlineRequest& request);
     bool current(std::uint64_t id) const;
 
     Publish publish_;

@@ -35,6 +35,8 @@ run(not_exr 1 "${NOT_EXR}: " offscreen "${NOT_EXR}" --no-settings --screenshot "
 if(EXISTS "${WORK}/broken.png")
   message(SEND_ERROR "not_exr: a screenshot was written for a file that did not load")
 endif()
+# A sequence whose folder is missing fails before any load starts: still exit 1, not a hang.
+run(missing_folder 1 "cryptomatte-viewer: error: ${WORK}/nowhere/shot.####.exr: cannot list the folder ${WORK}/nowhere: No such file or directory" offscreen "${WORK}/nowhere/shot.####.exr" --no-settings --screenshot "${WORK}/nowhere.png")
 # A --layer the file does not have: a usage error that lists the types there are.
 run(bad_layer 2 "cryptomatte-viewer: error: --layer: " offscreen "${SAMPLE}" --layer crypto_typo --screenshot "${WORK}/typo.png")
 run(good 0 "" offscreen "${SAMPLE}" --screenshot "${WORK}/good.png" --size 800x500)

@@ -243,6 +243,8 @@ private slots:
         QEvent left(QEvent::Leave);  // the view forgets the row the mouse was last over
         QApplication::sendEvent(view->viewport(), &left);
         QTest::mouseMove(view->viewport(), view->visualRect(node("/set/room")).center());
+        QVERIFY(window_->canvas()->overlay().isNull());  // lit once the cursor rests on the row
+        QTRY_VERIFY(!window_->canvas()->overlay().isNull());
         const QImage overlay = window_->canvas()->overlay();
         QCOMPARE(overlay.size(), QSize(8, 4));
         // 0.6 of the coverage, in alpha: the legs and the lamp, and the lamp's 0.2 on the right.
@@ -251,7 +253,7 @@ private slots:
         QCOMPARE(qAlpha(overlay.pixel(5, 2)), 31);
         QCOMPARE(qAlpha(overlay.pixel(0, 2)), 0);  // chair01:seat
         QTest::mouseMove(view->viewport(), view->visualRect(node("/world")).center());
-        QCOMPARE(qAlpha(window_->canvas()->overlay().pixel(5, 2)), 122);  // 0.6 x 0.8
+        QTRY_COMPARE(qAlpha(window_->canvas()->overlay().pixel(5, 2)), 122);  // 0.6 x 0.8
         QCOMPARE(qAlpha(window_->canvas()->overlay().pixel(0, 0)), 0);
         // Leaving the rows puts the canvas back.
         QEvent leave(QEvent::Leave);

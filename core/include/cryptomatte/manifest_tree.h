@@ -88,6 +88,9 @@ public:
     // The node of a name or prefix (`/set/room`), or nothing. An empty path is the root (an
     // empty name, which a manifest may hold, is a leaf under the root with an empty label).
     std::optional<TreeIndex> find(std::string_view path) const;
+    // The node of a name of the manifest (the empty name too), or nothing for a prefix or an
+    // unknown name.
+    std::optional<TreeIndex> find_name(std::string_view name) const;
 
     // The entries that select exactly the node's subtree, whatever the names hold: one pattern
     // per separator its children start with (`/set/room/*`, `chair01:*`, escaped), and the name
@@ -115,8 +118,8 @@ private:
 // short: the entries whose every match lies inside the subtree give way to the subtree's own
 // entries (`/set/room/*`; none when a pattern above it selects it already; an exclusion
 // `-/set/room/*` only when something outside still selects part of it), so the list follows the
-// hierarchy over a sequence. A list of only exclusions (every
-// name but those) stays one. Throws Error, leaving `list` unchanged, when adding is undone by an
+// hierarchy over a sequence. A list of only exclusions (every name but those) stays one. The
+// result is checked against the selection it must make, as resolve reads lists. Throws Error, leaving `list` unchanged, when adding is undone by an
 // exclusion outside the subtree (`-/set/*` while adding `/set/room`), naming that exclusion; and
 // for the root, which no entry of its own selects.
 void select_subtree(MatteList& list, const ManifestTree& tree, TreeIndex node, bool selected);

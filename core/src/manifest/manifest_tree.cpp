@@ -93,11 +93,11 @@ ManifestTree::ManifestTree(const Manifest& manifest, std::string_view separators
             levels += is_separator[static_cast<unsigned char>(entry.name[i])];
         levels_upper += levels;
     }
-    const std::size_t expected = std::min(levels_upper, manifest.size() * 8 + 1);
+    const std::size_t expected = std::min(levels_upper, manifest.size() * 3 + 1);
     nodes_.reserve(expected);
     nodes_.push_back({});
     // Sized for the nodes a namespaced manifest makes (two or three a name); it grows past that.
-    NodeTable made(std::min(expected, manifest.size() * 3));
+    NodeTable made(expected);
     const auto node_for = [&](std::string_view path, TreeIndex parent) {
         const std::string_view label = path.substr(nodes_[parent].path.size());
         std::size_t slot = 0;
@@ -243,6 +243,18 @@ IdSet ManifestTree::subtree_ids(TreeIndex index) const {
     return ids;
 }
 
+std::optional<TreeIndex> ManifestTree::find_name(std::string_view name) const {
+    if (name.empty()) {
+        // The empty name is a leaf under the root with an empty label: the first child, if any.
+        const std::span<const TreeIndex> top = children(0);
+        if (!top.empty() && nodes_[top.front()].label().empty() && nodes_[top.front()].is_name) return top.front();
+        return std::nullopt;
+    }
+    const std::optional<TreeIndex> at = find(name);
+    if (at && nodes_[*at].is_name) return at;
+    return std::nullopt;
+}
+
 bool ManifestTree::in_subtree(TreeIndex node, TreeIndex ancestor) const noexcept {
     // Parents come before their children: the walk up stops once it passes the ancestor.
     while (node > ancestor) node = nodes_[node].parent;
@@ -277,8 +289,8 @@ TreeFigures ManifestTree::subtree_figures(const CoverageStats& stats) const {
         std::unordered_map<TreeIndex, IdFigures> sums;
         for (const IdFigures& f : stats.ids)
             for (const std::string_view name : manifest_->names_for(f.id)) {
-                const std::optional<TreeIndex> at = find(name);
-                if (!at || !nodes_[*at].is_name) continue;
+                const std::optional<TreeIndex> at = find_name(name);
+                if (!at) continue;
                 for (TreeIndex n = *at;; n = nodes_[n].parent) {
                     add(sums[n], f);
                     if (n == 0) break;
@@ -330,13 +342,13 @@ std::string literal_prefix(std::string_view glob) {
 bool only_inside(const MatteEntry& entry, const ManifestTree& tree, TreeIndex node, std::size_t depth) {
     switch (entry.kind) {
         case MatteEntry::Kind::Name: {
-            const auto at = tree.find(entry.text);
-            return at && tree.nodes()[*at].is_name && tree.in_subtree(*at, node);
+            const auto at = tree.find_name(entry.text);
+            return at && tree.in_subtree(*at, node);
         }
         case MatteEntry::Kind::Id: {
             const std::vector<std::string_view> names = tree.manifest().names_for(entry.id);
             return !names.empty() && std::all_of(names.begin(), names.end(), [&](std::string_view name) {
-                const auto at = tree.find(name);
+                const auto at = tree.find_name(name);
                 return at && tree.in_subtree(*at, node);
             });
         }
@@ -358,68 +370,58 @@ void select_subtree(MatteList& list, const ManifestTree& tree, TreeIndex node, b
         throw Error(fmt::format("select_subtree: node {} is not a subtree a matte list can name", node));
     std::size_t depth = 0;
     for (TreeIndex at = node; at != 0; at = tree.nodes()[at].parent) ++depth;
+    const Manifest& manifest = tree.manifest();
 
-    // Dropping entries whose matches all lie inside the subtree changes nothing outside it, so
-    // the subtree's own entries (or none) say the rest.
-    const bool was_empty = list.empty();
-    const bool had_inclusion =
-        std::any_of(list.entries().begin(), list.entries().end(), [](const MatteEntry& e) { return !e.exclude; });
+    // The answer as a set of IDs: the list's selection (as resolve reads it, a list of only
+    // exclusions included) with or without the subtree.
+    const IdSet subtree = tree.subtree_ids(node);
+    IdSet target = list.resolve(&manifest);
+    for (const Id id : subtree) {
+        if (selected) target.insert(id);
+        else target.erase(id);
+    }
+
+    // Entries whose matches all lie inside the subtree change nothing outside it: dropped, the
+    // subtree's own entries (or none) say the rest. The shortest list that selects the target wins.
     MatteList kept;
     for (const MatteEntry& e : list.entries())
         if (!only_inside(e, tree, node, depth)) kept.add(e);
-    const bool kept_inclusion =
-        std::any_of(kept.entries().begin(), kept.entries().end(), [](const MatteEntry& e) { return !e.exclude; });
-    const IdSet subtree = tree.subtree_ids(node);
-
+    std::vector<MatteEntry> own = tree.subtree_entries(node);
+    if (!selected)
+        for (MatteEntry& e : own) e.exclude = true;
+    const auto with = [](const MatteList& base, const std::vector<MatteEntry>& more) {
+        MatteList out = base;
+        for (const MatteEntry& e : more) out.add(e);
+        return out;
+    };
+    std::vector<MatteList> candidates;
+    if (target.empty()) candidates.emplace_back();
+    candidates.push_back(kept);            // a pattern above selects it, or it is gone already
+    candidates.push_back(with(kept, own));  // the subtree's entries added
     if (selected) {
-        if (!was_empty && !had_inclusion) {
-            // Every name but the exclusions: lifting those inside is all it takes.
-            if (kept.empty()) kept.add(MatteEntry::pattern("*"));
-        }
-        const auto holds_subtree = [&](const IdSet& ids) {
-            return std::all_of(subtree.begin(), subtree.end(), [&](Id id) { return ids.count(id) != 0; });
-        };
-        IdSet result = kept.resolve(&tree.manifest());
-        // The subtree's own entries, unless what is left selects it already (a pattern above it).
-        if (!holds_subtree(result) && (was_empty || had_inclusion)) {
-            for (const MatteEntry& e : tree.subtree_entries(node)) kept.add(e);
-            result = kept.resolve(&tree.manifest());
-        }
-        if (!holds_subtree(result)) {
-            for (const MatteEntry& e : kept.entries()) {
-                if (!e.exclude) continue;
-                MatteEntry as_inclusion = e;
-                as_inclusion.exclude = false;
-                const IdSet removed = MatteList({as_inclusion}).resolve(&tree.manifest());
-                if (std::any_of(removed.begin(), removed.end(), [&](Id id) { return subtree.count(id) != 0; }))
-                    throw Error(fmt::format("cannot add {}: the exclusion {} still removes part of it; remove that "
-                                            "exclusion first",
-                                            tree.nodes()[node].path, e.format()));
-            }
-            throw Error(fmt::format("cannot add {}: the matte list still leaves part of it out", tree.nodes()[node].path));
-        }
-        list = std::move(kept);
-        return;
+        candidates.push_back(MatteList(own));                                   // the selection lay inside it
+        candidates.push_back(with(MatteList({MatteEntry::pattern("*")}), kept.entries()));  // every name but ...
+    } else {
+        candidates.push_back(with(with(MatteList({MatteEntry::pattern("*")}), kept.entries()), own));
     }
-
-    if (was_empty) return;
-    if (had_inclusion && !kept_inclusion) {
-        // Everything selected lay inside the subtree.
-        list = MatteList();
-        return;
-    }
-    // Exclude the subtree only where something left still selects part of it.
-    bool still_selected = !had_inclusion;
-    if (!still_selected) {
-        const IdSet result = kept.resolve(&tree.manifest());
-        still_selected = std::any_of(subtree.begin(), subtree.end(), [&](Id id) { return result.count(id) != 0; });
-    }
-    if (still_selected)
-        for (MatteEntry e : tree.subtree_entries(node)) {
-            e.exclude = true;
-            kept.add(std::move(e));
+    for (MatteList& candidate : candidates)
+        if (candidate.resolve(&manifest) == target) {
+            list = std::move(candidate);
+            return;
         }
-    list = std::move(kept);
+    // Only an exclusion outside the subtree that removes part of it can leave an add undone.
+    const std::string_view path = tree.nodes()[node].path;
+    for (const MatteEntry& e : kept.entries()) {
+        if (!e.exclude) continue;
+        MatteEntry as_inclusion = e;
+        as_inclusion.exclude = false;
+        const IdSet removed = MatteList({as_inclusion}).resolve(&manifest);
+        if (std::any_of(removed.begin(), removed.end(), [&](Id id) { return subtree.count(id) != 0; }))
+            throw Error(fmt::format("cannot {} {}: the exclusion {} still removes part of it; remove that exclusion "
+                                    "first",
+                                    selected ? "add" : "remove", path, e.format()));
+    }
+    throw Error(fmt::format("cannot {} {} exactly with the matte list's entries", selected ? "add" : "remove", path));
 }
 
 }  // namespace cryptomatte
