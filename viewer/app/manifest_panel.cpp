@@ -89,6 +89,12 @@ void ManifestPanel::set_outline(std::shared_ptr<const ManifestOutline> outline) 
         model_->set_visible_only(on);
     }
     model_->set_outline(std::move(outline));
+    // A tree under one namespace (everything in /obj) opens down to where it branches.
+    QModelIndex only;
+    for (int depth = 0; depth < 16 && model_->rowCount(only) == 1; ++depth) {
+        only = model_->index(0, 0, only);
+        view_->expand(only);
+    }
     expand_small_search();
     refresh_summary();
 }

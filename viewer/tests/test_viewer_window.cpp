@@ -329,6 +329,11 @@ private slots:
         // whose one name has a black palette colour).
         QCOMPARE(w->type_chooser()->currentText(), QString("crypto_object"));
         QCOMPARE(w->manifest_panel()->tree()->outline()->manifest()->size(), std::size_t{407});
+        // Every name is under /obj: the tree opens down to where it branches.
+        const QModelIndex obj = w->manifest_panel()->tree()->index(0, 0);
+        QCOMPARE(obj.data().toString(), QString("/obj"));
+        QCOMPARE(w->manifest_panel()->tree()->rowCount(), 1);
+        QVERIFY(w->manifest_panel()->view()->isExpanded(obj));
         QCOMPARE(w->set_type("crypto_asset"), QString());
         QCOMPARE(w->model().type(), std::string("crypto_asset"));
         QCOMPARE(w->type_chooser()->currentText(), QString("crypto_asset"));
