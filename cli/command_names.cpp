@@ -248,11 +248,13 @@ FrameNames list_frame(const NamesOptions& o, const MatteList& selection, const s
         }
     }
     warn_unmatched(given, types, context);
-    FrameNames result;
-    for (const Matched& m : matched)
-        if (m.figures) result.visible.push_back({m.type->name(), m.entry->name, m.entry->id, *m.figures});
-    // A sequence's visible names are listed once, after every frame (print_visible_union).
+    // A sequence's visible names are listed once, after every frame (print_visible_union): only
+    // then does each frame keep them.
     const bool union_later = o.visible && any_sequence;
+    FrameNames result;
+    if (union_later)
+        for (const Matched& m : matched)
+            if (m.figures) result.visible.push_back({m.type->name(), m.entry->name, m.entry->id, *m.figures});
 
     nlohmann::ordered_json json = {
         {"file", context.input.path.string()},

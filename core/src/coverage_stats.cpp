@@ -6,7 +6,9 @@
 
 #include <algorithm>
 #include <array>
-#include <unordered_map>
+#include <cstdint>
+#include <utility>
+#include <vector>
 
 namespace cryptomatte {
 
@@ -19,10 +21,9 @@ public:
     IdFigures& at(Id id) {
         CacheEntry& cached = cache_[id % kCacheSize];
         if (cached.used && cached.id == id) return figures_[cached.index];
-        auto [it, added] = index_.try_emplace(id, figures_.size());
-        if (added) figures_.push_back({id, 0, 0.0, 0, Box{}});
-        cached = {true, id, it->second};
-        return figures_[it->second];
+        const std::size_t index = index_of(id);
+        cached = {true, id, index};
+        return figures_[index];
     }
 
     // Every ID's figures of one pixel: `ids` and `coverages` of its ranks, `stride` apart.
@@ -51,6 +52,36 @@ public:
     std::vector<IdFigures>& figures() noexcept { return figures_; }
 
 private:
+    // The figures' index of `id`, made when new: open addressing over (ID, index) slots, ID 0
+    // (the background, never tallied) marking an empty one, so a frame of a million IDs costs no
+    // allocation per ID.
+    std::size_t index_of(Id id) {
+        if (slots_.empty()) slots_.assign(1024, {0, 0});
+        std::size_t mask = slots_.size() - 1;
+        for (std::size_t slot = spread(id) & mask;; slot = (slot + 1) & mask) {
+            if (slots_[slot].first == id) return slots_[slot].second;
+            if (slots_[slot].first != 0) continue;
+            slots_[slot] = {id, static_cast<std::uint32_t>(figures_.size())};
+            figures_.push_back({id, 0, 0.0, 0, Box{}});
+            if (figures_.size() * 2 > slots_.size()) grow();
+            return figures_.size() - 1;
+        }
+    }
+    static std::size_t spread(Id id) noexcept {
+        return static_cast<std::size_t>((static_cast<std::uint64_t>(id) * 0x9E3779B97F4A7C15ull) >> 20);
+    }
+    void grow() {
+        std::vector<std::pair<Id, std::uint32_t>> old(slots_.size() * 2, {0, 0});
+        old.swap(slots_);
+        const std::size_t mask = slots_.size() - 1;
+        for (const auto& entry : old) {
+            if (entry.first == 0) continue;
+            std::size_t slot = spread(entry.first) & mask;
+            while (slots_[slot].first != 0) slot = (slot + 1) & mask;
+            slots_[slot] = entry;
+        }
+    }
+
     static constexpr std::size_t kCacheSize = 64;
     struct CacheEntry {
         bool used = false;
@@ -62,7 +93,7 @@ private:
         float coverage;
     };
     std::array<CacheEntry, kCacheSize> cache_{};
-    std::unordered_map<Id, std::size_t> index_;
+    std::vector<std::pair<Id, std::uint32_t>> slots_;
     std::vector<IdFigures> figures_;
     std::vector<Held> held_;
 };
@@ -84,23 +115,27 @@ void tally_rows(int y0, int y1, const Box& active, std::size_t ranks, std::size_
     });
 }
 
-// The threads' figures joined, by ID.
+// The threads' figures joined, by ID: every thread's, sorted by ID, the same IDs' added up.
 CoverageStats joined(const Box& region, std::vector<FigureTally>& tallies) {
-    std::unordered_map<Id, IdFigures> all;
-    for (FigureTally& tally : tallies)
-        for (const IdFigures& f : tally.figures()) {
-            auto [it, added] = all.try_emplace(f.id, f);
-            if (added) continue;
-            IdFigures& into = it->second;
-            into.pixels += f.pixels;
-            into.area += f.area;
-            into.top_pixels += f.top_pixels;
-            into.box = into.box.united(f.box);
-        }
     CoverageStats stats{region, {}};
+    std::size_t count = 0;
+    for (FigureTally& tally : tallies) count += tally.figures().size();
+    std::vector<IdFigures> all;
+    all.reserve(count);
+    for (FigureTally& tally : tallies) all.insert(all.end(), tally.figures().begin(), tally.figures().end());
+    std::sort(all.begin(), all.end(), [](const IdFigures& a, const IdFigures& b) { return a.id < b.id; });
     stats.ids.reserve(all.size());
-    for (auto& [id, f] : all) stats.ids.push_back(f);
-    std::sort(stats.ids.begin(), stats.ids.end(), [](const IdFigures& a, const IdFigures& b) { return a.id < b.id; });
+    for (const IdFigures& f : all) {
+        if (stats.ids.empty() || stats.ids.back().id != f.id) {
+            stats.ids.push_back(f);
+            continue;
+        }
+        IdFigures& into = stats.ids.back();
+        into.pixels += f.pixels;
+        into.area += f.area;
+        into.top_pixels += f.top_pixels;
+        into.box = into.box.united(f.box);
+    }
     return stats;
 }
 
