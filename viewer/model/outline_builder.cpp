@@ -2,16 +2,7 @@
 
 #include <cryptomatte/error.h>
 
-#include <chrono>
-
 namespace cryptomatte::viewer {
-
-namespace {
-double seconds_since(std::chrono::steady_clock::time_point start) {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
-
-}  // namespace
 
 OutlineBuilder::OutlineBuilder(Publish publish) : publish_(std::move(publish)), thread_([this] { run(); }) {}
 
@@ -52,23 +43,19 @@ void OutlineBuilder::run() {
 void OutlineBuilder::run_one(std::uint64_t id, const OutlineRequest& request) {
     std::shared_ptr<const ManifestOutline> outline = last_;
     if (!outline || !same_names(*outline->manifest(), *request.manifest) || outline->separators() != request.separators) {
-        const auto start = std::chrono::steady_clock::now();
         outline = std::make_shared<const ManifestOutline>(request.manifest, request.separators);
         last_ = outline;
         OutlineUpdate update;
         update.request = id;
         update.outline = outline;
-        update.build_seconds = seconds_since(start);
         if (!current(id)) return;
         publish_(std::move(update));
     }
     if (!request.ranks) return;
-    const auto start = std::chrono::steady_clock::now();
     OutlineUpdate update;
     update.request = id;
     update.outline = outline;
     update.figures = std::make_shared<const OutlineFigures>(outline_figures(outline, *request.ranks));
-    update.build_seconds = seconds_since(start);
     if (current(id)) publish_(std::move(update));
 }
 

@@ -28,7 +28,6 @@ struct OutlineUpdate {
     std::shared_ptr<const ManifestOutline> outline;
     std::shared_ptr<const OutlineFigures> figures;  // null in the update that brings a new outline
     std::string error;                              // the tree could not be built
-    double build_seconds = 0.0;                     // the tree's or the figures' time
 };
 
 class OutlineBuilder {
