@@ -33,6 +33,11 @@ BatchThreads plan_batch_threads(std::size_t frames, int parallel_frames, int bud
     return plan;
 }
 
+CryptomatteFile FrameContext::open(OpenOptions options) const {
+    options.threads = threads;
+    return CryptomatteFile::open(input.path, options);
+}
+
 void FrameContext::out(std::string_view text) { chunks_.push_back({false, std::string(text)}); }
 
 void FrameContext::err(std::string_view text) { chunks_.push_back({true, std::string(text)}); }

@@ -7,6 +7,7 @@
 
 #include <cryptomatte/accelerators.h>
 #include <cryptomatte/error.h>
+#include <cryptomatte/file.h>
 #include <cryptomatte/matte_list.h>
 #include <cryptomatte/sequence.h>
 
@@ -72,6 +73,9 @@ public:
     const std::size_t index;     // position in the batch
     const int threads;           // threads this frame may use itself
     const bool strict;           // warnings are errors
+
+    // The frame's file, its manifests parsed on the frame's threads.
+    CryptomatteFile open(OpenOptions options = {}) const;
 
     void out(std::string_view text);  // to stdout
     void err(std::string_view text);  // to stderr

@@ -151,8 +151,10 @@ Compared compare_frame(const DiffCommandOptions& o, const Pairs& pairs, const st
                        bool per_name, FrameContext& context) {
     const std::filesystem::path b_path = context.input.frame ? pairs.b.path_for(*context.input.frame)
                                                              : pairs.b.path_for(0);
-    const CryptomatteFile a = CryptomatteFile::open(context.input.path, o.open);
-    const CryptomatteFile b = CryptomatteFile::open(b_path, o.open);
+    const CryptomatteFile a = context.open(o.open);
+    OpenOptions b_options = o.open;
+    b_options.threads = context.threads;
+    const CryptomatteFile b = CryptomatteFile::open(b_path, b_options);
     DiffOptions diff_options = o.diff;
     diff_options.image = !o.output.empty() && !per_name;
     const DiffReport report = diff(a, b, diff_options, context.threads);

@@ -83,7 +83,7 @@ nlohmann::ordered_json frame_result(FrameContext& context, const std::vector<std
 
 nlohmann::ordered_json extract_frame(const ExtractOptions& o, bool decrypt, const std::string& label,
                                      FrameContext& context, const std::filesystem::path& output) {
-    const CryptomatteFile file = CryptomatteFile::open(context.input.path, o.open);
+    const CryptomatteFile file = context.open(o.open);
     const CryptomatteType& type = file.type(o.type);
     context.warn(file.warnings());
     context.warn(type.warnings);

@@ -151,7 +151,7 @@ Command add_info_command(CLI::App& app) {
             bool problem = false;
         };
         auto batch = run_batch(inputs.frames, [&](FrameContext& context) {
-            const CryptomatteFile file = CryptomatteFile::open(context.input.path, open);
+            const CryptomatteFile file = context.open(open);
             FileInfo info;
             for (const CryptomatteType& t : file.types()) info.problem |= !t.usable();
             info.problem |= !file.incomplete_parts().empty();

@@ -16,7 +16,7 @@ Command add_key_command(CLI::App& app) {
         "Output image or pattern: .exr; .png or .tif with --remove-channels",
         [](const Keyer& keyer, FrameContext& context, const std::filesystem::path& output,
            const OpenOptions& open) {
-            const CryptomatteFile file = CryptomatteFile::open(context.input.path, open);
+            const CryptomatteFile file = context.open(open);
             // Refused from the header, before decoding; the exact count is checked below.
             const bool keeps_cryptomatte = !keyer.parameters().get_bool("remove_channels") && !file.types().empty();
             check_output_format(output, "key", {0, keeps_cryptomatte});

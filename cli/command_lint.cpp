@@ -56,7 +56,7 @@ Command add_lint_command(CLI::App& app) {
         };
         BatchOptions batch_opts = batch_options(options->input, inputs, "lint");
         auto batch = run_batch(inputs.frames, [&](FrameContext& context) {
-            const CryptomatteFile file = CryptomatteFile::open(context.input.path);
+            const CryptomatteFile file = context.open();
             Linted linted{lint_file(file, options->lint, context.threads), {}};
             for (const CryptomatteType& t : file.types()) linted.ranks[t.name()] = t.rank_count();
             if (!options->json) {

@@ -227,7 +227,7 @@ std::string stats_header(bool one_type, std::size_t type_width) {
 // One frame's names, printed (or returned as JSON) as the options ask.
 FrameNames list_frame(const NamesOptions& o, const MatteList& selection, const std::vector<MatteEntry>& given,
                       bool any_sequence, FrameContext& context) {
-    const CryptomatteFile file = CryptomatteFile::open(context.input.path);
+    const CryptomatteFile file = context.open();
     context.warn(file.warnings());
     const std::vector<const CryptomatteType*> types = listed_types(file, o, context);
     const bool one_type = types.size() == 1;

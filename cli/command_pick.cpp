@@ -39,7 +39,7 @@ Command add_pick_command(CLI::App& app) {
     return {cmd, [options] {
         const Inputs inputs = resolve_inputs({options->file}, options->input);
         auto batch = run_batch(inputs.frames, [&](FrameContext& context) {
-            const CryptomatteFile file = CryptomatteFile::open(context.input.path, options->open);
+            const CryptomatteFile file = context.open(options->open);
             context.warn(file.warnings());
             // Without -l, a file of several types reports the pixel in each, as names lists each.
             std::vector<const CryptomatteType*> types;

@@ -14,7 +14,7 @@ Command add_preview_command(CLI::App& app) {
         app, "preview", "Write the keyable colour image (Nuke palette)", "Output image or pattern (.png, .exr, ...)",
         [](const PreviewNode& node, FrameContext& context, const std::filesystem::path& output,
            const OpenOptions& open) {
-            const CryptomatteFile file = CryptomatteFile::open(context.input.path, open);
+            const CryptomatteFile file = context.open(open);
             WriteOptions write;
             write.inputs = {file.path()};
             check_output_path(output, write);

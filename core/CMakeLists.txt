@@ -34,6 +34,7 @@ add_library(cryptomatte_core
   src/exr/compression.cpp
   src/exr/core_context.cpp
   src/exr/exr_access.cpp
+  src/exr/part_headers.cpp
   src/exr/rank_reader.cpp
   # Manifests: parsing, the name and ID index, sidecars.
   src/manifest/manifest.cpp

@@ -1,5 +1,8 @@
 // Layer discovery, file opening, mattes and picking on synthetic files whose every
 // rank is known, covering the layouts of INTEROP.md.
+#include "exr/core_context.h"
+#include "exr/exr_access.h"
+#include "exr/part_headers.h"
 #include "output/exr_layouts.h"
 #include "support/fixtures.h"
 #include "support/synthetic_exr.h"
@@ -576,4 +579,52 @@ TEST(File, FindTypeIsExactAndNeverThrows) {
     EXPECT_EQ(file.type("asset").name(), "crypto_asset");
     EXPECT_EQ(file.find_type("asset"), nullptr);
     EXPECT_EQ(file.find_type(""), nullptr);
+}
+
+// The headers are read once, by OpenEXRCore when it can: what it reads must be what OpenEXR's
+// own reader reads, part by part, on the real layouts (Arnold's tiled multi-type file, a
+// sidecar file, UTF-8 names) and the synthetic ones (a part per layer, tiles, AOVs).
+void expect_same_headers(const fs::path& path) {
+    SCOPED_TRACE(path.string());
+    const auto core = detail::read_file_headers(detail::CoreReadContext::open(path));
+    const auto imf = detail::read_file_headers(std::make_shared<const detail::ExrInput>(detail::open_exr(path)));
+    ASSERT_TRUE(core);
+    ASSERT_EQ(core->parts.size(), imf->parts.size());
+    for (std::size_t p = 0; p < core->parts.size(); ++p) {
+        const detail::PartHeader& a = core->parts[p];
+        const detail::PartHeader& b = imf->parts[p];
+        EXPECT_EQ(a.name, b.name);
+        EXPECT_EQ(a.data_window, b.data_window);
+        EXPECT_EQ(a.display_window, b.display_window);
+        EXPECT_EQ(a.compression, b.compression);
+        EXPECT_EQ(a.image, b.image);
+        ASSERT_EQ(a.channels.size(), b.channels.size());
+        for (std::size_t c = 0; c < a.channels.size(); ++c) {
+            EXPECT_EQ(a.channels[c].name, b.channels[c].name);
+            EXPECT_EQ(a.channels[c].type, b.channels[c].type);
+            EXPECT_EQ(a.channels[c].x_sampling, b.channels[c].x_sampling);
+            EXPECT_EQ(a.channels[c].y_sampling, b.channels[c].y_sampling);
+        }
+        ASSERT_EQ(a.strings.size(), b.strings.size());
+        for (std::size_t i = 0; i < a.strings.size(); ++i) EXPECT_EQ(a.strings[i], b.strings[i]) << i;
+    }
+}
+
+TEST(FileHeaders, OpenExrCoreReadsWhatOpenExrReads) {
+    for (const char* sample : {"multichannel.exr", "sidecar_manifest.exr", "special_chars.exr",
+                               "cornellBox_CryptoWildcard.0001.exr"})
+        expect_same_headers(kSamples / sample);
+    TempDir dir;
+    SyntheticExr parts = standard();
+    parts.part_per_layer = true;
+    parts.prefix_with_part_name = true;
+    write_exr(dir.path() / "parts.exr", parts);
+    expect_same_headers(dir.path() / "parts.exr");
+    SyntheticExr tiled = standard();
+    tiled.tiled = true;
+    tiled.extra_channels = {"R", "G", "B", "A", "Z"};
+    tiled.attributes = {{"Software", "Arnold 7"}, {"owner", "caf\xc3\xa9"}};
+    tiled.data = {1, 1, 6, 4};
+    write_exr(dir.path() / "tiled.exr", tiled);
+    expect_same_headers(dir.path() / "tiled.exr");
 }

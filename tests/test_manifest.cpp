@@ -1,12 +1,18 @@
 #include "support/fixtures.h"
 #include "support/synthetic_exr.h"
 
+#include <cryptomatte/accelerators.h>
 #include <cryptomatte/manifest.h>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 #include <gtest/gtest.h>
 
 #include <chrono>
 #include <fstream>
+#include <functional>
+#include <optional>
 #include <random>
 
 namespace cm = cryptomatte;
@@ -450,6 +456,137 @@ TEST(ManifestIndex, LargeManifest) {
     };
     check(added);
     check(parse(json));
+}
+
+// ---- a large manifest parsed in pieces ---------------------------------------------------
+//
+// Manifests of 8 MB and more are cut between entries and parsed on several threads
+// (kManifestPieces). The expected entries here are the ones the test wrote, in order.
+
+struct WrittenManifest {
+    std::string json;
+    std::vector<std::pair<std::string, cm::Id>> entries;  // in file order
+};
+
+// `count` entries named as renders name them (namespaced paths of 30 to 80 bytes, UTF-8,
+// quotes and backslashes that JSON escapes: `a\",\"b` holds the bytes a cut looks for).
+// `value` may replace entry i's JSON value (a wrong one, a nested object).
+WrittenManifest written_manifest(std::size_t count,
+                                 const std::function<std::optional<std::string>(std::size_t)>& value = {}) {
+    WrittenManifest out;
+    out.json = "{";
+    for (std::size_t i = 0; i < count; ++i) {
+        std::string name = fmt::format("/obj/instance{}:instances:{}", i % 977, i);
+        if (i % 7 == 0) name = fmt::format("/set/caf\xc3\xa9/chair{}/leg{}", i, i % 4);
+        if (i % 11 == 0) name = fmt::format("asset\",\"{}\":\"00000000\",\"x", i);
+        if (i % 13 == 0) name = fmt::format("C:\\shots\\sh{}\\", i);
+        const cm::Id id = cm::id_from_name(name);
+        const std::optional<std::string> replaced = value ? value(i) : std::nullopt;
+        out.json += (i ? "," : "") + nlohmann::json(name).dump() + ":" + replaced.value_or('"' + cm::id_to_hex(id) + '"');
+        if (!replaced) out.entries.emplace_back(name, id);
+    }
+    out.json += "}";
+    return out;
+}
+
+std::vector<std::pair<std::string, cm::Id>> entries_of(const cm::Manifest& m) {
+    std::vector<std::pair<std::string, cm::Id>> out;
+    for (const cm::ManifestEntry& e : m.entries()) out.emplace_back(e.name, e.id);
+    return out;
+}
+
+std::vector<std::string> piece_reports(const cm::AcceleratorLog& log) {
+    std::vector<std::string> out;
+    for (const cm::AcceleratorReport& r : log.reports(cm::kManifestPieces)) out.push_back(r.text());
+    return out;
+}
+
+TEST(ManifestPieces, LargeManifestParsesInPiecesAsWritten) {
+    const WrittenManifest written = written_manifest(220000);
+    ASSERT_GT(written.json.size(), 8u << 20);
+    cm::AcceleratorLog log;
+    const cm::Manifest m = cm::Manifest::parse(written.json, kFile, kType, nullptr, 2);
+    EXPECT_EQ(piece_reports(log), std::vector<std::string>{"manifest-pieces: used"});
+    EXPECT_EQ(entries_of(m), written.entries);
+    EXPECT_EQ(m.find("asset\",\"110\":\"00000000\",\"x"), cm::id_from_name("asset\",\"110\":\"00000000\",\"x"));
+    EXPECT_EQ(m.find("/set/caf\xc3\xa9/chair7/leg3"), cm::id_from_name("/set/caf\xc3\xa9/chair7/leg3"));
+}
+
+TEST(ManifestPieces, OneThreadParsesWholeAndSaysSo) {
+    const WrittenManifest written = written_manifest(220000);
+    cm::AcceleratorLog log;
+    const cm::Manifest m = cm::Manifest::parse(written.json, kFile, kType, nullptr, 1);
+    EXPECT_EQ(piece_reports(log),
+              std::vector<std::string>{"manifest-pieces: declined (one-thread): one thread was given: parsed whole"});
+    EXPECT_EQ(entries_of(m), written.entries);
+}
+
+TEST(ManifestPieces, SmallManifestIsParsedWholeWithoutAReport) {
+    const WrittenManifest written = written_manifest(1000);
+    cm::AcceleratorLog log;
+    EXPECT_EQ(entries_of(cm::Manifest::parse(written.json, kFile, kType, nullptr, 2)), written.entries);
+    EXPECT_TRUE(piece_reports(log).empty());
+}
+
+TEST(ManifestPieces, WarningsComeInFileOrderFromEveryPiece) {
+    // Wrong values early, in the middle and late: skipped with warnings, as a whole parse does.
+    const auto wrong = [](std::size_t i) -> std::optional<std::string> {
+        if (i == 5 || i == 110001 || i == 219990) return fmt::format("\"bad{}\"", i);
+        return std::nullopt;
+    };
+    const WrittenManifest written = written_manifest(220000, wrong);
+    cm::Warnings warnings;
+    cm::AcceleratorLog log;
+    const cm::Manifest m = cm::Manifest::parse(written.json, kFile, kType, &warnings, 2);
+    EXPECT_EQ(piece_reports(log), std::vector<std::string>{"manifest-pieces: used"});
+    EXPECT_EQ(entries_of(m), written.entries);
+    EXPECT_EQ(messages(warnings),
+              (std::vector<std::string>{
+                  R"(manifest entry "/obj/instance5:instances:5": value "bad5" is not 8 hex digits; skipped)",
+                  R"(manifest entry "/obj/instance577:instances:110001": value "bad110001" is not 8 hex digits; skipped)",
+                  R"(manifest entry "/obj/instance165:instances:219990": value "bad219990" is not 8 hex digits; skipped)"}));
+}
+
+TEST(ManifestPieces, ACutInsideANestedValueParsesWhole) {
+    // Entry 1000's value is an object of 8 MB, over the middle of the text: the cut found
+    // there lies inside it, so a piece does not parse alone, and the whole text is parsed.
+    std::string nested = "{";
+    for (int k = 0; k < 400000; ++k) nested += fmt::format("{}\"k{}\":\"0000000{}\"", k ? "," : "", k, k % 10);
+    nested += "}";
+    const WrittenManifest written =
+        written_manifest(60000, [&](std::size_t i) { return i == 1000 ? std::optional(nested) : std::nullopt; });
+    ASSERT_GT(written.json.size(), 8u << 20);
+    cm::Warnings warnings;
+    cm::AcceleratorLog log;
+    const cm::Manifest m = cm::Manifest::parse(written.json, kFile, kType, &warnings, 2);
+    const std::vector<std::string> reports = piece_reports(log);
+    ASSERT_EQ(reports.size(), 1u);
+    EXPECT_TRUE(reports[0].starts_with("manifest-pieces: declined (piece-unparsed): piece 1 of 2 (bytes 0 to "))
+        << reports[0];
+    EXPECT_EQ(entries_of(m), written.entries);
+    EXPECT_EQ(messages(warnings),
+              std::vector<std::string>{R"(manifest entry "/obj/instance23:instances:1000": value {...} is not 8 hex digits; skipped)"});
+}
+
+TEST(ManifestPieces, AnErrorInALaterPieceNamesItsPlaceInTheWholeText) {
+    WrittenManifest written = written_manifest(220000);
+    // A raw control byte (never valid in a JSON string, and no repair's business) in the name
+    // of entry 165001, three quarters in.
+    const std::size_t bad = written.json.find("\"/obj/instance865:instances:165001\"") + 1;
+    ASSERT_GT(bad, written.json.size() * 7 / 10);
+    written.json[bad] = '\x01';
+    cm::AcceleratorLog log;
+    try {
+        cm::Manifest::parse(written.json, kFile, kType, nullptr, 2);
+        ADD_FAILURE() << "no error";
+    } catch (const cm::Error& e) {
+        EXPECT_TRUE(e.reason().starts_with(fmt::format("manifest is not valid JSON at byte {} (line 1, column {}): ",
+                                                       bad, bad + 1)))
+            << e.reason();
+    }
+    const std::vector<std::string> reports = piece_reports(log);
+    ASSERT_EQ(reports.size(), 1u);
+    EXPECT_TRUE(reports[0].starts_with("manifest-pieces: declined (piece-unparsed): piece 2 of 2")) << reports[0];
 }
 
 // ---- sidecar paths --------------------------------------------------------------------------

@@ -374,8 +374,11 @@ int bench_tree(const std::filesystem::path& file, int runs) {
                outline->manifest()->size(), nodes, tree->figures()->visible_names, outline_ms, tree_build_ms, built,
                collisions_ms, collisions);
     fmt::print("| measure | measured | goal |\n|---|---|---|\n");
-    fmt::print("| window to interactive, tree and figures in (best of {}) | {:.0f} ms | <= 2000 ms |\n", runs,
-               *std::min_element(interactive.begin(), interactive.end()));
+    // The first run is the start a user sees: later windows of the process reuse memory the
+    // first one faulted in, so they are faster than any fresh start.
+    fmt::print("| window to interactive, tree and figures in (the first run, a fresh process; best of {}: {:.0f} ms) "
+               "| {:.0f} ms | <= 2000 ms |\n",
+               runs, *std::min_element(interactive.begin(), interactive.end()), interactive.front());
     fmt::print("| search keystroke to the tree painted (worst of {} keys typing \"{}\"; {} found at the end) "
                "| {:.1f} ms (mean {:.1f}; clearing {:.1f}) | <= 50 ms |\n",
                typed.size(), typed, last_matches, worst_key, total_key / typed.size(), clear_ms);

@@ -6,11 +6,9 @@
 
 #include "exr/chunk_table.h"
 #include "exr/compression.h"
+#include "exr/core_context.h"
 #include "exr/exr_access.h"
-
-#include <ImfChannelList.h>
-#include <ImfHeader.h>
-#include <ImfStringAttribute.h>
+#include "exr/part_headers.h"
 
 #include <fmt/format.h>
 
@@ -23,14 +21,6 @@ namespace cryptomatte {
 
 namespace {
 
-ChannelType channel_type(Imf::PixelType type) {
-    switch (type) {
-        case Imf::HALF: return ChannelType::Half;
-        case Imf::FLOAT: return ChannelType::Float;
-        default: return ChannelType::UInt;
-    }
-}
-
 bool is_cryptomatte_key(std::string_view name) {
     return name.starts_with("cryptomatte/") || name.starts_with("exr/cryptomatte/");
 }
@@ -39,18 +29,18 @@ bool is_cryptomatte_key(std::string_view name) {
 // A manifest that cannot be read leaves the type usable without names (a warning, code
 // manifest-unreadable), as in the gizmo and Fusion. A sidecar path that leaves the image's
 // folder is a security matter, not a broken manifest: the type is refused.
-void load_manifest(CryptomatteType& type, const std::filesystem::path& path) {
+void load_manifest(CryptomatteType& type, const std::filesystem::path& path,
+                   const std::optional<std::string_view>& embedded, int threads) {
     const std::string file = path.string();
     const auto degrade = [&](const std::string& reason) {
         type.manifest = std::make_shared<const Manifest>(Manifest::unreadable(reason));
         type.warnings.push_back({file, type.name(), reason + "; going on without names",
                                  "manifest-unreadable"});
     };
-    if (type.metadata.manifest) {
+    if (embedded) {
         type.manifest_source = ManifestSource::Embedded;
         try {
-            type.manifest = std::make_shared<const Manifest>(
-                Manifest::parse(*type.metadata.manifest, file, type.name(), &type.warnings));
+            type.manifest = std::make_shared<const Manifest>(Manifest::parse(*embedded, file, type.name(), &type.warnings, threads));
         } catch (const Error& e) {
             degrade(e.reason());
         }
@@ -69,7 +59,7 @@ void load_manifest(CryptomatteType& type, const std::filesystem::path& path) {
     }
     try {
         type.manifest = std::make_shared<const Manifest>(
-            load_sidecar_manifest(type.sidecar_path, type.name(), &type.warnings));
+            load_sidecar_manifest(type.sidecar_path, type.name(), &type.warnings, threads));
     } catch (const Error& e) {
         // The sidecar's own name matters more than the image's here.
         degrade(fmt::format("sidecar manifest {}: {}", e.file(), e.reason()));
@@ -107,8 +97,11 @@ const char* to_string(ManifestSource source) noexcept {
 CryptomatteFile CryptomatteFile::open(const std::filesystem::path& path, const OpenOptions& options) {
     CryptomatteFile result;
     result.path_ = path;
-    result.read_headers(detail::open_exr(path), options);
+    const detail::HeaderCheck check = detail::check_exr_file(path);
     result.core_ = detail::CoreReadContext::open(path);
+    auto headers = check.openexr_only ? nullptr : detail::read_file_headers(result.core_);
+    if (!headers) headers = detail::read_file_headers(std::make_shared<const detail::ExrInput>(detail::open_exr(path)));
+    result.read_headers(std::move(headers), options);
     if (result.core_) result.incomplete_parts_ = detail::incomplete_parts(*result.core_);
     return result;
 }
@@ -118,40 +111,42 @@ CryptomatteFile CryptomatteFile::open_memory(std::string bytes, const std::files
     CryptomatteFile result;
     result.path_ = name;
     result.memory_ = std::make_shared<const std::string>(std::move(bytes));
-    result.read_headers(detail::open_exr_memory(result.memory_, name.string()), options);
+    const detail::HeaderCheck check = detail::check_exr_bytes(*result.memory_, name.string());
     result.core_ = detail::CoreReadContext::open(name, result.memory_);
+    auto headers = check.openexr_only ? nullptr : detail::read_file_headers(result.core_);
+    if (!headers)
+        headers = detail::read_file_headers(
+            std::make_shared<const detail::ExrInput>(detail::open_exr_memory(result.memory_, name.string())));
+    result.read_headers(std::move(headers), options);
     return result;
 }
 
 namespace {
 
 // Every part's string attributes (the first of each name) and channels. The values are views
-// into the opened file's headers: a manifest of a million names is 50 MB, copied once, into
-// its type's metadata.
+// into the file's headers: a manifest of a million names is 50 MB, copied once, into its type's
+// metadata.
 struct Headers {
     std::vector<std::pair<std::string, std::string_view>> attributes;
     std::vector<PartChannels> parts;
 };
 
-Headers read_part_headers(const detail::ExrInput& exr, const std::string& file, Warnings& warnings) {
+Headers collect_headers(const detail::FileHeaders& file_headers, const std::string& file, Warnings& warnings) {
     Headers out;
-    std::map<std::string, std::string_view> seen;
-    for (int p = 0; p < exr->parts(); ++p) {
-        const Imf::Header& header = exr->header(p);
-        for (auto it = header.begin(); it != header.end(); ++it) {
-            const auto* text = dynamic_cast<const Imf::StringAttribute*>(&it.attribute());
-            if (!text) continue;
+    std::map<std::string_view, std::string_view> seen;
+    for (std::size_t p = 0; p < file_headers.parts.size(); ++p) {
+        const detail::PartHeader& header = file_headers.parts[p];
+        for (const auto& [name, value] : header.strings) {
             // Multi-part writers repeat the metadata in every part: keep the first.
-            const auto [where, inserted] = seen.emplace(it.name(), text->value());
-            if (inserted) out.attributes.emplace_back(it.name(), text->value());
+            const auto [where, inserted] = seen.emplace(name, value);
+            if (inserted) out.attributes.emplace_back(name, value);
             // Each part has its own name, type and view; only Cryptomatte metadata must agree.
-            else if (where->second != text->value() && is_cryptomatte_key(it.name()))
+            else if (where->second != value && is_cryptomatte_key(name))
                 warnings.push_back({file, {}, fmt::format("attribute '{}' differs between parts; using part 0's",
-                                                          it.name())});
+                                                          name)});
         }
-        PartChannels channels{p, header.hasName() ? header.name() : std::string(), {}};
-        for (auto c = header.channels().begin(); c != header.channels().end(); ++c)
-            channels.channels.emplace_back(c.name(), channel_type(c.channel().type));
+        PartChannels channels{static_cast<int>(p), header.name.value_or(std::string()), {}};
+        for (const detail::PartChannel& c : header.channels) channels.channels.emplace_back(c.name, c.type);
         out.parts.push_back(std::move(channels));
     }
     return out;
@@ -165,21 +160,21 @@ void fail(CryptomatteType& type, TypeProblem kind, std::string reason) {
 }
 
 // Windows, compression and sampling of the parts that hold the type's rank channels.
-void check_rank_parts(CryptomatteType& type, const detail::ExrInput& exr, const std::string& file) {
-    const Imf::Header& first = exr->header(type.layout.ranks.front().id.part);
-    type.display_window = detail::to_box(first.displayWindow());
-    type.compression = detail::compression_name(first.compression());
+void check_rank_parts(CryptomatteType& type, const detail::FileHeaders& headers, const std::string& file) {
+    const detail::PartHeader& first = headers.parts[type.layout.ranks.front().id.part];
+    type.display_window = first.display_window;
+    type.compression = detail::compression_name(first.compression);
     // Multi-part files may compress each part differently: any lossy one corrupts IDs.
     std::optional<Imf::Compression> lossy;
     for (const Rank& rank : type.layout.ranks)
         for (const ChannelRef* ref : {&rank.id, &rank.coverage}) {
-            const Imf::Header& header = exr->header(ref->part);
-            if (!lossy && detail::is_lossy(header.compression())) lossy = header.compression();
-            type.data_window = type.data_window.united(detail::to_box(header.dataWindow()));
-            if (detail::to_box(header.displayWindow()) != type.display_window)
+            const detail::PartHeader& header = headers.parts[ref->part];
+            if (!lossy && detail::is_lossy(header.compression)) lossy = header.compression;
+            type.data_window = type.data_window.united(header.data_window);
+            if (header.display_window != type.display_window)
                 fail(type, TypeProblem::Window, "rank channels lie in parts with different display windows");
-            for (auto c = header.channels().begin(); c != header.channels().end(); ++c)
-                if (c.name() == ref->name && (c.channel().xSampling != 1 || c.channel().ySampling != 1))
+            for (const detail::PartChannel& c : header.channels)
+                if (c.name == ref->name && (c.x_sampling != 1 || c.y_sampling != 1))
                     fail(type, TypeProblem::RankLayout, fmt::format("rank channel {} is subsampled", ref->name));
         }
     if (lossy)
@@ -193,11 +188,11 @@ void check_rank_parts(CryptomatteType& type, const detail::ExrInput& exr, const 
                                                     type.data_window.width(), type.data_window.height()));
 }
 
-CryptomatteType describe_type(TypeMetadata meta, const Headers& headers, const detail::ExrInput& exr,
+CryptomatteType describe_type(ScannedType scanned, const Headers& headers, const detail::FileHeaders& exr,
                               const OpenOptions& options, const std::filesystem::path& path) {
     const std::string file = path.string();
     CryptomatteType type;
-    type.metadata = std::move(meta);
+    type.metadata = std::move(scanned.metadata);
     type.manifest = std::make_shared<const Manifest>();
     if (auto reason = type.metadata.unsupported_reason(); !reason.empty())
         fail(type, TypeProblem::UnsupportedHash, std::move(reason));
@@ -216,7 +211,8 @@ CryptomatteType describe_type(TypeMetadata meta, const Headers& headers, const d
             fail(type, TypeProblem::HalfRanks, "rank channels are half float, so IDs cannot be matched "
                                                "exactly; allow half ranks explicitly to decode them anyway");
     }
-    if (options.load_manifests) load_manifest(type, path);
+    if (options.load_manifests) load_manifest(type, path, scanned.manifest, options.threads);
+    else if (scanned.manifest) type.metadata.manifest = std::string(*scanned.manifest);
     return type;
 }
 
@@ -236,16 +232,19 @@ std::vector<std::string> rank_like_types(const Headers& headers) {
 
 }  // namespace
 
-void CryptomatteFile::read_headers(const detail::ExrInput& exr, const OpenOptions& options) {
+void CryptomatteFile::read_headers(std::shared_ptr<const detail::FileHeaders> file_headers,
+                                   const OpenOptions& options) {
     const std::string file = path_.string();
-    part_count_ = exr->parts();
-    const Headers headers = read_part_headers(exr, file, warnings_);
+    headers_ = std::move(file_headers);
+    const detail::FileHeaders& exr = *headers_;
+    part_count_ = static_cast<int>(exr.parts.size());
+    const Headers headers = collect_headers(exr, file, warnings_);
     for (const auto& [key, value] : headers.attributes) {
         if (key == "BlenderMultiChannel") software_ = "Blender";
         else if (key == "Software" && software_.empty()) software_ = value.starts_with("Blender") ? "Blender" : std::string(value);
     }
-    for (TypeMetadata& meta : scan_metadata(headers.attributes, file, &warnings_))
-        types_.push_back(describe_type(std::move(meta), headers, exr, options, path_));
+    for (ScannedType& scanned : scan_metadata(headers.attributes, file, &warnings_))
+        types_.push_back(describe_type(std::move(scanned), headers, exr, options, path_));
     if (!types_.empty()) return;
     const std::vector<std::string> found = rank_like_types(headers);
     if (found.empty())
@@ -265,7 +264,7 @@ void CryptomatteFile::read_headers(const detail::ExrInput& exr, const OpenOption
         meta.name = name;
         meta.hash = "MurmurHash3_32";
         meta.conversion = "uint32_to_float32";
-        types_.push_back(describe_type(std::move(meta), headers, exr, options, path_));
+        types_.push_back(describe_type({std::move(meta), std::nullopt}, headers, exr, options, path_));
         types_.back().warnings.push_back({file, name,
                                           "no Cryptomatte metadata: decoded from its rank channels, assuming the "
                                           "spec's MurmurHash3_32 IDs",
@@ -326,3 +325,9 @@ void require_usable(const CryptomatteFile& file, const CryptomatteType& type) {
 }
 
 }  // namespace cryptomatte
+
+namespace cryptomatte::detail {
+
+const FileHeaders& file_headers(const CryptomatteFile& file) noexcept { return *file.headers_; }
+
+}  // namespace cryptomatte::detail

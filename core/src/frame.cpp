@@ -3,12 +3,9 @@
 #include <cryptomatte/writer.h>
 
 #include "exr/exr_access.h"
+#include "exr/part_headers.h"
 #include "exr/rank_reader.h"
 #include "type_name.h"
-
-#include <ImfChannelList.h>
-#include <ImfHeader.h>
-#include <ImfStringAttribute.h>
 
 #include <fmt/format.h>
 
@@ -26,7 +23,7 @@ bool is_cryptomatte_attribute(std::string_view name) {
 
 
 FloatImage read_other_channels(const CryptomatteFile& file) {
-    auto exr = detail::open_exr(file);
+    const detail::FileHeaders& headers = detail::file_headers(file);
 
     // Rank and preview channels of every usable type stay out of the image; those of a type
     // that cannot be decoded stay in it, as plain channels.
@@ -44,32 +41,31 @@ FloatImage read_other_channels(const CryptomatteFile& file) {
     std::vector<std::string> names;
     std::set<std::string> seen;
     Box window;
-    for (int p = 0; p < exr->parts(); ++p) {
-        const Imf::Header& header = exr->header(p);
+    for (std::size_t p = 0; p < headers.parts.size(); ++p) {
+        const detail::PartHeader& header = headers.parts[p];
         bool used = false;
-        for (auto c = header.channels().begin(); c != header.channels().end(); ++c) {
-            if (taken.count({p, c.name()}) || c.channel().xSampling != 1 || c.channel().ySampling != 1)
-                continue;
+        for (const detail::PartChannel& c : header.channels) {
+            if (taken.count({static_cast<int>(p), c.name}) || c.x_sampling != 1 || c.y_sampling != 1) continue;
             // The same channel name in two parts: keep both, the later one by part name.
-            std::string name = detail::claim_channel_name(seen, header, c.name());
+            std::string name = detail::claim_channel_name(seen, header.name, c.name);
             if (name.empty()) continue;
-            channels.push_back({p, c.name(), ChannelType::Float});
+            channels.push_back({static_cast<int>(p), c.name, ChannelType::Float});
             names.push_back(std::move(name));
             used = true;
         }
         if (!used) continue;
-        window = window.united(detail::to_box(header.dataWindow()));
+        window = window.united(header.data_window);
     }
 
     detail::refuse_huge_union(window, file.path().string());
-    const Imf::Header& first = exr->header(0);
-    FloatImage image(channels.empty() ? Box{} : window, detail::to_box(first.displayWindow()), names);
-    for (auto it = first.begin(); it != first.end(); ++it)
-        if (const auto* text = dynamic_cast<const Imf::StringAttribute*>(&it.attribute());
-            text && !is_cryptomatte_attribute(it.name()))
-            image.metadata[it.name()] = text->value();
+    const detail::PartHeader& first = headers.parts.front();
+    FloatImage image(channels.empty() ? Box{} : window, first.display_window, names);
+    for (const auto& [name, value] : first.strings)
+        if (!is_cryptomatte_attribute(name)) image.metadata[std::string(name)] = std::string(value);
     if (channels.empty()) return image;
 
+    // OpenEXR's reader decodes them; it reads the header again, so only when there is something to read.
+    auto exr = detail::open_exr(file);
     constexpr int kBlock = 64;
     for (int y0 = window.ymin; y0 <= window.ymax; y0 += kBlock) {
         const int y1 = std::min(window.ymax, y0 + kBlock - 1);

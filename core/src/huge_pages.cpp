@@ -20,14 +20,7 @@ void advise_huge_pages(void* data, std::size_t bytes) noexcept {
 #endif
 }
 
-void reserve_in_huge_pages(std::vector<float>& pixels, std::size_t floats) noexcept {
-    try {
-        pixels.reserve(floats);
-    } catch (...) {
-        return;  // the caller's own allocation reports running out of memory
-    }
-    advise_huge_pages(pixels.data(), floats * sizeof(float));
-}
+void reserve_in_huge_pages(std::vector<float>& pixels, std::size_t floats) noexcept { reserve_huge(pixels, floats); }
 
 void assign_zeros(std::vector<float>& pixels, std::size_t floats) {
     if (floats > pixels.capacity()) {

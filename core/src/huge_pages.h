@@ -16,6 +16,17 @@ void advise_huge_pages(void* data, std::size_t bytes) noexcept;
 // hint: the kernel may say no, and small buffers are left alone).
 void reserve_in_huge_pages(std::vector<float>& pixels, std::size_t floats) noexcept;
 
+// The same for any large array (a tree's nodes, a hash table's slots).
+template <typename T>
+void reserve_huge(std::vector<T>& items, std::size_t count) noexcept {
+    try {
+        items.reserve(count);
+    } catch (...) {
+        return;  // the caller's own allocation reports running out of memory
+    }
+    advise_huge_pages(items.data(), count * sizeof(T));
+}
+
 // `pixels` holding `floats` zeros, in huge pages where it is large.
 void assign_zeros(std::vector<float>& pixels, std::size_t floats);
 

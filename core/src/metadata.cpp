@@ -26,11 +26,11 @@ std::string TypeMetadata::unsupported_reason() const {
     return {};
 }
 
-std::vector<TypeMetadata> scan_metadata(
+std::vector<ScannedType> scan_metadata(
     const std::vector<std::pair<std::string, std::string_view>>& string_attributes,
     const std::string& file, Warnings* warnings) {
     // key -> (prefix index -> metadata); the unprefixed spelling wins when both exist.
-    std::map<std::string, std::map<std::size_t, TypeMetadata>> found;
+    std::map<std::string, std::map<std::size_t, ScannedType>> found;
     for (const auto& [attribute, value] : string_attributes) {
         for (std::size_t p = 0; p < std::size(kPrefixes); ++p) {
             const std::string_view prefix = kPrefixes[p];
@@ -40,13 +40,14 @@ std::vector<TypeMetadata> scan_metadata(
             if (slash == std::string_view::npos || slash == 0) continue;
             const std::string key(rest.substr(0, slash));
             const std::string_view field = rest.substr(slash + 1);
-            TypeMetadata& meta = found[key][p];
+            ScannedType& scanned = found[key][p];
+            TypeMetadata& meta = scanned.metadata;
             meta.key = key;
             meta.prefix = std::string(prefix);
             if (field == "name") meta.name = std::string(value);
             else if (field == "hash") meta.hash = std::string(value);
             else if (field == "conversion") meta.conversion = std::string(value);
-            else if (field == "manifest") meta.manifest = std::string(value);
+            else if (field == "manifest") scanned.manifest = value;
             else if (field == "manif_file") meta.manif_file = std::string(value);
             else if (warnings)
                 warnings->push_back({file, {}, fmt::format("unknown metadata attribute '{}' ignored",
@@ -54,9 +55,10 @@ std::vector<TypeMetadata> scan_metadata(
         }
     }
 
-    std::vector<TypeMetadata> types;
+    std::vector<ScannedType> types;
     for (auto& [key, spellings] : found) {
-        TypeMetadata meta = std::move(spellings.begin()->second);
+        ScannedType scanned = std::move(spellings.begin()->second);
+        const TypeMetadata& meta = scanned.metadata;
         if (spellings.size() > 1 && warnings)
             warnings->push_back({file, meta.name,
                                  fmt::format("metadata key '{}' appears both with and without "
@@ -71,17 +73,17 @@ std::vector<TypeMetadata> scan_metadata(
         if (key.size() > 7 && warnings)
             warnings->push_back({file, meta.name,
                                  fmt::format("metadata key '{}' is longer than 7 characters", key)});
-        if (meta.manifest && meta.manif_file && warnings)
+        if (scanned.manifest && meta.manif_file && warnings)
             warnings->push_back({file, meta.name,
                                  "both manifest and manif_file are given; using the embedded "
                                  "manifest"});
-        for (const TypeMetadata& other : types)
-            if (other.name == meta.name && warnings)
+        for (const ScannedType& other : types)
+            if (other.metadata.name == meta.name && warnings)
                 warnings->push_back({file, meta.name,
                                      fmt::format("metadata keys '{}' and '{}' both name the type '{}'; "
                                                  "choose one by its key",
-                                                 other.key, key, meta.name)});
-        types.push_back(std::move(meta));
+                                                 other.metadata.key, key, meta.name)});
+        types.push_back(std::move(scanned));
     }
     return types;
 }

@@ -1,7 +1,9 @@
-// Which accelerated path did the work, and why one declined. Core has two: the chunk decoder,
-// which reads rank channels, and the chunk writer, which writes EXR outputs. Each declines
+// Which accelerated path did the work, and why one declined. Core has three: the chunk decoder,
+// which reads rank channels, the chunk writer, which writes EXR outputs, and the manifest
+// parser's pieces, which parse a large manifest on several threads. Each declines
 // only for a reason listed in docs/performance.md ("When a fast path declines"), given here as
-// a stable code; the slower path (OpenEXR's own reader or writer) then gives the same pixels.
+// a stable code; the slower path (OpenEXR's own reader or writer, or one parse of the whole
+// manifest) then gives the same result.
 // Hosts show the reports (`--verbose`, `--json`) so that no fast path declines unseen, and
 // tests assert which path ran.
 #pragma once
@@ -15,9 +17,11 @@ namespace cryptomatte {
 
 inline constexpr std::string_view kChunkDecoder = "chunk-decoder";
 inline constexpr std::string_view kChunkWriter = "chunk-writer";
+// A large manifest parsed in pieces on several threads (Manifest::parse).
+inline constexpr std::string_view kManifestPieces = "manifest-pieces";
 
 struct AcceleratorReport {
-    std::string accelerator;  // kChunkDecoder or kChunkWriter
+    std::string accelerator;  // kChunkDecoder, kChunkWriter or kManifestPieces
     std::string file;         // the file read, or the output written (never a temporary)
     std::string decline;      // empty when the fast path ran; else a code, e.g. "turned-off"
     std::string detail;       // the decline in words: "the parts layout is written by OpenEXR"

@@ -47,7 +47,10 @@ struct TypeMetadata {
     std::string name;
     std::string hash;
     std::string conversion;
-    std::optional<std::string> manifest;    // embedded JSON
+    // The embedded JSON, kept only when the file is opened without loading manifests
+    // (OpenOptions::load_manifests false): else it is parsed into CryptomatteType::manifest,
+    // with manifest_source Embedded, and not kept twice (50 MB for a million names).
+    std::optional<std::string> manifest;
     std::optional<std::string> manif_file;  // sidecar path, relative to the EXR
 
     // Empty when supported, else why not ("unsupported hash 'md5' ...").
@@ -58,6 +61,8 @@ struct OpenOptions {
     // Half-float IDs cannot be matched reliably; refuse them unless asked.
     bool allow_half_ranks = false;
     bool load_manifests = true;
+    // Threads a large manifest is parsed with (Manifest::parse); 0: every core.
+    int threads = 0;
 };
 
 enum class ManifestSource { None, Embedded, Sidecar };
@@ -115,9 +120,10 @@ std::string incomplete_part_message(const IncompletePart& part);
 
 class CryptomatteFile;
 namespace detail {
-class ExrInput;
 class CoreReadContext;
+struct FileHeaders;
 const std::shared_ptr<const CoreReadContext>& core_context(const CryptomatteFile& file) noexcept;
+const FileHeaders& file_headers(const CryptomatteFile& file) noexcept;
 }
 
 class CryptomatteFile {
@@ -155,7 +161,7 @@ public:
     const CryptomatteType* find_type(std::string_view name) const noexcept;
 
 private:
-    void read_headers(const detail::ExrInput& exr, const OpenOptions& options);
+    void read_headers(std::shared_ptr<const detail::FileHeaders> headers, const OpenOptions& options);
 
     std::filesystem::path path_;
     std::shared_ptr<const std::string> memory_;
@@ -165,8 +171,10 @@ private:
     std::string software_;
     std::vector<IncompletePart> incomplete_parts_;
     std::shared_ptr<const detail::CoreReadContext> core_;  // opened once, shared by its readers
+    std::shared_ptr<const detail::FileHeaders> headers_;    // read once, when opened
 
     friend const std::shared_ptr<const detail::CoreReadContext>& detail::core_context(const CryptomatteFile&) noexcept;
+    friend const detail::FileHeaders& detail::file_headers(const CryptomatteFile&) noexcept;
 };
 
 }  // namespace cryptomatte

@@ -33,9 +33,11 @@ public:
     // the exponent fix, so raw-hash manifests (Blender, Cycles) match the pixels.
     // Known field breakages are repaired and reported in `warnings` (see
     // docs/manifest.md); anything else throws Error naming `file`, `type` and the
-    // byte position, line and column of the problem.
+    // byte position, line and column of the problem. A large manifest (8 MB and more) is
+    // parsed in pieces on up to `threads` threads (0: every core), reported as the
+    // "manifest-pieces" accelerator (accelerators.h).
     static Manifest parse(std::string_view json, const std::string& file,
-                          const std::string& type, Warnings* warnings = nullptr);
+                          const std::string& type, Warnings* warnings = nullptr, int threads = 0);
 
     // The manifest of a type whose manifest could not be read (broken JSON, a missing
     // sidecar): empty, with the reason, so the type stays usable without names, as in the
@@ -87,8 +89,9 @@ std::filesystem::path resolve_sidecar_path(const std::filesystem::path& exr_path
                                            std::string_view manif_file,
                                            const std::string& type);
 
-// Reads and parses a sidecar manifest; errors name the sidecar file.
+// Reads and parses a sidecar manifest (on up to `threads` threads, as Manifest::parse); errors
+// name the sidecar file.
 Manifest load_sidecar_manifest(const std::filesystem::path& sidecar, const std::string& type,
-                               Warnings* warnings = nullptr);
+                               Warnings* warnings = nullptr, int threads = 0);
 
 }  // namespace cryptomatte

@@ -2,7 +2,10 @@
 
 #include <cryptomatte/file.h>
 
+#include "huge_pages.h"
+
 #include <algorithm>
+#include <cstdlib>
 #include <cstring>
 
 namespace cryptomatte::detail {
@@ -26,6 +29,16 @@ int64_t read_memory(exr_const_context_t, void* user, void* buffer, uint64_t size
     return static_cast<int64_t>(n);
 }
 
+// Large blocks (the 50 MB manifest attribute of a million names) in huge pages: where page
+// faults are dear, reading one into them costs a fault per 2 MB rather than per 4 KB.
+void* core_alloc(size_t bytes) {
+    constexpr std::size_t kHuge = std::size_t(2) << 20;
+    if (bytes < 4 * kHuge) return std::malloc(bytes);
+    void* block = std::aligned_alloc(kHuge, (bytes + kHuge - 1) / kHuge * kHuge);
+    if (block) advise_huge_pages(block, bytes);
+    return block;
+}
+
 int64_t memory_size(exr_const_context_t, void* user) {
     return static_cast<int64_t>(static_cast<const std::string*>(user)->size());
 }
@@ -34,6 +47,8 @@ int64_t memory_size(exr_const_context_t, void* user) {
 
 exr_context_initializer_t core_initializer(CoreMessages* messages) {
     exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
+    init.alloc_fn = core_alloc;
+    init.free_fn = std::free;
     if (messages) {
         init.error_handler_fn = keep_first_message;
         init.user_data = messages;

@@ -129,24 +129,29 @@ std::uint64_t chunk_count(const PartSizes& part) {
 
 }  // namespace
 
-void check_header_sizes(const std::function<std::size_t(std::uint64_t, std::size_t, char*)>& read,
-                        std::uint64_t size, const std::string& name) {
+HeaderCheck check_header_sizes(const std::function<std::size_t(std::uint64_t, std::size_t, char*)>& read,
+                               std::uint64_t size, const std::string& name) {
+    HeaderCheck openexr_decides{true};
     HeaderCursor in(read, size, name);
     in.skip(4);  // the magic number, already checked
     const auto version = in.value<std::int32_t>();
-    if ((version & 0xff) != 2) return;  // OpenEXR names the version it cannot read
+    if ((version & 0xff) != 2) return openexr_decides;  // OpenEXR names the version it cannot read
     const bool multipart = (version & 0x1000) != 0;
     std::uint64_t chunks = 0;
+    bool repeated = false;
     for (;;) {
         PartSizes part;
         part.tiled = !multipart && (version & 0x200) != 0;
+        std::set<std::string> attributes;
         for (;;) {
             const std::string attribute = in.text();
             if (attribute.empty()) break;
+            // OpenEXR keeps the last of two attributes of one name, OpenEXRCore the first.
+            if (!attributes.insert(attribute).second) repeated = true;
             const std::string type = in.text();
             const auto bytes = in.value<std::int32_t>();
             const std::uint64_t fixed = fixed_size(type);
-            if (bytes < 0 && !fixed) return;  // OpenEXR refuses the negative size itself
+            if (bytes < 0 && !fixed) return openexr_decides;  // OpenEXR refuses the negative size itself
             if (!fixed && static_cast<std::uint64_t>(bytes) > in.left())
                 throw Error(name, {}, fmt::format("header attribute \"{}\" claims {} bytes, but only {} "
                                                   "are left in the file: it is truncated or corrupt",
@@ -216,6 +221,7 @@ void check_header_sizes(const std::function<std::size_t(std::uint64_t, std::size
                                           "are left after the header: the file is truncated or corrupt",
                                           multipart ? "s" : "", chunks, chunks == 1 ? "" : "s",
                                           multipart ? "" : "s", chunks * 8, in.left()), "bad-header");
+    return HeaderCheck{repeated};
 }
 
 MemoryStream::MemoryStream(std::shared_ptr<const std::string> bytes, const std::string& name)
@@ -295,7 +301,7 @@ bool BufferedFileStream::read(char c[], int n) {
     return position_ < size_;
 }
 
-ExrInput open_exr(const std::filesystem::path& path) {
+HeaderCheck check_exr_file(const std::filesystem::path& path) {
     const std::string name = path.string();
     std::error_code ec;
     const auto status = std::filesystem::status(path, ec);
@@ -308,13 +314,17 @@ ExrInput open_exr(const std::filesystem::path& path) {
     unsigned char magic[4] = {};
     in.read(reinterpret_cast<char*>(magic), 4);
     check_magic(magic, static_cast<std::size_t>(in.gcount()), name);
-    check_header_sizes([&in](std::uint64_t at, std::size_t n, char* out) -> std::size_t {
+    return check_header_sizes([&in](std::uint64_t at, std::size_t n, char* out) -> std::size_t {
         in.clear();
         in.seekg(static_cast<std::streamoff>(at));
         in.read(out, static_cast<std::streamsize>(n));
         return static_cast<std::size_t>(in.gcount());
     }, std::filesystem::file_size(path, ec), name);
+}
 
+ExrInput open_exr(const std::filesystem::path& path) {
+    const std::string name = path.string();
+    check_exr_file(path);
     ExrInput input;
     input.stream_ = std::make_unique<BufferedFileStream>(path);
     try {
@@ -325,15 +335,18 @@ ExrInput open_exr(const std::filesystem::path& path) {
     return input;
 }
 
-ExrInput open_exr_memory(std::shared_ptr<const std::string> bytes, const std::string& name) {
-    check_magic(reinterpret_cast<const unsigned char*>(bytes->data()), bytes->size(), name);
-    const std::string& data = *bytes;
-    check_header_sizes([&data](std::uint64_t at, std::size_t n, char* out) -> std::size_t {
+HeaderCheck check_exr_bytes(const std::string& data, const std::string& name) {
+    check_magic(reinterpret_cast<const unsigned char*>(data.data()), data.size(), name);
+    return check_header_sizes([&data](std::uint64_t at, std::size_t n, char* out) -> std::size_t {
         if (at >= data.size()) return 0;
         const std::size_t copied = std::min<std::uint64_t>(n, data.size() - at);
         std::memcpy(out, data.data() + at, copied);
         return copied;
     }, data.size(), name);
+}
+
+ExrInput open_exr_memory(std::shared_ptr<const std::string> bytes, const std::string& name) {
+    check_exr_bytes(*bytes, name);
     ExrInput input;
     input.stream_ = std::make_unique<MemoryStream>(std::move(bytes), name);
     try {
@@ -358,9 +371,10 @@ void refuse_huge_union(const Box& window, const std::string& file) {
                     "bad-header");
 }
 
-std::string claim_channel_name(std::set<std::string>& seen, const Imf::Header& header, const std::string& channel) {
+std::string claim_channel_name(std::set<std::string>& seen, const std::optional<std::string>& part_name,
+                               const std::string& channel) {
     std::string name = channel;
-    if (seen.count(name) && header.hasName()) name = header.name() + "." + name;
+    if (seen.count(name) && part_name) name = *part_name + "." + name;
     return seen.insert(name).second ? name : std::string();
 }
 

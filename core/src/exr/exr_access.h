@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <set>
 #include <string>
 #include <string_view>
@@ -98,12 +99,22 @@ inline constexpr std::uint64_t kMaxTilePixels = std::uint64_t(1) << 22;
 // sizes fit (check_header_sizes), then opens it. Throws Error naming the file otherwise.
 ExrInput open_exr(const std::filesystem::path& path);
 ExrInput open_exr_memory(std::shared_ptr<const std::string> bytes, const std::string& name);
+// What check_header_sizes found beyond its refusals.
+struct HeaderCheck {
+    // Only OpenEXR's reader reads this header as the other hosts do: it repeats an attribute
+    // (OpenEXR keeps the last one, OpenEXRCore the first), or holds what the check leaves to
+    // OpenEXR (a version or a size it refuses itself).
+    bool openexr_only = false;
+};
 // Before OpenEXR reads a header, and allocates what it claims: refuses (Error naming `name`)
 // an attribute larger than the bytes left in the file, a data or display window over
 // kMaxPixels, and offset tables that cannot fit in the file. `read(at, n, out)` copies up to
 // n bytes at offset `at` and returns how many it copied. Anything else is left to OpenEXR.
-void check_header_sizes(const std::function<std::size_t(std::uint64_t, std::size_t, char*)>& read,
-                        std::uint64_t size, const std::string& name);
+HeaderCheck check_header_sizes(const std::function<std::size_t(std::uint64_t, std::size_t, char*)>& read,
+                               std::uint64_t size, const std::string& name);
+// open_exr's checks alone, before any reader reads the header.
+HeaderCheck check_exr_file(const std::filesystem::path& path);
+HeaderCheck check_exr_bytes(const std::string& bytes, const std::string& name);
 // The file's own bytes when it was opened from memory, else its path.
 ExrInput open_exr(const CryptomatteFile& file);
 
@@ -114,10 +125,11 @@ void read_channel_rows(Imf::MultiPartInputFile& exr, const std::vector<ChannelRe
                        const Box& window, int y0, int y1, const std::vector<float*>& planes,
                        const std::string& file, const std::string& type);
 
-// The name an image gives channel `channel` of a part with this `header`: its own, or, when an
+// The name an image gives channel `channel` of a part named `part_name`: its own, or, when an
 // earlier part already gave that name (recorded in `seen`), "<part name>.<channel>". Empty when
 // the name is taken either way (a part without a name repeating a channel).
-std::string claim_channel_name(std::set<std::string>& seen, const Imf::Header& header, const std::string& channel);
+std::string claim_channel_name(std::set<std::string>& seen, const std::optional<std::string>& part_name,
+                               const std::string& channel);
 
 // Throws Error(file, "the parts' data windows span WxH pixels together, over N; refused") when
 // the union of several parts' windows is over kMaxPixels: each part's own window is checked

@@ -3,6 +3,7 @@
 
 #include <cryptomatte/manifest.h>
 
+#include "huge_pages.h"
 #include "manifest/manifest_text.h"
 
 #include <fmt/format.h>
@@ -58,7 +59,10 @@ inline bool free_only(std::size_t) { return false; }
 
 inline void reserve_slots(std::vector<std::uint64_t>& slots, std::size_t count) {
     if (count * 2 <= slots.size()) return;
-    std::vector<std::uint64_t> bigger(std::bit_ceil(std::max<std::size_t>(16, count * 2)), kFree);
+    const std::size_t size = std::bit_ceil(std::max<std::size_t>(16, count * 2));
+    std::vector<std::uint64_t> bigger;
+    reserve_huge(bigger, size);
+    bigger.assign(size, kFree);
     for (const std::uint64_t slot : slots)
         if (slot != kFree) bigger[probe(bigger, slot_key(slot), free_only)] = slot;
     slots.swap(bigger);

@@ -3,13 +3,19 @@
 // position. The repairs of the breakages seen in the field (docs/manifest.md) live here too.
 #include <cryptomatte/manifest.h>
 
+#include "accelerator_log.h"
+#include "huge_pages.h"
 #include "manifest/manifest_index.h"
 #include "manifest/manifest_text.h"
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include <cryptomatte/parallel.h>
+
 #include <algorithm>
+#include <array>
+#include <iterator>
 #include <optional>
 
 namespace cryptomatte {
@@ -111,14 +117,148 @@ private:
     }
 };
 
-void read_into(ManifestSax& sax, std::string_view text) {
+// The characters of `open`, `body` and `close` in turn: a piece of a manifest read as an
+// object of its own, braces added without copying the piece.
+class PieceIterator {
+public:
+    using iterator_category = std::forward_iterator_tag;
+    using value_type = char;
+    using difference_type = std::ptrdiff_t;
+    using pointer = const char*;
+    using reference = const char&;
+
+    PieceIterator() = default;
+    PieceIterator(const std::array<std::string_view, 3>* parts, std::size_t part) : parts_(parts), part_(part) {
+        enter();
+    }
+    const char& operator*() const { return *at_; }
+    PieceIterator& operator++() {
+        if (++at_ == end_) {
+            ++part_;
+            enter();
+        }
+        return *this;
+    }
+    PieceIterator operator++(int) {
+        PieceIterator before = *this;
+        ++*this;
+        return before;
+    }
+    bool operator==(const PieceIterator& other) const { return at_ == other.at_ && part_ == other.part_; }
+    bool operator!=(const PieceIterator& other) const { return !(*this == other); }
+
+private:
+    // Onto the first character of this part or a later one; past the last, the end.
+    void enter() {
+        while (part_ < 3 && (*parts_)[part_].empty()) ++part_;
+        at_ = part_ < 3 ? (*parts_)[part_].data() : nullptr;
+        end_ = part_ < 3 ? at_ + (*parts_)[part_].size() : nullptr;
+    }
+    const std::array<std::string_view, 3>* parts_ = nullptr;
+    std::size_t part_ = 3;
+    const char* at_ = nullptr;
+    const char* end_ = nullptr;
+};
+
+void read_into(ManifestSax& sax, std::string_view open, std::string_view body, std::string_view close) {
     // Growing a million entries reallocates and copies many times; an entry has four
     // quotes and at least 14 bytes (`"":"00000000",`), which bounds a reservation.
-    const std::size_t quotes = static_cast<std::size_t>(std::count(text.begin(), text.end(), '"'));
-    const std::size_t estimate = std::min(quotes / 4, text.size() / 14);
-    sax.entries.reserve(estimate);
-    sax.hashes.reserve(estimate);
-    json::sax_parse(text.begin(), text.end(), &sax);
+    const std::size_t quotes = static_cast<std::size_t>(std::count(body.begin(), body.end(), '"'));
+    const std::size_t estimate = std::min(quotes / 4, body.size() / 14);
+    reserve_huge(sax.entries, estimate);
+    reserve_huge(sax.hashes, estimate);
+    if (open.empty() && close.empty()) {
+        json::sax_parse(body.begin(), body.end(), &sax);
+        return;
+    }
+    const std::array<std::string_view, 3> parts{open, body, close};
+    json::sax_parse(PieceIterator(&parts, 0), PieceIterator(&parts, 3), &sax);
+}
+
+void read_into(ManifestSax& sax, std::string_view text) { read_into(sax, {}, text, {}); }
+
+// Where a piece may end near `from`: just after a quote that no backslash escapes, followed by
+// a comma and the next opening quote (`"<,>"`), or npos. Whether that quote closes a string is
+// for the pieces' parse to prove.
+std::size_t cut_near(std::string_view text, std::size_t from) {
+    for (std::size_t at = text.find("\",", from); at != std::string_view::npos; at = text.find("\",", at + 1)) {
+        if (at - from > (std::size_t(1) << 16)) break;  // no entry boundary near: not a manifest of entries
+        std::size_t backslashes = 0;
+        while (backslashes < at && text[at - 1 - backslashes] == '\\') ++backslashes;
+        if (backslashes % 2 == 1) continue;
+        if (const std::size_t next = skip_space(text, at + 2); next < text.size() && text[next] == '"') return at + 1;
+    }
+    return std::string_view::npos;
+}
+
+// A large manifest parses in pieces on several threads: cut after a value's closing quote and
+// before the comma that follows, near each 1/k of the text. Each piece parses as an object of
+// its own. All of them parsing proves each cut lay between two entries of the top-level
+// object: a cut inside a string or a nested value leaves a piece unbalanced. Null when the
+// text is small (no report: threads do not pay under a few MB), or when the pieces decline:
+// the whole text is then parsed in one go, which says what is wrong with it.
+constexpr std::size_t kPieceBytes = std::size_t(1) << 22;
+
+std::optional<ManifestSax> read_in_pieces(std::string_view text, int threads, const std::string& file) {
+    if (text.size() < 2 * kPieceBytes) return std::nullopt;
+    const std::size_t workers = static_cast<std::size_t>(thread_count(threads));
+    if (workers < 2) {
+        report_accelerator(kManifestPieces, file, "one-thread", "one thread was given: parsed whole");
+        return std::nullopt;
+    }
+    const std::size_t wanted = std::min(workers, text.size() / kPieceBytes);
+    std::vector<std::size_t> cuts{0};  // piece k is [cuts[k], cuts[k + 1]), its comma skipped
+    for (std::size_t k = 1; k < wanted; ++k) {
+        const std::size_t cut = cut_near(text, std::max(cuts.back() + 1, text.size() / wanted * k));
+        if (cut == std::string_view::npos) break;
+        cuts.push_back(cut);
+    }
+    if (cuts.size() < 2) {
+        report_accelerator(kManifestPieces, file, "no-entry-boundary",
+                           fmt::format("no '\",\"' between two entries within 64 KB of byte {}: parsed whole",
+                                       text.size() / wanted));
+        return std::nullopt;
+    }
+    cuts.push_back(text.size());
+    const auto pieces = static_cast<int>(cuts.size() - 1);
+    std::vector<ManifestSax> parsed(static_cast<std::size_t>(pieces));
+    parallel_chunks(0, pieces, 1, threads, [&](int from, int to, int) {
+        for (int k = from; k < to; ++k) {
+            // Every piece after the first starts at its cut's comma, which is skipped.
+            const std::size_t begin = cuts[k] + (k > 0 ? 1 : 0);
+            read_into(parsed[k], k > 0 ? "{" : "", text.substr(begin, cuts[k + 1] - begin), k + 1 < pieces ? "}" : "");
+        }
+    });
+    std::size_t total = 0;
+    for (std::size_t k = 0; k < parsed.size(); ++k) {
+        if (!parsed[k].ok()) {
+            report_accelerator(kManifestPieces, file, "piece-unparsed",
+                               fmt::format("piece {} of {} (bytes {} to {}) did not parse alone: parsed whole", k + 1,
+                                           pieces, cuts[k], cuts[k + 1]));
+            return std::nullopt;
+        }
+        total += parsed[k].entries.size();
+    }
+    ManifestSax whole = std::move(parsed.front());
+    const auto moved = [total](auto& items) {
+        std::remove_reference_t<decltype(items)> joined;
+        reserve_huge(joined, total);
+        joined.insert(joined.end(), std::make_move_iterator(items.begin()), std::make_move_iterator(items.end()));
+        items.swap(joined);
+    };
+    moved(whole.entries);
+    moved(whole.hashes);
+    for (std::size_t k = 1; k < parsed.size(); ++k) {
+        ManifestSax& piece = parsed[k];
+        whole.entries.insert(whole.entries.end(), std::make_move_iterator(piece.entries.begin()),
+                             std::make_move_iterator(piece.entries.end()));
+        whole.hashes.insert(whole.hashes.end(), piece.hashes.begin(), piece.hashes.end());
+        whole.exponent_fixed += piece.exponent_fixed;
+        whole.warnings.insert(whole.warnings.end(), std::make_move_iterator(piece.warnings.begin()),
+                              std::make_move_iterator(piece.warnings.end()));
+    }
+    report_accelerator(kManifestPieces, file, {}, fmt::format("{} pieces", pieces));
+    return whole;
 }
 
 std::string position_text(std::string_view text, std::size_t byte) {
@@ -205,7 +345,7 @@ std::optional<QuoteRepair> escape_quotes_in_names(std::string_view text) {
 }  // namespace
 
 Manifest Manifest::parse(std::string_view json_text, const std::string& file,
-                         const std::string& type, Warnings* warnings) {
+                         const std::string& type, Warnings* warnings, int threads) {
     std::vector<std::string> repairs;
     const auto finish = [&](ManifestSax& sax) {
         Manifest manifest;
@@ -240,6 +380,7 @@ Manifest Manifest::parse(std::string_view json_text, const std::string& file,
                           "writes when it stops at its 100,000-name cap, so names may be "
                           "missing; removed the comma");
     const std::string_view candidate = uncomma ? std::string_view(*uncomma) : json_text;
+    if (std::optional<ManifestSax> pieces = read_in_pieces(candidate, threads, file)) return finish(*pieces);
     ManifestSax first;
     read_into(first, candidate);
     if (first.ok()) return finish(first);

@@ -1,5 +1,7 @@
 #include <cryptomatte/manifest_tree.h>
 
+#include "huge_pages.h"
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -16,7 +18,7 @@ namespace {
 // it is, and no node allocates.
 class NodeTable {
 public:
-    explicit NodeTable(std::size_t expected) : slots_(capacity_for(expected), 0) {}
+    explicit NodeTable(std::size_t expected) { zeroed(slots_, capacity_for(expected)); }
 
     // The index of the node (parent, label), or 0 when there is none yet; `slot` and `tag` are
     // where and how it goes in when made.
@@ -46,12 +48,17 @@ private:
         while (capacity < expected * 2) capacity *= 2;
         return capacity;
     }
+    static void zeroed(std::vector<std::uint64_t>& slots, std::size_t count) {
+        detail::reserve_huge(slots, count);
+        slots.assign(count, 0);
+    }
     static std::uint64_t hash(TreeIndex parent, std::string_view label) noexcept {
         return std::hash<std::string_view>{}(label) ^ (static_cast<std::uint64_t>(parent) * 0x9E3779B97F4A7C15ull);
     }
     template <typename Nodes>
     void grow(const Nodes& nodes) {
-        std::vector<std::uint64_t> old(slots_.size() * 2, 0);
+        std::vector<std::uint64_t> old;
+        zeroed(old, slots_.size() * 2);
         old.swap(slots_);
         const std::size_t mask = slots_.size() - 1;
         for (const std::uint64_t entry : old) {
@@ -94,7 +101,7 @@ ManifestTree::ManifestTree(const Manifest& manifest, std::string_view separators
         levels_upper += levels;
     }
     const std::size_t expected = std::min(levels_upper, manifest.size() * 3 + 1);
-    nodes_.reserve(expected);
+    detail::reserve_huge(nodes_, expected);
     nodes_.push_back({});
     // Sized for the nodes a namespaced manifest makes (two or three a name); it grows past that.
     NodeTable made(expected);
@@ -149,8 +156,11 @@ ManifestTree::ManifestTree(const Manifest& manifest, std::string_view separators
         node.first_child = next;
         next += node.child_count;
     }
+    detail::reserve_huge(children_, next);
     children_.resize(next);
-    std::vector<TreeIndex> filled(nodes_.size(), 0);
+    std::vector<TreeIndex> filled;
+    detail::reserve_huge(filled, nodes_.size());
+    filled.assign(nodes_.size(), 0);
     for (std::size_t i = 1; i < nodes_.size(); ++i) {
         const TreeNode& parent = nodes_[nodes_[i].parent];
         children_[parent.first_child + filled[nodes_[i].parent]++] = static_cast<TreeIndex>(i);

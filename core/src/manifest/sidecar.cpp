@@ -59,8 +59,8 @@ fs::path resolve_sidecar_path(const fs::path& exr_path, std::string_view manif_f
     return target;
 }
 
-Manifest load_sidecar_manifest(const fs::path& sidecar, const std::string& type,
-                               Warnings* warnings) {
+Manifest load_sidecar_manifest(const fs::path& sidecar, const std::string& type, Warnings* warnings,
+                               int threads) {
     const std::string file = sidecar.string();
     const auto fail = [&](const std::string& reason) { return Error(file, type, reason); };
     const auto os_error = [&](int code) {
@@ -87,7 +87,7 @@ Manifest load_sidecar_manifest(const fs::path& sidecar, const std::string& type,
     // A file that shrank meanwhile gives fewer bytes; one that grew is read up to `size`.
     const std::size_t read = std::fread(text.get(), 1, static_cast<std::size_t>(size), in.get());
     if (std::ferror(in.get())) throw os_error(errno);
-    return Manifest::parse(std::string_view(text.get(), read), file, type, warnings);
+    return Manifest::parse(std::string_view(text.get(), read), file, type, warnings, threads);
 }
 
 }  // namespace cryptomatte

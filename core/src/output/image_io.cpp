@@ -226,7 +226,8 @@ FloatImage read_exr(const fs::path& path) {
         window = window.united(detail::to_box(header.dataWindow()));
         for (auto c = header.channels().begin(); c != header.channels().end(); ++c) {
             if (c.channel().xSampling != 1 || c.channel().ySampling != 1) continue;
-            std::string name = detail::claim_channel_name(seen, header, c.name());
+            std::string name = detail::claim_channel_name(
+                seen, header.hasName() ? std::optional<std::string>(header.name()) : std::nullopt, c.name());
             if (name.empty()) continue;
             names.push_back(std::move(name));
             refs.push_back({p, c.name(), ChannelType::Float});
