@@ -2,6 +2,7 @@
 #include <cryptomatte/parallel.h>
 
 #include "exr/rank_reader.h"
+#include "huge_pages.h"
 #include "type_name.h"
 
 #include <algorithm>
@@ -62,6 +63,13 @@ private:
             if (slots_[slot].first == id) return slots_[slot].second;
             if (slots_[slot].first != 0) continue;
             slots_[slot] = {id, static_cast<std::uint32_t>(figures_.size())};
+            // Grown into huge pages: a frame of a million IDs faults in 48 MB of figures.
+            if (figures_.size() == figures_.capacity()) {
+                std::vector<IdFigures> bigger;
+                detail::reserve_huge(bigger, std::max<std::size_t>(1024, figures_.size() * 2));
+                bigger.assign(figures_.begin(), figures_.end());
+                figures_.swap(bigger);
+            }
             figures_.push_back({id, 0, 0.0, 0, Box{}});
             if (figures_.size() * 2 > slots_.size()) grow();
             return figures_.size() - 1;
@@ -71,7 +79,9 @@ private:
         return static_cast<std::size_t>((static_cast<std::uint64_t>(id) * 0x9E3779B97F4A7C15ull) >> 20);
     }
     void grow() {
-        std::vector<std::pair<Id, std::uint32_t>> old(slots_.size() * 2, {0, 0});
+        std::vector<std::pair<Id, std::uint32_t>> old;
+        detail::reserve_huge(old, slots_.size() * 2);
+        old.assign(slots_.size() * 2, {0, 0});
         old.swap(slots_);
         const std::size_t mask = slots_.size() - 1;
         for (const auto& entry : old) {
@@ -121,10 +131,10 @@ CoverageStats joined(const Box& region, std::vector<FigureTally>& tallies) {
     std::size_t count = 0;
     for (FigureTally& tally : tallies) count += tally.figures().size();
     std::vector<IdFigures> all;
-    all.reserve(count);
+    detail::reserve_huge(all, count);
     for (FigureTally& tally : tallies) all.insert(all.end(), tally.figures().begin(), tally.figures().end());
     std::sort(all.begin(), all.end(), [](const IdFigures& a, const IdFigures& b) { return a.id < b.id; });
-    stats.ids.reserve(all.size());
+    detail::reserve_huge(stats.ids, all.size());
     for (const IdFigures& f : all) {
         if (stats.ids.empty() || stats.ids.back().id != f.id) {
             stats.ids.push_back(f);

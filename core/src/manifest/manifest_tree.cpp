@@ -315,13 +315,17 @@ TreeFigures ManifestTree::subtree_figures(const CoverageStats& stats) const {
         return TreeFigures(std::move(by_node));
     }
     // Many IDs: one pass over every node, parents after their children.
-    std::vector<IdFigures> dense(nodes_.size());
+    std::vector<IdFigures> dense;
+    detail::reserve_huge(dense, nodes_.size());
+    dense.resize(nodes_.size());
     for (std::size_t i = 0; i < nodes_.size(); ++i) {
         dense[i].id = nodes_[i].id;
         if (!nodes_[i].is_name) continue;
         if (const IdFigures* f = stats.find(nodes_[i].id)) add(dense[i], *f);
     }
     for (std::size_t i = nodes_.size(); i-- > 1;) add(dense[nodes_[i].parent], dense[i]);
+    detail::reserve_huge(by_node, static_cast<std::size_t>(std::count_if(
+                                      dense.begin(), dense.end(), [](const IdFigures& f) { return f.pixels > 0; })));
     for (TreeIndex i = 0; i < dense.size(); ++i)
         if (dense[i].pixels > 0) by_node.emplace_back(i, dense[i]);
     return TreeFigures(std::move(by_node));
