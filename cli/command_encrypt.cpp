@@ -66,7 +66,9 @@ Command add_encrypt_command(CLI::App& app) {
         CryptomatteWriteOptions write;
         Frame frame;
         if (!options->into.empty()) {
-            const CryptomatteFile file = CryptomatteFile::open(options->into);
+            OpenOptions open;
+            open.threads = options->threads;
+            const CryptomatteFile file = CryptomatteFile::open(options->into, open);
             write.inputs.push_back(file.path());
             frame = load_frame(file, {}, options->threads);
             print_warnings(frame.warnings);

@@ -392,6 +392,55 @@ void windows(Corpus& c) {
           "a string vector attribute of 8 bytes whose string claims 10^9 bytes");
 }
 
+// Headers OpenEXRCore reads on past, filling in defaults, or reads otherwise than OpenEXR's reader
+// does: core reads headers through Core, so each of these must reach OpenEXR's reader, which
+// refuses it as before (part_headers.h).
+void header_readers(Corpus& c) {
+    const fs::path d = c.folder("readers");
+    const std::string tail(12 * 8, '\0');
+    // OpenEXR's own reason, after "cannot read EXR header: ...": proof that its reader read it.
+    const auto add = [&](const std::string& name, const std::string& bytes, const std::string& reason,
+                         const std::string& description) {
+        write_bytes(c.dir() / d / (name + ".exr"), bytes);
+        c.add("readers", name, d / (name + ".exr"), "1111", "iepl", reason, description);
+    };
+    add("unknown_compression", RawHeader::cryptomatte(16, 12, 16, 12, '\x14').file(0, tail), "Unknown compression type",
+        "compression code 20, which OpenEXR 3.1 does not know (OpenEXRCore reads it as ZIP)");
+
+    RawHeader box2f = RawHeader::cryptomatte(16, 12, 16, 12, '\0');
+    const std::string box2i = std::string("dataWindow") + '\0' + "box2i" + '\0';
+    box2f.bytes.replace(box2f.bytes.find(box2i), box2i.size(), std::string("dataWindow") + '\0' + "box2f" + '\0');
+    add("window_of_floats", box2f.file(0, tail), "Unexpected type for image attribute \"dataWindow\"",
+        "a dataWindow of type box2f (OpenEXRCore puts in a default window of 64 x 64)");
+
+    RawHeader negative = RawHeader::cryptomatte(16, 12, 16, 12, '\0');
+    negative.attribute("frame", "int", RawHeader::raw(std::int32_t{0}), -1);
+    add("negative_int_size", negative.file(0, tail), "Invalid size field in header", "an int attribute whose size field is -1");
+
+    const auto part = [](const std::string& name, int display_w) {
+        RawHeader h = RawHeader::cryptomatte(16, 12, display_w, 12, '\0');
+        h.string("name", name);
+        h.string("type", "scanlineimage");
+        h.attribute("chunkCount", "int", RawHeader::raw(std::int32_t{12}));
+        return h;
+    };
+    constexpr std::int32_t kMultiPartFlag = 0x1000;
+    RawHeader twins;
+    twins.bytes = part("a", 16).bytes + '\0' + part("a", 16).bytes + '\0';
+    add("parts_of_one_name", twins.file(kMultiPartFlag, tail + tail), "Header name a is not a unique name",
+        "two parts both named \"a\"");
+
+    RawHeader unlike;
+    unlike.bytes = part("a", 16).bytes + '\0' + part("b", 20).bytes + '\0';
+    add("parts_of_two_display_windows", unlike.file(kMultiPartFlag, tail + tail),
+        "Header name b has non-conforming shared attributes:  displayWindow",
+        "two parts whose display windows differ, which OpenEXR requires them to share");
+
+    add("tiled_and_multipart_flags", part("a", 16).file(kMultiPartFlag | kTiledFlag, tail),
+        "Multipart files cannot have the tiled bit set",
+        "version flags both tiled and multi-part, which OpenEXR refuses");
+}
+
 void metadata(Corpus& c) {
     const fs::path d = c.folder("metadata");
     SyntheticExr twice = valid_spec();
@@ -550,6 +599,7 @@ void sidecars(Corpus& c) {
 const std::vector<std::pair<std::string, void (*)(Corpus&)>> kGroups = {
     {"structure", structure}, {"windows", windows}, {"metadata", metadata},
     {"utf8", utf8},           {"huge", huge},       {"sidecars", sidecars},
+    {"readers", header_readers},
 };
 
 }  // namespace
@@ -557,7 +607,7 @@ const std::vector<std::pair<std::string, void (*)(Corpus&)>> kGroups = {
 int main(int argc, char** argv) {
     if (argc < 2 || std::string(argv[1]) == "--help") {
         std::cerr << "usage: corrupt_corpus DIR [GROUP...]\n"
-                     "groups: truncated bitflips structure windows metadata utf8 huge sidecars\n";
+                     "groups: truncated bitflips structure windows metadata utf8 huge sidecars readers\n";
         return 2;
     }
     const fs::path dir = argv[1];

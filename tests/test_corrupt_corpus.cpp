@@ -245,6 +245,8 @@ void run_corpus(const std::vector<std::string>& groups) {
 TEST(CorruptCorpus, TruncatedFiles) { run_corpus({"truncated"}); }
 TEST(CorruptCorpus, BitFlips) { run_corpus({"bitflips"}); }
 TEST(CorruptCorpus, StructureAndWindows) { run_corpus({"structure", "windows"}); }
+// Headers OpenEXRCore would read otherwise than OpenEXR's reader: OpenEXR's reader reads them.
+TEST(CorruptCorpus, HeadersCoreReadsOtherwise) { run_corpus({"readers"}); }
 TEST(CorruptCorpus, MetadataAndUtf8) { run_corpus({"metadata", "utf8"}); }
 TEST(CorruptCorpus, Sidecars) { run_corpus({"sidecars"}); }
 TEST(CorruptCorpus, HugeManifests) { run_corpus({"huge"}); }

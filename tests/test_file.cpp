@@ -586,8 +586,8 @@ TEST(File, FindTypeIsExactAndNeverThrows) {
 // sidecar file, UTF-8 names) and the synthetic ones (a part per layer, tiles, AOVs).
 void expect_same_headers(const fs::path& path) {
     SCOPED_TRACE(path.string());
-    const auto core = detail::read_file_headers(detail::CoreReadContext::open(path));
-    const auto imf = detail::read_file_headers(std::make_shared<const detail::ExrInput>(detail::open_exr(path)));
+    const auto core = detail::read_file_headers(detail::CoreReadContext::open(path), detail::check_exr_file(path));
+    const auto imf = detail::read_file_headers(detail::open_exr(path));
     ASSERT_TRUE(core);
     ASSERT_EQ(core->parts.size(), imf->parts.size());
     for (std::size_t p = 0; p < core->parts.size(); ++p) {
@@ -627,4 +627,18 @@ TEST(FileHeaders, OpenExrCoreReadsWhatOpenExrReads) {
     tiled.data = {1, 1, 6, 4};
     write_exr(dir.path() / "tiled.exr", tiled);
     expect_same_headers(dir.path() / "tiled.exr");
+}
+
+TEST(FileHeaders, TheManifestTextIsKeptOnlyWhenNotParsed) {
+    TempDir dir;
+    write_exr(dir.path() / "a.exr", standard());
+    const CryptomatteFile parsed = CryptomatteFile::open(dir.path() / "a.exr");
+    EXPECT_EQ(parsed.types().front().manifest->size(), 3u);
+    EXPECT_FALSE(parsed.types().front().metadata.manifest);  // parsed, not kept twice
+    OpenOptions raw;
+    raw.load_manifests = false;
+    const CryptomatteFile text = CryptomatteFile::open(dir.path() / "a.exr", raw);
+    ASSERT_TRUE(text.types().front().metadata.manifest);
+    EXPECT_EQ(*text.types().front().metadata.manifest, kManifest);
+    EXPECT_EQ(text.types().front().manifest_source, ManifestSource::None);
 }

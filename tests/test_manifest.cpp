@@ -589,6 +589,55 @@ TEST(ManifestPieces, AnErrorInALaterPieceNamesItsPlaceInTheWholeText) {
     EXPECT_TRUE(reports[0].starts_with("manifest-pieces: declined (piece-unparsed): piece 2 of 2")) << reports[0];
 }
 
+TEST(ManifestPieces, RepairsOfLargeManifestsAreThoseOfAWholeParse) {
+    // Arnold's trailing comma is taken off before the cut: the pieces parse, and it is reported.
+    WrittenManifest arnold = written_manifest(220000);
+    arnold.json.insert(arnold.json.size() - 1, ",");
+    cm::Warnings warnings;
+    {
+        cm::AcceleratorLog log;
+        EXPECT_EQ(entries_of(cm::Manifest::parse(arnold.json, kFile, kType, &warnings, 2)), arnold.entries);
+        EXPECT_EQ(piece_reports(log), std::vector<std::string>{"manifest-pieces: used"});
+    }
+    ASSERT_EQ(warnings.size(), 1u);
+    EXPECT_TRUE(warnings[0].message.starts_with("manifest has a trailing comma")) << warnings[0].message;
+
+    // Raw hashes (Blender) in every piece: the exponent fix is counted over all of them.
+    std::string raw = "{";
+    std::size_t fixed = 0;
+    for (std::size_t i = 0; i < 220000; ++i) {
+        const std::string name = fmt::format("/obj/instance{}:instances:{}", i % 977, i);
+        const std::uint32_t hash = cm::murmur3_32(name);
+        fixed += cm::apply_exponent_fix(hash) != hash;
+        raw += (i ? ",\"" : "\"") + name + "\":\"" + fmt::format("{:08x}", hash) + "\"";
+    }
+    raw += "}";
+    ASSERT_GT(fixed, 0u);
+    cm::AcceleratorLog log;
+    EXPECT_EQ(cm::Manifest::parse(raw, kFile, kType, nullptr, 2).exponent_fixed_count(), fixed);
+    EXPECT_EQ(piece_reports(log), std::vector<std::string>{"manifest-pieces: used"});
+}
+
+TEST(ManifestPieces, UnescapedQuotesDeclineThePiecesAndAreRepairedWhole) {
+    // A writer that does not escape '"' (entry 150000's name): no piece of it parses, and the
+    // whole-text repair escapes the quotes, as for a small manifest.
+    WrittenManifest written = written_manifest(220000);
+    const std::string name = "\"/obj/instance519:instances:150000\"";
+    const std::size_t at = written.json.find(name);
+    ASSERT_NE(at, std::string::npos);
+    written.json.replace(at, name.size(), "\"/obj/\"quoted\"/150000\"");
+    cm::Warnings warnings;
+    cm::AcceleratorLog log;
+    const cm::Manifest m = cm::Manifest::parse(written.json, kFile, kType, &warnings, 2);
+    EXPECT_EQ(m.size(), written.entries.size());
+    EXPECT_TRUE(m.find("/obj/\"quoted\"/150000").has_value());
+    const std::vector<std::string> reports = piece_reports(log);
+    ASSERT_EQ(reports.size(), 1u);
+    EXPECT_TRUE(reports[0].starts_with("manifest-pieces: declined (piece-unparsed)")) << reports[0];
+    ASSERT_EQ(warnings.size(), 1u);
+    EXPECT_TRUE(warnings[0].message.starts_with("manifest has unescaped double quotes in 1 name")) << warnings[0].message;
+}
+
 // ---- sidecar paths --------------------------------------------------------------------------
 
 TEST(SidecarPath, AcceptsPathsInsideTheImageFolder) {

@@ -99,8 +99,8 @@ CryptomatteFile CryptomatteFile::open(const std::filesystem::path& path, const O
     result.path_ = path;
     const detail::HeaderCheck check = detail::check_exr_file(path);
     result.core_ = detail::CoreReadContext::open(path);
-    auto headers = check.openexr_only ? nullptr : detail::read_file_headers(result.core_);
-    if (!headers) headers = detail::read_file_headers(std::make_shared<const detail::ExrInput>(detail::open_exr(path)));
+    auto headers = check.openexr_only ? nullptr : detail::read_file_headers(result.core_, check);
+    if (!headers) headers = detail::read_file_headers(detail::open_exr(path));
     result.read_headers(std::move(headers), options);
     if (result.core_) result.incomplete_parts_ = detail::incomplete_parts(*result.core_);
     return result;
@@ -113,10 +113,8 @@ CryptomatteFile CryptomatteFile::open_memory(std::string bytes, const std::files
     result.memory_ = std::make_shared<const std::string>(std::move(bytes));
     const detail::HeaderCheck check = detail::check_exr_bytes(*result.memory_, name.string());
     result.core_ = detail::CoreReadContext::open(name, result.memory_);
-    auto headers = check.openexr_only ? nullptr : detail::read_file_headers(result.core_);
-    if (!headers)
-        headers = detail::read_file_headers(
-            std::make_shared<const detail::ExrInput>(detail::open_exr_memory(result.memory_, name.string())));
+    auto headers = check.openexr_only ? nullptr : detail::read_file_headers(result.core_, check);
+    if (!headers) headers = detail::read_file_headers(detail::open_exr_memory(result.memory_, name.string()));
     result.read_headers(std::move(headers), options);
     return result;
 }

@@ -5,6 +5,7 @@
 #include "huge_pages.h"
 
 #include <algorithm>
+#include <cstdint>
 #include <cstdlib>
 #include <cstring>
 
@@ -22,7 +23,7 @@ void keep_first_message(exr_const_context_t context, exr_result_t, const char* m
 
 int64_t read_memory(exr_const_context_t, void* user, void* buffer, uint64_t size, uint64_t offset,
                     exr_stream_error_func_ptr_t) {
-    const auto& bytes = *static_cast<const std::string*>(user);
+    const auto& bytes = *static_cast<const CoreMessages*>(user)->memory;
     if (offset >= bytes.size()) return 0;
     const std::uint64_t n = std::min<std::uint64_t>(size, bytes.size() - offset);
     std::memcpy(buffer, bytes.data() + offset, n);
@@ -34,13 +35,14 @@ int64_t read_memory(exr_const_context_t, void* user, void* buffer, uint64_t size
 void* core_alloc(size_t bytes) {
     constexpr std::size_t kHuge = std::size_t(2) << 20;
     if (bytes < 4 * kHuge) return std::malloc(bytes);
+    if (bytes > SIZE_MAX - kHuge) return nullptr;
     void* block = std::aligned_alloc(kHuge, (bytes + kHuge - 1) / kHuge * kHuge);
     if (block) advise_huge_pages(block, bytes);
     return block;
 }
 
 int64_t memory_size(exr_const_context_t, void* user) {
-    return static_cast<int64_t>(static_cast<const std::string*>(user)->size());
+    return static_cast<int64_t>(static_cast<const CoreMessages*>(user)->memory->size());
 }
 
 }  // namespace
@@ -61,14 +63,16 @@ exr_context_initializer_t core_initializer(CoreMessages* messages) {
 std::shared_ptr<const CoreReadContext> CoreReadContext::open(const std::filesystem::path& path,
                                                              std::shared_ptr<const std::string> memory) {
     std::shared_ptr<CoreReadContext> opened(new CoreReadContext);
-    exr_context_initializer_t init = core_initializer();
+    exr_context_initializer_t init = core_initializer(&opened->messages_);
     if (memory) {
         opened->memory_ = std::move(memory);
-        init.user_data = const_cast<std::string*>(opened->memory_.get());  // only read through
+        opened->messages_.memory = opened->memory_.get();
         init.read_fn = read_memory;
         init.size_fn = memory_size;
     }
     if (exr_start_read(&opened->context_, path.c_str(), &init) != EXR_ERR_SUCCESS) return nullptr;
+    const std::lock_guard lock(opened->messages_.mutex);
+    opened->header_clean_ = opened->messages_.first.empty();
     return opened;
 }
 

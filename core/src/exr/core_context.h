@@ -21,6 +21,9 @@ namespace cryptomatte::detail {
 struct CoreMessages {
     std::mutex mutex;
     std::string first;
+    // A read context's bytes when it reads from memory: the context's user data is this
+    // struct, which its read callback reads them through.
+    const std::string* memory = nullptr;
 };
 
 // What every context of core starts from: silent, or keeping the first message in `messages`.
@@ -37,10 +40,16 @@ public:
     CoreReadContext& operator=(const CoreReadContext&) = delete;
 
     exr_const_context_t get() const noexcept { return context_; }
+    // Whether Core read the header without a complaint. It reads on past an attribute it cannot
+    // parse (a wrong type, an unknown compression) and fills in defaults, where OpenEXR's
+    // reader refuses the file and says why.
+    bool header_clean() const noexcept { return header_clean_; }
 
 private:
     CoreReadContext() = default;
     exr_context_t context_ = nullptr;
+    bool header_clean_ = false;
+    CoreMessages messages_;
     std::shared_ptr<const std::string> memory_;  // the bytes read from, kept alive
 };
 

@@ -131,12 +131,14 @@ std::uint64_t chunk_count(const PartSizes& part) {
 
 HeaderCheck check_header_sizes(const std::function<std::size_t(std::uint64_t, std::size_t, char*)>& read,
                                std::uint64_t size, const std::string& name) {
-    HeaderCheck openexr_decides{true};
     HeaderCursor in(read, size, name);
     in.skip(4);  // the magic number, already checked
     const auto version = in.value<std::int32_t>();
+    const HeaderCheck openexr_decides{true, version};
     if ((version & 0xff) != 2) return openexr_decides;  // OpenEXR names the version it cannot read
     const bool multipart = (version & 0x1000) != 0;
+    // OpenEXR refuses both flags at once; OpenEXRCore reads the file as multi-part.
+    if (multipart && (version & 0x200) != 0) return openexr_decides;
     std::uint64_t chunks = 0;
     bool repeated = false;
     for (;;) {
@@ -151,7 +153,7 @@ HeaderCheck check_header_sizes(const std::function<std::size_t(std::uint64_t, st
             const std::string type = in.text();
             const auto bytes = in.value<std::int32_t>();
             const std::uint64_t fixed = fixed_size(type);
-            if (bytes < 0 && !fixed) return openexr_decides;  // OpenEXR refuses the negative size itself
+            if (bytes < 0) return openexr_decides;  // OpenEXR refuses the negative size itself
             if (!fixed && static_cast<std::uint64_t>(bytes) > in.left())
                 throw Error(name, {}, fmt::format("header attribute \"{}\" claims {} bytes, but only {} "
                                                   "are left in the file: it is truncated or corrupt",
@@ -221,7 +223,7 @@ HeaderCheck check_header_sizes(const std::function<std::size_t(std::uint64_t, st
                                           "are left after the header: the file is truncated or corrupt",
                                           multipart ? "s" : "", chunks, chunks == 1 ? "" : "s",
                                           multipart ? "" : "s", chunks * 8, in.left()), "bad-header");
-    return HeaderCheck{repeated};
+    return HeaderCheck{repeated, version};
 }
 
 MemoryStream::MemoryStream(std::shared_ptr<const std::string> bytes, const std::string& name)

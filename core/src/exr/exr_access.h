@@ -103,8 +103,10 @@ ExrInput open_exr_memory(std::shared_ptr<const std::string> bytes, const std::st
 struct HeaderCheck {
     // Only OpenEXR's reader reads this header as the other hosts do: it repeats an attribute
     // (OpenEXR keeps the last one, OpenEXRCore the first), or holds what the check leaves to
-    // OpenEXR (a version or a size it refuses itself).
+    // OpenEXR (a version, a size or flags it refuses itself).
     bool openexr_only = false;
+    // The version field: its flags say tiled (0x200), non-image (0x800) and multi-part (0x1000).
+    std::int32_t version = 0;
 };
 // Before OpenEXR reads a header, and allocates what it claims: refuses (Error naming `name`)
 // an attribute larger than the bytes left in the file, a data or display window over

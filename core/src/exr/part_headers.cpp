@@ -12,6 +12,8 @@
 #include <openexr.h>
 
 #include <algorithm>
+#include <deque>
+#include <set>
 
 namespace cryptomatte::detail {
 
@@ -84,7 +86,7 @@ bool passes_openexr_checks(exr_const_context_t context, int p, const PartHeader&
     return true;
 }
 
-std::optional<PartHeader> core_part(exr_const_context_t context, int p, bool multipart) {
+std::optional<PartHeader> core_part(exr_const_context_t context, int p, bool multipart, bool tiled_flag) {
     PartHeader part;
     exr_storage_t storage{};
     exr_compression_t compression{};
@@ -99,6 +101,10 @@ std::optional<PartHeader> core_part(exr_const_context_t context, int p, bool mul
         exr_get_attribute_count(context, p, &count) != EXR_ERR_SUCCESS)
         return std::nullopt;
     part.image = storage == EXR_STORAGE_SCANLINE || storage == EXR_STORAGE_TILED;
+    // A single-part image is what its version flags say for OpenEXR, whatever its type
+    // attribute says (Core goes by the attribute): where they differ, OpenEXR reads it.
+    if (!multipart && part.image && storage != (tiled_flag ? EXR_STORAGE_TILED : EXR_STORAGE_SCANLINE))
+        return std::nullopt;
     part.compression = static_cast<Imf::Compression>(compression);
     part.data_window = to_box(data);
     part.display_window = to_box(display);
@@ -117,8 +123,8 @@ std::optional<PartHeader> core_part(exr_const_context_t context, int p, bool mul
         part.strings.emplace_back(name, view(*attribute->string));
         if (name == "name") part.name = std::string(view(*attribute->string));
     }
-    // OpenEXR's reader gives a single-part image the type its version flags say, whatever the
-    // header holds (an older OpenEXR may have rewritten one as the other): the same here.
+    // OpenEXR's reader gives a single-part image the type its version flags say, with or
+    // without a type attribute: the same here.
     if (!multipart && part.image) {
         std::erase_if(part.strings, [](const auto& attribute) { return attribute.first == "type"; });
         const std::string_view type = storage == EXR_STORAGE_TILED ? kTiledImage : kScanlineImage;
@@ -130,26 +136,58 @@ std::optional<PartHeader> core_part(exr_const_context_t context, int p, bool mul
     return part;
 }
 
+// What OpenEXR's reader requires of a multi-part file beyond each header's own checks: every
+// part named, no two alike, and the attributes all parts share the same in each. A time code
+// or chromaticities, which it also compares, sends the file to it.
+bool shares_what_openexr_requires(exr_const_context_t context, const std::vector<PartHeader>& parts) {
+    std::set<std::string> names;
+    float first_aspect = 0;
+    for (std::size_t p = 0; p < parts.size(); ++p) {
+        if (!parts[p].name || !names.insert(*parts[p].name).second) return false;
+        if (parts[p].display_window != parts.front().display_window) return false;
+        float aspect = 0;
+        if (exr_get_pixel_aspect_ratio(context, static_cast<int>(p), &aspect) != EXR_ERR_SUCCESS) return false;
+        if (p == 0) first_aspect = aspect;
+        else if (aspect != first_aspect) return false;
+        int32_t count = 0;
+        if (exr_get_attribute_count(context, static_cast<int>(p), &count) != EXR_ERR_SUCCESS) return false;
+        for (int32_t i = 0; i < count; ++i) {
+            const exr_attribute_t* attribute = nullptr;
+            if (exr_get_attribute_by_index(context, static_cast<int>(p), EXR_ATTR_LIST_FILE_ORDER, i, &attribute) !=
+                    EXR_ERR_SUCCESS ||
+                !attribute || attribute->type == EXR_ATTR_TIMECODE || attribute->type == EXR_ATTR_CHROMATICITIES)
+                return false;
+        }
+    }
+    return true;
+}
+
 }  // namespace
 
-std::shared_ptr<const FileHeaders> read_file_headers(std::shared_ptr<const CoreReadContext> core) {
-    if (!core) return nullptr;
+std::shared_ptr<const FileHeaders> read_file_headers(std::shared_ptr<const CoreReadContext> core,
+                                                     const HeaderCheck& check) {
+    if (!core || !core->header_clean()) return nullptr;
+    const exr_const_context_t context = core->get();
     int parts = 0;
-    if (exr_get_count(core->get(), &parts) != EXR_ERR_SUCCESS || parts <= 0) return nullptr;
+    if (exr_get_count(context, &parts) != EXR_ERR_SUCCESS || parts <= 0) return nullptr;
+    const bool multipart = (check.version & 0x1000) != 0;
     auto headers = std::make_shared<FileHeaders>();
     for (int p = 0; p < parts; ++p) {
-        std::optional<PartHeader> part = core_part(core->get(), p, parts > 1);
+        std::optional<PartHeader> part = core_part(context, p, multipart, (check.version & 0x200) != 0);
         if (!part) return nullptr;
         headers->parts.push_back(std::move(*part));
     }
+    if (multipart && !shares_what_openexr_requires(context, headers->parts)) return nullptr;
     headers->source = std::move(core);
     return headers;
 }
 
-std::shared_ptr<const FileHeaders> read_file_headers(std::shared_ptr<const ExrInput> exr) {
+std::shared_ptr<const FileHeaders> read_file_headers(const ExrInput& exr) {
     auto headers = std::make_shared<FileHeaders>();
-    for (int p = 0; p < (*exr)->parts(); ++p) {
-        const Imf::Header& header = (*exr)->header(p);
+    auto strings = std::make_shared<std::deque<std::string>>();  // never moves what it holds
+    const auto keep = [&strings](std::string text) { return std::string_view(strings->emplace_back(std::move(text))); };
+    for (int p = 0; p < exr->parts(); ++p) {
+        const Imf::Header& header = exr->header(p);
         PartHeader part;
         if (header.hasName()) part.name = header.name();
         part.data_window = to_box(header.dataWindow());
@@ -161,10 +199,10 @@ std::shared_ptr<const FileHeaders> read_file_headers(std::shared_ptr<const ExrIn
                                      c.channel().ySampling});
         for (auto it = header.begin(); it != header.end(); ++it)
             if (const auto* text = dynamic_cast<const Imf::StringAttribute*>(&it.attribute()))
-                part.strings.emplace_back(it.name(), text->value());
+                part.strings.emplace_back(keep(it.name()), keep(text->value()));
         headers->parts.push_back(std::move(part));
     }
-    headers->source = std::move(exr);
+    headers->source = std::move(strings);
     return headers;
 }
 

@@ -44,9 +44,17 @@ struct FileHeaders {
     std::shared_ptr<const void> source;  // what the attribute views point into
 };
 
-// The headers as OpenEXRCore read them, or null when a header holds what it cannot describe.
-std::shared_ptr<const FileHeaders> read_file_headers(std::shared_ptr<const CoreReadContext> core);
-// The headers as OpenEXR's reader read them.
-std::shared_ptr<const FileHeaders> read_file_headers(std::shared_ptr<const ExrInput> exr);
+struct HeaderCheck;
+
+// The headers as OpenEXRCore read them, or null where OpenEXR's reader would read them
+// differently or refuse them: Core complained while it read on; the version flags say a
+// single-part file's type other than Core's; OpenEXR's checks of a header (sanityCheck) or of
+// a multi-part file's parts (unique names; the same display window, pixel aspect ratio, time
+// code and chromaticities) fail. `check` is what check_header_sizes found.
+std::shared_ptr<const FileHeaders> read_file_headers(std::shared_ptr<const CoreReadContext> core,
+                                                     const HeaderCheck& check);
+// The headers as OpenEXR's reader read them: the strings copied, so the reader (and its open
+// file) need not live on.
+std::shared_ptr<const FileHeaders> read_file_headers(const ExrInput& exr);
 
 }  // namespace cryptomatte::detail
