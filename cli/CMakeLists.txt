@@ -16,6 +16,7 @@ add_executable(cryptomatte_cli
   command_names.cpp
   command_pick.cpp
   command_preview.cpp
+  command_prune.cpp
   console.cpp
   inputs.cpp
   json_output.cpp

@@ -23,5 +23,6 @@ Command add_lint_command(CLI::App& app);
 Command add_key_command(CLI::App& app);
 Command add_encrypt_command(CLI::App& app);
 Command add_diff_command(CLI::App& app);
+Command add_prune_command(CLI::App& app);
 
 }  // namespace cryptomatte::cli

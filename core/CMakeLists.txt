@@ -56,6 +56,7 @@ add_library(cryptomatte_core
   src/output/image_io.cpp
   src/output/interrupt.cpp
   src/output/protected_outputs.cpp
+  src/output/rewrite.cpp
   src/output/writer.cpp
 )
 add_library(cryptomatte::core ALIAS cryptomatte_core)

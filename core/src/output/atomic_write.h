@@ -8,11 +8,20 @@
 
 #include <atomic>
 #include <filesystem>
+#include <fstream>
 #include <string>
 #include <utility>
 #include <unistd.h>
 
 namespace cryptomatte::detail {
+
+// Writes `text` to `path` (a temporary: a sidecar manifest); Error naming it when that fails.
+inline void write_text(const std::filesystem::path& path, const std::string& text) {
+    std::ofstream out(path, std::ios::binary);
+    out << text;
+    out.close();
+    if (!out) throw Error(path.string(), {}, "cannot write the file");
+}
 
 // Remembers a temporary for remove_unfinished_outputs_on_signals() (interrupt.h).
 void note_temporary(const std::filesystem::path& temporary) noexcept;

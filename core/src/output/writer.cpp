@@ -124,13 +124,6 @@ void check_inputs(const std::string& file, const std::vector<LoadedType>& types,
     }
 }
 
-void write_text(const fs::path& path, const std::string& text) {
-    std::ofstream out(path, std::ios::binary);
-    out << text;
-    out.close();
-    if (!out) throw Error(path.string(), {}, "cannot write the file");
-}
-
 // The header attributes (options', the beauty's, each type's name, hash, conversion and manifest
 // or manif_file), and the sidecar manifests to write beside the EXR. Sidecar paths are checked
 // here, before anything is written.
@@ -233,7 +226,7 @@ void write_atomically(const std::vector<std::unique_ptr<detail::AtomicOutput>>& 
         return error;
     };
     try {
-        for (std::size_t i = 0; i < sidecar_texts.size(); ++i) write_text(outputs[i]->temporary(), sidecar_texts[i]);
+        for (std::size_t i = 0; i < sidecar_texts.size(); ++i) detail::write_text(outputs[i]->temporary(), sidecar_texts[i]);
         const fs::path& temporary = outputs.back()->temporary();
         if (multi_part) {
             std::vector<Imf::Header> headers;
