@@ -25,27 +25,13 @@ struct PruneOptions {
     InputOptions input;
 };
 
-// The types a frame's file has pruned: the one asked for (which must be usable and have a
-// manifest), or every usable type with a manifest.
-std::vector<const CryptomatteType*> types_to_prune(const CryptomatteFile& file, const std::string& layer) {
-    if (!layer.empty()) {
-        const CryptomatteType& type = file.type(layer);
-        if (type.manifest_source == ManifestSource::None)
-            throw Error(file.path().string(), type.name(), "the type has no manifest to prune");
-        return {&type};
-    }
-    std::vector<const CryptomatteType*> types;
-    for (const CryptomatteType& t : file.types())
-        if (t.usable() && t.manifest_source != ManifestSource::None) types.push_back(&t);
-    if (types.empty()) throw Error(file.path().string(), {}, "no usable Cryptomatte type with a manifest to prune");
-    return types;
-}
-
 // What one frame wrote: "OUT: CryptoObject: kept 300 of 100000 names, dropped 99700".
-std::string pruned_line(const std::filesystem::path& output, const CryptomatteType& type, const Manifest& kept) {
-    const std::size_t names = type.manifest->size();
-    return fmt::format("{}: {}: kept {} of {} names, dropped {}\n", output.string(), type.name(), kept.size(), names,
-                       names - kept.size());
+std::string pruned_lines(const std::filesystem::path& output, const std::vector<PrunedType>& pruned) {
+    std::string text;
+    for (const PrunedType& p : pruned)
+        text += fmt::format("{}: {}: kept {} of {} names, dropped {}\n", output.string(), p.type, p.kept, p.names,
+                            p.names - p.kept);
+    return text;
 }
 
 }  // namespace
@@ -74,22 +60,15 @@ Command add_prune_command(CLI::App& app) {
         std::mutex mutex;
         std::map<std::string, IdSet> held;
         const auto hold = [&](const CryptomatteFile& file, int threads) {
-            for (const CryptomatteType* type : types_to_prune(file, o->layer)) {
+            for (const CryptomatteType* type : prunable_types(file, o->layer)) {
                 IdSet ids = held_ids(file, *type, threads);
                 const std::lock_guard lock(mutex);
                 held[type->name()].merge(ids);
             }
         };
         const auto write = [&](FrameContext& context, const CryptomatteFile& file) {
-            std::vector<ManifestRewrite> rewrites;
-            std::string report;
-            for (const CryptomatteType* type : types_to_prune(file, o->layer)) {
-                Manifest kept = keep_ids(*type->manifest, held[type->name()]);
-                report += pruned_line(outputs[context.index], *type, kept);
-                rewrites.push_back({type->name(), std::move(kept)});
-            }
-            write_with_manifests(file, outputs[context.index], rewrites, input_paths);
-            context.out(report);
+            const std::filesystem::path& output = outputs[context.index];
+            context.out(pruned_lines(output, prune_frame(file, output, held, o->layer, input_paths)));
         };
 
         const BatchOptions options = batch_options(o->input, inputs, "prune");

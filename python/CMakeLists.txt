@@ -9,6 +9,7 @@ pybind11_add_module(cryptomatte_python MODULE
   bind_frame.cpp
   bind_nodes.cpp
   bind_diff.cpp
+  bind_rewrite.cpp
 )
 set_target_properties(cryptomatte_python PROPERTIES
   OUTPUT_NAME cryptomatte

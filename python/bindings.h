@@ -29,6 +29,7 @@ void bind_file(py::module_& m);       // File, Type, RankImage, matte, pick
 void bind_frame(py::module_& m);      // Frame, LoadedType, load_frame, write_frame
 void bind_nodes(py::module_& m);      // Parameters, Node and the four nodes
 void bind_diff(py::module_& m);       // diff
+void bind_rewrite(py::module_& m);    // prune
 
 // (xmin, ymin, xmax, ymax), inclusive, display coordinates, y down.
 using BoxTuple = std::tuple<int, int, int, int>;

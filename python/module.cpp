@@ -25,4 +25,5 @@ PYBIND11_MODULE(cryptomatte, m) {
     cp::bind_frame(m);
     cp::bind_nodes(m);
     cp::bind_diff(m);
+    cp::bind_rewrite(m);
 }

@@ -64,6 +64,7 @@ target_include_directories(test_chunk_writer PRIVATE ${PROJECT_SOURCE_DIR}/core/
 if(TARGET cryptomatte_cli)
   cryptomatte_cli_test(test_cli test_cli_no_silent.cpp)
   cryptomatte_cli_test(test_image_diff)
+  cryptomatte_cli_test(test_rewrite)
   # Which fast path ran, for every class of real input (white-box: it reports into a log).
   cryptomatte_cli_test(test_accelerators)
   target_include_directories(test_accelerators PRIVATE ${PROJECT_SOURCE_DIR}/core/src)

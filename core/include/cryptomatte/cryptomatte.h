@@ -58,5 +58,6 @@
 #include <cryptomatte/parallel.h>
 #include <cryptomatte/pick.h>
 #include <cryptomatte/rank_image.h>
+#include <cryptomatte/rewrite.h>
 #include <cryptomatte/sequence.h>
 #include <cryptomatte/writer.h>

@@ -9,6 +9,7 @@
 #include <cryptomatte/manifest.h>
 
 #include <filesystem>
+#include <map>
 #include <string>
 #include <utility>
 #include <vector>
@@ -38,5 +39,26 @@ struct ManifestRewrite {
 void write_with_manifests(const CryptomatteFile& file, const std::filesystem::path& output,
                           const std::vector<ManifestRewrite>& rewrites,
                           const std::vector<std::filesystem::path>& inputs = {});
+
+// Pruning, frame by frame: the names each type's pixels hold are gathered over every frame
+// first (held_ids of each prunable type, merged by type name), then each frame is written
+// with them (prune_frame), so a sequence keeps one manifest.
+
+// The types of `file` to prune: the one `type` names (which must be usable and have a
+// manifest; Error otherwise), or, when `type` is empty, every usable type with a manifest (Error
+// when there is none).
+std::vector<const CryptomatteType*> prunable_types(const CryptomatteFile& file, const std::string& type = {});
+
+struct PrunedType {
+    std::string type;
+    std::size_t names = 0;  // in the file's manifest
+    std::size_t kept = 0;   // in the output's
+};
+
+// Writes `file` to `output` with each prunable type's manifest keeping the names whose ID is in
+// `held[type name]` (write_with_manifests), and says what each type kept.
+std::vector<PrunedType> prune_frame(const CryptomatteFile& file, const std::filesystem::path& output,
+                                    const std::map<std::string, IdSet>& held, const std::string& type = {},
+                                    const std::vector<std::filesystem::path>& inputs = {});
 
 }  // namespace cryptomatte

@@ -155,4 +155,34 @@ void write_with_manifests(const CryptomatteFile& file, const fs::path& output,
     for (const auto& o : outputs) o->commit();
 }
 
+std::vector<const CryptomatteType*> prunable_types(const CryptomatteFile& file, const std::string& type) {
+    if (!type.empty()) {
+        const CryptomatteType& chosen = file.type(type);
+        if (chosen.manifest_source == ManifestSource::None)
+            throw Error(file.path().string(), chosen.name(), "the type has no manifest to prune");
+        return {&chosen};
+    }
+    std::vector<const CryptomatteType*> types;
+    for (const CryptomatteType& t : file.types())
+        if (t.usable() && t.manifest_source != ManifestSource::None) types.push_back(&t);
+    if (types.empty()) throw Error(file.path().string(), {}, "no usable Cryptomatte type with a manifest to prune");
+    return types;
+}
+
+std::vector<PrunedType> prune_frame(const CryptomatteFile& file, const fs::path& output,
+                                    const std::map<std::string, IdSet>& held, const std::string& type,
+                                    const std::vector<fs::path>& inputs) {
+    static const IdSet kNone;
+    std::vector<ManifestRewrite> rewrites;
+    std::vector<PrunedType> pruned;
+    for (const CryptomatteType* t : prunable_types(file, type)) {
+        const auto ids = held.find(t->name());
+        Manifest kept = keep_ids(*t->manifest, ids == held.end() ? kNone : ids->second);
+        pruned.push_back({t->name(), t->manifest->size(), kept.size()});
+        rewrites.push_back({t->name(), std::move(kept)});
+    }
+    write_with_manifests(file, output, rewrites, inputs);
+    return pruned;
+}
+
 }  // namespace cryptomatte
