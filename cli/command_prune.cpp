@@ -53,6 +53,7 @@ Command add_prune_command(CLI::App& app) {
         const std::vector<std::filesystem::path> outputs = resolve_outputs(o->output, inputs);
         std::vector<std::filesystem::path> input_paths;
         for (const SequenceFrame& frame : inputs.frames) input_paths.push_back(frame.path);
+        check_rewrite_outputs(input_paths, outputs);
 
         // One frame: held and written in one pass. A sequence: the union over every frame first,
         // so that every frame is written with the same manifests; a frame that fails there
@@ -63,7 +64,7 @@ Command add_prune_command(CLI::App& app) {
             for (const CryptomatteType* type : prunable_types(file, o->layer)) {
                 IdSet ids = held_ids(file, *type, threads);
                 const std::lock_guard lock(mutex);
-                held[type->name()].merge(ids);
+                held[type->metadata.key].merge(ids);
             }
         };
         const auto write = [&](FrameContext& context, const CryptomatteFile& file) {

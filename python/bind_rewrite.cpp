@@ -3,7 +3,6 @@
 
 #include <cryptomatte/rewrite.h>
 
-#include <fmt/format.h>
 
 #include <pybind11/stl.h>
 #include <pybind11/stl/filesystem.h>
@@ -15,9 +14,7 @@ void bind_rewrite(py::module_& m) {
         "prune",
         [](const std::vector<std::filesystem::path>& inputs, const std::vector<std::filesystem::path>& outputs,
            const std::string& type, int threads) {
-            if (inputs.size() != outputs.size())
-                throw Error(fmt::format("prune: {} inputs but {} outputs; give one output per input", inputs.size(),
-                                        outputs.size()));
+            check_rewrite_outputs(inputs, outputs);
             std::vector<std::vector<PrunedType>> pruned;
             {
                 py::gil_scoped_release release;
@@ -27,7 +24,8 @@ void bind_rewrite(py::module_& m) {
                 open.threads = threads;
                 for (const std::filesystem::path& input : inputs) {
                     const CryptomatteFile file = CryptomatteFile::open(input, open);
-                    for (const CryptomatteType* t : prunable_types(file, type)) held[t->name()].merge(held_ids(file, *t, threads));
+                    for (const CryptomatteType* t : prunable_types(file, type))
+                        held[t->metadata.key].merge(held_ids(file, *t, threads));
                 }
                 for (std::size_t i = 0; i < inputs.size(); ++i)
                     pruned.push_back(prune_frame(CryptomatteFile::open(inputs[i], open), outputs[i], held, type, inputs));
@@ -46,9 +44,9 @@ void bind_rewrite(py::module_& m) {
         "Writes each input (one file, or a sequence's frames) to its output with every type's manifest "
         "keeping only the names some pixel of any input holds (one manifest for a sequence); every other "
         "byte is copied as it is. `type`: prune only this type. Returns, per output, "
-        "{'output', 'types': [{'type', 'names', 'kept', 'dropped'}]}. Raises cryptomatte.Error "
-        "(nothing written) for an output equal to an input, a file with missing chunks, a type "
-        "without a manifest.");
+        "{'output', 'types': [{'type', 'names', 'kept', 'dropped'}]}. Raises cryptomatte.Error before "
+        "anything is written for outputs that are not one .exr per input, alike, or an input, and for "
+        "what `cryptomatte prune` refuses (missing chunks, half-float ranks, an unreadable manifest).");
 }
 
 }  // namespace cryptomatte::python

@@ -14,6 +14,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <map>
 
 using namespace cryptomatte;
 using namespace cryptomatte::test;
@@ -162,4 +163,49 @@ TEST(Prune, TiledMultiTypeArnoldFileCopiesItsTiles) {
                              "crypto_object: warn, 0 of 407 names differ"})
         EXPECT_NE(d.out.find(line), std::string::npos) << d.out;
     EXPECT_NE(r.out.find("crypto_object: kept 300 of 407 names, dropped 107"), std::string::npos) << r.out;
+}
+
+TEST(Prune, WhatCannotBePrunedIsRefusedAndNothingWritten) {
+    TempDir dir;
+    const auto refused = [&](const SyntheticExr& spec, const std::vector<std::string>& extra) {
+        write_exr(dir.path() / "in.exr", spec);
+        std::vector<std::string> args{"prune", (dir.path() / "in.exr").string(), "-o", (dir.path() / "out.exr").string()};
+        args.insert(args.end(), extra.begin(), extra.end());
+        const CommandResult r = cli(args);
+        EXPECT_EQ(r.exit_code, 1) << r.err;
+        EXPECT_FALSE(fs::exists(dir.path() / "out.exr"));
+        return r.err;
+    };
+    // A manifest that cannot be read would come out empty.
+    SyntheticExr broken = five_names_two_held();
+    broken.with_metadata("{\"a\":\"3f80");
+    EXPECT_NE(refused(broken, {}).find("CryptoObject: its manifest cannot be read (manifest is not valid JSON at byte"),
+              std::string::npos);
+    // Half-float IDs match no name of the manifest.
+    SyntheticExr half = five_names_two_held();
+    half.rank_type = Imf::HALF;
+    EXPECT_NE(refused(half, {"--allow-half"}).find("CryptoObject: rank channels are half float: their IDs cannot be "
+                                                   "matched to the manifest's, so what the pixels hold is not known; "
+                                                   "refused"),
+              std::string::npos);
+}
+
+TEST(Prune, TwoKeysOfOneNameEachKeepTheirOwnManifest) {
+    TempDir dir;
+    SyntheticExr spec = five_names_two_held();
+    spec.attributes.push_back({"cryptomatte/bbbbbbb/name", "CryptoObject"});
+    spec.attributes.push_back({"cryptomatte/bbbbbbb/hash", "MurmurHash3_32"});
+    spec.attributes.push_back({"cryptomatte/bbbbbbb/conversion", "uint32_to_float32"});
+    spec.attributes.push_back({"cryptomatte/bbbbbbb/manifest", manifest_of({"b", "d"})});
+    // A manif_file beside the embedded manifest would name the old list: it is dropped.
+    spec.attributes.push_back({"cryptomatte/abc1234/manif_file", "old.json"});
+    write_exr(dir.path() / "in.exr", spec);
+    const CommandResult r = cli({"prune", (dir.path() / "in.exr").string(), "-o", (dir.path() / "out.exr").string()});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const CryptomatteFile out = CryptomatteFile::open(dir.path() / "out.exr");
+    std::map<std::string, std::vector<std::string>> by_key;
+    for (const CryptomatteType& t : out.types()) by_key[t.metadata.key] = names_of(*t.manifest);
+    EXPECT_EQ(by_key["abc1234"], (std::vector<std::string>{"a", "b"}));
+    EXPECT_EQ(by_key["bbbbbbb"], (std::vector<std::string>{"b"}));
+    EXPECT_EQ(read_image(dir.path() / "out.exr").metadata.count("cryptomatte/abc1234/manif_file"), 0u);
 }

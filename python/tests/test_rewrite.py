@@ -26,3 +26,11 @@ def test_prune_refuses_to_overwrite_its_input(tmp_path):
         cryptomatte.prune([MULTICHANNEL], [MULTICHANNEL])
     with pytest.raises(cryptomatte.Error, match="2 inputs but 1 outputs"):
         cryptomatte.prune([MULTICHANNEL, MULTICHANNEL], [tmp_path / "a.exr"])
+    # Checked for every output before any is written.
+    with pytest.raises(cryptomatte.Error, match="given as the output of two inputs"):
+        cryptomatte.prune([MULTICHANNEL, MULTICHANNEL], [tmp_path / "b.exr", tmp_path / "b.exr"])
+    with pytest.raises(cryptomatte.Error):
+        cryptomatte.prune([MULTICHANNEL, MULTICHANNEL], [tmp_path / "c.exr", MULTICHANNEL])
+    with pytest.raises(cryptomatte.Error, match="only .exr holds them"):
+        cryptomatte.prune([MULTICHANNEL], [tmp_path / "d.png"])
+    assert list(tmp_path.iterdir()) == []

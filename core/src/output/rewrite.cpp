@@ -5,6 +5,7 @@
 
 #include "exr/exr_access.h"
 #include "output/atomic_write.h"
+#include "type_name.h"
 
 #include <ImfDeepScanLineInputPart.h>
 #include <ImfDeepScanLineOutputPart.h>
@@ -22,6 +23,7 @@
 #include <fmt/format.h>
 
 #include <memory>
+#include <type_traits>
 
 namespace cryptomatte {
 
@@ -45,44 +47,58 @@ Manifest keep_ids(const Manifest& manifest, const IdSet& ids) {
 
 namespace {
 
-// A type's new manifest as the header takes it: an attribute's new value, or a sidecar to write.
+// A type's new manifest as the headers take it: attributes set where a part holds them, others
+// dropped, and a sidecar to write.
 struct Planned {
-    std::string attribute;  // "<prefix><key>/manifest" or ".../manif_file"
+    std::vector<std::string> set;   // attribute names, under each metadata prefix
     std::string value;
+    std::vector<std::string> drop;  // a manif_file beside a replaced embedded manifest
     std::optional<fs::path> sidecar;  // written with the manifest's JSON
     std::string json;
 };
 
+// The same field of a type under both spellings of the metadata prefix.
+std::vector<std::string> spellings(const CryptomatteType& type, const std::string& field) {
+    return {"cryptomatte/" + type.metadata.key + "/" + field, "exr/cryptomatte/" + type.metadata.key + "/" + field};
+}
+
+std::vector<fs::path> with_sidecars(const CryptomatteFile& file, std::vector<fs::path> paths) {
+    paths.push_back(file.path());
+    for (const CryptomatteType& t : file.types())
+        if (!t.sidecar_path.empty()) paths.push_back(t.sidecar_path);
+    return paths;
+}
+
+const CryptomatteType& type_by_key(const CryptomatteFile& file, const std::string& key) {
+    for (const CryptomatteType& t : file.types())
+        if (t.metadata.key == key) return t;
+    throw Error(file.path().string(), key, "no Cryptomatte type with this metadata key in the file");
+}
+
 Planned plan(const CryptomatteFile& file, const fs::path& output, const ManifestRewrite& rewrite,
-             const std::vector<fs::path>& inputs) {
-    const std::string name = file.path().string();
-    const CryptomatteType* type = file.find_type(rewrite.type);
-    if (!type) throw Error(name, rewrite.type, "no such Cryptomatte type in the file");
-    const std::string base = type->metadata.prefix + type->metadata.key + "/";
+             const std::vector<fs::path>& protected_paths) {
+    const CryptomatteType& type = type_by_key(file, rewrite.key);
     Planned planned;
-    planned.json = rewrite.manifest.to_json({output.string(), type->name()});
-    switch (type->manifest_source) {
+    planned.json = rewrite.manifest.to_json({output.string(), type.name()});
+    switch (type.manifest_source) {
         case ManifestSource::Embedded:
-            planned.attribute = base + "manifest";
+            planned.set = spellings(type, "manifest");
             planned.value = planned.json;
+            planned.drop = spellings(type, "manif_file");
             return planned;
         case ManifestSource::Sidecar: {
-            const std::string sidecar_name = output.stem().string() + "." + type->name() + ".json";
+            const std::string sidecar_name = output.stem().string() + "." + type.name() + ".json";
             if (sidecar_name.find('/') != std::string::npos)
-                throw Error(output.string(), type->name(), "a type name with '/' cannot name a sidecar manifest");
+                throw Error(output.string(), type.name(), "a type name with '/' cannot name a sidecar manifest");
             planned.sidecar = output.parent_path() / sidecar_name;
-            std::vector<fs::path> protected_paths = inputs;
-            protected_paths.push_back(file.path());
-            for (const CryptomatteType& t : file.types())
-                if (!t.sidecar_path.empty()) protected_paths.push_back(t.sidecar_path);
             check_output_path(*planned.sidecar, WriteOptions{protected_paths});
-            planned.attribute = base + "manif_file";
+            planned.set = spellings(type, "manif_file");
             planned.value = sidecar_name;
             return planned;
         }
         case ManifestSource::None: break;
     }
-    throw Error(name, type->name(), "the type has no manifest to rewrite");
+    throw Error(file.path().string(), type.name(), "the type has no manifest to rewrite");
 }
 
 // Copies every part's chunks as they are, into headers that differ only in attributes.
@@ -111,23 +127,32 @@ void copy_parts(Imf::MultiPartInputFile& in, const fs::path& temporary, const st
 void write_with_manifests(const CryptomatteFile& file, const fs::path& output,
                           const std::vector<ManifestRewrite>& rewrites, const std::vector<fs::path>& inputs) {
     const std::string name = file.path().string();
-    std::vector<fs::path> protected_paths = inputs;
-    protected_paths.push_back(file.path());
+    const std::vector<fs::path> protected_paths = with_sidecars(file, inputs);
     check_output_path(output, WriteOptions{protected_paths});
     if (!file.incomplete_parts().empty())
         throw Error(name, {}, incomplete_part_message(file.incomplete_parts().front()) + "; refused");
 
     std::vector<Planned> planned;
-    for (const ManifestRewrite& rewrite : rewrites) planned.push_back(plan(file, output, rewrite, inputs));
+    for (const ManifestRewrite& rewrite : rewrites) {
+        planned.push_back(plan(file, output, rewrite, protected_paths));
+        for (std::size_t i = 0; i + 1 < planned.size(); ++i)
+            if (planned.back().sidecar && planned[i].sidecar == planned.back().sidecar)
+                throw Error(planned.back().sidecar->string(), {},
+                            "two types of one name would write this sidecar manifest; prune them one at a time");
+    }
 
     const detail::ExrInput in = detail::open_exr(file);
     std::vector<Imf::Header> headers;
     for (int p = 0; p < in->parts(); ++p) {
         Imf::Header header = in->header(p);
         // Multi-part writers repeat the metadata in every part: each copy gets the new value.
-        for (const Planned& change : planned)
-            if (header.findTypedAttribute<Imf::StringAttribute>(change.attribute))
-                header.insert(change.attribute, Imf::StringAttribute(change.value));
+        for (const Planned& change : planned) {
+            for (const std::string& attribute : change.set)
+                if (header.findTypedAttribute<Imf::StringAttribute>(attribute))
+                    header.insert(attribute, Imf::StringAttribute(change.value));
+            for (const std::string& attribute : change.drop)
+                if (header.find(attribute) != header.end()) header.erase(attribute);
+        }
         headers.push_back(std::move(header));
     }
 
@@ -135,8 +160,13 @@ void write_with_manifests(const CryptomatteFile& file, const fs::path& output,
     for (const Planned& change : planned)
         if (change.sidecar) outputs.push_back(std::make_unique<detail::AtomicOutput>(*change.sidecar));
     outputs.push_back(std::make_unique<detail::AtomicOutput>(output));
+    // The error names the output it was writing (the EXR when none), every temporary hidden.
     const auto failure = [&](const auto& e) {
-        Error error = outputs.back()->failure(e);
+        const detail::AtomicOutput* named = outputs.back().get();
+        if constexpr (std::is_base_of_v<Error, std::decay_t<decltype(e)>>)
+            for (const auto& o : outputs)
+                if (e.file() == o->temporary().string()) named = o.get();
+        Error error = named->failure(e);
         for (const auto& o : outputs)
             error = error.with_reason(detail::hide_temporary(error.reason(), o->temporary(), o->target()));
         return error;
@@ -156,17 +186,43 @@ void write_with_manifests(const CryptomatteFile& file, const fs::path& output,
 }
 
 std::vector<const CryptomatteType*> prunable_types(const CryptomatteFile& file, const std::string& type) {
-    if (!type.empty()) {
-        const CryptomatteType& chosen = file.type(type);
-        if (chosen.manifest_source == ManifestSource::None)
-            throw Error(file.path().string(), chosen.name(), "the type has no manifest to prune");
-        return {&chosen};
-    }
+    const std::string name = file.path().string();
+    if (!file.incomplete_parts().empty())
+        throw Error(name, {}, incomplete_part_message(file.incomplete_parts().front()) +
+                                  ": what its pixels hold is not known; refused");
     std::vector<const CryptomatteType*> types;
-    for (const CryptomatteType& t : file.types())
-        if (t.usable() && t.manifest_source != ManifestSource::None) types.push_back(&t);
-    if (types.empty()) throw Error(file.path().string(), {}, "no usable Cryptomatte type with a manifest to prune");
+    if (!type.empty()) {
+        types.push_back(&file.type(type));
+    } else {
+        for (const CryptomatteType& t : file.types())
+            if (t.usable() && t.manifest_source != ManifestSource::None) types.push_back(&t);
+        if (types.empty()) throw Error(name, {}, "no usable Cryptomatte type with a manifest to prune");
+    }
+    for (const CryptomatteType* t : types) {
+        require_usable(file, *t);
+        if (t->manifest_source == ManifestSource::None)
+            throw Error(name, t->name(), "the type has no manifest to prune");
+        if (t->layout.has_half_ranks)
+            throw Error(name, t->name(), "rank channels are half float: their IDs cannot be matched to the "
+                                         "manifest's, so what the pixels hold is not known; refused", "half-ranks");
+        if (!t->manifest->unreadable_reason().empty())
+            throw Error(name, t->name(), fmt::format("its manifest cannot be read ({}): pruning would write an "
+                                                     "empty one; refused",
+                                                     t->manifest->unreadable_reason()));
+    }
     return types;
+}
+
+void check_rewrite_outputs(const std::vector<fs::path>& inputs, const std::vector<fs::path>& outputs) {
+    if (inputs.size() != outputs.size())
+        throw Error(fmt::format("{} inputs but {} outputs: give one output per input", inputs.size(), outputs.size()));
+    for (std::size_t i = 0; i < outputs.size(); ++i) {
+        check_output_format(outputs[i], "prune", OutputContent{0, true});
+        for (std::size_t j = 0; j < i; ++j)
+            if (fs::absolute(outputs[i]).lexically_normal() == fs::absolute(outputs[j]).lexically_normal())
+                throw Error(outputs[i].string(), {}, "given as the output of two inputs");
+        check_output_path(outputs[i], WriteOptions{inputs});
+    }
 }
 
 std::vector<PrunedType> prune_frame(const CryptomatteFile& file, const fs::path& output,
@@ -176,10 +232,10 @@ std::vector<PrunedType> prune_frame(const CryptomatteFile& file, const fs::path&
     std::vector<ManifestRewrite> rewrites;
     std::vector<PrunedType> pruned;
     for (const CryptomatteType* t : prunable_types(file, type)) {
-        const auto ids = held.find(t->name());
+        const auto ids = held.find(t->metadata.key);
         Manifest kept = keep_ids(*t->manifest, ids == held.end() ? kNone : ids->second);
-        pruned.push_back({t->name(), t->manifest->size(), kept.size()});
-        rewrites.push_back({t->name(), std::move(kept)});
+        pruned.push_back({t->name(), t->metadata.key, t->manifest->size(), kept.size()});
+        rewrites.push_back({t->metadata.key, std::move(kept)});
     }
     write_with_manifests(file, output, rewrites, inputs);
     return pruned;
