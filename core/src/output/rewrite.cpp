@@ -22,6 +22,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <memory>
 #include <type_traits>
 
@@ -101,6 +102,14 @@ Planned plan(const CryptomatteFile& file, const fs::path& output, const Manifest
     throw Error(file.path().string(), type.name(), "the type has no manifest to rewrite");
 }
 
+// `header` without the attributes `names`: OpenEXR 3.1's Header::erase leaks what it removes.
+Imf::Header without(const Imf::Header& header, const std::vector<std::string>& names) {
+    Imf::Header kept;  // its defaults are all required attributes, which the copy overwrites
+    for (auto it = header.begin(); it != header.end(); ++it)
+        if (std::find(names.begin(), names.end(), it.name()) == names.end()) kept.insert(it.name(), it.attribute());
+    return kept;
+}
+
 // Copies every part's chunks as they are, into headers that differ only in attributes.
 void copy_parts(Imf::MultiPartInputFile& in, const fs::path& temporary, const std::vector<Imf::Header>& headers) {
     Imf::MultiPartOutputFile out(temporary.c_str(), headers.data(), static_cast<int>(headers.size()));
@@ -146,13 +155,15 @@ void write_with_manifests(const CryptomatteFile& file, const fs::path& output,
     for (int p = 0; p < in->parts(); ++p) {
         Imf::Header header = in->header(p);
         // Multi-part writers repeat the metadata in every part: each copy gets the new value.
+        std::vector<std::string> dropped;
         for (const Planned& change : planned) {
             for (const std::string& attribute : change.set)
                 if (header.findTypedAttribute<Imf::StringAttribute>(attribute))
                     header.insert(attribute, Imf::StringAttribute(change.value));
             for (const std::string& attribute : change.drop)
-                if (header.find(attribute) != header.end()) header.erase(attribute);
+                if (header.find(attribute) != header.end()) dropped.push_back(attribute);
         }
+        if (!dropped.empty()) header = without(header, dropped);
         headers.push_back(std::move(header));
     }
 
