@@ -28,6 +28,7 @@ add_library(cryptomatte_core
   src/type_name.cpp
   src/zeroed_floats.cpp
   # EXR bytes: OpenEXRCore contexts, chunk decoding and writing, compression facts.
+  src/exr/chunk_compress.cpp
   src/exr/chunk_decoder.cpp
   src/exr/chunk_table.cpp
   src/exr/chunk_writer.cpp
@@ -36,6 +37,7 @@ add_library(cryptomatte_core
   src/exr/exr_access.cpp
   src/exr/part_headers.cpp
   src/exr/rank_reader.cpp
+  src/exr/scanline_writer.cpp
   # Manifests: parsing, the name and ID index, sidecars.
   src/manifest/manifest.cpp
   src/manifest/manifest_parse.cpp
@@ -56,6 +58,7 @@ add_library(cryptomatte_core
   src/output/image_io.cpp
   src/output/interrupt.cpp
   src/output/protected_outputs.cpp
+  src/output/repack.cpp
   src/output/rewrite.cpp
   src/output/writer.cpp
 )

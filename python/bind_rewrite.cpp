@@ -1,11 +1,14 @@
-// Rewriting Cryptomatte files (cryptomatte/rewrite.h): prune, as `cryptomatte prune` runs it.
+// Rewriting Cryptomatte files (cryptomatte/rewrite.h, cryptomatte/repack.h): prune and repack,
+// as `cryptomatte prune` and `cryptomatte repack` run them.
 #include "bindings.h"
 
+#include <cryptomatte/repack.h>
 #include <cryptomatte/rewrite.h>
-
 
 #include <pybind11/stl.h>
 #include <pybind11/stl/filesystem.h>
+
+#include <optional>
 
 namespace cryptomatte::python {
 
@@ -47,6 +50,60 @@ void bind_rewrite(py::module_& m) {
         "{'output', 'types': [{'type', 'names', 'kept', 'dropped'}]}. Raises cryptomatte.Error before "
         "anything is written for outputs that are not one .exr per input, alike, or an input, and for "
         "what `cryptomatte prune` refuses (missing chunks, half-float ranks, an unreadable manifest).");
+
+    m.def(
+        "repack",
+        [](const std::filesystem::path& input, const std::filesystem::path& output, const std::string& type,
+           bool sidecar, const std::string& preview, bool nuke_names, int ranks, const std::string& compression,
+           int threads) {
+            RepackOptions options;
+            options.type = type;
+            options.sidecar_manifests = sidecar;
+            const std::optional<PreviewChoice> choice = parse_preview_choice(preview);
+            if (!choice) throw Error(output.string(), {}, "preview must be 'keep', 'drop' or 'make', not '" + preview + "'");
+            options.preview = *choice;
+            options.nuke_names = nuke_names;
+            options.ranks = ranks;
+            options.compression = compression;
+            RepackResult result;
+            {
+                py::gil_scoped_release release;
+                OpenOptions open;
+                open.threads = threads;
+                result = repack(CryptomatteFile::open(input, open), output, options, threads);
+            }
+            py::list types;
+            for (const RepackedType& t : result.types) {
+                py::object worst = py::none();
+                if (t.dropped_id_max_at) worst = py::make_tuple(t.dropped_id_max_at->first, t.dropped_id_max_at->second);
+                types.append(py::dict(py::arg("type") = t.type, py::arg("name") = t.name,
+                                      py::arg("ranks_in") = t.ranks_in, py::arg("ranks_out") = t.ranks_out,
+                                      py::arg("reordered_pixels") = t.reordered_pixels, py::arg("names") = t.names,
+                                      py::arg("sidecar") = t.sidecar.empty() ? py::object(py::none())
+                                                                             : py::object(py::str(t.sidecar.string())),
+                                      py::arg("dropped_coverage") = t.dropped_coverage,
+                                      py::arg("dropped_pixels") = t.dropped_pixels,
+                                      py::arg("dropped_pixel_max") = t.dropped_pixel_max,
+                                      py::arg("dropped_id_max") = t.dropped_id_max,
+                                      py::arg("dropped_id_max_at") = worst));
+            }
+            return py::dict(py::arg("output") = output.string(), py::arg("compression") = result.compression,
+                            py::arg("channels") = result.channels, py::arg("parts_in") = result.parts_in,
+                            py::arg("types") = types);
+        },
+        py::arg("input"), py::arg("output"), py::arg("type") = "", py::arg("sidecar") = false,
+        py::arg("preview") = "keep", py::arg("nuke_names") = false, py::arg("ranks") = 0,
+        py::arg("compression") = "", py::arg("threads") = 0,
+        "Writes `input` to `output` in the form every host reads, as `cryptomatte repack` does: one part, "
+        "float ranks <Type>NN.RGBA sorted in every pixel, the manifest embedded (or a sidecar with "
+        "`sidecar`); every other channel and attribute unchanged. `type`: repack only this type; "
+        "`preview`: 'keep', 'drop' or 'make'; `ranks`: keep the top N; `compression`: a lossless one "
+        "(default the input's). Returns {'output', 'compression', 'channels', 'parts_in', 'types': "
+        "[{'type', 'name', 'ranks_in', 'ranks_out', 'reordered_pixels', 'names', 'sidecar', "
+        "'dropped_coverage', 'dropped_pixels', 'dropped_pixel_max', 'dropped_id_max', "
+        "'dropped_id_max_at'}]}. Raises cryptomatte.Error, having written nothing, for what repack "
+        "refuses (half-float or lossy ranks, deep or mip-mapped parts, a lossy compression, the input "
+        "as output).");
 }
 
 }  // namespace cryptomatte::python

@@ -65,6 +65,7 @@ if(TARGET cryptomatte_cli)
   cryptomatte_cli_test(test_cli test_cli_no_silent.cpp)
   cryptomatte_cli_test(test_image_diff)
   cryptomatte_cli_test(test_rewrite)
+  cryptomatte_cli_test(test_repack)
   # Which fast path ran, for every class of real input (white-box: it reports into a log).
   cryptomatte_cli_test(test_accelerators)
   target_include_directories(test_accelerators PRIVATE ${PROJECT_SOURCE_DIR}/core/src)

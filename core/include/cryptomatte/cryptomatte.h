@@ -58,6 +58,7 @@
 #include <cryptomatte/parallel.h>
 #include <cryptomatte/pick.h>
 #include <cryptomatte/rank_image.h>
+#include <cryptomatte/repack.h>
 #include <cryptomatte/rewrite.h>
 #include <cryptomatte/sequence.h>
 #include <cryptomatte/writer.h>

@@ -23,6 +23,10 @@ FloatImage read_image(const std::filesystem::path& path);
 // The EXR compressions writers take: none, rle, zips, zip, piz. The lossy ones round IDs.
 const std::vector<std::string>& lossless_compressions();
 
+// Refuses a lossy or unknown compression `name` before any work: Error naming `output`
+// ("compression 'dwaa' is lossy and would corrupt the IDs; use one of none, rle, ...").
+void check_lossless_compression(const std::string& name, const std::filesystem::path& output);
+
 struct WriteOptions {
     // Outputs that must not be overwritten (the inputs); refused with an Error.
     std::vector<std::filesystem::path> inputs;

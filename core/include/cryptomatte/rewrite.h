@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <map>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -56,8 +57,9 @@ std::vector<const CryptomatteType*> prunable_types(const CryptomatteFile& file, 
 
 // Refuses, before any work, outputs that prune (or any rewrite) cannot write: not one per input,
 // not .exr, two alike, or one of the inputs. Error naming the output.
+// `command` names the writer in the messages.
 void check_rewrite_outputs(const std::vector<std::filesystem::path>& inputs,
-                           const std::vector<std::filesystem::path>& outputs);
+                           const std::vector<std::filesystem::path>& outputs, std::string_view command = "prune");
 
 struct PrunedType {
     std::string type;

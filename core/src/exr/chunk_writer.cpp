@@ -1,5 +1,6 @@
 #include "exr/chunk_writer.h"
 
+#include "exr/chunk_compress.h"
 #include "exr/compression.h"
 #include "exr/core_context.h"
 #include "exr/zip_seam.h"
@@ -9,7 +10,6 @@
 #include <cryptomatte/parallel.h>
 
 #include <Imath/half.h>
-#include <libdeflate.h>
 #include <openexr.h>
 #include <zlib.h>
 
@@ -35,9 +35,6 @@ namespace {
 
 static_assert(std::endian::native == std::endian::little, "EXR chunks are little-endian; so is this machine's memory");
 
-// libdeflate's level 4: within a few percent of zlib's default size on mattes, several times
-// faster.
-constexpr int kDeflateLevel = 4;
 // zlib's fastest level for the data of sparse chunks: on 1,000 mattes at 1080p, 0.13 s faster
 // than level 6 for a file 4% larger.
 constexpr int kSparseLevel = 1;
@@ -58,21 +55,6 @@ constexpr std::size_t kJoinLiterals = 32;
 constexpr std::size_t kBatchBytes = std::size_t{256} << 20;
 // A chunk whose boxes hold more than this share of it is assembled whole.
 constexpr std::size_t kDenseShare = 4;
-
-// OpenEXR's ZIP preparation: the even bytes, then the odd ones, then each byte replaced by
-// its difference from the one before, plus 128 (the decoder's undo_predictor and interleave
-// reverse it).
-void split_and_predict(const unsigned char* raw, std::size_t n, unsigned char* out) noexcept {
-    const std::size_t half = (n + 1) / 2;
-    for (std::size_t i = 0; i < half; ++i) out[i] = raw[2 * i];
-    for (std::size_t i = 0; i < n / 2; ++i) out[half + i] = raw[2 * i + 1];
-    unsigned char previous = n ? out[0] : 0;
-    for (std::size_t i = 1; i < n; ++i) {
-        const unsigned char current = out[i];
-        out[i] = static_cast<unsigned char>(current - previous + 128);
-        previous = current;
-    }
-}
 
 // A raw deflate stream (no zlib header) that ends on a byte boundary and references nothing
 // before itself, so it can be spliced between any two such pieces.
@@ -328,13 +310,7 @@ void add_nonzero_pieces(const float* row, std::size_t count, std::size_t at, std
 class ChunkPacker {
 public:
     ChunkPacker(int bytes_per_pixel, Imf::Compression compression, exr_context_t context)
-        : bytes_(bytes_per_pixel), compression_(compression), context_(context),
-          deflater_(libdeflate_alloc_compressor(kDeflateLevel)) {
-        if (!deflater_) throw std::bad_alloc();
-    }
-    ~ChunkPacker() { libdeflate_free_compressor(deflater_); }
-    ChunkPacker(const ChunkPacker&) = delete;
-    ChunkPacker& operator=(const ChunkPacker&) = delete;
+        : bytes_(bytes_per_pixel), compression_(compression), context_(context) {}
 
     std::vector<Piece> row_pieces;  // the caller's list of a chunk's pieces, kept for its allocation
 
@@ -437,48 +413,14 @@ private:
         assemble(pieces, size, raw_);
         prepared_.resize(size);
         split_and_predict(raw_.data(), size, prepared_.data());
-        const std::size_t bound = libdeflate_zlib_compress_bound(deflater_, size);
-        if (deflated_.size() < bound) deflated_.resize(bound);
-        const std::size_t got = libdeflate_zlib_compress(deflater_, prepared_.data(), size, deflated_.data(), bound);
+        const std::size_t got = deflater_.deflate(prepared_.data(), size, deflated_);
         out.assign(deflated_.begin(), deflated_.begin() + static_cast<std::ptrdiff_t>(got));
     }
 
     // RLE and PIZ (and dense ZIP past the seam): OpenEXRCore's own compressor on the assembled
     // chunk, as its writer runs it.
     void compress_with_openexr(int part, int y, std::size_t size, std::vector<unsigned char>& out) {
-        exr_chunk_info_t info{};
-        if (exr_write_scanline_chunk_info(context_, part, y, &info) != EXR_ERR_SUCCESS)
-            throw std::runtime_error("no chunk");
-        exr_encode_pipeline_t pipe = EXR_ENCODE_PIPELINE_INITIALIZER;
-        if (exr_encoding_initialize(context_, part, &info, &pipe) != EXR_ERR_SUCCESS)
-            throw std::runtime_error("no pipeline");
-        // The raw bytes stay ours: taken back before OpenEXRCore frees the pipeline's buffers.
-        struct Release {
-            exr_context_t context;
-            exr_encode_pipeline_t& pipe;
-            const void* raw;
-            ~Release() {
-                if (pipe.compressed_buffer == raw) {
-                    pipe.compressed_buffer = nullptr;
-                    pipe.compressed_alloc_size = 0;
-                }
-                pipe.packed_buffer = nullptr;
-                pipe.packed_alloc_size = 0;
-                exr_encoding_destroy(context, &pipe);
-            }
-        } release{context_, pipe, raw_.data()};
-        if (exr_encoding_choose_default_routines(context_, part, &pipe) != EXR_ERR_SUCCESS || !pipe.compress_fn)
-            throw std::runtime_error("no compressor");
-        pipe.packed_buffer = raw_.data();
-        pipe.packed_bytes = size;
-        pipe.packed_alloc_size = size;
-        if (pipe.compress_fn(&pipe) != EXR_ERR_SUCCESS || !pipe.compressed_buffer)
-            throw std::runtime_error("not compressed");
-        if (pipe.compressed_bytes == 0 || pipe.compressed_bytes >= size) out.assign(raw_.begin(), raw_.end());
-        else {
-            const auto* from = static_cast<const unsigned char*>(pipe.compressed_buffer);
-            out.assign(from, from + pipe.compressed_bytes);
-        }
+        detail::compress_with_openexr(context_, part, y, raw_.data(), size, out);
     }
 
     // The sparse chunk as ZIP and RLE see it (split into even and odd bytes, then the predictor),
@@ -587,7 +529,7 @@ private:
     const int bytes_;
     const Imf::Compression compression_;
     exr_context_t context_;
-    libdeflate_compressor* deflater_;
+    ZipDeflater deflater_;
     std::unique_ptr<RawDeflater> text_;
     std::vector<Segment> segments_;
     std::vector<Mapped> mapped_;

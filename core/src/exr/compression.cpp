@@ -97,4 +97,8 @@ const std::vector<std::string>& lossless_compressions() {
     return names;
 }
 
+void check_lossless_compression(const std::string& name, const std::filesystem::path& output) {
+    detail::lossless_compression(name, output.string());
+}
+
 }  // namespace cryptomatte

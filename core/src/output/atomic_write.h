@@ -9,8 +9,10 @@
 #include <atomic>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <string>
 #include <utility>
+#include <vector>
 #include <unistd.h>
 
 namespace cryptomatte::detail {
@@ -114,6 +116,45 @@ private:
     std::filesystem::path target_;
     std::filesystem::path temporary_;
     bool committed_ = false;
+};
+
+// Outputs written together, sidecar manifests and then their EXR: each a temporary until every
+// one is whole, then renamed in the order added, so the EXR (added last) never names a sidecar
+// that is not there yet. A failure is an Error naming the output it was writing (the last one
+// when none is named), with every temporary's name hidden; every temporary is removed.
+class OutputGroup {
+public:
+    AtomicOutput& add(std::filesystem::path target) {
+        outputs_.push_back(std::make_unique<AtomicOutput>(std::move(target)));
+        return *outputs_.back();
+    }
+    const std::filesystem::path& temporary(std::size_t i) const { return outputs_.at(i)->temporary(); }
+
+    // Runs write() (which writes every temporary) and commits them all.
+    template <typename Write>
+    void write(Write&& write) {
+        try {
+            write();
+        } catch (const Error& e) {
+            throw failure(e, e.file());
+        } catch (const std::exception& e) {
+            throw failure(e, {});
+        }
+        for (const auto& o : outputs_) o->commit();
+    }
+
+private:
+    template <typename E>
+    Error failure(const E& e, const std::string& file) const {
+        const AtomicOutput* named = outputs_.back().get();
+        for (const auto& o : outputs_)
+            if (file == o->temporary().string()) named = o.get();
+        Error error = named->failure(e);
+        for (const auto& o : outputs_) error = error.with_reason(hide_temporary(error.reason(), o->temporary(), o->target()));
+        return error;
+    }
+
+    std::vector<std::unique_ptr<AtomicOutput>> outputs_;
 };
 
 }  // namespace cryptomatte::detail

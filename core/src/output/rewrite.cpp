@@ -24,7 +24,6 @@
 
 #include <algorithm>
 #include <memory>
-#include <type_traits>
 
 namespace cryptomatte {
 
@@ -167,33 +166,16 @@ void write_with_manifests(const CryptomatteFile& file, const fs::path& output,
         headers.push_back(std::move(header));
     }
 
-    std::vector<std::unique_ptr<detail::AtomicOutput>> outputs;
+    detail::OutputGroup outputs;
     for (const Planned& change : planned)
-        if (change.sidecar) outputs.push_back(std::make_unique<detail::AtomicOutput>(*change.sidecar));
-    outputs.push_back(std::make_unique<detail::AtomicOutput>(output));
-    // The error names the output it was writing (the EXR when none), every temporary hidden.
-    const auto failure = [&](const auto& e) {
-        const detail::AtomicOutput* named = outputs.back().get();
-        if constexpr (std::is_base_of_v<Error, std::decay_t<decltype(e)>>)
-            for (const auto& o : outputs)
-                if (e.file() == o->temporary().string()) named = o.get();
-        Error error = named->failure(e);
-        for (const auto& o : outputs)
-            error = error.with_reason(detail::hide_temporary(error.reason(), o->temporary(), o->target()));
-        return error;
-    };
-    try {
+        if (change.sidecar) outputs.add(*change.sidecar);
+    const detail::AtomicOutput& exr = outputs.add(output);
+    outputs.write([&] {
         std::size_t at = 0;
         for (const Planned& change : planned)
-            if (change.sidecar) detail::write_text(outputs[at++]->temporary(), change.json);
-        copy_parts(*in, outputs.back()->temporary(), headers);
-    } catch (const Error& e) {
-        throw failure(e);  // every temporary is removed by its output
-    } catch (const std::exception& e) {
-        throw failure(e);
-    }
-    // The EXR last, so it never names a sidecar that is not there yet.
-    for (const auto& o : outputs) o->commit();
+            if (change.sidecar) detail::write_text(outputs.temporary(at++), change.json);
+        copy_parts(*in, exr.temporary(), headers);
+    });
 }
 
 std::vector<const CryptomatteType*> prunable_types(const CryptomatteFile& file, const std::string& type) {
@@ -224,11 +206,12 @@ std::vector<const CryptomatteType*> prunable_types(const CryptomatteFile& file, 
     return types;
 }
 
-void check_rewrite_outputs(const std::vector<fs::path>& inputs, const std::vector<fs::path>& outputs) {
+void check_rewrite_outputs(const std::vector<fs::path>& inputs, const std::vector<fs::path>& outputs,
+                           std::string_view command) {
     if (inputs.size() != outputs.size())
         throw Error(fmt::format("{} inputs but {} outputs: give one output per input", inputs.size(), outputs.size()));
     for (std::size_t i = 0; i < outputs.size(); ++i) {
-        check_output_format(outputs[i], "prune", OutputContent{0, true});
+        check_output_format(outputs[i], command, OutputContent{0, true});
         for (std::size_t j = 0; j < i; ++j)
             if (fs::absolute(outputs[i]).lexically_normal() == fs::absolute(outputs[j]).lexically_normal())
                 throw Error(outputs[i].string(), {}, "given as the output of two inputs");
