@@ -3,7 +3,10 @@
 // docs/performance.md is a ratio to this, measured in the same run. Multi-part files are read
 // part by part: only the parts holding the type's ranks.
 //
-//   decode_floor FILE TYPE [--threads N] [--runs R]   prints the median seconds
+//   decode_floor FILE TYPE[,TYPE...] [--threads N] [--runs R]   prints the median seconds
+//
+// Several types, comma-separated, are decoded in one pass: the floor of a command that reads
+// every type of a file (repack).
 #include <ImfChannelList.h>
 #include <ImfFrameBuffer.h>
 #include <ImfHeader.h>
@@ -38,8 +41,15 @@ int main(int argc, char** argv) {
         const auto start = std::chrono::steady_clock::now();
         Imf::MultiPartInputFile file(path.c_str(), threads);
         // Rank channels: <type>NN.<suffix>, never the preview.
-        const std::regex rank(std::regex_replace(type, std::regex(R"([.^$|()\[\]{}*+?\\])"), R"(\$&)") +
-                              R"(\d\d\.[A-Za-z]+)");
+        std::string alternatives;
+        for (std::size_t from = 0; from <= type.size();) {
+            const std::size_t comma = std::min(type.find(',', from), type.size());
+            if (!alternatives.empty()) alternatives += '|';
+            alternatives += std::regex_replace(type.substr(from, comma - from),
+                                               std::regex(R"([.^$|()\[\]{}*+?\\])"), R"(\$&)");
+            from = comma + 1;
+        }
+        const std::regex rank("(" + alternatives + R"()\d\d\.[A-Za-z]+)");
         std::vector<std::vector<float>> planes;
         channels = 0;
         for (int p = 0; p < file.parts(); ++p) {

@@ -48,6 +48,8 @@ std::string repacked_lines(const std::filesystem::path& output, const RepackResu
                                     t.dropped_id_max_at ? t.dropped_id_max_at->first : 0,
                                     t.dropped_id_max_at ? t.dropped_id_max_at->second : 0);
         }
+        if (t.dropped_non_finite > 0)
+            line += fmt::format("; {} dropped ranks of NaN or infinite coverage left out", t.dropped_non_finite);
         text += line + "\n";
     }
     return text;
@@ -100,7 +102,9 @@ Command add_repack_command(CLI::App& app) {
             if (skip_finished(context, o->input, {output})) return;
             const CryptomatteFile file = context.open(o->open);
             context.warn(file.warnings());
-            context.out(repacked_lines(output, repack(file, output, o->repack, context.threads)));
+            const RepackResult result = repack(file, output, o->repack, context.threads);
+            context.warn(result.warnings);
+            context.out(repacked_lines(output, result));
         }, options));
     }};
 }

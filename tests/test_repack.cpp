@@ -15,7 +15,11 @@
 #include <Imath/half.h>
 #include <ImfChannelList.h>
 #include <ImfHeader.h>
+#include <ImfFrameBuffer.h>
 #include <ImfMultiPartInputFile.h>
+#include <ImfMultiPartOutputFile.h>
+#include <ImfOutputPart.h>
+#include <ImfPartType.h>
 #include <ImfStringAttribute.h>
 
 #include <fmt/format.h>
@@ -25,6 +29,8 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <limits>
 #include <map>
 
 using namespace cryptomatte;
@@ -50,6 +56,8 @@ float at(const FloatImage& image, const std::string& channel, int x, int y) {
     if (c == image.channels.end()) throw std::runtime_error("no channel " + channel);
     return image.plane(static_cast<std::size_t>(c - image.channels.begin()))[image.index(x, y)];
 }
+
+Box to_box_of(const Imath::Box2i& b) { return Box{b.min.x, b.min.y, b.max.x, b.max.y}; }
 
 std::map<std::string, Imf::PixelType> channel_types(const Imf::Header& header) {
     std::map<std::string, Imf::PixelType> types;
@@ -312,4 +320,160 @@ TEST(Repack, ASequenceIsCheckedWholeBeforeAnyFrameIsWritten) {
     ASSERT_EQ(ok.exit_code, 0) << ok.err;
     EXPECT_TRUE(fs::exists(dir / "out.1001.exr"));
     EXPECT_TRUE(fs::exists(dir / "out.1002.exr"));
+}
+
+namespace {
+
+// A channel of a hand-made part: its name, type and a value per pixel.
+struct PartChannel {
+    std::string name;
+    Imf::PixelType type;
+    std::function<float(int x, int y)> value;
+};
+
+struct Part {
+    std::string name;
+    Box window;
+    std::vector<PartChannel> channels;
+    std::vector<std::pair<std::string, std::string>> attributes;
+};
+
+// Parts as a render farm's compositing step might join them: each over its own window.
+void write_parts(const fs::path& path, const std::vector<Part>& parts, const Box& display) {
+    std::vector<Imf::Header> headers;
+    for (const Part& p : parts) {
+        Imf::Header h(Imath::Box2i({display.xmin, display.ymin}, {display.xmax, display.ymax}),
+                      Imath::Box2i({p.window.xmin, p.window.ymin}, {p.window.xmax, p.window.ymax}));
+        h.setName(p.name);
+        h.setType(Imf::SCANLINEIMAGE);
+        h.compression() = Imf::ZIP_COMPRESSION;
+        for (const PartChannel& c : p.channels) h.channels().insert(c.name, Imf::Channel(c.type));
+        for (const auto& [k, v] : p.attributes) h.insert(k, Imf::StringAttribute(v));
+        headers.push_back(h);
+    }
+    Imf::MultiPartOutputFile out(path.c_str(), headers.data(), static_cast<int>(headers.size()));
+    for (std::size_t i = 0; i < parts.size(); ++i) {
+        const Part& p = parts[i];
+        const auto w = static_cast<std::size_t>(p.window.width()), h = static_cast<std::size_t>(p.window.height());
+        std::vector<std::vector<float>> floats;
+        std::vector<std::vector<half>> halves;
+        Imf::FrameBuffer frame;
+        for (const PartChannel& c : p.channels) {
+            std::vector<float> v(w * h);
+            for (int y = p.window.ymin; y <= p.window.ymax; ++y)
+                for (int x = p.window.xmin; x <= p.window.xmax; ++x)
+                    v[static_cast<std::size_t>(y - p.window.ymin) * w + static_cast<std::size_t>(x - p.window.xmin)] =
+                        c.value(x, y);
+            if (c.type == Imf::HALF) {
+                halves.emplace_back(v.begin(), v.end());
+                frame.insert(c.name, Imf::Slice::Make(Imf::HALF, halves.back().data(),
+                                                      Imath::Box2i({p.window.xmin, p.window.ymin}, {p.window.xmax, p.window.ymax})));
+            } else {
+                floats.push_back(std::move(v));
+                frame.insert(c.name, Imf::Slice::Make(Imf::FLOAT, floats.back().data(),
+                                                      Imath::Box2i({p.window.xmin, p.window.ymin}, {p.window.xmax, p.window.ymax})));
+            }
+        }
+        Imf::OutputPart part(out, static_cast<int>(i));
+        part.setFrameBuffer(frame);
+        part.writePixels(p.window.height());
+    }
+}
+
+}  // namespace
+
+TEST(Repack, PartsOfOtherWindowsLongNamesAndALayerThatKeepsItsPartsName) {
+    TempDir dir;
+    const std::string type = "a_very_long_cryptomatte_type_name_for_tests";  // channels over 31 bytes
+    const std::string key = "abc1234";
+    const std::vector<std::pair<std::string, std::string>> metadata{
+        {"cryptomatte/" + key + "/name", type},
+        {"cryptomatte/" + key + "/hash", "MurmurHash3_32"},
+        {"cryptomatte/" + key + "/conversion", "uint32_to_float32"},
+        {"cryptomatte/" + key + "/manifest", manifest_of({"a", "b"})}};
+    Part beauty{"rgba", {0, 0, 7, 5}, {}, metadata};
+    for (const char* c : {"R", "G", "B"})
+        beauty.channels.push_back({c, Imf::HALF, [](int x, int y) { return 0.25f * x + 0.5f * y; }});
+    beauty.attributes.push_back({"owner", "me"});
+    Part diffuse{"diffuse", {2, 1, 9, 7}, {}, metadata};  // past the beauty's window
+    for (const char* c : {"R", "G", "B", "A"})
+        diffuse.channels.push_back({c, Imf::FLOAT, [](int x, int y) { return 1.0f + x + 10.0f * y; }});
+    diffuse.attributes.push_back({"owner", "someone else"});
+    Part crypto{"crypto", {1, 1, 6, 4}, {}, metadata};
+    const auto rank = [](int r, bool coverage) {
+        return [r, coverage](int x, int) {
+            // Unsorted: b 0.25 before a 0.75 on the left half.
+            const bool left = x < 4;
+            if (r == 0) return coverage ? (left ? 0.25f : 1.0f) : id_to_float(kB);
+            if (r == 1) return coverage ? (left ? 0.75f : 0.0f) : (left ? id_to_float(kA) : 0.0f);
+            return 0.0f;
+        };
+    };
+    for (int layer = 0; layer < 2; ++layer)
+        for (int c = 0; c < 4; ++c)
+            crypto.channels.push_back({fmt::format("{}{:02d}.{}", type, layer, "RGBA"[c]), Imf::FLOAT,
+                                       rank(2 * layer + c / 2, c % 2 == 1)});
+    write_parts(dir / "in.exr", {beauty, diffuse, crypto}, {0, 0, 7, 5});
+
+    const CommandResult r = cli({"repack", (dir / "in.exr").string(), "-o", (dir / "out.exr").string()});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(r.out, (dir / "out.exr").string() + ": " + type + ": 4 ranks, 12 pixels reordered, manifest embedded (2 names)\n");
+    EXPECT_EQ(r.err, "cryptomatte: warning: " + (dir / "in.exr").string() +
+                         ": part 1 holds another value of the attribute owner; the output keeps part 0's\n");
+    const Imf::MultiPartInputFile out((dir / "out.exr").c_str());
+    ASSERT_EQ(out.parts(), 1);
+    const Imf::Header& h = out.header(0);
+    EXPECT_EQ(to_box_of(h.dataWindow()), (Box{0, 0, 9, 7}));  // the union of the parts' windows
+    std::map<std::string, Imf::PixelType> expected{{"R", Imf::HALF},         {"G", Imf::HALF},
+                                                   {"B", Imf::HALF},         {"diffuse.R", Imf::FLOAT},
+                                                   {"diffuse.G", Imf::FLOAT}, {"diffuse.B", Imf::FLOAT},
+                                                   {"diffuse.A", Imf::FLOAT}};
+    for (int layer = 0; layer < 2; ++layer)
+        for (int c = 0; c < 4; ++c) expected[fmt::format("{}{:02d}.{}", type, layer, "RGBA"[c])] = Imf::FLOAT;
+    EXPECT_EQ(channel_types(h), expected);  // diffuse's A is not left bare beside the beauty
+    EXPECT_EQ(h.typedAttribute<Imf::StringAttribute>("owner").value(), "me");
+    const FloatImage image = read_image(dir / "out.exr");
+    EXPECT_EQ(at(image, "diffuse.A", 9, 7), 1.0f + 9 + 70.0f);
+    EXPECT_EQ(at(image, "diffuse.A", 1, 1), 0.0f);  // outside the part's window
+    EXPECT_EQ(at(image, "R", 7, 5), static_cast<float>(half(0.25f * 7 + 0.5f * 5)));
+    EXPECT_EQ(rank_at(image, type, 0, 2, 2), (std::pair<Id, float>{kA, 0.75f}));
+    EXPECT_EQ(rank_at(image, type, 1, 2, 2), (std::pair<Id, float>{kB, 0.25f}));
+    const CommandResult d = cli({"diff", (dir / "in.exr").string(), (dir / "out.exr").string()});
+    EXPECT_EQ(d.exit_code, 0) << d.out << d.err;
+    EXPECT_NE(d.out.find(type + ": pass, 0 of 2 names differ"), std::string::npos) << d.out;
+}
+
+TEST(Repack, CuttingRanksDropsTheBackgroundFirstAndReportsTheRest) {
+    TempDir dir;
+    SyntheticExr spec;
+    spec.with_metadata(manifest_of({"a", "b", "c"}));
+    spec.pixel = [](int x, int) -> RankList {
+        if (x == 7) return {{kB, 0.5f}, {kC, 0.2f}, {kA, std::numeric_limits<float>::quiet_NaN()}};
+        return {{kB, 0.5f}, {kBackgroundId, 0.25f}, {kA, 0.15f}, {kC, 0.1f}};
+    };
+    write_exr(dir / "in.exr", spec);
+    const CommandResult r =
+        cli({"repack", (dir / "in.exr").string(), "-o", (dir / "out.exr").string(), "--ranks", "2", "--preview", "drop"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    // 42 pixels (x < 7) lose c's 0.1; column 7 drops a NaN, which no sum takes.
+    EXPECT_EQ(r.out, (dir / "out.exr").string() +
+                         ": CryptoObject: 2 ranks of 6, 0 pixels reordered, manifest embedded (3 names); dropped "
+                         "coverage 4.2 over 42 pixels, at most 0.1 in one pixel and 0.1 of one name (at 0,0); 6 "
+                         "dropped ranks of NaN or infinite coverage left out\n");
+    const FloatImage image = read_image(dir / "out.exr");
+    EXPECT_EQ(rank_at(image, "CryptoObject", 0, 3, 3), (std::pair<Id, float>{kB, 0.5f}));
+    EXPECT_EQ(rank_at(image, "CryptoObject", 1, 3, 3), (std::pair<Id, float>{kA, 0.15f}));  // not the background
+}
+
+TEST(Repack, ASidecarThatCannotBeWrittenStopsASequenceBeforeAnyFrame) {
+    TempDir dir;
+    write_exr(dir / "shot.1001.exr", unsorted_parts());
+    write_exr(dir / "shot.1002.exr", unsorted_parts());
+    fs::create_directory(dir / "out.1002.CryptoObject.json");  // in the way of frame 1002's sidecar
+    const CommandResult r = cli({"repack", (dir / "shot.####.exr").string(), "-o", (dir / "out.####.exr").string(),
+                                 "--sidecar"});
+    EXPECT_EQ(r.exit_code, 1) << r.err;
+    EXPECT_NE(r.err.find("out.1002.CryptoObject.json"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir / "out.1001.exr"));
+    EXPECT_FALSE(fs::exists(dir / "out.1001.CryptoObject.json"));
 }

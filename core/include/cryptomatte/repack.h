@@ -57,14 +57,16 @@ struct RepackedType {
     std::size_t reordered_pixels = 0;
     std::size_t names = 0;                 // in the manifest written
     std::filesystem::path sidecar;         // with RepackOptions::sidecar_manifests
-    // With fewer ranks out than in: the coverage of named IDs (any but the background's ID 0)
-    // that no kept rank holds, over the image; the most one pixel lost, and the most one ID lost
-    // in one pixel, which is the largest difference `cryptomatte diff IN OUT` reports.
+    // With fewer ranks out than in: the coverage of named IDs (any but the background's ID 0, which
+    // is cut first) that no kept rank holds, over the image; the most one pixel lost, and the most
+    // one ID lost in one pixel (the first such pixel in row order), which is the largest
+    // difference `cryptomatte diff IN OUT` reports, where it reports it.
     double dropped_coverage = 0.0;
     std::size_t dropped_pixels = 0;
     double dropped_pixel_max = 0.0;
     double dropped_id_max = 0.0;
     std::optional<std::pair<int, int>> dropped_id_max_at;  // display coordinates
+    std::size_t dropped_non_finite = 0;  // dropped ranks of NaN or infinite coverage, left out above
 };
 
 struct RepackResult {
@@ -73,19 +75,24 @@ struct RepackResult {
     Box data_window;          // the output's: the union of the input parts'
     int parts_in = 0;
     std::size_t channels = 0;  // the output's
+    // Attributes a later part holds with another value than part 0's, which the output keeps
+    // (code attribute-differs).
+    Warnings warnings;
 };
 
 // The name Nuke keeps for a layer: letters, digits and '_', not starting with a digit; any other
 // byte becomes '_' ("ViewLayer.CryptoObject" -> "ViewLayer_CryptoObject").
 std::string nuke_layer_name(std::string_view name);
 
-// Refuses, before any work, what repack cannot write exactly (Error naming the file, and the type
-// where one is at fault): an incomplete file; deep parts, mip-mapped tiles or subsampled
+// Refuses, before any work and before any folder is made, what repack cannot write exactly
+// (Error naming the file, and the type where one is at fault): an incomplete file; parts whose
+// windows together span over 2^30 pixels; deep parts, mip-mapped tiles or subsampled
 // channels, which one scanline part cannot hold; a type to repack that is unusable, has half-float
 // ranks (their IDs are already lost) or lossy-compressed ones, or a manifest that cannot be read;
 // a lossy or unknown compression; a negative rank count; two output channels or keys of one name;
-// a type left as it is whose sidecar would not be beside the output; an output that is the input
-// or one of its sidecars.
+// a later part without a name that repeats an earlier part's channel names; a type left as it is
+// whose sidecar would not be beside the output; an output or sidecar that is the input or one of
+// its sidecars.
 void check_repack(const CryptomatteFile& file, const std::filesystem::path& output, const RepackOptions& options);
 
 // Writes the repacked copy of `file` to `output` (check_repack first), a band of rows at a time,

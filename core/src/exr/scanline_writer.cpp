@@ -20,6 +20,7 @@
 #include <bit>
 #include <cerrno>
 #include <cstring>
+#include <limits>
 #include <stdexcept>
 #include <system_error>
 
@@ -57,7 +58,7 @@ exr_pixel_type_t core_pixel_type(Imf::PixelType type) noexcept {
 // Part attributes a single-part scanline file does without: a copied "tiles" or "type" would
 // make it unreadable, and the writer counts its own chunks.
 bool part_attribute(const char* name) noexcept {
-    for (const char* skipped : {"type", "name", "tiles", "chunkCount", "version", "view"})
+    for (const char* skipped : {"type", "name", "tiles", "chunkCount", "version"})
         if (std::strcmp(name, skipped) == 0) return true;
     return false;
 }
@@ -107,6 +108,9 @@ ScanlineWriter::ScanlineWriter(const std::filesystem::path& path, const Imf::Hea
         long_names |= std::strlen(c.name()) > kShortExrName;
     }
     if (slots_.empty()) throw Error(name_, {}, "no channel to write");
+    // EXR chunk sizes are 32-bit.
+    if (static_cast<std::size_t>(lines_) * line_bytes_ > static_cast<std::size_t>(std::numeric_limits<int>::max()))
+        throw Error(name_, {}, "one chunk of these rows would hold over 2 GiB, more than EXR's chunk sizes; refused");
     for (auto it = header.begin(); it != header.end(); ++it)
         long_names |= std::strlen(it.name()) > kShortExrName || std::strlen(it.attribute().typeName()) > kShortExrName;
     const int chunks = (ymax_ - ymin_) / lines_ + 1;
@@ -145,6 +149,7 @@ ScanlineWriter::ScanlineWriter(const std::filesystem::path& path, const Imf::Hea
         FileOutput out(file_, name_);
         header.writeTo(out, false);
         table_at_ = ftello(file_);
+        if (table_at_ < 0) fail(std::strerror(errno));
         put(offsets_.data(), offsets_.size() * sizeof(std::uint64_t));
     } catch (const Error&) {
         throw;
@@ -201,7 +206,9 @@ void ScanlineWriter::write(int y0, int lines, unsigned char* raw) {
     for (int k = 0; k < chunks; ++k) {
         const int first = y0 + k * lines_;
         const std::vector<unsigned char>& chunk = c.packed[static_cast<std::size_t>(k)];
-        offsets_[static_cast<std::size_t>((first - ymin_) / lines_)] = static_cast<std::uint64_t>(ftello(file_));
+        const off_t position = ftello(file_);
+        if (position < 0) fail(std::strerror(errno));
+        offsets_[static_cast<std::size_t>((first - ymin_) / lines_)] = static_cast<std::uint64_t>(position);
         const std::array<int, 2> prefix{first, static_cast<int>(chunk.size())};
         put(prefix.data(), sizeof prefix);
         put(chunk.data(), chunk.size());

@@ -11,6 +11,7 @@
 #include <fstream>
 #include <memory>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 #include <unistd.h>
@@ -147,8 +148,14 @@ private:
     template <typename E>
     Error failure(const E& e, const std::string& file) const {
         const AtomicOutput* named = outputs_.back().get();
+        bool ours = file.empty();
         for (const auto& o : outputs_)
-            if (file == o->temporary().string()) named = o.get();
+            if (file == o->temporary().string() || file == o->target().string()) {
+                named = o.get();
+                ours = true;
+            }
+        if constexpr (std::is_base_of_v<Error, E>)
+            if (!ours) return e;  // an input that failed to read: its own name says what failed
         Error error = named->failure(e);
         for (const auto& o : outputs_) error = error.with_reason(hide_temporary(error.reason(), o->temporary(), o->target()));
         return error;

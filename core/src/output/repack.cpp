@@ -21,7 +21,9 @@
 #include <ImfInputPart.h>
 #include <ImfPartType.h>
 #include <ImfStringAttribute.h>
+#include <ImfStdIO.h>
 #include <ImfTileDescriptionAttribute.h>
+#include <ImfVersion.h>
 
 #include <fmt/format.h>
 
@@ -92,7 +94,17 @@ struct Plan {
     std::vector<TypePlan> types;
     std::vector<std::pair<fs::path, std::string>> sidecars;  // path, JSON
     Imf::Compression compression = Imf::ZIP_COMPRESSION;
+    Warnings warnings;
 };
+
+// Whether two attributes hold the same value, as OpenEXR writes them.
+bool same_value(const Imf::Attribute& a, const Imf::Attribute& b) {
+    if (std::strcmp(a.typeName(), b.typeName()) != 0) return false;
+    Imf::StdOSStream oa, ob;
+    a.writeValueTo(oa, Imf::EXR_VERSION);
+    b.writeValueTo(ob, Imf::EXR_VERSION);
+    return oa.str() == ob.str();
+}
 
 bool is_metadata_of(const std::string& attribute, const std::string& key) {
     for (const char* prefix : {"cryptomatte/", "exr/cryptomatte/"})
@@ -102,8 +114,8 @@ bool is_metadata_of(const std::string& attribute, const std::string& key) {
 
 // Attributes each part sets for itself; the output's are its own.
 bool own_attribute(const std::string& name) {
-    static const std::set<std::string> kOwn = {"channels",  "dataWindow", "compression", "lineOrder", "type",
-                                               "name",      "tiles",      "chunkCount",  "version",   "view"};
+    static const std::set<std::string> kOwn = {"channels", "dataWindow", "compression", "lineOrder", "type",
+                                               "name",     "tiles",      "chunkCount",  "version"};
     return kOwn.count(name) > 0;
 }
 
@@ -179,6 +191,7 @@ Plan make_plan(const CryptomatteFile& file, const Imf::MultiPartInputFile& in, c
         const Box box{dw.min.x, dw.min.y, dw.max.x, dw.max.y};
         plan.window = p == 0 ? box : plan.window.united(box);
     }
+    detail::refuse_huge_union(plan.window, name);
 
     // The repacked types: their rank and preview channels are rewritten, not copied.
     std::set<std::pair<int, std::string>> rewritten;
@@ -246,10 +259,18 @@ Plan make_plan(const CryptomatteFile& file, const Imf::MultiPartInputFile& in, c
     }
     for (int p = 0; p < in.parts(); ++p) {
         const Imf::Header& h = in.header(p);
+        // A part any of whose names is taken gives every channel its name, so a layer (R, G, B,
+        // A of one part) is never split between two spellings.
+        bool prefixed = false;
+        for (auto c = h.channels().begin(); c != h.channels().end(); ++c)
+            prefixed |= !rewritten.count({p, c.name()}) && channels.findChannel(c.name()) != nullptr;
+        if (prefixed && !h.hasName())
+            throw Error(name, {}, fmt::format("part {} has no name and repeats the channel names of an earlier part, "
+                                              "which one part cannot hold; refused",
+                                              p));
         for (auto c = h.channels().begin(); c != h.channels().end(); ++c) {
             if (rewritten.count({p, c.name()})) continue;
-            std::string to = c.name();
-            if (channels.findChannel(to) && p > 0 && h.hasName()) to = h.name() + "." + to;
+            const std::string to = prefixed ? h.name() + "." + c.name() : std::string(c.name());
             add(to, c.channel().type);
             plan.copied[static_cast<std::size_t>(p)].push_back({c.name(), to, c.channel().type});
         }
@@ -261,11 +282,21 @@ Plan make_plan(const CryptomatteFile& file, const Imf::MultiPartInputFile& in, c
     for (int p = 0; p < in.parts(); ++p)
         for (auto it = in.header(p).begin(); it != in.header(p).end(); ++it) {
             const std::string attribute = it.name();
-            if (own_attribute(attribute) || (p > 0 && header.find(attribute) != header.end())) continue;
+            if (own_attribute(attribute)) continue;
             if (std::any_of(plan.types.begin(), plan.types.end(),
                             [&](const TypePlan& tp) { return is_metadata_of(attribute, tp.type->metadata.key); }))
                 continue;
-            if (p == 0 || attribute != "displayWindow") header.insert(attribute, it.attribute());
+            if (p == 0) {
+                header.insert(attribute, it.attribute());
+                continue;
+            }
+            const auto kept = header.find(attribute);
+            if (kept == header.end()) header.insert(attribute, it.attribute());
+            else if (!same_value(kept.attribute(), it.attribute()))
+                plan.warnings.push_back({name, {}, fmt::format("part {} holds another value of the attribute {}; the "
+                                                               "output keeps part 0's",
+                                                               p, attribute),
+                                         "attribute-differs"});
         }
     for (const CryptomatteType& t : file.types()) {
         const bool repacked = std::any_of(plan.types.begin(), plan.types.end(),
@@ -334,6 +365,7 @@ bool before(const Entry& a, const Entry& b) noexcept {
 // What the sorting of a band found, per type.
 struct Figures {
     std::size_t reordered = 0;
+    std::size_t non_finite = 0;  // dropped ranks whose coverage is NaN or infinite
     double dropped = 0.0;
     std::size_t dropped_pixels = 0;
     double pixel_max = 0.0;
@@ -342,10 +374,14 @@ struct Figures {
 
     void add(const Figures& o) {
         reordered += o.reordered;
+        non_finite += o.non_finite;
         dropped += o.dropped;
         dropped_pixels += o.dropped_pixels;
         pixel_max = std::max(pixel_max, o.pixel_max);
-        if (o.id_max > id_max || (o.id_max == id_max && o.id_max_at && id_max_at && *o.id_max_at < *id_max_at)) {
+        const auto row_order = [](const std::pair<int, int>& a, const std::pair<int, int>& b) {
+            return std::pair(a.second, a.first) < std::pair(b.second, b.first);
+        };
+        if (o.id_max > id_max || (o.id_max == id_max && o.id_max_at && id_max_at && row_order(*o.id_max_at, *id_max_at))) {
             id_max = o.id_max;
             id_max_at = o.id_max_at;
         }
@@ -394,6 +430,12 @@ void sort_rows(const detail::RankReader& reader, const TypePlan& tp, const detai
                 entries[j] = e;
             }
             figures.reordered += reordered;
+            if (n > ranks_out) {
+                // The background's ID 0 is no name: cut first, so no named coverage makes way for it.
+                const auto end = std::stable_partition(entries.begin(), entries.begin() + static_cast<std::ptrdiff_t>(n),
+                                                       [](const Entry& e) { return e.id != 0; });
+                n = static_cast<std::size_t>(end - entries.begin());
+            }
             const std::size_t at = (column + static_cast<std::size_t>(x)) * 4;
             for (std::size_t r = 0; r < std::min(n, ranks_out); ++r) {
                 const float id = id_to_float(entries[r].id);
@@ -402,7 +444,10 @@ void sort_rows(const detail::RankReader& reader, const TypePlan& tp, const detai
             }
             double lost = 0.0;
             for (std::size_t r = ranks_out; r < n; ++r) {
-                if (entries[r].id == 0) continue;  // the background is no name: no matte loses it
+                if (!std::isfinite(entries[r].coverage)) {
+                    ++figures.non_finite;
+                    continue;
+                }
                 lost += entries[r].coverage;
                 if (entries[r].coverage > figures.id_max) {
                     figures.id_max = entries[r].coverage;
@@ -433,20 +478,28 @@ void sort_rows(const detail::RankReader& reader, const TypePlan& tp, const detai
 
 }  // namespace
 
-void check_repack(const CryptomatteFile& file, const fs::path& output, const RepackOptions& options) {
+namespace {
+
+// The plan, and every output it would write checked, before anything is made on disk.
+Plan checked_plan(const CryptomatteFile& file, const detail::ExrInput& in, const fs::path& output,
+                  const RepackOptions& options) {
     check_output_format(output, "repack", OutputContent{0, true});
-    check_output_path(output, WriteOptions{protected_paths(file, options.inputs)});
-    const detail::ExrInput in = detail::open_exr(file);
-    make_plan(file, *in, output, options);
+    Plan plan = make_plan(file, *in, output, options);
+    const std::vector<fs::path> inputs = protected_paths(file, options.inputs);
+    check_output_path(output, WriteOptions{inputs});
+    for (const auto& [path, json] : plan.sidecars) check_output_path(path, WriteOptions{inputs});
+    return plan;
+}
+
+}  // namespace
+
+void check_repack(const CryptomatteFile& file, const fs::path& output, const RepackOptions& options) {
+    checked_plan(file, detail::open_exr(file), output, options);
 }
 
 RepackResult repack(const CryptomatteFile& file, const fs::path& output, const RepackOptions& options, int threads) {
-    check_output_format(output, "repack", OutputContent{0, true});
-    const std::vector<fs::path> inputs = protected_paths(file, options.inputs);
-    check_output_path(output, WriteOptions{inputs});
     const detail::ExrInput in = detail::open_exr(file);
-    Plan plan = make_plan(file, *in, output, options);
-    for (const auto& [path, json] : plan.sidecars) check_output_path(path, WriteOptions{inputs});
+    Plan plan = checked_plan(file, in, output, options);
 
     detail::OutputGroup outputs;
     for (const auto& [path, json] : plan.sidecars) outputs.add(path);
@@ -509,11 +562,13 @@ RepackResult repack(const CryptomatteFile& file, const fs::path& output, const R
             r.dropped_pixel_max = figures[t].pixel_max;
             r.dropped_id_max = figures[t].id_max;
             r.dropped_id_max_at = figures[t].id_max_at;
+            r.dropped_non_finite = figures[t].non_finite;
         }
     });
 
     RepackResult result;
     for (const TypePlan& tp : plan.types) result.types.push_back(tp.report);
+    result.warnings = std::move(plan.warnings);
     result.compression = detail::compression_name(plan.compression);
     result.data_window = plan.window;
     result.parts_in = in->parts();
