@@ -34,3 +34,31 @@ def test_prune_refuses_to_overwrite_its_input(tmp_path):
     with pytest.raises(cryptomatte.Error, match="only .exr holds them"):
         cryptomatte.prune([MULTICHANNEL], [tmp_path / "d.png"])
     assert list(tmp_path.iterdir()) == []
+
+
+def test_repack_sorts_ranks_and_reports_what_diff_finds(tmp_path):
+    from conftest import CORNELL
+
+    out = tmp_path / "out.exr"
+    before = CORNELL.read_bytes()
+    report = cryptomatte.repack(CORNELL, out, ranks=2)
+    assert report["output"] == str(out)
+    assert report["compression"] == "zips" and report["parts_in"] == 1  # the input's
+    (t,) = report["types"]
+    assert (t["type"], t["ranks_in"], t["ranks_out"], t["reordered_pixels"], t["names"]) == (
+        "uCryptoWildcard", 6, 2, 2672, 7)
+    assert t["sidecar"] is None and t["dropped_pixels"] == 26
+    assert CORNELL.read_bytes() == before
+    diff = cryptomatte.diff(CORNELL, out)
+    (names,) = [d["names"] for d in diff["types"]]
+    assert max(n["max_abs"] for n in names) == t["dropped_id_max"]
+
+
+def test_repack_refuses_before_writing(tmp_path):
+    with pytest.raises(cryptomatte.Error, match="preview must be 'keep', 'drop' or 'make'"):
+        cryptomatte.repack(MULTICHANNEL, tmp_path / "a.exr", preview="maybe")
+    with pytest.raises(cryptomatte.Error, match="compression 'dwaa' is lossy"):
+        cryptomatte.repack(MULTICHANNEL, tmp_path / "b.exr", compression="dwaa")
+    with pytest.raises(cryptomatte.Error):
+        cryptomatte.repack(MULTICHANNEL, MULTICHANNEL)
+    assert list(tmp_path.iterdir()) == []
