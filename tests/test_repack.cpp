@@ -477,3 +477,87 @@ TEST(Repack, ASidecarThatCannotBeWrittenStopsASequenceBeforeAnyFrame) {
     EXPECT_FALSE(fs::exists(dir / "out.1001.exr"));
     EXPECT_FALSE(fs::exists(dir / "out.1001.CryptoObject.json"));
 }
+
+namespace {
+
+std::vector<std::string> lint_codes(const std::vector<std::string>& args) {
+    std::vector<std::string> full{"lint"};
+    full.insert(full.end(), args.begin(), args.end());
+    full.push_back("--json");
+    const CommandResult r = cli(full);
+    EXPECT_EQ(r.exit_code, 0) << r.out << r.err;  // infos: the file is right, a host is not
+    std::vector<std::string> codes;
+    for (std::size_t at = r.out.find("\"code\":"); at != std::string::npos; at = r.out.find("\"code\":", at + 1)) {
+        const std::size_t open = r.out.find('"', at + 7) + 1;
+        codes.push_back(r.out.substr(open, r.out.find('"', open) - open));
+    }
+    return codes;
+}
+
+bool has(const std::vector<std::string>& codes, const std::string& code) {
+    return std::find(codes.begin(), codes.end(), code) != codes.end();
+}
+
+}  // namespace
+
+TEST(Repack, LintSaysWhatRepackFixesAndRepackFixesIt) {
+    TempDir dir;
+    write_exr(dir / "parts.exr", unsorted_parts());
+    const CommandResult text = cli({"lint", (dir / "parts.exr").string()});
+    EXPECT_EQ(text.exit_code, 0) << text.out;
+    EXPECT_NE(text.out.find("CryptoObject: info: the ranks are in parts 0 (CryptoObject00), 1 (CryptoObject01), 2 "
+                            "(CryptoObject02), and the Psyop Nuke gizmo and the Fusion fuse read only part 0; fix: "
+                            "cryptomatte repack (one part) [type-outside-part-0]"),
+              std::string::npos)
+        << text.out;
+    EXPECT_NE(text.out.find("CryptoObject: info: 16 pixels hold their ranks out of coverage order (33% of the data "
+                            "window), where the spec sorts them: tools that take rank 0 as the pixel's object read "
+                            "another ID there; fix: cryptomatte repack (sorts them) [unsorted-ranks]"),
+              std::string::npos)
+        << text.out;
+    ASSERT_EQ(cli({"repack", (dir / "parts.exr").string(), "-o", (dir / "fixed.exr").string()}).exit_code, 0);
+    const std::vector<std::string> fixed = lint_codes({(dir / "fixed.exr").string()});
+    EXPECT_FALSE(has(fixed, "type-outside-part-0"));
+    EXPECT_FALSE(has(fixed, "unsorted-ranks"));
+    EXPECT_TRUE(has(fixed, "preview-layer"));
+    EXPECT_FALSE(has(lint_codes({(dir / "parts.exr").string(), "--ignore", "unsorted-ranks"}), "unsorted-ranks"));
+
+    // A sidecar-only manifest, embedded by repack.
+    EXPECT_TRUE(has(lint_codes({kSidecar}), "sidecar-manifest"));
+    ASSERT_EQ(cli({"repack", kSidecar, "-o", (dir / "embedded.exr").string()}).exit_code, 0);
+    EXPECT_FALSE(has(lint_codes({(dir / "embedded.exr").string()}), "sidecar-manifest"));
+
+    // A dotted layer name, which Nuke renames.
+    SyntheticExr dotted = unsorted_parts();
+    dotted.part_per_layer = dotted.prefix_with_part_name = false;
+    dotted.type_name = "ViewLayer.CryptoObject";
+    dotted.with_metadata(manifest_of({"a", "b", "c"}));
+    write_exr(dir / "dotted.exr", dotted);
+    const CommandResult renamed = cli({"lint", (dir / "dotted.exr").string()});
+    EXPECT_NE(renamed.out.find("ViewLayer.CryptoObject: info: Nuke renames the layer ViewLayer.CryptoObject to "
+                               "ViewLayer_CryptoObject, so its layers and the metadata disagree; fix: cryptomatte "
+                               "repack --nuke-names [nuke-renamed-layer]"),
+              std::string::npos)
+        << renamed.out;
+    ASSERT_EQ(cli({"repack", (dir / "dotted.exr").string(), "-o", (dir / "nuke.exr").string(), "--nuke-names"}).exit_code, 0);
+    EXPECT_FALSE(has(lint_codes({(dir / "nuke.exr").string()}), "nuke-renamed-layer"));
+
+    // A manifest of 1,002 names, of which the pixels hold 2: prune's work.
+    std::string manifest = "{\"a\":\"" + id_to_hex(kA) + "\",\"b\":\"" + id_to_hex(kB) + "\"";
+    for (int i = 0; i < 1000; ++i) {
+        const std::string n = fmt::format("/obj/instance{}:instances:{}", i / 10, i % 10);
+        manifest += fmt::format(",\"{}\":\"{}\"", n, id_to_hex(id_from_name(n)));
+    }
+    SyntheticExr big;
+    big.with_metadata(manifest + "}");
+    big.pixel = [](int x, int) { return x < 4 ? RankList{{kA, 1.0f}} : RankList{{kB, 1.0f}}; };
+    write_exr(dir / "big.exr", big);
+    const CommandResult oversized = cli({"lint", (dir / "big.exr").string()});
+    EXPECT_NE(oversized.out.find("CryptoObject: info: the manifest names 1002, and the pixels hold 2 of them (501 "
+                                 "times fewer): every host parses every name when it opens the file; fix: cryptomatte "
+                                 "prune (keeps the names the pixels hold) [oversized-manifest]"),
+              std::string::npos)
+        << oversized.out;
+    ASSERT_EQ(cli({"prune", (dir / "big.exr").string(), "-o", (dir / "pruned.exr").string()}).exit_code, 0);
+    EXPECT_FALSE(has(lint_codes({(dir / "pruned.exr").string()}), "oversized-manifest"));
+}

@@ -1,7 +1,9 @@
 #include <cryptomatte/lint.h>
 #include <cryptomatte/rank_image.h>
+#include <cryptomatte/repack.h>
 #include <cryptomatte/sequence.h>
 
+#include "exr/part_headers.h"
 
 #include <fmt/format.h>
 
@@ -14,6 +16,40 @@ namespace cryptomatte {
 namespace {
 
 constexpr std::size_t kExamples = 3;
+// A manifest this many times what the pixels hold, and at least this long, is worth pruning:
+// every host parses every name when it opens the file (Psyop issue 149).
+constexpr std::size_t kOversizedRatio = 10;
+constexpr std::size_t kOversizedNames = 1000;
+
+// What hosts other than ours cannot read in a type's header, each with the command that
+// rewrites it (docs/hosts.md). Infos: the file is right, a host is not.
+void lint_hosts(const CryptomatteFile& file, const CryptomatteType& type, std::vector<Finding>& out) {
+    const std::string& name = type.name();
+    std::set<int> parts;
+    for (const Rank& r : type.layout.ranks) parts.insert({r.id.part, r.coverage.part});
+    if (!parts.empty() && *parts.rbegin() != 0) {
+        const auto& headers = detail::file_headers(file).parts;
+        std::vector<std::string> named;
+        for (int p : parts) {
+            const auto& part_name = headers[static_cast<std::size_t>(p)].name;
+            named.push_back(part_name ? fmt::format("{} ({})", p, *part_name) : std::to_string(p));
+        }
+        out.push_back({Severity::Info, "type-outside-part-0", name,
+                       fmt::format("the ranks are in part{} {}, and the Psyop Nuke gizmo and the Fusion fuse read "
+                                   "only part 0; fix: cryptomatte repack (one part)",
+                                   named.size() == 1 ? "" : "s", fmt::join(named, ", "))});
+    }
+    if (type.manifest_source == ManifestSource::Sidecar)
+        out.push_back({Severity::Info, "sidecar-manifest", name,
+                       fmt::format("the manifest is only in the sidecar {}, which is lost when the render moves "
+                                   "without it; fix: cryptomatte repack (embeds it)",
+                                   type.metadata.manif_file.value_or(type.sidecar_path.filename().string()))});
+    if (const std::string kept = nuke_layer_name(name); kept != name)
+        out.push_back({Severity::Info, "nuke-renamed-layer", name,
+                       fmt::format("Nuke renames the layer {} to {}, so its layers and the metadata disagree; fix: "
+                                   "cryptomatte repack --nuke-names",
+                                   name, kept)});
+}
 
 std::string examples(const std::vector<std::string>& items, std::size_t total) {
     std::string out = fmt::format("{}", fmt::join(items, ", "));
@@ -60,8 +96,16 @@ void lint_pixels(const CryptomatteFile& file, const CryptomatteType& type, const
     std::size_t samples_with_ids = 0;  // a non-zero ID with coverage
     // An empty manifest ({}) is still a manifest: IDs in the pixels that it lacks are unknown.
     const bool check_manifest = type.manifest_source != ManifestSource::None;
+    std::size_t unsorted = 0;  // as unsorted_pixels counts them (repack.h)
+    IdSet held;
+    Id last_held = kBackgroundId;
     for (std::size_t i = 0; i < ranks.plane_size(); ++i) {
         double sum = 0.0;
+        for (std::size_t r = 1; r < ranks.rank_count(); ++r)
+            if (ranks.coverages(r)[i] > ranks.coverages(r - 1)[i]) {
+                ++unsorted;
+                break;
+            }
         for (std::size_t r = 0; r < ranks.rank_count(); ++r) {
             const float coverage = ranks.coverages(r)[i];
             const Id id = id_from_float(ranks.ids(r)[i]);
@@ -73,6 +117,10 @@ void lint_pixels(const CryptomatteFile& file, const CryptomatteType& type, const
             sum += coverage;
             if (coverage == 0.0f || id == kBackgroundId) continue;
             ++samples_with_ids;
+            if (id != last_held) {  // neighbouring samples mostly hold the same ID
+                held.insert(id);
+                last_held = id;
+            }
             if (exponent == 0) ++bad_exponent;
             if (check_manifest && !type.manifest->contains(id)) unknown.insert(id);
         }
@@ -104,6 +152,22 @@ void lint_pixels(const CryptomatteFile& file, const CryptomatteType& type, const
         out.push_back({Severity::Warning, "no-ids-in-pixels", name,
                        fmt::format("no pixel holds an ID: every rank is 0, so the manifest's {} name{} select nothing",
                                    type.manifest->size(), type.manifest->size() == 1 ? "" : "s")});
+    if (unsorted > 0)
+        out.push_back({Severity::Info, "unsorted-ranks", name,
+                       fmt::format("{} pixels hold their ranks out of coverage order ({:.2g}% of the data window), "
+                                   "where the spec sorts them: tools that take rank 0 as the pixel's object read "
+                                   "another ID there; fix: cryptomatte repack (sorts them)",
+                                   unsorted, 100.0 * static_cast<double>(unsorted) /
+                                                 static_cast<double>(std::max<std::size_t>(1, ranks.plane_size())))});
+    if (type.manifest_source != ManifestSource::None && type.manifest->size() >= kOversizedNames &&
+        type.manifest->size() >= kOversizedRatio * std::max<std::size_t>(1, held.size()))
+        out.push_back({Severity::Info, "oversized-manifest", name,
+                       fmt::format("the manifest names {}, and the pixels hold {} of them ({:.0f} times fewer): every "
+                                   "host parses every name when it opens the file; fix: cryptomatte prune (keeps "
+                                   "the names the pixels hold)",
+                                   type.manifest->size(), held.size(),
+                                   static_cast<double>(type.manifest->size()) /
+                                       static_cast<double>(std::max<std::size_t>(1, held.size())))});
     if (over_one > 0) {
         // Cycles gives a layer behind a transparent one its coverage unreduced (measured: sums to
         // 1.12 on 10% of pixels): Blender's way, not a broken file, unless asked to be strict.
@@ -147,8 +211,11 @@ std::vector<Finding> lint_file(const CryptomatteFile& file, const LintOptions& o
                 out.push_back({Severity::Warning, "warning", name, w.message});
         if (!type.layout.preview.empty())
             out.push_back({Severity::Info, "preview-layer", name,
-                           fmt::format("{} preview channels (deprecated by the spec; never read as ranks)",
+                           fmt::format("{} preview channels (deprecated by the spec; never read as ranks), which "
+                                       "Blender's compositor node reads as a rank; fix for Blender: cryptomatte "
+                                       "repack --preview drop",
                                        type.layout.preview.size())});
+        lint_hosts(file, type, out);
         if (type.problem_kind != TypeProblem::SidecarPath && type.manifest->unreadable_reason().empty())
             lint_manifest(type, out);
         // Rows of an incomplete part cannot be read; "incomplete" has said so.
