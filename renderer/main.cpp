@@ -41,6 +41,7 @@ struct Overrides {
     std::string suffixes;
     std::string manifest_hex;
     std::string crop;
+    std::string holdout;
     std::string compression;
     std::optional<int> seed;
     bool sidecar = false;
@@ -135,6 +136,7 @@ void apply(const Overrides& o, Scene& scene) {
         r.crop = Box{b[0], b[1], b[2], b[3]};
     }
     if (o.seed) r.seed = std::uint64_t(*o.seed);
+    if (!o.holdout.empty()) r.holdout = o.holdout;
     CryptomatteWriteOptions& out = scene.output;
     if (!o.suffixes.empty())
         out.suffixes = *parse_channel_suffixes(o.suffixes);  // checked by IsMember
@@ -180,6 +182,8 @@ int main(int argc, char** argv) {
     app.add_option("--types", o.types,
                    "Comma-separated standard types to write, or 'none' for beauty only");
     app.add_option("--crop", o.crop, "Data window XMIN,YMIN,XMAX,YMAX (inclusive pixels)");
+    app.add_option("--holdout", o.holdout,
+                   "A matte list of object names rendered as holdouts: no colour, alpha or ID, their share the background's");
     app.add_option("--seed", o.seed, "Sampling seed")->check(CLI::Range(0, 2147483647));
     app.add_option("--suffixes", o.suffixes, "Rank channel suffixes")
         ->check(CLI::IsMember({"RGBA", "rgba", "red/green/blue/alpha"}));

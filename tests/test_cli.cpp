@@ -29,11 +29,6 @@ double image_sum(const fs::path& path) {
     return sum;
 }
 
-std::string file_bytes(const fs::path& path) {
-    std::ifstream in(path, std::ios::binary);
-    return std::string((std::istreambuf_iterator<char>(in)), {});
-}
-
 }  // namespace
 
 TEST(Cli, UsageHelpVersion) {

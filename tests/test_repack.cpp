@@ -39,11 +39,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string file_bytes(const fs::path& path) {
-    std::ifstream in(path, std::ios::binary);
-    return std::string((std::istreambuf_iterator<char>(in)), {});
-}
-
 std::size_t files_in(const fs::path& dir) {
     std::size_t n = 0;
     for ([[maybe_unused]] const auto& entry : fs::directory_iterator(dir)) ++n;

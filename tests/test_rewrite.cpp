@@ -22,11 +22,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string file_bytes(const fs::path& path) {
-    std::ifstream in(path, std::ios::binary);
-    return std::string((std::istreambuf_iterator<char>(in)), {});
-}
-
 std::vector<std::string> names_of(const Manifest& m) {
     std::vector<std::string> out;
     for (const ManifestEntry& e : m.entries()) out.push_back(e.name);

@@ -1,4 +1,5 @@
 #include <cryptomatte/error.h>
+#include <cryptomatte/matte_list.h>
 #include <cryptomatte/parallel.h>
 #include <cryptomatte/render/camera.h>
 #include <cryptomatte/render/ranking.h>
@@ -23,6 +24,7 @@ struct SampleValue {
     Vec3 colour;
     double alpha = 0.0;
     double transmittance = 1.0;
+    double held = 0.0;  // the holdouts' share, the background's with the remainder
     struct Share {
         std::uint32_t object;
         double fraction;
@@ -55,6 +57,7 @@ struct Job {
     Vec3 light;
     std::size_t type_count = 0;
     std::vector<Id> ids;  // [object * type_count + type]
+    std::vector<char> holdout;  // [object]
     // [type]: the manifests, and the ranks the tiles write; then moved into result.types.
     std::vector<Manifest> manifests;
     std::vector<RankImage> ranks;
@@ -78,12 +81,15 @@ void shade(const Job& job, const Ray& ray, Scratch& s) {
     SampleValue& v = s.sample;
     v.colour = {};
     v.transmittance = 1.0;
+    v.held = 0.0;
     v.shares.clear();
     const double ambient = job.scene.light.ambient;
     for (const Hit& hit : s.hits) {
         const Material& material = job.scene.materials[job.scene.objects[hit.object].material];
         const double fraction = material.opacity * v.transmittance;
-        if (fraction > 0.0) {
+        if (fraction > 0.0 && job.holdout[hit.object]) {
+            v.held += fraction;
+        } else if (fraction > 0.0) {
             const double lambert = std::abs(dot(normalize(hit.normal), job.light));
             v.colour += material.colour * (fraction * (ambient + (1.0 - ambient) * lambert));
             v.shares.push_back({hit.object, fraction});
@@ -92,7 +98,7 @@ void shade(const Job& job, const Ray& ray, Scratch& s) {
             material.opacity >= 1.0 ? 0.0 : v.transmittance * (1.0 - material.opacity);
         if (v.transmittance == 0.0) break;
     }
-    v.alpha = 1.0 - v.transmittance;
+    v.alpha = 1.0 - v.transmittance - v.held;
 }
 
 // Renders one tile: every sample of every pixel whose samples can reach it (its own and a
@@ -147,8 +153,8 @@ void render_tile(Job& job, const Kernel& kernel, std::size_t tile_index, Scratch
                             IdWeights& map = s.maps[p * types + k];
                             for (const SampleValue::Share& share : v.shares)
                                 map.add(job.ids[share.object * types + k], weight * share.fraction);
-                            if (explicit_background && v.transmittance > 0.0)
-                                map.add(kBackgroundId, weight * v.transmittance);
+                            if (explicit_background && v.transmittance + v.held > 0.0)
+                                map.add(kBackgroundId, weight * (v.transmittance + v.held));
                         }
                     }
             }
@@ -217,13 +223,21 @@ void name_objects(const Scene& scene, Job& job) {
     job.manifests.resize(type_count);
     job.ranks.assign(type_count, RankImage(job.result.beauty.window, job.result.beauty.display_window,
                                            std::size_t(scene.render.ranks)));
+    job.holdout.assign(scene.objects.size(), 0);
+    if (!scene.render.holdout.empty()) {
+        Manifest objects;
+        for (const Object& object : scene.objects) objects.add(object.name, id_from_name(object.name));
+        const IdSet held = MatteList::parse(scene.render.holdout, {scene.file.string(), "--holdout"}).resolve(&objects);
+        for (std::size_t o = 0; o < scene.objects.size(); ++o)
+            job.holdout[o] = held.count(id_from_name(scene.objects[o].name)) > 0;
+    }
     for (std::size_t o = 0; o < scene.objects.size(); ++o) {
         const Object& object = scene.objects[o];
         for (std::size_t k = 0; k < type_count; ++k) {
             const std::string name = name_for(scene.render.types[k].rule, object.name,
                                               scene.materials[object.material].name);
             job.ids[o * type_count + k] = id_from_name(name);
-            job.manifests[k].add(name, id_from_name(name));
+            if (!job.holdout[o]) job.manifests[k].add(name, id_from_name(name));
         }
     }
 }

@@ -7,8 +7,10 @@
 #include <cryptomatte/id.h>
 
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <initializer_list>
+#include <iterator>
 #include <string>
 
 #ifdef CRYPTOMATTE_CLI
@@ -17,6 +19,12 @@
 #endif
 
 namespace cryptomatte::test {
+
+// A file's bytes, to check that an input is never touched.
+inline std::string file_bytes(const std::filesystem::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    return std::string((std::istreambuf_iterator<char>(in)), {});
+}
 
 inline const Id kA = id_from_name("a");
 inline const Id kB = id_from_name("b");

@@ -64,6 +64,11 @@ struct RenderSettings {
     Background background = Background::Explicit;
     std::vector<CryptoType> types = standard_types();  // empty: beauty only
     std::optional<Box> crop;                           // the data window; default the whole image
+    // A matte list (docs/matte-list.md) of object names rendered as holdouts: they hide what is
+    // behind them but give no colour, alpha or ID; their share goes to the background, and their
+    // names to no manifest. Two renders whose holdouts split the objects merge into the whole
+    // (`cryptomatte merge --mode objects`).
+    std::string holdout;
     int tile_size = 32;
     std::uint64_t seed = 0;
 };
