@@ -58,6 +58,7 @@ add_library(cryptomatte_core
   src/output/image_io.cpp
   src/output/interrupt.cpp
   src/output/protected_outputs.cpp
+  src/output/rank_rewrite.cpp
   src/output/repack.cpp
   src/output/rewrite.cpp
   src/output/writer.cpp
