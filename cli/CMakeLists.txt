@@ -16,12 +16,14 @@ add_executable(cryptomatte_cli
   command_names.cpp
   command_pick.cpp
   command_preview.cpp
+  command_merge.cpp
   command_prune.cpp
   command_repack.cpp
   console.cpp
   inputs.cpp
   json_output.cpp
   node_options.cpp
+  rank_report.cpp
 )
 # A unity build, two translation units for the commands: each file would otherwise parse and compile
 # CLI11, nlohmann-json and fmt again, which is most of their build time (165 s of CPU on the

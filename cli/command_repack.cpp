@@ -4,6 +4,7 @@
 #include "batch.h"
 #include "commands.h"
 #include "inputs.h"
+#include "rank_report.h"
 
 #include <cryptomatte/image_io.h>
 #include <cryptomatte/repack.h>
@@ -31,26 +32,9 @@ struct RepackCliOptions {
 std::string repacked_lines(const std::filesystem::path& output, const RepackResult& result) {
     std::string text;
     for (const RepackedType& t : result.types) {
-        std::string line = fmt::format("{}: {}", output.string(), t.type);
-        if (t.name != t.type) line += fmt::format(" as {}", t.name);
-        line += fmt::format(": {} ranks", t.ranks_out);
-        if (t.ranks_out != t.ranks_in) line += fmt::format(" of {}", t.ranks_in);
-        line += fmt::format(", {} pixels reordered", t.reordered_pixels);
-        if (!t.sidecar.empty()) line += fmt::format(", manifest in {} ({} names)", t.sidecar.string(), t.names);
-        else if (t.names > 0) line += fmt::format(", manifest embedded ({} names)", t.names);
-        else line += ", no manifest";
-        if (t.ranks_out < t.ranks_in) {
-            if (t.dropped_pixels == 0) line += "; no coverage dropped";
-            else
-                line += fmt::format("; dropped coverage {:.6g} over {} pixels, at most {:.6g} in one pixel and {:.6g} "
-                                    "of one name (at {},{})",
-                                    t.dropped_coverage, t.dropped_pixels, t.dropped_pixel_max, t.dropped_id_max,
-                                    t.dropped_id_max_at ? t.dropped_id_max_at->first : 0,
-                                    t.dropped_id_max_at ? t.dropped_id_max_at->second : 0);
-        }
-        if (t.dropped_non_finite > 0)
-            line += fmt::format("; {} dropped ranks of NaN or infinite coverage left out", t.dropped_non_finite);
-        text += line + "\n";
+        text += fmt::format("{}: {}", output.string(), t.type);
+        if (t.name != t.type) text += fmt::format(" as {}", t.name);
+        text += ": " + rank_report(t, true) + "\n";
     }
     return text;
 }

@@ -57,6 +57,7 @@ add_library(cryptomatte_core
   src/output/decrypt_streamed.cpp
   src/output/image_io.cpp
   src/output/interrupt.cpp
+  src/output/merge.cpp
   src/output/protected_outputs.cpp
   src/output/rank_rewrite.cpp
   src/output/repack.cpp

@@ -66,6 +66,11 @@ if(TARGET cryptomatte_cli)
   cryptomatte_cli_test(test_image_diff)
   cryptomatte_cli_test(test_rewrite)
   cryptomatte_cli_test(test_repack)
+  if(TARGET cryptomatte_render)  # the bundled scenes rendered whole and split, then merged
+    cryptomatte_cli_test(test_merge)
+    target_compile_definitions(test_merge PRIVATE CRYPTOMATTE_RENDER="$<TARGET_FILE:cryptomatte_render>")
+    add_dependencies(test_merge cryptomatte_render)
+  endif()
   # Which fast path ran, for every class of real input (white-box: it reports into a log).
   cryptomatte_cli_test(test_accelerators)
   target_include_directories(test_accelerators PRIVATE ${PROJECT_SOURCE_DIR}/core/src)

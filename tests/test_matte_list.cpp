@@ -269,6 +269,8 @@ TEST(MatteList, ResolveInclusionsMinusExclusions) {
     // Only exclusions: everything in the manifest but those.
     EXPECT_EQ(MatteList::parse("-*ect*, -has_n_asterisk").resolve(&m),
               ids_of({"has_*_asterisk", "sphere_?_2"}));
+    // Even when the exclusions match nothing: everything (a warning says so).
+    EXPECT_EQ(MatteList::parse("-[x-z]*").resolve(&m).size(), m.size());
     // Without a manifest, patterns match nothing and there is no "everything" to start from.
     EXPECT_TRUE(MatteList::parse("*").resolve(nullptr).empty());
     EXPECT_TRUE(MatteList::parse("-torus").resolve(nullptr).empty());

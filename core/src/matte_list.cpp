@@ -398,7 +398,8 @@ IdSet MatteList::resolve(const Manifest* manifest, Warnings* warnings, const Loc
     IdSet excluded;
     for (const MatteEntry& e : entries_)
         entry_ids(e, manifest, e.exclude ? excluded : included, warnings, where);
-    if (!has_inclusion(entries_) && !excluded.empty() && manifest)
+    // A list of only exclusions starts from every name, even when they exclude nothing.
+    if (!entries_.empty() && !has_inclusion(entries_) && manifest)
         for (const ManifestEntry& m : manifest->entries()) included.insert(m.id);
     for (Id id : excluded) included.erase(id);
     return included;

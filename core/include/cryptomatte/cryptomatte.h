@@ -50,6 +50,7 @@
 #include <cryptomatte/manifest_tree.h>
 #include <cryptomatte/matte.h>
 #include <cryptomatte/matte_list.h>
+#include <cryptomatte/merge.h>
 #include <cryptomatte/node.h>
 #include <cryptomatte/nodes/decryptomatte.h>
 #include <cryptomatte/nodes/encryptomatte.h>

@@ -380,14 +380,9 @@ void join_rows(const RewrittenType& t, const std::vector<std::unique_ptr<RankRea
                 pixel.sort();
             }
             figures.reordered += pixel.reordered;
-            std::size_t n = pixel.n;
-            std::vector<Entry>& entries = pixel.entries;
-            if (n > ranks_out) {
-                // The background's ID 0 is no name: cut first, so no named coverage makes way for it.
-                const auto end = std::stable_partition(entries.begin(), entries.begin() + static_cast<std::ptrdiff_t>(n),
-                                                       [](const Entry& e) { return e.id != 0; });
-                n = static_cast<std::size_t>(end - entries.begin());
-            }
+            // The top ranks by coverage, the background's ID 0 among them as renderers rank it.
+            const std::size_t n = pixel.n;
+            const std::vector<Entry>& entries = pixel.entries;
             const std::size_t column = static_cast<std::size_t>(x - window.xmin);
             for (std::size_t r = 0; r < std::min(n, ranks_out); ++r) {
                 const float id = id_to_float(entries[r].id);
@@ -396,6 +391,7 @@ void join_rows(const RewrittenType& t, const std::vector<std::unique_ptr<RankRea
             }
             double lost = 0.0;
             for (std::size_t r = ranks_out; r < n; ++r) {
+                if (entries[r].id == 0) continue;  // the background is no name: no matte loses it
                 if (!std::isfinite(entries[r].coverage)) {
                     ++figures.non_finite;
                     continue;
