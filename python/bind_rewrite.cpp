@@ -1,7 +1,8 @@
-// Rewriting Cryptomatte files (cryptomatte/rewrite.h, cryptomatte/repack.h): prune and repack,
-// as `cryptomatte prune` and `cryptomatte repack` run them.
+// Rewriting Cryptomatte files (cryptomatte/rewrite.h, repack.h, merge.h): prune, repack and merge,
+// as the commands of those names run them.
 #include "bindings.h"
 
+#include <cryptomatte/merge.h>
 #include <cryptomatte/repack.h>
 #include <cryptomatte/rewrite.h>
 
@@ -11,6 +12,23 @@
 #include <optional>
 
 namespace cryptomatte::python {
+
+namespace {
+
+// What a rewrite did to one type, as repack and merge return it.
+py::dict rewritten_type(const RepackedType& t) {
+    py::object worst = py::none();
+    if (t.dropped_id_max_at) worst = py::make_tuple(t.dropped_id_max_at->first, t.dropped_id_max_at->second);
+    return py::dict(py::arg("type") = t.type, py::arg("name") = t.name, py::arg("ranks_in") = t.ranks_in,
+                    py::arg("ranks_out") = t.ranks_out, py::arg("reordered_pixels") = t.reordered_pixels,
+                    py::arg("names") = t.names,
+                    py::arg("sidecar") = t.sidecar.empty() ? py::object(py::none()) : py::object(py::str(t.sidecar.string())),
+                    py::arg("dropped_coverage") = t.dropped_coverage, py::arg("dropped_pixels") = t.dropped_pixels,
+                    py::arg("dropped_pixel_max") = t.dropped_pixel_max, py::arg("dropped_id_max") = t.dropped_id_max,
+                    py::arg("dropped_id_max_at") = worst, py::arg("dropped_non_finite") = t.dropped_non_finite);
+}
+
+}  // namespace
 
 void bind_rewrite(py::module_& m) {
     m.def(
@@ -73,20 +91,7 @@ void bind_rewrite(py::module_& m) {
                 result = repack(CryptomatteFile::open(input, open), output, options, threads);
             }
             py::list types;
-            for (const RepackedType& t : result.types) {
-                py::object worst = py::none();
-                if (t.dropped_id_max_at) worst = py::make_tuple(t.dropped_id_max_at->first, t.dropped_id_max_at->second);
-                types.append(py::dict(py::arg("type") = t.type, py::arg("name") = t.name,
-                                      py::arg("ranks_in") = t.ranks_in, py::arg("ranks_out") = t.ranks_out,
-                                      py::arg("reordered_pixels") = t.reordered_pixels, py::arg("names") = t.names,
-                                      py::arg("sidecar") = t.sidecar.empty() ? py::object(py::none())
-                                                                             : py::object(py::str(t.sidecar.string())),
-                                      py::arg("dropped_coverage") = t.dropped_coverage,
-                                      py::arg("dropped_pixels") = t.dropped_pixels,
-                                      py::arg("dropped_pixel_max") = t.dropped_pixel_max,
-                                      py::arg("dropped_id_max") = t.dropped_id_max,
-                                      py::arg("dropped_id_max_at") = worst));
-            }
+            for (const RepackedType& t : result.types) types.append(rewritten_type(t));
             return py::dict(py::arg("output") = output.string(), py::arg("compression") = result.compression,
                             py::arg("channels") = result.channels, py::arg("parts_in") = result.parts_in,
                             py::arg("types") = types);
@@ -104,6 +109,54 @@ void bind_rewrite(py::module_& m) {
         "'dropped_id_max_at'}]}. Raises cryptomatte.Error, having written nothing, for what repack "
         "refuses (half-float or lossy ranks, deep or mip-mapped parts, a lossy compression, the input "
         "as output).");
+
+    m.def(
+        "merge",
+        [](const std::vector<std::filesystem::path>& inputs, const std::filesystem::path& output, const std::string& mode,
+           const std::optional<std::filesystem::path>& beauty, const std::string& type, int ranks, bool sidecar,
+           const std::string& preview, const std::string& compression, int threads) {
+            MergeOptions options;
+            const std::optional<MergeMode> chosen = parse_merge_mode(mode);
+            if (!chosen) throw Error(output.string(), {}, "mode must be 'objects' or 'tiles', not '" + mode + "'");
+            options.mode = *chosen;
+            if (preview != "drop" && preview != "make")
+                throw Error(output.string(), {}, "preview must be 'drop' or 'make', not '" + preview + "'");
+            options.preview = *parse_preview_choice(preview);
+            options.type = type;
+            options.ranks = ranks;
+            options.sidecar_manifests = sidecar;
+            options.compression = compression;
+            if (inputs.empty()) throw Error(output.string(), {}, "merge takes two inputs or more, not 0");
+            MergeResult result;
+            {
+                py::gil_scoped_release release;
+                OpenOptions open;
+                open.threads = threads;
+                std::vector<CryptomatteFile> files;
+                for (const std::filesystem::path& input : inputs) files.push_back(CryptomatteFile::open(input, open));
+                std::vector<const CryptomatteFile*> pointers;
+                for (const CryptomatteFile& f : files) pointers.push_back(&f);
+                result = cryptomatte::merge(pointers, beauty.value_or(inputs.front()), output, options, threads);
+            }
+            py::list types;
+            for (const MergedType& t : result.types) {
+                py::dict d = rewritten_type(t.figures);
+                d["inputs"] = t.inputs;
+                types.append(d);
+            }
+            return py::dict(py::arg("output") = output.string(), py::arg("compression") = result.compression,
+                            py::arg("channels") = result.channels, py::arg("types") = types);
+        },
+        py::arg("inputs"), py::arg("output"), py::arg("mode") = "objects", py::arg("beauty") = py::none(),
+        py::arg("type") = "", py::arg("ranks") = 0, py::arg("sidecar") = false, py::arg("preview") = "drop",
+        py::arg("compression") = "", py::arg("threads") = 0,
+        "Joins renders of one shot into `output`, as `cryptomatte merge` does: mode 'objects' (objects "
+        "split between the renders: ranks joined, one ID's coverage added) or 'tiles' (parts of the frame: "
+        "windows joined, overlaps must agree). The beauty and other channels come from `beauty` (default "
+        "the first input). Returns {'output', 'compression', 'channels', 'types': [{'type', 'inputs', "
+        "'ranks_in', 'ranks_out', 'names', 'sidecar', 'dropped_coverage', ...}]}. Raises cryptomatte.Error, "
+        "having written nothing, for manifests that disagree, other display windows, half-float or lossy "
+        "ranks, and tiles that differ where they overlap.");
 }
 
 }  // namespace cryptomatte::python

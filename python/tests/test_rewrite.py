@@ -62,3 +62,27 @@ def test_repack_refuses_before_writing(tmp_path):
     with pytest.raises(cryptomatte.Error):
         cryptomatte.repack(MULTICHANNEL, MULTICHANNEL)
     assert list(tmp_path.iterdir()) == []
+
+
+def test_merge_tiles_of_one_render(tmp_path):
+    import pathlib
+    import subprocess
+    from conftest import SOURCE_DIR
+
+    render = pathlib.Path(cryptomatte.__file__).resolve().parent.parent / "renderer" / "cryptomatte-render"
+    if not render.exists():
+        pytest.skip("no renderer built beside the module")
+    scene = str(SOURCE_DIR / "samples" / "scenes" / "assets.json")
+    for name, crop in (("whole", None), ("left", "0,0,170,179"), ("right", "150,0,319,179")):
+        args = [str(render), scene, "-o", str(tmp_path / f"{name}.exr"), "-q"]
+        subprocess.run(args + (["--crop", crop] if crop else []), check=True)
+    out = tmp_path / "merged.exr"
+    report = cryptomatte.merge([tmp_path / "left.exr", tmp_path / "right.exr"], out, mode="tiles",
+                               beauty=tmp_path / "whole.exr")
+    assert [(t["type"], t["inputs"]) for t in report["types"]] == [
+        ("CryptoObject", 2), ("CryptoMaterial", 2), ("CryptoAsset", 2)]
+    diff = cryptomatte.diff(tmp_path / "whole.exr", out)
+    assert diff["verdict"] == "pass"
+    with pytest.raises(cryptomatte.Error, match="mode must be 'objects' or 'tiles'"):
+        cryptomatte.merge([tmp_path / "left.exr", tmp_path / "right.exr"], tmp_path / "x.exr", mode="both")
+    assert not (tmp_path / "x.exr").exists()

@@ -57,10 +57,11 @@ struct RepackedType {
     std::size_t reordered_pixels = 0;
     std::size_t names = 0;                 // in the manifest written
     std::filesystem::path sidecar;         // with RepackOptions::sidecar_manifests
-    // With fewer ranks out than in: the coverage of named IDs (any but the background's ID 0, which
-    // is cut first) that no kept rank holds, over the image; the most one pixel lost, and the most
-    // one ID lost in one pixel (the first such pixel in row order), which is the largest
-    // difference `cryptomatte diff IN OUT` reports, where it reports it.
+    // With fewer ranks out than in (the top ones by coverage are kept, the background's ID 0 among
+    // them as renderers rank it): the coverage of named IDs (any but ID 0) that no kept rank
+    // holds, over the image; the most one pixel lost, and the most one ID lost in one pixel (the
+    // first such pixel in row order), which is the largest difference `cryptomatte diff IN OUT`
+    // reports, where it reports it.
     double dropped_coverage = 0.0;
     std::size_t dropped_pixels = 0;
     double dropped_pixel_max = 0.0;
