@@ -48,6 +48,8 @@ Frames resolve_frames(const MergeCliOptions& o) {
     f.inputs.any_sequence = first_sequence != nullptr;
     if (!first_sequence) {
         if (!o.input.frames.empty()) throw UsageError("--frames needs a sequence pattern among the inputs");
+        if (f.beauty && f.beauty->is_sequence())
+            throw UsageError("--beauty is a sequence pattern, and no input is: give the inputs as patterns too");
         f.inputs.frames.push_back({std::nullopt, f.patterns.front().path_for(0)});
         return f;
     }
@@ -93,8 +95,10 @@ Command add_merge_command(CLI::App& app) {
         std::vector<std::filesystem::path> firsts;
         for (const SequenceFrame& frame : inputs.frames) firsts.push_back(frame.path);
         check_rewrite_outputs(firsts, outputs, "merge");
-        for (const SequenceFrame& frame : inputs.frames)
+        for (const SequenceFrame& frame : inputs.frames) {
             for (const SequencePattern& p : frames.patterns) o->merge.protected_paths.push_back(p.path_for(frame.frame.value_or(0)));
+            if (frames.beauty) o->merge.protected_paths.push_back(frames.beauty->path_for(frame.frame.value_or(0)));
+        }
 
         // Opens one frame's inputs on the frame's threads; the first is the batch's own frame.
         const auto open_all = [&](FrameContext& context) {

@@ -11,7 +11,7 @@ std::string rank_report(const RepackedType& t, bool reordered) {
     if (!t.sidecar.empty()) line += fmt::format(", manifest in {} ({} names)", t.sidecar.string(), t.names);
     else if (t.names > 0) line += fmt::format(", manifest embedded ({} names)", t.names);
     else line += ", no manifest";
-    if (t.ranks_out < t.ranks_in) {
+    if (t.dropped_pixels > 0 || t.ranks_out < t.ranks_in) {
         if (t.dropped_pixels == 0) line += "; no coverage dropped";
         else
             line += fmt::format("; dropped coverage {:.6g} over {} pixels, at most {:.6g} in one pixel and {:.6g} of "

@@ -203,3 +203,46 @@ TEST(Merge, ObjectsJoinPixelByPixelAndASequenceFrameByFrame) {
     EXPECT_EQ(id_from_float(at("CryptoObject00.B", 6)), kBackgroundId);
     EXPECT_EQ(at("CryptoObject00.A", 6), 0.375f);
 }
+
+TEST(Merge, WhatCouldGoUnnoticedIsSaid) {
+    TempDir dir;
+    // Halves of 2 ranks each, joined at the default rank count (2): what no rank holds is reported.
+    render("assets", dir / "a.exr", {"--holdout", "chair*", "--ranks", "2"});
+    render("assets", dir / "b.exr", {"--holdout", "-chair*", "--ranks", "2"});
+    const CommandResult r = cli({"merge", (dir / "a.exr").string(), (dir / "b.exr").string(), "-o",
+                                 (dir / "merged.exr").string(), "-l", "CryptoObject"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.out.find("CryptoObject: joined from 2 inputs, 2 ranks, manifest embedded (7 names); dropped coverage "),
+              std::string::npos)
+        << r.out;
+    // One file twice would add its coverage to itself.
+    const CommandResult twice = cli({"merge", (dir / "a.exr").string(), (dir / "a.exr").string(), "-o",
+                                     (dir / "twice.exr").string()});
+    EXPECT_EQ(twice.exit_code, 1);
+    EXPECT_NE(twice.err.find("a.exr: given twice: its coverage would be added to itself"), std::string::npos) << twice.err;
+    // An input whose window is smaller misses its objects outside it; a beauty that is one tile.
+    render("assets", dir / "left.exr", {"--crop", "0,0,170,179"});
+    render("assets", dir / "right.exr", {"--crop", "150,0,319,179"});
+    const CommandResult objects = cli({"merge", (dir / "a.exr").string(), (dir / "left.exr").string(), "-o",
+                                       (dir / "o.exr").string(), "-l", "CryptoObject"});
+    EXPECT_EQ(objects.exit_code, 0) << objects.err;
+    EXPECT_NE(objects.err.find("left.exr: CryptoObject: its data window (0, 0) - (170, 179) is not the output's (0, 0) "
+                               "- (319, 179): its objects are missing outside it"),
+              std::string::npos)
+        << objects.err;
+    const CommandResult tiles = cli({"merge", "--mode", "tiles", (dir / "left.exr").string(),
+                                     (dir / "right.exr").string(), "-o", (dir / "t.exr").string()});
+    EXPECT_EQ(tiles.exit_code, 0) << tiles.err;
+    EXPECT_NE(tiles.err.find("left.exr: the beauty's data window (0, 0) - (170, 179) is not the output's (0, 0) - "
+                             "(319, 179): its channels are 0 outside it (--beauty gives another file)"),
+              std::string::npos)
+        << tiles.err;
+    // A holdout that names no object of the scene would split nothing.
+    const CommandResult typo = run_command(CRYPTOMATTE_RENDER, {(kScenes / "assets.json").string(), "-o",
+                                                                 (dir / "typo.exr").string(), "-q", "--holdout", "-chiar*"});
+    EXPECT_EQ(typo.exit_code, 1);
+    EXPECT_NE(typo.err.find("--holdout: -chiar* matches no name in the manifest (no object of the scene)"),
+              std::string::npos)
+        << typo.err;
+    EXPECT_FALSE(fs::exists(dir / "typo.exr"));
+}

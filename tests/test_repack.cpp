@@ -438,7 +438,7 @@ TEST(Repack, PartsOfOtherWindowsLongNamesAndALayerThatKeepsItsPartsName) {
     EXPECT_NE(d.out.find(type + ": pass, 0 of 2 names differ"), std::string::npos) << d.out;
 }
 
-TEST(Repack, CuttingRanksKeepsTheTopRanksAndReportsWhatNamesLost) {
+TEST(Repack, CuttingRanksDropsTheBackgroundFirstAndReportsTheRest) {
     TempDir dir;
     SyntheticExr spec;
     spec.with_metadata(manifest_of({"a", "b", "c"}));
@@ -450,15 +450,15 @@ TEST(Repack, CuttingRanksKeepsTheTopRanksAndReportsWhatNamesLost) {
     const CommandResult r =
         cli({"repack", (dir / "in.exr").string(), "-o", (dir / "out.exr").string(), "--ranks", "2", "--preview", "drop"});
     ASSERT_EQ(r.exit_code, 0) << r.err;
-    // 42 pixels (x < 7) keep b and the background, and lose a's 0.15 and c's 0.1; column 7 drops
+    // 42 pixels (x < 7) keep b and a, the background cut first, and lose c's 0.1; column 7 drops
     // a NaN, which no sum takes.
     EXPECT_EQ(r.out, (dir / "out.exr").string() +
                          ": CryptoObject: 2 ranks of 6, 0 pixels reordered, manifest embedded (3 names); dropped "
-                         "coverage 10.5 over 42 pixels, at most 0.25 in one pixel and 0.15 of one name (at 0,0); 6 "
+                         "coverage 4.2 over 42 pixels, at most 0.1 in one pixel and 0.1 of one name (at 0,0); 6 "
                          "dropped ranks of NaN or infinite coverage left out\n");
     const FloatImage image = read_image(dir / "out.exr");
     EXPECT_EQ(rank_at(image, "CryptoObject", 0, 3, 3), (std::pair<Id, float>{kB, 0.5f}));
-    EXPECT_EQ(rank_at(image, "CryptoObject", 1, 3, 3), (std::pair<Id, float>{kBackgroundId, 0.25f}));
+    EXPECT_EQ(rank_at(image, "CryptoObject", 1, 3, 3), (std::pair<Id, float>{kA, 0.15f}));  // not the background
     EXPECT_EQ(rank_at(image, "CryptoObject", 1, 7, 3), (std::pair<Id, float>{kC, 0.2f}));
 }
 

@@ -227,7 +227,12 @@ void name_objects(const Scene& scene, Job& job) {
     if (!scene.render.holdout.empty()) {
         Manifest objects;
         for (const Object& object : scene.objects) objects.add(object.name, id_from_name(object.name));
-        const IdSet held = MatteList::parse(scene.render.holdout, {scene.file.string(), "--holdout"}).resolve(&objects);
+        Warnings missing;
+        const IdSet held =
+            MatteList::parse(scene.render.holdout, {scene.file.string(), "--holdout"}).resolve(&objects, &missing);
+        // A typo would hold out nothing (or, excluded, everything): the split would be wrong.
+        if (!missing.empty())
+            throw Error(scene.file.string(), "--holdout", missing.front().message + " (no object of the scene)");
         for (std::size_t o = 0; o < scene.objects.size(); ++o)
             job.holdout[o] = held.count(id_from_name(scene.objects[o].name)) > 0;
     }

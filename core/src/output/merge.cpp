@@ -97,6 +97,10 @@ std::unique_ptr<MergePlan> plan_merge(const std::vector<const CryptomatteFile*>&
     auto plan = std::make_unique<MergePlan>();
     std::vector<fs::path> protected_paths = options.protected_paths;
     const CryptomatteFile* beauty_file = nullptr;
+    for (std::size_t i = 0; i < inputs.size(); ++i)
+        for (std::size_t j = 0; j < i; ++j)
+            if (same_path(inputs[i]->path(), inputs[j]->path()))
+                throw Error(inputs[i]->path().string(), {}, "given twice: its coverage would be added to itself");
     for (const CryptomatteFile* f : inputs) {
         if (!f->incomplete_parts().empty())
             throw Error(f->path().string(), {}, incomplete_part_message(f->incomplete_parts().front()) + "; refused");
@@ -111,14 +115,17 @@ std::unique_ptr<MergePlan> plan_merge(const std::vector<const CryptomatteFile*>&
         try {
             plan->own_beauty = CryptomatteFile::open(beauty, OpenOptions{false, false, 1});
             beauty_file = &*plan->own_beauty;
-        } catch (const Error&) {
+        } catch (const Error& e) {
+            if (e.code() != "no-cryptomatte") throw;
         }
+        if (beauty_file && !beauty_file->incomplete_parts().empty())
+            throw Error(beauty.string(), {}, incomplete_part_message(beauty_file->incomplete_parts().front()) + "; refused");
     }
     plan->beauty = beauty_file ? detail::open_exr(*beauty_file) : detail::open_exr(beauty);
     const Box display = detail::to_box(plan->beauty->header(0).displayWindow());
     for (const CryptomatteFile* f : inputs)
         for (const CryptomatteType& t : f->types())
-            if (t.display_window != display)
+            if ((options.type.empty() || t.name() == options.type) && t.display_window != display)
                 throw Error(f->path().string(), t.name(), fmt::format("the display window {}x{} differs from {}'s "
                                                                       "{}x{}; renders of one shot share it",
                                                                       t.display_window.width(),
@@ -132,7 +139,7 @@ std::unique_ptr<MergePlan> plan_merge(const std::vector<const CryptomatteFile*>&
         for (const CryptomatteFile* f : inputs)
             for (const CryptomatteType& t : f->types())
                 if (std::find(names.begin(), names.end(), t.name()) == names.end()) names.push_back(t.name());
-    detail::CopiedFile copied{beauty.string(), &*plan->beauty, {}, {}};
+    detail::CopiedFile copied{beauty.string(), &*plan->beauty, {}, {}, true};
     if (beauty_file)
         for (const CryptomatteType& t : beauty_file->types()) {
             for (const Rank& r : t.layout.ranks) {
@@ -174,6 +181,7 @@ std::unique_ptr<MergePlan> plan_merge(const std::vector<const CryptomatteFile*>&
             out.manifest = plan->manifests.back().get();
         }
         out.preview = options.preview == PreviewChoice::Make ? PreviewChoice::Make : PreviewChoice::Drop;
+        out.background_competes = true;  // as the renderer ranked the whole render
         out.report.type = name;
         out.report.ranks_in = most;
         plan->counts.push_back(out.sources.size());

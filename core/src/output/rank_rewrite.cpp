@@ -41,6 +41,10 @@ namespace {
 constexpr const char* kComponents[4] = {"R", "G", "B", "A"};
 // Rows decoded, sorted and compressed at a time: the memory a rewrite holds, whatever the frame.
 constexpr int kBandRows = 64;
+// What named coverage may leave of a pixel and still leave no background: float roundings.
+constexpr double kNoBackground = 1e-6;
+// Named coverage of a joined pixel above 1 by more than this: inputs that overlap (warned).
+constexpr double kOverfull = 1e-5;
 
 // Whether two attributes hold the same value, as OpenEXR writes them.
 bool same_value(const Imf::Attribute& a, const Imf::Attribute& b) {
@@ -72,6 +76,8 @@ Imf::PixelType imf_type(ChannelType type) noexcept {
     }
     return Imf::FLOAT;
 }
+
+std::string describe(const Box& b) { return fmt::format("({}, {}) - ({}, {})", b.xmin, b.ymin, b.xmax, b.ymax); }
 
 // Rank r's output channels: layer r / 2, R and G or B and A.
 std::pair<std::string, std::string> rank_channels(const std::string& type, std::size_t r) {
@@ -138,7 +144,8 @@ struct PixelRanks {
             entries[kept++] = entries[k];
         }
         n = kept;
-        if (background && named < 1.0) {
+        // Float sums of coverages that fill the pixel fall short of 1 by a rounding or two.
+        if (background && named < 1.0 - kNoBackground) {
             if (n == entries.size()) entries.push_back({});
             entries[n++] = {0, static_cast<float>(1.0 - named)};
         }
@@ -156,6 +163,8 @@ struct PixelRanks {
 // What a band's rows found, per type.
 struct Figures {
     std::size_t reordered = 0;
+    std::size_t overfull = 0;  // joined pixels whose named coverage sums above 1
+    double overfull_max = 0.0;
     std::size_t non_finite = 0;  // dropped ranks whose coverage is NaN or infinite
     double dropped = 0.0;
     std::size_t dropped_pixels = 0;
@@ -171,6 +180,8 @@ struct Figures {
     }
     void add(const Figures& o) {
         reordered += o.reordered;
+        overfull += o.overfull;
+        overfull_max = std::max(overfull_max, o.overfull_max);
         non_finite += o.non_finite;
         dropped += o.dropped;
         dropped_pixels += o.dropped_pixels;
@@ -226,6 +237,25 @@ RankRewrite::RankRewrite(CopiedFile copied, std::vector<RewrittenType> types, Ra
     for (const RewrittenType& t : types_)
         for (const RankSource& s : t.sources) window_ = window_.united(s.type->data_window);
     refuse_huge_union(window_, name);
+    // What a source or the beauty does not cover is missing from the output there: said.
+    for (const RewrittenType& t : types_)
+        for (const RankSource& s : t.sources)
+            if (join_ == RankJoin::Add && t.sources.size() > 1 && s.type->data_window != window_)
+                warnings_.push_back({s.file->path().string(), s.type->name(),
+                                     fmt::format("its data window {} is not the output's {}: its objects are missing "
+                                                 "outside it",
+                                                 describe(s.type->data_window), describe(window_)),
+                                     "window-differs"});
+    Box beauty;
+    for (int p = 0; p < in.parts(); ++p) {
+        const Box box = to_box(in.header(p).dataWindow());
+        beauty = p == 0 ? box : beauty.united(box);
+    }
+    if (copied_.covers_output && beauty != window_)
+        warnings_.push_back({name, {}, fmt::format("the beauty's data window {} is not the output's {}: its channels "
+                                                   "are 0 outside it (--beauty gives another file)",
+                                                   describe(beauty), describe(window_)),
+                             "window-differs"});
 
     std::set<std::string> keys;
     Imf::ChannelList channels;
@@ -380,9 +410,23 @@ void join_rows(const RewrittenType& t, const std::vector<std::unique_ptr<RankRea
                 pixel.sort();
             }
             figures.reordered += pixel.reordered;
-            // The top ranks by coverage, the background's ID 0 among them as renderers rank it.
-            const std::size_t n = pixel.n;
-            const std::vector<Entry>& entries = pixel.entries;
+            std::size_t n = pixel.n;
+            std::vector<Entry>& entries = pixel.entries;
+            if (join == RankJoin::Add && t.sources.size() > 1) {
+                double named = 0.0;
+                for (std::size_t k = 0; k < n; ++k)
+                    if (entries[k].id != 0 && std::isfinite(entries[k].coverage)) named += entries[k].coverage;
+                if (named > 1.0 + kOverfull) {
+                    ++figures.overfull;
+                    figures.overfull_max = std::max(figures.overfull_max, named);
+                }
+            }
+            if (n > ranks_out && !t.background_competes) {
+                // The background's ID 0 is no name: cut first, so no named coverage makes way for it.
+                const auto end = std::stable_partition(entries.begin(), entries.begin() + static_cast<std::ptrdiff_t>(n),
+                                                       [](const Entry& e) { return e.id != 0; });
+                n = static_cast<std::size_t>(end - entries.begin());
+            }
             const std::size_t column = static_cast<std::size_t>(x - window.xmin);
             for (std::size_t r = 0; r < std::min(n, ranks_out); ++r) {
                 const float id = id_to_float(entries[r].id);
@@ -475,8 +519,12 @@ void RankRewrite::write(int threads) {
                                                           static_cast<int64_t>(width), y1 - y0 + 1, slot.bytes,
                                                           writer.line_bytes()));
                 }
-                parts[p]->setFrameBuffer(frame);
-                parts[p]->readPixels(a, b);
+                try {
+                    parts[p]->setFrameBuffer(frame);
+                    parts[p]->readPixels(a, b);
+                } catch (const std::exception& e) {
+                    throw Error(copied_.name, {}, fmt::format("cannot read rows {} to {}: {}", a, b, e.what()));
+                }
             }
             for (std::size_t t = 0; t < types_.size(); ++t) {
                 int a = y1 + 1, b = y0 - 1;  // the band's rows some source holds
@@ -495,14 +543,21 @@ void RankRewrite::write(int threads) {
                     const std::lock_guard lock(mutex);
                     figures[t].add(found);
                 }, 4);
-                if (const Figures& f = figures[t]; f.differs_at) {
-                    const RankSource& first = types_[t].sources[f.differs_from];
-                    const RankSource& other = types_[t].sources[f.differs_source];
-                    throw Error(other.file->path().string(), other.type->name(),
-                                fmt::format("pixel ({}, {}) holds other ranks than in {}, where the tiles overlap; "
-                                            "tiles must agree there (refused, nothing written)",
-                                            f.differs_at->first, f.differs_at->second, first.file->path().string()));
-                }
+            }
+            // The first pixel in row order where tiles differ, of any type.
+            std::optional<std::size_t> differs;
+            for (std::size_t t = 0; t < types_.size(); ++t)
+                if (figures[t].differs_at &&
+                    (!differs || Figures::row_order(*figures[t].differs_at, *figures[*differs].differs_at)))
+                    differs = t;
+            if (differs) {
+                const Figures& f = figures[*differs];
+                const RankSource& first = types_[*differs].sources[f.differs_from];
+                const RankSource& other = types_[*differs].sources[f.differs_source];
+                throw Error(other.file->path().string(), other.type->name(),
+                            fmt::format("pixel ({}, {}) holds other ranks than in {}, where the tiles overlap; "
+                                        "tiles must agree there (refused, nothing written)",
+                                        f.differs_at->first, f.differs_at->second, first.file->path().string()));
             }
             writer.write(y0, y1 - y0 + 1, raw.data());
         }
@@ -516,6 +571,12 @@ void RankRewrite::write(int threads) {
             r.dropped_id_max = figures[t].id_max;
             r.dropped_id_max_at = figures[t].id_max_at;
             r.dropped_non_finite = figures[t].non_finite;
+            if (figures[t].overfull > 0)
+                warnings_.push_back({output_.string(), types_[t].name,
+                                     fmt::format("{} pixels hold named coverage summing above 1 (up to {:.4f}) once "
+                                                 "joined: do the inputs overlap? --mode objects adds their coverage",
+                                                 figures[t].overfull, figures[t].overfull_max),
+                                     "coverage-above-one"});
         }
     });
 }

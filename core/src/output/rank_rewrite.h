@@ -49,6 +49,10 @@ struct RewrittenType {
     // Keep copies the preview channels of sources.front() (repack); Make paints the gizmo's
     // palette from the written ranks.
     PreviewChoice preview = PreviewChoice::Drop;
+    // When a pixel holds more IDs than `ranks`: the background's ID 0 competes by its coverage,
+    // as renderers rank it (merge, so split renders join into the whole one), or is cut first,
+    // so no named coverage makes way for it (repack --ranks).
+    bool background_competes = false;
     RepackedType report;  // its figures filled by write()
 };
 
@@ -58,6 +62,8 @@ struct CopiedFile {
     const Imf::MultiPartInputFile* exr = nullptr;
     std::set<std::pair<int, std::string>> skipped_channels;  // (part, channel): rewritten ranks, previews
     std::vector<std::string> skipped_keys;                    // metadata keys of rewritten types
+    // Whether it should cover the output's window (merge's beauty): a warning says when not.
+    bool covers_output = false;
 };
 
 class RankRewrite {
