@@ -558,3 +558,16 @@ TEST(Repack, LintSaysWhatRepackFixesAndRepackFixesIt) {
     ASSERT_EQ(cli({"prune", (dir / "big.exr").string(), "-o", (dir / "pruned.exr").string()}).exit_code, 0);
     EXPECT_FALSE(has(lint_codes({(dir / "pruned.exr").string()}), "oversized-manifest"));
 }
+
+TEST(Repack, VerboseSaysWhichDecoderReadTheRanks) {
+    TempDir dir;
+    const CommandResult used = cli({"repack", kCornell, "-o", (dir / "a.exr").string(), "-v"});
+    ASSERT_EQ(used.exit_code, 0) << used.err;
+    EXPECT_NE(used.err.find(kCornell + ": chunk-decoder: used"), std::string::npos) << used.err;
+    const CommandResult declined = cli({"repack", kMulti, "-o", (dir / "b.exr").string(), "-v"});
+    ASSERT_EQ(declined.exit_code, 0) << declined.err;
+    EXPECT_NE(declined.err.find(kMulti + ": chunk-decoder: declined (not-scanline): part 0 is tiled; OpenEXR's reader "
+                                         "reads it"),
+              std::string::npos)
+        << declined.err;
+}
