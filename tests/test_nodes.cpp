@@ -282,6 +282,12 @@ TEST(Decryptomatte, PlanAndChannels) {
     EXPECT_EQ(channels[1].name, "has_?_asterisk");
     EXPECT_EQ(channels[2].channel, "id_" + id_to_hex(id_from_float(123.45f)));
     EXPECT_EQ(channels[2].ids, IdSet{id_from_float(123.45f)});
+    // Only exclusions: a channel for every other name, as the matte of the list selects them.
+    d.parameters().set("matte_list", std::string("-has_n*"));
+    const auto but_one = d.plan(manifest);
+    ASSERT_EQ(but_one.size(), 3u);
+    EXPECT_EQ(but_one[0].name, "has_*_asterisk");
+    EXPECT_EQ(but_one[2].name, "sphere_?_2");
     d.parameters().set("matte_list", std::string());
     EXPECT_EQ(error_text([&] { d.plan(manifest); }),
               "Decryptomatte: nothing selected; give a matte list or all");

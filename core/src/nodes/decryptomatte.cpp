@@ -106,13 +106,18 @@ std::vector<DecryptChannel> Decryptomatte::plan(const Manifest& manifest, Warnin
         }();
         // Expand patterns to names, then warn about what matched nothing.
         list.resolve(&manifest, warnings, where);
-        const MatteList expanded = list.expanded(manifest);
-        for (const MatteEntry& e : expanded.entries()) {
-            if (e.exclude) continue;
-            if (e.kind == MatteEntry::Kind::Id) named.emplace_back(e.format(), e.id);
-            else {
-                const auto id = manifest.find(e.text);
-                named.emplace_back(e.text, id ? *id : id_from_name(e.text));
+        if (exclusions.size() == list.entries().size()) {
+            // Only exclusions: every name but those, as MatteList::resolve selects them.
+            for (const ManifestEntry& e : manifest.entries()) named.emplace_back(e.name, e.id);
+        } else {
+            const MatteList expanded = list.expanded(manifest);
+            for (const MatteEntry& e : expanded.entries()) {
+                if (e.exclude) continue;
+                if (e.kind == MatteEntry::Kind::Id) named.emplace_back(e.format(), e.id);
+                else {
+                    const auto id = manifest.find(e.text);
+                    named.emplace_back(e.text, id ? *id : id_from_name(e.text));
+                }
             }
         }
         std::erase_if(named, [&](const auto& n) { return excluded.count(n.second) != 0; });
