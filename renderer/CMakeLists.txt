@@ -6,14 +6,18 @@ add_library(cryptomatte_renderer STATIC
   src/bvh.cpp
   src/camera.cpp
   src/filter.cpp
+  src/filter_integral.cpp
   src/names.cpp
+  src/polygon.cpp
   src/progress.cpp
   src/ranking.cpp
   src/render.cpp
   src/sampler.cpp
+  src/scanline.cpp
   src/scene.cpp
   src/scene_json.cpp
   src/shape.cpp
+  src/tessellate.cpp
   src/tracer.cpp
   src/transform.cpp
 )

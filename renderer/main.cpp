@@ -32,6 +32,7 @@ void print_error(const std::string& message) {
 
 // Command-line values that replace the scene's own.
 struct Overrides {
+    std::string method;
     std::optional<int> samples;
     std::string resolution;
     std::string filter;
@@ -101,6 +102,7 @@ std::vector<CryptoType> parse_types(const std::string& list) {
 // Throws Error naming the option; a usage error.
 void apply(const Overrides& o, Scene& scene) {
     RenderSettings& r = scene.render;
+    if (!o.method.empty()) r.method = o.method == "raycast" ? RenderMethod::Raycast : RenderMethod::Scanline;
     if (o.samples) r.samples = *o.samples;
     if (!o.resolution.empty()) {
         const auto wh = integers(o.resolution, 2, "x", "--resolution", "WIDTHxHEIGHT");
@@ -171,7 +173,13 @@ int main(int argc, char** argv) {
         ->check(CLI::Range(0, 1024));
     app.add_flag("-q,--quiet", quiet, "No progress bar and no stats on stderr");
     app.add_flag("--sidecar", o.sidecar, "Manifests in sidecar files <stem>.<type>.json");
-    app.add_option("--samples", o.samples, "n, for n x n stratified samples per pixel")
+    app.add_option("--method", o.method,
+                   "scanline (default): exact analytic coverage of polygons; raycast: n x n stratified "
+                   "samples per pixel, an independent check")
+        ->check(CLI::IsMember({"scanline", "raycast"}));
+    app.add_option("--samples", o.samples,
+                   "n: n x n stratified samples per pixel (raycast), or of time and lens (scanline, with "
+                   "motion blur or depth of field)")
         ->check(CLI::Range(1, 256));
     app.add_option("--resolution", o.resolution, "Image size, WIDTHxHEIGHT");
     app.add_option("--filter", o.filter,

@@ -43,11 +43,17 @@ CameraRays::CameraRays(const Camera& camera)
                                          : dot(camera.look_at - camera.position, forward_);
 }
 
+double CameraRays::max_pixels_per_unit(double distance) const noexcept {
+    const double tx = tan_half_;
+    const double ty = tan_half_ * height_ / width_;
+    return pixels_per_tan_ * (1.0 + tx * tx + ty * ty) / distance;
+}
+
 Ray CameraRays::generate(const CameraSample& s) const {
     const double sx = (2.0 * s.film_x / width_ - 1.0) * tan_half_;
     const double sy = (1.0 - 2.0 * s.film_y / height_) * tan_half_ * height_ / width_;
     const Vec3 direction = forward_ + right_ * sx + up_ * sy;
-    Ray ray{position_, direction, shutter_open_ + (shutter_close_ - shutter_open_) * s.time};
+    Ray ray{position_, direction, shutter_time(s.time)};
     if (lens_radius_ > 0.0) {
         double lx, ly;
         concentric_disc(s.lens_u, s.lens_v, lx, ly);

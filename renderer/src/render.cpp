@@ -5,7 +5,10 @@
 #include <cryptomatte/render/ranking.h>
 #include <cryptomatte/render/render.h>
 #include <cryptomatte/render/sampler.h>
+#include <cryptomatte/render/tessellate.h>
 #include <cryptomatte/render/tracer.h>
+
+#include "render_job.h"
 
 #include <fmt/format.h>
 
@@ -13,71 +16,67 @@
 #include <chrono>
 #include <exception>
 #include <mutex>
+#include <optional>
 
 namespace cryptomatte::render {
 
+namespace detail {
+
+void start_tile(const Job& job, const Box& tile, Scratch& s) {
+    const std::size_t types = job.type_count;
+    const std::size_t pixels = static_cast<std::size_t>(tile.width()) * tile.height();
+    s.rgba.assign(4 * pixels, 0.0);
+    s.weight.assign(pixels, 0.0);
+    if (s.maps.size() < pixels * types) s.maps.resize(pixels * types);
+    for (std::size_t i = 0; i < pixels * types; ++i) s.maps[i].clear();
+}
+
+void finish_tile(Job& job, std::size_t tile_index, Scratch& s) {
+    const Box tile = job.tiles[tile_index];
+    const std::size_t types = job.type_count;
+    const bool explicit_background = job.scene.render.background == Background::Explicit;
+    const int w = tile.width();
+    TileStats& stats = job.tile_stats[tile_index];
+    stats.types.resize(types);
+    // Normalise by the total weight, for the beauty and for every coverage alike.
+    RenderResult& out = job.result;
+    for (int y = tile.ymin; y <= tile.ymax; ++y)
+        for (int x = tile.xmin; x <= tile.xmax; ++x) {
+            const std::size_t p = std::size_t(y - tile.ymin) * w + (x - tile.xmin);
+            const double total = s.weight[p];
+            const std::size_t at = out.beauty.index(x, y);
+            for (std::size_t c = 0; c < 4; ++c)
+                out.beauty.plane(c)[at] = total > 0.0 ? float(s.rgba[4 * p + c] / total) : 0.0f;
+            for (std::size_t k = 0; k < types; ++k) {
+                std::vector<IdWeight>& entries = s.maps[p * types + k].entries();
+                const double dropped =
+                    write_ranks(entries, total, explicit_background, job.ranks[k], at);
+                TypeStats& t = stats.types[k];
+                t.max_ids = std::max(t.max_ids, entries.size());
+                if (entries.size() > job.ranks[k].rank_count()) {
+                    ++t.pixels_with_drops;
+                    t.dropped_coverage += dropped;
+                    t.max_dropped = std::max(t.max_dropped, dropped);
+                }
+                if (job.options.keep_full_coverage) {
+                    auto& full = out.full_coverage[k][at];
+                    full.clear();
+                    for (const IdWeight& e : entries) full.push_back({e.id, e.weight / total});
+                }
+            }
+        }
+}
+
+}  // namespace detail
+
 namespace {
 
-// What one camera sample saw: premultiplied colour, alpha, and each visible surface's share
-// α_i · Π_{j<i}(1 − α_j) of it; the remainder T is the background's.
-struct SampleValue {
-    Vec3 colour;
-    double alpha = 0.0;
-    double transmittance = 1.0;
-    double held = 0.0;  // the holdouts' share, the background's with the remainder
-    struct Share {
-        std::uint32_t object;
-        double fraction;
-    };
-    std::vector<Share> shares;
-};
-
-struct TileStats {
-    std::size_t rays = 0;
-    std::size_t hits = 0;
-    std::vector<TypeStats> types;
-};
-
-// What the workers share, read-only but for the output planes (each tile writes its own
-// pixels) and the per-tile stats (each tile its own slot).
-struct Job {
-    Job(const Scene& s, const RenderOptions& o, RenderResult& r)
-        : scene(s),
-          options(o),
-          camera(s.camera),
-          tracer(s),
-          light(normalize(s.light.direction)),
-          type_count(s.render.types.size()),
-          result(r) {}
-
-    const Scene& scene;
-    const RenderOptions& options;
-    CameraRays camera;
-    Tracer tracer;
-    Vec3 light;
-    std::size_t type_count = 0;
-    std::vector<Id> ids;  // [object * type_count + type]
-    std::vector<char> holdout;  // [object]
-    // [type]: the manifests, and the ranks the tiles write; then moved into result.types.
-    std::vector<Manifest> manifests;
-    std::vector<RankImage> ranks;
-    std::vector<Box> tiles;
-    int margin = 0;
-    RenderResult& result;
-    std::vector<TileStats> tile_stats;
-};
-
-// One worker's scratch space, reused from tile to tile so the hot loop does not allocate.
-struct Scratch {
-    std::vector<double> rgba;     // 4 per pixel
-    std::vector<double> weight;   // filter weight per pixel: the denominator of every coverage
-    std::vector<IdWeights> maps;  // [pixel * type_count + type]
-    std::vector<Hit> hits;
-    SampleValue sample;
-};
+using detail::Job;
+using detail::SampleValue;
+using detail::Scratch;
 
 void shade(const Job& job, const Ray& ray, Scratch& s) {
-    job.tracer.trace(ray, s.hits);
+    job.tracer->trace(ray, s.hits);
     SampleValue& v = s.sample;
     v.colour = {};
     v.transmittance = 1.0;
@@ -108,17 +107,9 @@ template <typename Kernel>
 void render_tile(Job& job, const Kernel& kernel, std::size_t tile_index, Scratch& s) {
     const Box tile = job.tiles[tile_index];
     const Scene& scene = job.scene;
-    const std::size_t types = job.type_count;
-    const bool explicit_background = scene.render.background == Background::Explicit;
     const int w = tile.width();
-    const std::size_t pixels = static_cast<std::size_t>(w) * tile.height();
-    s.rgba.assign(4 * pixels, 0.0);
-    s.weight.assign(pixels, 0.0);
-    if (s.maps.size() < pixels * types) s.maps.resize(pixels * types);
-    for (std::size_t i = 0; i < pixels * types; ++i) s.maps[i].clear();
-
-    TileStats& stats = job.tile_stats[tile_index];
-    stats.types.resize(types);
+    detail::start_tile(job, tile, s);
+    detail::TileStats& stats = job.tile_stats[tile_index];
     const double r = kernel.radius();
     PixelSampler sampler(scene.render.samples, scene.render.seed);
     for (int qy = tile.ymin - job.margin; qy <= tile.ymax + job.margin; ++qy)
@@ -136,57 +127,17 @@ void render_tile(Job& job, const Kernel& kernel, std::size_t tile_index, Scratch
                 shade(job, job.camera.generate(cs), s);
                 ++stats.rays;
                 stats.hits += s.hits.size();
-                const SampleValue& v = s.sample;
                 for (int py = y0; py <= y1; ++py)
                     for (int px = x0; px <= x1; ++px) {
                         const double weight =
                             kernel.evaluate(cs.film_x - (px + 0.5), cs.film_y - (py + 0.5));
                         if (weight == 0.0) continue;
-                        const std::size_t p = std::size_t(py - tile.ymin) * w + (px - tile.xmin);
-                        double* rgba = &s.rgba[4 * p];
-                        rgba[0] += weight * v.colour.x;
-                        rgba[1] += weight * v.colour.y;
-                        rgba[2] += weight * v.colour.z;
-                        rgba[3] += weight * v.alpha;
-                        s.weight[p] += weight;
-                        for (std::size_t k = 0; k < types; ++k) {
-                            IdWeights& map = s.maps[p * types + k];
-                            for (const SampleValue::Share& share : v.shares)
-                                map.add(job.ids[share.object * types + k], weight * share.fraction);
-                            if (explicit_background && v.transmittance + v.held > 0.0)
-                                map.add(kBackgroundId, weight * (v.transmittance + v.held));
-                        }
+                        detail::accumulate(job, s.sample, weight,
+                                           std::size_t(py - tile.ymin) * w + (px - tile.xmin), s);
                     }
             }
         }
-
-    // Normalise by the total weight, for the beauty and for every coverage alike.
-    RenderResult& out = job.result;
-    for (int y = tile.ymin; y <= tile.ymax; ++y)
-        for (int x = tile.xmin; x <= tile.xmax; ++x) {
-            const std::size_t p = std::size_t(y - tile.ymin) * w + (x - tile.xmin);
-            const double total = s.weight[p];
-            const std::size_t at = out.beauty.index(x, y);
-            for (std::size_t c = 0; c < 4; ++c)
-                out.beauty.plane(c)[at] = total > 0.0 ? float(s.rgba[4 * p + c] / total) : 0.0f;
-            for (std::size_t k = 0; k < types; ++k) {
-                std::vector<IdWeight>& entries = s.maps[p * types + k].entries();
-                const double dropped =
-                    write_ranks(entries, total, explicit_background, job.ranks[k], at);
-                TypeStats& t = stats.types[k];
-                t.max_ids = std::max(t.max_ids, entries.size());
-                if (entries.size() > job.ranks[k].rank_count()) {
-                    ++t.pixels_with_drops;
-                    t.dropped_coverage += dropped;
-                    t.max_dropped = std::max(t.max_dropped, dropped);
-                }
-                if (job.options.keep_full_coverage) {
-                    auto& full = out.full_coverage[k][at];
-                    full.clear();
-                    for (const IdWeight& e : entries) full.push_back({e.id, e.weight / total});
-                }
-            }
-        }
+    detail::finish_tile(job, tile_index, s);
 }
 
 std::vector<Box> split_tiles(const Box& window, int size) {
@@ -256,9 +207,13 @@ int render_tiles(const Scene& scene, const RenderOptions& options, Job& job, int
     std::mutex progress_mutex;
     auto last_report = std::chrono::steady_clock::now();
     parallel_chunks(0, int(job.tiles.size()), 1, threads, [&](int from, int to, int slot) {
-        std::visit([&](const auto& kernel) {
-            for (int i = from; i < to; ++i) render_tile(job, kernel, std::size_t(i), scratch[std::size_t(slot)]);
-        }, scene.render.filter);
+        Scratch& mine = scratch[std::size_t(slot)];
+        if (scene.render.method == RenderMethod::Scanline)
+            for (int i = from; i < to; ++i) detail::render_scanline_tile(job, std::size_t(i), mine);
+        else
+            std::visit([&](const auto& kernel) {
+                for (int i = from; i < to; ++i) render_tile(job, kernel, std::size_t(i), mine);
+            }, scene.render.filter);
         const std::size_t finished = done += std::size_t(to - from);
         if (!options.progress) return;
         // At most ten reports a second, from whichever thread finished a tile.
@@ -292,9 +247,12 @@ RenderStats sum_stats(const Scene& scene, const Job& job, const RenderResult& re
         t.manifest_size = result.types[k].manifest->size();
         stats.types.push_back(t);
     }
-    for (const TileStats& tile : job.tile_stats) {
+    stats.method = scene.render.method;
+    if (job.plan) detail::scanline_stats(*job.plan, stats);
+    for (const detail::TileStats& tile : job.tile_stats) {
         stats.camera_rays += tile.rays;
         stats.surface_hits += tile.hits;
+        stats.fragments += tile.fragments;
         for (std::size_t k = 0; k < type_count; ++k) {
             TypeStats& t = stats.types[k];
             t.max_ids = std::max(t.max_ids, tile.types[k].max_ids);
@@ -308,10 +266,15 @@ RenderStats sum_stats(const Scene& scene, const Job& job, const RenderResult& re
 
 }  // namespace
 
-RenderResult render(const Scene& scene, const RenderOptions& options, int threads_asked) {
-    check(scene);
+RenderResult render(const Scene& input, const RenderOptions& options, int threads_asked) {
+    check(input);
     const auto start = std::chrono::steady_clock::now();
-    const Box data = scene.data_window();
+    const Box data = input.data_window();
+    // The scanline method renders polygons: spheres and discs become meshes first, and that
+    // tessellation is the scene it renders exactly.
+    std::optional<Scene> tessellated_scene;
+    if (input.render.method == RenderMethod::Scanline) tessellated_scene = tessellated(input, false);
+    const Scene& scene = tessellated_scene ? *tessellated_scene : input;
 
     RenderResult result;
     result.beauty = FloatImage(data, scene.display_window(), {"R", "G", "B", "A"});
@@ -324,12 +287,17 @@ RenderResult render(const Scene& scene, const RenderOptions& options, int thread
     job.tile_stats.resize(job.tiles.size());
     // Pixel q's samples lie in [q, q + 1); they reach pixel p when |s - (p + ½)| <= r.
     job.margin = int(std::floor(filter_radius(scene.render.filter) + 0.5));
+    if (scene.render.method == RenderMethod::Scanline)
+        job.plan = detail::make_scanline_plan(job, threads_asked);
+    else
+        job.tracer = std::make_unique<Tracer>(scene);
 
     const int threads = render_tiles(scene, options, job, threads_asked);
     for (std::size_t k = 0; k < scene.render.types.size(); ++k)
         result.types.push_back(make_loaded_type(scene.render.types[k].name, std::move(job.ranks[k]),
                                                 std::move(job.manifests[k])));
     result.stats = sum_stats(scene, job, result, threads);
+    if (tessellated_scene) result.stats.chordal_error = max_chordal_error(input);
     result.stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return result;
 }
@@ -337,15 +305,23 @@ RenderResult render(const Scene& scene, const RenderOptions& options, int thread
 std::vector<std::pair<std::string, std::string>> stats_attributes(const RenderStats& stats) {
     std::vector<std::pair<std::string, std::string>> a = {
         {"render/resolution", fmt::format("{}x{}", stats.width, stats.height)},
-        {"render/samples", fmt::format("{}x{}", stats.strata, stats.strata)},
+        {"render/method", stats.method == RenderMethod::Scanline ? "scanline" : "raycast"},
+        {"render/samples", describe_samples(stats)},
         {"render/filter", stats.filter},
         {"render/ranks", fmt::format("{}", stats.ranks)},
         {"render/background", stats.background == Background::Explicit ? "explicit" : "omit"},
-        {"render/cameraRays", fmt::format("{}", stats.camera_rays)},
-        {"render/surfaceHits", fmt::format("{}", stats.surface_hits)},
         {"render/threads", fmt::format("{}", stats.threads)},
         {"render/seconds", fmt::format("{:.3f}", stats.seconds)},
     };
+    if (stats.method == RenderMethod::Scanline) {
+        a.emplace_back("render/instants", fmt::format("{}", stats.instants));
+        a.emplace_back("render/polygons", fmt::format("{}", stats.polygons));
+        a.emplace_back("render/fragments", fmt::format("{}", stats.fragments));
+        a.emplace_back("render/chordalError", fmt::format("{:.6g}", stats.chordal_error));
+    } else {
+        a.emplace_back("render/cameraRays", fmt::format("{}", stats.camera_rays));
+        a.emplace_back("render/surfaceHits", fmt::format("{}", stats.surface_hits));
+    }
     for (const TypeStats& t : stats.types) {
         const std::string base = "render/" + t.name + "/";
         a.emplace_back(base + "maxIdsInPixel", fmt::format("{}", t.max_ids));
@@ -356,15 +332,32 @@ std::vector<std::pair<std::string, std::string>> stats_attributes(const RenderSt
     return a;
 }
 
+std::string describe_samples(const RenderStats& stats) {
+    if (stats.method == RenderMethod::Raycast) return fmt::format("{}x{}", stats.strata, stats.strata);
+    if (stats.instants == 1) return "exact";
+    return fmt::format("exact in space, {}x{} in time and lens", stats.strata, stats.strata);
+}
+
 std::string format_stats(const RenderStats& stats) {
     const Box& d = stats.data_window;
-    std::string text = fmt::format(
-        "{}x{}, data window {},{} to {},{}; {}x{} samples per pixel, {} filter, {} ranks, "
-        "background {}\n{} camera rays, {} surface hits, {} threads, {:.3f} s\n",
-        stats.width, stats.height, d.xmin, d.ymin, d.xmax, d.ymax, stats.strata, stats.strata,
-        stats.filter, stats.ranks,
-        stats.background == Background::Explicit ? "explicit" : "omitted", stats.camera_rays,
-        stats.surface_hits, stats.threads, stats.seconds);
+    std::string text = fmt::format("{}x{}, data window {},{} to {},{}; ", stats.width, stats.height, d.xmin,
+                                   d.ymin, d.xmax, d.ymax);
+    if (stats.method == RenderMethod::Scanline) {
+        text += stats.instants == 1
+                    ? std::string("scanline, exact coverage")
+                    : fmt::format("scanline, exact in space, {} time and lens samples ({}x{})", stats.instants,
+                                  stats.strata, stats.strata);
+    } else {
+        text += fmt::format("ray cast, {}x{} samples per pixel", stats.strata, stats.strata);
+    }
+    text += fmt::format(", {} filter, {} ranks, background {}\n", stats.filter, stats.ranks,
+                        stats.background == Background::Explicit ? "explicit" : "omitted");
+    if (stats.method == RenderMethod::Scanline)
+        text += fmt::format("{} polygons (spheres and discs within {:.3g} pixel), {} visible fragments, ",
+                            stats.polygons, stats.chordal_error, stats.fragments);
+    else
+        text += fmt::format("{} camera rays, {} surface hits, ", stats.camera_rays, stats.surface_hits);
+    text += fmt::format("{} threads, {:.3f} s\n", stats.threads, stats.seconds);
     for (const TypeStats& t : stats.types)
         text += fmt::format(
             "{}: {} names, up to {} IDs in a pixel; dropped coverage {:.6g} over "

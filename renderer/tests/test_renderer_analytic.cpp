@@ -313,8 +313,11 @@ TEST(Analytic, MotionBlurredEdgeUnderABoxFilter) {
 }
 
 TEST(Analytic, DroppedIdsKeepTheirWeightInTheDenominator) {
-    // Eight opaque stripes across one pixel, each exactly an eighth of it, four ranks.
+    // Eight opaque stripes across one pixel, each exactly an eighth of it, four ranks. The ray
+    // caster's 8 × 8 samples give exact ties (8 samples each); exact areas differ in the last
+    // bit, which would order them by rounding.
     Scene s = flat_scene(1, 1, 8, BoxFilter{1.0});
+    s.render.method = RenderMethod::Raycast;
     s.render.ranks = 4;
     const std::size_t m = add_material(s, "m", 1.0);
     std::vector<Id> ids;

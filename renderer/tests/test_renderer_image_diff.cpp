@@ -48,6 +48,9 @@ const RenderCase kCases[] = {
     {"grass", "grass.json", "grass.exr", kSmall},
     {"motion", "motion.json", "motion.exr", kSmall},
     {"assets", "assets.json", "assets.exr", kSmall},
+    // The ray caster keeps references of its own: it is the independent second method.
+    {"assets_raycast", "assets.json", "assets_raycast.exr", small_with({"--method", "raycast"})},
+    {"grass_raycast", "grass.json", "grass_raycast.exr", small_with({"--method", "raycast"})},
     // Another layout of the same pixels must compare equal to the plain reference.
     {"assets_variants", "assets.json", "assets.exr",
      small_with({"--multi-part", "--suffixes", "red/green/blue/alpha", "--manifest-hex", "raw_hash",

@@ -21,6 +21,19 @@ public:
     double focus_distance() const noexcept { return focus_; }
     // Pixels per metre on a plane facing the camera at `depth`.
     double pixels_per_unit(double depth) const noexcept { return pixels_per_tan_ / depth; }
+    // The most pixels a metre at distance `distance` can span anywhere in the image: the
+    // image's corners magnify by 1 + tan² of their angle off the axis.
+    double max_pixels_per_unit(double distance) const noexcept;
+
+    // The camera's frame: position and unit axes (right, up, forward), and tan(fov / 2).
+    const Vec3& position() const noexcept { return position_; }
+    const Vec3& right() const noexcept { return right_; }
+    const Vec3& up() const noexcept { return up_; }
+    const Vec3& forward() const noexcept { return forward_; }
+    double tan_half_fov() const noexcept { return tan_half_; }
+    double shutter_time(double time) const noexcept {
+        return shutter_open_ + (shutter_close_ - shutter_open_) * time;
+    }
 
 private:
     Vec3 position_, right_, up_, forward_;

@@ -1,6 +1,10 @@
-// Rendering a scene: stratified samples per pixel, traced front to back through transparent
-// surfaces, splatted with one filter into the beauty and into each type's ID→weight maps,
-// over tiles on every core. The result does not depend on the thread count.
+// Rendering a scene, by one of two methods (RenderSettings::method), over tiles on every core;
+// the result does not depend on the thread count or the tile size.
+//  - scanline (the default): each pixel's exact visible area of every polygon, weighed by the
+//    filter's integral over it (scanline.cpp, docs/renderer.md);
+//  - raycast: stratified samples per pixel, traced front to back through transparent surfaces
+//    and splatted with the filter: an independent second algorithm, for cross-checks.
+// Both give the beauty and each type's ID→weight maps with one filter.
 #pragma once
 
 #include <cryptomatte/image.h>
@@ -25,17 +29,22 @@ struct TypeStats {
 };
 
 struct RenderStats {
+    RenderMethod method = RenderMethod::Scanline;
     int width = 0;
     int height = 0;
     Box data_window;
-    int strata = 0;  // n, for n × n samples per pixel
+    int strata = 0;  // n: n × n samples per pixel (ray caster), or of time and lens (scanline)
     std::string filter;
     int ranks = 0;
     Background background = Background::Explicit;
     int threads = 0;
     std::size_t pixels = 0;
-    std::size_t camera_rays = 0;  // the samples traced, including those shared with other tiles
+    std::size_t camera_rays = 0;  // ray caster: the samples traced, with those shared between tiles
     std::size_t surface_hits = 0;
+    std::size_t instants = 0;     // scanline: exact renders averaged (time × lens samples, or 1)
+    std::size_t polygons = 0;     // scanline: polygons projected, over every instant
+    std::size_t fragments = 0;    // scanline: visible pieces of pixels integrated, with the margins
+    double chordal_error = 0.0;   // scanline: the largest chordal error of a tessellation, pixels
     double seconds = 0.0;  // wall time of the render, without reading or writing
     std::vector<TypeStats> types;
 };
@@ -67,6 +76,8 @@ RenderResult render(const Scene& scene, const RenderOptions& options = {}, int t
 
 // The stats as "render/..." string attributes for the EXR header.
 std::vector<std::pair<std::string, std::string>> stats_attributes(const RenderStats& stats);
+// "4x4" (ray caster), "exact", or "exact in space, 4x4 in time and lens".
+std::string describe_samples(const RenderStats& stats);
 // The stats as lines for a person.
 std::string format_stats(const RenderStats& stats);
 

@@ -57,8 +57,17 @@ struct CryptoType {
 
 std::vector<CryptoType> standard_types();
 
+// Scanline: exact analytic coverage of polygons. Raycast: n × n stratified samples per pixel.
+enum class RenderMethod { Scanline, Raycast };
+
 struct RenderSettings {
-    int samples = 4;  // n: n × n stratified samples per pixel
+    RenderMethod method = RenderMethod::Scanline;
+    // n: n × n stratified samples per pixel (raycast), or of time and lens (scanline, with
+    // motion blur or depth of field; a static pinhole render needs one).
+    int samples = 4;
+    // The scanline method's tessellation of spheres and discs: the most a polygon may stray
+    // from the surface, in pixels at the object's nearest distance from the camera.
+    double chordal_error = 0.05;
     Filter filter = GaussianFilter{2.0};
     int ranks = 6;
     Background background = Background::Explicit;

@@ -31,6 +31,9 @@ struct Mesh {
     std::vector<Vec3> vertices;
     std::vector<std::array<std::uint32_t, 3>> triangles;
     Bvh bvh;  // over the triangles; build_bvh() makes it
+    // Closed, with every triangle wound outward (a tessellated sphere): when opaque, the
+    // scanline method leaves out the triangles facing away, which the others always hide.
+    bool closed = false;
 
     void build_bvh();
 };

@@ -1,0 +1,834 @@
+// The scanline method: exact visible areas, in the manner of Catmull's 1978 hidden-surface
+// algorithm with anti-aliasing (docs/renderer.md explains it and its limits).
+//
+// For each instant (one, or n² time and lens samples with motion blur or depth of field) every
+// polygon is projected: planar polygons stay planar, and 1/depth is affine over each. Per tile,
+// rows of pixels are swept with an active list of the polygons (y-sorted) that cross the row,
+// and each pixel square is cut into convex faces:
+//   - polygons are added nearest first (by depth at the pixel's centre); each face a polygon
+//     covers is split into the part inside it and the parts outside, so every face knows which
+//     polygons cover it. A face already hidden by an opaque polygon in front of it everywhere
+//     is not cut by the polygons behind;
+//   - a face whose covering polygons change depth order inside it (they interpenetrate) is split
+//     at their intersection line, where 1/depth is equal;
+//   - in each face the order is then fixed: front to back, a polygon of opacity α over a region
+//     of transmittance T gets α·T of the face and leaves T·(1 − α); the background gets what is
+//     left, as the ray caster's samples do.
+// Each face's share is weighed by the filter's integral over it (filter_integral.h) for every
+// pixel it reaches, into the same sums the ray caster fills.
+#include <cryptomatte/error.h>
+#include <cryptomatte/parallel.h>
+#include <cryptomatte/render/filter_integral.h>
+#include <cryptomatte/render/polygon.h>
+#include <cryptomatte/render/sampler.h>
+
+#include "render_job.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace cryptomatte::render::detail {
+
+namespace {
+
+// Geometry nearer the lens than this is cut off: the ray caster's t > 0, in metres.
+constexpr double kNear = 1e-6;
+
+// The outline of an opaque convex mesh (a tessellated sphere) at one instant: the convex hull
+// of its projected corners, which is exactly the union of its front triangles, and the range of
+// 1/depth over them. A pixel inside it and in front of everything else is wholly the mesh's.
+struct ScreenHull {
+    const Line2* edges = nullptr;  // normalised, the inside on the left
+    int count = 0;
+    Point2 centre;       // of the corners
+    double inner = 0.0;  // the distance from the centre to the nearest edge: a disc inside the hull
+
+    bool contains_square(double x0, double y0, double x1, double y1) const {
+        // Most pixels inside lie in the inner disc, which needs no edge.
+        const double dx = std::max(std::abs(x0 - centre.x), std::abs(x1 - centre.x));
+        const double dy = std::max(std::abs(y0 - centre.y), std::abs(y1 - centre.y));
+        if (dx * dx + dy * dy <= inner * inner) return true;
+        for (int i = 0; i < count; ++i) {
+            const Line2& e = edges[i];
+            if (e.at({x0, y0}) < 0.0 || e.at({x1, y0}) < 0.0 || e.at({x0, y1}) < 0.0 || e.at({x1, y1}) < 0.0)
+                return false;
+        }
+        return true;
+    }
+};
+
+// One polygon of the scene at one instant, in raster space.
+struct ScreenPolygon {
+    const Point2* vertices = nullptr;  // convex, positive area
+    const Line2* edges = nullptr;      // edge i from vertex i, normalised, the inside on the left
+    const ScreenHull* hull = nullptr;  // its mesh's outline, when the mesh is opaque and convex
+    int count = 0;
+    double x0 = 0, y0 = 0, x1 = 0, y1 = 0;  // bounds
+    Line2 inverse_depth;                    // 1 / depth = a·x + b·y + c
+    std::uint64_t order = 0;                // equal depths: the smaller object first, as the ray caster
+    std::uint32_t object = 0;
+    double opacity = 1.0;
+    bool holdout = false;
+    Vec3 colour;  // shaded, premultiplied by a coverage of 1
+
+    double depth_key(const Point2& p) const { return inverse_depth.at(p); }
+    const Line2& edge(int i) const { return edges[i]; }
+};
+
+// Whether `a` is in front of `b` at `p`: nearer (larger 1/depth), or as near and first.
+bool in_front(const ScreenPolygon& a, const ScreenPolygon& b, const Point2& p) {
+    const double wa = a.depth_key(p), wb = b.depth_key(p);
+    return wa > wb || (wa == wb && a.order < b.order);
+}
+// Everywhere on a convex face, since the difference of depths is affine.
+bool in_front_everywhere(const ScreenPolygon& a, const ScreenPolygon& b, const ConvexPolygon& face) {
+    for (int i = 0; i < face.size(); ++i)
+        if (!in_front(a, b, face[i])) return false;
+    return true;
+}
+
+// The polygons of some objects at one instant, with the pools they point into. Made on one
+// thread; never moved once made.
+struct Part {
+    std::vector<Point2> vertices;
+    std::vector<Line2> edges;  // one per vertex
+    std::vector<ScreenHull> hulls;
+    std::vector<Line2> hull_edges;
+    std::vector<ScreenPolygon> polygons;
+};
+
+// The polygons of one instant: parts of 16 objects each, in object order.
+struct Instant {
+    std::vector<Part> parts;
+    std::vector<std::vector<const ScreenPolygon*>> tiles;  // polygons reaching each tile (with its margin)
+};
+
+struct Face {
+    ConvexPolygon polygon;
+    double x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+    std::vector<const ScreenPolygon*> cover;
+    const ScreenPolygon* front = nullptr;  // opaque, in front of the whole cover everywhere
+    bool whole = true;                     // still the whole pixel
+
+    void set(const ConvexPolygon& p) {
+        polygon = p;
+        polygon.bounds(x0, y0, x1, y1);
+    }
+};
+
+// Faces of one pixel that see the same shares.
+struct Group {
+    SampleValue value;  // colour: per unit of coverage, averaged over the faces by area
+    double area = 0.0;
+    std::vector<std::size_t> faces;
+};
+
+struct ScanScratch {
+    std::vector<Group> groups;
+    std::size_t group_count = 0;
+    SampleValue value;
+    std::vector<const ScreenPolygon*> front_to_back;
+    std::vector<const ScreenPolygon*> candidates;
+    std::vector<const ScreenPolygon*> active;
+    std::vector<std::vector<const ScreenPolygon*>> cells;  // per column of the row
+    std::vector<std::pair<double, const ScreenPolygon*>> order;
+    std::vector<Face> faces;
+    std::size_t face_count = 0;
+
+    std::size_t new_face() {
+        if (face_count == faces.size()) faces.emplace_back();
+        Face& f = faces[face_count];
+        f.cover.clear();
+        f.front = nullptr;
+        f.whole = false;
+        return face_count++;
+    }
+};
+
+}  // namespace
+
+class ScanlinePlan {
+public:
+    ScanlinePlan(const Job& job, int threads);
+
+    std::size_t instant_count() const { return samples_.size(); }
+    std::size_t polygon_count() const { return polygons_; }
+
+    void render_tile(Job& job, std::size_t tile_index, Scratch& s) const;
+
+private:
+    void project(const Job& job, const std::vector<std::size_t>& objects, double time, double lens_x,
+                 double lens_y, Instant& out);
+    void project_objects(const Job& job, const std::size_t* objects, std::size_t object_count, double time,
+                         double lens_x, double lens_y, Part& out) const;
+    void bucket(Instant& instant) const;
+    bool dynamic(int x, int y) const {
+        return all_dynamic_ || (!dynamic_.empty() && dynamic_[std::size_t(y - reach_.ymin) * reach_.width() +
+                                                             std::size_t(x - reach_.xmin)]);
+    }
+    void resolve_cell(const Job& job, int cx, int cy, double weight, const Box& tile,
+                      std::vector<const ScreenPolygon*>& polygons, ScanScratch& sc, Scratch& s,
+                      TileStats& stats) const;
+    void shade_into(const Face& face, SampleValue& v, ScanScratch& sc) const;
+    void splat(const Job& job, int cx, int cy, double weight, const Box& tile, ScanScratch& sc, Scratch& s) const;
+
+    const Filter filter_;
+    const int threads_;
+    int margin_ = 0;
+    Box data_;
+    Box reach_;  // the pixel squares any output pixel's filter reaches
+    int tile_size_ = 32;
+    int tiles_across_ = 1;
+    int tiles_down_ = 1;
+    Instant fixed_;                 // what is the same at every instant
+    std::vector<Instant> samples_;  // what each instant adds: moving objects, or all with a lens
+    std::vector<char> dynamic_;     // [reach pixel]: a moving polygon reaches it at some instant
+    std::vector<char> tile_dynamic_;
+    bool all_dynamic_ = false;
+    std::vector<double> whole_weights_;  // the filter over a whole pixel, [(dy + m)(2m + 1) + dx + m]
+    std::size_t polygons_ = 0;
+};
+
+ScanlinePlan::ScanlinePlan(const Job& job, int threads) : filter_(job.scene.render.filter), threads_(threads) {
+    const Scene& scene = job.scene;
+    margin_ = job.margin;
+    data_ = scene.data_window();
+    reach_ = Box{data_.xmin - margin_, data_.ymin - margin_, data_.xmax + margin_, data_.ymax + margin_};
+    tile_size_ = scene.render.tile_size;
+    tiles_across_ = (data_.width() + tile_size_ - 1) / tile_size_;
+    tiles_down_ = (data_.height() + tile_size_ - 1) / tile_size_;
+    const int span = 2 * margin_ + 1;
+    for (int dy = -margin_; dy <= margin_; ++dy)
+        for (int dx = -margin_; dx <= margin_; ++dx)
+            whole_weights_.push_back(
+                integrate_filter(filter_, ConvexPolygon::rectangle(0, 0, 1, 1), {dx + 0.5, dy + 0.5}));
+    (void)span;
+
+    const bool lens = job.camera.lens_radius() > 0.0;
+    std::vector<std::size_t> still, moving;
+    for (std::size_t o = 0; o < scene.objects.size(); ++o)
+        (scene.objects[o].motion.moving() || lens ? moving : still).push_back(o);
+    // One exact render when nothing moves and the camera is a pinhole; else n² instants, time
+    // stratified and the lens n × n stratified, paired by a permutation (sampler.h), each
+    // weighed equally as the ray caster weighs its time and lens samples.
+    const int n = scene.render.samples;
+    const int count = moving.empty() ? 1 : n * n;
+    PixelSampler sampler(n, scene.render.seed);
+    sampler.start_pixel(0, 0);
+    project(job, still, 0.0, 0.0, 0.0, fixed_);
+    bucket(fixed_);
+    samples_.resize(std::size_t(count));
+    for (int i = 0; i < count; ++i) {
+        const CameraSample cs = sampler.sample(i);
+        double lx = 0.0, ly = 0.0;
+        if (lens) {
+            concentric_disc(cs.lens_u, cs.lens_v, lx, ly);
+            lx *= job.camera.lens_radius();
+            ly *= job.camera.lens_radius();
+        }
+        project(job, moving, job.camera.shutter_time(cs.time), lx, ly, samples_[std::size_t(i)]);
+        bucket(samples_[std::size_t(i)]);
+    }
+    // Pixels no moving polygon reaches at any instant are the same at every instant: rendered
+    // once, with weight 1.
+    all_dynamic_ = lens && count > 1;
+    tile_dynamic_.assign(std::size_t(tiles_across_) * tiles_down_, all_dynamic_ ? 1 : 0);
+    if (!all_dynamic_ && count > 1) {
+        dynamic_.assign(std::size_t(reach_.width()) * reach_.height(), 0);
+        for (const Instant& instant : samples_)
+            for (const Part& part : instant.parts)
+            for (const ScreenPolygon& p : part.polygons) {
+                const int x0 = std::max(reach_.xmin, int(std::floor(p.x0)));
+                const int x1 = std::min(reach_.xmax, int(std::ceil(p.x1)) - 1);
+                const int y0 = std::max(reach_.ymin, int(std::floor(p.y0)));
+                const int y1 = std::min(reach_.ymax, int(std::ceil(p.y1)) - 1);
+                for (int y = y0; y <= y1; ++y)
+                    std::fill_n(dynamic_.begin() + std::ptrdiff_t(std::size_t(y - reach_.ymin) * reach_.width() +
+                                                                  std::size_t(x0 - reach_.xmin)),
+                                std::max(0, x1 - x0 + 1), char(1));
+            }
+        for (const Instant& instant : samples_)
+            for (std::size_t t = 0; t < instant.tiles.size(); ++t)
+                if (!instant.tiles[t].empty()) tile_dynamic_[t] = 1;
+    }
+}
+
+void ScanlinePlan::project(const Job& job, const std::vector<std::size_t>& objects, double time, double lens_x,
+                           double lens_y, Instant& out) {
+    // In parts of 16 objects on every thread. A polygon's order key comes from its object and
+    // its place in the part, so nothing depends on the thread count.
+    constexpr std::size_t kPart = 16;
+    const int parts = int((objects.size() + kPart - 1) / kPart);
+    out.parts.resize(std::size_t(parts));
+    parallel_chunks(0, parts, 1, threads_, [&](int from, int to, int) {
+        for (int c = from; c < to; ++c) {
+            const std::size_t begin = std::size_t(c) * kPart;
+            const std::size_t end = std::min(objects.size(), begin + kPart);
+            project_objects(job, objects.data() + begin, end - begin, time, lens_x, lens_y, out.parts[std::size_t(c)]);
+        }
+    });
+    for (const Part& part : out.parts) polygons_ += part.polygons.size();
+}
+
+void ScanlinePlan::project_objects(const Job& job, const std::size_t* objects, std::size_t object_count,
+                                   double time, double lens_x, double lens_y, Part& out) const {
+    const Scene& scene = job.scene;
+    const CameraRays& camera = job.camera;
+    const double th = camera.tan_half_fov();
+    const double w = scene.camera.width, h = scene.camera.height;
+    // Raster x = (sx − βx) / αx for the film tangent sx; likewise y (camera.cpp's rays).
+    const double ax = 2.0 * th / w, bx = -th, ay = -2.0 * th / w, by = th * h / w;
+    const double f = camera.focus_distance();
+    const Vec3 lens{lens_x, lens_y, 0.0};
+    const double rx0 = reach_.xmin, ry0 = reach_.ymin, rx1 = reach_.xmax + 1.0, ry1 = reach_.ymax + 1.0;
+    const double ambient = scene.light.ambient;
+    // The camera's frame is orthonormal, so shading in it equals shading in the world.
+    const Vec3 light{dot(job.light, camera.right()), dot(job.light, camera.up()), dot(job.light, camera.forward())};
+
+    const auto to_camera = [&](const Vec3& p) {
+        const Vec3 d = p - camera.position();
+        return Vec3{dot(d, camera.right()), dot(d, camera.up()), dot(d, camera.forward())};
+    };
+    // Through the lens point onto the plane in focus, then onto the film as the pinhole sees it.
+    const auto to_raster = [&](const Vec3& p) {
+        const double sx = (p.x - lens.x) / p.z + lens.x / f;
+        const double sy = (p.y - lens.y) / p.z + lens.y / f;
+        return Point2{(sx - bx) / ax, (sy - by) / ay};
+    };
+
+    std::uintptr_t hull_tag = 0;  // one more than the hull's index, for the polygons being added
+    // A planar convex polygon in camera space; `raster` its corners projected, when all lie in
+    // front of the near plane.
+    const auto add_polygon = [&](std::size_t object, const Vec3* c, const Point2* raster, int n, bool cull_back) {
+        const Vec3 normal = cross(c[1] - c[0], c[2] - c[0]);
+        if (cull_back && dot(normal, c[0] - lens) >= 0.0) return;
+        // 1/depth over the film, from the plane n·p = d through the lens point L and the ray
+        // direction D(x, y) = (sx − Lx/f, sy − Ly/f, 1): w = n·D / (d − n·L), affine in x and y.
+        const double k = dot(normal, c[0]) - dot(normal, lens);
+        if (k == 0.0) return;  // the plane passes through the lens point: seen edge-on
+        Point2 corners[ConvexPolygon::kCapacity];
+        int count = 0;
+        if (raster) {
+            // The common case, without copying polygons: all in front, and inside the reach.
+            for (int i = 0; i < n; ++i) corners[i] = raster[i];
+            count = n;
+        } else {
+            Vec3 clipped[8];
+            int m = 0;
+            for (int i = 0; i < n; ++i) {
+                const Vec3& p = c[i];
+                const Vec3& q = c[(i + 1) % n];
+                if (p.z >= kNear) clipped[m++] = p;
+                if ((p.z >= kNear) != (q.z >= kNear)) clipped[m++] = lerp(p, q, (kNear - p.z) / (q.z - p.z));
+            }
+            if (m < 3) return;
+            for (int i = 0; i < m; ++i) corners[i] = to_raster(clipped[i]);
+            count = m;
+        }
+        double twice = 0.0;
+        double bx0 = corners[0].x, bx1 = bx0, by0 = corners[0].y, by1 = by0;
+        for (int i = 1; i + 1 < count; ++i)
+            twice += (corners[i].x - corners[0].x) * (corners[i + 1].y - corners[0].y) -
+                     (corners[i].y - corners[0].y) * (corners[i + 1].x - corners[0].x);
+        for (int i = 1; i < count; ++i) {
+            bx0 = std::min(bx0, corners[i].x);
+            bx1 = std::max(bx1, corners[i].x);
+            by0 = std::min(by0, corners[i].y);
+            by1 = std::max(by1, corners[i].y);
+        }
+        if (twice == 0.0 || bx1 <= rx0 || bx0 >= rx1 || by1 <= ry0 || by0 >= ry1) return;
+        if (twice < 0.0) std::reverse(corners, corners + count);
+        ScreenPolygon sp;
+        sp.count = count;
+        sp.vertices = reinterpret_cast<const Point2*>(out.vertices.size());  // an offset until the pool is full
+        for (int i = 0; i < count; ++i) {
+            const Point2& a = corners[i];
+            const Point2& b = corners[i + 1 == count ? 0 : i + 1];
+            out.vertices.push_back(a);
+            out.edges.push_back(Line2{a.y - b.y, b.x - a.x, -((a.y - b.y) * a.x + (b.x - a.x) * a.y)}.normalised());
+        }
+        sp.x0 = bx0;
+        sp.y0 = by0;
+        sp.x1 = bx1;
+        sp.y1 = by1;
+        sp.inverse_depth = {normal.x * ax / k, normal.y * ay / k,
+                            (normal.x * (bx - lens.x / f) + normal.y * (by - lens.y / f) + normal.z) / k};
+        sp.object = std::uint32_t(object);
+        sp.order = (std::uint64_t(object) << 32) | std::uint64_t(out.polygons.size() & 0xffffffffu);
+        sp.hull = reinterpret_cast<const ScreenHull*>(hull_tag);
+        const Material& material = scene.materials[scene.objects[object].material];
+        sp.opacity = material.opacity;
+        sp.holdout = job.holdout[object] != 0;
+        const double lambert = std::abs(dot(normalize(normal), light));
+        sp.colour = material.colour * (ambient + (1.0 - ambient) * lambert);
+        out.polygons.push_back(sp);
+    };
+
+    std::vector<Vec3> cam;
+    std::vector<Point2> raster;
+    std::vector<Point2> points, hull;
+    for (std::size_t index = 0; index < object_count; ++index) {
+        const std::size_t o = objects[index];
+        const Object& object = scene.objects[o];
+        const Affine to_world = object_to_world(object.motion.at(time));
+        if (const auto* quad = std::get_if<Quad>(&object.shape)) {
+            const double x = 0.5 * quad->width, y = 0.5 * quad->height;
+            const Vec3 c[4] = {to_camera(to_world.point({-x, -y, 0})), to_camera(to_world.point({x, -y, 0})),
+                               to_camera(to_world.point({x, y, 0})), to_camera(to_world.point({-x, y, 0}))};
+            add_polygon(o, c, nullptr, 4, false);
+            continue;
+        }
+        const auto* shared = std::get_if<std::shared_ptr<const Mesh>>(&object.shape);
+        if (!shared) throw Error(scene.file.string(), "scanline", "a sphere or disc was not tessellated");
+        const Mesh& m = **shared;
+        // A mirroring transform turns the winding inside out.
+        const auto& l = to_world.linear;
+        const double det = l[0][0] * (l[1][1] * l[2][2] - l[1][2] * l[2][1]) -
+                           l[0][1] * (l[1][0] * l[2][2] - l[1][2] * l[2][0]) +
+                           l[0][2] * (l[1][0] * l[2][1] - l[1][1] * l[2][0]);
+        // Back faces of an opaque closed mesh are always hidden by its front faces, but from
+        // inside it every triangle faces away, and nothing is culled.
+        bool cull = m.closed && scene.materials[object.material].opacity >= 1.0;
+        double reach = 0.0;
+        cam.resize(m.vertices.size());
+        raster.resize(m.vertices.size());
+        bool all_in_front = true;
+        for (std::size_t v = 0; v < m.vertices.size(); ++v) {
+            cam[v] = to_camera(to_world.point(m.vertices[v]));
+            reach = std::max(reach, length(m.vertices[v]));
+            if (cam[v].z >= kNear)
+                raster[v] = to_raster(cam[v]);
+            else
+                all_in_front = false;
+        }
+        if (all_in_front && !m.vertices.empty()) {  // wholly outside the pixels rendered: nothing to add
+            double x0 = raster[0].x, x1 = x0, y0 = raster[0].y, y1 = y0;
+            for (const Point2& p : raster) {
+                x0 = std::min(x0, p.x);
+                x1 = std::max(x1, p.x);
+                y0 = std::min(y0, p.y);
+                y1 = std::max(y1, p.y);
+            }
+            if (x1 <= rx0 || x0 >= rx1 || y1 <= ry0 || y0 >= ry1) continue;
+        }
+        const Vec3 eye = camera.position() + camera.right() * lens.x + camera.up() * lens.y;
+        if (cull && length(world_to_object(object.motion.at(time)).point(eye)) <= reach) cull = false;
+        hull_tag = 0;
+        if (cull && all_in_front) {
+            // The outline: the convex hull of the projected corners (Andrew's monotone chain).
+            points.assign(raster.begin(), raster.end());
+            std::sort(points.begin(), points.end(),
+                      [](const Point2& a, const Point2& b) { return a.x < b.x || (a.x == b.x && a.y < b.y); });
+            hull.resize(2 * points.size());
+            std::size_t k = 0;
+            const auto turn = [](const Point2& o2, const Point2& a, const Point2& b) {
+                return (a.x - o2.x) * (b.y - o2.y) - (a.y - o2.y) * (b.x - o2.x);
+            };
+            for (std::size_t i = 0; i < points.size(); ++i) {
+                while (k >= 2 && turn(hull[k - 2], hull[k - 1], points[i]) <= 0.0) --k;
+                hull[k++] = points[i];
+            }
+            for (std::size_t i = points.size() - 1, lower = k + 1; i-- > 0;) {
+                while (k >= lower && turn(hull[k - 2], hull[k - 1], points[i]) <= 0.0) --k;
+                hull[k++] = points[i];
+            }
+            if (k > 3) {
+                ScreenHull sh;
+                sh.count = int(k - 1);
+                sh.edges = reinterpret_cast<const Line2*>(out.hull_edges.size());
+                for (std::size_t i = 0; i + 1 < k; ++i) {
+                    const Point2& a = hull[i];
+                    const Point2& b = hull[i + 1];
+                    out.hull_edges.push_back(
+                        Line2{a.y - b.y, b.x - a.x, -((a.y - b.y) * a.x + (b.x - a.x) * a.y)}.normalised());
+                }
+                for (std::size_t i = 0; i + 1 < k; ++i) {
+                    sh.centre.x += hull[i].x / double(k - 1);
+                    sh.centre.y += hull[i].y / double(k - 1);
+                }
+                sh.inner = std::numeric_limits<double>::infinity();
+                for (std::size_t i = out.hull_edges.size() - (k - 1); i < out.hull_edges.size(); ++i)
+                    sh.inner = std::min(sh.inner, out.hull_edges[i].at(sh.centre));
+                sh.inner = std::max(0.0, sh.inner * (1.0 - 1e-9));
+                out.hulls.push_back(sh);
+                hull_tag = out.hulls.size();
+            }
+        }
+        out.polygons.reserve(out.polygons.size() + m.triangles.size());
+        out.vertices.reserve(out.vertices.size() + 3 * m.triangles.size());
+        out.edges.reserve(out.edges.size() + 3 * m.triangles.size());
+        for (const auto& tri : m.triangles) {
+            std::uint32_t i0 = tri[0], i1 = tri[1], i2 = tri[2];
+            if (det < 0.0) std::swap(i1, i2);
+            const Vec3 c[3] = {cam[i0], cam[i1], cam[i2]};
+            const bool front = cam[i0].z >= kNear && cam[i1].z >= kNear && cam[i2].z >= kNear;
+            const Point2 r[3] = {raster[i0], raster[i1], raster[i2]};
+            add_polygon(o, c, front ? r : nullptr, 3, cull);
+        }
+        hull_tag = 0;
+    }
+    // Offsets become pointers once the pools are full. A hull's offset is one more than its
+    // index, so that null stays null.
+    for (ScreenHull& sh : out.hulls) sh.edges = out.hull_edges.data() + reinterpret_cast<std::uintptr_t>(sh.edges);
+    for (ScreenPolygon& p : out.polygons) {
+        const auto first = reinterpret_cast<std::uintptr_t>(p.vertices);
+        p.vertices = out.vertices.data() + first;
+        p.edges = out.edges.data() + first;
+        if (p.hull) p.hull = out.hulls.data() + (reinterpret_cast<std::uintptr_t>(p.hull) - 1);
+    }
+}
+
+void ScanlinePlan::bucket(Instant& instant) const {
+    instant.tiles.assign(std::size_t(tiles_across_) * tiles_down_, {});
+    const auto tile_of = [&](double cell, int origin) {
+        return int(std::floor((cell - origin) / tile_size_));
+    };
+    for (const Part& part : instant.parts)
+        for (const ScreenPolygon& p : part.polygons) {
+            const int tx0 = std::max(0, tile_of(std::floor(p.x0) - margin_, data_.xmin));
+            const int tx1 = std::min(tiles_across_ - 1, tile_of(std::ceil(p.x1) - 1 + margin_, data_.xmin));
+            const int ty0 = std::max(0, tile_of(std::floor(p.y0) - margin_, data_.ymin));
+            const int ty1 = std::min(tiles_down_ - 1, tile_of(std::ceil(p.y1) - 1 + margin_, data_.ymin));
+            for (int ty = ty0; ty <= ty1; ++ty)
+                for (int tx = tx0; tx <= tx1; ++tx) instant.tiles[std::size_t(ty) * tiles_across_ + tx].push_back(&p);
+        }
+}
+
+void ScanlinePlan::render_tile(Job& job, std::size_t tile_index, Scratch& s) const {
+    if (!s.method) s.method = std::make_shared<ScanScratch>();
+    ScanScratch& sc = *static_cast<ScanScratch*>(s.method.get());
+    const Box tile = job.tiles[tile_index];
+    start_tile(job, tile, s);
+    TileStats& stats = job.tile_stats[tile_index];
+    const Box region{tile.xmin - margin_, tile.ymin - margin_, tile.xmax + margin_, tile.ymax + margin_};
+    const double instant_weight = 1.0 / double(samples_.size());
+    sc.cells.resize(std::size_t(region.width()));
+
+    for (std::size_t si = 0; si < samples_.size(); ++si) {
+        if (si > 0 && !tile_dynamic_[tile_index]) break;
+        sc.candidates.clear();
+        for (const Instant* instant : {&fixed_, &samples_[si]})
+            sc.candidates.insert(sc.candidates.end(), instant->tiles[tile_index].begin(),
+                                 instant->tiles[tile_index].end());
+        std::sort(sc.candidates.begin(), sc.candidates.end(), [](const ScreenPolygon* a, const ScreenPolygon* b) {
+            return a->y0 < b->y0 || (a->y0 == b->y0 && a->order < b->order);
+        });
+        sc.active.clear();
+        std::size_t next = 0;
+        for (int y = region.ymin; y <= region.ymax; ++y) {
+            const double top = y, bottom = y + 1.0;
+            // The active list: polygons that reach into this row, in y order of their tops.
+            while (next < sc.candidates.size() && sc.candidates[next]->y0 < bottom)
+                sc.active.push_back(sc.candidates[next++]);
+            std::erase_if(sc.active, [&](const ScreenPolygon* p) { return p->y1 <= top; });
+            for (auto& cell : sc.cells) cell.clear();
+            for (const ScreenPolygon* p : sc.active) {
+                // The polygon's x extent within the row.
+                double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+                for (int i = 0; i < p->count; ++i) {
+                    const Point2& a = p->vertices[i];
+                    const Point2& b = p->vertices[i + 1 == p->count ? 0 : i + 1];
+                    if (a.y >= top && a.y <= bottom) {
+                        lo = std::min(lo, a.x);
+                        hi = std::max(hi, a.x);
+                    }
+                    for (double edge : {top, bottom})
+                        if ((a.y < edge && b.y > edge) || (a.y > edge && b.y < edge)) {
+                            const double x = a.x + (edge - a.y) / (b.y - a.y) * (b.x - a.x);
+                            lo = std::min(lo, x);
+                            hi = std::max(hi, x);
+                        }
+                }
+                if (!(hi > lo)) continue;
+                const int x0 = std::max(region.xmin, int(std::floor(lo)));
+                const int x1 = std::min(region.xmax, int(std::ceil(hi)) - 1);
+                for (int x = x0; x <= x1; ++x) sc.cells[std::size_t(x - region.xmin)].push_back(p);
+            }
+            for (int x = region.xmin; x <= region.xmax; ++x) {
+                const bool moves = dynamic(x, y);
+                if (si > 0 && !moves) continue;
+                resolve_cell(job, x, y, moves ? instant_weight : 1.0, tile,
+                             sc.cells[std::size_t(x - region.xmin)], sc, s, stats);
+            }
+        }
+    }
+    finish_tile(job, tile_index, s);
+}
+
+namespace {
+
+// Whether the pixel lies inside `nearest`'s mesh outline, with every polygon of other objects
+// behind the mesh's front there: then the pixel is the mesh's alone, whichever of its triangles
+// are where. 1/depth is affine on each polygon, so its bounds over the pixel are at the corners:
+// the mesh's triangles in the pixel are its front there, since they cover the outline.
+bool wholly_inside(const ScreenPolygon& nearest, int cx, int cy, const ScanScratch& sc) {
+    const ScreenHull& hull = *nearest.hull;
+    if (!hull.contains_square(cx, cy, cx + 1.0, cy + 1.0)) return false;
+    const Point2 corners[4] = {{double(cx), double(cy)}, {cx + 1.0, double(cy)}, {double(cx), cy + 1.0},
+                               {cx + 1.0, cy + 1.0}};
+    double front = std::numeric_limits<double>::infinity();  // the least 1/depth of the mesh's front
+    double others = -front;                                  // the most of anything else's
+    for (const auto& [key, p] : sc.order)
+        for (const Point2& c : corners) {
+            const double w = p->inverse_depth.at(c);
+            if (p->hull == &hull)
+                front = std::min(front, w);
+            else
+                others = std::max(others, w);
+        }
+    return others < front;
+}
+
+bool contains(const ScreenPolygon& p, const Point2& at) {
+    for (int i = 0; i < p.count; ++i)
+        if (p.edges[i].at(at) < 0.0) return false;
+    return true;
+}
+
+}  // namespace
+
+void ScanlinePlan::resolve_cell(const Job& job, int cx, int cy, double weight, const Box& tile,
+                                std::vector<const ScreenPolygon*>& polygons, ScanScratch& sc, Scratch& s,
+                                TileStats& stats) const {
+    // Nearest first at the pixel's centre, so that opaque polygons hide early and those
+    // behind them cut nothing.
+    const Point2 centre{cx + 0.5, cy + 0.5};
+    sc.order.clear();
+    for (const ScreenPolygon* p : polygons) sc.order.emplace_back(p->depth_key(centre), p);
+    std::sort(sc.order.begin(), sc.order.end(), [](const auto& a, const auto& b) {
+        return a.first > b.first || (a.first == b.first && a.second->order < b.second->order);
+    });
+
+    sc.face_count = 0;
+    {
+        Face& f = sc.faces[sc.new_face()];
+        f.set(ConvexPolygon::rectangle(cx, cy, cx + 1.0, cy + 1.0));
+        f.whole = true;
+        if (const ScreenPolygon* nearest = sc.order.empty() ? nullptr : sc.order.front().second;
+            nearest && nearest->hull && wholly_inside(*nearest, cx, cy, sc)) {
+            f.cover.assign(1, nearest);
+            f.front = nearest;
+            for (const auto& [key, p] : sc.order)  // its triangle under the centre shades the pixel
+                if (p->hull == nearest->hull && contains(*p, centre)) {
+                    f.cover.assign(1, p);
+                    f.front = p;
+                    break;
+                }
+            ++stats.fragments;
+            splat(job, cx, cy, weight, tile, sc, s);
+            return;
+        }
+    }
+    ConvexPolygon inside, outside;
+    for (const auto& [key, p] : sc.order) {
+        const std::size_t before = sc.face_count;
+        for (std::size_t fi = 0; fi < before; ++fi) {
+            {
+                const Face& f = sc.faces[fi];
+                if (f.x1 <= p->x0 || f.x0 >= p->x1 || f.y1 <= p->y0 || f.y0 >= p->y1) continue;
+                if (f.front && in_front_everywhere(*f.front, *p, f.polygon)) continue;
+            }
+            ConvexPolygon rest = sc.faces[fi].polygon;
+            bool cut = false, outside_all = false;
+            for (int e = 0; e < p->count && !outside_all; ++e) {
+                const Line2 edge = p->edge(e);
+                switch (side_of(rest, edge)) {
+                    case Side::Inside: break;
+                    case Side::Outside: outside_all = true; break;
+                    case Side::Across: {
+                        split(rest, edge, inside, outside);
+                        if (!outside.empty()) {
+                            const std::size_t n = sc.new_face();
+                            Face& o = sc.faces[n];
+                            const Face& f = sc.faces[fi];
+                            o.set(outside);
+                            o.cover = f.cover;
+                            o.front = f.front;
+                            cut = true;
+                        }
+                        rest = inside;
+                        if (rest.empty()) outside_all = true;
+                        break;
+                    }
+                }
+            }
+            if (outside_all) {
+                if (!cut) continue;  // the face lies outside the polygon: unchanged
+                // What was left lies outside too (rounding): it keeps the old cover.
+                Face& f = sc.faces[fi];
+                if (!rest.empty()) {
+                    f.set(rest);
+                    f.whole = false;
+                } else {
+                    std::swap(sc.faces[fi], sc.faces[sc.face_count - 1]);
+                    --sc.face_count;
+                }
+                continue;
+            }
+            Face& f = sc.faces[fi];
+            if (cut) {
+                f.set(rest);
+                f.whole = false;
+            }
+            // The face is inside the polygon now.
+            if (f.front && in_front_everywhere(*f.front, *p, f.polygon)) continue;
+            bool hides_all = p->opacity >= 1.0;
+            for (std::size_t c = 0; c < f.cover.size() && hides_all; ++c)
+                hides_all = in_front_everywhere(*p, *f.cover[c], f.polygon);
+            if (hides_all) {
+                f.cover.assign(1, p);
+                f.front = p;
+            } else {
+                f.cover.push_back(p);
+                f.front = nullptr;
+            }
+        }
+    }
+
+    // Faces whose covering polygons cross in depth are split where they cross; then each
+    // face's order is one, and it is emitted. Split-off faces join the end of the list.
+    for (std::size_t fi = 0; fi < sc.face_count; ++fi) {
+        for (;;) {
+            Face& f = sc.faces[fi];
+            if (f.cover.size() < 2) break;
+            // Those behind an opaque one everywhere do not count.
+            std::erase_if(f.cover, [&](const ScreenPolygon* q) {
+                for (const ScreenPolygon* o : f.cover)
+                    if (o != q && o->opacity >= 1.0 && in_front_everywhere(*o, *q, f.polygon)) return true;
+                return false;
+            });
+            bool crossed = false;
+            for (std::size_t i = 0; i < f.cover.size() && !crossed; ++i)
+                for (std::size_t j = i + 1; j < f.cover.size() && !crossed; ++j) {
+                    const Line2& a = f.cover[i]->inverse_depth;
+                    const Line2& b = f.cover[j]->inverse_depth;
+                    const Line2 equal = Line2{a.a - b.a, a.b - b.b, a.c - b.c}.normalised();
+                    if (equal.a == 0.0 && equal.b == 0.0) continue;  // parallel: one order
+                    if (side_of(f.polygon, equal) != Side::Across) continue;
+                    split(f.polygon, equal, inside, outside);
+                    if (inside.empty() || outside.empty()) continue;
+                    const std::size_t n = sc.new_face();
+                    Face& o = sc.faces[n];
+                    Face& g = sc.faces[fi];
+                    o.set(outside);
+                    o.cover = g.cover;
+                    g.set(inside);
+                    g.whole = false;
+                    crossed = true;
+                }
+            if (!crossed) break;
+        }
+        ++stats.fragments;
+    }
+    splat(job, cx, cy, weight, tile, sc, s);
+}
+
+void ScanlinePlan::splat(const Job& job, int cx, int cy, double weight, const Box& tile, ScanScratch& sc,
+                         Scratch& s) const {
+    // Faces that see the same IDs with the same shares are one group: their coverage is one.
+    // The largest group takes what the others leave of the pixel's filter weight, so a pixel
+    // inside one object integrates nothing. Within a group the beauty's shading is averaged
+    // by area.
+    sc.group_count = 0;
+    std::size_t largest = 0;
+    for (std::size_t fi = 0; fi < sc.face_count; ++fi) {
+        const Face& face = sc.faces[fi];
+        SampleValue& v = sc.value;
+        sc.order.clear();
+        shade_into(face, v, sc);
+        const double area = face.polygon.area();
+        std::size_t g = 0;
+        for (; g < sc.group_count; ++g) {
+            const SampleValue& w = sc.groups[g].value;
+            if (w.transmittance != v.transmittance || w.held != v.held || w.shares.size() != v.shares.size())
+                continue;
+            bool same = true;
+            for (std::size_t i = 0; i < v.shares.size() && same; ++i)
+                same = v.shares[i].object == w.shares[i].object && v.shares[i].fraction == w.shares[i].fraction;
+            if (same) break;
+        }
+        if (g == sc.group_count) {
+            if (sc.group_count == sc.groups.size()) sc.groups.emplace_back();
+            Group& n = sc.groups[sc.group_count++];
+            n.value.shares.assign(v.shares.begin(), v.shares.end());
+            n.value.transmittance = v.transmittance;
+            n.value.held = v.held;
+            n.value.alpha = v.alpha;
+            n.value.colour = {};
+            n.area = 0.0;
+            n.faces.clear();
+        }
+        Group& group = sc.groups[g];
+        group.value.colour += v.colour * area;
+        group.area += area;
+        group.faces.push_back(fi);
+        if (group.area > sc.groups[largest].area) largest = g;
+    }
+    for (std::size_t g = 0; g < sc.group_count; ++g)
+        if (sc.groups[g].area > 0.0) sc.groups[g].value.colour = sc.groups[g].value.colour / sc.groups[g].area;
+
+    // Every output pixel of the tile whose filter, over (p + ½ − r, p + ½ + r), reaches the pixel.
+    const double r = filter_radius(filter_);
+    const int px0 = std::max({tile.xmin, cx - margin_, int(std::floor(cx - 0.5 - r)) + 1});
+    const int px1 = std::min({tile.xmax, cx + margin_, int(std::ceil(cx + 0.5 + r)) - 1});
+    const int py0 = std::max({tile.ymin, cy - margin_, int(std::floor(cy - 0.5 - r)) + 1});
+    const int py1 = std::min({tile.ymax, cy + margin_, int(std::ceil(cy + 0.5 + r)) - 1});
+    const int span = 2 * margin_ + 1;
+    const int w = tile.width();
+    for (int py = py0; py <= py1; ++py)
+        for (int px = px0; px <= px1; ++px) {
+            const double whole = whole_weights_[std::size_t((py - cy + margin_) * span + (px - cx + margin_))];
+            if (whole == 0.0) continue;
+            const std::size_t at = std::size_t(py - tile.ymin) * w + (px - tile.xmin);
+            double rest = whole;
+            for (std::size_t g = 0; g < sc.group_count; ++g) {
+                if (g == largest) continue;
+                double integral = 0.0;
+                for (std::size_t fi : sc.groups[g].faces)
+                    integral += integrate_filter(filter_, sc.faces[fi].polygon, {px + 0.5, py + 0.5});
+                // A sliver's quadrature can round below 0: no weight is negative.
+                if (integral <= 0.0) continue;
+                rest -= integral;
+                accumulate(job, sc.groups[g].value, integral * weight, at, s);
+            }
+            if (rest > 0.0) accumulate(job, sc.groups[largest].value, rest * weight, at, s);
+        }
+}
+
+void ScanlinePlan::shade_into(const Face& face, SampleValue& v, ScanScratch& sc) const {
+    // Front to back at the face's centroid: the order is the same anywhere on it.
+    v.colour = {};
+    v.transmittance = 1.0;
+    v.held = 0.0;
+    v.shares.clear();
+    const Point2 at = face.polygon.centroid();
+    sc.front_to_back.assign(face.cover.begin(), face.cover.end());
+    std::sort(sc.front_to_back.begin(), sc.front_to_back.end(),
+              [&](const ScreenPolygon* a, const ScreenPolygon* b) { return in_front(*a, *b, at); });
+    for (const ScreenPolygon* q : sc.front_to_back) {
+        const ScreenPolygon& p = *q;
+        const double fraction = p.opacity * v.transmittance;
+        if (fraction > 0.0 && p.holdout) {
+            v.held += fraction;
+        } else if (fraction > 0.0) {
+            v.colour += p.colour * fraction;
+            v.shares.push_back({p.object, fraction});
+        }
+        v.transmittance = p.opacity >= 1.0 ? 0.0 : v.transmittance * (1.0 - p.opacity);
+        if (v.transmittance == 0.0) break;
+    }
+    v.alpha = 1.0 - v.transmittance - v.held;
+}
+
+std::shared_ptr<ScanlinePlan> make_scanline_plan(const Job& job, int threads) {
+    return std::make_shared<ScanlinePlan>(job, threads);
+}
+
+void render_scanline_tile(Job& job, std::size_t tile_index, Scratch& s) { job.plan->render_tile(job, tile_index, s); }
+
+void scanline_stats(const ScanlinePlan& plan, RenderStats& stats) {
+    stats.instants = plan.instant_count();
+    stats.polygons = plan.polygon_count();
+}
+
+}  // namespace cryptomatte::render::detail
