@@ -15,14 +15,16 @@ constexpr double kWeights[8] = {0.050614268145188344, 0.11119051722668717, 0.156
                                 0.18134189168918088,  0.18134189168918088, 0.15685332293894352,
                                 0.11119051722668717,  0.050614268145188344};
 
-// 4-point Gauss–Legendre on [0, 1].
-constexpr double kNodes4[4] = {0.06943184420297371, 0.33000947820757187, 0.6699905217924281, 0.9305681557970262};
-constexpr double kWeights4[4] = {0.17392742256872684, 0.3260725774312731, 0.3260725774312731, 0.17392742256872684};
+// 5-point Gauss–Legendre on [0, 1].
+constexpr double kNodes5[5] = {0.04691007703066802, 0.23076534494715845, 0.5, 0.7692346550528415,
+                               0.9530899229693319};
+constexpr double kWeights5[5] = {0.11846344252809471, 0.2393143352496831, 0.2844444444444445,
+                                 0.2393143352496831, 0.11846344252809471};
 
 template <typename F>
-double gauss_legendre_4(double t0, double t1, F&& f) {
+double gauss_legendre_5(double t0, double t1, F&& f) {
     double sum = 0.0;
-    for (int i = 0; i < 4; ++i) sum += kWeights4[i] * f(t0 + (t1 - t0) * kNodes4[i]);
+    for (int i = 0; i < 5; ++i) sum += kWeights5[i] * f(t0 + (t1 - t0) * kNodes5[i]);
     return sum * (t1 - t0);
 }
 
@@ -108,13 +110,13 @@ double integrate_gaussian(const GaussianFilter& k, const ConvexPolygon& polygon,
                 const Point2 p1{a.x + t1 * e.x, a.y + t1 * e.y};
                 sum += outside * std::atan2(p0.x * p1.y - p0.y * p1.x, p0.x * p1.x + p0.y * p1.y);
             } else {
-                // Pieces no longer than 1.5 R: measured within 4e-7 of the pixel's weight (1.36
-                // at R = 1) over triangles inside pixels.
+                // Pieces no longer than 1.5 R: tests/test_renderer_scanline.cpp measures the
+                // error over pieces of pixels, within 1e-6 of the pixel's weight from R = 0.5 up.
                 const double length = (t1 - t0) * std::sqrt(qa);
                 const int pieces = std::max(1, int(std::ceil(length / (1.5 * r))));
                 for (int k = 0; k < pieces; ++k) {
                     const double u0 = t0 + (t1 - t0) * k / pieces, u1 = t0 + (t1 - t0) * (k + 1) / pieces;
-                    sum += cross * gauss_legendre_4(u0, u1, [&](double t) {
+                    sum += cross * gauss_legendre_5(u0, u1, [&](double t) {
                                const double x = a.x + t * e.x, y = a.y + t * e.y;
                                return f_over_rho2(x * x + y * y);
                            });

@@ -301,7 +301,9 @@ void ScanlinePlan::project_objects(const Job& job, const std::size_t* objects, s
     // front of the near plane.
     const auto add_polygon = [&](std::size_t object, const Vec3* c, const Point2* raster, int n, bool cull_back) {
         const Vec3 normal = cross(c[1] - c[0], c[2] - c[0]);
-        if (cull_back && dot(normal, c[0] - lens) >= 0.0) return;
+        // The camera's frame (right, up, forward) is left-handed, so this cross product points
+        // inward for a triangle wound outward: it faces the lens when it points away from it.
+        if (cull_back && dot(normal, c[0] - lens) <= 0.0) return;
         // 1/depth over the film, from the plane n·p = d through the lens point L and the ray
         // direction D(x, y) = (sx − Lx/f, sy − Ly/f, 1): w = n·D / (d − n·L), affine in x and y.
         const double k = dot(normal, c[0]) - dot(normal, lens);

@@ -85,10 +85,13 @@ private:
     }
 
     void read_render(const Field& f) {
-        f.expect_keys(
-            {"samples", "filter", "ranks", "background", "types", "crop", "tile_size", "seed"});
+        f.expect_keys({"method", "samples", "chordal_error", "filter", "ranks", "background", "types", "crop",
+                       "tile_size", "seed"});
         RenderSettings& r = scene_.render;
+        if (auto p = f.find("method"))
+            r.method = p->choice({"scanline", "raycast"}) == "scanline" ? RenderMethod::Scanline : RenderMethod::Raycast;
         if (auto p = f.find("samples")) r.samples = p->integer(1, 256);
+        if (auto p = f.find("chordal_error")) r.chordal_error = p->number(1e-4, 10.0);
         if (auto p = f.find("filter")) r.filter = read_filter(*p);
         if (auto p = f.find("ranks")) r.ranks = p->integer(1, 200);
         if (auto p = f.find("background"))

@@ -31,13 +31,6 @@ double largest_scale(const Motion& motion) {
     return s;
 }
 
-// The distance from `p` to the box, 0 inside it.
-double distance_to(const Bounds3& box, const Vec3& p) {
-    const Vec3 d{std::max({box.lo.x - p.x, 0.0, p.x - box.hi.x}), std::max({box.lo.y - p.y, 0.0, p.y - box.hi.y}),
-                 std::max({box.lo.z - p.z, 0.0, p.z - box.hi.z})};
-    return length(d);
-}
-
 }  // namespace
 
 SphereTessellation sphere_tessellation(double radius_pixels, double chordal_error_pixels) {
@@ -110,26 +103,27 @@ std::shared_ptr<const Mesh> disc_mesh(double radius, int segments, bool with_bvh
 
 double radius_in_pixels(const Scene& scene, const Object& object, double radius) {
     const CameraRays camera(scene.camera);
-    const Bounds3 box = motion_bounds(object.motion, object_bounds(object.shape));
-    // Nearer than a millimetre, the segment cap decides anyway.
-    const double distance = std::max(distance_to(box, camera.position()), 1e-3);
-    // Off the axis a metre spans more pixels, by 1 + tan² of the angle: the most over the
-    // object's box (x/z is largest at a corner) when it lies in front, and never more than at
-    // the image's corners, where the visible part of anything off screen lies.
-    double widest = camera.max_pixels_per_unit(distance);
-    double off_axis = 1.0;
-    bool in_front = true;
-    for (int c = 0; c < 8 && in_front; ++c) {
-        const Vec3 d = box.corner(c) - camera.position();
-        const double z = dot(d, camera.forward());
-        in_front = z > 0.0;
-        if (in_front) {
-            const double tx = dot(d, camera.right()) / z, ty = dot(d, camera.up()) / z;
-            off_axis = std::max(off_axis, 1.0 + tx * tx + ty * ty);
-        }
+    // The sphere about the object's origin that holds it over the whole shutter: spheres and
+    // discs lie within `radius` of their origin under any rotation.
+    const double reach = radius * largest_scale(object.motion);
+    const Vec3 centre = (object.motion.open.translate + object.motion.close.translate) * 0.5;
+    const double bound = reach + 0.5 * length(object.motion.close.translate - object.motion.open.translate);
+    const Vec3 d = centre - camera.position();
+    const double distance = length(d);
+    // Off the axis a metre spans more pixels, by 1 + tan² of the angle (1 / cos²): at most at
+    // the sphere's edge nearest the image's corner, and never more than at the image's corner,
+    // where the visible part of anything off screen lies.
+    const double tx = camera.tan_half_fov(), ty = tx * scene.camera.height / scene.camera.width;
+    const double corner = std::atan(std::sqrt(tx * tx + ty * ty));
+    double angle = corner;
+    if (distance > bound) {
+        const double off_axis = std::acos(std::clamp(dot(d, camera.forward()) / distance, -1.0, 1.0));
+        angle = std::min(corner, off_axis + std::asin(bound / distance));
     }
-    if (in_front) widest = std::min(widest, camera.pixels_per_unit(distance) * off_axis);
-    return radius * largest_scale(object.motion) * widest;
+    // Nearer than a millimetre, the segment cap decides anyway.
+    const double nearest = std::max(distance - bound, 1e-3);
+    const double cos_angle = std::cos(angle);
+    return reach * camera.pixels_per_unit(nearest) / (cos_angle * cos_angle);
 }
 
 Scene tessellated(const Scene& scene, bool with_bvh) {

@@ -5,7 +5,7 @@ include(GoogleTest)
 # and image diffs of small renders against renderer/tests/ref/. Beside the renderer, as the
 # viewer's tests are beside the viewer; they use tests/'s helpers (cryptomatte_unit_test,
 # tests/support).
-foreach(t IN ITEMS test_renderer_sampling test_renderer_scene test_renderer_analytic)
+foreach(t IN ITEMS test_renderer_sampling test_renderer_scene test_renderer_analytic test_renderer_scanline)
   cryptomatte_unit_test(${t})
   target_link_libraries(${t} PRIVATE cryptomatte_renderer cryptomatte_test_support)
 endforeach()
