@@ -1,5 +1,6 @@
 #include <cryptomatte/render/filter_integral.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -78,6 +79,12 @@ double integrate_gaussian(const GaussianFilter& k, const ConvexPolygon& polygon,
         return rho2 > 0.0 ? -0.25 * r2 * std::expm1(-2.0 * rho2 / r2) / rho2 : 0.5;
     };
     const double outside = 0.25 * r2 * (1.0 - std::exp(-2.0));  // F(R)
+    // A polygon wholly outside the circle (its box misses it) weighs nothing: its angles sum
+    // to 0.
+    double x0, y0, x1, y1;
+    polygon.bounds(x0, y0, x1, y1);
+    const double gx = std::max({x0 - c.x, 0.0, c.x - x1}), gy = std::max({y0 - c.y, 0.0, c.y - y1});
+    if (gx * gx + gy * gy >= r2) return 0.0;
     double sum = 0.0;
     const int n = polygon.size();
     for (int i = 0; i < n; ++i) {

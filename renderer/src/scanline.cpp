@@ -38,7 +38,8 @@ constexpr double kNear = 1e-6;
 // of its projected corners, which is exactly the union of its front triangles, and the range of
 // 1/depth over them. A pixel inside it and in front of everything else is wholly the mesh's.
 struct ScreenHull {
-    const Line2* edges = nullptr;  // normalised, the inside on the left
+    const Line2* edges = nullptr;    // normalised, the inside on the left
+    const Point2* corners = nullptr;  // edge i runs from corner i to corner i + 1
     int count = 0;
     Point2 centre;       // of the corners
     double inner = 0.0;  // the distance from the centre to the nearest edge: a disc inside the hull
@@ -94,6 +95,7 @@ struct Part {
     std::vector<Line2> edges;  // one per vertex
     std::vector<ScreenHull> hulls;
     std::vector<Line2> hull_edges;
+    std::vector<Point2> hull_corners;  // one per hull edge
     std::vector<ScreenPolygon> polygons;
 };
 
@@ -124,6 +126,10 @@ struct Group {
 };
 
 struct ScanScratch {
+    // An opaque convex mesh's part of the pixel, when it stands in for the mesh's triangles.
+    ScreenPolygon mesh_part;
+    std::vector<Point2> mesh_part_vertices;
+    std::vector<Line2> mesh_part_edges;
     std::vector<Group> groups;
     std::size_t group_count = 0;
     SampleValue value;
@@ -441,6 +447,7 @@ void ScanlinePlan::project_objects(const Job& job, const std::size_t* objects, s
                 for (std::size_t i = 0; i + 1 < k; ++i) {
                     const Point2& a = hull[i];
                     const Point2& b = hull[i + 1];
+                    out.hull_corners.push_back(a);
                     out.hull_edges.push_back(
                         Line2{a.y - b.y, b.x - a.x, -((a.y - b.y) * a.x + (b.x - a.x) * a.y)}.normalised());
                 }
@@ -459,7 +466,17 @@ void ScanlinePlan::project_objects(const Job& job, const std::size_t* objects, s
         out.polygons.reserve(out.polygons.size() + m.triangles.size());
         out.vertices.reserve(out.vertices.size() + 3 * m.triangles.size());
         out.edges.reserve(out.edges.size() + 3 * m.triangles.size());
-        for (const auto& tri : m.triangles) {
+        // Planar quads where the mesh has them, then the triangles they leave.
+        for (std::array<std::uint32_t, 4> quad : m.quads) {
+            if (det < 0.0) std::swap(quad[1], quad[3]);
+            const Vec3 c[4] = {cam[quad[0]], cam[quad[1]], cam[quad[2]], cam[quad[3]]};
+            bool front = true;
+            for (std::uint32_t v : quad) front = front && cam[v].z >= kNear;
+            const Point2 r[4] = {raster[quad[0]], raster[quad[1]], raster[quad[2]], raster[quad[3]]};
+            add_polygon(o, c, front ? r : nullptr, 4, cull);
+        }
+        for (std::size_t t = 2 * m.quads.size(); t < m.triangles.size(); ++t) {
+            const auto& tri = m.triangles[t];
             std::uint32_t i0 = tri[0], i1 = tri[1], i2 = tri[2];
             if (det < 0.0) std::swap(i1, i2);
             const Vec3 c[3] = {cam[i0], cam[i1], cam[i2]};
@@ -471,7 +488,11 @@ void ScanlinePlan::project_objects(const Job& job, const std::size_t* objects, s
     }
     // Offsets become pointers once the pools are full. A hull's offset is one more than its
     // index, so that null stays null.
-    for (ScreenHull& sh : out.hulls) sh.edges = out.hull_edges.data() + reinterpret_cast<std::uintptr_t>(sh.edges);
+    for (ScreenHull& sh : out.hulls) {
+        const auto first = reinterpret_cast<std::uintptr_t>(sh.edges);
+        sh.edges = out.hull_edges.data() + first;
+        sh.corners = out.hull_corners.data() + first;
+    }
     for (ScreenPolygon& p : out.polygons) {
         const auto first = reinterpret_cast<std::uintptr_t>(p.vertices);
         p.vertices = out.vertices.data() + first;
@@ -559,26 +580,56 @@ void ScanlinePlan::render_tile(Job& job, std::size_t tile_index, Scratch& s) con
 
 namespace {
 
-// Whether the pixel lies inside `nearest`'s mesh outline, with every polygon of other objects
-// behind the mesh's front there: then the pixel is the mesh's alone, whichever of its triangles
-// are where. 1/depth is affine on each polygon, so its bounds over the pixel are at the corners:
-// the mesh's triangles in the pixel are its front there, since they cover the outline.
-bool wholly_inside(const ScreenPolygon& nearest, int cx, int cy, const ScanScratch& sc) {
-    const ScreenHull& hull = *nearest.hull;
-    if (!hull.contains_square(cx, cy, cx + 1.0, cy + 1.0)) return false;
+// Whether `nearest`'s opaque convex mesh lies in front of every polygon of other objects in
+// the pixel: then where its outline covers the pixel it is the mesh's alone, whichever of its
+// triangles are where, and the rest is the others'. The mesh's triangles in the pixel are its
+// front there. Gives the least 1/depth of that front, which is what the others must stay behind.
+bool in_front_of_the_rest(const ScreenPolygon& nearest, int cx, int cy, const ScanScratch& sc, double& front) {
+    const ScreenHull* hull = nearest.hull;
     const Point2 corners[4] = {{double(cx), double(cy)}, {cx + 1.0, double(cy)}, {double(cx), cy + 1.0},
                                {cx + 1.0, cy + 1.0}};
-    double front = std::numeric_limits<double>::infinity();  // the least 1/depth of the mesh's front
-    double others = -front;                                  // the most of anything else's
-    for (const auto& [key, p] : sc.order)
+    front = std::numeric_limits<double>::infinity();
+    double others = -front;  // the most 1/depth of anything else
+    for (const auto& [key, p] : sc.order) {
+        // Over the polygon's part of the pixel, 1/depth lies within its range over the pixel's
+        // corners and within its range over its own corners.
+        double pixel_lo = std::numeric_limits<double>::infinity(), pixel_hi = -pixel_lo;
+        double own_lo = pixel_lo, own_hi = pixel_hi;
         for (const Point2& c : corners) {
             const double w = p->inverse_depth.at(c);
-            if (p->hull == &hull)
-                front = std::min(front, w);
-            else
-                others = std::max(others, w);
+            pixel_lo = std::min(pixel_lo, w);
+            pixel_hi = std::max(pixel_hi, w);
         }
+        for (int i = 0; i < p->count; ++i) {
+            const double w = p->inverse_depth.at(p->vertices[i]);
+            own_lo = std::min(own_lo, w);
+            own_hi = std::max(own_hi, w);
+        }
+        if (p->hull == hull)
+            front = std::min(front, std::max(pixel_lo, own_lo));
+        else
+            others = std::max(others, std::min(pixel_hi, own_hi));
+        if (others >= front) return false;
+    }
     return others < front;
+}
+
+// The part of the pixel inside a hull. Only edges whose segments reach the pixel can bound
+// it there, so only they cut it; a pixel they miss lies wholly inside or wholly outside.
+ConvexPolygon pixel_in_hull(const ScreenHull& hull, int cx, int cy) {
+    ConvexPolygon part = ConvexPolygon::rectangle(cx, cy, cx + 1.0, cy + 1.0);
+    bool touched = false;
+    for (int i = 0; i < hull.count && !part.empty(); ++i) {
+        const Point2& a = hull.corners[i];
+        const Point2& b = hull.corners[i + 1 == hull.count ? 0 : i + 1];
+        if (std::max(a.x, b.x) <= cx || std::min(a.x, b.x) >= cx + 1.0 || std::max(a.y, b.y) <= cy ||
+            std::min(a.y, b.y) >= cy + 1.0)
+            continue;
+        touched = true;
+        part = clip(part, hull.edges[i]);
+    }
+    if (!touched && !hull.contains_square(cx + 0.5, cy + 0.5, cx + 0.5, cy + 0.5)) part.clear();
+    return part;
 }
 
 bool contains(const ScreenPolygon& p, const Point2& at) {
@@ -606,19 +657,39 @@ void ScanlinePlan::resolve_cell(const Job& job, int cx, int cy, double weight, c
         Face& f = sc.faces[sc.new_face()];
         f.set(ConvexPolygon::rectangle(cx, cy, cx + 1.0, cy + 1.0));
         f.whole = true;
+        double front = 0.0;
         if (const ScreenPolygon* nearest = sc.order.empty() ? nullptr : sc.order.front().second;
-            nearest && nearest->hull && wholly_inside(*nearest, cx, cy, sc)) {
-            f.cover.assign(1, nearest);
-            f.front = nearest;
-            for (const auto& [key, p] : sc.order)  // its triangle under the centre shades the pixel
-                if (p->hull == nearest->hull && contains(*p, centre)) {
-                    f.cover.assign(1, p);
-                    f.front = p;
+            nearest && nearest->hull && in_front_of_the_rest(*nearest, cx, cy, sc, front)) {
+            const ScreenHull* hull = nearest->hull;
+            const ConvexPolygon part = hull->contains_square(cx, cy, cx + 1.0, cy + 1.0)
+                                           ? ConvexPolygon::rectangle(cx, cy, cx + 1.0, cy + 1.0)
+                                           : pixel_in_hull(*hull, cx, cy);
+            // The mesh's triangles give way to one polygon, its part of the pixel, in front of
+            // all else; its triangle under the part's centre shades it.
+            const Point2 middle = part.empty() ? centre : part.centroid();
+            const ScreenPolygon* shade = nearest;
+            for (const auto& [key, p] : sc.order)
+                if (p->hull == hull && contains(*p, middle)) {
+                    shade = p;
                     break;
                 }
-            ++stats.fragments;
-            splat(job, cx, cy, weight, tile, sc, s);
-            return;
+            sc.mesh_part = *shade;
+            sc.mesh_part_vertices.clear();
+            sc.mesh_part_edges.clear();
+            for (int i = 0; i < part.size(); ++i) {
+                const Point2& a = part[i];
+                const Point2& b = part[i + 1 == part.size() ? 0 : i + 1];
+                sc.mesh_part_vertices.push_back(a);
+                sc.mesh_part_edges.push_back(
+                    Line2{a.y - b.y, b.x - a.x, -((a.y - b.y) * a.x + (b.x - a.x) * a.y)}.normalised());
+            }
+            sc.mesh_part.vertices = sc.mesh_part_vertices.data();
+            sc.mesh_part.edges = sc.mesh_part_edges.data();
+            sc.mesh_part.count = part.size();
+            part.bounds(sc.mesh_part.x0, sc.mesh_part.y0, sc.mesh_part.x1, sc.mesh_part.y1);
+            sc.mesh_part.inverse_depth = {0.0, 0.0, front};
+            std::erase_if(sc.order, [&](const auto& entry) { return entry.second->hull == hull; });
+            if (!part.empty()) sc.order.insert(sc.order.begin(), {front, &sc.mesh_part});
         }
     }
     ConvexPolygon inside, outside;
@@ -704,7 +775,16 @@ void ScanlinePlan::resolve_cell(const Job& job, int cx, int cy, double weight, c
                 for (std::size_t j = i + 1; j < f.cover.size() && !crossed; ++j) {
                     const Line2& a = f.cover[i]->inverse_depth;
                     const Line2& b = f.cover[j]->inverse_depth;
-                    const Line2 equal = Line2{a.a - b.a, a.b - b.b, a.c - b.c}.normalised();
+                    const Line2 difference{a.a - b.a, a.b - b.b, a.c - b.c};
+                    // Most pairs keep one order over the face: the signs say so without a root.
+                    bool above = false, below = false;
+                    for (int v = 0; v < f.polygon.size(); ++v) {
+                        const double d = difference.at(f.polygon[v]);
+                        above |= d > 0.0;
+                        below |= d < 0.0;
+                    }
+                    if (!above || !below) continue;
+                    const Line2 equal = difference.normalised();
                     if (equal.a == 0.0 && equal.b == 0.0) continue;  // parallel: one order
                     if (side_of(f.polygon, equal) != Side::Across) continue;
                     split(f.polygon, equal, inside, outside);
@@ -728,8 +808,8 @@ void ScanlinePlan::resolve_cell(const Job& job, int cx, int cy, double weight, c
 void ScanlinePlan::splat(const Job& job, int cx, int cy, double weight, const Box& tile, ScanScratch& sc,
                          Scratch& s) const {
     // Faces that see the same IDs with the same shares are one group: their coverage is one.
-    // The largest group takes what the others leave of the pixel's filter weight, so a pixel
-    // inside one object integrates nothing. Within a group the beauty's shading is averaged
+    // The group of most faces takes what the others leave of the pixel's filter weight, so a
+    // pixel inside one object integrates nothing. Within a group the beauty's shading is averaged
     // by area.
     sc.group_count = 0;
     std::size_t largest = 0;
@@ -764,7 +844,10 @@ void ScanlinePlan::splat(const Job& job, int cx, int cy, double weight, const Bo
         group.value.colour += v.colour * area;
         group.area += area;
         group.faces.push_back(fi);
-        if (group.area > sc.groups[largest].area) largest = g;
+        // The group of most faces takes the rest, so that the fewest faces are integrated.
+        const Group& best = sc.groups[largest];
+        if (group.faces.size() > best.faces.size() || (group.faces.size() == best.faces.size() && group.area > best.area))
+            largest = g;
     }
     for (std::size_t g = 0; g < sc.group_count; ++g)
         if (sc.groups[g].area > 0.0) sc.groups[g].value.colour = sc.groups[g].value.colour / sc.groups[g].area;

@@ -76,13 +76,24 @@ std::shared_ptr<const Mesh> sphere_mesh(double radius, const SphereTessellation&
         if (dot(n, p + mesh->vertices[b] + mesh->vertices[c]) < 0.0) std::swap(b, c);
         mesh->triangles.push_back({a, b, c});
     };
-    for (int ring = 0; ring < t.rings; ++ring)
+    // The grid's cells between the caps first, each a planar quad a, b, d, c (its corners lie on
+    // two circles of latitude, symmetric about a meridian plane) split along b–c; then the caps'
+    // triangles.
+    for (int ring = 1; ring + 1 < t.rings; ++ring)
         for (int segment = 0; segment < t.segments; ++segment) {
             const std::uint32_t a = index(ring, segment), b = index(ring, segment + 1);
             const std::uint32_t c = index(ring + 1, segment), d = index(ring + 1, segment + 1);
-            if (ring > 0) add(a, b, c);               // not at the north pole, where a == b
-            if (ring + 1 < t.rings) add(b, d, c);     // not at the south pole, where c == d
+            std::array<std::uint32_t, 4> quad{a, b, d, c};
+            const Vec3 n = cross(mesh->vertices[b] - mesh->vertices[a], mesh->vertices[c] - mesh->vertices[a]);
+            if (dot(n, mesh->vertices[a] + mesh->vertices[b] + mesh->vertices[c]) < 0.0) quad = {a, c, d, b};
+            mesh->quads.push_back(quad);
+            add(a, b, c);
+            add(b, d, c);
         }
+    for (int segment = 0; segment < t.segments; ++segment) {
+        add(index(0, segment), index(1, segment + 1), index(1, segment));
+        add(index(t.rings - 1, segment), index(t.rings - 1, segment + 1), index(t.rings, segment));
+    }
     mesh->closed = true;
     if (with_bvh) mesh->build_bvh();
     return mesh;
