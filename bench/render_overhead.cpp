@@ -1,5 +1,6 @@
 // Benchmark, not a test: what Cryptomatte accumulation (the per-pixel ID maps and the
-// ranking) adds to a beauty-only render of the stress scene. The two renders alternate and
+// ranking) adds to a beauty-only render of a scene (the stress scene by default), by either
+// method. The two renders alternate and
 // the best of each is kept, so that a noisy neighbour does not decide the ratio; CPU time is
 // reported beside wall time, since it suffers less when other processes share the cores.
 #include <cryptomatte/error.h>
@@ -41,6 +42,9 @@ int main(int argc, char** argv) {
     int repeat = 5;
     int samples = 0;
     std::string resolution;
+    std::string method;
+    app.add_option("--method", method, "scanline or raycast (default: the scene's)")
+        ->check(CLI::IsMember({"scanline", "raycast"}));
     app.add_option("SCENE", scene_path, "The scene (default: samples/scenes/stress.json)");
     app.add_option("--threads", threads, "Render threads; 0 for every core");
     app.add_option("--repeat", repeat, "Renders of each kind; the best counts")
@@ -53,6 +57,7 @@ int main(int argc, char** argv) {
     try {
         Scene scene = load_scene(scene_path);
         if (samples > 0) scene.render.samples = samples;
+        if (!method.empty()) scene.render.method = method == "raycast" ? RenderMethod::Raycast : RenderMethod::Scanline;
         if (!resolution.empty()) {
             int w = 0, h = 0;
             if (std::sscanf(resolution.c_str(), "%dx%d", &w, &h) != 2 || w < 1 || h < 1) {
@@ -79,12 +84,16 @@ int main(int argc, char** argv) {
             time(beauty_only, beauty);
             stats = time(scene, crypto);
         }
-        fmt::print("scene: {} ({} objects), {}x{}, {}x{} samples per pixel, {} filter, {} threads\n",
-                   scene_path, scene.objects.size(), stats.width, stats.height, stats.strata,
-                   stats.strata, stats.filter, stats.threads);
-        fmt::print("camera rays {}, surface hits {}; best of {} each, {} types, {} ranks\n",
-                   stats.camera_rays, stats.surface_hits, repeat, scene.render.types.size(),
-                   stats.ranks);
+        fmt::print("scene: {} ({} objects), {}x{}, {}, samples {}, {} filter, {} threads\n", scene_path,
+                   scene.objects.size(), stats.width, stats.height,
+                   stats.method == RenderMethod::Scanline ? "scanline" : "raycast", describe_samples(stats),
+                   stats.filter, stats.threads);
+        if (stats.method == RenderMethod::Scanline)
+            fmt::print("instants {}, polygons {}, fragments {}; best of {} each, {} types, {} ranks\n", stats.instants,
+                       stats.polygons, stats.fragments, repeat, scene.render.types.size(), stats.ranks);
+        else
+            fmt::print("camera rays {}, surface hits {}; best of {} each, {} types, {} ranks\n", stats.camera_rays,
+                       stats.surface_hits, repeat, scene.render.types.size(), stats.ranks);
         fmt::print("beauty only:      {:.3f} s wall, {:.3f} s CPU\n", beauty.wall, beauty.cpu);
         fmt::print("with Cryptomatte: {:.3f} s wall, {:.3f} s CPU\n", crypto.wall, crypto.cpu);
         fmt::print("overhead: {:.1f}% wall (ratio {:.3f}), {:.1f}% CPU (ratio {:.3f})\n",

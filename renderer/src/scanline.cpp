@@ -701,15 +701,19 @@ void ScanlinePlan::resolve_cell(const Job& job, int cx, int cy, double weight, c
                 if (f.x1 <= p->x0 || f.x0 >= p->x1 || f.y1 <= p->y0 || f.y0 >= p->y1) continue;
                 if (f.front && in_front_everywhere(*f.front, *p, f.polygon)) continue;
             }
-            ConvexPolygon rest = sc.faces[fi].polygon;
+            // The face itself until the first cut (most polygons cover or miss a face whole),
+            // then what is left of it.
+            ConvexPolygon rest;
+            const ConvexPolygon* current = &sc.faces[fi].polygon;
             bool cut = false, outside_all = false;
             for (int e = 0; e < p->count && !outside_all; ++e) {
                 const Line2 edge = p->edge(e);
-                switch (side_of(rest, edge)) {
+                switch (side_of(*current, edge)) {
                     case Side::Inside: break;
                     case Side::Outside: outside_all = true; break;
                     case Side::Across: {
-                        split(rest, edge, inside, outside);
+                        split(*current, edge, inside, outside);
+                        current = &rest;
                         if (!outside.empty()) {
                             const std::size_t n = sc.new_face();
                             Face& o = sc.faces[n];

@@ -75,11 +75,11 @@ TEST(RenderCommand, RendersWithStatsOnStderrAndInTheHeader) {
         run_command(kRender, {scene.string(), "-o", (dir / "out.exr").string()});
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_TRUE(r.out.empty());
-    EXPECT_NE(
-        r.err.find("24x16, data window 0,0 to 23,15; 2x2 samples per pixel, gaussian 2 filter, "
-                   "6 ranks, background explicit"),
-        std::string::npos)
+    EXPECT_NE(r.err.find("24x16, data window 0,0 to 23,15; scanline, exact coverage, gaussian 2 filter, "
+                         "6 ranks, background explicit"),
+              std::string::npos)
         << r.err;
+    EXPECT_NE(r.err.find(" visible fragments, "), std::string::npos) << r.err;
     EXPECT_NE(r.err.find("CryptoObject: 2 names, up to 3 IDs in a pixel; dropped coverage 0 over 0 "
                          "pixels"),
               std::string::npos)
@@ -96,6 +96,12 @@ TEST(RenderCommand, RendersWithStatsOnStderrAndInTheHeader) {
         "render/CryptoObject/droppedCoverage");
     ASSERT_NE(dropped, nullptr);
     EXPECT_EQ(dropped->value(), "0");
+    const auto* method = in.header(0).findTypedAttribute<Imf::StringAttribute>("render/method");
+    ASSERT_NE(method, nullptr);
+    EXPECT_EQ(method->value(), "scanline");
+    const auto* samples = in.header(0).findTypedAttribute<Imf::StringAttribute>("render/samples");
+    ASSERT_NE(samples, nullptr);
+    EXPECT_EQ(samples->value(), "exact");
 
     const CryptomatteFile file = CryptomatteFile::open(dir / "out.exr");
     EXPECT_EQ(file.types().size(), 3u);
@@ -103,6 +109,25 @@ TEST(RenderCommand, RendersWithStatsOnStderrAndInTheHeader) {
     EXPECT_TRUE(file.type("CryptoAsset").manifest->find("/set").has_value());
     EXPECT_TRUE(file.type("CryptoObject").manifest->find("card").has_value());
     EXPECT_TRUE(file.type("CryptoMaterial").manifest->find("red").has_value());
+}
+
+TEST(RenderCommand, TheRayCasterOnRequestSaysItSamples) {
+    TempDir dir;
+    const CommandResult r = run_command(
+        kRender, {write_scene(dir).string(), "-o", (dir / "out.exr").string(), "--method", "raycast"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.err.find("24x16, data window 0,0 to 23,15; ray cast, 2x2 samples per pixel, gaussian 2 filter"),
+              std::string::npos)
+        << r.err;
+    EXPECT_NE(r.err.find(" camera rays, "), std::string::npos) << r.err;
+    Imf::MultiPartInputFile in((dir / "out.exr").c_str());
+    EXPECT_EQ(in.header(0).findTypedAttribute<Imf::StringAttribute>("render/method")->value(), "raycast");
+    EXPECT_EQ(in.header(0).findTypedAttribute<Imf::StringAttribute>("render/samples")->value(), "2x2");
+    const CommandResult bad = run_command(kRender, {write_scene(dir).string(), "-o", (dir / "bad.exr").string(),
+                                                    "--method", "sampling"});
+    EXPECT_EQ(bad.exit_code, 2);
+    EXPECT_NE(bad.err.find("--method"), std::string::npos) << bad.err;
+    EXPECT_FALSE(fs::exists(dir / "bad.exr"));
 }
 
 TEST(RenderCommand, QuietPrintsNothing) {
