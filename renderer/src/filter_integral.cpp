@@ -16,16 +16,22 @@ constexpr double kWeights[8] = {0.050614268145188344, 0.11119051722668717, 0.156
                                 0.18134189168918088,  0.18134189168918088, 0.15685332293894352,
                                 0.11119051722668717,  0.050614268145188344};
 
-// 5-point Gauss–Legendre on [0, 1].
-constexpr double kNodes5[5] = {0.04691007703066802, 0.23076534494715845, 0.5, 0.7692346550528415,
-                               0.9530899229693319};
-constexpr double kWeights5[5] = {0.11846344252809471, 0.2393143352496831, 0.2844444444444445,
-                                 0.2393143352496831, 0.11846344252809471};
+// 2- to 5-point Gauss–Legendre on [0, 1]: kShortNodes[n - 2], kShortWeights[n - 2].
+constexpr double kShortNodes[4][5] = {
+    {0.21132486540518713, 0.7886751345948129},
+    {0.1127016653792583, 0.5, 0.8872983346207417},
+    {0.06943184420297371, 0.33000947820757187, 0.6699905217924281, 0.9305681557970262},
+    {0.04691007703066802, 0.23076534494715845, 0.5, 0.7692346550528415, 0.9530899229693319}};
+constexpr double kShortWeights[4][5] = {
+    {0.5, 0.5},
+    {0.2777777777777778, 0.4444444444444444, 0.2777777777777778},
+    {0.17392742256872684, 0.3260725774312731, 0.3260725774312731, 0.17392742256872684},
+    {0.11846344252809471, 0.2393143352496831, 0.2844444444444445, 0.2393143352496831, 0.11846344252809471}};
 
 template <typename F>
-double gauss_legendre_5(double t0, double t1, F&& f) {
+double gauss_legendre_short(int n, double t0, double t1, F&& f) {
     double sum = 0.0;
-    for (int i = 0; i < 5; ++i) sum += kWeights5[i] * f(t0 + (t1 - t0) * kNodes5[i]);
+    for (int i = 0; i < n; ++i) sum += kShortWeights[n - 2][i] * f(t0 + (t1 - t0) * kShortNodes[n - 2][i]);
     return sum * (t1 - t0);
 }
 
@@ -117,13 +123,17 @@ double integrate_gaussian(const GaussianFilter& k, const ConvexPolygon& polygon,
                 const Point2 p1{a.x + t1 * e.x, a.y + t1 * e.y};
                 sum += outside * std::atan2(p0.x * p1.y - p0.y * p1.x, p0.x * p1.x + p0.y * p1.y);
             } else {
-                // Pieces no longer than 1.5 R: tests/test_renderer_scanline.cpp measures the
-                // error over pieces of pixels, within 1e-6 of the pixel's weight from R = 0.5 up.
+                // Pieces no longer than 1.5 R, with fewer points on short ones: the error of n
+                // points falls as (length / R)^2n, and these keep each under 1e-7 of the
+                // pixel's weight. tests/test_renderer_scanline.cpp measures the whole, within
+                // 1e-6 from R = 0.5 up.
                 const double length = (t1 - t0) * std::sqrt(qa);
                 const int pieces = std::max(1, int(std::ceil(length / (1.5 * r))));
+                const double relative = length / pieces / r;
+                const int points = relative < 0.18 ? 2 : relative < 0.63 ? 3 : relative < 1.0 ? 4 : 5;
                 for (int k = 0; k < pieces; ++k) {
                     const double u0 = t0 + (t1 - t0) * k / pieces, u1 = t0 + (t1 - t0) * (k + 1) / pieces;
-                    sum += cross * gauss_legendre_5(u0, u1, [&](double t) {
+                    sum += cross * gauss_legendre_short(points, u0, u1, [&](double t) {
                                const double x = a.x + t * e.x, y = a.y + t * e.y;
                                return f_over_rho2(x * x + y * y);
                            });

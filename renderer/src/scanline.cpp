@@ -25,6 +25,7 @@
 #include "render_job.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 
 namespace cryptomatte::render::detail {
@@ -134,6 +135,8 @@ struct ScanScratch {
     std::size_t group_count = 0;
     SampleValue value;
     std::vector<const ScreenPolygon*> front_to_back;
+    std::vector<const ScreenPolygon*> fixed, moving;  // a tile's, sorted by top
+    std::vector<double> row_weights;
     std::vector<const ScreenPolygon*> candidates;
     std::vector<const ScreenPolygon*> active;
     std::vector<std::vector<const ScreenPolygon*>> cells;  // per column of the row
@@ -168,10 +171,10 @@ private:
     void project_objects(const Job& job, const std::size_t* objects, std::size_t object_count, double time,
                          double lens_x, double lens_y, Part& out) const;
     void bucket(Instant& instant) const;
-    bool dynamic(int x, int y) const {
-        return all_dynamic_ || (!dynamic_.empty() && dynamic_[std::size_t(y - reach_.ymin) * reach_.width() +
-                                                             std::size_t(x - reach_.xmin)]);
-    }
+    // The weight of pixel (x, y)'s render at pass `pass`: an instant, or -1 for the render
+    // without moving polygons, which stands for every instant no moving polygon reaches there.
+    double pass_weight(int x, int y, int pass) const;
+    bool tile_has_pass(std::size_t tile, int pass) const;
     void resolve_cell(const Job& job, int cx, int cy, double weight, const Box& tile,
                       std::vector<const ScreenPolygon*>& polygons, ScanScratch& sc, Scratch& s,
                       TileStats& stats) const;
@@ -188,9 +191,12 @@ private:
     int tiles_down_ = 1;
     Instant fixed_;                 // what is the same at every instant
     std::vector<Instant> samples_;  // what each instant adds: moving objects, or all with a lens
-    std::vector<char> dynamic_;     // [reach pixel]: a moving polygon reaches it at some instant
-    std::vector<char> tile_dynamic_;
-    bool all_dynamic_ = false;
+    bool all_dynamic_ = false;      // a lens: every pixel differs at every instant
+    bool moving_ = false;           // some object moves
+    // Up to 64 instants: [reach pixel] bit i when a moving polygon's box reaches it at instant i,
+    // and per tile the same over its reach. More instants: [reach pixel] whether any does.
+    std::vector<std::uint64_t> touched_, tile_touched_;
+    std::vector<char> dynamic_, tile_dynamic_;
     std::vector<double> whole_weights_;  // the filter over a whole pixel, [(dy + m)(2m + 1) + dx + m]
     std::size_t polygons_ = 0;
 };
@@ -235,28 +241,64 @@ ScanlinePlan::ScanlinePlan(const Job& job, int threads) : filter_(job.scene.rend
         project(job, moving, job.camera.shutter_time(cs.time), lx, ly, samples_[std::size_t(i)]);
         bucket(samples_[std::size_t(i)]);
     }
-    // Pixels no moving polygon reaches at any instant are the same at every instant: rendered
-    // once, with weight 1.
-    all_dynamic_ = lens && count > 1;
-    tile_dynamic_.assign(std::size_t(tiles_across_) * tiles_down_, all_dynamic_ ? 1 : 0);
-    if (!all_dynamic_ && count > 1) {
-        dynamic_.assign(std::size_t(reach_.width()) * reach_.height(), 0);
-        for (const Instant& instant : samples_)
+    // A pixel no moving polygon reaches at an instant is there what the still polygons make: one
+    // render without the moving ones stands for all such instants, weighted by their number.
+    all_dynamic_ = lens;
+    moving_ = !moving.empty();
+    if (moving_ && !lens) {
+        const std::size_t tiles = std::size_t(tiles_across_) * tiles_down_;
+        const bool bits = count <= 64;
+        (bits ? touched_.assign(std::size_t(reach_.width()) * reach_.height(), 0)
+              : dynamic_.assign(std::size_t(reach_.width()) * reach_.height(), 0));
+        (bits ? tile_touched_.assign(tiles, 0) : tile_dynamic_.assign(tiles, 0));
+        for (std::size_t i = 0; i < samples_.size(); ++i) {
+            const Instant& instant = samples_[i];
             for (const Part& part : instant.parts)
-            for (const ScreenPolygon& p : part.polygons) {
-                const int x0 = std::max(reach_.xmin, int(std::floor(p.x0)));
-                const int x1 = std::min(reach_.xmax, int(std::ceil(p.x1)) - 1);
-                const int y0 = std::max(reach_.ymin, int(std::floor(p.y0)));
-                const int y1 = std::min(reach_.ymax, int(std::ceil(p.y1)) - 1);
-                for (int y = y0; y <= y1; ++y)
-                    std::fill_n(dynamic_.begin() + std::ptrdiff_t(std::size_t(y - reach_.ymin) * reach_.width() +
-                                                                  std::size_t(x0 - reach_.xmin)),
-                                std::max(0, x1 - x0 + 1), char(1));
-            }
-        for (const Instant& instant : samples_)
-            for (std::size_t t = 0; t < instant.tiles.size(); ++t)
-                if (!instant.tiles[t].empty()) tile_dynamic_[t] = 1;
+                for (const ScreenPolygon& p : part.polygons) {
+                    const int x0 = std::max(reach_.xmin, int(std::floor(p.x0)));
+                    const int x1 = std::min(reach_.xmax, int(std::ceil(p.x1)) - 1);
+                    const int y0 = std::max(reach_.ymin, int(std::floor(p.y0)));
+                    const int y1 = std::min(reach_.ymax, int(std::ceil(p.y1)) - 1);
+                    for (int y = y0; y <= y1; ++y)
+                        for (int x = x0; x <= x1; ++x) {
+                            const std::size_t at = std::size_t(y - reach_.ymin) * reach_.width() + std::size_t(x - reach_.xmin);
+                            if (bits)
+                                touched_[at] |= std::uint64_t(1) << i;
+                            else
+                                dynamic_[at] = 1;
+                        }
+                }
+            for (std::size_t t = 0; t < tiles; ++t)
+                if (!instant.tiles[t].empty()) {
+                    if (bits)
+                        tile_touched_[t] |= std::uint64_t(1) << i;
+                    else
+                        tile_dynamic_[t] = 1;
+                }
+        }
     }
+}
+
+double ScanlinePlan::pass_weight(int x, int y, int pass) const {
+    const double instants = double(samples_.size());
+    if (all_dynamic_) return pass < 0 ? 0.0 : 1.0 / instants;
+    if (!moving_) return pass < 0 ? 1.0 : 0.0;
+    const std::size_t at = std::size_t(y - reach_.ymin) * reach_.width() + std::size_t(x - reach_.xmin);
+    if (!touched_.empty()) {
+        const std::uint64_t bits = touched_[at];
+        if (pass < 0) return (instants - double(std::popcount(bits))) / instants;
+        return (bits >> pass) & 1 ? 1.0 / instants : 0.0;
+    }
+    if (pass < 0) return dynamic_[at] ? 0.0 : 1.0;
+    return dynamic_[at] ? 1.0 / instants : 0.0;
+}
+
+bool ScanlinePlan::tile_has_pass(std::size_t tile, int pass) const {
+    if (pass < 0) return !all_dynamic_;
+    if (all_dynamic_) return true;
+    if (!moving_) return false;
+    if (!tile_touched_.empty()) return (tile_touched_[tile] >> pass) & 1;
+    return tile_dynamic_[tile] != 0;
 }
 
 void ScanlinePlan::project(const Job& job, const std::vector<std::size_t>& objects, double time, double lens_x,
@@ -524,22 +566,33 @@ void ScanlinePlan::render_tile(Job& job, std::size_t tile_index, Scratch& s) con
     start_tile(job, tile, s);
     TileStats& stats = job.tile_stats[tile_index];
     const Box region{tile.xmin - margin_, tile.ymin - margin_, tile.xmax + margin_, tile.ymax + margin_};
-    const double instant_weight = 1.0 / double(samples_.size());
     sc.cells.resize(std::size_t(region.width()));
 
-    for (std::size_t si = 0; si < samples_.size(); ++si) {
-        if (si > 0 && !tile_dynamic_[tile_index]) break;
-        sc.candidates.clear();
-        for (const Instant* instant : {&fixed_, &samples_[si]})
-            sc.candidates.insert(sc.candidates.end(), instant->tiles[tile_index].begin(),
-                                 instant->tiles[tile_index].end());
-        std::sort(sc.candidates.begin(), sc.candidates.end(), [](const ScreenPolygon* a, const ScreenPolygon* b) {
-            return a->y0 < b->y0 || (a->y0 == b->y0 && a->order < b->order);
-        });
+    const auto by_top = [](const ScreenPolygon* a, const ScreenPolygon* b) {
+        return a->y0 < b->y0 || (a->y0 == b->y0 && a->order < b->order);
+    };
+    // What is the same at every instant is sorted once; each instant's own polygons are merged
+    // in. Pass −1 renders the still polygons alone, then each instant where something moves.
+    sc.fixed.assign(fixed_.tiles[tile_index].begin(), fixed_.tiles[tile_index].end());
+    std::sort(sc.fixed.begin(), sc.fixed.end(), by_top);
+    for (int pass = -1; pass < int(samples_.size()); ++pass) {
+        if (!tile_has_pass(tile_index, pass)) continue;
+        sc.moving.clear();
+        if (pass >= 0)
+            sc.moving.assign(samples_[std::size_t(pass)].tiles[tile_index].begin(),
+                             samples_[std::size_t(pass)].tiles[tile_index].end());
+        std::sort(sc.moving.begin(), sc.moving.end(), by_top);
+        sc.candidates.resize(sc.fixed.size() + sc.moving.size());
+        std::merge(sc.fixed.begin(), sc.fixed.end(), sc.moving.begin(), sc.moving.end(), sc.candidates.begin(), by_top);
         sc.active.clear();
         std::size_t next = 0;
         for (int y = region.ymin; y <= region.ymax; ++y) {
             const double top = y, bottom = y + 1.0;
+            sc.row_weights.resize(std::size_t(region.width()));
+            bool any = false;
+            for (int x = region.xmin; x <= region.xmax; ++x)
+                any |= (sc.row_weights[std::size_t(x - region.xmin)] = pass_weight(x, y, pass)) > 0.0;
+            if (!any) continue;
             // The active list: polygons that reach into this row, in y order of their tops.
             while (next < sc.candidates.size() && sc.candidates[next]->y0 < bottom)
                 sc.active.push_back(sc.candidates[next++]);
@@ -568,10 +621,8 @@ void ScanlinePlan::render_tile(Job& job, std::size_t tile_index, Scratch& s) con
                 for (int x = x0; x <= x1; ++x) sc.cells[std::size_t(x - region.xmin)].push_back(p);
             }
             for (int x = region.xmin; x <= region.xmax; ++x) {
-                const bool moves = dynamic(x, y);
-                if (si > 0 && !moves) continue;
-                resolve_cell(job, x, y, moves ? instant_weight : 1.0, tile,
-                             sc.cells[std::size_t(x - region.xmin)], sc, s, stats);
+                const double weight = sc.row_weights[std::size_t(x - region.xmin)];
+                if (weight > 0.0) resolve_cell(job, x, y, weight, tile, sc.cells[std::size_t(x - region.xmin)], sc, s, stats);
             }
         }
     }

@@ -16,8 +16,8 @@ namespace cryptomatte::render {
 //    each triangle of a fan;
 //  - Gaussian (radial, cut at the radius): in polar form, ∮ F(ρ) dθ with F the closed-form
 //    radial integral; each edge is cut where it crosses the filter's circle, the parts outside
-//    it are F(R)·Δθ exactly, and those inside are 5-point Gauss–Legendre on pieces of
-//    at most 1.5 times the radius;
+//    it are F(R)·Δθ exactly, and those inside are 2- to 5-point Gauss–Legendre (by length) on pieces
+//    of at most 1.5 times the radius;
 //  - Blackman–Harris (separable): by Green's theorem, ∮ K(x) k(y) dy with K the closed-form
 //    integral of one lobe, over the polygon clipped to the square, 8-point Gauss–Legendre on
 //    pieces of each edge no longer than 2 pixels.
