@@ -505,9 +505,14 @@ void ScanlinePlan::project_objects(const Job& job, const std::size_t* objects, s
                 hull_tag = out.hulls.size();
             }
         }
-        out.polygons.reserve(out.polygons.size() + m.triangles.size());
-        out.vertices.reserve(out.vertices.size() + 3 * m.triangles.size());
-        out.edges.reserve(out.edges.size() + 3 * m.triangles.size());
+        // Room for this mesh, growing geometrically: an exact reserve per mesh would copy the
+        // part's polygons once per mesh.
+        const auto make_room = [](auto& pool, std::size_t more) {
+            if (pool.size() + more > pool.capacity()) pool.reserve(std::max(pool.size() + more, 2 * pool.capacity()));
+        };
+        make_room(out.polygons, m.triangles.size());
+        make_room(out.vertices, 3 * m.triangles.size());
+        make_room(out.edges, 3 * m.triangles.size());
         // Planar quads where the mesh has them, then the triangles they leave.
         for (std::array<std::uint32_t, 4> quad : m.quads) {
             if (det < 0.0) std::swap(quad[1], quad[3]);
