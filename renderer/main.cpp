@@ -156,8 +156,9 @@ void apply(const Overrides& o, Scene& scene) {
 int main(int argc, char** argv) {
     cryptomatte::remove_unfinished_outputs_on_signals();  // an interrupted render leaves no temporary
     CLI::App app{
-        "Render a JSON scene (docs/scene-format.md) into one EXR: premultiplied RGBA "
-        "beauty plus Cryptomatte ranks and manifests.",
+        "Render a JSON scene (docs/scene-format.md) into one EXR: premultiplied RGBA beauty plus Cryptomatte "
+        "ranks and manifests. The scanline method (the default) computes each pixel's exact visible area of "
+        "every polygon; the ray caster (--method raycast) samples n x n rays per pixel, to check it.",
         "cryptomatte-render"};
     app.set_version_flag("--version", fmt::format("cryptomatte-render {} (OpenEXR {})",
                                                   CRYPTOMATTE_VERSION, OPENEXR_VERSION_STRING));

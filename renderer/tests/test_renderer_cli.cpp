@@ -14,7 +14,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cctype>
 #include <fstream>
+#include <iterator>
 
 using namespace cryptomatte;
 using namespace cryptomatte::test;
@@ -60,6 +62,20 @@ TEST(RenderCommand, UsageHelpAndVersion) {
     const CommandResult help = run_command(kRender, {"--help"});
     EXPECT_EQ(help.exit_code, 0);
     EXPECT_NE(help.out.find("--sidecar"), std::string::npos);
+    EXPECT_NE(help.out.find("exact visible area"), std::string::npos) << help.out;
+    EXPECT_NE(help.out.find("--method"), std::string::npos);
+    // Every option the help lists is in docs/renderer.md's table.
+    std::ifstream doc(fs::path(CRYPTOMATTE_SOURCE_DIR) / "docs/renderer.md");
+    const std::string docs((std::istreambuf_iterator<char>(doc)), std::istreambuf_iterator<char>());
+    for (std::size_t at = help.out.find("--"); at != std::string::npos; at = help.out.find("--", at + 2)) {
+        std::size_t end = at + 2;
+        while (end < help.out.size() && (std::isalnum(static_cast<unsigned char>(help.out[end])) || help.out[end] == '-'))
+            ++end;
+        const std::string option = help.out.substr(at, end - at);
+        if (option == "--" || option == "--help" || option == "--version") continue;
+        const bool listed = docs.find("`" + option) != std::string::npos || docs.find(", " + option + " ") != std::string::npos;
+        EXPECT_TRUE(listed) << option << " is not in docs/renderer.md";
+    }
     const CommandResult version = run_command(kRender, {"--version"});
     EXPECT_EQ(version.exit_code, 0);
     EXPECT_EQ(version.out.rfind("cryptomatte-render ", 0), 0u) << version.out;
