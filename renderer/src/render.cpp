@@ -253,6 +253,7 @@ RenderStats sum_stats(const Scene& scene, const Job& job, const RenderResult& re
         stats.camera_rays += tile.rays;
         stats.surface_hits += tile.hits;
         stats.fragments += tile.fragments;
+        stats.outline_pixels += tile.outline_pixels;
         for (std::size_t k = 0; k < type_count; ++k) {
             TypeStats& t = stats.types[k];
             t.max_ids = std::max(t.max_ids, tile.types[k].max_ids);
@@ -317,6 +318,7 @@ std::vector<std::pair<std::string, std::string>> stats_attributes(const RenderSt
         a.emplace_back("render/instants", fmt::format("{}", stats.instants));
         a.emplace_back("render/polygons", fmt::format("{}", stats.polygons));
         a.emplace_back("render/fragments", fmt::format("{}", stats.fragments));
+        a.emplace_back("render/outlinePixels", fmt::format("{}", stats.outline_pixels));
         a.emplace_back("render/chordalError", fmt::format("{:.6g}", stats.chordal_error));
     } else {
         a.emplace_back("render/cameraRays", fmt::format("{}", stats.camera_rays));

@@ -32,6 +32,7 @@ struct TileStats {
     std::size_t rays = 0;       // ray caster: camera rays traced
     std::size_t hits = 0;       // ray caster: surface hits
     std::size_t fragments = 0;  // scanline: visible pieces of pixels integrated
+    std::size_t outline_pixels = 0;  // scanline: pixels an opaque sphere's outline settled
     std::vector<TypeStats> types;
 };
 

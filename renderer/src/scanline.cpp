@@ -746,6 +746,7 @@ void ScanlinePlan::resolve_cell(const Job& job, int cx, int cy, double weight, c
             sc.mesh_part.inverse_depth = {0.0, 0.0, front};
             std::erase_if(sc.order, [&](const auto& entry) { return entry.second->hull == hull; });
             if (!part.empty()) sc.order.insert(sc.order.begin(), {front, &sc.mesh_part});
+            ++stats.outline_pixels;
         }
     }
     ConvexPolygon inside, outside;

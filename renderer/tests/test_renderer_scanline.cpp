@@ -230,6 +230,44 @@ TEST(Scanline, InterpenetratingQuadsSplitAtTheirIntersectionLine) {
     EXPECT_LT(worst, 1e-6);
 }
 
+TEST(Scanline, AnOpaqueSphereInFrontTakesTheOutlinePathAndDeclinesBehindGlass) {
+    // The same sphere over a wall, then with a half-transparent quad in front of its left half:
+    // where the glass is nearer, the fast path declines, and the coverage stays the same sum.
+    for (const bool glass : {false, true}) {
+        SCOPED_TRACE(glass ? "behind glass" : "in front");
+        Scene s = flat_scene(32, 32, 1, BoxFilter{1.0});
+        add_rect(s, "wall", add_material(s, "wall", 1.0), -5, -5, 40, 40, 40.0);
+        Object ball;
+        ball.name = "ball";
+        ball.material = add_material(s, "m", 1.0);
+        ball.shape = Sphere{7.0};
+        const Pose pose{{0.3, 0.2, -20.0}, {}, {1, 1, 1}};
+        ball.motion = Motion{pose, pose};
+        s.objects.push_back(ball);
+        if (glass) add_rect(s, "glass", add_material(s, "glass", 0.5), 0, 0, 16, 32, 4.0);
+        const RenderResult r = render_full(s);
+        std::size_t sphere_pixels = 0;
+        for (int y = 0; y < 32; ++y)
+            for (int x = 0; x < 32; ++x) sphere_pixels += coverage(r, "ball", x, y) > 0.0;
+        ASSERT_GT(sphere_pixels, 100u);
+        if (!glass) {
+            EXPECT_GE(r.stats.outline_pixels, sphere_pixels * 9 / 10);  // nearly every pixel of it
+        } else {
+            EXPECT_GT(r.stats.outline_pixels, sphere_pixels * 3 / 10);  // its right half
+            EXPECT_LT(r.stats.outline_pixels, sphere_pixels * 7 / 10);
+        }
+        // Every pixel is whole: wall, sphere, glass and background share 1.
+        for (int y = 0; y < 32; ++y)
+            for (int x = 0; x < 32; ++x) {
+                double sum = 0.0;
+                for (const IdCoverage& c : r.full_coverage[0][r.beauty.index(x, y)]) sum += c.coverage;
+                EXPECT_NEAR(sum, 1.0, 1e-9);
+            }
+        std::cout << fmt::format("sphere {}: {} of its {} pixels by its outline\n", glass ? "behind glass" : "in front",
+                                 r.stats.outline_pixels, sphere_pixels);
+    }
+}
+
 TEST(Scanline, HalfTransparentQuadOverAnOpaqueOneAndTheBackground) {
     Scene s = flat_scene(16, 16, 1, BoxFilter{1.0});
     const Poly opaque = rect(1.5, 2.25, 10.3, 13.6);
