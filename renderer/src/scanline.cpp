@@ -32,8 +32,14 @@ namespace cryptomatte::render::detail {
 
 namespace {
 
-// Geometry nearer the lens than this is cut off: the ray caster's t > 0, in metres.
-constexpr double kNear = 1e-6;
+// Geometry nearer the lens than this, in metres, is cut off (the ray caster takes any t > 0):
+// nearer, projected corners would lie so far out that edges lose precision in the image.
+constexpr double kNear = 1e-3;
+
+// A raster coordinate as a pixel index, held within [lo, hi] first: corners of polygons
+// near the lens lie far outside any int.
+int pixel_floor(double x, int lo, int hi) { return int(std::floor(std::clamp(x, double(lo), double(hi)))); }
+int pixel_ceil(double x, int lo, int hi) { return int(std::ceil(std::clamp(x, double(lo), double(hi)))); }
 
 // The outline of an opaque convex mesh (a tessellated sphere) at one instant: the convex hull
 // of its projected corners, which is exactly the union of its front triangles, and the range of
@@ -255,10 +261,10 @@ ScanlinePlan::ScanlinePlan(const Job& job, int threads) : filter_(job.scene.rend
             const Instant& instant = samples_[i];
             for (const Part& part : instant.parts)
                 for (const ScreenPolygon& p : part.polygons) {
-                    const int x0 = std::max(reach_.xmin, int(std::floor(p.x0)));
-                    const int x1 = std::min(reach_.xmax, int(std::ceil(p.x1)) - 1);
-                    const int y0 = std::max(reach_.ymin, int(std::floor(p.y0)));
-                    const int y1 = std::min(reach_.ymax, int(std::ceil(p.y1)) - 1);
+                    const int x0 = pixel_floor(p.x0, reach_.xmin, reach_.xmax + 1);
+                    const int x1 = std::min(reach_.xmax, pixel_ceil(p.x1, reach_.xmin, reach_.xmax + 1) - 1);
+                    const int y0 = pixel_floor(p.y0, reach_.ymin, reach_.ymax + 1);
+                    const int y1 = std::min(reach_.ymax, pixel_ceil(p.y1, reach_.ymin, reach_.ymax + 1) - 1);
                     for (int y = y0; y <= y1; ++y)
                         for (int x = x0; x <= x1; ++x) {
                             const std::size_t at = std::size_t(y - reach_.ymin) * reach_.width() + std::size_t(x - reach_.xmin);
@@ -550,15 +556,20 @@ void ScanlinePlan::project_objects(const Job& job, const std::size_t* objects, s
 
 void ScanlinePlan::bucket(Instant& instant) const {
     instant.tiles.assign(std::size_t(tiles_across_) * tiles_down_, {});
-    const auto tile_of = [&](double cell, int origin) {
-        return int(std::floor((cell - origin) / tile_size_));
+    const auto tile_of = [&](int cell, int origin) {
+        const int d = cell - origin;  // floor division, for cells left of or above the window
+        return d >= 0 ? d / tile_size_ : -((-d + tile_size_ - 1) / tile_size_);
     };
     for (const Part& part : instant.parts)
         for (const ScreenPolygon& p : part.polygons) {
-            const int tx0 = std::max(0, tile_of(std::floor(p.x0) - margin_, data_.xmin));
-            const int tx1 = std::min(tiles_across_ - 1, tile_of(std::ceil(p.x1) - 1 + margin_, data_.xmin));
-            const int ty0 = std::max(0, tile_of(std::floor(p.y0) - margin_, data_.ymin));
-            const int ty1 = std::min(tiles_down_ - 1, tile_of(std::ceil(p.y1) - 1 + margin_, data_.ymin));
+            const int x0 = pixel_floor(p.x0, reach_.xmin, reach_.xmax + 1);
+            const int x1 = pixel_ceil(p.x1, reach_.xmin, reach_.xmax + 1) - 1;
+            const int y0 = pixel_floor(p.y0, reach_.ymin, reach_.ymax + 1);
+            const int y1 = pixel_ceil(p.y1, reach_.ymin, reach_.ymax + 1) - 1;
+            const int tx0 = std::max(0, tile_of(x0 - margin_, data_.xmin));
+            const int tx1 = std::min(tiles_across_ - 1, tile_of(x1 + margin_, data_.xmin));
+            const int ty0 = std::max(0, tile_of(y0 - margin_, data_.ymin));
+            const int ty1 = std::min(tiles_down_ - 1, tile_of(y1 + margin_, data_.ymin));
             for (int ty = ty0; ty <= ty1; ++ty)
                 for (int tx = tx0; tx <= tx1; ++tx) instant.tiles[std::size_t(ty) * tiles_across_ + tx].push_back(&p);
         }
@@ -621,8 +632,8 @@ void ScanlinePlan::render_tile(Job& job, std::size_t tile_index, Scratch& s) con
                         }
                 }
                 if (!(hi > lo)) continue;
-                const int x0 = std::max(region.xmin, int(std::floor(lo)));
-                const int x1 = std::min(region.xmax, int(std::ceil(hi)) - 1);
+                const int x0 = pixel_floor(lo, region.xmin, region.xmax + 1);
+                const int x1 = std::min(region.xmax, pixel_ceil(hi, region.xmin, region.xmax + 1) - 1);
                 for (int x = x0; x <= x1; ++x) sc.cells[std::size_t(x - region.xmin)].push_back(p);
             }
             for (int x = region.xmin; x <= region.xmax; ++x) {
@@ -671,21 +682,23 @@ bool in_front_of_the_rest(const ScreenPolygon& nearest, int cx, int cy, const Sc
 }
 
 // The part of the pixel inside a hull. Only edges whose segments reach the pixel can bound
-// it there, so only they cut it; a pixel they miss lies wholly inside or wholly outside.
-ConvexPolygon pixel_in_hull(const ScreenHull& hull, int cx, int cy) {
-    ConvexPolygon part = ConvexPolygon::rectangle(cx, cy, cx + 1.0, cy + 1.0);
-    bool touched = false;
+// it there, so only they cut it; a pixel they miss lies wholly inside or wholly outside. False
+// when so many edges reach the pixel that the part could outgrow a polygon's corners (a sphere
+// of a few pixels at the segment cap): the polygons then take the pixel as usual.
+bool pixel_in_hull(const ScreenHull& hull, int cx, int cy, ConvexPolygon& part) {
+    part = ConvexPolygon::rectangle(cx, cy, cx + 1.0, cy + 1.0);
+    int touched = 0;
     for (int i = 0; i < hull.count && !part.empty(); ++i) {
         const Point2& a = hull.corners[i];
         const Point2& b = hull.corners[i + 1 == hull.count ? 0 : i + 1];
         if (std::max(a.x, b.x) <= cx || std::min(a.x, b.x) >= cx + 1.0 || std::max(a.y, b.y) <= cy ||
             std::min(a.y, b.y) >= cy + 1.0)
             continue;
-        touched = true;
+        if (++touched > ConvexPolygon::kCapacity - 8) return false;
         part = clip(part, hull.edges[i]);
     }
     if (!touched && !hull.contains_square(cx + 0.5, cy + 0.5, cx + 0.5, cy + 0.5)) part.clear();
-    return part;
+    return true;
 }
 
 bool contains(const ScreenPolygon& p, const Point2& at) {
@@ -714,12 +727,17 @@ void ScanlinePlan::resolve_cell(const Job& job, int cx, int cy, double weight, c
         f.set(ConvexPolygon::rectangle(cx, cy, cx + 1.0, cy + 1.0));
         f.whole = true;
         double front = 0.0;
-        if (const ScreenPolygon* nearest = sc.order.empty() ? nullptr : sc.order.front().second;
-            nearest && nearest->hull && in_front_of_the_rest(*nearest, cx, cy, sc, front)) {
-            const ScreenHull* hull = nearest->hull;
-            const ConvexPolygon part = hull->contains_square(cx, cy, cx + 1.0, cy + 1.0)
-                                           ? ConvexPolygon::rectangle(cx, cy, cx + 1.0, cy + 1.0)
-                                           : pixel_in_hull(*hull, cx, cy);
+        const ScreenPolygon* nearest = sc.order.empty() ? nullptr : sc.order.front().second;
+        const ScreenHull* hull = nullptr;
+        ConvexPolygon part;
+        if (nearest && nearest->hull && in_front_of_the_rest(*nearest, cx, cy, sc, front)) {
+            hull = nearest->hull;
+            if (hull->contains_square(cx, cy, cx + 1.0, cy + 1.0))
+                part = ConvexPolygon::rectangle(cx, cy, cx + 1.0, cy + 1.0);
+            else if (!pixel_in_hull(*hull, cx, cy, part))
+                hull = nullptr;
+        }
+        if (hull) {
             // The mesh's triangles give way to one polygon, its part of the pixel, in front of
             // all else; its triangle under the part's centre shades it.
             const Point2 middle = part.empty() ? centre : part.centroid();
@@ -831,9 +849,10 @@ void ScanlinePlan::resolve_cell(const Job& job, int cx, int cy, double weight, c
                     if (o != q && o->opacity >= 1.0 && in_front_everywhere(*o, *q, f.polygon)) return true;
                 return false;
             });
+            // A split may grow the faces and move them: after one, nothing reads `f` again.
             bool crossed = false;
-            for (std::size_t i = 0; i < f.cover.size() && !crossed; ++i)
-                for (std::size_t j = i + 1; j < f.cover.size() && !crossed; ++j) {
+            for (std::size_t i = 0; !crossed && i < f.cover.size(); ++i)
+                for (std::size_t j = i + 1; !crossed && j < f.cover.size(); ++j) {
                     const Line2& a = f.cover[i]->inverse_depth;
                     const Line2& b = f.cover[j]->inverse_depth;
                     const Line2 difference{a.a - b.a, a.b - b.b, a.c - b.c};

@@ -141,6 +141,37 @@ void add_triangle(Scene& s, const std::string& name, std::size_t material, const
 
 Poly rect(double x0, double y0, double x1, double y1) { return {{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}}; }
 
+// The area of a convex mesh's projection through flat_scene's 32-pixel camera: the hull of
+// its projected corners, by gift wrapping.
+double outline_area(const Mesh& mesh, const Pose& pose) {
+    const Affine to_world = object_to_world(pose);
+    Poly projected;
+    for (const Vec3& v : mesh.vertices) {
+        const Vec3 p = to_world.point(v);
+        projected.push_back({16.0 + 16.0 * p.x / -p.z, 16.0 - 16.0 * p.y / -p.z});
+    }
+    Poly hull;
+    std::size_t start = 0;
+    for (std::size_t i = 1; i < projected.size(); ++i)
+        if (projected[i].x < projected[start].x) start = i;
+    std::size_t at = start;
+    do {
+        hull.push_back(projected[at]);
+        std::size_t next = (at + 1) % projected.size();
+        for (std::size_t i = 0; i < projected.size(); ++i) {
+            const P& a = projected[at];
+            const double turn = (projected[next].x - a.x) * (projected[i].y - a.y) -
+                                (projected[next].y - a.y) * (projected[i].x - a.x);
+            if (turn < 0) next = i;
+        }
+        at = next;
+    } while (at != start && hull.size() <= projected.size());
+    double area = 0.0;
+    for (std::size_t i = 0; i < hull.size(); ++i)
+        area += hull[i].x * hull[(i + 1) % hull.size()].y - hull[(i + 1) % hull.size()].x * hull[i].y;
+    return 0.5 * std::abs(area);
+}
+
 }  // namespace
 
 TEST(Scanline, TriangleCoversEachPixelByItsExactArea) {
@@ -268,6 +299,64 @@ TEST(Scanline, AnOpaqueSphereInFrontTakesTheOutlinePathAndDeclinesBehindGlass) {
     }
 }
 
+TEST(Scanline, AFineSmallSphereFallsBackToItsPolygonsWhereItsOutlineIsDense) {
+    // 2.5 pixels across at a chordal error of 2e-4: hundreds of outline edges, dozens in a rim
+    // pixel, more than a piece of a pixel may have corners. The rim takes the polygons' path.
+    Scene s = flat_scene(32, 32, 1, BoxFilter{1.0});
+    s.render.chordal_error = 2e-4;
+    Object ball;
+    ball.name = "ball";
+    ball.material = add_material(s, "m", 1.0);
+    ball.shape = Sphere{2.5};
+    const Pose pose{{0.37, -0.21, -16.0}, {}, {1, 1, 1}};
+    ball.motion = Motion{pose, pose};
+    s.objects.push_back(ball);
+    const RenderResult r = render_full(s);
+    const Scene polygons = tessellated(s);
+    const Mesh& mesh = *std::get<std::shared_ptr<const Mesh>>(polygons.objects[0].shape);
+    EXPECT_GT(mesh.quads.size(), 5000u);
+    EXPECT_NEAR(total_coverage(r, "ball"), outline_area(mesh, pose), 1e-6);
+    std::size_t sphere_pixels = 0;
+    for (int y = 0; y < 32; ++y)
+        for (int x = 0; x < 32; ++x) sphere_pixels += coverage(r, "ball", x, y) > 0.0;
+    EXPECT_LT(r.stats.outline_pixels, sphere_pixels);  // the rim declined
+}
+
+TEST(Scanline, AGroundReachingBehindTheCameraIsCutAtTheLensWhateverTheTiles) {
+    // A 1 km ground 1.7 m below a level camera: its corners behind the lens are cut at the near
+    // plane and project far outside the image. Below the horizon it covers every pixel.
+    std::vector<std::vector<IdCoverage>> first;
+    for (const int tile : {1, 5, 32}) {
+        SCOPED_TRACE(tile);
+        Scene s = flat_scene(16, 16, 1, GaussianFilter{2.0});
+        s.render.tile_size = tile;
+        Object ground;
+        ground.name = "ground";
+        ground.material = add_material(s, "m", 1.0);
+        ground.shape = Quad{1000.0, 1000.0};
+        const Pose pose{{3.0, -1.7, 0.0}, {-90, 0, 0}, {1, 1, 1}};
+        ground.motion = Motion{pose, pose};
+        s.objects.push_back(ground);
+        const RenderResult r = render_full(s);
+        for (int y = 10; y < 16; ++y)
+            for (int x = 0; x < 16; ++x) EXPECT_NEAR(coverage(r, "ground", x, y), 1.0, 1e-12) << x << "," << y;
+        for (int y = 0; y < 6; ++y)
+            for (int x = 0; x < 16; ++x) EXPECT_EQ(coverage(r, "ground", x, y), 0.0) << x << "," << y;
+        if (first.empty()) {
+            first = r.full_coverage[0];
+        } else {
+            ASSERT_EQ(first.size(), r.full_coverage[0].size());
+            for (std::size_t p = 0; p < first.size(); ++p) {
+                ASSERT_EQ(first[p].size(), r.full_coverage[0][p].size()) << p;
+                for (std::size_t k = 0; k < first[p].size(); ++k) {
+                    EXPECT_EQ(first[p][k].id, r.full_coverage[0][p][k].id);
+                    EXPECT_EQ(first[p][k].coverage, r.full_coverage[0][p][k].coverage) << p;
+                }
+            }
+        }
+    }
+}
+
 TEST(Scanline, HalfTransparentQuadOverAnOpaqueOneAndTheBackground) {
     Scene s = flat_scene(16, 16, 1, BoxFilter{1.0});
     const Poly opaque = rect(1.5, 2.25, 10.3, 13.6);
@@ -307,32 +396,7 @@ TEST(Scanline, TessellatedSphereCoversItsProjectedPolygonWithinTheChordalError) 
     // The tessellation the render used, projected; its outline by gift wrapping.
     const Scene polygons = tessellated(s);
     const Mesh& mesh = *std::get<std::shared_ptr<const Mesh>>(polygons.objects[0].shape);
-    const Affine to_world = object_to_world(pose);
-    Poly projected;
-    for (const Vec3& v : mesh.vertices) {
-        const Vec3 p = to_world.point(v);
-        projected.push_back({16.0 + 16.0 * p.x / -p.z, 16.0 - 16.0 * p.y / -p.z});
-    }
-    Poly hull;
-    std::size_t start = 0;
-    for (std::size_t i = 1; i < projected.size(); ++i)
-        if (projected[i].x < projected[start].x) start = i;
-    std::size_t at = start;
-    do {
-        hull.push_back(projected[at]);
-        std::size_t next = (at + 1) % projected.size();
-        for (std::size_t i = 0; i < projected.size(); ++i) {
-            const P& a = projected[at];
-            const double turn = (projected[next].x - a.x) * (projected[i].y - a.y) -
-                                (projected[next].y - a.y) * (projected[i].x - a.x);
-            if (turn < 0) next = i;
-        }
-        at = next;
-    } while (at != start && hull.size() <= projected.size());
-    double outline = 0.0;
-    for (std::size_t i = 0; i < hull.size(); ++i)
-        outline += hull[i].x * hull[(i + 1) % hull.size()].y - hull[(i + 1) % hull.size()].x * hull[i].y;
-    outline = 0.5 * std::abs(outline);
+    const double outline = outline_area(mesh, pose);
     EXPECT_NEAR(total_coverage(r, "ball"), outline, 1e-6);
     // And the polygon is close to the sphere's own outline, near the axis a disc of radius
     // 16 · tan(asin(6.3 / distance)) pixels.
