@@ -188,6 +188,7 @@ private:
     void splat(const Job& job, int cx, int cy, double weight, const Box& tile, ScanScratch& sc, Scratch& s) const;
 
     const Filter filter_;
+    const bool radial_;  // the filter's support is its circle, not its square
     const int threads_;
     int margin_ = 0;
     Box data_;
@@ -207,7 +208,8 @@ private:
     std::size_t polygons_ = 0;
 };
 
-ScanlinePlan::ScanlinePlan(const Job& job, int threads) : filter_(job.scene.render.filter), threads_(threads) {
+ScanlinePlan::ScanlinePlan(const Job& job, int threads)
+    : filter_(job.scene.render.filter), radial_(std::holds_alternative<GaussianFilter>(filter_)), threads_(threads) {
     const Scene& scene = job.scene;
     margin_ = job.margin;
     data_ = scene.data_window();
@@ -776,8 +778,16 @@ void ScanlinePlan::resolve_cell(const Job& job, int cx, int cy, double weight, c
                 if (f.x1 <= p->x0 || f.x0 >= p->x1 || f.y1 <= p->y0 || f.y0 >= p->y1) continue;
                 if (f.front && in_front_everywhere(*f.front, *p, f.polygon)) continue;
             }
-            // The face itself until the first cut (most polygons cover or miss a face whole),
-            // then what is left of it.
+            // A face wholly outside one of the polygon's edges does not meet it: cutting it by the
+            // edges before that one would split it for nothing.
+            {
+                const ConvexPolygon& face = sc.faces[fi].polygon;
+                bool misses = false;
+                for (int e = 0; e < p->count && !misses; ++e) misses = side_of(face, p->edge(e)) == Side::Outside;
+                if (misses) continue;
+            }
+            // The face itself until the first cut (most polygons cover a face whole), then what
+            // is left of it.
             ConvexPolygon rest;
             const ConvexPolygon* current = &sc.faces[fi].polygon;
             bool cut = false, outside_all = false;
@@ -949,8 +959,14 @@ void ScanlinePlan::splat(const Job& job, int cx, int cy, double weight, const Bo
             for (std::size_t g = 0; g < sc.group_count; ++g) {
                 if (g == largest) continue;
                 double integral = 0.0;
-                for (std::size_t fi : sc.groups[g].faces)
-                    integral += integrate_filter(filter_, sc.faces[fi].polygon, {px + 0.5, py + 0.5});
+                for (std::size_t fi : sc.groups[g].faces) {
+                    // Faces the filter's support misses weigh nothing; their boxes say so first.
+                    const Face& face = sc.faces[fi];
+                    const double gx = std::max({face.x0 - (px + 0.5), 0.0, (px + 0.5) - face.x1});
+                    const double gy = std::max({face.y0 - (py + 0.5), 0.0, (py + 0.5) - face.y1});
+                    if (gx >= r || gy >= r || (radial_ && gx * gx + gy * gy >= r * r)) continue;
+                    integral += integrate_filter(filter_, face.polygon, {px + 0.5, py + 0.5});
+                }
                 // A sliver's quadrature can round below 0: no weight is negative.
                 if (integral <= 0.0) continue;
                 rest -= integral;
