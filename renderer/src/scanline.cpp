@@ -403,7 +403,7 @@ void ScanlinePlan::project_objects(const Job& job, const std::size_t* objects, s
             const Point2& a = corners[i];
             const Point2& b = corners[i + 1 == count ? 0 : i + 1];
             out.vertices.push_back(a);
-            out.edges.push_back(Line2{a.y - b.y, b.x - a.x, -((a.y - b.y) * a.x + (b.x - a.x) * a.y)}.normalised());
+            out.edges.push_back(edge_line(a, b));
         }
         sp.x0 = bx0;
         sp.y0 = by0;
@@ -498,8 +498,7 @@ void ScanlinePlan::project_objects(const Job& job, const std::size_t* objects, s
                     const Point2& a = hull[i];
                     const Point2& b = hull[i + 1];
                     out.hull_corners.push_back(a);
-                    out.hull_edges.push_back(
-                        Line2{a.y - b.y, b.x - a.x, -((a.y - b.y) * a.x + (b.x - a.x) * a.y)}.normalised());
+                    out.hull_edges.push_back(edge_line(a, b));
                 }
                 for (std::size_t i = 0; i + 1 < k; ++i) {
                     sh.centre.x += hull[i].x / double(k - 1);
@@ -756,8 +755,7 @@ void ScanlinePlan::resolve_cell(const Job& job, int cx, int cy, double weight, c
                 const Point2& a = part[i];
                 const Point2& b = part[i + 1 == part.size() ? 0 : i + 1];
                 sc.mesh_part_vertices.push_back(a);
-                sc.mesh_part_edges.push_back(
-                    Line2{a.y - b.y, b.x - a.x, -((a.y - b.y) * a.x + (b.x - a.x) * a.y)}.normalised());
+                sc.mesh_part_edges.push_back(edge_line(a, b));
             }
             sc.mesh_part.vertices = sc.mesh_part_vertices.data();
             sc.mesh_part.edges = sc.mesh_part_edges.data();

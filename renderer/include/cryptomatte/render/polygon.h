@@ -28,6 +28,13 @@ struct Line2 {
     }
 };
 
+// The line through a and then b, normalised, with the inside on its left: for a polygon of
+// positive area, its edge from a to b.
+inline Line2 edge_line(const Point2& a, const Point2& b) {
+    const double nx = a.y - b.y, ny = b.x - a.x;
+    return Line2{nx, ny, -(nx * a.x + ny * a.y)}.normalised();
+}
+
 // Vertices in the order that gives a positive shoelace area.
 class ConvexPolygon {
 public:
