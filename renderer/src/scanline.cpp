@@ -425,6 +425,7 @@ void ScanlinePlan::project_objects(const Job& job, const std::size_t* objects, s
     std::vector<Vec3> cam;
     std::vector<Point2> raster;
     std::vector<Point2> points, hull;
+    std::vector<char> seen;  // per corner: 1 on a face towards the lens, 2 away, 3 both
     for (std::size_t index = 0; index < object_count; ++index) {
         const std::size_t o = objects[index];
         const Object& object = scene.objects[o];
@@ -447,13 +448,11 @@ void ScanlinePlan::project_objects(const Job& job, const std::size_t* objects, s
         // Back faces of an opaque closed mesh are always hidden by its front faces, but from
         // inside it every triangle faces away, and nothing is culled.
         bool cull = m.closed && scene.materials[object.material].opacity >= 1.0;
-        double reach = 0.0;
         cam.resize(m.vertices.size());
         raster.resize(m.vertices.size());
         bool all_in_front = true;
         for (std::size_t v = 0; v < m.vertices.size(); ++v) {
             cam[v] = to_camera(to_world.point(m.vertices[v]));
-            reach = std::max(reach, length(m.vertices[v]));
             if (cam[v].z >= kNear)
                 raster[v] = to_raster(cam[v]);
             else
@@ -470,11 +469,23 @@ void ScanlinePlan::project_objects(const Job& job, const std::size_t* objects, s
             if (x1 <= rx0 || x0 >= rx1 || y1 <= ry0 || y0 >= ry1) continue;
         }
         const Vec3 eye = camera.position() + camera.right() * lens.x + camera.up() * lens.y;
-        if (cull && length(world_to_object(object.motion.at(time)).point(eye)) <= reach) cull = false;
+        if (cull && length(world_to_object(object.motion.at(time)).point(eye)) <= m.reach) cull = false;
         hull_tag = 0;
         if (cull && all_in_front) {
-            // The outline: the convex hull of the projected corners (Andrew's monotone chain).
-            points.assign(raster.begin(), raster.end());
+            // The outline: the convex hull of the projected corners (Andrew's monotone chain). Only
+            // corners between faces towards and away from the lens can be on it.
+            seen.assign(m.vertices.size(), 0);
+            const auto mark = [&](const std::uint32_t* corner, int n) {
+                const Vec3 normal = cross(cam[corner[1]] - cam[corner[0]], cam[corner[2]] - cam[corner[0]]);
+                const char side = dot(normal, cam[corner[0]] - lens) > 0.0 ? 1 : 2;  // as add_polygon culls
+                for (int i = 0; i < n; ++i) seen[corner[i]] |= side;
+            };
+            for (const auto& quad : m.quads) mark(quad.data(), 4);
+            for (std::size_t t = 2 * m.quads.size(); t < m.triangles.size(); ++t) mark(m.triangles[t].data(), 3);
+            points.clear();
+            for (std::size_t v = 0; v < m.vertices.size(); ++v)
+                if (seen[v] == 3) points.push_back(raster[v]);
+            if (points.size() < 3) points.assign(raster.begin(), raster.end());
             std::sort(points.begin(), points.end(),
                       [](const Point2& a, const Point2& b) { return a.x < b.x || (a.x == b.x && a.y < b.y); });
             hull.resize(2 * points.size());

@@ -95,6 +95,7 @@ std::shared_ptr<const Mesh> sphere_mesh(double radius, const SphereTessellation&
         add(index(t.rings - 1, segment), index(t.rings - 1, segment + 1), index(t.rings, segment));
     }
     mesh->closed = true;
+    mesh->reach = radius;
     if (with_bvh) mesh->build_bvh();
     return mesh;
 }

@@ -34,6 +34,7 @@ struct Mesh {
     // Closed, with every triangle wound outward (a tessellated sphere): when opaque, the
     // scanline method leaves out the triangles facing away, which the others always hide.
     bool closed = false;
+    double reach = 0.0;  // when closed: the farthest corner from the object's origin
     // Planar convex quads that the first 2 · quads.size() triangles pair into, two each, for
     // renderers of polygons (a sphere's grid cells): half the polygons for the same surface.
     std::vector<std::array<std::uint32_t, 4>> quads;
