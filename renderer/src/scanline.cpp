@@ -172,8 +172,6 @@ public:
     void render_tile(Job& job, std::size_t tile_index, Scratch& s) const;
 
 private:
-    void project(const Job& job, const std::vector<std::size_t>& objects, double time, double lens_x,
-                 double lens_y, Instant& out);
     void project_objects(const Job& job, const std::size_t* objects, std::size_t object_count, double time,
                          double lens_x, double lens_y, Part& out) const;
     void bucket(Instant& instant) const;
@@ -235,8 +233,13 @@ ScanlinePlan::ScanlinePlan(const Job& job, int threads)
     const int count = moving.empty() ? 1 : n * n;
     PixelSampler sampler(n, scene.render.seed);
     sampler.start_pixel(0, 0);
-    project(job, still, 0.0, 0.0, 0.0, fixed_);
-    bucket(fixed_);
+    // Every instant's view: its time and lens position.
+    struct View {
+        Instant* out;
+        const std::vector<std::size_t>* objects;
+        double time, lens_x, lens_y;
+    };
+    std::vector<View> views{{&fixed_, &still, 0.0, 0.0, 0.0}};
     samples_.resize(std::size_t(count));
     for (int i = 0; i < count; ++i) {
         const CameraSample cs = sampler.sample(i);
@@ -246,8 +249,30 @@ ScanlinePlan::ScanlinePlan(const Job& job, int threads)
             lx *= job.camera.lens_radius();
             ly *= job.camera.lens_radius();
         }
-        project(job, moving, job.camera.shutter_time(cs.time), lx, ly, samples_[std::size_t(i)]);
-        bucket(samples_[std::size_t(i)]);
+        views.push_back({&samples_[std::size_t(i)], &moving, job.camera.shutter_time(cs.time), lx, ly});
+    }
+    // Parts of 16 objects of every view, on every thread at once. A polygon's order key comes
+    // from its object and its place in the part, so nothing depends on the thread count.
+    constexpr std::size_t kPart = 16;
+    std::vector<std::pair<std::size_t, std::size_t>> jobs;  // (view, part)
+    for (std::size_t v = 0; v < views.size(); ++v) {
+        const std::size_t parts = (views[v].objects->size() + kPart - 1) / kPart;
+        views[v].out->parts.resize(parts);
+        for (std::size_t c = 0; c < parts; ++c) jobs.emplace_back(v, c);
+    }
+    parallel_chunks(0, int(jobs.size()), 1, threads_, [&](int from, int to, int) {
+        for (int j = from; j < to; ++j) {
+            const auto [v, c] = jobs[std::size_t(j)];
+            const View& view = views[v];
+            const std::size_t begin = c * kPart;
+            const std::size_t end = std::min(view.objects->size(), begin + kPart);
+            project_objects(job, view.objects->data() + begin, end - begin, view.time, view.lens_x, view.lens_y,
+                            view.out->parts[c]);
+        }
+    });
+    for (const View& view : views) {
+        for (const Part& part : view.out->parts) polygons_ += part.polygons.size();
+        bucket(*view.out);
     }
     // A pixel no moving polygon reaches at an instant is there what the still polygons make: one
     // render without the moving ones stands for all such instants, weighted by their number.
@@ -307,23 +332,6 @@ bool ScanlinePlan::tile_has_pass(std::size_t tile, int pass) const {
     if (!moving_) return false;
     if (!tile_touched_.empty()) return (tile_touched_[tile] >> pass) & 1;
     return tile_dynamic_[tile] != 0;
-}
-
-void ScanlinePlan::project(const Job& job, const std::vector<std::size_t>& objects, double time, double lens_x,
-                           double lens_y, Instant& out) {
-    // In parts of 16 objects on every thread. A polygon's order key comes from its object and
-    // its place in the part, so nothing depends on the thread count.
-    constexpr std::size_t kPart = 16;
-    const int parts = int((objects.size() + kPart - 1) / kPart);
-    out.parts.resize(std::size_t(parts));
-    parallel_chunks(0, parts, 1, threads_, [&](int from, int to, int) {
-        for (int c = from; c < to; ++c) {
-            const std::size_t begin = std::size_t(c) * kPart;
-            const std::size_t end = std::min(objects.size(), begin + kPart);
-            project_objects(job, objects.data() + begin, end - begin, time, lens_x, lens_y, out.parts[std::size_t(c)]);
-        }
-    });
-    for (const Part& part : out.parts) polygons_ += part.polygons.size();
 }
 
 void ScanlinePlan::project_objects(const Job& job, const std::size_t* objects, std::size_t object_count,
