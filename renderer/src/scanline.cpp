@@ -215,12 +215,10 @@ ScanlinePlan::ScanlinePlan(const Job& job, int threads)
     tile_size_ = scene.render.tile_size;
     tiles_across_ = (data_.width() + tile_size_ - 1) / tile_size_;
     tiles_down_ = (data_.height() + tile_size_ - 1) / tile_size_;
-    const int span = 2 * margin_ + 1;
     for (int dy = -margin_; dy <= margin_; ++dy)
         for (int dx = -margin_; dx <= margin_; ++dx)
             whole_weights_.push_back(
                 integrate_filter(filter_, ConvexPolygon::rectangle(0, 0, 1, 1), {dx + 0.5, dy + 0.5}));
-    (void)span;
 
     const bool lens = job.camera.lens_radius() > 0.0;
     std::vector<std::size_t> still, moving;
