@@ -132,11 +132,18 @@ struct Group {
     std::vector<std::size_t> faces;
 };
 
+// An opaque convex mesh's part of a pixel, standing in for the mesh's triangles there.
+struct StandIn {
+    const ScreenHull* hull = nullptr;
+    ScreenPolygon polygon;
+    std::array<Point2, ConvexPolygon::kCapacity> vertices;
+    std::array<Line2, ConvexPolygon::kCapacity> edges;
+};
+
 struct ScanScratch {
-    // An opaque convex mesh's part of the pixel, when it stands in for the mesh's triangles.
-    ScreenPolygon mesh_part;
-    std::vector<Point2> mesh_part_vertices;
-    std::vector<Line2> mesh_part_edges;
+    std::vector<const ScreenHull*> hulls;            // the meshes in the pixel
+    std::vector<std::pair<double, double>> ranges;  // 1/depth over each polygon's part, as `order`
+    std::vector<StandIn> stand_ins;
     std::vector<Group> groups;
     std::size_t group_count = 0;
     SampleValue value;
@@ -182,6 +189,8 @@ private:
     void resolve_cell(const Job& job, int cx, int cy, double weight, const Box& tile,
                       std::vector<const ScreenPolygon*>& polygons, ScanScratch& sc, Scratch& s,
                       TileStats& stats) const;
+    // Opaque convex meshes apart in depth from the rest of the pixel give way to their outlines.
+    void stand_in_for_meshes(int cx, int cy, ScanScratch& sc, TileStats& stats) const;
     void shade_into(const Face& face, SampleValue& v, ScanScratch& sc) const;
     void splat(const Job& job, int cx, int cy, double weight, const Box& tile, ScanScratch& sc, Scratch& s) const;
 
@@ -665,38 +674,44 @@ void ScanlinePlan::render_tile(Job& job, std::size_t tile_index, Scratch& s) con
 
 namespace {
 
-// Whether `nearest`'s opaque convex mesh lies in front of every polygon of other objects in
-// the pixel: then where its outline covers the pixel it is the mesh's alone, whichever of its
-// triangles are where, and the rest is the others'. The mesh's triangles in the pixel are its
-// front there. Gives the least 1/depth of that front, which is what the others must stay behind.
-bool in_front_of_the_rest(const ScreenPolygon& nearest, int cx, int cy, const ScanScratch& sc, double& front) {
-    const ScreenHull* hull = nearest.hull;
-    const Point2 corners[4] = {{double(cx), double(cy)}, {cx + 1.0, double(cy)}, {double(cx), cy + 1.0},
-                               {cx + 1.0, cy + 1.0}};
-    front = std::numeric_limits<double>::infinity();
-    double others = -front;  // the most 1/depth of anything else
-    for (const auto& [key, p] : sc.order) {
-        // Over the polygon's part of the pixel, 1/depth lies within its range over the pixel's
-        // corners and within its range over its own corners.
-        double pixel_lo = std::numeric_limits<double>::infinity(), pixel_hi = -pixel_lo;
-        double own_lo = pixel_lo, own_hi = pixel_hi;
-        for (const Point2& c : corners) {
-            const double w = p->inverse_depth.at(c);
-            pixel_lo = std::min(pixel_lo, w);
-            pixel_hi = std::max(pixel_hi, w);
-        }
-        for (int i = 0; i < p->count; ++i) {
-            const double w = p->inverse_depth.at(p->vertices[i]);
-            own_lo = std::min(own_lo, w);
-            own_hi = std::max(own_hi, w);
-        }
-        if (p->hull == hull)
-            front = std::min(front, std::max(pixel_lo, own_lo));
-        else
-            others = std::max(others, std::min(pixel_hi, own_hi));
-        if (others >= front) return false;
+// The range of 1/depth over a polygon's part of the pixel: within its range over the pixel's
+// corners and within its range over its own corners.
+std::pair<double, double> depth_range(const ScreenPolygon& p, int cx, int cy) {
+    double pixel_lo = std::numeric_limits<double>::infinity(), pixel_hi = -pixel_lo;
+    double own_lo = pixel_lo, own_hi = pixel_hi;
+    for (const Point2& c : {Point2{double(cx), double(cy)}, Point2{cx + 1.0, double(cy)}, Point2{double(cx), cy + 1.0},
+                            Point2{cx + 1.0, cy + 1.0}}) {
+        const double w = p.inverse_depth.at(c);
+        pixel_lo = std::min(pixel_lo, w);
+        pixel_hi = std::max(pixel_hi, w);
     }
-    return others < front;
+    for (int i = 0; i < p.count; ++i) {
+        const double w = p.inverse_depth.at(p.vertices[i]);
+        own_lo = std::min(own_lo, w);
+        own_hi = std::max(own_hi, w);
+    }
+    return {std::max(pixel_lo, own_lo), std::min(pixel_hi, own_hi)};
+}
+
+// Whether the opaque convex mesh of `hull` lies apart in depth from every polygon of other
+// objects in the pixel, each of them wholly in front of it or wholly behind: then where its
+// outline covers the pixel it hides what is behind and shows through what is in front, whichever
+// of its triangles are where. Its triangles in the pixel are its front there. Gives the least
+// 1/depth of that front, a depth at which one polygon can stand in for them.
+bool apart_in_depth(const ScreenHull* hull, const ScanScratch& sc, double& front) {
+    front = std::numeric_limits<double>::infinity();
+    double back = -front;  // the mesh's front lies within [front, back] in 1/depth
+    for (std::size_t i = 0; i < sc.order.size(); ++i)
+        if (sc.order[i].second->hull == hull) {
+            front = std::min(front, sc.ranges[i].first);
+            back = std::max(back, sc.ranges[i].second);
+        }
+    for (std::size_t i = 0; i < sc.order.size(); ++i) {
+        if (sc.order[i].second->hull == hull) continue;
+        const auto [lo, hi] = sc.ranges[i];
+        if (!(hi < front || lo > back)) return false;
+    }
+    return true;
 }
 
 // The part of the pixel inside a hull. Only edges whose segments reach the pixel can bound
@@ -727,6 +742,59 @@ bool contains(const ScreenPolygon& p, const Point2& at) {
 
 }  // namespace
 
+void ScanlinePlan::stand_in_for_meshes(int cx, int cy, ScanScratch& sc, TileStats& stats) const {
+    sc.hulls.clear();
+    for (const auto& [key, p] : sc.order)
+        if (p->hull && std::find(sc.hulls.begin(), sc.hulls.end(), p->hull) == sc.hulls.end()) sc.hulls.push_back(p->hull);
+    if (sc.hulls.empty()) return;
+    sc.ranges.clear();
+    for (const auto& [key, p] : sc.order) sc.ranges.push_back(depth_range(*p, cx, cy));
+    // Decided on the polygons as they came, so that one mesh's stand-in does not change
+    // another's test; then all are swapped in at once.
+    sc.stand_ins.resize(sc.hulls.size());
+    std::size_t taken = 0;
+    for (const ScreenHull* hull : sc.hulls) {
+        double front = 0.0;
+        if (!apart_in_depth(hull, sc, front)) continue;
+        ConvexPolygon part;
+        if (hull->contains_square(cx, cy, cx + 1.0, cy + 1.0))
+            part = ConvexPolygon::rectangle(cx, cy, cx + 1.0, cy + 1.0);
+        else if (!pixel_in_hull(*hull, cx, cy, part))
+            continue;
+        // Its part of the pixel, at the depth of its front; its triangle under the part's
+        // centre shades it (docs/renderer.md: the beauty's one approximation here).
+        const Point2 middle = part.empty() ? Point2{cx + 0.5, cy + 0.5} : part.centroid();
+        const ScreenPolygon* shade = nullptr;
+        for (const auto& [key, p] : sc.order)
+            if (p->hull == hull && (!shade || contains(*p, middle))) {
+                shade = p;
+                if (contains(*p, middle)) break;
+            }
+        StandIn& in = sc.stand_ins[taken++];
+        in.hull = hull;
+        in.polygon = *shade;
+        in.polygon.count = part.size();
+        for (int i = 0; i < part.size(); ++i) {
+            in.vertices[std::size_t(i)] = part[i];
+            in.edges[std::size_t(i)] = edge_line(part[i], part[i + 1 == part.size() ? 0 : i + 1]);
+        }
+        in.polygon.vertices = in.vertices.data();
+        in.polygon.edges = in.edges.data();
+        part.bounds(in.polygon.x0, in.polygon.y0, in.polygon.x1, in.polygon.y1);
+        in.polygon.inverse_depth = {0.0, 0.0, front};
+        ++stats.outline_pixels;
+    }
+    for (std::size_t t = 0; t < taken; ++t) {
+        const StandIn& in = sc.stand_ins[t];
+        std::erase_if(sc.order, [&](const auto& entry) { return entry.second->hull == in.hull; });
+        if (in.polygon.count < 3) continue;
+        // In the order of the rest, nearest first, so that what it hides is cut by nothing.
+        const std::pair<double, const ScreenPolygon*> entry{in.polygon.inverse_depth.c, &in.polygon};
+        const auto at = std::find_if(sc.order.begin(), sc.order.end(), [&](const auto& e) { return e.first < entry.first; });
+        sc.order.insert(at, entry);
+    }
+}
+
 void ScanlinePlan::resolve_cell(const Job& job, int cx, int cy, double weight, const Box& tile,
                                 std::vector<const ScreenPolygon*>& polygons, ScanScratch& sc, Scratch& s,
                                 TileStats& stats) const {
@@ -744,46 +812,8 @@ void ScanlinePlan::resolve_cell(const Job& job, int cx, int cy, double weight, c
         Face& f = sc.faces[sc.new_face()];
         f.set(ConvexPolygon::rectangle(cx, cy, cx + 1.0, cy + 1.0));
         f.whole = true;
-        double front = 0.0;
-        const ScreenPolygon* nearest = sc.order.empty() ? nullptr : sc.order.front().second;
-        const ScreenHull* hull = nullptr;
-        ConvexPolygon part;
-        if (nearest && nearest->hull && in_front_of_the_rest(*nearest, cx, cy, sc, front)) {
-            hull = nearest->hull;
-            if (hull->contains_square(cx, cy, cx + 1.0, cy + 1.0))
-                part = ConvexPolygon::rectangle(cx, cy, cx + 1.0, cy + 1.0);
-            else if (!pixel_in_hull(*hull, cx, cy, part))
-                hull = nullptr;
-        }
-        if (hull) {
-            // The mesh's triangles give way to one polygon, its part of the pixel, in front of
-            // all else; its triangle under the part's centre shades it.
-            const Point2 middle = part.empty() ? centre : part.centroid();
-            const ScreenPolygon* shade = nearest;
-            for (const auto& [key, p] : sc.order)
-                if (p->hull == hull && contains(*p, middle)) {
-                    shade = p;
-                    break;
-                }
-            sc.mesh_part = *shade;
-            sc.mesh_part_vertices.clear();
-            sc.mesh_part_edges.clear();
-            for (int i = 0; i < part.size(); ++i) {
-                const Point2& a = part[i];
-                const Point2& b = part[i + 1 == part.size() ? 0 : i + 1];
-                sc.mesh_part_vertices.push_back(a);
-                sc.mesh_part_edges.push_back(edge_line(a, b));
-            }
-            sc.mesh_part.vertices = sc.mesh_part_vertices.data();
-            sc.mesh_part.edges = sc.mesh_part_edges.data();
-            sc.mesh_part.count = part.size();
-            part.bounds(sc.mesh_part.x0, sc.mesh_part.y0, sc.mesh_part.x1, sc.mesh_part.y1);
-            sc.mesh_part.inverse_depth = {0.0, 0.0, front};
-            std::erase_if(sc.order, [&](const auto& entry) { return entry.second->hull == hull; });
-            if (!part.empty()) sc.order.insert(sc.order.begin(), {front, &sc.mesh_part});
-            ++stats.outline_pixels;
-        }
     }
+    stand_in_for_meshes(cx, cy, sc, stats);
     ConvexPolygon inside, outside;
     for (const auto& [key, p] : sc.order) {
         const std::size_t before = sc.face_count;

@@ -261,42 +261,80 @@ TEST(Scanline, InterpenetratingQuadsSplitAtTheirIntersectionLine) {
     EXPECT_LT(worst, 1e-6);
 }
 
-TEST(Scanline, AnOpaqueSphereInFrontTakesTheOutlinePathAndDeclinesBehindGlass) {
-    // The same sphere over a wall, then with a half-transparent quad in front of its left half:
-    // where the glass is nearer, the fast path declines, and the coverage stays the same sum.
-    for (const bool glass : {false, true}) {
-        SCOPED_TRACE(glass ? "behind glass" : "in front");
-        Scene s = flat_scene(32, 32, 1, BoxFilter{1.0});
-        add_rect(s, "wall", add_material(s, "wall", 1.0), -5, -5, 40, 40, 40.0);
-        Object ball;
-        ball.name = "ball";
-        ball.material = add_material(s, "m", 1.0);
-        ball.shape = Sphere{7.0};
-        const Pose pose{{0.3, 0.2, -20.0}, {}, {1, 1, 1}};
-        ball.motion = Motion{pose, pose};
-        s.objects.push_back(ball);
-        if (glass) add_rect(s, "glass", add_material(s, "glass", 0.5), 0, 0, 16, 32, 4.0);
-        const RenderResult r = render_full(s);
-        std::size_t sphere_pixels = 0;
-        for (int y = 0; y < 32; ++y)
-            for (int x = 0; x < 32; ++x) sphere_pixels += coverage(r, "ball", x, y) > 0.0;
-        ASSERT_GT(sphere_pixels, 100u);
-        if (!glass) {
-            EXPECT_GE(r.stats.outline_pixels, sphere_pixels * 9 / 10);  // nearly every pixel of it
-        } else {
-            EXPECT_GT(r.stats.outline_pixels, sphere_pixels * 3 / 10);  // its right half
-            EXPECT_LT(r.stats.outline_pixels, sphere_pixels * 7 / 10);
+namespace {
+
+// A sphere over a wall, with a half-transparent quad in front of the left half of the image
+// (`glass`) and a quad cutting through the sphere's front (`blade`), over the right half.
+RenderResult sphere_over_wall(bool glass, bool blade) {
+    Scene s = flat_scene(32, 32, 1, BoxFilter{1.0});
+    add_rect(s, "wall", add_material(s, "wall", 1.0), -5, -5, 40, 40, 40.0);
+    Object ball;
+    ball.name = "ball";
+    ball.material = add_material(s, "m", 1.0);
+    ball.shape = Sphere{7.0};
+    const Pose pose{{0.3, 0.2, -20.0}, {}, {1, 1, 1}};
+    ball.motion = Motion{pose, pose};
+    s.objects.push_back(ball);
+    if (glass) add_rect(s, "glass", add_material(s, "glass", 0.5), 0, 0, 16, 32, 4.0);
+    if (blade) add_rect(s, "blade", add_material(s, "blade", 1.0), 16, 0, 32, 32, 16.0);
+    return render_full(s);
+}
+
+std::size_t pixels_of(const RenderResult& r, const std::string& name) {
+    std::size_t n = 0;
+    for (int y = 0; y < 32; ++y)
+        for (int x = 0; x < 32; ++x) n += coverage(r, name, x, y) > 0.0;
+    return n;
+}
+
+void expect_every_pixel_whole(const RenderResult& r) {
+    for (int y = 0; y < 32; ++y)
+        for (int x = 0; x < 32; ++x) {
+            double sum = 0.0;
+            for (const IdCoverage& c : r.full_coverage[0][r.beauty.index(x, y)]) sum += c.coverage;
+            EXPECT_NEAR(sum, 1.0, 1e-9) << x << "," << y;
         }
-        // Every pixel is whole: wall, sphere, glass and background share 1.
-        for (int y = 0; y < 32; ++y)
-            for (int x = 0; x < 32; ++x) {
-                double sum = 0.0;
-                for (const IdCoverage& c : r.full_coverage[0][r.beauty.index(x, y)]) sum += c.coverage;
-                EXPECT_NEAR(sum, 1.0, 1e-9);
-            }
-        std::cout << fmt::format("sphere {}: {} of its {} pixels by its outline\n", glass ? "behind glass" : "in front",
-                                 r.stats.outline_pixels, sphere_pixels);
-    }
+}
+
+}  // namespace
+
+TEST(Scanline, AnOpaqueSphereApartInDepthTakesTheOutlinePathBehindGlassTooAndDeclinesWhereCut) {
+    // Alone in front of a wall, and behind glass: every pixel of the sphere but its rim's
+    // densest is settled by its outline, and the glass takes exactly half of what the sphere
+    // shows without it.
+    const RenderResult bare = sphere_over_wall(false, false);
+    const RenderResult behind = sphere_over_wall(true, false);
+    const std::size_t sphere_pixels = pixels_of(bare, "ball");
+    ASSERT_GT(sphere_pixels, 100u);
+    EXPECT_GE(bare.stats.outline_pixels, sphere_pixels * 9 / 10);
+    EXPECT_GE(behind.stats.outline_pixels, sphere_pixels * 9 / 10);
+    double worst = 0.0;
+    for (int y = 0; y < 32; ++y)
+        for (int x = 0; x < 32; ++x) {
+            const double expected = (x < 16 ? 0.5 : 1.0) * coverage(bare, "ball", x, y);
+            worst = std::max(worst, std::abs(coverage(behind, "ball", x, y) - expected));
+        }
+    EXPECT_LT(worst, 1e-12);
+    expect_every_pixel_whole(bare);
+    expect_every_pixel_whole(behind);
+
+    // A quad 4 in front of the sphere's centre cuts its front where the sphere meets the quad's
+    // plane: in pixels that circle crosses, the quad's depth lies within the sphere's, and the
+    // polygons take the pixel. In front of the quad the sphere shows within that circle, radius
+    // √(7² − 4²) at depth 16, one pixel per unit there, centred at (16.3, 15.8).
+    const RenderResult cut = sphere_over_wall(false, true);
+    EXPECT_LT(cut.stats.outline_pixels, sphere_pixels - 10);
+    EXPECT_GT(cut.stats.outline_pixels, sphere_pixels / 2);
+    double right = 0.0;
+    for (int y = 0; y < 32; ++y)
+        for (int x = 16; x < 32; ++x) right += coverage(cut, "ball", x, y);
+    const double radius = std::sqrt(33.0), d = 0.3;  // the circle's centre is d right of x = 16
+    const double left_segment = radius * radius * std::acos(d / radius) - d * std::sqrt(radius * radius - d * d);
+    EXPECT_NEAR(right, std::numbers::pi * radius * radius - left_segment, 0.5);  // the tessellation's error
+    expect_every_pixel_whole(cut);
+    std::cout << fmt::format("sphere of {} pixels: {} by its outline alone, {} behind glass, {} cut by a quad\n",
+                             sphere_pixels, bare.stats.outline_pixels, behind.stats.outline_pixels,
+                             cut.stats.outline_pixels);
 }
 
 TEST(Scanline, AFineSmallSphereFallsBackToItsPolygonsWhereItsOutlineIsDense) {
