@@ -140,7 +140,32 @@ struct StandIn {
     std::array<Line2, ConvexPolygon::kCapacity> edges;
 };
 
+// What a pixel's passes that saw one set of shares over the whole pixel add up to: spread once
+// by the whole pixel's filter weights when the tile is done, not at every pass.
+struct UniformSum {
+    SampleValue sum;  // colour, alpha, transmittance, held and shares, each times the weight
+    double weight = 0.0;
+
+    void add(const SampleValue& v, double w) {
+        sum.colour += v.colour * w;
+        sum.alpha += v.alpha * w;
+        sum.transmittance += v.transmittance * w;
+        sum.held += v.held * w;
+        for (const SampleValue::Share& share : v.shares) {
+            auto it = std::find_if(sum.shares.begin(), sum.shares.end(),
+                                   [&](const SampleValue::Share& s) { return s.object == share.object; });
+            if (it == sum.shares.end())
+                sum.shares.push_back({share.object, share.fraction * w});
+            else
+                it->fraction += share.fraction * w;
+        }
+        weight += w;
+    }
+};
+
 struct ScanScratch {
+    std::vector<UniformSum> uniform;  // per cell of the tile's region
+    SampleValue spread;
     std::vector<const ScreenHull*> hulls;            // the meshes in the pixel
     std::vector<std::pair<double, double>> ranges;  // 1/depth over each polygon's part, as `order`
     std::vector<StandIn> stand_ins;
@@ -193,6 +218,8 @@ private:
     void stand_in_for_meshes(int cx, int cy, ScanScratch& sc, TileStats& stats) const;
     void shade_into(const Face& face, SampleValue& v, ScanScratch& sc) const;
     void splat(const Job& job, int cx, int cy, double weight, const Box& tile, ScanScratch& sc, Scratch& s) const;
+    template <typename F>
+    void for_each_reached(int cx, int cy, const Box& tile, F&& f) const;
 
     const Filter filter_;
     const bool radial_;  // the filter's support is its circle, not its square
@@ -610,6 +637,12 @@ void ScanlinePlan::render_tile(Job& job, std::size_t tile_index, Scratch& s) con
     TileStats& stats = job.tile_stats[tile_index];
     const Box region{tile.xmin - margin_, tile.ymin - margin_, tile.xmax + margin_, tile.ymax + margin_};
     sc.cells.resize(std::size_t(region.width()));
+    sc.uniform.resize(std::size_t(region.width()) * region.height());
+    for (UniformSum& u : sc.uniform) {
+        u.weight = 0.0;
+        u.sum = SampleValue{};
+        u.sum.transmittance = 0.0;
+    }
 
     const auto by_top = [](const ScreenPolygon* a, const ScreenPolygon* b) {
         return a->y0 < b->y0 || (a->y0 == b->y0 && a->order < b->order);
@@ -669,6 +702,21 @@ void ScanlinePlan::render_tile(Job& job, std::size_t tile_index, Scratch& s) con
             }
         }
     }
+    // The passes each pixel saw whole, spread over the pixels its filter reaches.
+    for (int y = region.ymin; y <= region.ymax; ++y)
+        for (int x = region.xmin; x <= region.xmax; ++x) {
+            const UniformSum& u = sc.uniform[std::size_t(y - region.ymin) * region.width() + (x - region.xmin)];
+            if (u.weight == 0.0) continue;
+            SampleValue& v = sc.spread;
+            v.colour = u.sum.colour / u.weight;
+            v.alpha = u.sum.alpha / u.weight;
+            v.transmittance = u.sum.transmittance / u.weight;
+            v.held = u.sum.held / u.weight;
+            v.shares.clear();
+            for (const SampleValue::Share& share : u.sum.shares) v.shares.push_back({share.object, share.fraction / u.weight});
+            for_each_reached(x, y, tile,
+                             [&](int, int, double whole, std::size_t at) { accumulate(job, v, whole * u.weight, at, s); });
+        }
     finish_tile(job, tile_index, s);
 }
 
@@ -986,8 +1034,39 @@ void ScanlinePlan::splat(const Job& job, int cx, int cy, double weight, const Bo
     }
     for (std::size_t g = 0; g < sc.group_count; ++g)
         if (sc.groups[g].area > 0.0) sc.groups[g].value.colour = sc.groups[g].value.colour / sc.groups[g].area;
+    if (sc.group_count == 1) {
+        sc.uniform[std::size_t(cy - (tile.ymin - margin_)) * (tile.width() + 2 * margin_) + (cx - (tile.xmin - margin_))]
+            .add(sc.groups[0].value, weight);
+        return;
+    }
 
-    // Every output pixel of the tile whose filter, over (p + ½ − r, p + ½ + r), reaches the pixel.
+    const double r = filter_radius(filter_);
+    for_each_reached(cx, cy, tile, [&](int px, int py, double whole, std::size_t at) {
+        double rest = whole;
+        for (std::size_t g = 0; g < sc.group_count; ++g) {
+            if (g == largest) continue;
+            double integral = 0.0;
+            for (std::size_t fi : sc.groups[g].faces) {
+                // Faces the filter's support misses weigh nothing; their boxes say so first.
+                const Face& face = sc.faces[fi];
+                const double gx = std::max({face.x0 - (px + 0.5), 0.0, (px + 0.5) - face.x1});
+                const double gy = std::max({face.y0 - (py + 0.5), 0.0, (py + 0.5) - face.y1});
+                if (gx >= r || gy >= r || (radial_ && gx * gx + gy * gy >= r * r)) continue;
+                integral += integrate_filter(filter_, face.polygon, {px + 0.5, py + 0.5});
+            }
+            // A sliver's quadrature can round below 0: no weight is negative.
+            if (integral <= 0.0) continue;
+            rest -= integral;
+            accumulate(job, sc.groups[g].value, integral * weight, at, s);
+        }
+        if (rest > 0.0) accumulate(job, sc.groups[largest].value, rest * weight, at, s);
+    });
+}
+
+template <typename F>
+void ScanlinePlan::for_each_reached(int cx, int cy, const Box& tile, F&& f) const {
+    // Every output pixel of the tile whose filter, over (p + ½ − r, p + ½ + r), reaches the pixel,
+    // with the filter's integral over the whole pixel and the output pixel's place in the tile.
     const double r = filter_radius(filter_);
     const int px0 = std::max({tile.xmin, cx - margin_, int(std::floor(cx - 0.5 - r)) + 1});
     const int px1 = std::min({tile.xmax, cx + margin_, int(std::ceil(cx + 0.5 + r)) - 1});
@@ -998,26 +1077,7 @@ void ScanlinePlan::splat(const Job& job, int cx, int cy, double weight, const Bo
     for (int py = py0; py <= py1; ++py)
         for (int px = px0; px <= px1; ++px) {
             const double whole = whole_weights_[std::size_t((py - cy + margin_) * span + (px - cx + margin_))];
-            if (whole == 0.0) continue;
-            const std::size_t at = std::size_t(py - tile.ymin) * w + (px - tile.xmin);
-            double rest = whole;
-            for (std::size_t g = 0; g < sc.group_count; ++g) {
-                if (g == largest) continue;
-                double integral = 0.0;
-                for (std::size_t fi : sc.groups[g].faces) {
-                    // Faces the filter's support misses weigh nothing; their boxes say so first.
-                    const Face& face = sc.faces[fi];
-                    const double gx = std::max({face.x0 - (px + 0.5), 0.0, (px + 0.5) - face.x1});
-                    const double gy = std::max({face.y0 - (py + 0.5), 0.0, (py + 0.5) - face.y1});
-                    if (gx >= r || gy >= r || (radial_ && gx * gx + gy * gy >= r * r)) continue;
-                    integral += integrate_filter(filter_, face.polygon, {px + 0.5, py + 0.5});
-                }
-                // A sliver's quadrature can round below 0: no weight is negative.
-                if (integral <= 0.0) continue;
-                rest -= integral;
-                accumulate(job, sc.groups[g].value, integral * weight, at, s);
-            }
-            if (rest > 0.0) accumulate(job, sc.groups[largest].value, rest * weight, at, s);
+            if (whole != 0.0) f(px, py, whole, std::size_t(py - tile.ymin) * w + (px - tile.xmin));
         }
 }
 
