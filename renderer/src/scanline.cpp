@@ -65,23 +65,37 @@ struct ScreenHull {
     }
 };
 
-// One polygon of the scene at one instant, in raster space.
+// One polygon of the scene at one instant, in raster space. Stress scenes hold hundreds of
+// thousands at once, and fresh memory is dear to fault in, so it is kept small: edges are
+// made from the corners when asked for.
 struct ScreenPolygon {
     const Point2* vertices = nullptr;  // convex, positive area
-    const Line2* edges = nullptr;      // edge i from vertex i, normalised, the inside on the left
+    const float* scales = nullptr;     // per edge, 1 / its length: a unit normal, to float precision
     const ScreenHull* hull = nullptr;  // its mesh's outline, when the mesh is opaque and convex
-    int count = 0;
     double x0 = 0, y0 = 0, x1 = 0, y1 = 0;  // bounds
     Line2 inverse_depth;                    // 1 / depth = a·x + b·y + c
-    std::uint64_t order = 0;                // equal depths: the smaller object first, as the ray caster
-    std::uint32_t object = 0;
+    std::uint64_t order = 0;  // the object, then the polygon: equal depths put the smaller object first
     double opacity = 1.0;
+    std::array<float, 3> shaded{};  // the colour shaded, premultiplied by a coverage of 1
+    std::int32_t count = 0;
     bool holdout = false;
-    Vec3 colour;  // shaded, premultiplied by a coverage of 1
 
     double depth_key(const Point2& p) const { return inverse_depth.at(p); }
-    const Line2& edge(int i) const { return edges[i]; }
+    std::uint32_t object() const { return std::uint32_t(order >> 32); }
+    Vec3 colour() const { return {shaded[0], shaded[1], shaded[2]}; }
+    // Edge i, from vertex i, with the inside on its left. Its normal is unit to float
+    // precision, which scales the split's tolerance by no more than that.
+    Line2 edge(int i) const {
+        const Point2& a = vertices[i];
+        const Point2& b = vertices[i + 1 == count ? 0 : i + 1];
+        const double k = scales[i];
+        const double nx = (a.y - b.y) * k, ny = (b.x - a.x) * k;
+        return {nx, ny, -(nx * a.x + ny * a.y)};
+    }
 };
+
+// 1 / the length of the edge from a to b.
+float edge_scale(const Point2& a, const Point2& b) { return float(1.0 / std::hypot(b.x - a.x, b.y - a.y)); }
 
 // Whether `a` is in front of `b` at `p`: nearer (larger 1/depth), or as near and first.
 bool in_front(const ScreenPolygon& a, const ScreenPolygon& b, const Point2& p) {
@@ -99,7 +113,7 @@ bool in_front_everywhere(const ScreenPolygon& a, const ScreenPolygon& b, const C
 // thread; never moved once made.
 struct Part {
     std::vector<Point2> vertices;
-    std::vector<Line2> edges;  // one per vertex
+    std::vector<float> scales;  // one per vertex
     std::vector<ScreenHull> hulls;
     std::vector<Line2> hull_edges;
     std::vector<Point2> hull_corners;  // one per hull edge
@@ -137,7 +151,7 @@ struct StandIn {
     const ScreenHull* hull = nullptr;
     ScreenPolygon polygon;
     std::array<Point2, ConvexPolygon::kCapacity> vertices;
-    std::array<Line2, ConvexPolygon::kCapacity> edges;
+    std::array<float, ConvexPolygon::kCapacity> scales;
 };
 
 // What a pixel's passes that saw one set of shares over the whole pixel add up to: spread once
@@ -304,10 +318,11 @@ ScanlinePlan::ScanlinePlan(const Job& job, int threads)
                             view.out->parts[c]);
         }
     });
-    for (const View& view : views) {
+    for (const View& view : views)
         for (const Part& part : view.out->parts) polygons_ += part.polygons.size();
-        bucket(*view.out);
-    }
+    parallel_chunks(0, int(views.size()), 1, threads_, [&](int from, int to, int) {
+        for (int v = from; v < to; ++v) bucket(*views[std::size_t(v)].out);
+    });
     // A pixel no moving polygon reaches at an instant is there what the still polygons make: one
     // render without the moving ones stands for all such instants, weighted by their number.
     all_dynamic_ = lens;
@@ -445,7 +460,7 @@ void ScanlinePlan::project_objects(const Job& job, const std::size_t* objects, s
             const Point2& a = corners[i];
             const Point2& b = corners[i + 1 == count ? 0 : i + 1];
             out.vertices.push_back(a);
-            out.edges.push_back(edge_line(a, b));
+            out.scales.push_back(edge_scale(a, b));
         }
         sp.x0 = bx0;
         sp.y0 = by0;
@@ -453,16 +468,34 @@ void ScanlinePlan::project_objects(const Job& job, const std::size_t* objects, s
         sp.y1 = by1;
         sp.inverse_depth = {normal.x * ax / k, normal.y * ay / k,
                             (normal.x * (bx - lens.x / f) + normal.y * (by - lens.y / f) + normal.z) / k};
-        sp.object = std::uint32_t(object);
         sp.order = (std::uint64_t(object) << 32) | std::uint64_t(out.polygons.size() & 0xffffffffu);
         sp.hull = reinterpret_cast<const ScreenHull*>(hull_tag);
         const Material& material = scene.materials[scene.objects[object].material];
         sp.opacity = material.opacity;
         sp.holdout = job.holdout[object] != 0;
         const double lambert = std::abs(dot(normalize(normal), light));
-        sp.colour = material.colour * (ambient + (1.0 - ambient) * lambert);
+        const Vec3 colour = material.colour * (ambient + (1.0 - ambient) * lambert);
+        sp.shaded = {float(colour.x), float(colour.y), float(colour.z)};
         out.polygons.push_back(sp);
     };
+
+    // The pools hold at most every polygon of these objects: reserved once, since growing them
+    // would touch (and fault in) about twice the memory.
+    std::size_t most_polygons = 0, most_corners = 0;
+    for (std::size_t index = 0; index < object_count; ++index) {
+        const Object& object = scene.objects[objects[index]];
+        if (const auto* shared = std::get_if<std::shared_ptr<const Mesh>>(&object.shape)) {
+            const Mesh& m = **shared;
+            most_polygons += m.triangles.size() - m.quads.size();
+            most_corners += 3 * m.triangles.size() - 2 * m.quads.size();
+        } else {
+            most_polygons += 1;
+            most_corners += 5;  // a quad, cut by the near plane at most
+        }
+    }
+    out.polygons.reserve(most_polygons);
+    out.vertices.reserve(most_corners);
+    out.scales.reserve(most_corners);
 
     std::vector<Vec3> cam;
     std::vector<Point2> raster;
@@ -565,14 +598,6 @@ void ScanlinePlan::project_objects(const Job& job, const std::size_t* objects, s
                 hull_tag = out.hulls.size();
             }
         }
-        // Room for this mesh, growing geometrically: an exact reserve per mesh would copy the
-        // part's polygons once per mesh.
-        const auto make_room = [](auto& pool, std::size_t more) {
-            if (pool.size() + more > pool.capacity()) pool.reserve(std::max(pool.size() + more, 2 * pool.capacity()));
-        };
-        make_room(out.polygons, m.triangles.size());
-        make_room(out.vertices, 3 * m.triangles.size());
-        make_room(out.edges, 3 * m.triangles.size());
         // Planar quads where the mesh has them, then the triangles they leave.
         for (std::array<std::uint32_t, 4> quad : m.quads) {
             if (det < 0.0) std::swap(quad[1], quad[3]);
@@ -603,7 +628,7 @@ void ScanlinePlan::project_objects(const Job& job, const std::size_t* objects, s
     for (ScreenPolygon& p : out.polygons) {
         const auto first = reinterpret_cast<std::uintptr_t>(p.vertices);
         p.vertices = out.vertices.data() + first;
-        p.edges = out.edges.data() + first;
+        p.scales = out.scales.data() + first;
         if (p.hull) p.hull = out.hulls.data() + (reinterpret_cast<std::uintptr_t>(p.hull) - 1);
     }
 }
@@ -784,7 +809,7 @@ bool pixel_in_hull(const ScreenHull& hull, int cx, int cy, ConvexPolygon& part) 
 
 bool contains(const ScreenPolygon& p, const Point2& at) {
     for (int i = 0; i < p.count; ++i)
-        if (p.edges[i].at(at) < 0.0) return false;
+        if (p.edge(i).at(at) < 0.0) return false;
     return true;
 }
 
@@ -824,10 +849,10 @@ void ScanlinePlan::stand_in_for_meshes(int cx, int cy, ScanScratch& sc, TileStat
         in.polygon.count = part.size();
         for (int i = 0; i < part.size(); ++i) {
             in.vertices[std::size_t(i)] = part[i];
-            in.edges[std::size_t(i)] = edge_line(part[i], part[i + 1 == part.size() ? 0 : i + 1]);
+            in.scales[std::size_t(i)] = edge_scale(part[i], part[i + 1 == part.size() ? 0 : i + 1]);
         }
         in.polygon.vertices = in.vertices.data();
-        in.polygon.edges = in.edges.data();
+        in.polygon.scales = in.scales.data();
         part.bounds(in.polygon.x0, in.polygon.y0, in.polygon.x1, in.polygon.y1);
         in.polygon.inverse_depth = {0.0, 0.0, front};
         ++stats.outline_pixels;
@@ -1097,8 +1122,8 @@ void ScanlinePlan::shade_into(const Face& face, SampleValue& v, ScanScratch& sc)
         if (fraction > 0.0 && p.holdout) {
             v.held += fraction;
         } else if (fraction > 0.0) {
-            v.colour += p.colour * fraction;
-            v.shares.push_back({p.object, fraction});
+            v.colour += p.colour() * fraction;
+            v.shares.push_back({p.object(), fraction});
         }
         v.transmittance = p.opacity >= 1.0 ? 0.0 : v.transmittance * (1.0 - p.opacity);
         if (v.transmittance == 0.0) break;
