@@ -479,8 +479,9 @@ void ScanlinePlan::project_objects(const Job& job, const std::size_t* objects, s
         out.polygons.push_back(sp);
     };
 
-    // The pools hold at most every polygon of these objects: reserved once, since growing them
-    // would touch (and fault in) about twice the memory.
+    // Room in the pools for every polygon of these objects as the mesh has it, reserved once:
+    // growing them would touch (and fault in) about twice the memory. Polygons the near plane
+    // cuts can have a corner more, and grow them past it; pointers are made only at the end.
     std::size_t most_polygons = 0, most_corners = 0;
     for (std::size_t index = 0; index < object_count; ++index) {
         const Object& object = scene.objects[objects[index]];
@@ -664,9 +665,11 @@ void ScanlinePlan::render_tile(Job& job, std::size_t tile_index, Scratch& s) con
     sc.cells.resize(std::size_t(region.width()));
     sc.uniform.resize(std::size_t(region.width()) * region.height());
     for (UniformSum& u : sc.uniform) {
+        // Cleared in place: each cell keeps its shares' buffer from tile to tile.
         u.weight = 0.0;
-        u.sum = SampleValue{};
-        u.sum.transmittance = 0.0;
+        u.sum.colour = {};
+        u.sum.alpha = u.sum.transmittance = u.sum.held = 0.0;
+        u.sum.shares.clear();
     }
 
     const auto by_top = [](const ScreenPolygon* a, const ScreenPolygon* b) {
@@ -740,7 +743,10 @@ void ScanlinePlan::render_tile(Job& job, std::size_t tile_index, Scratch& s) con
             v.shares.clear();
             for (const SampleValue::Share& share : u.sum.shares) v.shares.push_back({share.object, share.fraction / u.weight});
             for_each_reached(x, y, tile,
-                             [&](int, int, double whole, std::size_t at) { accumulate(job, v, whole * u.weight, at, s); });
+                             [&](int, int, double whole, std::size_t at) {
+                                 // As splat does: no weight is negative.
+                                 if (whole > 0.0) accumulate(job, v, whole * u.weight, at, s);
+                             });
         }
     finish_tile(job, tile_index, s);
 }

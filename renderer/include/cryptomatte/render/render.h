@@ -44,8 +44,9 @@ struct RenderStats {
     std::size_t instants = 0;     // scanline: exact renders averaged (time × lens samples, or 1)
     std::size_t polygons = 0;     // scanline: polygons projected, over every instant
     std::size_t fragments = 0;    // scanline: visible pieces of pixels integrated, with the margins
-    // scanline: pixels (with the margins, per pass) where an opaque sphere in front of all else
-    // stood in for its polygons by its outline (the fast path; it declines behind anything nearer)
+    // scanline: per pass and sphere, the pixels (with the margins) where an opaque sphere apart in
+    // depth from all else there stood in for its polygons by its outline (the fast path; it
+    // declines where another polygon's depth overlaps the sphere's)
     std::size_t outline_pixels = 0;
     double chordal_error = 0.0;   // scanline: the largest chordal error of a tessellation, pixels
     double seconds = 0.0;  // wall time of the render, without reading or writing
