@@ -1,7 +1,9 @@
 add_library(cryptomatte_core
   src/accelerators.cpp
+  src/coco_rle.cpp
   src/colour_layers.cpp
   src/coverage_stats.cpp
+  src/dataset.cpp
   src/diff.cpp
   src/error.cpp
   src/extract.cpp

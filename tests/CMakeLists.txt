@@ -112,6 +112,12 @@ target_link_libraries(test_nodes PRIVATE cryptomatte_test_support)
 # Label maps: each pixel's dominant ID (labels.h).
 cryptomatte_unit_test(test_labels)
 target_link_libraries(test_labels PRIVATE cryptomatte_test_support)
+# COCO's run-length encoding of masks (coco_rle.h).
+cryptomatte_unit_test(test_coco_rle)
+target_link_libraries(test_coco_rle PRIVATE cryptomatte_test_support)
+# Dataset annotations: categories and each frame's instances (dataset.h).
+cryptomatte_unit_test(test_dataset)
+target_link_libraries(test_dataset PRIVATE cryptomatte_test_support)
 cryptomatte_unit_test(test_coverage_stats)
 target_link_libraries(test_coverage_stats PRIVATE cryptomatte_test_support)
 cryptomatte_unit_test(test_manifest_tree)

@@ -35,7 +35,9 @@
 #pragma once
 
 #include <cryptomatte/accelerators.h>
+#include <cryptomatte/coco_rle.h>
 #include <cryptomatte/coverage_stats.h>
+#include <cryptomatte/dataset.h>
 #include <cryptomatte/diff.h>
 #include <cryptomatte/error.h>
 #include <cryptomatte/extract.h>
