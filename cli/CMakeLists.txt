@@ -17,6 +17,7 @@ add_executable(cryptomatte_cli
   command_pick.cpp
   command_preview.cpp
   command_merge.cpp
+  command_dataset.cpp
   command_prune.cpp
   command_repack.cpp
   console.cpp

@@ -26,5 +26,6 @@ Command add_diff_command(CLI::App& app);
 Command add_prune_command(CLI::App& app);
 Command add_repack_command(CLI::App& app);
 Command add_merge_command(CLI::App& app);
+Command add_dataset_command(CLI::App& app);
 
 }  // namespace cryptomatte::cli

@@ -47,7 +47,7 @@ int main(int argc, char** argv) {
         add_extract_command(app), add_decrypt_command(app), add_preview_command(app),
         add_lint_command(app),    add_key_command(app),     add_encrypt_command(app),
         add_diff_command(app),    add_prune_command(app),   add_repack_command(app),
-        add_merge_command(app),
+        add_merge_command(app),   add_dataset_command(app),
     };
 
     for (const Command& command : commands) command.app->footer(exit_code_footer(command.app->get_name()));

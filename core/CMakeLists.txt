@@ -51,6 +51,7 @@ add_library(cryptomatte_core
   src/nodes/preview_node.cpp
   # Outputs: image files, Cryptomatte EXRs, the routes of write_decrypt, the OpenImageIO plugin,
   # atomic writes, interrupts.
+  src/output/dataset_writer.cpp
   src/output/decrypt_channels.cpp
   src/output/decrypt_files.cpp
   src/output/decrypt_one_image.cpp

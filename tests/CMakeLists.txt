@@ -66,6 +66,7 @@ if(TARGET cryptomatte_cli)
   cryptomatte_cli_test(test_image_diff)
   cryptomatte_cli_test(test_rewrite)
   cryptomatte_cli_test(test_repack)
+  cryptomatte_cli_test(test_cli_dataset)
   if(TARGET cryptomatte_render)  # the bundled scenes rendered whole and split, then merged
     cryptomatte_cli_test(test_merge)
     target_compile_definitions(test_merge PRIVATE CRYPTOMATTE_RENDER="$<TARGET_FILE:cryptomatte_render>")

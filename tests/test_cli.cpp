@@ -281,7 +281,8 @@ TEST(Cli, HelpAndDocsAgree) {
     std::ifstream in(fs::path(CRYPTOMATTE_SOURCE_DIR) / "docs/cli.md");
     const std::string docs((std::istreambuf_iterator<char>(in)), {});
     for (const char* command :
-         {"info", "names", "pick", "extract", "decrypt", "preview", "lint", "key", "encrypt", "prune", "repack", "merge"}) {
+         {"info", "names", "pick", "extract", "decrypt", "preview", "lint", "key", "encrypt", "prune", "repack", "merge",
+          "dataset"}) {
         EXPECT_NE(docs.find(std::string("## `cryptomatte ") + command), std::string::npos) << command;
         const CommandResult help = cli({command, "--help"});
         ASSERT_EQ(help.exit_code, 0) << command;

@@ -38,6 +38,7 @@
 #include <cryptomatte/coco_rle.h>
 #include <cryptomatte/coverage_stats.h>
 #include <cryptomatte/dataset.h>
+#include <cryptomatte/dataset_writer.h>
 #include <cryptomatte/diff.h>
 #include <cryptomatte/error.h>
 #include <cryptomatte/extract.h>

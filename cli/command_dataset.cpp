@@ -1,0 +1,194 @@
+// cryptomatte dataset RENDERS... -o DIR: segmentation datasets for machine learning (COCO
+// instances, 16-bit label maps) from any Cryptomatte render; docs/dataset.md.
+#include "commands.h"
+#include "console.h"
+#include "inputs.h"
+#include "validators.h"
+
+#include <cryptomatte/dataset.h>
+#include <cryptomatte/dataset_writer.h>
+
+#include <fmt/format.h>
+
+#include <map>
+#include <set>
+
+namespace cryptomatte::cli {
+
+namespace {
+
+struct DatasetOptions {
+    std::vector<std::string> renders;
+    std::string output;
+    std::string type;
+    std::string select;
+    std::string categories;
+    std::string categories_from;
+    std::string formats = "coco";
+    std::string rle = "string";
+    std::uint64_t min_area = 1;
+    bool overwrite = false;
+    OpenOptions open;
+    InputOptions input;
+};
+
+DatasetFormats parse_formats(const std::string& text) {
+    DatasetFormats formats{false, false};
+    std::size_t start = 0;
+    while (start <= text.size()) {
+        const std::size_t comma = std::min(text.find(',', start), text.size());
+        const std::string name = text.substr(start, comma - start);
+        if (name == "coco")
+            formats.coco = true;
+        else if (name == "labels")
+            formats.labels = true;
+        else
+            throw UsageError(fmt::format("--formats: '{}' is not a format: coco or labels, comma-separated", name));
+        start = comma + 1;
+    }
+    return formats;
+}
+
+// The name a frame's files take in the dataset: its file name without ".exr".
+std::string frame_name(const SequenceFrame& frame) {
+    std::string name = frame.path.filename().string();
+    if (name.size() > 4 && (name.ends_with(".exr") || name.ends_with(".EXR"))) name.resize(name.size() - 4);
+    return name;
+}
+
+}  // namespace
+
+Command add_dataset_command(CLI::App& app) {
+    auto options = std::make_shared<DatasetOptions>();
+    DatasetOptions& o = *options;
+    CLI::App* cmd = app.add_subcommand(
+        "dataset", "Segmentation datasets for machine learning: COCO instances and label maps (docs/dataset.md)");
+    cmd->add_option("RENDERS", o.renders, "Cryptomatte EXRs or sequence patterns")->required();
+    cmd->add_option("-o,--output", o.output, "The dataset's folder")->required();
+    cmd->add_option("-l,--layer,--type", o.type, "Cryptomatte type (may be left out when the file holds only one)");
+    cmd->add_option("-s,--select", o.select, "Only these names are instances: a matte list (docs/matte-list.md)");
+    CLI::Option* map = cmd->add_option("--categories", o.categories,
+                                       "A JSON object of matte lists to categories, the first match winning; "
+                                       "names none matches are left out");
+    cmd->add_option("--categories-from", o.categories_from,
+                    "namespace: each name's part before its last ':' or '/'")
+        ->check(CLI::IsMember({"namespace"}))
+        ->excludes(map);
+    cmd->add_option("--formats", o.formats, "coco, labels, or both: coco,labels")->capture_default_str();
+    cmd->add_option("--rle", o.rle, "COCO segmentations: string (compressed, as the COCO API writes) or counts")
+        ->check(CLI::IsMember({"string", "counts"}))
+        ->capture_default_str();
+    cmd->add_option("--min-area", o.min_area, "Instances of fewer pixels are left out")
+        ->check(CLI::PositiveNumber)
+        ->capture_default_str();
+    cmd->add_flag("--overwrite", o.overwrite, "Replace a dataset already in the folder");
+    add_open_options(cmd, o.open);
+    add_input_options(cmd, o.input);
+    cmd->add_flag("--skip-existing", o.input.skip_existing,
+                  "Keep the frames a run before finished (their records), and annotate the rest");
+
+    return {cmd, [options] {
+        const DatasetOptions& o = *options;
+        // Everything that can be wrong with the request is said before any frame is read.
+        const DatasetFormats formats = parse_formats(o.formats);
+        CategoryMap categories;
+        try {
+            if (!o.categories.empty()) categories = CategoryMap::read_json(o.categories);
+            if (!o.categories_from.empty()) categories = CategoryMap::by_namespace();
+        } catch (const Error& e) {
+            throw UsageError(e);
+        }
+        std::optional<MatteList> selection;
+        if (!o.select.empty()) {
+            try {
+                selection = MatteList::parse(o.select);
+            } catch (const Error& e) {
+                throw UsageError(fmt::format("--select: {}", e.reason()));
+            }
+        }
+        const std::filesystem::path dir = o.output;
+        if (holds_dataset(dir) && !o.overwrite && !o.input.skip_existing)
+            throw UsageError(fmt::format("{}: holds a dataset already; --overwrite replaces it, --skip-existing "
+                                         "resumes it",
+                                         dir.string()));
+        const Inputs inputs = resolve_inputs(o.renders, o.input);
+        std::vector<std::string> names;
+        std::map<std::string, std::string> seen;
+        for (const SequenceFrame& frame : inputs.frames) {
+            names.push_back(frame_name(frame));
+            const auto [at, fresh] = seen.emplace(names.back(), frame.path.string());
+            if (!fresh)
+                throw UsageError(fmt::format("{} and {} would both be frame '{}' of the dataset, which names frames by "
+                                             "their file names",
+                                             at->second, frame.path.string(), names.back()));
+        }
+        if (o.overwrite) remove_dataset(dir);
+        if (formats.labels) load_image_plugin(dir / "labels" / "x.png");  // on this thread, before the workers
+
+        auto batch = run_batch(inputs.frames, [&](FrameContext& context) {
+            const std::string& name = names[context.index];
+            const std::filesystem::path record_path = frame_record_path(dir, name);
+            if (o.input.skip_existing && std::filesystem::exists(record_path)) {
+                try {
+                    read_frame_record(record_path);
+                    context.err(fmt::format("cryptomatte: {}: exists and is complete; skipped (--skip-existing)\n",
+                                            record_path.string()));
+                    return;
+                } catch (const Error&) {
+                    // Broken or cut off: annotated again.
+                }
+            }
+            const CryptomatteFile file = context.open(o.open);
+            const CryptomatteType& type = file.type(o.type);
+            context.warn(file.warnings());
+            context.warn(type.warnings);
+            if (o.open.allow_half_ranks) check_half_ids(file, type, context.threads);
+            const Location where{file.path().string(), type.name()};
+            std::optional<IdSet> selected;
+            if (selection) {
+                Warnings warnings;
+                selected = selection->resolve(type.manifest.get(), &warnings, where);
+                context.warn(warnings);
+            }
+            AnnotateOptions annotate;
+            annotate.selected = selected ? &*selected : nullptr;
+            annotate.categories = &categories;
+            annotate.min_area = o.min_area;
+            FrameRecord record;
+            record.image_id = context.index + 1;
+            record.name = name;
+            record.render = context.input.path.string();
+            record.frame = context.input.frame;
+            record.annotations = annotate_frame(file, type, annotate, context.threads);
+            write_frame_record(dir, record);
+        }, batch_options(o.input, inputs, "dataset"));
+
+        // The dataset of the frames that have a record: the bad ones are listed, and the exit
+        // code says the dataset is not the whole of what was asked.
+        std::vector<std::string> done;
+        for (std::size_t i = 0; i < names.size(); ++i)
+            if (std::filesystem::exists(frame_record_path(dir, names[i])) &&
+                std::none_of(batch.failures.begin(), batch.failures.end(),
+                             [&](const FrameFailure& f) { return f.path == inputs.frames[i].path; }))
+                done.push_back(names[i]);
+        if (done.empty()) {
+            fmt::print(stderr, "cryptomatte: error: {}: no frame annotated; nothing written\n", dir.string());
+            return static_cast<int>(kFailure);
+        }
+        DatasetSpec spec;
+        spec.formats = formats;
+        spec.categories = categories.declared();
+        spec.rle_counts = o.rle == "counts";
+        const DatasetSummary summary = assemble_dataset(dir, done, spec, o.input.threads);
+        fmt::print("{}: {} images, {} annotations of {} instances in {} categories\n", dir.string(), summary.images,
+                   summary.annotations, summary.instances, summary.categories.size());
+        if (summary.uncategorised)
+            fmt::print("{}: {} instances in no category of {} left out\n", dir.string(), summary.uncategorised,
+                       o.categories);
+        if (summary.too_small)
+            fmt::print("{}: {} instances under --min-area {} left out\n", dir.string(), summary.too_small, o.min_area);
+        return batch_exit_code(batch);
+    }};
+}
+
+}  // namespace cryptomatte::cli

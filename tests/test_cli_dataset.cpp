@@ -1,0 +1,280 @@
+// cryptomatte dataset: COCO instances and label maps from renders. Every annotation's RLE is
+// read by a decoder written here (support/coco_mask.h), apart from core's encoder, and must be
+// exactly the pixels compute_labels gives its ID; the label PNGs likewise. Then categories,
+// bad requests (exit 2 before any work), bad frames, and the refusal to mix two runs.
+#include "support/coco_mask.h"
+#include "support/fixtures.h"
+#include "support/run_command.h"
+#include "support/synthetic_exr.h"
+
+#include <cryptomatte/file.h>
+#include <cryptomatte/image_io.h>
+#include <cryptomatte/labels.h>
+
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+
+using namespace cryptomatte;
+using namespace cryptomatte::test;
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+json read_json(const fs::path& path) {
+    std::ifstream in(path);
+    EXPECT_TRUE(in) << path;
+    return json::parse(in);
+}
+
+// The winner of every pixel of the file's only type, as compute_labels decides it.
+std::vector<Id> winners(const std::string& path, const std::string& type = {}) {
+    const CryptomatteFile file = CryptomatteFile::open(path);
+    const LabelMap map = compute_labels(file, file.type(type));
+    std::vector<Id> ids(map.labels.size(), kBackgroundId);
+    for (std::size_t i = 0; i < ids.size(); ++i)
+        if (map.labels[i]) ids[i] = map.table[map.labels[i] - 1].id;
+    return ids;
+}
+
+// Every annotation of image `image_id` decodes to exactly its ID's pixels, with COCO's area
+// and box, and together they are every labelled pixel.
+void expect_annotations_are_the_labels(const json& coco, int image_id, const std::vector<Id>& ids) {
+    const json* image = nullptr;
+    for (const json& i : coco["images"])
+        if (i["id"] == image_id) image = &i;
+    ASSERT_NE(image, nullptr);
+    const int w = (*image)["width"], h = (*image)["height"];
+    ASSERT_EQ(ids.size(), std::size_t(w) * h);
+    std::vector<int> covered(ids.size(), 0);
+    for (const json& a : coco["annotations"]) {
+        if (a["image_id"] != image_id) continue;
+        SCOPED_TRACE(a["name"].get<std::string>());
+        EXPECT_EQ(a["iscrowd"], 0);
+        EXPECT_EQ(a["segmentation"]["size"], json::array({h, w}));
+        const Id id = *parse_hex32(a["cryptomatte_id"].get<std::string>());
+        EXPECT_EQ(a["instance_id"], std::uint32_t(id));
+        const std::vector<std::uint8_t> mask = decode_coco_mask(decode_coco_string(a["segmentation"]["counts"]), w, h);
+        std::size_t area = 0, wrong = 0;
+        int x0 = w, y0 = h, x1 = -1, y1 = -1;
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x) {
+                const std::size_t p = std::size_t(y) * w + x;
+                wrong += mask[p] != (ids[p] == id ? 1 : 0);
+                if (!mask[p]) continue;
+                ++area;
+                ++covered[p];
+                x0 = std::min(x0, x), y0 = std::min(y0, y), x1 = std::max(x1, x), y1 = std::max(y1, y);
+            }
+        EXPECT_EQ(wrong, 0u);
+        EXPECT_EQ(a["area"], area);
+        EXPECT_EQ(a["bbox"], json::array({x0, y0, x1 - x0 + 1, y1 - y0 + 1}));
+    }
+    for (std::size_t p = 0; p < ids.size(); ++p) ASSERT_EQ(covered[p], ids[p] == kBackgroundId ? 0 : 1) << p;
+}
+
+// The 16-bit label PNGs hold, per pixel, the index labels.json gives the winner's (ID, name).
+void expect_label_maps_are_the_labels(const fs::path& dir, const std::string& name, const std::vector<Id>& ids) {
+    const json labels = read_json(dir / "labels.json");
+    std::map<int, Id> instance;
+    std::map<int, int> category_of;
+    for (const json& i : labels["instances"]) {
+        instance[i["index"]] = *parse_hex32(i["cryptomatte_id"].get<std::string>());
+        category_of[i["index"]] = i["category_index"];
+    }
+    const FloatImage instances = read_image(dir / "labels" / (name + ".instances.png"));
+    const FloatImage categories = read_image(dir / "labels" / (name + ".categories.png"));
+    ASSERT_EQ(instances.plane_size(), ids.size());
+    std::size_t wrong = 0;
+    for (std::size_t p = 0; p < ids.size(); ++p) {
+        const int index = int(std::lround(instances.plane(0)[p] * 65535.0));
+        const int category = int(std::lround(categories.plane(0)[p] * 65535.0));
+        if (ids[p] == kBackgroundId) {
+            wrong += index != 0 || category != 0;
+            continue;
+        }
+        wrong += !instance.count(index) || instance[index] != ids[p] || category != category_of[index];
+    }
+    EXPECT_EQ(wrong, 0u);
+}
+
+}  // namespace
+
+TEST(CliDataset, CocoAndLabelsOfTwoSamplesAreExactlyTheirLabelMaps) {
+    TempDir dir;
+    const fs::path out = dir / "ds";
+    const CommandResult r = cli({"dataset", kCornell, kSpecial, "-o", out.string(), "--formats", "coco,labels", "-q"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    // Cornell's 7 names and special_chars' 4 each win pixels.
+    EXPECT_EQ(r.out, out.string() + ": 2 images, 11 annotations of 11 instances in 1 categories\n");
+    const json coco = read_json(out / "instances.json");
+    ASSERT_EQ(coco["images"].size(), 2u);
+    EXPECT_EQ(coco["images"][0]["file_name"], "cornellBox_CryptoWildcard.0001.png");
+    EXPECT_EQ(coco["images"][1]["id"], 2);
+    EXPECT_EQ(coco["categories"], json::parse(R"([{"id": 1, "name": "object", "supercategory": ""}])"));
+    // Annotation ids run from 1 in image order.
+    for (std::size_t i = 0; i < coco["annotations"].size(); ++i) EXPECT_EQ(coco["annotations"][i]["id"], i + 1);
+    expect_annotations_are_the_labels(coco, 1, winners(kCornell));
+    expect_annotations_are_the_labels(coco, 2, winners(kSpecial));
+    expect_label_maps_are_the_labels(out, "cornellBox_CryptoWildcard.0001", winners(kCornell));
+    expect_label_maps_are_the_labels(out, "special_chars", winners(kSpecial));
+
+    // The uncompressed form says the same runs.
+    const fs::path counts = dir / "counts";
+    ASSERT_EQ(cli({"dataset", kCornell, "-o", counts.string(), "--rle", "counts", "-q"}).exit_code, 0);
+    const json plain = read_json(counts / "instances.json");
+    for (std::size_t i = 0; i < plain["annotations"].size(); ++i)
+        EXPECT_EQ(plain["annotations"][i]["segmentation"]["counts"].get<std::vector<std::uint32_t>>(),
+                  decode_coco_string(coco["annotations"][i]["segmentation"]["counts"]));
+}
+
+TEST(CliDataset, CategoriesFromAMapTheFirstMatchWinning) {
+    TempDir dir;
+    std::ofstream(dir / "map.json") << R"({"sphere*": "ball", "rect_*, Rect_*, -Rect_]_left": "wall", "*": "other"})";
+    const fs::path out = dir / "ds";
+    const CommandResult r = cli({"dataset", kCornell, "-o", out.string(), "--categories", (dir / "map.json").string(), "-q"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const json coco = read_json(out / "instances.json");
+    EXPECT_EQ(coco["categories"], json::parse(R"([{"id": 1, "name": "ball", "supercategory": ""},
+        {"id": 2, "name": "wall", "supercategory": ""}, {"id": 3, "name": "other", "supercategory": ""}])"));
+    std::map<std::string, int> category;
+    for (const json& a : coco["annotations"]) category[a["name"]] = a["category_id"];
+    EXPECT_EQ(category.at("sphere_?_2"), 1);
+    EXPECT_EQ(category.at("rect_[_top"), 2);
+    EXPECT_EQ(category.at("Rect_]_left"), 3);  // excluded from the walls, so the next entry's
+    EXPECT_EQ(category.at("has_*_asterisk"), 3);
+
+    // Without the catch-all, the names no entry selects are left out, and said.
+    std::ofstream(dir / "walls.json") << R"({"rect_*, Rect_*": "wall"})";
+    const fs::path walls = dir / "walls";
+    const CommandResult w = cli({"dataset", kCornell, "-o", walls.string(), "--categories", (dir / "walls.json").string(), "-q"});
+    ASSERT_EQ(w.exit_code, 0) << w.err;
+    const json only = read_json(walls / "instances.json");
+    EXPECT_EQ(only["annotations"].size(), 4u);
+    EXPECT_NE(w.out.find(walls.string() + ": 3 instances in no category of " + (dir / "walls.json").string() + " left out\n"),
+              std::string::npos)
+        << w.out;
+}
+
+TEST(CliDataset, CategoriesFromNamespacesAndInstancesStableAcrossFrames) {
+    // Two frames of a sequence: the same names in other places, and one only in the second.
+    TempDir dir;
+    for (int f : {1, 2}) {
+        SyntheticExr spec;
+        spec.display = spec.data = Box{0, 0, 9, 5};
+        spec.pixel = [f](int x, int) -> RankList {
+            if (x < 3 + f) return {{id_from_name("rocks:rock_1"), 1.0f}};
+            if (x < 7) return {{id_from_name("/garden/flowers/flower_3"), 0.75f}};
+            return f == 2 ? RankList{{id_from_name("bunny"), 1.0f}} : RankList{};
+        };
+        spec.with_metadata(manifest_of({"rocks:rock_1", "/garden/flowers/flower_3", "bunny"}));
+        write_exr(dir / fmt::format("shot.{:04d}.exr", f), spec);
+    }
+    const fs::path out = dir / "ds";
+    const CommandResult r = cli({"dataset", (dir / "shot.####.exr").string(), "-o", out.string(), "--categories-from",
+                                 "namespace", "--formats", "coco,labels", "-q"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const json coco = read_json(out / "instances.json");
+    EXPECT_EQ(coco["images"][1]["frame"], 2);
+    // Categories the names bring, sorted.
+    EXPECT_EQ(coco["categories"], json::parse(R"([{"id": 1, "name": "/garden/flowers", "supercategory": ""},
+        {"id": 2, "name": "object", "supercategory": ""}, {"id": 3, "name": "rocks", "supercategory": ""}])"));
+    std::map<std::string, std::vector<json>> by_name;
+    for (const json& a : coco["annotations"]) by_name[a["name"]].push_back(a);
+    ASSERT_EQ(by_name["rocks:rock_1"].size(), 2u);
+    EXPECT_EQ(by_name["rocks:rock_1"][0]["instance_id"], by_name["rocks:rock_1"][1]["instance_id"]);
+    EXPECT_EQ(by_name["rocks:rock_1"][0]["instance_id"], std::uint32_t(id_from_name("rocks:rock_1")));
+    EXPECT_EQ(by_name["rocks:rock_1"][0]["area"], 4 * 6);
+    EXPECT_EQ(by_name["rocks:rock_1"][1]["area"], 5 * 6);
+    EXPECT_EQ(by_name["bunny"].size(), 1u);
+    EXPECT_EQ(by_name["bunny"][0]["category_id"], 2);
+    for (int f : {1, 2}) {
+        const std::string path = (dir / fmt::format("shot.{:04d}.exr", f)).string();
+        expect_annotations_are_the_labels(coco, f, winners(path));
+        expect_label_maps_are_the_labels(out, fmt::format("shot.{:04d}", f), winners(path));
+    }
+    // --min-area 25: only the second frame's rock (30 pixels) stays; the first's (24), the
+    // flowers (18 and 12) and the bunny (18) go, and are said.
+    const fs::path big = dir / "big";
+    const CommandResult m = cli({"dataset", (dir / "shot.####.exr").string(), "-o", big.string(), "--min-area", "25", "-q"});
+    ASSERT_EQ(m.exit_code, 0) << m.err;
+    EXPECT_EQ(m.out, big.string() + ": 2 images, 1 annotations of 1 instances in 1 categories\n" + big.string() +
+                         ": 4 instances under --min-area 25 left out\n");
+}
+
+TEST(CliDataset, BadRequestsAreUsageErrorsBeforeAnyWork) {
+    TempDir dir;
+    const fs::path out = dir / "ds";
+    std::ofstream(dir / "bad.json") << R"({"\"tree": "vegetation"})";
+    const CommandResult map = cli({"dataset", kCornell, "-o", out.string(), "--categories", (dir / "bad.json").string()});
+    EXPECT_EQ(map.exit_code, 2);
+    EXPECT_EQ(map.err, "cryptomatte: error: dataset: " + (dir / "bad.json").string() +
+                           ": categories: \"\"tree\": matte list: unterminated quote at column 1; see 'cryptomatte "
+                           "dataset --help'\n");
+    const CommandResult missing = cli({"dataset", kCornell, "-o", out.string(), "--categories", (dir / "none.json").string()});
+    EXPECT_EQ(missing.exit_code, 2);
+    EXPECT_NE(missing.err.find((dir / "none.json").string() + ": categories: cannot be read"), std::string::npos);
+    const CommandResult formats = cli({"dataset", kCornell, "-o", out.string(), "--formats", "coco,yolo"});
+    EXPECT_EQ(formats.exit_code, 2);
+    EXPECT_NE(formats.err.find("--formats: 'yolo' is not a format"), std::string::npos) << formats.err;
+    const CommandResult select = cli({"dataset", kCornell, "-o", out.string(), "--select", "\"open"});
+    EXPECT_EQ(select.exit_code, 2);
+    EXPECT_FALSE(fs::exists(out));
+}
+
+TEST(CliDataset, AFrameWithoutTheTypeIsABadFrameAndTheRestGoOn) {
+    TempDir dir;
+    SyntheticExr object;
+    object.pixel = [](int x, int) -> RankList { return x < 4 ? RankList{{kA, 1.0f}} : RankList{}; };
+    object.with_metadata(manifest_of({"a"}));
+    write_exr(dir / "shot.0001.exr", object);
+    SyntheticExr material = object;
+    material.type_name = "CryptoMaterial";
+    material.with_metadata(manifest_of({"a"}));
+    write_exr(dir / "shot.0002.exr", material);
+    const fs::path out = dir / "ds";
+    const CommandResult r = cli({"dataset", (dir / "shot.####.exr").string(), "-o", out.string(), "-l", "CryptoObject", "-q"});
+    EXPECT_EQ(r.exit_code, 1);
+    EXPECT_NE(r.err.find("1 of 2 frames failed"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("shot.0002.exr"), std::string::npos) << r.err;
+    const json coco = read_json(out / "instances.json");
+    ASSERT_EQ(coco["images"].size(), 1u);
+    EXPECT_EQ(coco["annotations"].size(), 1u);
+}
+
+TEST(CliDataset, AFolderHoldingADatasetIsRefusedUnlessOverwrittenOrResumed) {
+    TempDir dir;
+    const fs::path out = dir / "ds";
+    ASSERT_EQ(cli({"dataset", kCornell, "-o", out.string(), "-q"}).exit_code, 0);
+    const CommandResult again = cli({"dataset", kSpecial, "-o", out.string(), "-q"});
+    EXPECT_EQ(again.exit_code, 2);
+    EXPECT_EQ(again.err, "cryptomatte: error: dataset: " + out.string() +
+                             ": holds a dataset already; --overwrite replaces it, --skip-existing resumes it; see "
+                             "'cryptomatte dataset --help'\n");
+    EXPECT_EQ(read_json(out / "instances.json")["images"][0]["file_name"], "cornellBox_CryptoWildcard.0001.png");
+    // A file of someone else's in the folder stays.
+    std::ofstream(out / "notes.txt") << "mine";
+    const CommandResult replaced = cli({"dataset", kSpecial, "-o", out.string(), "--overwrite", "-q"});
+    ASSERT_EQ(replaced.exit_code, 0) << replaced.err;
+    EXPECT_TRUE(fs::exists(out / "notes.txt"));
+    EXPECT_FALSE(fs::exists(out / "cryptomatte-frames" / "cornellBox_CryptoWildcard.0001.json"));
+    const json coco = read_json(out / "instances.json");
+    ASSERT_EQ(coco["images"].size(), 1u);
+    EXPECT_EQ(coco["images"][0]["file_name"], "special_chars.png");
+    // Resumed: the finished frame is kept, the new one annotated, the whole assembled again.
+    const CommandResult resumed = cli({"dataset", kSpecial, kCornell, "-o", out.string(), "--skip-existing", "-q"});
+    ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
+    EXPECT_NE(resumed.err.find("special_chars.json: exists and is complete; skipped (--skip-existing)"), std::string::npos);
+    EXPECT_EQ(read_json(out / "instances.json")["images"].size(), 2u);
+    // A record cut short is annotated again, not trusted.
+    std::ofstream(out / "cryptomatte-frames" / "special_chars.json") << "{\"version\": 1, \"image_";
+    const CommandResult repaired = cli({"dataset", kSpecial, kCornell, "-o", out.string(), "--skip-existing", "-q"});
+    ASSERT_EQ(repaired.exit_code, 0) << repaired.err;
+    EXPECT_EQ(read_json(out / "instances.json")["images"].size(), 2u);
+}
