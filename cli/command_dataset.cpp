@@ -10,7 +10,9 @@
 
 #include <fmt/format.h>
 
+#include <fstream>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <set>
 
 namespace cryptomatte::cli {
@@ -122,20 +124,45 @@ Command add_dataset_command(CLI::App& app) {
                                              "their file names",
                                              at->second, frame.path.string(), names.back()));
         }
-        if (o.overwrite) remove_dataset(dir);
-        if (formats.labels) load_image_plugin(dir / "labels" / "x.png");  // on this thread, before the workers
+        // The folders made and every output checked before any frame is read. With --overwrite the
+        // old dataset's files stay until the new one is whole (assemble_dataset removes them).
+        check_output_path(frame_record_path(dir, "x"));
+        if (formats.coco) check_output_path(dir / "instances.json");
+        if (formats.labels) {
+            check_output_path(dir / "labels.json");
+            load_image_plugin(dir / "labels" / "x.png");  // on this thread, before the workers
+            check_output_path(dir / "labels" / "x.png");
+        }
+        // A record is resumed from only when it was made from the same render with the same settings.
+        std::string map_text;
+        if (!o.categories.empty()) {
+            std::ifstream in(o.categories, std::ios::binary);
+            map_text.assign(std::istreambuf_iterator<char>(in), {});
+        }
+        const std::string settings = nlohmann::ordered_json{{"type", o.type},
+                                                            {"select", o.select},
+                                                            {"categories", map_text},
+                                                            {"categories_from", o.categories_from},
+                                                            {"min_area", o.min_area},
+                                                            {"allow_half", o.open.allow_half_ranks},
+                                                            {"no_manifest", !o.open.load_manifests}}
+                                         .dump();
 
         auto batch = run_batch(inputs.frames, [&](FrameContext& context) {
             const std::string& name = names[context.index];
             const std::filesystem::path record_path = frame_record_path(dir, name);
             if (o.input.skip_existing && std::filesystem::exists(record_path)) {
                 try {
-                    read_frame_record(record_path);
-                    context.err(fmt::format("cryptomatte: {}: exists and is complete; skipped (--skip-existing)\n",
-                                            record_path.string()));
-                    return;
+                    const FrameRecord done = read_frame_record(record_path);
+                    if (done.render == context.input.path.string() && done.settings == settings) {
+                        context.err(fmt::format("cryptomatte: {}: exists and is complete; skipped (--skip-existing)\n",
+                                                record_path.string()));
+                        return;
+                    }
+                    context.err(fmt::format("cryptomatte: {}: made from {} or with other settings; annotated again\n",
+                                            record_path.string(), done.render));
                 } catch (const Error&) {
-                    // Broken or cut off: annotated again.
+                    context.err(fmt::format("cryptomatte: {}: broken or cut off; annotated again\n", record_path.string()));
                 }
             }
             const CryptomatteFile file = context.open(o.open);
@@ -155,8 +182,8 @@ Command add_dataset_command(CLI::App& app) {
             annotate.categories = &categories;
             annotate.min_area = o.min_area;
             FrameRecord record;
-            record.image_id = context.index + 1;
             record.name = name;
+            record.settings = settings;
             record.render = context.input.path.string();
             record.frame = context.input.frame;
             record.annotations = annotate_frame(file, type, annotate, context.threads);
@@ -165,12 +192,12 @@ Command add_dataset_command(CLI::App& app) {
 
         // The dataset of the frames that have a record: the bad ones are listed, and the exit
         // code says the dataset is not the whole of what was asked.
-        std::vector<std::string> done;
+        std::vector<DatasetImage> done;
         for (std::size_t i = 0; i < names.size(); ++i)
             if (std::filesystem::exists(frame_record_path(dir, names[i])) &&
                 std::none_of(batch.failures.begin(), batch.failures.end(),
                              [&](const FrameFailure& f) { return f.path == inputs.frames[i].path; }))
-                done.push_back(names[i]);
+                done.push_back({i + 1, names[i]});
         if (done.empty()) {
             fmt::print(stderr, "cryptomatte: error: {}: no frame annotated; nothing written\n", dir.string());
             return static_cast<int>(kFailure);

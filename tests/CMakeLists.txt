@@ -67,6 +67,10 @@ if(TARGET cryptomatte_cli)
   cryptomatte_cli_test(test_rewrite)
   cryptomatte_cli_test(test_repack)
   cryptomatte_cli_test(test_cli_dataset)
+  if(TARGET cryptomatte_render)  # renders of the bundled scenes and an analytic one
+    target_compile_definitions(test_cli_dataset PRIVATE CRYPTOMATTE_RENDER="$<TARGET_FILE:cryptomatte_render>")
+    add_dependencies(test_cli_dataset cryptomatte_render)
+  endif()
   if(TARGET cryptomatte_render)  # the bundled scenes rendered whole and split, then merged
     cryptomatte_cli_test(test_merge)
     target_compile_definitions(test_merge PRIVATE CRYPTOMATTE_RENDER="$<TARGET_FILE:cryptomatte_render>")

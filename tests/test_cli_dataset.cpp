@@ -18,6 +18,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 
 using namespace cryptomatte;
@@ -276,5 +277,175 @@ TEST(CliDataset, AFolderHoldingADatasetIsRefusedUnlessOverwrittenOrResumed) {
     std::ofstream(out / "cryptomatte-frames" / "special_chars.json") << "{\"version\": 1, \"image_";
     const CommandResult repaired = cli({"dataset", kSpecial, kCornell, "-o", out.string(), "--skip-existing", "-q"});
     ASSERT_EQ(repaired.exit_code, 0) << repaired.err;
+    EXPECT_NE(repaired.err.find("special_chars.json: broken or cut off; annotated again"), std::string::npos);
+    EXPECT_EQ(read_json(out / "cryptomatte-frames" / "special_chars.json")["name"], "special_chars");
     EXPECT_EQ(read_json(out / "instances.json")["images"].size(), 2u);
 }
+
+TEST(CliDataset, AResumedRunTakesItsOwnOrderAndSettingsAndLeavesNothingStale) {
+    TempDir dir;
+    const fs::path out = dir / "ds";
+    ASSERT_EQ(cli({"dataset", kSpecial, "-o", out.string(), "--formats", "coco,labels", "-q"}).exit_code, 0);
+    // Another order: image ids are the places in this run's list, not the first run's.
+    const CommandResult order = cli({"dataset", kCornell, kSpecial, "-o", out.string(), "--skip-existing", "-q"});
+    ASSERT_EQ(order.exit_code, 0) << order.err;
+    const json coco = read_json(out / "instances.json");
+    EXPECT_EQ(coco["images"][0]["file_name"], "cornellBox_CryptoWildcard.0001.png");
+    EXPECT_EQ(coco["images"][1]["file_name"], "special_chars.png");
+    EXPECT_EQ(coco["images"][1]["id"], 2);
+    expect_annotations_are_the_labels(coco, 2, winners(kSpecial));
+    // coco alone this time: the first run's label maps and labels.json go.
+    EXPECT_FALSE(fs::exists(out / "labels.json"));
+    EXPECT_FALSE(fs::exists(out / "labels" / "special_chars.instances.png"));
+    // Other settings: the records are made again, never mixed.
+    const CommandResult other = cli({"dataset", kCornell, kSpecial, "-o", out.string(), "--skip-existing", "--min-area",
+                                     "1000000", "-q"});
+    ASSERT_EQ(other.exit_code, 0) << other.err;
+    EXPECT_NE(other.err.find("special_chars.json: made from " + kSpecial + " or with other settings; annotated again"),
+              std::string::npos)
+        << other.err;
+    EXPECT_EQ(read_json(out / "instances.json")["annotations"].size(), 0u);
+    // A frame dropped from the list takes its record with it.
+    ASSERT_EQ(cli({"dataset", kCornell, "-o", out.string(), "--overwrite", "-q"}).exit_code, 0);
+    EXPECT_FALSE(fs::exists(out / "cryptomatte-frames" / "special_chars.json"));
+}
+
+TEST(CliDataset, AnOverwriteThatFailsLeavesTheOldDatasetWhole) {
+    TempDir dir;
+    const fs::path out = dir / "ds";
+    ASSERT_EQ(cli({"dataset", kCornell, "-o", out.string(), "-q"}).exit_code, 0);
+    const std::string before = [&] {
+        std::ifstream in(out / "instances.json");
+        return std::string(std::istreambuf_iterator<char>(in), {});
+    }();
+    const CommandResult r = cli({"dataset", kCornell, "-o", out.string(), "--overwrite", "-l", "Nope", "-q"});
+    EXPECT_EQ(r.exit_code, 1);
+    EXPECT_NE(r.err.find("no frame annotated; nothing written"), std::string::npos) << r.err;
+    std::ifstream in(out / "instances.json");
+    EXPECT_EQ(std::string(std::istreambuf_iterator<char>(in), {}), before);
+}
+
+TEST(CliDataset, ACoverageThatIsNotFiniteIsWrittenAsNull) {
+    TempDir dir;
+    SyntheticExr spec;
+    spec.pixel = [](int x, int) -> RankList {
+        return x == 0 ? RankList{{kA, std::numeric_limits<float>::infinity()}} : RankList{{kB, 1.0f}};
+    };
+    spec.with_metadata(manifest_of({"a", "b"}));
+    write_exr(dir / "inf.exr", spec);
+    const fs::path out = dir / "ds";
+    const CommandResult r = cli({"dataset", (dir / "inf.exr").string(), "-o", out.string(), "-q"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const json coco = read_json(out / "instances.json");
+    std::map<std::string, json> by_name;
+    for (const json& a : coco["annotations"]) by_name[a["name"]] = a;
+    EXPECT_TRUE(by_name.at("a")["coverage"].is_null());
+    EXPECT_EQ(by_name.at("a")["area"], 6);
+    EXPECT_EQ(by_name.at("b")["coverage"], 42.0);
+}
+
+#ifdef CRYPTOMATTE_RENDER
+namespace {
+
+const fs::path kScenes = fs::path(CRYPTOMATTE_SOURCE_DIR) / "samples/scenes";
+
+void render(const fs::path& scene, const fs::path& exr, std::vector<std::string> more = {}) {
+    std::vector<std::string> args = {scene.string(), "-o", exr.string(), "--quiet"};
+    args.insert(args.end(), more.begin(), more.end());
+    const CommandResult r = run_command(CRYPTOMATTE_RENDER, args);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+}
+
+// The overlap of [a0, a1] and [b0, b1].
+double overlap(double a0, double a1, double b0, double b1) { return std::max(0.0, std::min(a1, b1) - std::max(a0, b0)); }
+
+}  // namespace
+
+TEST(CliDataset, RendersOfEveryBundledSceneAsASequence) {
+    TempDir dir;
+    const std::vector<std::string> scenes = {"assets", "dof", "grass", "motion", "stress"};
+    for (std::size_t i = 0; i < scenes.size(); ++i)
+        render(kScenes / (scenes[i] + ".json"), dir / fmt::format("shot.{:04d}.exr", i + 1), {"--resolution", "64x36"});
+    const fs::path out = dir / "ds";
+    const CommandResult r = cli({"dataset", (dir / "shot.####.exr").string(), "-o", out.string(), "-l", "CryptoObject",
+                                 "--formats", "coco,labels", "-q"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const json coco = read_json(out / "instances.json");
+    ASSERT_EQ(coco["images"].size(), scenes.size());
+    for (std::size_t i = 0; i < scenes.size(); ++i) {
+        SCOPED_TRACE(scenes[i]);
+        const std::string path = (dir / fmt::format("shot.{:04d}.exr", i + 1)).string();
+        expect_annotations_are_the_labels(coco, int(i) + 1, winners(path, "CryptoObject"));
+        expect_label_maps_are_the_labels(out, fmt::format("shot.{:04d}", i + 1), winners(path, "CryptoObject"));
+    }
+    EXPECT_GT(coco["annotations"].size(), 100u);  // stress alone holds hundreds
+}
+
+TEST(CliDataset, HardMasksAreTheExactCoverageThresholdedOnAnAnalyticScene) {
+    // A 32 x 32 pinhole of 90 degrees: at depth 16 a pixel is 1 unit, at depth 8 half of one.
+    // Quad a covers whole pixels; b has edges inside pixels; c, in front, covers part of b. The
+    // scanline method's box-filtered coverage is each visible area exactly, so a pixel's winner
+    // is the largest of these areas, computed here from the rectangles.
+    struct Rect {
+        const char* name;
+        double x0, y0, x1, y1;  // pixels
+        double depth;
+    };
+    const Rect rects[] = {{"a", 4, 4, 12, 20, 16}, {"b", 18.3, 6.2, 27.6, 14.7, 16}, {"c", 22.5, 10.5, 30.25, 20, 8}};
+    json objects = json::array();
+    for (const Rect& q : rects) {
+        const double unit = q.depth / 16.0;
+        objects.push_back({{"name", q.name},
+                           {"material", "m"},
+                           {"quad", {{"size", {(q.x1 - q.x0) * unit, (q.y1 - q.y0) * unit}}}},
+                           {"transform",
+                            {{"translate",
+                              {(0.5 * (q.x0 + q.x1) - 16) * unit, (16 - 0.5 * (q.y0 + q.y1)) * unit, -q.depth}}}}});
+    }
+    const json scene = {{"camera", {{"resolution", {32, 32}}, {"position", {0, 0, 0}}, {"look_at", {0, 0, -1}}, {"fov", 90}}},
+                        {"render", {{"filter", {{"type", "box"}, {"width", 1}}}, {"types", {"CryptoObject"}}}},
+                        {"materials", {{{"name", "m"}, {"colour", {0.5, 0.5, 0.5}}}}},
+                        {"objects", objects}};
+    TempDir dir;
+    std::ofstream(dir / "scene.json") << scene.dump();
+    render(dir / "scene.json", dir / "exact.exr");
+    const fs::path out = dir / "ds";
+    const CommandResult r = cli({"dataset", (dir / "exact.exr").string(), "-o", out.string(), "-q"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const json coco = read_json(out / "instances.json");
+    // The thresholded exact coverage: per pixel, the largest visible area, the background's too.
+    std::map<std::string, std::vector<std::uint8_t>> truth;
+    for (const Rect& q : rects) truth[q.name].assign(32 * 32, 0);
+    for (int y = 0; y < 32; ++y)
+        for (int x = 0; x < 32; ++x) {
+            const auto area = [&](const Rect& q) { return overlap(x, x + 1, q.x0, q.x1) * overlap(y, y + 1, q.y0, q.y1); };
+            const Rect& a = rects[0];
+            const Rect& b = rects[1];
+            const Rect& c = rects[2];
+            const Rect bc{"", std::max(b.x0, c.x0), std::max(b.y0, c.y0), std::min(b.x1, c.x1), std::min(b.y1, c.y1), 0};
+            const double visible[3] = {area(a), area(b) - area(bc), area(c)};
+            const double background = 1.0 - visible[0] - visible[1] - visible[2];
+            int best = -1;
+            double most = background;
+            for (int k = 0; k < 3; ++k)
+                if (visible[k] > most + 1e-9) best = k, most = visible[k];
+            if (best >= 0) truth[rects[best].name][std::size_t(y) * 32 + x] = 1;
+        }
+    ASSERT_EQ(coco["annotations"].size(), 3u);
+    for (const json& ann : coco["annotations"]) {
+        const std::string name = ann["name"];
+        SCOPED_TRACE(name);
+        const std::vector<std::uint8_t> mask = decode_coco_mask(decode_coco_string(ann["segmentation"]["counts"]), 32, 32);
+        std::size_t both = 0, either = 0;
+        for (std::size_t p = 0; p < mask.size(); ++p) {
+            both += mask[p] && truth[name][p];
+            either += mask[p] || truth[name][p];
+        }
+        ASSERT_GT(either, 0u);
+        EXPECT_EQ(both, either) << "IoU " << double(both) / double(either);
+    }
+    // The corners of b: (18, 6) is 0.7 x 0.8 = 0.56 of b, so b's; (27, 14) is 0.6 x 0.7 = 0.42, the background's.
+    EXPECT_EQ(truth["b"][6 * 32 + 18], 1);
+    EXPECT_EQ(truth["b"][14 * 32 + 27], 0);
+}
+#endif

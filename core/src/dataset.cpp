@@ -111,6 +111,11 @@ std::vector<std::string> CategoryMap::declared() const {
 
 FrameAnnotations annotate_frame(const CryptomatteFile& file, const CryptomatteType& type,
                                 const AnnotateOptions& options, int threads) {
+    const Box display = type.display_window;
+    if (std::uint64_t(display.width()) * std::uint64_t(display.height()) > UINT32_MAX)
+        throw Error(file.path().string(), type.name(),
+                    fmt::format("a display window of {}x{} pixels: COCO's runs count at most 2^32 - 1", display.width(),
+                                display.height()));
     const LabelMap labels = compute_labels(file, type, options.selected, std::nullopt, threads);
     FrameAnnotations out;
     out.width = labels.window.width();

@@ -20,12 +20,15 @@
 
 namespace cryptomatte {
 
-// One frame's annotations, and its place in the dataset.
+// One frame's annotations, and what they were made from.
 struct FrameRecord {
-    std::size_t image_id = 0;  // 1 + the frame's place among every frame of the dataset
     std::string name;          // names the frame's files: the render's file name without .exr
     std::string render;        // the render's path
     std::optional<int> frame;  // its frame number, for a sequence
+    // What the annotations depend on besides the render (the type, the selection, the
+    // categories, the least area), as the host words it: a record made otherwise is not
+    // resumed from.
+    std::string settings;
     FrameAnnotations annotations;
 };
 
@@ -33,7 +36,8 @@ struct FrameRecord {
 std::filesystem::path frame_record_path(const std::filesystem::path& dir, std::string_view name);
 // Written whole or not at all, making the folders.
 void write_frame_record(const std::filesystem::path& dir, const FrameRecord& record);
-// A record that is not one (unreadable, broken, of an unknown version) is an Error naming it.
+// A record that is not one (unreadable, broken, of an unknown version, or named otherwise than
+// its file) is an Error naming it.
 FrameRecord read_frame_record(const std::filesystem::path& path);
 
 struct DatasetFormats {
@@ -59,14 +63,21 @@ struct DatasetSummary {
     std::vector<std::filesystem::path> written;  // every file, in the order written
 };
 
-// Writes the formats from the records of `names` (each must exist). More than 65,535
-// instances or categories cannot be 16-bit labels: an Error before anything is written.
-DatasetSummary assemble_dataset(const std::filesystem::path& dir, const std::vector<std::string>& names,
+// A frame of the dataset: its image id (1 + its place among the renders asked for) and name.
+struct DatasetImage {
+    std::size_t id = 0;
+    std::string name;
+};
+
+// Writes the formats from the records of `images` (each must exist), every file a temporary
+// until all are whole, then renamed into place together; then removes the dataset's files that
+// are no longer part of it (other frames' records and labels, formats not asked for). More
+// than 65,535 instances or categories cannot be 16-bit labels: an Error before anything is
+// written.
+DatasetSummary assemble_dataset(const std::filesystem::path& dir, const std::vector<DatasetImage>& images,
                                 const DatasetSpec& spec, int threads = 0);
 
 // Whether `dir` holds any of a dataset's files: records, instances.json, labels.json, label images.
 bool holds_dataset(const std::filesystem::path& dir);
-// Removes those files, and nothing else (what --overwrite clears before a run).
-void remove_dataset(const std::filesystem::path& dir);
 
 }  // namespace cryptomatte

@@ -7,6 +7,8 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <fstream>
 #include <map>
 #include <set>
@@ -52,226 +54,6 @@ struct RecordInstance {
 
 }  // namespace
 
-fs::path frame_record_path(const fs::path& dir, std::string_view name) {
-    return records_dir(dir) / (std::string(name) + ".json");
-}
-
-void write_frame_record(const fs::path& dir, const FrameRecord& record) {
-    RecordJson instances = RecordJson::array();
-    for (const DatasetInstance& i : record.annotations.instances)
-        instances.push_back({{"id", id_to_hex(i.id)},
-                             {"name", i.name},
-                             {"category", i.category},
-                             {"coverage", i.coverage},
-                             {"counts", coco_rle_string(i.mask.counts)}});
-    const RecordJson j = {{"version", kRecordVersion},
-                    {"image_id", record.image_id},
-                    {"name", record.name},
-                    {"render", record.render},
-                    {"frame", record.frame ? RecordJson(*record.frame) : RecordJson(nullptr)},
-                    {"width", record.annotations.width},
-                    {"height", record.annotations.height},
-                    {"uncategorised", record.annotations.uncategorised},
-                    {"too_small", record.annotations.too_small},
-                    {"instances", std::move(instances)}};
-    write_json_file(frame_record_path(dir, record.name), [&](std::ostream& out) { out << j.dump() << '\n'; });
-}
-
-FrameRecord read_frame_record(const fs::path& path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw bad_record(path, "cannot be read");
-    std::stringstream text;
-    text << in.rdbuf();
-    FrameRecord record;
-    try {
-        const RecordJson j = RecordJson::parse(text.str());
-        if (j.at("version").get<int>() != kRecordVersion)
-            throw bad_record(path, fmt::format("version {}, not {}", j.at("version").dump(), kRecordVersion));
-        record.image_id = j.at("image_id").get<std::size_t>();
-        record.name = j.at("name").get<std::string>();
-        record.render = j.at("render").get<std::string>();
-        if (!j.at("frame").is_null()) record.frame = j.at("frame").get<int>();
-        FrameAnnotations& a = record.annotations;
-        a.width = j.at("width").get<int>();
-        a.height = j.at("height").get<int>();
-        a.uncategorised = j.at("uncategorised").get<std::size_t>();
-        a.too_small = j.at("too_small").get<std::size_t>();
-        const Location where{path.string(), ""};
-        for (const RecordJson& i : j.at("instances")) {
-            DatasetInstance instance;
-            const auto id = parse_hex32(i.at("id").get<std::string>());
-            if (!id) throw bad_record(path, fmt::format("an instance's id {} is not 8 hex digits", i.at("id").dump()));
-            instance.id = *id;
-            instance.name = i.at("name").get<std::string>();
-            instance.category = i.at("category").get<std::string>();
-            instance.coverage = i.at("coverage").get<double>();
-            instance.mask = {a.height, a.width, parse_coco_rle_string(i.at("counts").get<std::string>(), where)};
-            std::uint64_t total = 0;
-            for (std::uint32_t c : instance.mask.counts) total += c;
-            if (total != std::uint64_t(a.width) * std::uint64_t(a.height))
-                throw bad_record(path, fmt::format("the runs of {} cover {} pixels, not {}x{}", instance.name, total,
-                                                   a.width, a.height));
-            a.instances.push_back(std::move(instance));
-        }
-    } catch (const RecordJson::exception& e) {
-        throw bad_record(path, e.what());
-    }
-    return record;
-}
-
-DatasetSummary assemble_dataset(const fs::path& dir, const std::vector<std::string>& names, const DatasetSpec& spec,
-                                int threads) {
-    DatasetSummary summary;
-    // First pass: the images in id order, every instance and category, one record at a time.
-    struct Image {
-        std::size_t id;
-        std::string name;
-    };
-    std::vector<Image> images;
-    std::map<std::pair<Id, std::string>, std::string> instances;  // (ID, name) -> category
-    std::set<std::string> found;
-    for (const std::string& name : names) {
-        const FrameRecord record = read_frame_record(frame_record_path(dir, name));
-        images.push_back({record.image_id, name});
-        summary.uncategorised += record.annotations.uncategorised;
-        summary.too_small += record.annotations.too_small;
-        for (const DatasetInstance& i : record.annotations.instances) {
-            instances.emplace(std::pair{i.id, i.name}, i.category);
-            found.insert(i.category);
-        }
-    }
-    std::sort(images.begin(), images.end(), [](const Image& a, const Image& b) { return a.id < b.id; });
-    for (std::size_t i = 1; i < images.size(); ++i)
-        if (images[i].id == images[i - 1].id)
-            throw Error(dir.string(), {}, fmt::format("frames {} and {} have the same image id {}", images[i - 1].name,
-                                                      images[i].name, images[i].id), "bad-record");
-    summary.categories = spec.categories;
-    for (const std::string& c : found)
-        if (std::find(spec.categories.begin(), spec.categories.end(), c) == spec.categories.end())
-            summary.categories.push_back(c);
-    std::map<std::string, std::size_t> category_id;
-    for (std::size_t c = 0; c < summary.categories.size(); ++c) category_id[summary.categories[c]] = c + 1;
-    std::map<std::pair<Id, std::string>, std::size_t> instance_index;
-    for (const auto& [key, category] : instances) instance_index.emplace(key, instance_index.size() + 1);
-    summary.instances = instances.size();
-    summary.images = images.size();
-    if (spec.formats.labels && (instances.size() > kMostLabels || summary.categories.size() > kMostLabels))
-        throw Error(dir.string(), {},
-                    fmt::format("labels: {} instances and {} categories, more than 16-bit labels hold ({})",
-                                instances.size(), summary.categories.size(), kMostLabels),
-                    "too-many-labels");
-
-    // Second pass: every format, frame by frame.
-    std::unique_ptr<detail::AtomicOutput> coco;
-    std::ofstream coco_out;
-    const fs::path coco_path = dir / "instances.json";
-    if (spec.formats.coco) {
-        check_output_path(coco_path);
-        coco = std::make_unique<detail::AtomicOutput>(coco_path);
-        coco_out.open(coco->temporary(), std::ios::binary);
-        coco_out << "{\"info\": " << RecordJson({{"description", "from Cryptomatte renders, by cryptomatte dataset"}}).dump()
-                 << ",\n\"images\": [";
-    }
-    if (spec.formats.labels) fs::create_directories(labels_dir(dir));
-    std::size_t annotation_id = 0;
-    for (std::size_t n = 0; n < images.size(); ++n) {
-        const FrameRecord record = read_frame_record(frame_record_path(dir, images[n].name));
-        const FrameAnnotations& a = record.annotations;
-        if (coco) {
-            RecordJson image = {{"id", record.image_id},
-                          {"file_name", record.name + ".png"},
-                          {"width", a.width},
-                          {"height", a.height},
-                          {"render", record.render}};
-            if (record.frame) image["frame"] = *record.frame;
-            coco_out << (n ? ",\n" : "\n") << image.dump();
-        }
-        if (spec.formats.labels) {
-            const Box window{0, 0, a.width - 1, a.height - 1};
-            FloatImage instance_map(window, window, {"Y"});
-            FloatImage category_map(window, window, {"Y"});
-            float* ip = instance_map.plane(0);
-            float* cp = category_map.plane(0);
-            const std::size_t h = std::size_t(a.height), w = std::size_t(a.width);
-            for (const DatasetInstance& i : a.instances) {
-                const float index = float(instance_index.at({i.id, i.name})) / float(kMostLabels);
-                const float category = float(category_id.at(i.category)) / float(kMostLabels);
-                std::size_t at = 0;
-                for (std::size_t r = 0; r < i.mask.counts.size(); ++r) {
-                    const std::size_t end = at + i.mask.counts[r];
-                    if (r % 2 == 1)
-                        for (std::size_t p = at; p < end; ++p) {
-                            ip[(p % h) * w + p / h] = index;
-                            cp[(p % h) * w + p / h] = category;
-                        }
-                    at = end;
-                }
-            }
-            for (const auto& [image, suffix] : {std::pair{&instance_map, ".instances.png"}, {&category_map, ".categories.png"}}) {
-                const fs::path path = labels_dir(dir) / (record.name + suffix);
-                write_image(path, *image, {}, threads);
-                summary.written.push_back(path);
-            }
-        }
-    }
-    if (coco) {
-        coco_out << "\n],\n\"annotations\": [";
-        bool first = true;
-        for (const Image& image : images) {
-            const FrameRecord record = read_frame_record(frame_record_path(dir, image.name));
-            for (const DatasetInstance& i : record.annotations.instances) {
-                const std::array<std::uint32_t, 4> box = i.mask.bbox();
-                RecordJson segmentation = {{"size", {record.annotations.height, record.annotations.width}}};
-                if (spec.rle_counts)
-                    segmentation["counts"] = i.mask.counts;
-                else
-                    segmentation["counts"] = coco_rle_string(i.mask.counts);
-                const RecordJson annotation = {{"id", ++annotation_id},
-                                         {"image_id", record.image_id},
-                                         {"category_id", category_id.at(i.category)},
-                                         {"segmentation", std::move(segmentation)},
-                                         {"area", i.mask.area()},
-                                         {"bbox", {box[0], box[1], box[2], box[3]}},
-                                         {"iscrowd", 0},
-                                         {"name", i.name},
-                                         {"cryptomatte_id", id_to_hex(i.id)},
-                                         // Its ID's bits: the same in every frame and every run.
-                                         {"instance_id", std::uint32_t(i.id)},
-                                         {"coverage", i.coverage}};
-                coco_out << (first ? "\n" : ",\n") << annotation.dump();
-                first = false;
-            }
-        }
-        RecordJson categories = RecordJson::array();
-        for (std::size_t c = 0; c < summary.categories.size(); ++c)
-            categories.push_back({{"id", c + 1}, {"name", summary.categories[c]}, {"supercategory", ""}});
-        coco_out << "\n],\n\"categories\": " << categories.dump() << "}\n";
-        coco_out.close();
-        if (!coco_out) throw Error(coco_path.string(), {}, "cannot write the file");
-        coco->commit();
-        summary.written.push_back(coco_path);
-        summary.annotations = annotation_id;
-    }
-    if (spec.formats.labels) {
-        RecordJson table = RecordJson::array();
-        for (const auto& [key, index] : instance_index)
-            table.push_back({{"index", index},
-                             {"name", key.second},
-                             {"category", instances.at(key)},
-                             {"category_index", category_id.at(instances.at(key))},
-                             {"cryptomatte_id", id_to_hex(key.first)}});
-        RecordJson categories = RecordJson::array();
-        for (std::size_t c = 0; c < summary.categories.size(); ++c)
-            categories.push_back({{"index", c + 1}, {"name", summary.categories[c]}});
-        const RecordJson labels = {{"instances", std::move(table)}, {"categories", std::move(categories)}};
-        const fs::path path = dir / "labels.json";
-        write_json_file(path, [&](std::ostream& out) { out << labels.dump(1) << '\n'; });
-        summary.written.push_back(path);
-        if (!spec.formats.coco) summary.annotations = 0;
-    }
-    return summary;
-}
-
 namespace {
 
 // Every file of a dataset in `dir`: its records, label images and JSON files.
@@ -296,19 +78,230 @@ std::vector<fs::path> dataset_files(const fs::path& dir) {
 
 }  // namespace
 
-bool holds_dataset(const fs::path& dir) { return !dataset_files(dir).empty(); }
-
-void remove_dataset(const fs::path& dir) {
-    for (const fs::path& p : dataset_files(dir)) {
-        std::error_code ec;
-        fs::remove(p, ec);
-        if (ec) throw Error(p.string(), {}, fmt::format("cannot remove: {}", ec.message()));
-    }
-    // The folders go too when nothing else is in them.
-    for (const fs::path& folder : {records_dir(dir), labels_dir(dir)}) {
-        std::error_code ec;
-        if (fs::is_directory(folder, ec) && fs::is_empty(folder, ec)) fs::remove(folder, ec);
-    }
+fs::path frame_record_path(const fs::path& dir, std::string_view name) {
+    return records_dir(dir) / (std::string(name) + ".json");
 }
+
+void write_frame_record(const fs::path& dir, const FrameRecord& record) {
+    RecordJson instances = RecordJson::array();
+    for (const DatasetInstance& i : record.annotations.instances)
+        instances.push_back({{"id", id_to_hex(i.id)},
+                             {"name", i.name},
+                             {"category", i.category},
+                             // JSON has no inf or NaN (a broken render's): null, read back as NaN.
+                             {"coverage", std::isfinite(i.coverage) ? RecordJson(i.coverage) : RecordJson(nullptr)},
+                             {"counts", coco_rle_string(i.mask.counts)}});
+    const RecordJson j = {{"version", kRecordVersion},
+                    {"name", record.name},
+                    {"render", record.render},
+                    {"frame", record.frame ? RecordJson(*record.frame) : RecordJson(nullptr)},
+                    {"settings", record.settings},
+                    {"width", record.annotations.width},
+                    {"height", record.annotations.height},
+                    {"uncategorised", record.annotations.uncategorised},
+                    {"too_small", record.annotations.too_small},
+                    {"instances", std::move(instances)}};
+    write_json_file(frame_record_path(dir, record.name), [&](std::ostream& out) { out << j.dump() << '\n'; });
+}
+
+FrameRecord read_frame_record(const fs::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw bad_record(path, "cannot be read");
+    std::stringstream text;
+    text << in.rdbuf();
+    FrameRecord record;
+    try {
+        const RecordJson j = RecordJson::parse(text.str());
+        if (j.at("version").get<int>() != kRecordVersion)
+            throw bad_record(path, fmt::format("version {}, not {}", j.at("version").dump(), kRecordVersion));
+        record.name = j.at("name").get<std::string>();
+        if (record.name + ".json" != path.filename().string())
+            throw bad_record(path, fmt::format("it is the record of '{}', not of its file's name", record.name));
+        record.settings = j.at("settings").get<std::string>();
+        record.render = j.at("render").get<std::string>();
+        if (!j.at("frame").is_null()) record.frame = j.at("frame").get<int>();
+        FrameAnnotations& a = record.annotations;
+        a.width = j.at("width").get<int>();
+        a.height = j.at("height").get<int>();
+        a.uncategorised = j.at("uncategorised").get<std::size_t>();
+        a.too_small = j.at("too_small").get<std::size_t>();
+        const Location where{path.string(), ""};
+        for (const RecordJson& i : j.at("instances")) {
+            DatasetInstance instance;
+            const auto id = parse_hex32(i.at("id").get<std::string>());
+            if (!id) throw bad_record(path, fmt::format("an instance's id {} is not 8 hex digits", i.at("id").dump()));
+            instance.id = *id;
+            instance.name = i.at("name").get<std::string>();
+            instance.category = i.at("category").get<std::string>();
+            instance.coverage = i.at("coverage").is_null() ? std::numeric_limits<double>::quiet_NaN()
+                                                           : i.at("coverage").get<double>();
+            instance.mask = {a.height, a.width, parse_coco_rle_string(i.at("counts").get<std::string>(), where)};
+            std::uint64_t total = 0;
+            for (std::uint32_t c : instance.mask.counts) total += c;
+            if (total != std::uint64_t(a.width) * std::uint64_t(a.height))
+                throw bad_record(path, fmt::format("the runs of {} cover {} pixels, not {}x{}", instance.name, total,
+                                                   a.width, a.height));
+            a.instances.push_back(std::move(instance));
+        }
+    } catch (const RecordJson::exception& e) {
+        throw bad_record(path, e.what());
+    }
+    return record;
+}
+
+DatasetSummary assemble_dataset(const fs::path& dir, const std::vector<DatasetImage>& images_asked,
+                                const DatasetSpec& spec, int threads) {
+    DatasetSummary summary;
+    std::vector<DatasetImage> images = images_asked;
+    std::sort(images.begin(), images.end(), [](const DatasetImage& a, const DatasetImage& b) { return a.id < b.id; });
+    for (std::size_t i = 1; i < images.size(); ++i)
+        if (images[i].id == images[i - 1].id)
+            throw Error(dir.string(), {}, fmt::format("frames {} and {} have the same image id {}", images[i - 1].name,
+                                                      images[i].name, images[i].id));
+    // First pass: every instance and category, one record at a time.
+    std::map<std::pair<Id, std::string>, std::string> instances;  // (ID, name) -> category
+    std::set<std::string> found;
+    for (const DatasetImage& image : images) {
+        const FrameRecord record = read_frame_record(frame_record_path(dir, image.name));
+        summary.uncategorised += record.annotations.uncategorised;
+        summary.too_small += record.annotations.too_small;
+        for (const DatasetInstance& i : record.annotations.instances) {
+            instances.emplace(std::pair{i.id, i.name}, i.category);
+            found.insert(i.category);
+        }
+    }
+    summary.categories = spec.categories;
+    for (const std::string& c : found)
+        if (std::find(spec.categories.begin(), spec.categories.end(), c) == spec.categories.end())
+            summary.categories.push_back(c);
+    std::map<std::string, std::size_t> category_id;
+    for (std::size_t c = 0; c < summary.categories.size(); ++c) category_id[summary.categories[c]] = c + 1;
+    std::map<std::pair<Id, std::string>, std::size_t> instance_index;
+    for (const auto& [key, category] : instances) instance_index.emplace(key, instance_index.size() + 1);
+    summary.instances = instances.size();
+    summary.images = images.size();
+    if (spec.formats.labels && (instances.size() > kMostLabels || summary.categories.size() > kMostLabels))
+        throw Error(dir.string(), {},
+                    fmt::format("labels: {} instances and {} categories, more than 16-bit labels hold ({})",
+                                instances.size(), summary.categories.size(), kMostLabels),
+                    "too-many-labels");
+
+    // Then every file, each a temporary until all are whole.
+    detail::OutputGroup group;
+    const auto add = [&](const fs::path& path) {
+        check_output_path(path);
+        group.add(path);
+        summary.written.push_back(path);
+        return group.temporary(summary.written.size() - 1);
+    };
+    group.write([&] {
+        if (spec.formats.labels)
+            for (const DatasetImage& image : images) {
+                const FrameRecord record = read_frame_record(frame_record_path(dir, image.name));
+                const FrameAnnotations& a = record.annotations;
+                const Box window{0, 0, a.width - 1, a.height - 1};
+                FloatImage instance_map(window, window, {"Y"});
+                FloatImage category_map(window, window, {"Y"});
+                float* ip = instance_map.plane(0);
+                float* cp = category_map.plane(0);
+                const std::size_t h = std::size_t(a.height), w = std::size_t(a.width);
+                for (const DatasetInstance& i : a.instances) {
+                    // k / 65535 is written to 16 bits as exactly k.
+                    const float index = float(instance_index.at({i.id, i.name})) / float(kMostLabels);
+                    const float category = float(category_id.at(instances.at({i.id, i.name}))) / float(kMostLabels);
+                    std::size_t at = 0;
+                    for (std::size_t r = 0; r < i.mask.counts.size(); ++r) {
+                        const std::size_t end = at + i.mask.counts[r];
+                        if (r % 2 == 1)
+                            for (std::size_t p = at; p < end; ++p) {
+                                ip[(p % h) * w + p / h] = index;
+                                cp[(p % h) * w + p / h] = category;
+                            }
+                        at = end;
+                    }
+                }
+                write_image(add(labels_dir(dir) / (record.name + ".instances.png")), instance_map, {}, threads);
+                write_image(add(labels_dir(dir) / (record.name + ".categories.png")), category_map, {}, threads);
+            }
+        if (spec.formats.labels) {
+            RecordJson table = RecordJson::array();
+            for (const auto& [key, index] : instance_index)
+                table.push_back({{"index", index},
+                                 {"name", key.second},
+                                 {"category", instances.at(key)},
+                                 {"category_index", category_id.at(instances.at(key))},
+                                 {"cryptomatte_id", id_to_hex(key.first)}});
+            RecordJson categories = RecordJson::array();
+            for (std::size_t c = 0; c < summary.categories.size(); ++c)
+                categories.push_back({{"index", c + 1}, {"name", summary.categories[c]}});
+            const RecordJson labels = {{"instances", std::move(table)}, {"categories", std::move(categories)}};
+            const fs::path temporary = add(dir / "labels.json");
+            detail::write_text(temporary, labels.dump(1) + "\n");
+        }
+        if (spec.formats.coco) {
+            const fs::path temporary = add(dir / "instances.json");
+            std::ofstream out(temporary, std::ios::binary);
+            out << "{\"info\": "
+                << RecordJson({{"description", "from Cryptomatte renders, by cryptomatte dataset"}}).dump()
+                << ",\n\"images\": [";
+            for (std::size_t n = 0; n < images.size(); ++n) {
+                const FrameRecord record = read_frame_record(frame_record_path(dir, images[n].name));
+                RecordJson image = {{"id", images[n].id},
+                                    {"file_name", record.name + ".png"},
+                                    {"width", record.annotations.width},
+                                    {"height", record.annotations.height},
+                                    {"render", record.render}};
+                if (record.frame) image["frame"] = *record.frame;
+                out << (n ? ",\n" : "\n") << image.dump();
+            }
+            out << "\n],\n\"annotations\": [";
+            std::size_t annotation_id = 0;
+            for (const DatasetImage& image : images) {
+                const FrameRecord record = read_frame_record(frame_record_path(dir, image.name));
+                for (const DatasetInstance& i : record.annotations.instances) {
+                    const std::array<std::uint32_t, 4> box = i.mask.bbox();
+                    RecordJson segmentation = {{"size", {record.annotations.height, record.annotations.width}}};
+                    if (spec.rle_counts)
+                        segmentation["counts"] = i.mask.counts;
+                    else
+                        segmentation["counts"] = coco_rle_string(i.mask.counts);
+                    const RecordJson annotation = {
+                        {"id", ++annotation_id},
+                        {"image_id", image.id},
+                        {"category_id", category_id.at(instances.at({i.id, i.name}))},
+                        {"segmentation", std::move(segmentation)},
+                        {"area", i.mask.area()},
+                        {"bbox", {box[0], box[1], box[2], box[3]}},
+                        {"iscrowd", 0},
+                        {"name", i.name},
+                        {"cryptomatte_id", id_to_hex(i.id)},
+                        // Its ID's bits: the same in every frame and every run.
+                        {"instance_id", std::uint32_t(i.id)},
+                        {"coverage", std::isfinite(i.coverage) ? RecordJson(i.coverage) : RecordJson(nullptr)}};
+                    out << (annotation_id > 1 ? ",\n" : "\n") << annotation.dump();
+                }
+            }
+            RecordJson categories = RecordJson::array();
+            for (std::size_t c = 0; c < summary.categories.size(); ++c)
+                categories.push_back({{"id", c + 1}, {"name", summary.categories[c]}, {"supercategory", ""}});
+            out << "\n],\n\"categories\": " << categories.dump() << "}\n";
+            out.close();
+            if (!out) throw Error(temporary.string(), {}, "cannot write the file");
+            summary.annotations = annotation_id;
+        }
+    });
+    // What is no longer part of the dataset goes: other frames' records and label images, and
+    // formats not asked for this time.
+    std::set<fs::path> keep(summary.written.begin(), summary.written.end());
+    for (const DatasetImage& image : images) keep.insert(frame_record_path(dir, image.name));
+    for (const fs::path& p : dataset_files(dir))
+        if (!keep.count(p)) {
+            std::error_code ec;
+            fs::remove(p, ec);
+        }
+    return summary;
+}
+
+bool holds_dataset(const fs::path& dir) { return !dataset_files(dir).empty(); }
 
 }  // namespace cryptomatte
