@@ -11,6 +11,7 @@
 #include <fmt/format.h>
 
 #include <fstream>
+#include <cstdio>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -29,7 +30,9 @@ struct DatasetOptions {
     std::string formats = "coco";
     std::string rle = "string";
     std::uint64_t min_area = 1;
+    std::string shard;  // I/N
     bool overwrite = false;
+    std::vector<std::string> shards;  // dataset merge DIR...
     OpenOptions open;
     InputOptions input;
 };
@@ -51,6 +54,15 @@ DatasetFormats parse_formats(const std::string& text) {
     return formats;
 }
 
+// --shard I/N as (I, N), 1 <= I <= N.
+std::pair<std::size_t, std::size_t> parse_shard(const std::string& text) {
+    std::size_t i = 0, n = 0;
+    char slash = 0, rest = 0;
+    if (std::sscanf(text.c_str(), "%zu%c%zu%c", &i, &slash, &n, &rest) != 3 || slash != '/' || i < 1 || i > n)
+        throw UsageError(fmt::format("--shard: '{}' is not I/N with 1 <= I <= N, e.g. 2/8", text));
+    return {i, n};
+}
+
 // The name a frame's files take in the dataset: its file name without ".exr".
 std::string frame_name(const SequenceFrame& frame) {
     std::string name = frame.path.filename().string();
@@ -65,8 +77,9 @@ Command add_dataset_command(CLI::App& app) {
     DatasetOptions& o = *options;
     CLI::App* cmd = app.add_subcommand(
         "dataset", "Segmentation datasets for machine learning: COCO instances and label maps (docs/dataset.md)");
-    cmd->add_option("RENDERS", o.renders, "Cryptomatte EXRs or sequence patterns")->required();
-    cmd->add_option("-o,--output", o.output, "The dataset's folder")->required();
+    cmd->add_option("RENDERS", o.renders, "Cryptomatte EXRs or sequence patterns");
+    // Required, as merge's is: checked when the command runs, so that 'dataset merge -o' is merge's.
+    cmd->add_option("-o,--output", o.output, "The dataset's folder (required)");
     cmd->add_option("-l,--layer,--type", o.type, "Cryptomatte type (may be left out when the file holds only one)");
     cmd->add_option("-s,--select", o.select, "Only these names are instances: a matte list (docs/matte-list.md)");
     CLI::Option* map = cmd->add_option("--categories", o.categories,
@@ -83,16 +96,49 @@ Command add_dataset_command(CLI::App& app) {
     cmd->add_option("--min-area", o.min_area, "Instances of fewer pixels are left out")
         ->check(CLI::PositiveNumber)
         ->capture_default_str();
+    cmd->add_option("--shard", o.shard,
+                    "I/N: annotate the I-th of N shares of the frames (every N-th from the I-th), for a farm; "
+                    "'dataset merge' joins the shards");
     cmd->add_flag("--overwrite", o.overwrite, "Replace a dataset already in the folder");
     add_open_options(cmd, o.open);
     add_input_options(cmd, o.input);
     cmd->add_flag("--skip-existing", o.input.skip_existing,
                   "Keep the frames a run before finished (their records), and annotate the rest");
 
-    return {cmd, [options] {
+    CLI::App* merge = cmd->add_subcommand(
+        "merge", "Join the datasets shards (--shard I/N) wrote into one, as one run over every frame would write it");
+    merge->add_option("SHARDS", o.shards, "The shards' dataset folders")->required();
+    merge->add_option("-o,--output", o.output, "The joined dataset's folder")->required();
+    merge->add_option("--formats", o.formats, "coco, labels, or both: coco,labels")->capture_default_str();
+    merge->add_option("--rle", o.rle, "COCO segmentations: string or counts")
+        ->check(CLI::IsMember({"string", "counts"}))
+        ->capture_default_str();
+    merge->add_flag("--overwrite", o.overwrite, "Replace a dataset already in the folder");
+
+    return {cmd, [options, merge] {
         const DatasetOptions& o = *options;
         // Everything that can be wrong with the request is said before any frame is read.
         const DatasetFormats formats = parse_formats(o.formats);
+        if (merge->parsed()) {
+            const std::filesystem::path dir = o.output;
+            for (const std::string& shard : o.shards)
+                if (std::filesystem::weakly_canonical(shard) == std::filesystem::weakly_canonical(dir))
+                    throw UsageError(fmt::format("{}: a shard cannot be the joined dataset's folder", shard));
+            if (holds_dataset(dir) && !o.overwrite)
+                throw UsageError(fmt::format("{}: holds a dataset already; --overwrite replaces it", dir.string()));
+            DatasetSpec spec;
+            spec.formats = formats;
+            spec.rle_counts = o.rle == "counts";
+            std::vector<std::filesystem::path> shards(o.shards.begin(), o.shards.end());
+            const DatasetSummary summary = merge_datasets(shards, dir, spec, o.input.threads);
+            fmt::print("{}: {} images, {} annotations of {} instances in {} categories, from {} shards\n", dir.string(),
+                       summary.images, summary.annotations, summary.instances, summary.categories.size(), shards.size());
+            return static_cast<int>(kSuccess);
+        }
+        if (o.renders.empty()) throw UsageError("RENDERS: give the renders to annotate (or 'dataset merge SHARDS...')");
+        if (o.output.empty()) throw UsageError("--output is required: the dataset's folder");
+        // The whole list is shard 1 of 1.
+        const auto [shard_index, shard_count] = o.shard.empty() ? std::pair<std::size_t, std::size_t>{1, 1} : parse_shard(o.shard);
         CategoryMap categories;
         try {
             if (!o.categories.empty()) categories = CategoryMap::read_json(o.categories);
@@ -148,8 +194,17 @@ Command add_dataset_command(CLI::App& app) {
                                                             {"no_manifest", !o.open.load_manifests}}
                                          .dump();
 
-        auto batch = run_batch(inputs.frames, [&](FrameContext& context) {
-            const std::string& name = names[context.index];
+        // A shard's frames: every N-th from the I-th, their ids still their places in the whole list.
+        std::vector<std::size_t> mine;
+        for (std::size_t i = 0; i < inputs.frames.size(); ++i)
+            if (i % shard_count == shard_index - 1) mine.push_back(i);
+        std::vector<SequenceFrame> frames;
+        for (std::size_t i : mine) frames.push_back(inputs.frames[i]);
+        const std::vector<std::string> declared = categories.declared();
+
+        auto batch = run_batch(frames, [&](FrameContext& context) {
+            const std::size_t index = mine[context.index];
+            const std::string& name = names[index];
             const std::filesystem::path record_path = frame_record_path(dir, name);
             if (o.input.skip_existing && std::filesystem::exists(record_path)) {
                 try {
@@ -157,6 +212,11 @@ Command add_dataset_command(CLI::App& app) {
                     if (done.render == context.input.path.string() && done.settings == settings) {
                         context.err(fmt::format("cryptomatte: {}: exists and is complete; skipped (--skip-existing)\n",
                                                 record_path.string()));
+                        if (done.image_id != index + 1) {  // the renders are listed otherwise this time
+                            FrameRecord renumbered = done;
+                            renumbered.image_id = index + 1;
+                            write_frame_record(dir, renumbered);
+                        }
                         return;
                     }
                     context.err(fmt::format("cryptomatte: {}: made from {} or with other settings; annotated again\n",
@@ -182,18 +242,20 @@ Command add_dataset_command(CLI::App& app) {
             annotate.categories = &categories;
             annotate.min_area = o.min_area;
             FrameRecord record;
+            record.image_id = index + 1;
             record.name = name;
             record.settings = settings;
+            record.categories = declared;
             record.render = context.input.path.string();
             record.frame = context.input.frame;
             record.annotations = annotate_frame(file, type, annotate, context.threads);
             write_frame_record(dir, record);
-        }, batch_options(o.input, inputs, "dataset"));
+        }, batch_options(o.input, inputs, "dataset"));  // (the batch's own frames: this shard's)
 
         // The dataset of the frames that have a record: the bad ones are listed, and the exit
         // code says the dataset is not the whole of what was asked.
         std::vector<DatasetImage> done;
-        for (std::size_t i = 0; i < names.size(); ++i)
+        for (std::size_t i : mine)
             if (std::filesystem::exists(frame_record_path(dir, names[i])) &&
                 std::none_of(batch.failures.begin(), batch.failures.end(),
                              [&](const FrameFailure& f) { return f.path == inputs.frames[i].path; }))
@@ -204,7 +266,7 @@ Command add_dataset_command(CLI::App& app) {
         }
         DatasetSpec spec;
         spec.formats = formats;
-        spec.categories = categories.declared();
+        spec.categories = declared;
         spec.rle_counts = o.rle == "counts";
         const DatasetSummary summary = assemble_dataset(dir, done, spec, o.input.threads);
         fmt::print("{}: {} images, {} annotations of {} instances in {} categories\n", dir.string(), summary.images,

@@ -344,6 +344,62 @@ TEST(CliDataset, ACoverageThatIsNotFiniteIsWrittenAsNull) {
     EXPECT_EQ(by_name.at("b")["coverage"], 42.0);
 }
 
+namespace {
+
+std::string file_text(const fs::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    EXPECT_TRUE(in) << path;
+    return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+}  // namespace
+
+TEST(CliDataset, ShardsMergedAreTheWholeRunByteForByte) {
+    // Five frames, one of them other names: shard 1/2 takes frames 1, 3, 5 and 2/2 frames 2, 4.
+    TempDir dir;
+    for (int f = 1; f <= 5; ++f)
+        fs::copy_file(f == 3 ? kSpecial : kCornell, dir / fmt::format("shot.{:04d}.exr", f));
+    const std::string pattern = (dir / "shot.####.exr").string();
+    const auto run = [&](std::vector<std::string> args) {
+        const CommandResult r = cli(args);
+        EXPECT_EQ(r.exit_code, 0) << r.err;
+        return r;
+    };
+    run({"dataset", pattern, "-o", (dir / "whole").string(), "--formats", "coco,labels", "-q"});
+    const CommandResult one = run({"dataset", pattern, "-o", (dir / "one").string(), "--shard", "1/2", "-q"});
+    EXPECT_EQ(one.out, (dir / "one").string() + ": 3 images, 18 annotations of 11 instances in 1 categories\n");
+    run({"dataset", pattern, "-o", (dir / "two").string(), "--shard", "2/2", "--formats", "labels", "-q"});
+    // A shard's images keep their ids in the whole list.
+    EXPECT_EQ(read_json(dir / "one" / "instances.json")["images"][1]["id"], 3);
+    const CommandResult merged = run({"dataset", "merge", (dir / "one").string(), (dir / "two").string(), "-o",
+                                      (dir / "merged").string(), "--formats", "coco,labels"});
+    EXPECT_EQ(merged.out,
+              (dir / "merged").string() + ": 5 images, 32 annotations of 11 instances in 1 categories, from 2 shards\n");
+    std::vector<fs::path> files = {"instances.json", "labels.json"};
+    for (int f = 1; f <= 5; ++f) {
+        files.push_back(fs::path("labels") / fmt::format("shot.{:04d}.instances.png", f));
+        files.push_back(fs::path("labels") / fmt::format("shot.{:04d}.categories.png", f));
+        files.push_back(fs::path("cryptomatte-frames") / fmt::format("shot.{:04d}.json", f));
+    }
+    for (const fs::path& f : files) EXPECT_EQ(file_text(dir / "merged" / f), file_text(dir / "whole" / f)) << f;
+    // Shards of other settings, or the same frames twice, are refused.
+    run({"dataset", pattern, "-o", (dir / "small").string(), "--shard", "2/2", "--min-area", "50", "-q"});
+    const CommandResult other = cli({"dataset", "merge", (dir / "one").string(), (dir / "small").string(), "-o",
+                                     (dir / "bad").string()});
+    EXPECT_EQ(other.exit_code, 1);
+    EXPECT_EQ(other.err, "cryptomatte: error: " + (dir / "small").string() +
+                             ": frame shot.0002 was annotated with other settings than frame shot.0001 of " +
+                             (dir / "one").string() + "\n");
+    const CommandResult twice = cli({"dataset", "merge", (dir / "one").string(), (dir / "whole").string(), "-o",
+                                     (dir / "bad").string()});
+    EXPECT_EQ(twice.exit_code, 1);
+    EXPECT_NE(twice.err.find("frame shot.0001 is in " + (dir / "one").string() + " too"), std::string::npos) << twice.err;
+    const CommandResult shard = cli({"dataset", pattern, "-o", (dir / "bad").string(), "--shard", "3/2"});
+    EXPECT_EQ(shard.exit_code, 2);
+    EXPECT_NE(shard.err.find("--shard: '3/2' is not I/N with 1 <= I <= N"), std::string::npos) << shard.err;
+    EXPECT_FALSE(fs::exists(dir / "bad"));
+}
+
 #ifdef CRYPTOMATTE_RENDER
 namespace {
 

@@ -22,6 +22,7 @@ namespace cryptomatte {
 
 // One frame's annotations, and what they were made from.
 struct FrameRecord {
+    std::size_t image_id = 0;  // 1 + the frame's place among the renders of the run that made it
     std::string name;          // names the frame's files: the render's file name without .exr
     std::string render;        // the render's path
     std::optional<int> frame;  // its frame number, for a sequence
@@ -29,6 +30,7 @@ struct FrameRecord {
     // categories, the least area), as the host words it: a record made otherwise is not
     // resumed from.
     std::string settings;
+    std::vector<std::string> categories;  // those known before any frame (DatasetSpec::categories)
     FrameAnnotations annotations;
 };
 
@@ -76,6 +78,16 @@ struct DatasetImage {
 // written.
 DatasetSummary assemble_dataset(const std::filesystem::path& dir, const std::vector<DatasetImage>& images,
                                 const DatasetSpec& spec, int threads = 0);
+
+// Every record in a dataset's folder, by name (its file's), in name order.
+std::vector<std::string> frame_record_names(const std::filesystem::path& dir);
+
+// Joins the datasets that shards of one run wrote (each a share of the frames, with ids from
+// the whole list) into `dir`: their records, which must have been made with the same settings
+// and be of different frames, are copied in, and the files assembled from all of them, as one
+// run over every frame would assemble them. `spec.categories` is taken from the records.
+DatasetSummary merge_datasets(const std::vector<std::filesystem::path>& shards, const std::filesystem::path& dir,
+                              DatasetSpec spec, int threads = 0);
 
 // Whether `dir` holds any of a dataset's files: records, instances.json, labels.json, label images.
 bool holds_dataset(const std::filesystem::path& dir);

@@ -92,10 +92,12 @@ void write_frame_record(const fs::path& dir, const FrameRecord& record) {
                              {"coverage", std::isfinite(i.coverage) ? RecordJson(i.coverage) : RecordJson(nullptr)},
                              {"counts", coco_rle_string(i.mask.counts)}});
     const RecordJson j = {{"version", kRecordVersion},
+                    {"image_id", record.image_id},
                     {"name", record.name},
                     {"render", record.render},
                     {"frame", record.frame ? RecordJson(*record.frame) : RecordJson(nullptr)},
                     {"settings", record.settings},
+                    {"categories", record.categories},
                     {"width", record.annotations.width},
                     {"height", record.annotations.height},
                     {"uncategorised", record.annotations.uncategorised},
@@ -118,6 +120,8 @@ FrameRecord read_frame_record(const fs::path& path) {
         if (record.name + ".json" != path.filename().string())
             throw bad_record(path, fmt::format("it is the record of '{}', not of its file's name", record.name));
         record.settings = j.at("settings").get<std::string>();
+        record.image_id = j.at("image_id").get<std::size_t>();
+        record.categories = j.at("categories").get<std::vector<std::string>>();
         record.render = j.at("render").get<std::string>();
         if (!j.at("frame").is_null()) record.frame = j.at("frame").get<int>();
         FrameAnnotations& a = record.annotations;
@@ -300,6 +304,47 @@ DatasetSummary assemble_dataset(const fs::path& dir, const std::vector<DatasetIm
             fs::remove(p, ec);
         }
     return summary;
+}
+
+std::vector<std::string> frame_record_names(const fs::path& dir) {
+    std::vector<std::string> names;
+    std::error_code ec;
+    for (const fs::directory_entry& e : fs::directory_iterator(records_dir(dir), ec)) {
+        const std::string file = e.path().filename().string();
+        if (file.size() > 5 && file.ends_with(".json") && file.front() != '.') names.push_back(file.substr(0, file.size() - 5));
+    }
+    if (ec) throw Error(dir.string(), {}, fmt::format("not a dataset: {} cannot be read ({})", records_dir(dir).string(),
+                                                      ec.message()));
+    std::sort(names.begin(), names.end());
+    return names;
+}
+
+DatasetSummary merge_datasets(const std::vector<fs::path>& shards, const fs::path& dir, DatasetSpec spec, int threads) {
+    std::vector<FrameRecord> records;
+    std::map<std::string, fs::path> from;  // name -> the shard that holds it
+    std::vector<DatasetImage> images;
+    for (const fs::path& shard : shards) {
+        const std::vector<std::string> names = frame_record_names(shard);
+        if (names.empty()) throw Error(shard.string(), {}, "not a dataset: no frame records in it");
+        for (const std::string& name : names) {
+            FrameRecord record = read_frame_record(frame_record_path(shard, name));
+            const auto [at, fresh] = from.emplace(name, shard);
+            if (!fresh)
+                throw Error(shard.string(), {},
+                            fmt::format("frame {} is in {} too: shards are shares of one run's frames", name,
+                                        at->second.string()));
+            if (!records.empty() &&
+                (record.settings != records.front().settings || record.categories != records.front().categories))
+                throw Error(shard.string(), {},
+                            fmt::format("frame {} was annotated with other settings than frame {} of {}", name,
+                                        records.front().name, from.at(records.front().name).string()));
+            images.push_back({record.image_id, name});
+            records.push_back(std::move(record));
+        }
+    }
+    spec.categories = records.front().categories;
+    for (const FrameRecord& record : records) write_frame_record(dir, record);
+    return assemble_dataset(dir, images, spec, threads);
 }
 
 bool holds_dataset(const fs::path& dir) { return !dataset_files(dir).empty(); }
