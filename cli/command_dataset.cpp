@@ -63,13 +63,6 @@ std::pair<std::size_t, std::size_t> parse_shard(const std::string& text) {
     return {i, n};
 }
 
-// The name a frame's files take in the dataset: its file name without ".exr".
-std::string frame_name(const SequenceFrame& frame) {
-    std::string name = frame.path.filename().string();
-    if (name.size() > 4 && (name.ends_with(".exr") || name.ends_with(".EXR"))) name.resize(name.size() - 4);
-    return name;
-}
-
 }  // namespace
 
 Command add_dataset_command(CLI::App& app) {
@@ -139,21 +132,21 @@ Command add_dataset_command(CLI::App& app) {
         if (o.output.empty()) throw UsageError("--output is required: the dataset's folder");
         // The whole list is shard 1 of 1.
         const auto [shard_index, shard_count] = o.shard.empty() ? std::pair<std::size_t, std::size_t>{1, 1} : parse_shard(o.shard);
-        CategoryMap categories;
+        DatasetRequest request;
+        request.type = o.type;
+        request.select = o.select;
+        request.categories = o.categories;
+        request.categories_from_namespace = !o.categories_from.empty();
+        request.min_area = o.min_area;
+        request.open = o.open;
+        std::optional<DatasetAnnotator> made;
         try {
-            if (!o.categories.empty()) categories = CategoryMap::read_json(o.categories);
-            if (!o.categories_from.empty()) categories = CategoryMap::by_namespace();
+            made.emplace(request);
         } catch (const Error& e) {
-            throw UsageError(e);
+            if (e.code() == "bad-categories") throw UsageError(e);
+            throw UsageError(fmt::format("--select: {}", e.reason()));
         }
-        std::optional<MatteList> selection;
-        if (!o.select.empty()) {
-            try {
-                selection = MatteList::parse(o.select);
-            } catch (const Error& e) {
-                throw UsageError(fmt::format("--select: {}", e.reason()));
-            }
-        }
+        const DatasetAnnotator& annotator = *made;
         const std::filesystem::path dir = o.output;
         if (holds_dataset(dir) && !o.overwrite && !o.input.skip_existing)
             throw UsageError(fmt::format("{}: holds a dataset already; --overwrite replaces it, --skip-existing "
@@ -163,7 +156,7 @@ Command add_dataset_command(CLI::App& app) {
         std::vector<std::string> names;
         std::map<std::string, std::string> seen;
         for (const SequenceFrame& frame : inputs.frames) {
-            names.push_back(frame_name(frame));
+            names.push_back(dataset_frame_name(frame.path));
             const auto [at, fresh] = seen.emplace(names.back(), frame.path.string());
             if (!fresh)
                 throw UsageError(fmt::format("{} and {} would both be frame '{}' of the dataset, which names frames by "
@@ -179,28 +172,12 @@ Command add_dataset_command(CLI::App& app) {
             load_image_plugin(dir / "labels" / "x.png");  // on this thread, before the workers
             check_output_path(dir / "labels" / "x.png");
         }
-        // A record is resumed from only when it was made from the same render with the same settings.
-        std::string map_text;
-        if (!o.categories.empty()) {
-            std::ifstream in(o.categories, std::ios::binary);
-            map_text.assign(std::istreambuf_iterator<char>(in), {});
-        }
-        const std::string settings = nlohmann::ordered_json{{"type", o.type},
-                                                            {"select", o.select},
-                                                            {"categories", map_text},
-                                                            {"categories_from", o.categories_from},
-                                                            {"min_area", o.min_area},
-                                                            {"allow_half", o.open.allow_half_ranks},
-                                                            {"no_manifest", !o.open.load_manifests}}
-                                         .dump();
-
         // A shard's frames: every N-th from the I-th, their ids still their places in the whole list.
         std::vector<std::size_t> mine;
         for (std::size_t i = 0; i < inputs.frames.size(); ++i)
             if (i % shard_count == shard_index - 1) mine.push_back(i);
         std::vector<SequenceFrame> frames;
         for (std::size_t i : mine) frames.push_back(inputs.frames[i]);
-        const std::vector<std::string> declared = categories.declared();
 
         auto batch = run_batch(frames, [&](FrameContext& context) {
             const std::size_t index = mine[context.index];
@@ -209,7 +186,7 @@ Command add_dataset_command(CLI::App& app) {
             if (o.input.skip_existing && std::filesystem::exists(record_path)) {
                 try {
                     const FrameRecord done = read_frame_record(record_path);
-                    if (done.render == context.input.path.string() && done.settings == settings) {
+                    if (done.render == context.input.path.string() && done.settings == annotator.settings()) {
                         context.err(fmt::format("cryptomatte: {}: exists and is complete; skipped (--skip-existing)\n",
                                                 record_path.string()));
                         if (done.image_id != index + 1) {  // the renders are listed otherwise this time
@@ -226,29 +203,10 @@ Command add_dataset_command(CLI::App& app) {
                 }
             }
             const CryptomatteFile file = context.open(o.open);
-            const CryptomatteType& type = file.type(o.type);
-            context.warn(file.warnings());
-            context.warn(type.warnings);
-            if (o.open.allow_half_ranks) check_half_ids(file, type, context.threads);
-            const Location where{file.path().string(), type.name()};
-            std::optional<IdSet> selected;
-            if (selection) {
-                Warnings warnings;
-                selected = selection->resolve(type.manifest.get(), &warnings, where);
-                context.warn(warnings);
-            }
-            AnnotateOptions annotate;
-            annotate.selected = selected ? &*selected : nullptr;
-            annotate.categories = &categories;
-            annotate.min_area = o.min_area;
-            FrameRecord record;
-            record.image_id = index + 1;
-            record.name = name;
-            record.settings = settings;
-            record.categories = declared;
-            record.render = context.input.path.string();
-            record.frame = context.input.frame;
-            record.annotations = annotate_frame(file, type, annotate, context.threads);
+            Warnings warnings;
+            FrameRecord record = annotator.annotate(file, index + 1, context.input.frame, &warnings, context.threads);
+            context.warn(warnings);  // --strict: before the record is written
+            record.render = context.input.path.string();  // as given
             write_frame_record(dir, record);
         }, batch_options(o.input, inputs, "dataset"));  // (the batch's own frames: this shard's)
 
@@ -266,7 +224,7 @@ Command add_dataset_command(CLI::App& app) {
         }
         DatasetSpec spec;
         spec.formats = formats;
-        spec.categories = declared;
+        spec.categories = annotator.declared_categories();
         spec.rle_counts = o.rle == "counts";
         const DatasetSummary summary = assemble_dataset(dir, done, spec, o.input.threads);
         fmt::print("{}: {} images, {} annotations of {} instances in {} categories\n", dir.string(), summary.images,

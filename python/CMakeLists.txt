@@ -10,6 +10,7 @@ pybind11_add_module(cryptomatte_python MODULE
   bind_nodes.cpp
   bind_diff.cpp
   bind_rewrite.cpp
+  bind_dataset.cpp
 )
 set_target_properties(cryptomatte_python PROPERTIES
   OUTPUT_NAME cryptomatte

@@ -30,6 +30,7 @@ void bind_frame(py::module_& m);      // Frame, LoadedType, load_frame, write_fr
 void bind_nodes(py::module_& m);      // Parameters, Node and the four nodes
 void bind_diff(py::module_& m);       // diff
 void bind_rewrite(py::module_& m);    // prune
+void bind_dataset(py::module_& m);    // cryptomatte.dataset: annotate, write
 
 // (xmin, ymin, xmax, ymax), inclusive, display coordinates, y down.
 using BoxTuple = std::tuple<int, int, int, int>;

@@ -26,4 +26,5 @@ PYBIND11_MODULE(cryptomatte, m) {
     cp::bind_nodes(m);
     cp::bind_diff(m);
     cp::bind_rewrite(m);
+    cp::bind_dataset(m);
 }

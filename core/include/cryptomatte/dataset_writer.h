@@ -10,8 +10,11 @@
 #pragma once
 
 #include <cryptomatte/dataset.h>
+#include <cryptomatte/file.h>
+#include <cryptomatte/matte_list.h>
 
 #include <cstddef>
+#include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -33,6 +36,50 @@ struct FrameRecord {
     std::vector<std::string> categories;  // those known before any frame (DatasetSpec::categories)
     FrameAnnotations annotations;
 };
+
+// What a dataset's frames are annotated with, as a host asks for it.
+struct DatasetRequest {
+    std::string type;                 // empty: the file's only type
+    std::string select;               // a matte list of the names that may be instances; empty: all
+    std::filesystem::path categories;  // a category map (CategoryMap::read_json); empty: none
+    bool categories_from_namespace = false;
+    std::uint64_t min_area = 1;
+    OpenOptions open;
+};
+
+// Annotates frames into records, the one way every host does (the CLI, Python, a Dask worker):
+// the request is read once, so a bad category map or selection is an Error before any frame.
+class DatasetAnnotator {
+public:
+    explicit DatasetAnnotator(DatasetRequest request);
+
+    // What every record it makes says it was made with: the request and the category map's
+    // text. A record made otherwise is not resumed from, nor merged with.
+    const std::string& settings() const noexcept { return settings_; }
+    const std::vector<std::string>& declared_categories() const noexcept { return declared_; }
+    const DatasetRequest& request() const noexcept { return request_; }
+
+    // The record of one frame, `image_id` its place among the renders. The file's and the
+    // type's warnings, and the selection's, go to `warnings`.
+    FrameRecord annotate(const CryptomatteFile& file, std::size_t image_id, std::optional<int> frame,
+                         Warnings* warnings, int threads = 0) const;
+    FrameRecord annotate(const std::filesystem::path& render, std::size_t image_id, std::optional<int> frame = {},
+                         Warnings* warnings = nullptr, int threads = 0) const;
+
+private:
+    DatasetRequest request_;
+    CategoryMap categories_;
+    std::optional<MatteList> selection_;
+    std::string settings_;
+    std::vector<std::string> declared_;
+};
+
+// The name a render's files take in a dataset: its file name without ".exr".
+std::string dataset_frame_name(const std::filesystem::path& render);
+
+// A record as its file holds it, and back (an Error naming `where` when it is not one).
+std::string frame_record_json(const FrameRecord& record);
+FrameRecord parse_frame_record(std::string_view text, const std::filesystem::path& where);
 
 // DIR/cryptomatte-frames/NAME.json.
 std::filesystem::path frame_record_path(const std::filesystem::path& dir, std::string_view name);

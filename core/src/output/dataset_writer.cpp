@@ -1,5 +1,6 @@
 #include <cryptomatte/dataset_writer.h>
 #include <cryptomatte/image_io.h>
+#include <cryptomatte/rank_image.h>
 
 #include "atomic_write.h"
 
@@ -78,11 +79,70 @@ std::vector<fs::path> dataset_files(const fs::path& dir) {
 
 }  // namespace
 
+std::string dataset_frame_name(const fs::path& render) {
+    std::string name = render.filename().string();
+    if (name.size() > 4 && (name.ends_with(".exr") || name.ends_with(".EXR"))) name.resize(name.size() - 4);
+    return name;
+}
+
+DatasetAnnotator::DatasetAnnotator(DatasetRequest request) : request_(std::move(request)) {
+    std::string map_text;
+    if (!request_.categories.empty()) {
+        categories_ = CategoryMap::read_json(request_.categories);
+        std::ifstream in(request_.categories, std::ios::binary);
+        map_text.assign(std::istreambuf_iterator<char>(in), {});
+    }
+    if (request_.categories_from_namespace) categories_ = CategoryMap::by_namespace();
+    if (!request_.select.empty()) selection_ = MatteList::parse(request_.select);
+    declared_ = categories_.declared();
+    settings_ = RecordJson{{"type", request_.type},
+                           {"select", request_.select},
+                           {"categories", map_text},
+                           {"categories_from", request_.categories_from_namespace ? "namespace" : ""},
+                           {"min_area", request_.min_area},
+                           {"allow_half", request_.open.allow_half_ranks},
+                           {"no_manifest", !request_.open.load_manifests}}
+                    .dump();
+}
+
+FrameRecord DatasetAnnotator::annotate(const CryptomatteFile& file, std::size_t image_id, std::optional<int> frame,
+                                       Warnings* warnings, int threads) const {
+    const CryptomatteType& type = file.type(request_.type);
+    if (warnings) {
+        warnings->insert(warnings->end(), file.warnings().begin(), file.warnings().end());
+        warnings->insert(warnings->end(), type.warnings.begin(), type.warnings.end());
+    }
+    // Half ranks decoded as asked: refused when their IDs are lost.
+    if (request_.open.allow_half_ranks) check_half_ids(file, type, threads);
+    std::optional<IdSet> selected;
+    if (selection_) selected = selection_->resolve(type.manifest.get(), warnings, {file.path().string(), type.name()});
+    AnnotateOptions options;
+    options.selected = selected ? &*selected : nullptr;
+    options.categories = &categories_;
+    options.min_area = request_.min_area;
+    FrameRecord record;
+    record.image_id = image_id;
+    record.name = dataset_frame_name(file.path());
+    record.render = file.path().string();
+    record.frame = frame;
+    record.settings = settings_;
+    record.categories = declared_;
+    record.annotations = annotate_frame(file, type, options, threads);
+    return record;
+}
+
+FrameRecord DatasetAnnotator::annotate(const fs::path& render, std::size_t image_id, std::optional<int> frame,
+                                       Warnings* warnings, int threads) const {
+    OpenOptions open = request_.open;
+    open.threads = threads;
+    return annotate(CryptomatteFile::open(render, open), image_id, frame, warnings, threads);
+}
+
 fs::path frame_record_path(const fs::path& dir, std::string_view name) {
     return records_dir(dir) / (std::string(name) + ".json");
 }
 
-void write_frame_record(const fs::path& dir, const FrameRecord& record) {
+std::string frame_record_json(const FrameRecord& record) {
     RecordJson instances = RecordJson::array();
     for (const DatasetInstance& i : record.annotations.instances)
         instances.push_back({{"id", id_to_hex(i.id)},
@@ -103,7 +163,12 @@ void write_frame_record(const fs::path& dir, const FrameRecord& record) {
                     {"uncategorised", record.annotations.uncategorised},
                     {"too_small", record.annotations.too_small},
                     {"instances", std::move(instances)}};
-    write_json_file(frame_record_path(dir, record.name), [&](std::ostream& out) { out << j.dump() << '\n'; });
+    return j.dump() + "\n";
+}
+
+void write_frame_record(const fs::path& dir, const FrameRecord& record) {
+    const std::string text = frame_record_json(record);
+    write_json_file(frame_record_path(dir, record.name), [&](std::ostream& out) { out << text; });
 }
 
 FrameRecord read_frame_record(const fs::path& path) {
@@ -111,14 +176,19 @@ FrameRecord read_frame_record(const fs::path& path) {
     if (!in) throw bad_record(path, "cannot be read");
     std::stringstream text;
     text << in.rdbuf();
+    FrameRecord record = parse_frame_record(text.str(), path);
+    if (record.name + ".json" != path.filename().string())
+        throw bad_record(path, fmt::format("it is the record of '{}', not of its file's name", record.name));
+    return record;
+}
+
+FrameRecord parse_frame_record(std::string_view text, const fs::path& path) {
     FrameRecord record;
     try {
-        const RecordJson j = RecordJson::parse(text.str());
+        const RecordJson j = RecordJson::parse(text);
         if (j.at("version").get<int>() != kRecordVersion)
             throw bad_record(path, fmt::format("version {}, not {}", j.at("version").dump(), kRecordVersion));
         record.name = j.at("name").get<std::string>();
-        if (record.name + ".json" != path.filename().string())
-            throw bad_record(path, fmt::format("it is the record of '{}', not of its file's name", record.name));
         record.settings = j.at("settings").get<std::string>();
         record.image_id = j.at("image_id").get<std::size_t>();
         record.categories = j.at("categories").get<std::vector<std::string>>();

@@ -1,0 +1,82 @@
+"""cryptomatte.dataset: annotate frames into dicts, write them as a dataset; byte for byte
+what `cryptomatte dataset` writes, and each mask read back by a decoder written here."""
+import json
+import os
+import shutil
+import subprocess
+
+import pytest
+
+import cryptomatte
+from conftest import CORNELL, SAMPLES
+
+CLI = os.environ.get("CRYPTOMATTE_CLI", "")
+SPECIAL = SAMPLES / "special_chars.exr"
+
+
+def decode_counts(text):
+    """COCO's compressed counts, read as its format describes them (not by our encoder's code)."""
+    counts, p = [], 0
+    while p < len(text):
+        value, shift, more = 0, 0, True
+        while more:
+            c = ord(text[p]) - 48
+            p += 1
+            value |= (c & 0x1F) << shift
+            shift += 5
+            more = bool(c & 0x20)
+            if not more and c & 0x10:
+                value -= 1 << shift
+        if len(counts) > 2:
+            value += counts[-2]
+        counts.append(value)
+    return counts
+
+
+def test_annotate_gives_the_record_and_its_masks_decode_to_the_labels():
+    record = cryptomatte.dataset.annotate(str(CORNELL), image_id=3)
+    assert record["image_id"] == 3
+    assert record["name"] == "cornellBox_CryptoWildcard.0001"
+    assert (record["width"], record["height"]) == (960, 540)
+    names = [i["name"] for i in record["instances"]]
+    assert sorted(names) == sorted(["has_n_asterisk", "Rect_]_left", "Rect_[]_right", "rect_[_top",
+                                    "has_*_asterisk", "rect_][_bot", "sphere_?_2"])
+    for instance in record["instances"]:
+        counts = decode_counts(instance["counts"])
+        assert sum(counts) == 960 * 540
+        assert all(c > 0 for c in counts[1:])
+    # Deterministic: the same frame gives the same dict, at any thread count.
+    assert cryptomatte.dataset.annotate(str(CORNELL), image_id=3, threads=1) == record
+
+
+def test_a_bad_category_map_is_an_error_before_any_frame(tmp_path):
+    bad = tmp_path / "bad.json"
+    bad.write_text('{"tree*": 3}')
+    with pytest.raises(cryptomatte.Error) as error:
+        cryptomatte.dataset.annotate(str(CORNELL), categories=bad)
+    assert str(error.value) == f'{bad}: categories: "tree*": the category is number, not a string'
+    with pytest.raises(ValueError):
+        cryptomatte.dataset.annotate(str(CORNELL), categories_from="colour")
+
+
+@pytest.mark.skipif(not (CLI and os.path.exists(CLI)), reason="the cryptomatte CLI is not built")
+def test_write_is_byte_for_byte_the_command(tmp_path):
+    renders = [str(CORNELL), str(SPECIAL)]
+    categories = tmp_path / "map.json"
+    categories.write_text('{"sphere*": "ball", "*": "other"}')
+    command = subprocess.run([CLI, "dataset", *renders, "-o", str(tmp_path / "cli"), "--formats", "coco,labels",
+                              "--categories", str(categories), "-q"], capture_output=True, text=True)
+    assert command.returncode == 0, command.stderr
+    results = [cryptomatte.dataset.annotate(path, image_id=i + 1, categories=categories)
+               for i, path in enumerate(renders)]
+    summary = cryptomatte.dataset.write(results, tmp_path / "py", formats="coco,labels")
+    assert (summary["images"], summary["annotations"], summary["categories"]) == (2, 11, ["ball", "other"])
+    made = sorted(p.relative_to(tmp_path / "cli") for p in (tmp_path / "cli").rglob("*") if p.is_file())
+    assert made == sorted(p.relative_to(tmp_path / "py") for p in (tmp_path / "py").rglob("*") if p.is_file())
+    assert len(made) == 8  # instances.json, labels.json, 2 records, 4 label maps
+    for relative in made:
+        assert (tmp_path / "cli" / relative).read_bytes() == (tmp_path / "py" / relative).read_bytes(), relative
+    # A folder that holds a dataset is refused unless overwrite=True.
+    with pytest.raises(cryptomatte.Error, match="holds a dataset already; overwrite=True replaces it"):
+        cryptomatte.dataset.write(results, tmp_path / "py")
+    assert cryptomatte.dataset.write(results[:1], tmp_path / "py", overwrite=True)["images"] == 1
