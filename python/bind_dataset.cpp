@@ -5,7 +5,9 @@
 #include "bindings.h"
 
 #include <cryptomatte/dataset_writer.h>
+#include <cryptomatte/sequence.h>
 
+#include <pybind11/eval.h>
 #include <pybind11/stl.h>
 #include <pybind11/stl/filesystem.h>
 
@@ -96,6 +98,50 @@ void bind_dataset(py::module_& m) {
         "frame's record, then instances.json (coco) and the label maps (labels). Returns {'images', 'annotations', "
         "'instances', 'categories', 'uncategorised', 'too_small', 'written'}. Results must come from one set of "
         "settings, with different image ids.");
+
+    dataset.def(
+        "frames_of",
+        [](const std::string& render, const std::optional<std::string>& frames) {
+            std::optional<FrameRange> range;
+            if (frames) range = FrameRange::parse(*frames);
+            py::list out;
+            for (const SequenceFrame& f : sequence_frames(SequencePattern::for_input(render), range))
+                out.append(py::make_tuple(f.path.string(), f.frame ? py::object(py::int_(*f.frame)) : py::object(py::none())));
+            return out;
+        },
+        py::arg("render"), py::arg("frames") = py::none(),
+        "The frames a render names, as the command reads its RENDERS: [(path, frame)], frame None for a single "
+        "file; a sequence pattern (shot.####.exr) gives `frames` (\"1001-1100x2\") or those on disk.");
+
+    // A Dask cluster maps annotate over the frames. Written in Python, since it only hands work to
+    // Dask: workers find the function as cryptomatte.dataset._annotate_one, so the submodule is in
+    // sys.modules under that name (a worker importing `cryptomatte` registers it again).
+    py::module_::import("sys").attr("modules")["cryptomatte.dataset"] = dataset;
+    py::exec(R"(
+def _annotate_one(path, image_id, frame, options):
+    from cryptomatte import dataset
+    return dataset.annotate(path, image_id=image_id, frame=frame, **options)
+
+
+def export_dask(renders, out_dir, *, client, frames=None, formats="coco", rle="string", overwrite=False, **options):
+    """Annotates the frames on a dask.distributed client's workers and writes the dataset here: the
+    same files as `cryptomatte dataset` over the same RENDERS, byte for byte. `renders`: files or
+    sequence patterns (or one), in order, as the command takes them, with `frames` as its --frames;
+    each frame's image id is 1 + its place. `options`: annotate()'s (type, select, categories,
+    categories_from, min_area, ...). Workers must reach the renders and any category map at the same
+    paths. Returns write()'s summary; a frame that fails raises its error."""
+    import os
+    if isinstance(renders, (str, os.PathLike)):
+        renders = [renders]
+    items = [item for render in renders for item in frames_of(os.fspath(render), frames)]
+    if not items:
+        raise ValueError("renders: no frames to annotate")
+    futures = client.map(_annotate_one, [path for path, _ in items], range(1, len(items) + 1),
+                         [frame for _, frame in items], [options] * len(items), pure=False)
+    results = client.gather(futures)
+    return write(results, out_dir, formats=formats, rle=rle, overwrite=overwrite)
+)",
+             dataset.attr("__dict__"));
 }
 
 }  // namespace cryptomatte::python

@@ -80,3 +80,31 @@ def test_write_is_byte_for_byte_the_command(tmp_path):
     with pytest.raises(cryptomatte.Error, match="holds a dataset already; overwrite=True replaces it"):
         cryptomatte.dataset.write(results, tmp_path / "py")
     assert cryptomatte.dataset.write(results[:1], tmp_path / "py", overwrite=True)["images"] == 1
+
+
+@pytest.mark.skipif(not (CLI and os.path.exists(CLI)), reason="the cryptomatte CLI is not built")
+def test_export_dask_on_a_local_cluster_is_byte_for_byte_the_command(tmp_path):
+    distributed = pytest.importorskip("distributed")
+    renders = []
+    for f in range(1, 5):  # a four-frame sequence, one frame of other names
+        path = tmp_path / f"shot.{f:04d}.exr"
+        shutil.copyfile(SPECIAL if f == 2 else CORNELL, path)
+        renders.append(str(path))
+    command = subprocess.run([CLI, "dataset", str(tmp_path / "shot.####.exr"), "-o", str(tmp_path / "cli"),
+                              "--formats", "coco,labels", "--categories-from", "namespace", "-q"],
+                             capture_output=True, text=True)
+    assert command.returncode == 0, command.stderr
+    # Two worker processes, on the loopback address only.
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                  dashboard_address=None) as cluster, distributed.Client(cluster) as client:
+        summary = cryptomatte.dataset.export_dask(tmp_path / "shot.####.exr", tmp_path / "dask", client=client,
+                                                  formats="coco,labels", categories_from="namespace")
+        # The frames ran on both workers' processes, not here.
+        assert len(client.scheduler_info()["workers"]) == 2
+    assert (summary["images"], summary["annotations"]) == (4, 25)
+    made = sorted(p.relative_to(tmp_path / "cli") for p in (tmp_path / "cli").rglob("*") if p.is_file())
+    assert made == sorted(p.relative_to(tmp_path / "dask") for p in (tmp_path / "dask").rglob("*") if p.is_file())
+    assert len(made) == 2 + 4 + 8
+    for relative in made:
+        assert (tmp_path / "cli" / relative).read_bytes() == (tmp_path / "dask" / relative).read_bytes(), relative
+    assert cryptomatte.dataset.frames_of(str(tmp_path / "shot.####.exr"), "2-3") == [(renders[1], 2), (renders[2], 3)]
