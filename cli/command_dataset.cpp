@@ -38,20 +38,11 @@ struct DatasetOptions {
 };
 
 DatasetFormats parse_formats(const std::string& text) {
-    DatasetFormats formats{false, false};
-    std::size_t start = 0;
-    while (start <= text.size()) {
-        const std::size_t comma = std::min(text.find(',', start), text.size());
-        const std::string name = text.substr(start, comma - start);
-        if (name == "coco")
-            formats.coco = true;
-        else if (name == "labels")
-            formats.labels = true;
-        else
-            throw UsageError(fmt::format("--formats: '{}' is not a format: coco or labels, comma-separated", name));
-        start = comma + 1;
+    try {
+        return parse_dataset_formats(text);
+    } catch (const Error& e) {
+        throw UsageError("--formats: " + e.reason());
     }
-    return formats;
 }
 
 // --shard I/N as (I, N), 1 <= I <= N.
@@ -82,7 +73,7 @@ Command add_dataset_command(CLI::App& app) {
                     "namespace: each name's part before its last ':' or '/'")
         ->check(CLI::IsMember({"namespace"}))
         ->excludes(map);
-    cmd->add_option("--formats", o.formats, "coco, labels, or both: coco,labels")->capture_default_str();
+    cmd->add_option("--formats", o.formats, "coco, labels, panoptic, or several: coco,labels")->capture_default_str();
     cmd->add_option("--rle", o.rle, "COCO segmentations: string (compressed, as the COCO API writes) or counts")
         ->check(CLI::IsMember({"string", "counts"}))
         ->capture_default_str();
@@ -102,7 +93,7 @@ Command add_dataset_command(CLI::App& app) {
         "merge", "Join the datasets shards (--shard I/N) wrote into one, as one run over every frame would write it");
     merge->add_option("SHARDS", o.shards, "The shards' dataset folders")->required();
     merge->add_option("-o,--output", o.output, "The joined dataset's folder")->required();
-    merge->add_option("--formats", o.formats, "coco, labels, or both: coco,labels")->capture_default_str();
+    merge->add_option("--formats", o.formats, "coco, labels, panoptic, or several: coco,labels")->capture_default_str();
     merge->add_option("--rle", o.rle, "COCO segmentations: string or counts")
         ->check(CLI::IsMember({"string", "counts"}))
         ->capture_default_str();
@@ -167,10 +158,14 @@ Command add_dataset_command(CLI::App& app) {
         // old dataset's files stay until the new one is whole (assemble_dataset removes them).
         check_output_path(frame_record_path(dir, "x"));
         if (formats.coco) check_output_path(dir / "instances.json");
+        if (formats.labels || formats.panoptic) load_image_plugin(dir / "x.png");  // on this thread, before the workers
         if (formats.labels) {
             check_output_path(dir / "labels.json");
-            load_image_plugin(dir / "labels" / "x.png");  // on this thread, before the workers
             check_output_path(dir / "labels" / "x.png");
+        }
+        if (formats.panoptic) {
+            check_output_path(dir / "panoptic.json");
+            check_output_path(dir / "panoptic" / "x.png");
         }
         // A shard's frames: every N-th from the I-th, their ids still their places in the whole list.
         std::vector<std::size_t> mine;

@@ -56,10 +56,11 @@ void bind_dataset(py::module_& m) {
         [](const py::list& results, const std::filesystem::path& out_dir, const std::string& formats,
            const std::string& rle, bool overwrite, int threads) {
             DatasetSpec spec;
-            spec.formats = {false, false};
-            for (const std::string& f : {std::string("coco"), std::string("labels")})
-                if (("," + formats + ",").find("," + f + ",") != std::string::npos) (f == "coco" ? spec.formats.coco : spec.formats.labels) = true;
-            if (!spec.formats.coco && !spec.formats.labels) throw py::value_error("formats: 'coco', 'labels' or 'coco,labels'");
+            try {
+                spec.formats = parse_dataset_formats(formats);
+            } catch (const Error& e) {
+                throw py::value_error("formats: " + e.reason());
+            }
             if (rle != "string" && rle != "counts") throw py::value_error("rle: 'string' or 'counts'");
             spec.rle_counts = rle == "counts";
             if (results.empty()) throw py::value_error("results: no frames to write");

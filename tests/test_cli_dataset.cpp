@@ -105,12 +105,58 @@ void expect_label_maps_are_the_labels(const fs::path& dir, const std::string& na
     EXPECT_EQ(wrong, 0u);
 }
 
+// The panoptic PNG's segment ids (R + 256 G + 256² B) decode to one segment per pixel, each the
+// segments_info entry of its winner's ID, with the area and box its pixels have.
+void expect_panoptic_is_the_labels(const fs::path& dir, int image_id, const std::string& name,
+                                   const std::vector<Id>& ids) {
+    const json panoptic = read_json(dir / "panoptic.json");
+    const json* annotation = nullptr;
+    for (const json& a : panoptic["annotations"])
+        if (a["image_id"] == image_id) annotation = &a;
+    ASSERT_NE(annotation, nullptr);
+    EXPECT_EQ((*annotation)["file_name"], name + ".png");
+    std::map<int, Id> segment;
+    for (const json& s : (*annotation)["segments_info"]) {
+        EXPECT_GT(s["id"].get<int>(), 0);
+        EXPECT_TRUE(segment.emplace(s["id"].get<int>(), *parse_hex32(s["cryptomatte_id"].get<std::string>())).second);
+    }
+    const FloatImage png = read_image(dir / "panoptic" / (name + ".png"));
+    ASSERT_EQ(png.channels.size(), 3u);
+    ASSERT_EQ(png.plane_size(), ids.size());
+    const int w = png.window.width();
+    std::map<int, std::array<int, 5>> seen;  // id -> area, x0, y0, x1, y1
+    std::size_t wrong = 0;
+    for (std::size_t p = 0; p < ids.size(); ++p) {
+        int id = 0;
+        for (int c = 0; c < 3; ++c) id += int(std::lround(png.plane(std::size_t(c))[p] * 255.0)) << (8 * c);
+        if (ids[p] == kBackgroundId) {
+            wrong += id != 0;
+            continue;
+        }
+        wrong += !segment.count(id) || segment[id] != ids[p];
+        const int x = int(p % std::size_t(w)), y = int(p / std::size_t(w));
+        auto [it, fresh] = seen.emplace(id, std::array<int, 5>{0, x, y, x, y});
+        std::array<int, 5>& s = it->second;
+        ++s[0];
+        s[1] = std::min(s[1], x), s[2] = std::min(s[2], y), s[3] = std::max(s[3], x), s[4] = std::max(s[4], y);
+    }
+    EXPECT_EQ(wrong, 0u);
+    for (const json& s : (*annotation)["segments_info"]) {
+        const std::array<int, 5>& b = seen.at(s["id"].get<int>());
+        EXPECT_EQ(s["area"], b[0]);
+        EXPECT_EQ(s["bbox"], json::array({b[1], b[2], b[3] - b[1] + 1, b[4] - b[2] + 1}));
+        EXPECT_EQ(s["iscrowd"], 0);
+    }
+    EXPECT_EQ(seen.size(), (*annotation)["segments_info"].size());
+}
+
 }  // namespace
 
 TEST(CliDataset, CocoAndLabelsOfTwoSamplesAreExactlyTheirLabelMaps) {
     TempDir dir;
     const fs::path out = dir / "ds";
-    const CommandResult r = cli({"dataset", kCornell, kSpecial, "-o", out.string(), "--formats", "coco,labels", "-q"});
+    const CommandResult r =
+        cli({"dataset", kCornell, kSpecial, "-o", out.string(), "--formats", "coco,labels,panoptic", "-q"});
     ASSERT_EQ(r.exit_code, 0) << r.err;
     // Cornell's 7 names and special_chars' 4 each win pixels.
     EXPECT_EQ(r.out, out.string() + ": 2 images, 11 annotations of 11 instances in 1 categories\n");
@@ -125,6 +171,10 @@ TEST(CliDataset, CocoAndLabelsOfTwoSamplesAreExactlyTheirLabelMaps) {
     expect_annotations_are_the_labels(coco, 2, winners(kSpecial));
     expect_label_maps_are_the_labels(out, "cornellBox_CryptoWildcard.0001", winners(kCornell));
     expect_label_maps_are_the_labels(out, "special_chars", winners(kSpecial));
+    expect_panoptic_is_the_labels(out, 1, "cornellBox_CryptoWildcard.0001", winners(kCornell));
+    expect_panoptic_is_the_labels(out, 2, "special_chars", winners(kSpecial));
+    EXPECT_EQ(read_json(out / "panoptic.json")["categories"],
+              json::parse(R"([{"id": 1, "name": "object", "supercategory": "", "isthing": 1}])"));
 
     // The uncompressed form says the same runs.
     const fs::path counts = dir / "counts";
@@ -223,7 +273,9 @@ TEST(CliDataset, BadRequestsAreUsageErrorsBeforeAnyWork) {
     EXPECT_NE(missing.err.find((dir / "none.json").string() + ": categories: cannot be read"), std::string::npos);
     const CommandResult formats = cli({"dataset", kCornell, "-o", out.string(), "--formats", "coco,yolo"});
     EXPECT_EQ(formats.exit_code, 2);
-    EXPECT_NE(formats.err.find("--formats: 'yolo' is not a format"), std::string::npos) << formats.err;
+    EXPECT_NE(formats.err.find("--formats: 'yolo' is not a format: coco, labels or panoptic, comma-separated"),
+              std::string::npos)
+        << formats.err;
     const CommandResult select = cli({"dataset", kCornell, "-o", out.string(), "--select", "\"open"});
     EXPECT_EQ(select.exit_code, 2);
     EXPECT_FALSE(fs::exists(out));
@@ -365,18 +417,19 @@ TEST(CliDataset, ShardsMergedAreTheWholeRunByteForByte) {
         EXPECT_EQ(r.exit_code, 0) << r.err;
         return r;
     };
-    run({"dataset", pattern, "-o", (dir / "whole").string(), "--formats", "coco,labels", "-q"});
+    run({"dataset", pattern, "-o", (dir / "whole").string(), "--formats", "coco,labels,panoptic", "-q"});
     const CommandResult one = run({"dataset", pattern, "-o", (dir / "one").string(), "--shard", "1/2", "-q"});
     EXPECT_EQ(one.out, (dir / "one").string() + ": 3 images, 18 annotations of 11 instances in 1 categories\n");
     run({"dataset", pattern, "-o", (dir / "two").string(), "--shard", "2/2", "--formats", "labels", "-q"});
     // A shard's images keep their ids in the whole list.
     EXPECT_EQ(read_json(dir / "one" / "instances.json")["images"][1]["id"], 3);
     const CommandResult merged = run({"dataset", "merge", (dir / "one").string(), (dir / "two").string(), "-o",
-                                      (dir / "merged").string(), "--formats", "coco,labels"});
+                                      (dir / "merged").string(), "--formats", "coco,labels,panoptic"});
     EXPECT_EQ(merged.out,
               (dir / "merged").string() + ": 5 images, 32 annotations of 11 instances in 1 categories, from 2 shards\n");
-    std::vector<fs::path> files = {"instances.json", "labels.json"};
+    std::vector<fs::path> files = {"instances.json", "labels.json", "panoptic.json"};
     for (int f = 1; f <= 5; ++f) {
+        files.push_back(fs::path("panoptic") / fmt::format("shot.{:04d}.png", f));
         files.push_back(fs::path("labels") / fmt::format("shot.{:04d}.instances.png", f));
         files.push_back(fs::path("labels") / fmt::format("shot.{:04d}.categories.png", f));
         files.push_back(fs::path("cryptomatte-frames") / fmt::format("shot.{:04d}.json", f));
@@ -424,7 +477,7 @@ TEST(CliDataset, RendersOfEveryBundledSceneAsASequence) {
         render(kScenes / (scenes[i] + ".json"), dir / fmt::format("shot.{:04d}.exr", i + 1), {"--resolution", "64x36"});
     const fs::path out = dir / "ds";
     const CommandResult r = cli({"dataset", (dir / "shot.####.exr").string(), "-o", out.string(), "-l", "CryptoObject",
-                                 "--formats", "coco,labels", "-q"});
+                                 "--formats", "coco,labels,panoptic", "-q"});
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const json coco = read_json(out / "instances.json");
     ASSERT_EQ(coco["images"].size(), scenes.size());
@@ -433,6 +486,7 @@ TEST(CliDataset, RendersOfEveryBundledSceneAsASequence) {
         const std::string path = (dir / fmt::format("shot.{:04d}.exr", i + 1)).string();
         expect_annotations_are_the_labels(coco, int(i) + 1, winners(path, "CryptoObject"));
         expect_label_maps_are_the_labels(out, fmt::format("shot.{:04d}", i + 1), winners(path, "CryptoObject"));
+        expect_panoptic_is_the_labels(out, int(i) + 1, fmt::format("shot.{:04d}", i + 1), winners(path, "CryptoObject"));
     }
     EXPECT_GT(coco["annotations"].size(), 100u);  // stress alone holds hundreds
 }

@@ -4,7 +4,9 @@
 // frames there are. assemble_dataset then reads the records one at a time into the formats:
 //   - coco:   DIR/instances.json, COCO's instances (compressed RLE, or counts);
 //   - labels: DIR/labels/NAME.instances.png and NAME.categories.png (16-bit indices, 0 for
-//             unlabelled) and DIR/labels.json, the index of every instance and category.
+//             unlabelled) and DIR/labels.json, the index of every instance and category;
+//   - panoptic: DIR/panoptic/NAME.png (8-bit RGB, segment id R + 256·G + 256²·B, 0 unlabelled)
+//             and DIR/panoptic.json, COCO's panoptic segments_info.
 // Instance and category indices, image and annotation ids depend only on the records
 // assembled, never on the order the frames ran in.
 #pragma once
@@ -92,7 +94,12 @@ FrameRecord read_frame_record(const std::filesystem::path& path);
 struct DatasetFormats {
     bool coco = true;
     bool labels = false;
+    bool panoptic = false;
 };
+
+// "coco", "labels", "panoptic" or several, comma-separated; an Error (code "bad-formats")
+// names the one that is not a format.
+DatasetFormats parse_dataset_formats(std::string_view text);
 
 struct DatasetSpec {
     DatasetFormats formats;

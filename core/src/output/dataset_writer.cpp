@@ -3,6 +3,7 @@
 #include <cryptomatte/rank_image.h>
 
 #include "atomic_write.h"
+#include "oiio_plugin.h"
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -28,6 +29,23 @@ constexpr std::size_t kMostLabels = 65535;  // 16-bit PNGs, 0 unlabelled
 // A name of its own, so that --overwrite never takes a folder a person made.
 fs::path records_dir(const fs::path& dir) { return dir / "cryptomatte-frames"; }
 fs::path labels_dir(const fs::path& dir) { return dir / "labels"; }
+fs::path panoptic_dir(const fs::path& dir) { return dir / "panoptic"; }
+
+// Each pixel of the instances' masks set to `value(instance)` in a plane of the frame, row-major.
+template <typename Value>
+void paint(const FrameAnnotations& a, float* plane, Value&& value) {
+    const std::size_t h = std::size_t(a.height), w = std::size_t(a.width);
+    for (const DatasetInstance& i : a.instances) {
+        const float v = value(i);
+        std::size_t at = 0;
+        for (std::size_t r = 0; r < i.mask.counts.size(); ++r) {
+            const std::size_t end = at + i.mask.counts[r];
+            if (r % 2 == 1)
+                for (std::size_t p = at; p < end; ++p) plane[(p % h) * w + p / h] = v;
+            at = end;
+        }
+    }
+}
 
 // Written whole or not at all.
 void write_json_file(const fs::path& path, const std::function<void(std::ostream&)>& write) {
@@ -61,7 +79,7 @@ namespace {
 std::vector<fs::path> dataset_files(const fs::path& dir) {
     std::vector<fs::path> files;
     std::error_code ec;
-    for (const fs::path& p : {dir / "instances.json", dir / "labels.json"})
+    for (const fs::path& p : {dir / "instances.json", dir / "labels.json", dir / "panoptic.json"})
         if (fs::exists(p, ec)) files.push_back(p);
     const auto add = [&](const fs::path& folder, std::initializer_list<std::string_view> endings) {
         if (!fs::is_directory(folder, ec)) return;
@@ -73,11 +91,32 @@ std::vector<fs::path> dataset_files(const fs::path& dir) {
     };
     add(records_dir(dir), {".json"});
     add(labels_dir(dir), {".instances.png", ".categories.png"});
+    add(panoptic_dir(dir), {".png"});
     std::sort(files.begin(), files.end());
     return files;
 }
 
 }  // namespace
+
+DatasetFormats parse_dataset_formats(std::string_view text) {
+    DatasetFormats formats{false, false, false};
+    std::size_t start = 0;
+    while (start <= text.size()) {
+        const std::size_t comma = std::min(text.find(',', start), text.size());
+        const std::string_view name = text.substr(start, comma - start);
+        if (name == "coco")
+            formats.coco = true;
+        else if (name == "labels")
+            formats.labels = true;
+        else if (name == "panoptic")
+            formats.panoptic = true;
+        else
+            throw Error({}, {}, fmt::format("'{}' is not a format: coco, labels or panoptic, comma-separated", name),
+                        "bad-formats");
+        start = comma + 1;
+    }
+    return formats;
+}
 
 std::string dataset_frame_name(const fs::path& render) {
     std::string name = render.filename().string();
@@ -254,7 +293,8 @@ DatasetSummary assemble_dataset(const fs::path& dir, const std::vector<DatasetIm
     for (const auto& [key, category] : instances) instance_index.emplace(key, instance_index.size() + 1);
     summary.instances = instances.size();
     summary.images = images.size();
-    if (spec.formats.labels && (instances.size() > kMostLabels || summary.categories.size() > kMostLabels))
+    if ((spec.formats.labels || spec.formats.panoptic) &&
+        (instances.size() > kMostLabels || summary.categories.size() > kMostLabels))
         throw Error(dir.string(), {},
                     fmt::format("labels: {} instances and {} categories, more than 16-bit labels hold ({})",
                                 instances.size(), summary.categories.size(), kMostLabels),
@@ -276,24 +316,13 @@ DatasetSummary assemble_dataset(const fs::path& dir, const std::vector<DatasetIm
                 const Box window{0, 0, a.width - 1, a.height - 1};
                 FloatImage instance_map(window, window, {"Y"});
                 FloatImage category_map(window, window, {"Y"});
-                float* ip = instance_map.plane(0);
-                float* cp = category_map.plane(0);
-                const std::size_t h = std::size_t(a.height), w = std::size_t(a.width);
-                for (const DatasetInstance& i : a.instances) {
-                    // k / 65535 is written to 16 bits as exactly k.
-                    const float index = float(instance_index.at({i.id, i.name})) / float(kMostLabels);
-                    const float category = float(category_id.at(instances.at({i.id, i.name}))) / float(kMostLabels);
-                    std::size_t at = 0;
-                    for (std::size_t r = 0; r < i.mask.counts.size(); ++r) {
-                        const std::size_t end = at + i.mask.counts[r];
-                        if (r % 2 == 1)
-                            for (std::size_t p = at; p < end; ++p) {
-                                ip[(p % h) * w + p / h] = index;
-                                cp[(p % h) * w + p / h] = category;
-                            }
-                        at = end;
-                    }
-                }
+                // k / 65535 is written to 16 bits as exactly k.
+                paint(a, instance_map.plane(0), [&](const DatasetInstance& i) {
+                    return float(instance_index.at({i.id, i.name})) / float(kMostLabels);
+                });
+                paint(a, category_map.plane(0), [&](const DatasetInstance& i) {
+                    return float(category_id.at(instances.at({i.id, i.name}))) / float(kMostLabels);
+                });
                 write_image(add(labels_dir(dir) / (record.name + ".instances.png")), instance_map, {}, threads);
                 write_image(add(labels_dir(dir) / (record.name + ".categories.png")), category_map, {}, threads);
             }
@@ -311,6 +340,56 @@ DatasetSummary assemble_dataset(const fs::path& dir, const std::vector<DatasetIm
             const RecordJson labels = {{"instances", std::move(table)}, {"categories", std::move(categories)}};
             const fs::path temporary = add(dir / "labels.json");
             detail::write_text(temporary, labels.dump(1) + "\n");
+        }
+        if (spec.formats.panoptic) {
+            // Segment ids are the instances' label indices: one per instance of the dataset, under
+            // 2^24, the same in every frame; a pixel has one, so segments never overlap.
+            const fs::path temporary = add(dir / "panoptic.json");
+            std::ofstream out(temporary, std::ios::binary);
+            out << "{\"info\": "
+                << RecordJson({{"description", "from Cryptomatte renders, by cryptomatte dataset"}}).dump()
+                << ",\n\"images\": [";
+            RecordJson annotations = RecordJson::array();
+            for (std::size_t n = 0; n < images.size(); ++n) {
+                const FrameRecord record = read_frame_record(frame_record_path(dir, images[n].name));
+                const FrameAnnotations& a = record.annotations;
+                const Box window{0, 0, a.width - 1, a.height - 1};
+                FloatImage png(window, window, {"R", "G", "B"});
+                png.metadata[CRYPTOMATTE_PNG_BITS_KEY] = "8";
+                RecordJson segments = RecordJson::array();
+                for (int c = 0; c < 3; ++c)
+                    paint(a, png.plane(std::size_t(c)), [&](const DatasetInstance& i) {
+                        return float((instance_index.at({i.id, i.name}) >> (8 * c)) & 0xff) / 255.0f;
+                    });
+                for (const DatasetInstance& i : a.instances) {
+                    const std::array<std::uint32_t, 4> box = i.mask.bbox();
+                    segments.push_back({{"id", instance_index.at({i.id, i.name})},
+                                        {"category_id", category_id.at(instances.at({i.id, i.name}))},
+                                        {"area", i.mask.area()},
+                                        {"bbox", {box[0], box[1], box[2], box[3]}},
+                                        {"iscrowd", 0},
+                                        {"name", i.name},
+                                        {"cryptomatte_id", id_to_hex(i.id)}});
+                }
+                write_image(add(panoptic_dir(dir) / (record.name + ".png")), png, {}, threads);
+                RecordJson image = {{"id", images[n].id},
+                                    {"file_name", record.name + ".png"},
+                                    {"width", a.width},
+                                    {"height", a.height},
+                                    {"render", record.render}};
+                if (record.frame) image["frame"] = *record.frame;
+                out << (n ? ",\n" : "\n") << image.dump();
+                annotations.push_back(
+                    {{"image_id", images[n].id}, {"file_name", record.name + ".png"}, {"segments_info", std::move(segments)}});
+            }
+            out << "\n],\n\"annotations\": [";
+            for (std::size_t n = 0; n < annotations.size(); ++n) out << (n ? ",\n" : "\n") << annotations[n].dump();
+            RecordJson categories = RecordJson::array();
+            for (std::size_t c = 0; c < summary.categories.size(); ++c)
+                categories.push_back({{"id", c + 1}, {"name", summary.categories[c]}, {"supercategory", ""}, {"isthing", 1}});
+            out << "\n],\n\"categories\": " << categories.dump() << "}\n";
+            out.close();
+            if (!out) throw Error(temporary.string(), {}, "cannot write the file");
         }
         if (spec.formats.coco) {
             const fs::path temporary = add(dir / "instances.json");

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cstring>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace {
@@ -42,11 +43,16 @@ extern "C" __attribute__((visibility("default"))) int cryptomatte_oiio_write_v1(
         OIIO::TypeDesc format = OIIO::TypeDesc::FLOAT;
         if (ext == ".png") format = OIIO::TypeDesc::UINT16;
         else if (ext == ".jpg" || ext == ".jpeg") format = OIIO::TypeDesc::UINT8;
+        for (int i = 0; i < image->metadata_count; ++i)
+            if (ext == ".png" && std::string_view(image->metadata_keys[i]) == CRYPTOMATTE_PNG_BITS_KEY &&
+                std::string_view(image->metadata_values[i]) == "8")
+                format = OIIO::TypeDesc::UINT8;
         OIIO::ImageSpec spec(image->width, image->height, image->channels, format);
         spec.channelnames.assign(image->channel_names, image->channel_names + image->channels);
         if (image->channels == 1) spec.channelnames = {"Y"};
         for (int i = 0; i < image->metadata_count; ++i)
-            spec.attribute(image->metadata_keys[i], image->metadata_values[i]);
+            if (std::string_view(image->metadata_keys[i]) != CRYPTOMATTE_PNG_BITS_KEY)
+                spec.attribute(image->metadata_keys[i], image->metadata_values[i]);
 
         auto out = OIIO::ImageOutput::create(image->path);
         if (!out) {

@@ -19,6 +19,8 @@ struct CryptomatteOiioImage {
     int height;
     int channels;
     const char* const* channel_names;
+    // String attributes to write, but for kPngBitsKey: "8" asks a PNG for 8 bits per channel
+    // (exact bytes, as COCO's panoptic PNGs hold ids), where mattes take 16.
     int metadata_count;
     const char* const* metadata_keys;
     const char* const* metadata_values;
@@ -35,6 +37,8 @@ typedef float* (*CryptomatteOiioAllocate)(void* context, int width, int height, 
 typedef int (*CryptomatteOiioRead)(const char* path, void* context,
                                    CryptomatteOiioAllocate allocate, char* error,
                                    std::size_t error_size);
+
+#define CRYPTOMATTE_PNG_BITS_KEY "cryptomatte:pngBits"
 
 #define CRYPTOMATTE_OIIO_WRITE_SYMBOL "cryptomatte_oiio_write_v1"
 #define CRYPTOMATTE_OIIO_READ_SYMBOL "cryptomatte_oiio_read_v1"
