@@ -11,6 +11,7 @@
 #include <fmt/format.h>
 
 #include <fstream>
+#include <charconv>
 #include <cstdio>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -47,10 +48,19 @@ DatasetFormats parse_formats(const std::string& text) {
 
 // --shard I/N as (I, N), 1 <= I <= N.
 std::pair<std::size_t, std::size_t> parse_shard(const std::string& text) {
-    std::size_t i = 0, n = 0;
-    char slash = 0, rest = 0;
-    if (std::sscanf(text.c_str(), "%zu%c%zu%c", &i, &slash, &n, &rest) != 3 || slash != '/' || i < 1 || i > n)
-        throw UsageError(fmt::format("--shard: '{}' is not I/N with 1 <= I <= N, e.g. 2/8", text));
+    const auto bad = [&] { return UsageError(fmt::format("--shard: '{}' is not I/N with 1 <= I <= N, e.g. 2/8", text)); };
+    const std::size_t slash = text.find('/');
+    if (slash == std::string::npos) throw bad();
+    const auto number = [&](std::string_view digits) {
+        std::size_t value = 0;
+        const auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), value);
+        if (digits.empty() || ec != std::errc() || end != digits.data() + digits.size() || digits.front() == '+')
+            throw bad();
+        return value;
+    };
+    const std::size_t i = number(std::string_view(text).substr(0, slash));
+    const std::size_t n = number(std::string_view(text).substr(slash + 1));
+    if (i < 1 || i > n) throw bad();
     return {i, n};
 }
 
@@ -174,6 +184,12 @@ Command add_dataset_command(CLI::App& app) {
         std::vector<SequenceFrame> frames;
         for (std::size_t i : mine) frames.push_back(inputs.frames[i]);
 
+        const std::string frame_list = dataset_frame_list(names);
+        if (frames.empty()) {  // more shards than frames: this one has none, and that is no failure
+            fmt::print("{}: shard {}/{} of {} frames holds none\n", dir.string(), shard_index, shard_count, names.size());
+            return static_cast<int>(kSuccess);
+        }
+
         auto batch = run_batch(frames, [&](FrameContext& context) {
             const std::size_t index = mine[context.index];
             const std::string& name = names[index];
@@ -184,9 +200,12 @@ Command add_dataset_command(CLI::App& app) {
                     if (done.render == context.input.path.string() && done.settings == annotator.settings()) {
                         context.err(fmt::format("cryptomatte: {}: exists and is complete; skipped (--skip-existing)\n",
                                                 record_path.string()));
-                        if (done.image_id != index + 1) {  // the renders are listed otherwise this time
+                        // The renders are listed otherwise this time: the record takes this run's place.
+                        if (done.image_id != index + 1 || done.frames != names.size() || done.frame_list != frame_list) {
                             FrameRecord renumbered = done;
                             renumbered.image_id = index + 1;
+                            renumbered.frames = names.size();
+                            renumbered.frame_list = frame_list;
                             write_frame_record(dir, renumbered);
                         }
                         return;
@@ -202,6 +221,8 @@ Command add_dataset_command(CLI::App& app) {
             FrameRecord record = annotator.annotate(file, index + 1, context.input.frame, &warnings, context.threads);
             context.warn(warnings);  // --strict: before the record is written
             record.render = context.input.path.string();  // as given
+            record.frames = names.size();
+            record.frame_list = frame_list;
             write_frame_record(dir, record);
         }, batch_options(o.input, inputs, "dataset"));  // (the batch's own frames: this shard's)
 

@@ -7,6 +7,9 @@
 #include <cryptomatte/dataset_writer.h>
 #include <cryptomatte/sequence.h>
 
+#include <algorithm>
+#include <map>
+
 #include <pybind11/eval.h>
 #include <pybind11/stl.h>
 #include <pybind11/stl/filesystem.h>
@@ -24,7 +27,9 @@ void bind_dataset(py::module_& m) {
            bool allow_half, bool no_manifest, int threads) {
             if (categories_from && *categories_from != "namespace")
                 throw py::value_error("categories_from: 'namespace' or None, not '" + *categories_from + "'");
+            if (categories && categories_from) throw py::value_error("categories and categories_from: one or the other");
             if (min_area < 1) throw py::value_error("min_area: at least 1");
+            if (image_id < 1) throw py::value_error("image_id: at least 1 (1 + the frame's place among the renders)");
             DatasetRequest request;
             request.type = type;
             request.select = select;
@@ -72,14 +77,38 @@ void bind_dataset(py::module_& m) {
                 py::gil_scoped_release release;
                 if (holds_dataset(out_dir) && !overwrite)
                     throw Error(out_dir.string(), {}, "holds a dataset already; overwrite=True replaces it");
-                std::vector<DatasetImage> images;
-                std::string settings;
+                // Every result checked before anything is written.
+                std::vector<FrameRecord> records;
+                std::vector<std::string> names;
+                std::map<std::size_t, std::string> ids;
                 for (std::size_t i = 0; i < texts.size(); ++i) {
-                    const FrameRecord record = parse_frame_record(texts[i], out_dir);
-                    if (i == 0) settings = record.settings;
-                    if (record.settings != settings)
-                        throw Error(out_dir.string(), {},
-                                    "frame " + record.name + " was annotated with other settings than the first");
+                    FrameRecord record = parse_frame_record(texts[i], "results[" + std::to_string(i) + "]");
+                    if (i && record.settings != records.front().settings)
+                        throw Error("results[" + std::to_string(i) + "]", {},
+                                    "frame " + record.name + " was annotated with other settings than results[0]");
+                    if (std::find(names.begin(), names.end(), record.name) != names.end())
+                        throw Error("results[" + std::to_string(i) + "]", {},
+                                    "two renders would both be frame '" + record.name +
+                                        "' of the dataset, which names frames by their file names");
+                    if (!ids.emplace(record.image_id, record.name).second)
+                        throw Error("results[" + std::to_string(i) + "]", {},
+                                    "frames " + ids[record.image_id] + " and " + record.name + " have the same image id " +
+                                        std::to_string(record.image_id));
+                    names.push_back(record.name);
+                    records.push_back(std::move(record));
+                }
+                // One run over these frames, in image id order, as the command's.
+                std::vector<std::size_t> order(records.size());
+                for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+                std::sort(order.begin(), order.end(),
+                          [&](std::size_t a, std::size_t b) { return records[a].image_id < records[b].image_id; });
+                std::vector<std::string> listed;
+                for (std::size_t i : order) listed.push_back(records[i].name);
+                const std::string list = dataset_frame_list(listed);
+                std::vector<DatasetImage> images;
+                for (FrameRecord& record : records) {
+                    record.frames = records.size();
+                    record.frame_list = list;
                     spec.categories = record.categories;
                     write_frame_record(out_dir, record);
                     images.push_back({record.image_id, record.name});
@@ -96,7 +125,7 @@ void bind_dataset(py::module_& m) {
         py::arg("results"), py::arg("out_dir"), py::kw_only(), py::arg("formats") = "coco", py::arg("rle") = "string",
         py::arg("overwrite") = false, py::arg("threads") = 0,
         "Writes the dataset of these annotate() results into out_dir, as `cryptomatte dataset` writes it: each "
-        "frame's record, then instances.json (coco) and the label maps (labels). Returns {'images', 'annotations', "
+        "frame's record, then instances.json (coco), the label maps (labels) and panoptic PNGs (panoptic). Returns {'images', 'annotations', "
         "'instances', 'categories', 'uncategorised', 'too_small', 'written'}. Results must come from one set of "
         "settings, with different image ids.");
 

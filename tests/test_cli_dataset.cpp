@@ -447,10 +447,22 @@ TEST(CliDataset, ShardsMergedAreTheWholeRunByteForByte) {
                                      (dir / "bad").string()});
     EXPECT_EQ(twice.exit_code, 1);
     EXPECT_NE(twice.err.find("frame shot.0001 is in " + (dir / "one").string() + " too"), std::string::npos) << twice.err;
-    const CommandResult shard = cli({"dataset", pattern, "-o", (dir / "bad").string(), "--shard", "3/2"});
-    EXPECT_EQ(shard.exit_code, 2);
-    EXPECT_NE(shard.err.find("--shard: '3/2' is not I/N with 1 <= I <= N"), std::string::npos) << shard.err;
+    // A shard left out: refused, naming the frames missing, and nothing written.
+    const CommandResult part = cli({"dataset", "merge", (dir / "one").string(), "-o", (dir / "bad").string()});
+    EXPECT_EQ(part.exit_code, 1);
+    EXPECT_EQ(part.err, "cryptomatte: error: " + (dir / "bad").string() +
+                            ": the shards hold 3 of the run's 5 frames; missing image ids 2, 4 (a shard left out, cut "
+                            "short, or frames that failed)\n");
+    for (const char* text : {"3/2", "1/-1", "+1/1", "1/", "0/3", "1/2/3"}) {
+        const CommandResult shard = cli({"dataset", pattern, "-o", (dir / "bad").string(), "--shard", text});
+        EXPECT_EQ(shard.exit_code, 2) << text;
+        EXPECT_NE(shard.err.find(std::string("--shard: '") + text + "' is not I/N with 1 <= I <= N"), std::string::npos)
+            << shard.err;
+    }
     EXPECT_FALSE(fs::exists(dir / "bad"));
+    // More shards than frames: the last holds none, which is no failure, and merges as nothing.
+    const CommandResult none = run({"dataset", pattern, "-o", (dir / "none").string(), "--shard", "6/6", "-q"});
+    EXPECT_EQ(none.out, (dir / "none").string() + ": shard 6/6 of 5 frames holds none\n");
 }
 
 #ifdef CRYPTOMATTE_RENDER

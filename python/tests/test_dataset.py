@@ -57,6 +57,20 @@ def test_a_bad_category_map_is_an_error_before_any_frame(tmp_path):
     assert str(error.value) == f'{bad}: categories: "tree*": the category is number, not a string'
     with pytest.raises(ValueError):
         cryptomatte.dataset.annotate(str(CORNELL), categories_from="colour")
+    with pytest.raises(ValueError, match="one or the other"):
+        cryptomatte.dataset.annotate(str(CORNELL), categories=bad, categories_from="namespace")
+
+
+def test_write_checks_every_result_before_writing(tmp_path):
+    first = cryptomatte.dataset.annotate(str(CORNELL), image_id=1)
+    again = cryptomatte.dataset.annotate(str(CORNELL), image_id=2)  # the same file name: the same frame name
+    with pytest.raises(cryptomatte.Error, match="would both be frame 'cornellBox_CryptoWildcard.0001'"):
+        cryptomatte.dataset.write([first, again], tmp_path / "ds")
+    assert not (tmp_path / "ds").exists()
+    escaped = dict(first, name="../escaped")
+    with pytest.raises(cryptomatte.Error, match="'../escaped' is not a frame's name"):
+        cryptomatte.dataset.write([escaped], tmp_path / "ds")
+    assert not (tmp_path / "escaped.json").exists()
 
 
 @pytest.mark.skipif(not (CLI and os.path.exists(CLI)), reason="the cryptomatte CLI is not built")

@@ -36,6 +36,10 @@ struct FrameRecord {
     // resumed from.
     std::string settings;
     std::vector<std::string> categories;  // those known before any frame (DatasetSpec::categories)
+    // The run's whole list of frames: how many, and a fingerprint of their names in order. Shards
+    // of one run agree on both, and a merge needs every image id from 1 to `frames`.
+    std::size_t frames = 0;
+    std::string frame_list;
     FrameAnnotations annotations;
 };
 
@@ -78,6 +82,8 @@ private:
 
 // The name a render's files take in a dataset: its file name without ".exr".
 std::string dataset_frame_name(const std::filesystem::path& render);
+// The fingerprint of a run's frame names, in order (FrameRecord::frame_list).
+std::string dataset_frame_list(const std::vector<std::string>& names);
 
 // A record as its file holds it, and back (an Error naming `where` when it is not one).
 std::string frame_record_json(const FrameRecord& record);
@@ -137,9 +143,11 @@ DatasetSummary assemble_dataset(const std::filesystem::path& dir, const std::vec
 std::vector<std::string> frame_record_names(const std::filesystem::path& dir);
 
 // Joins the datasets that shards of one run wrote (each a share of the frames, with ids from
-// the whole list) into `dir`: their records, which must have been made with the same settings
-// and be of different frames, are copied in, and the files assembled from all of them, as one
-// run over every frame would assemble them. `spec.categories` is taken from the records.
+// the whole list) into `dir`: their records, which must have been made with the same settings,
+// of the same list of frames, be of different frames and together hold every one of them, are
+// checked, then copied in, and the files assembled from all of them, as one run over every
+// frame would assemble them; an Error before anything is written otherwise (naming the frames
+// missing). `spec.categories` is taken from the records.
 DatasetSummary merge_datasets(const std::vector<std::filesystem::path>& shards, const std::filesystem::path& dir,
                               DatasetSpec spec, int threads = 0);
 

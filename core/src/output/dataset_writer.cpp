@@ -23,7 +23,7 @@ using RecordJson = nlohmann::ordered_json;  // unity builds: a name no other fil
 
 namespace {
 
-constexpr int kRecordVersion = 1;
+constexpr int kRecordVersion = 2;
 constexpr std::size_t kMostLabels = 65535;  // 16-bit PNGs, 0 unlabelled
 
 // A name of its own, so that --overwrite never takes a folder a person made.
@@ -91,7 +91,11 @@ std::vector<fs::path> dataset_files(const fs::path& dir) {
     };
     add(records_dir(dir), {".json"});
     add(labels_dir(dir), {".instances.png", ".categories.png"});
-    add(panoptic_dir(dir), {".png"});
+    // panoptic/NAME.png is the dataset's only when NAME has a record: other PNGs there are not.
+    if (fs::is_directory(panoptic_dir(dir), ec))
+        for (const fs::directory_entry& e : fs::directory_iterator(panoptic_dir(dir), ec))
+            if (e.path().extension() == ".png" && fs::exists(frame_record_path(dir, e.path().stem().string()), ec))
+                files.push_back(e.path());
     std::sort(files.begin(), files.end());
     return files;
 }
@@ -116,6 +120,12 @@ DatasetFormats parse_dataset_formats(std::string_view text) {
         start = comma + 1;
     }
     return formats;
+}
+
+std::string dataset_frame_list(const std::vector<std::string>& names) {
+    std::string joined;
+    for (const std::string& n : names) joined += n + '\n';
+    return fmt::format("{}:{}", names.size(), id_to_hex(id_from_name(joined)));
 }
 
 std::string dataset_frame_name(const fs::path& render) {
@@ -197,6 +207,8 @@ std::string frame_record_json(const FrameRecord& record) {
                     {"frame", record.frame ? RecordJson(*record.frame) : RecordJson(nullptr)},
                     {"settings", record.settings},
                     {"categories", record.categories},
+                    {"frames", record.frames},
+                    {"frame_list", record.frame_list},
                     {"width", record.annotations.width},
                     {"height", record.annotations.height},
                     {"uncategorised", record.annotations.uncategorised},
@@ -228,9 +240,15 @@ FrameRecord parse_frame_record(std::string_view text, const fs::path& path) {
         if (j.at("version").get<int>() != kRecordVersion)
             throw bad_record(path, fmt::format("version {}, not {}", j.at("version").dump(), kRecordVersion));
         record.name = j.at("name").get<std::string>();
+        // It names files in the dataset's folders: a file name, never a path.
+        if (record.name.empty() || record.name == "." || record.name == ".." ||
+            record.name.find('/') != std::string::npos || record.name.find('\0') != std::string::npos)
+            throw bad_record(path, fmt::format("'{}' is not a frame's name", record.name));
         record.settings = j.at("settings").get<std::string>();
         record.image_id = j.at("image_id").get<std::size_t>();
         record.categories = j.at("categories").get<std::vector<std::string>>();
+        record.frames = j.at("frames").get<std::size_t>();
+        record.frame_list = j.at("frame_list").get<std::string>();
         record.render = j.at("render").get<std::string>();
         if (!j.at("frame").is_null()) record.frame = j.at("frame").get<int>();
         FrameAnnotations& a = record.annotations;
@@ -278,6 +296,7 @@ DatasetSummary assemble_dataset(const fs::path& dir, const std::vector<DatasetIm
         const FrameRecord record = read_frame_record(frame_record_path(dir, image.name));
         summary.uncategorised += record.annotations.uncategorised;
         summary.too_small += record.annotations.too_small;
+        summary.annotations += record.annotations.instances.size();
         for (const DatasetInstance& i : record.annotations.instances) {
             instances.emplace(std::pair{i.id, i.name}, i.category);
             found.insert(i.category);
@@ -296,8 +315,9 @@ DatasetSummary assemble_dataset(const fs::path& dir, const std::vector<DatasetIm
     if ((spec.formats.labels || spec.formats.panoptic) &&
         (instances.size() > kMostLabels || summary.categories.size() > kMostLabels))
         throw Error(dir.string(), {},
-                    fmt::format("labels: {} instances and {} categories, more than 16-bit labels hold ({})",
-                                instances.size(), summary.categories.size(), kMostLabels),
+                    fmt::format("{}: {} instances and {} categories, more than 16-bit indices hold ({})",
+                                spec.formats.labels ? "labels" : "panoptic", instances.size(),
+                                summary.categories.size(), kMostLabels),
                     "too-many-labels");
 
     // Then every file, each a temporary until all are whole.
@@ -440,7 +460,6 @@ DatasetSummary assemble_dataset(const fs::path& dir, const std::vector<DatasetIm
             out << "\n],\n\"categories\": " << categories.dump() << "}\n";
             out.close();
             if (!out) throw Error(temporary.string(), {}, "cannot write the file");
-            summary.annotations = annotation_id;
         }
     });
     // What is no longer part of the dataset goes: other frames' records and label images, and
@@ -460,7 +479,9 @@ std::vector<std::string> frame_record_names(const fs::path& dir) {
     std::error_code ec;
     for (const fs::directory_entry& e : fs::directory_iterator(records_dir(dir), ec)) {
         const std::string file = e.path().filename().string();
-        if (file.size() > 5 && file.ends_with(".json") && file.front() != '.') names.push_back(file.substr(0, file.size() - 5));
+        // Not the hidden temporaries of records being written (".NAME.tmpPID-N.json").
+        const bool temporary = file.front() == '.' && file.find(".tmp") != std::string::npos;
+        if (file.size() > 5 && file.ends_with(".json") && !temporary) names.push_back(file.substr(0, file.size() - 5));
     }
     if (ec) throw Error(dir.string(), {}, fmt::format("not a dataset: {} cannot be read ({})", records_dir(dir).string(),
                                                       ec.message()));
@@ -469,27 +490,54 @@ std::vector<std::string> frame_record_names(const fs::path& dir) {
 }
 
 DatasetSummary merge_datasets(const std::vector<fs::path>& shards, const fs::path& dir, DatasetSpec spec, int threads) {
+    // Everything checked before anything is written.
     std::vector<FrameRecord> records;
     std::map<std::string, fs::path> from;  // name -> the shard that holds it
+    std::map<std::size_t, std::string> ids;  // image id -> name
     std::vector<DatasetImage> images;
     for (const fs::path& shard : shards) {
-        const std::vector<std::string> names = frame_record_names(shard);
-        if (names.empty()) throw Error(shard.string(), {}, "not a dataset: no frame records in it");
-        for (const std::string& name : names) {
+        // A shard of no frames (more shards than frames) holds no records, and is no error.
+        for (const std::string& name : frame_record_names(shard)) {
             FrameRecord record = read_frame_record(frame_record_path(shard, name));
             const auto [at, fresh] = from.emplace(name, shard);
             if (!fresh)
                 throw Error(shard.string(), {},
                             fmt::format("frame {} is in {} too: shards are shares of one run's frames", name,
                                         at->second.string()));
-            if (!records.empty() &&
-                (record.settings != records.front().settings || record.categories != records.front().categories))
+            if (!records.empty()) {
+                const FrameRecord& first = records.front();
+                const std::string& first_shard = from.at(first.name).string();
+                if (record.settings != first.settings || record.categories != first.categories)
+                    throw Error(shard.string(), {},
+                                fmt::format("frame {} was annotated with other settings than frame {} of {}", name,
+                                            first.name, first_shard));
+                if (record.frames != first.frames || record.frame_list != first.frame_list)
+                    throw Error(shard.string(), {},
+                                fmt::format("frame {} is of another list of renders than frame {} of {}", name,
+                                            first.name, first_shard));
+            }
+            const auto [id_at, new_id] = ids.emplace(record.image_id, name);
+            if (!new_id)
                 throw Error(shard.string(), {},
-                            fmt::format("frame {} was annotated with other settings than frame {} of {}", name,
-                                        records.front().name, from.at(records.front().name).string()));
+                            fmt::format("frames {} and {} have the same image id {}", id_at->second, name,
+                                        record.image_id));
             images.push_back({record.image_id, name});
             records.push_back(std::move(record));
         }
+    }
+    if (records.empty()) throw Error(shards.empty() ? dir.string() : shards.front().string(), {},
+                                     "not a dataset: no frame records in any shard");
+    std::vector<std::size_t> missing;
+    for (std::size_t id = 1; id <= records.front().frames; ++id)
+        if (!ids.count(id)) missing.push_back(id);
+    if (!missing.empty()) {
+        std::string list;
+        for (std::size_t i = 0; i < missing.size() && i < 10; ++i) list += (i ? ", " : "") + std::to_string(missing[i]);
+        throw Error(dir.string(), {},
+                    fmt::format("the shards hold {} of the run's {} frames; missing image ids {}{} (a shard left out, "
+                                "cut short, or frames that failed)",
+                                records.size(), records.front().frames, list, missing.size() > 10 ? ", ..." : ""),
+                    "incomplete");
     }
     spec.categories = records.front().categories;
     for (const FrameRecord& record : records) write_frame_record(dir, record);
