@@ -62,6 +62,8 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 # libdeflate inflates ZIP chunks for core's fast decoder (core/src/chunk_decoder.h).
 pkg_check_modules(LIBDEFLATE REQUIRED IMPORTED_TARGET libdeflate)
+# OpenColorIO: the display transform hosts show and write frames through (display_transform.h).
+pkg_check_modules(OCIO REQUIRED IMPORTED_TARGET OpenColorIO)
 # zlib deflates the sparse chunks of core's chunk writer (core/src/chunk_writer.h).
 find_package(ZLIB REQUIRED)
 

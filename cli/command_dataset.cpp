@@ -31,6 +31,10 @@ struct DatasetOptions {
     std::string formats = "coco";
     std::string rle = "string";
     std::uint64_t min_area = 1;
+    std::string soft_format = "exr";
+    std::optional<std::string> image;  // --image [LAYER]: "" for the beauty
+    std::string display;
+    std::string view;
     std::string shard;  // I/N
     bool overwrite = false;
     std::vector<std::string> shards;  // dataset merge DIR...
@@ -83,7 +87,18 @@ Command add_dataset_command(CLI::App& app) {
                     "namespace: each name's part before its last ':' or '/'")
         ->check(CLI::IsMember({"namespace"}))
         ->excludes(map);
-    cmd->add_option("--formats", o.formats, "coco, labels, panoptic, or several: coco,labels")->capture_default_str();
+    cmd->add_option("--formats", o.formats, "coco, labels, panoptic, soft, or several: coco,labels")
+        ->capture_default_str();
+    cmd->add_option("--soft-format", o.soft_format,
+                    "Soft masks (--formats soft): exr (one part per instance) or png (16-bit, one per instance)")
+        ->check(CLI::IsMember({"exr", "png"}))
+        ->capture_default_str();
+    cmd->add_option("--image", o.image,
+                    "Write each frame as an 8-bit PNG through the OpenColorIO view: LAYER, or the beauty when left "
+                    "out")
+        ->expected(0, 1);
+    cmd->add_option("--display", o.display, "The OpenColorIO display of --image (default: the config's)");
+    cmd->add_option("--view", o.view, "The OpenColorIO view of --image (default: the display's first)");
     cmd->add_option("--rle", o.rle, "COCO segmentations: string (compressed, as the COCO API writes) or counts")
         ->check(CLI::IsMember({"string", "counts"}))
         ->capture_default_str();
@@ -103,7 +118,8 @@ Command add_dataset_command(CLI::App& app) {
         "merge", "Join the datasets shards (--shard I/N) wrote into one, as one run over every frame would write it");
     merge->add_option("SHARDS", o.shards, "The shards' dataset folders")->required();
     merge->add_option("-o,--output", o.output, "The joined dataset's folder")->required();
-    merge->add_option("--formats", o.formats, "coco, labels, panoptic, or several: coco,labels")->capture_default_str();
+    merge->add_option("--formats", o.formats, "coco, labels, panoptic, soft, or several: coco,labels")
+        ->capture_default_str();
     merge->add_option("--rle", o.rle, "COCO segmentations: string or counts")
         ->check(CLI::IsMember({"string", "counts"}))
         ->capture_default_str();
@@ -140,11 +156,20 @@ Command add_dataset_command(CLI::App& app) {
         request.categories_from_namespace = !o.categories_from.empty();
         request.min_area = o.min_area;
         request.open = o.open;
+        request.soft = formats.soft;
+        request.soft_format = o.soft_format == "png" ? SoftMaskFormat::Png : SoftMaskFormat::Exr;
+        request.image = o.image.has_value();
+        request.image_layer = o.image.value_or("");
+        request.display = o.display;
+        request.view = o.view;
+        if (!request.image && (!o.display.empty() || !o.view.empty()))
+            throw UsageError("--display and --view are for --image");
         std::optional<DatasetAnnotator> made;
         try {
             made.emplace(request);
         } catch (const Error& e) {
             if (e.code() == "bad-categories") throw UsageError(e);
+            if (e.code() == "bad-display") throw UsageError(fmt::format("--display/--view: {}", e.what()));
             throw UsageError(fmt::format("--select: {}", e.reason()));
         }
         const DatasetAnnotator& annotator = *made;
@@ -168,7 +193,11 @@ Command add_dataset_command(CLI::App& app) {
         // old dataset's files stay until the new one is whole (assemble_dataset removes them).
         check_output_path(frame_record_path(dir, "x"));
         if (formats.coco) check_output_path(dir / "instances.json");
-        if (formats.labels || formats.panoptic) load_image_plugin(dir / "x.png");  // on this thread, before the workers
+        const bool pngs = formats.labels || formats.panoptic || request.image ||
+                          (formats.soft && request.soft_format == SoftMaskFormat::Png);
+        if (pngs) load_image_plugin(dir / "x.png");  // on this thread, before the workers
+        if (formats.soft) check_output_path(dir / "soft" / "x.exr");
+        if (request.image) check_output_path(dir / "images" / "x.png");
         if (formats.labels) {
             check_output_path(dir / "labels.json");
             check_output_path(dir / "labels" / "x.png");
@@ -197,7 +226,11 @@ Command add_dataset_command(CLI::App& app) {
             if (o.input.skip_existing && std::filesystem::exists(record_path)) {
                 try {
                     const FrameRecord done = read_frame_record(record_path);
-                    if (done.render == context.input.path.string() && done.settings == annotator.settings()) {
+                    const std::vector<std::filesystem::path> files = frame_files(dir, done);
+                    const bool whole = std::all_of(files.begin(), files.end(), [](const std::filesystem::path& f) {
+                        return std::filesystem::is_regular_file(f);
+                    });
+                    if (done.render == context.input.path.string() && done.settings == annotator.settings() && whole) {
                         context.err(fmt::format("cryptomatte: {}: exists and is complete; skipped (--skip-existing)\n",
                                                 record_path.string()));
                         // The renders are listed otherwise this time: the record takes this run's place.
@@ -210,8 +243,12 @@ Command add_dataset_command(CLI::App& app) {
                         }
                         return;
                     }
-                    context.err(fmt::format("cryptomatte: {}: made from {} or with other settings; annotated again\n",
-                                            record_path.string(), done.render));
+                    if (!whole)
+                        context.err(fmt::format("cryptomatte: {}: its soft masks or image are missing; annotated again\n",
+                                                record_path.string()));
+                    else
+                        context.err(fmt::format("cryptomatte: {}: made from {} or with other settings; annotated again\n",
+                                                record_path.string(), done.render));
                 } catch (const Error&) {
                     context.err(fmt::format("cryptomatte: {}: broken or cut off; annotated again\n", record_path.string()));
                 }
@@ -223,6 +260,7 @@ Command add_dataset_command(CLI::App& app) {
             record.render = context.input.path.string();  // as given
             record.frames = names.size();
             record.frame_list = frame_list;
+            annotator.write_frame_files(dir, file, record, context.threads);  // before the record: it says they are whole
             write_frame_record(dir, record);
         }, batch_options(o.input, inputs, "dataset"));  // (the batch's own frames: this shard's)
 

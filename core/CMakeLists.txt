@@ -5,6 +5,7 @@ add_library(cryptomatte_core
   src/coverage_stats.cpp
   src/dataset.cpp
   src/diff.cpp
+  src/display_transform.cpp
   src/error.cpp
   src/extract.cpp
   src/file.cpp
@@ -89,7 +90,7 @@ cryptomatte_fuzz_coverage(cryptomatte_core)
 target_compile_options(cryptomatte_core PRIVATE -Wall -Wextra -Wpedantic
   $<$<BOOL:${CRYPTOMATTE_WARNINGS_AS_ERRORS}>:-Werror>)
 target_link_libraries(cryptomatte_core
-  PRIVATE OpenEXR::OpenEXR OpenEXR::OpenEXRCore PkgConfig::LIBDEFLATE ZLIB::ZLIB Imath::Imath nlohmann_json::nlohmann_json fmt::fmt Threads::Threads
+  PRIVATE OpenEXR::OpenEXR OpenEXR::OpenEXRCore PkgConfig::LIBDEFLATE PkgConfig::OCIO ZLIB::ZLIB Imath::Imath nlohmann_json::nlohmann_json fmt::fmt Threads::Threads
           ${CMAKE_DL_LIBS})
 
 # Non-EXR outputs go through OpenImageIO in a plugin that core loads on demand: linking
@@ -109,6 +110,13 @@ set(CRYPTOMATTE_PLUGIN_INSTALL_DIR ${CMAKE_INSTALL_LIBDIR}/cryptomatte)
 set_source_files_properties(src/output/image_io.cpp PROPERTIES COMPILE_DEFINITIONS
   "CRYPTOMATTE_PLUGIN_FILE=\"cryptomatte_oiio.so\";CRYPTOMATTE_PLUGIN_SUBDIR=\"${CRYPTOMATTE_PLUGIN_INSTALL_DIR}\"")
 install(TARGETS cryptomatte_oiio LIBRARY DESTINATION ${CRYPTOMATTE_PLUGIN_INSTALL_DIR})
+
+# The OpenColorIO config hosts show and write frames through when $OCIO is not set
+# (display_transform.h): found beside the program, else in the source tree.
+set(CRYPTOMATTE_SOURCE_OCIO ${CMAKE_CURRENT_SOURCE_DIR}/ocio/config.ocio CACHE INTERNAL "")
+set_source_files_properties(src/display_transform.cpp PROPERTIES COMPILE_DEFINITIONS
+  "CRYPTOMATTE_SOURCE_OCIO=\"${CRYPTOMATTE_SOURCE_OCIO}\"")
+install(FILES ocio/config.ocio DESTINATION ${CMAKE_INSTALL_DATADIR}/cryptomatte/ocio)
 
 install(TARGETS cryptomatte_core EXPORT cryptomatteTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}

@@ -10,6 +10,13 @@
 #include <cryptomatte/file.h>
 #include <cryptomatte/image_io.h>
 #include <cryptomatte/labels.h>
+#include <cryptomatte/rank_image.h>
+
+#include <ImfFrameBuffer.h>
+#include <ImfHeader.h>
+#include <ImfInputPart.h>
+#include <ImfMultiPartInputFile.h>
+#include <ImfStringAttribute.h>
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
@@ -273,7 +280,7 @@ TEST(CliDataset, BadRequestsAreUsageErrorsBeforeAnyWork) {
     EXPECT_NE(missing.err.find((dir / "none.json").string() + ": categories: cannot be read"), std::string::npos);
     const CommandResult formats = cli({"dataset", kCornell, "-o", out.string(), "--formats", "coco,yolo"});
     EXPECT_EQ(formats.exit_code, 2);
-    EXPECT_NE(formats.err.find("--formats: 'yolo' is not a format: coco, labels or panoptic, comma-separated"),
+    EXPECT_NE(formats.err.find("--formats: 'yolo' is not a format: coco, labels, panoptic or soft, comma-separated"),
               std::string::npos)
         << formats.err;
     const CommandResult select = cli({"dataset", kCornell, "-o", out.string(), "--select", "\"open"});
@@ -570,4 +577,188 @@ TEST(CliDataset, HardMasksAreTheExactCoverageThresholdedOnAnAnalyticScene) {
     EXPECT_EQ(truth["b"][6 * 32 + 18], 1);
     EXPECT_EQ(truth["b"][14 * 32 + 27], 0);
 }
+
+namespace {
+
+// Each ID's coverage at every pixel, summed over the ranks here, apart from core's mattes.
+std::map<Id, std::vector<double>> coverage_by_id(const std::string& path, const std::string& type) {
+    const CryptomatteFile file = CryptomatteFile::open(path);
+    const RankImage ranks = read_ranks(file, file.type(type));
+    const Box w = ranks.window();
+    std::map<Id, std::vector<double>> out;
+    for (int y = w.ymin; y <= w.ymax; ++y)
+        for (int x = w.xmin; x <= w.xmax; ++x)
+            for (std::size_t r = 0; r < ranks.rank_count(); ++r) {
+                const Id id = ranks.id_at(x, y, r);
+                if (id == kBackgroundId) continue;
+                std::vector<double>& plane = out[id];
+                plane.resize(std::size_t(w.width()) * w.height());
+                plane[std::size_t(y - w.ymin) * w.width() + (x - w.xmin)] += ranks.coverage_at(x, y, r);
+            }
+    return out;
+}
+
+// The smallest box holding every pixel of `plane` (w wide) that is not 0, as COCO's [x, y, w, h].
+json box_of(const std::vector<double>& plane, int w) {
+    int x0 = w, y0 = int(plane.size()), x1 = -1, y1 = -1;
+    for (std::size_t p = 0; p < plane.size(); ++p)
+        if (plane[p] != 0) {
+            const int x = int(p % std::size_t(w)), y = int(p / std::size_t(w));
+            x0 = std::min(x0, x), y0 = std::min(y0, y), x1 = std::max(x1, x), y1 = std::max(y1, y);
+        }
+    return json::array({x0, y0, x1 - x0 + 1, y1 - y0 + 1});
+}
+
+}  // namespace
+
+TEST(CliDataset, SoftMasksAreEachInstancesCoverageOverItsBox) {
+    TempDir dir;
+    const fs::path exr = dir / "shot.exr";
+    render(kScenes / "assets.json", exr, {"--resolution", "64x36"});
+    const std::map<Id, std::vector<double>> truth = coverage_by_id(exr.string(), "CryptoObject");
+    const int w = 64;
+
+    // EXR: one part per instance, named by its ID, holding its coverage over its box exactly.
+    const fs::path out = dir / "ds";
+    const CommandResult r = cli({"dataset", exr.string(), "-o", out.string(), "-l", "CryptoObject", "--formats",
+                                 "coco,soft", "-q"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const json coco = read_json(out / "instances.json");
+    ASSERT_EQ(coco["annotations"].size(), 7u);
+    Imf::MultiPartInputFile file((out / "soft" / "shot.exr").c_str());
+    ASSERT_EQ(file.parts(), 7);
+    std::map<std::string, int> part_of;
+    for (int p = 0; p < file.parts(); ++p) part_of[file.header(p).name()] = p;
+    for (const json& a : coco["annotations"]) {
+        const std::string hex = a["cryptomatte_id"];
+        SCOPED_TRACE(a["name"].get<std::string>());
+        const std::vector<double>& plane = truth.at(*parse_hex32(hex));
+        EXPECT_EQ(a["soft_mask"], json({{"file", "soft/shot.exr"}, {"bbox", box_of(plane, w)}, {"part", hex}}));
+        ASSERT_TRUE(part_of.count(hex));
+        const Imf::Header& header = file.header(part_of[hex]);
+        EXPECT_EQ(header.typedAttribute<Imf::StringAttribute>("instance").value(), a["name"].get<std::string>());
+        const Imath::Box2i box = header.dataWindow();
+        const json bbox = a["soft_mask"]["bbox"];
+        EXPECT_EQ(json::array({box.min.x, box.min.y, box.max.x - box.min.x + 1, box.max.y - box.min.y + 1}), bbox);
+        const int bw = box.max.x - box.min.x + 1, bh = box.max.y - box.min.y + 1;
+        std::vector<float> pixels(std::size_t(bw) * bh);
+        Imf::FrameBuffer fb;
+        fb.insert("A", Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(pixels.data() - box.min.x - std::ptrdiff_t(box.min.y) * bw),
+                                  sizeof(float), sizeof(float) * bw));
+        Imf::InputPart part(file, part_of[hex]);
+        part.setFrameBuffer(fb);
+        part.readPixels(box.min.y, box.max.y);
+        double wrong = 0;
+        for (int y = 0; y < bh; ++y)
+            for (int x = 0; x < bw; ++x)
+                wrong = std::max(wrong, std::abs(pixels[std::size_t(y) * bw + x] -
+                                                 plane[std::size_t(y + box.min.y) * w + x + box.min.x]));
+        EXPECT_LT(wrong, 1e-6);  // summed in float by core, in double here
+    }
+
+    // 16-bit PNGs: one per instance, the same boxes, k / 65535 nearest its coverage.
+    const fs::path png = dir / "png";
+    ASSERT_EQ(cli({"dataset", exr.string(), "-o", png.string(), "-l", "CryptoObject", "--formats", "coco,soft",
+                   "--soft-format", "png", "-q"}).exit_code, 0);
+    for (const json& a : read_json(png / "instances.json")["annotations"]) {
+        const std::string hex = a["cryptomatte_id"];
+        const std::vector<double>& plane = truth.at(*parse_hex32(hex));
+        EXPECT_EQ(a["soft_mask"], json({{"file", "soft/shot/" + hex + ".png"}, {"bbox", box_of(plane, w)}}));
+        const FloatImage mask = read_image(png / "soft" / "shot" / (hex + ".png"));
+        const json bbox = a["soft_mask"]["bbox"];
+        ASSERT_EQ(mask.window.width(), bbox[2].get<int>());
+        ASSERT_EQ(mask.window.height(), bbox[3].get<int>());
+        double wrong = 0;
+        for (int y = 0; y < mask.window.height(); ++y)
+            for (int x = 0; x < mask.window.width(); ++x) {
+                const double v = std::clamp(plane[std::size_t(y + bbox[1].get<int>()) * w + x + bbox[0].get<int>()], 0.0, 1.0);
+                wrong = std::max(wrong, std::abs(mask.at(mask.window.xmin + x, mask.window.ymin + y) - v));
+            }
+        EXPECT_LE(wrong, 0.5 / 65535 + 1e-6) << hex;
+    }
+
+    // Resumed: a frame whose soft masks went missing is annotated again, and they come back.
+    const std::string before = file_text(out / "soft" / "shot.exr");
+    fs::remove(out / "soft" / "shot.exr");
+    const CommandResult resumed = cli({"dataset", exr.string(), "-o", out.string(), "-l", "CryptoObject", "--formats",
+                                       "coco,soft", "--skip-existing", "-q"});
+    ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
+    EXPECT_EQ(resumed.err, "cryptomatte: " + (out / "cryptomatte-frames" / "shot.json").string() +
+                               ": its soft masks or image are missing; annotated again\n");
+    EXPECT_EQ(file_text(out / "soft" / "shot.exr"), before);
+    // Again without soft masks: they are no longer part of the dataset, and go.
+    ASSERT_EQ(cli({"dataset", exr.string(), "-o", out.string(), "-l", "CryptoObject", "--overwrite", "-q"}).exit_code, 0);
+    EXPECT_FALSE(fs::exists(out / "soft" / "shot.exr"));
+    EXPECT_FALSE(read_json(out / "instances.json")["annotations"][0].contains("soft_mask"));
+    // A merge cannot make soft masks the shards lack.
+    const CommandResult merge = cli({"dataset", "merge", out.string(), "-o", (dir / "m").string(), "--formats", "soft"});
+    EXPECT_EQ(merge.exit_code, 1);
+    EXPECT_EQ(merge.err, "cryptomatte: error: " + out.string() +
+                             ": frame shot has no soft masks: they are made with the records (dataset --formats soft), "
+                             "never by a merge\n");
+}
+
+namespace {
+
+// The sRGB encoding (IEC 61966-2-1), written here apart from core's.
+double srgb(double v) { return v <= 0.0031308 ? 12.92 * std::max(v, 0.0) : 1.055 * std::pow(v, 1 / 2.4) - 0.055; }
+
+}  // namespace
+
+TEST(CliDataset, ImagesAreTheBeautyThroughTheViewAs8BitPngs) {
+    TempDir dir;
+    const std::string frames = (dir / "shot.####.exr").string();
+    render(kScenes / "assets.json", dir / "shot.0001.exr", {"--resolution", "64x36"});
+    render(kScenes / "motion.json", dir / "shot.0002.exr", {"--resolution", "64x36"});
+    const fs::path out = dir / "ds";
+    const CommandResult r = cli({"dataset", frames, "-o", out.string(), "-l", "CryptoObject", "--formats",
+                                 "coco,labels,panoptic,soft", "--image", "-q"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const fs::path raw = dir / "raw";
+    ASSERT_EQ(cli({"dataset", frames, "-o", raw.string(), "-l", "CryptoObject", "--image", "--view", "Raw", "-q"})
+                  .exit_code, 0);
+    for (int f = 1; f <= 2; ++f) {
+        const std::string name = fmt::format("shot.{:04d}", f);
+        SCOPED_TRACE(name);
+        const FloatImage beauty = read_image(dir / (name + ".exr"));
+        const FloatImage png = read_image(out / "images" / (name + ".png"));
+        const FloatImage linear = read_image(raw / "images" / (name + ".png"));
+        ASSERT_EQ(png.channels, (std::vector<std::string>{"R", "G", "B"}));
+        ASSERT_EQ(png.window, beauty.display_window);
+        std::size_t wrong = 0, wrong_raw = 0;
+        for (int c = 0; c < 3; ++c)
+            for (int y = 0; y < 36; ++y)
+                for (int x = 0; x < 64; ++x) {
+                    const double v = beauty.at(x, y, *beauty.find_channel(std::string(1, "RGB"[c])));
+                    const double expected = std::lround(std::clamp(srgb(v), 0.0, 1.0) * 255) / 255.0;
+                    const double expected_raw = std::lround(std::clamp(v, 0.0, 1.0) * 255) / 255.0;
+                    // 8 bits: the value and its neighbour code either side of a rounding edge.
+                    wrong += std::abs(png.at(x, y, std::size_t(c)) - expected) > 1.01 / 255;
+                    wrong_raw += std::abs(linear.at(x, y, std::size_t(c)) - expected_raw) > 1.01 / 255;
+                }
+        EXPECT_EQ(wrong, 0u);
+        EXPECT_EQ(wrong_raw, 0u);
+    }
+    // COCO's file_name is the image's, under images/.
+    const json coco = read_json(out / "instances.json");
+    EXPECT_EQ(coco["images"][0]["file_name"], "shot.0001.png");
+    EXPECT_TRUE(fs::is_regular_file(out / "images" / "shot.0001.png"));
+
+    // A layer the frame lacks is a bad frame, and the rest go on; a view the config lacks, before any work.
+    const CommandResult nope = cli({"dataset", (dir / "shot.0001.exr").string(), "-o", (dir / "bad").string(), "-l",
+                                    "CryptoObject", "--image", "diffuse", "-q"});
+    EXPECT_EQ(nope.exit_code, 1);
+    EXPECT_NE(nope.err.find((dir / "shot.0001.exr").string() + ": --image: no colour layer diffuse; its colour layers: "
+                                                                "R, G, B"),
+              std::string::npos)
+        << nope.err;
+    const CommandResult view = cli({"dataset", frames, "-o", (dir / "bad").string(), "--image", "--view", "Filmic"});
+    EXPECT_EQ(view.exit_code, 2);
+    EXPECT_NE(view.err.find("has no display / view sRGB / Filmic; it has sRGB / Standard, sRGB / Raw"), std::string::npos)
+        << view.err;
+    const CommandResult alone = cli({"dataset", frames, "-o", (dir / "bad").string(), "--view", "Raw"});
+    EXPECT_EQ(alone.exit_code, 2);
+    EXPECT_NE(alone.err.find("--display and --view are for --image"), std::string::npos) << alone.err;
+}
 #endif
+

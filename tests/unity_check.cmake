@@ -5,7 +5,7 @@
 #   MODE=alone     every source on its own: none compiles only because a neighbour in its unity
 #                  unit included what it needs.
 #   cmake -DMODE=one-unit -DCOMPILER=c++ -DSOURCES="a.cpp;b.cpp" -DINCLUDES="dir;dir" -DOUT=all.cpp -P unity_check.cmake
-set(flags -std=c++20 -fsyntax-only "-DCRYPTOMATTE_PLUGIN_FILE=\"unity_check\"" "-DCRYPTOMATTE_PLUGIN_SUBDIR=\"unity_check\"")
+set(flags -std=c++20 -fsyntax-only "-DCRYPTOMATTE_PLUGIN_FILE=\"unity_check\"" "-DCRYPTOMATTE_PLUGIN_SUBDIR=\"unity_check\"" "-DCRYPTOMATTE_SOURCE_OCIO=\"unity_check\"")
 foreach(dir IN LISTS INCLUDES)
   list(APPEND flags "-I${dir}")
 endforeach()

@@ -1,8 +1,6 @@
 # The Qt 6 viewer, tev-style: a Qt-free model over core (model/), and a canvas and a window
-# that only draw and wire (app/). Needs qt6-base-dev and libopencolorio-dev.
+# that only draw and wire (app/). Needs qt6-base-dev; colour management is core's (OpenColorIO).
 find_package(Qt6 REQUIRED COMPONENTS Widgets Test)
-# Debian 12's OpenColorIO CMake config is broken; its pkg-config file is sound.
-pkg_check_modules(OCIO REQUIRED IMPORTED_TARGET OpenColorIO)
 
 set(_viewer_warnings -Wall -Wextra -Wpedantic $<$<BOOL:${CRYPTOMATTE_WARNINGS_AS_ERRORS}>:-Werror>)
 
@@ -11,7 +9,6 @@ add_library(cryptomatte_viewer_model STATIC
   model/allocator.cpp
   model/display_image.cpp
   model/display_renderer.cpp
-  model/display_transform.cpp
   model/frame_cache.cpp
   model/frame_loader.cpp
   model/image_model.cpp
@@ -24,7 +21,7 @@ add_library(cryptomatte_viewer_model STATIC
 target_include_directories(cryptomatte_viewer_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(cryptomatte_viewer_model
   PUBLIC cryptomatte::core Threads::Threads
-  PRIVATE PkgConfig::OCIO fmt::fmt)
+  PRIVATE fmt::fmt)
 target_compile_options(cryptomatte_viewer_model PRIVATE ${_viewer_warnings})
 
 # The widgets, in a library so the tests drive the same window the executable shows.
@@ -41,7 +38,7 @@ set_target_properties(cryptomatte_viewer_ui PROPERTIES AUTOMOC ON)
 target_link_libraries(cryptomatte_viewer_ui PUBLIC cryptomatte_viewer_model Qt6::Widgets)
 target_compile_options(cryptomatte_viewer_ui PRIVATE ${_viewer_warnings})
 
-set(CRYPTOMATTE_VIEWER_SOURCE_OCIO ${CMAKE_CURRENT_SOURCE_DIR}/ocio/config.ocio)
+set(CRYPTOMATTE_VIEWER_SOURCE_OCIO ${CRYPTOMATTE_SOURCE_OCIO})
 
 add_executable(cryptomatte_viewer app/main.cpp)
 set_target_properties(cryptomatte_viewer PROPERTIES OUTPUT_NAME cryptomatte-viewer)
@@ -52,7 +49,6 @@ target_compile_definitions(cryptomatte_viewer PRIVATE
 target_compile_options(cryptomatte_viewer PRIVATE ${_viewer_warnings})
 
 install(TARGETS cryptomatte_viewer RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(FILES ocio/config.ocio DESTINATION ${CMAKE_INSTALL_DATADIR}/cryptomatte/ocio)
 
 # Picking and first-image times on a generated 4K file; run by hand, never by ctest.
 if(CRYPTOMATTE_BUILD_BENCHMARKS)

@@ -118,6 +118,7 @@ FrameAnnotations annotate_frame(const CryptomatteFile& file, const CryptomatteTy
                                 display.height()));
     const LabelMap labels = compute_labels(file, type, options.selected, std::nullopt, threads);
     FrameAnnotations out;
+    out.display = labels.window;
     out.width = labels.window.width();
     out.height = labels.window.height();
     std::vector<CocoRle> masks = coco_rle_of_labels(labels.labels.data(), out.width, out.height,

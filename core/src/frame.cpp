@@ -22,7 +22,15 @@ bool is_cryptomatte_attribute(std::string_view name) {
 }
 
 
-FloatImage read_other_channels(const CryptomatteFile& file) {
+// The channels that are neither ranks nor previews of a usable type, as Frame::image names
+// them, and the parts they are in.
+struct ImageChannels {
+    std::vector<ChannelRef> channels;
+    std::vector<std::string> names;
+    std::vector<Box> windows;  // of each one's part
+};
+
+ImageChannels plan_image_channels(const CryptomatteFile& file) {
     const detail::FileHeaders& headers = detail::file_headers(file);
 
     // Rank and preview channels of every usable type stay out of the image; those of a type
@@ -37,32 +45,33 @@ FloatImage read_other_channels(const CryptomatteFile& file) {
         for (const ChannelRef& c : t.layout.preview) taken.emplace(c.part, c.name);
     }
 
-    std::vector<ChannelRef> channels;
-    std::vector<std::string> names;
+    ImageChannels plan;
     std::set<std::string> seen;
-    Box window;
     for (std::size_t p = 0; p < headers.parts.size(); ++p) {
         const detail::PartHeader& header = headers.parts[p];
-        bool used = false;
         for (const detail::PartChannel& c : header.channels) {
             if (taken.count({static_cast<int>(p), c.name}) || c.x_sampling != 1 || c.y_sampling != 1) continue;
             // The same channel name in two parts: keep both, the later one by part name.
             std::string name = detail::claim_channel_name(seen, header.name, c.name);
             if (name.empty()) continue;
-            channels.push_back({static_cast<int>(p), c.name, ChannelType::Float});
-            names.push_back(std::move(name));
-            used = true;
+            plan.channels.push_back({static_cast<int>(p), c.name, ChannelType::Float});
+            plan.names.push_back(std::move(name));
+            plan.windows.push_back(header.data_window);
         }
-        if (!used) continue;
-        window = window.united(header.data_window);
     }
+    return plan;
+}
 
+FloatImage read_planned_channels(const CryptomatteFile& file, const ImageChannels& plan) {
+    const detail::FileHeaders& headers = detail::file_headers(file);
+    Box window;
+    for (const Box& w : plan.windows) window = window.united(w);
     detail::refuse_huge_union(window, file.path().string());
     const detail::PartHeader& first = headers.parts.front();
-    FloatImage image(channels.empty() ? Box{} : window, first.display_window, names);
+    FloatImage image(plan.channels.empty() ? Box{} : window, first.display_window, plan.names);
     for (const auto& [name, value] : first.strings)
         if (!is_cryptomatte_attribute(name)) image.metadata[std::string(name)] = std::string(value);
-    if (channels.empty()) return image;
+    if (plan.channels.empty()) return image;
 
     // OpenEXR's reader decodes them; it reads the header again, so only when there is something to read.
     auto exr = detail::open_exr(file);
@@ -70,8 +79,9 @@ FloatImage read_other_channels(const CryptomatteFile& file) {
     for (int y0 = window.ymin; y0 <= window.ymax; y0 += kBlock) {
         const int y1 = std::min(window.ymax, y0 + kBlock - 1);
         std::vector<float*> planes;
-        for (std::size_t c = 0; c < channels.size(); ++c) planes.push_back(image.plane(c) + image.index(window.xmin, y0));
-        detail::read_channel_rows(*exr, channels, window, y0, y1, planes, file.path().string(), {});
+        for (std::size_t c = 0; c < plan.channels.size(); ++c)
+            planes.push_back(image.plane(c) + image.index(window.xmin, y0));
+        detail::read_channel_rows(*exr, plan.channels, window, y0, y1, planes, file.path().string(), {});
     }
     return image;
 }
@@ -144,7 +154,7 @@ Frame load_frame(const CryptomatteFile& file, const FrameLoadOptions& options, i
     }
     for (const std::string& name : options.types)
         if (!frame.find_cryptomatte(name)) file.type(name);  // names the missing type
-    if (options.image_channels) frame.image = read_other_channels(file);
+    if (options.image_channels) frame.image = read_planned_channels(file, plan_image_channels(file));
     else if (!frame.cryptomattes.empty())
         frame.image.display_window = frame.cryptomattes.front().ranks->display_window();
     return frame;
@@ -174,6 +184,23 @@ void write_frame(const std::filesystem::path& path, Frame frame, const Cryptomat
             type.ranks = std::make_shared<const RankImage>(type.ranks->cropped(window));
     if (with_image && frame.image.window != window) frame.image = frame.image.cropped(window);
     write_cryptomatte_exr(path, frame.cryptomattes, with_image ? &frame.image : nullptr, options, threads);
+}
+
+std::vector<std::string> image_channel_names(const CryptomatteFile& file) { return plan_image_channels(file).names; }
+
+FloatImage read_image_channels(const CryptomatteFile& file, const std::vector<std::string>& names) {
+    const ImageChannels all = plan_image_channels(file);
+    ImageChannels wanted;
+    for (const std::string& name : names) {
+        const auto at = std::find(all.names.begin(), all.names.end(), name);
+        if (at == all.names.end())
+            throw Error(file.path().string(), {}, fmt::format("no image channel {}", name));
+        const auto i = static_cast<std::size_t>(at - all.names.begin());
+        wanted.channels.push_back(all.channels[i]);
+        wanted.names.push_back(all.names[i]);
+        wanted.windows.push_back(all.windows[i]);
+    }
+    return read_planned_channels(file, wanted);
 }
 
 }  // namespace cryptomatte

@@ -122,3 +122,37 @@ def test_export_dask_on_a_local_cluster_is_byte_for_byte_the_command(tmp_path):
     for relative in made:
         assert (tmp_path / "cli" / relative).read_bytes() == (tmp_path / "dask" / relative).read_bytes(), relative
     assert cryptomatte.dataset.frames_of(str(tmp_path / "shot.####.exr"), "2-3") == [(renders[1], 2), (renders[2], 3)]
+
+
+@pytest.mark.skipif(not (CLI and os.path.exists(CLI)), reason="the cryptomatte CLI is not built")
+def test_soft_masks_and_images_written_with_each_frame_are_byte_for_byte_the_command(tmp_path):
+    distributed = pytest.importorskip("distributed")
+    for f in range(1, 4):
+        shutil.copyfile(SPECIAL if f == 2 else CORNELL, tmp_path / f"shot.{f:04d}.exr")
+    pattern = str(tmp_path / "shot.####.exr")
+    command = subprocess.run([CLI, "dataset", pattern, "-o", str(tmp_path / "cli"), "--formats", "coco,soft",
+                              "--image", "-q"], capture_output=True, text=True)
+    assert command.returncode == 0, command.stderr
+    made = sorted(p.relative_to(tmp_path / "cli") for p in (tmp_path / "cli").rglob("*") if p.is_file())
+    assert len(made) == 1 + 3 + 3 + 3  # instances.json, records, soft masks, images
+    # By hand: annotate writes the frame's own files into out_dir, write assembles.
+    out = tmp_path / "py"
+    results = [cryptomatte.dataset.annotate(path, image_id=i + 1, frame=frame, soft="exr", image=True, out_dir=out)
+               for i, (path, frame) in enumerate(cryptomatte.dataset.frames_of(pattern))]
+    assert results[0]["soft"] == "exr" and results[0]["image"] is True
+    cryptomatte.dataset.write(results, out, formats="coco,soft")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                  dashboard_address=None) as cluster, distributed.Client(cluster) as client:
+        cryptomatte.dataset.export_dask(pattern, tmp_path / "dask", client=client, formats="coco,soft", image=True)
+    for folder in ("py", "dask"):
+        assert made == sorted(p.relative_to(tmp_path / folder) for p in (tmp_path / folder).rglob("*") if p.is_file())
+        for relative in made:
+            assert (tmp_path / "cli" / relative).read_bytes() == (tmp_path / folder / relative).read_bytes(), relative
+    # Soft masks and images need the folder; a write of soft masks the records lack is refused.
+    with pytest.raises(ValueError, match="give out_dir"):
+        cryptomatte.dataset.annotate(str(CORNELL), soft="exr")
+    plain = cryptomatte.dataset.annotate(str(CORNELL))
+    with pytest.raises(cryptomatte.Error, match="has no soft masks"):
+        cryptomatte.dataset.write([plain], tmp_path / "bad", formats="coco,soft")
+    with pytest.raises(cryptomatte.Error, match="holds a dataset already"):
+        cryptomatte.dataset.export_dask(pattern, tmp_path / "dask", client=None, formats="coco")

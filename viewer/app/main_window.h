@@ -5,7 +5,7 @@
 
 #include "model/display_renderer.h"
 #include "model/frame_cache.h"
-#include "model/display_transform.h"
+#include <cryptomatte/display_transform.h>
 #include "model/frame_loader.h"
 #include "model/image_model.h"
 #include "model/image_source.h"

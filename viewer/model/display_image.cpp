@@ -30,7 +30,7 @@ std::uint32_t pack(const float* rgb) noexcept {
 }
 
 struct ChannelMap {
-    std::optional<std::size_t> rgb[3];
+    std::array<std::optional<std::size_t>, 3> rgb;
     // A one-channel image (a matte): grey, and mostly exactly 0 or 1, whose display colours are
     // converted once; only the values between go through the transform per pixel.
     bool grey = false;
@@ -87,18 +87,8 @@ void convert_row(const FloatImage& image, const ChannelMap& map, const Box& disp
         return;
     }
     const auto width = static_cast<std::size_t>(display.width());
-    std::vector<float> rgb(3 * width, 0.0f);
-    const Box& w = image.window;
-    if (y >= w.ymin && y <= w.ymax && !w.empty()) {
-        const int x0 = std::max(w.xmin, display.xmin), x1 = std::min(w.xmax, display.xmax);
-        for (int c = 0; c < 3; ++c) {
-            if (!map.rgb[c]) continue;
-            const float* plane = image.plane(*map.rgb[c]);
-            for (int x = x0; x <= x1; ++x)
-                rgb[3 * static_cast<std::size_t>(x - display.xmin) + c] = plane[image.index(x, y)];
-        }
-    }
-    transform.apply(rgb.data(), width);
+    std::vector<float> rgb(3 * width);
+    display_row(image, map.rgb, display, transform, y, rgb.data());
     for (std::size_t i = 0; i < width; ++i) out[i] = pack(&rgb[3 * i]);
 }
 

@@ -3,7 +3,7 @@
 // band by band; `row_valid` says which are real so the canvas can stretch the others.
 #pragma once
 
-#include "model/display_transform.h"
+#include <cryptomatte/display_transform.h>
 
 #include <cryptomatte/image.h>
 

@@ -5,7 +5,7 @@
 #include "fixtures.h"
 
 #include "model/display_renderer.h"
-#include "model/display_transform.h"
+#include <cryptomatte/display_transform.h>
 #include "model/image_source.h"
 
 #include <cryptomatte/error.h>

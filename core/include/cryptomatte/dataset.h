@@ -7,6 +7,7 @@
 #include <cryptomatte/error.h>
 #include <cryptomatte/file.h>
 #include <cryptomatte/id.h>
+#include <cryptomatte/image.h>
 #include <cryptomatte/manifest.h>
 #include <cryptomatte/matte_list.h>
 
@@ -63,10 +64,14 @@ struct DatasetInstance {
     std::string category;
     CocoRle mask;          // the pixels it dominates, over the display window
     double coverage = 0;   // its coverage summed over those pixels
+    // Where it has any coverage, in display coordinates: its soft mask's box. Found only when
+    // soft masks are made (DatasetAnnotator::write_frame_files); empty otherwise.
+    Box coverage_box;
 };
 
 struct FrameAnnotations {
-    int width = 0;  // of the display window: the image COCO describes
+    Box display;    // the display window: the image COCO describes
+    int width = 0;  // of the display window
     int height = 0;
     std::vector<DatasetInstance> instances;  // in ascending ID order
     std::size_t uncategorised = 0;           // instances no category entry selects: left out

@@ -7,17 +7,22 @@
 //             unlabelled) and DIR/labels.json, the index of every instance and category;
 //   - panoptic: DIR/panoptic/NAME.png (8-bit RGB, segment id R + 256·G + 256²·B, 0 unlabelled)
 //             and DIR/panoptic.json, COCO's panoptic segments_info.
+// Soft masks (DIR/soft/NAME.exr, one part per instance, or DIR/soft/NAME/ID.png) and images
+// (DIR/images/NAME.png) come from the render itself, so they are written with the frame's
+// record, before it: a record on disk means its frame's files are whole.
 // Instance and category indices, image and annotation ids depend only on the records
 // assembled, never on the order the frames ran in.
 #pragma once
 
 #include <cryptomatte/dataset.h>
+#include <cryptomatte/display_transform.h>
 #include <cryptomatte/file.h>
 #include <cryptomatte/matte_list.h>
 
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -41,7 +46,15 @@ struct FrameRecord {
     std::size_t frames = 0;
     std::string frame_list;
     FrameAnnotations annotations;
+    // What was written with the record (DatasetAnnotator::write_frame_files): the soft masks'
+    // format ("exr", "png", or "" for none), and whether DIR/images/NAME.png was.
+    std::string soft;
+    bool image = false;
 };
+
+// How soft masks are written: float EXR, one part per instance over its box (the cropped
+// layout of `extract --layout parts`), or a 16-bit PNG per instance, cropped the same.
+enum class SoftMaskFormat { Exr, Png };
 
 // What a dataset's frames are annotated with, as a host asks for it.
 struct DatasetRequest {
@@ -51,6 +64,15 @@ struct DatasetRequest {
     bool categories_from_namespace = false;
     std::uint64_t min_area = 1;
     OpenOptions open;
+    // Soft masks: each instance's coverage over its box.
+    bool soft = false;
+    SoftMaskFormat soft_format = SoftMaskFormat::Exr;
+    // The frame as an 8-bit PNG through the OpenColorIO display/view transform: the colour
+    // layer `image_layer` (a ColourLayer's label or name; empty: the beauty, find_beauty's).
+    bool image = false;
+    std::string image_layer;
+    std::string display;  // empty: the config's default display, and its default view
+    std::string view;
 };
 
 // Annotates frames into records, the one way every host does (the CLI, Python, a Dask worker):
@@ -66,15 +88,24 @@ public:
     const DatasetRequest& request() const noexcept { return request_; }
 
     // The record of one frame, `image_id` its place among the renders. The file's and the
-    // type's warnings, and the selection's, go to `warnings`.
+    // type's warnings, and the selection's, go to `warnings`. Pure: nothing is written.
     FrameRecord annotate(const CryptomatteFile& file, std::size_t image_id, std::optional<int> frame,
                          Warnings* warnings, int threads = 0) const;
     FrameRecord annotate(const std::filesystem::path& render, std::size_t image_id, std::optional<int> frame = {},
                          Warnings* warnings = nullptr, int threads = 0) const;
 
+    // Whether the request makes files of the frame's own (soft masks, an image).
+    bool writes_frame_files() const noexcept { return request_.soft || request_.image; }
+    // Writes the soft masks and the image the request asks for into `dir`, all of them whole or
+    // none, and says so in `record` (its instances' coverage boxes, FrameRecord::soft, ::image).
+    // A frame without the colour layer asked for is an Error naming it and the layers it has.
+    void write_frame_files(const std::filesystem::path& dir, const CryptomatteFile& file, FrameRecord& record,
+                           int threads = 0) const;
+
 private:
     DatasetRequest request_;
     CategoryMap categories_;
+    std::shared_ptr<const DisplayTransform> display_;
     std::optional<MatteList> selection_;
     std::string settings_;
     std::vector<std::string> declared_;
@@ -93,6 +124,8 @@ FrameRecord parse_frame_record(std::string_view text, const std::filesystem::pat
 std::filesystem::path frame_record_path(const std::filesystem::path& dir, std::string_view name);
 // Written whole or not at all, making the folders.
 void write_frame_record(const std::filesystem::path& dir, const FrameRecord& record);
+// The files a record says were written with it (soft masks, image), in `dir`.
+std::vector<std::filesystem::path> frame_files(const std::filesystem::path& dir, const FrameRecord& record);
 // A record that is not one (unreadable, broken, of an unknown version, or named otherwise than
 // its file) is an Error naming it.
 FrameRecord read_frame_record(const std::filesystem::path& path);
@@ -101,10 +134,11 @@ struct DatasetFormats {
     bool coco = true;
     bool labels = false;
     bool panoptic = false;
+    bool soft = false;  // made with the records (DatasetRequest::soft), listed by instances.json
 };
 
-// "coco", "labels", "panoptic" or several, comma-separated; an Error (code "bad-formats")
-// names the one that is not a format.
+// "coco", "labels", "panoptic", "soft" or several, comma-separated; an Error (code
+// "bad-formats") names the one that is not a format.
 DatasetFormats parse_dataset_formats(std::string_view text);
 
 struct DatasetSpec {

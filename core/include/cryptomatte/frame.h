@@ -73,4 +73,11 @@ struct FrameLoadOptions {
 // The ranks of each type are its whole data window, overscan included.
 Frame load_frame(const CryptomatteFile& file, const FrameLoadOptions& options = {}, int threads = 0);
 
+// The names Frame::image gives the file's other channels, without reading a pixel: for a host
+// to find a colour layer (colour_layers, find_beauty) before reading it.
+std::vector<std::string> image_channel_names(const CryptomatteFile& file);
+// Those channels of Frame::image alone (each one of image_channel_names()), over the union of
+// their parts' data windows, with the header's attributes. An Error names a missing one.
+FloatImage read_image_channels(const CryptomatteFile& file, const std::vector<std::string>& names);
+
 }  // namespace cryptomatte

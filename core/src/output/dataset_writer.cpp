@@ -1,8 +1,11 @@
 #include <cryptomatte/dataset_writer.h>
+#include <cryptomatte/frame.h>
 #include <cryptomatte/image_io.h>
+#include <cryptomatte/matte.h>
 #include <cryptomatte/rank_image.h>
 
 #include "atomic_write.h"
+#include "exr_layouts.h"
 #include "oiio_plugin.h"
 
 #include <fmt/format.h>
@@ -23,13 +26,29 @@ using RecordJson = nlohmann::ordered_json;  // unity builds: a name no other fil
 
 namespace {
 
-constexpr int kRecordVersion = 2;
+constexpr int kRecordVersion = 3;
 constexpr std::size_t kMostLabels = 65535;  // 16-bit PNGs, 0 unlabelled
 
 // A name of its own, so that --overwrite never takes a folder a person made.
 fs::path records_dir(const fs::path& dir) { return dir / "cryptomatte-frames"; }
 fs::path labels_dir(const fs::path& dir) { return dir / "labels"; }
 fs::path panoptic_dir(const fs::path& dir) { return dir / "panoptic"; }
+fs::path soft_dir(const fs::path& dir) { return dir / "soft"; }
+fs::path images_dir(const fs::path& dir) { return dir / "images"; }
+
+// A soft mask's file (or part) is named by the instance's ID: unique in a frame, and a file name
+// whatever the name is.
+fs::path soft_exr_path(const fs::path& dir, std::string_view name) { return soft_dir(dir) / (std::string(name) + ".exr"); }
+fs::path soft_png_path(const fs::path& dir, std::string_view name, Id id) {
+    return soft_dir(dir) / std::string(name) / (id_to_hex(id) + ".png");
+}
+fs::path image_path(const fs::path& dir, std::string_view name) { return images_dir(dir) / (std::string(name) + ".png"); }
+
+// A box in display coordinates as COCO's [x, y, w, h] from the display window's corner.
+RecordJson coco_box(const Box& box, const Box& display) {
+    if (box.empty()) return RecordJson::array({0, 0, 0, 0});
+    return RecordJson::array({box.xmin - display.xmin, box.ymin - display.ymin, box.width(), box.height()});
+}
 
 // Each pixel of the instances' masks set to `value(instance)` in a plane of the frame, row-major.
 template <typename Value>
@@ -96,6 +115,18 @@ std::vector<fs::path> dataset_files(const fs::path& dir) {
         for (const fs::directory_entry& e : fs::directory_iterator(panoptic_dir(dir), ec))
             if (e.path().extension() == ".png" && fs::exists(frame_record_path(dir, e.path().stem().string()), ec))
                 files.push_back(e.path());
+    // So are soft/NAME.exr, soft/NAME/*.png and images/NAME.png.
+    const auto has_record = [&](const std::string& name) { return fs::exists(frame_record_path(dir, name), ec); };
+    if (fs::is_directory(soft_dir(dir), ec))
+        for (const fs::directory_entry& e : fs::directory_iterator(soft_dir(dir), ec)) {
+            if (e.path().extension() == ".exr" && has_record(e.path().stem().string())) files.push_back(e.path());
+            if (e.is_directory(ec) && has_record(e.path().filename().string()))
+                for (const fs::directory_entry& f : fs::directory_iterator(e.path(), ec))
+                    if (f.path().extension() == ".png") files.push_back(f.path());
+        }
+    if (fs::is_directory(images_dir(dir), ec))
+        for (const fs::directory_entry& e : fs::directory_iterator(images_dir(dir), ec))
+            if (e.path().extension() == ".png" && has_record(e.path().stem().string())) files.push_back(e.path());
     std::sort(files.begin(), files.end());
     return files;
 }
@@ -103,7 +134,7 @@ std::vector<fs::path> dataset_files(const fs::path& dir) {
 }  // namespace
 
 DatasetFormats parse_dataset_formats(std::string_view text) {
-    DatasetFormats formats{false, false, false};
+    DatasetFormats formats{false, false, false, false};
     std::size_t start = 0;
     while (start <= text.size()) {
         const std::size_t comma = std::min(text.find(',', start), text.size());
@@ -114,8 +145,11 @@ DatasetFormats parse_dataset_formats(std::string_view text) {
             formats.labels = true;
         else if (name == "panoptic")
             formats.panoptic = true;
+        else if (name == "soft")
+            formats.soft = true;
         else
-            throw Error({}, {}, fmt::format("'{}' is not a format: coco, labels or panoptic, comma-separated", name),
+            throw Error({}, {},
+                        fmt::format("'{}' is not a format: coco, labels, panoptic or soft, comma-separated", name),
                         "bad-formats");
         start = comma + 1;
     }
@@ -144,13 +178,37 @@ DatasetAnnotator::DatasetAnnotator(DatasetRequest request) : request_(std::move(
     if (request_.categories_from_namespace) categories_ = CategoryMap::by_namespace();
     if (!request_.select.empty()) selection_ = MatteList::parse(request_.select);
     declared_ = categories_.declared();
+    std::string colour;
+    if (request_.image) {
+        auto transform = std::make_shared<DisplayTransform>(DisplayTransform::create());
+        if (!request_.display.empty() || !request_.view.empty()) {
+            const std::string display = request_.display.empty() ? transform->display() : request_.display;
+            const std::vector<std::string> views = transform->views(display);
+            const std::string view = !request_.view.empty() ? request_.view : views.empty() ? "" : views.front();
+            if (std::find(views.begin(), views.end(), view) == views.end()) {
+                std::string known;
+                for (const std::string& d : transform->displays())
+                    for (const std::string& v : transform->views(d)) known += (known.empty() ? "" : ", ") + d + " / " + v;
+                throw Error(transform->config_path().string(), {},
+                            fmt::format("{} has no display / view {} / {}; it has {}", transform->description(),
+                                        display, view, known),
+                            "bad-display");
+            }
+            transform->set_display_view(display, view);
+        }
+        colour = transform->description();
+        display_ = std::move(transform);
+    }
     settings_ = RecordJson{{"type", request_.type},
                            {"select", request_.select},
                            {"categories", map_text},
                            {"categories_from", request_.categories_from_namespace ? "namespace" : ""},
                            {"min_area", request_.min_area},
                            {"allow_half", request_.open.allow_half_ranks},
-                           {"no_manifest", !request_.open.load_manifests}}
+                           {"no_manifest", !request_.open.load_manifests},
+                           {"soft", !request_.soft ? "" : request_.soft_format == SoftMaskFormat::Exr ? "exr" : "png"},
+                           {"image", request_.image ? (request_.image_layer.empty() ? "beauty" : "layer " + request_.image_layer) : ""},
+                           {"colour", colour}}
                     .dump();
 }
 
@@ -187,19 +245,102 @@ FrameRecord DatasetAnnotator::annotate(const fs::path& render, std::size_t image
     return annotate(CryptomatteFile::open(render, open), image_id, frame, warnings, threads);
 }
 
+void DatasetAnnotator::write_frame_files(const fs::path& dir, const CryptomatteFile& file, FrameRecord& record,
+                                         int threads) const {
+    if (!writes_frame_files()) return;
+    const CryptomatteType& type = file.type(request_.type);
+    FrameAnnotations& a = record.annotations;
+    std::vector<FloatImage> softs;
+    if (request_.soft) {
+        std::vector<IdSet> sets;
+        for (const DatasetInstance& i : a.instances) sets.push_back(IdSet{i.id});
+        softs = compute_cropped_mattes(file, type, sets, {}, std::vector<std::string>(sets.size(), "A"), std::nullopt,
+                                       threads);
+        for (std::size_t k = 0; k < softs.size(); ++k) a.instances[k].coverage_box = softs[k].window;
+    }
+    FloatImage image;
+    if (request_.image) {
+        const std::vector<ColourLayer> layers = colour_layers(image_channel_names(file));
+        std::optional<ColourLayer> layer;
+        if (request_.image_layer.empty())
+            layer = find_beauty(layers);
+        else
+            for (const ColourLayer& l : layers)
+                if (!layer && (l.label() == request_.image_layer || l.name == request_.image_layer)) layer = l;
+        if (!layer) {
+            std::string names;
+            for (const ColourLayer& l : layers) names += (names.empty() ? "" : ", ") + l.label();
+            throw Error(file.path().string(), {},
+                        fmt::format("--image: {}; its colour layers: {}",
+                                    request_.image_layer.empty() ? "no beauty to write"
+                                                                 : "no colour layer " + request_.image_layer,
+                                    names.empty() ? "none" : names));
+        }
+        const FloatImage channels = read_image_channels(file, {layer->rgb.begin(), layer->rgb.end()});
+        image = to_display_rgb(channels, layer->rgb, *display_, threads);
+        image.metadata[CRYPTOMATTE_PNG_BITS_KEY] = "8";
+    }
+
+    // Every file of the frame a temporary until all are whole.
+    detail::OutputGroup group;
+    std::vector<fs::path> paths;
+    const auto add = [&](const fs::path& path) {
+        check_output_path(path);
+        group.add(path);
+        paths.push_back(path);
+        return group.temporary(paths.size() - 1);
+    };
+    group.write([&] {
+        if (request_.soft && request_.soft_format == SoftMaskFormat::Exr) {
+            std::vector<std::string> parts;
+            for (std::size_t k = 0; k < softs.size(); ++k) {
+                parts.push_back(id_to_hex(a.instances[k].id));
+                softs[k].metadata["instance"] = a.instances[k].name;
+                softs[k].metadata["category"] = a.instances[k].category;
+            }
+            write_exr_parts(add(soft_exr_path(dir, record.name)), softs, parts, {}, threads);
+        } else if (request_.soft) {
+            for (std::size_t k = 0; k < softs.size(); ++k) {
+                // A PNG has no empty image: an instance without coverage is one pixel of 0.
+                FloatImage& soft = softs[k];
+                if (soft.window.empty()) soft = FloatImage(Box{0, 0, 0, 0}, Box{0, 0, 0, 0}, {"A"});
+                soft.display_window = soft.window;  // the PNG is the box; instances.json says where it is
+                write_image(add(soft_png_path(dir, record.name, a.instances[k].id)), soft, {}, threads);
+            }
+        }
+        if (request_.image) write_image(add(image_path(dir, record.name)), image, {}, threads);
+    });
+    record.soft = !request_.soft ? "" : request_.soft_format == SoftMaskFormat::Exr ? "exr" : "png";
+    record.image = request_.image;
+}
+
+std::vector<fs::path> frame_files(const fs::path& dir, const FrameRecord& record) {
+    std::vector<fs::path> files;
+    if (record.soft == "exr") files.push_back(soft_exr_path(dir, record.name));
+    if (record.soft == "png")
+        for (const DatasetInstance& i : record.annotations.instances)
+            files.push_back(soft_png_path(dir, record.name, i.id));
+    if (record.image) files.push_back(image_path(dir, record.name));
+    return files;
+}
+
 fs::path frame_record_path(const fs::path& dir, std::string_view name) {
     return records_dir(dir) / (std::string(name) + ".json");
 }
 
 std::string frame_record_json(const FrameRecord& record) {
     RecordJson instances = RecordJson::array();
-    for (const DatasetInstance& i : record.annotations.instances)
+    for (const DatasetInstance& i : record.annotations.instances) {
         instances.push_back({{"id", id_to_hex(i.id)},
                              {"name", i.name},
                              {"category", i.category},
                              // JSON has no inf or NaN (a broken render's): null, read back as NaN.
                              {"coverage", std::isfinite(i.coverage) ? RecordJson(i.coverage) : RecordJson(nullptr)},
                              {"counts", coco_rle_string(i.mask.counts)}});
+        if (!record.soft.empty() && !i.coverage_box.empty())
+            instances.back()["coverage_box"] = {i.coverage_box.xmin, i.coverage_box.ymin, i.coverage_box.xmax,
+                                                i.coverage_box.ymax};
+    }
     const RecordJson j = {{"version", kRecordVersion},
                     {"image_id", record.image_id},
                     {"name", record.name},
@@ -213,6 +354,9 @@ std::string frame_record_json(const FrameRecord& record) {
                     {"height", record.annotations.height},
                     {"uncategorised", record.annotations.uncategorised},
                     {"too_small", record.annotations.too_small},
+                    {"display_window", {record.annotations.display.xmin, record.annotations.display.ymin}},
+                    {"soft", record.soft},
+                    {"image", record.image},
                     {"instances", std::move(instances)}};
     return j.dump() + "\n";
 }
@@ -256,6 +400,12 @@ FrameRecord parse_frame_record(std::string_view text, const fs::path& path) {
         a.height = j.at("height").get<int>();
         a.uncategorised = j.at("uncategorised").get<std::size_t>();
         a.too_small = j.at("too_small").get<std::size_t>();
+        const auto origin = j.at("display_window").get<std::array<int, 2>>();
+        a.display = Box{origin[0], origin[1], origin[0] + a.width - 1, origin[1] + a.height - 1};
+        record.soft = j.at("soft").get<std::string>();
+        if (record.soft != "" && record.soft != "exr" && record.soft != "png")
+            throw bad_record(path, fmt::format("soft masks '{}', not exr or png", record.soft));
+        record.image = j.at("image").get<bool>();
         const Location where{path.string(), ""};
         for (const RecordJson& i : j.at("instances")) {
             DatasetInstance instance;
@@ -267,6 +417,10 @@ FrameRecord parse_frame_record(std::string_view text, const fs::path& path) {
             instance.coverage = i.at("coverage").is_null() ? std::numeric_limits<double>::quiet_NaN()
                                                            : i.at("coverage").get<double>();
             instance.mask = {a.height, a.width, parse_coco_rle_string(i.at("counts").get<std::string>(), where)};
+            if (i.contains("coverage_box")) {
+                const auto box = i.at("coverage_box").get<std::array<int, 4>>();
+                instance.coverage_box = Box{box[0], box[1], box[2], box[3]};
+            }
             std::uint64_t total = 0;
             for (std::uint32_t c : instance.mask.counts) total += c;
             if (total != std::uint64_t(a.width) * std::uint64_t(a.height))
@@ -438,7 +592,7 @@ DatasetSummary assemble_dataset(const fs::path& dir, const std::vector<DatasetIm
                         segmentation["counts"] = i.mask.counts;
                     else
                         segmentation["counts"] = coco_rle_string(i.mask.counts);
-                    const RecordJson annotation = {
+                    RecordJson annotation = {
                         {"id", ++annotation_id},
                         {"image_id", image.id},
                         {"category_id", category_id.at(instances.at({i.id, i.name}))},
@@ -451,6 +605,13 @@ DatasetSummary assemble_dataset(const fs::path& dir, const std::vector<DatasetIm
                         // Its ID's bits: the same in every frame and every run.
                         {"instance_id", std::uint32_t(i.id)},
                         {"coverage", std::isfinite(i.coverage) ? RecordJson(i.coverage) : RecordJson(nullptr)}};
+                    if (!record.soft.empty()) {
+                        const fs::path file = (record.soft == "exr" ? soft_exr_path(fs::path(), record.name)
+                                                                    : soft_png_path(fs::path(), record.name, i.id));
+                        annotation["soft_mask"] = {{"file", file.generic_string()},
+                                                   {"bbox", coco_box(i.coverage_box, record.annotations.display)}};
+                        if (record.soft == "exr") annotation["soft_mask"]["part"] = id_to_hex(i.id);
+                    }
                     out << (annotation_id > 1 ? ",\n" : "\n") << annotation.dump();
                 }
             }
@@ -465,12 +626,21 @@ DatasetSummary assemble_dataset(const fs::path& dir, const std::vector<DatasetIm
     // What is no longer part of the dataset goes: other frames' records and label images, and
     // formats not asked for this time.
     std::set<fs::path> keep(summary.written.begin(), summary.written.end());
-    for (const DatasetImage& image : images) keep.insert(frame_record_path(dir, image.name));
+    for (const DatasetImage& image : images) {
+        keep.insert(frame_record_path(dir, image.name));
+        for (const fs::path& p : frame_files(dir, read_frame_record(frame_record_path(dir, image.name)))) keep.insert(p);
+    }
+    std::set<fs::path> folders;
     for (const fs::path& p : dataset_files(dir))
         if (!keep.count(p)) {
             std::error_code ec;
             fs::remove(p, ec);
+            if (p.parent_path().parent_path() == soft_dir(dir)) folders.insert(p.parent_path());
         }
+    for (const fs::path& folder : folders) {
+        std::error_code ec;
+        fs::remove(folder, ec);  // a frame's soft PNGs' folder, once empty
+    }
     return summary;
 }
 
@@ -539,8 +709,34 @@ DatasetSummary merge_datasets(const std::vector<fs::path>& shards, const fs::pat
                                 records.size(), records.front().frames, list, missing.size() > 10 ? ", ..." : ""),
                     "incomplete");
     }
+    for (const FrameRecord& record : records) {
+        if (spec.formats.soft && record.soft.empty())
+            throw Error(from.at(record.name).string(), {},
+                        fmt::format("frame {} has no soft masks: they are made with the records (dataset --formats "
+                                    "soft), never by a merge",
+                                    record.name));
+    }
+    for (const FrameRecord& record : records)
+        for (const fs::path& file : frame_files(from.at(record.name), record))
+            if (!fs::is_regular_file(file))
+                throw Error(file.string(), {}, fmt::format("missing: the record of frame {} says it was written",
+                                                           record.name));
     spec.categories = records.front().categories;
-    for (const FrameRecord& record : records) write_frame_record(dir, record);
+    // Each frame's files, then its record, as a run writes them.
+    for (const FrameRecord& record : records) {
+        const std::vector<fs::path> sources = frame_files(from.at(record.name), record);
+        const std::vector<fs::path> targets = frame_files(dir, record);
+        detail::OutputGroup group;
+        for (const fs::path& target : targets) {
+            check_output_path(target);
+            group.add(target);
+        }
+        group.write([&] {
+            for (std::size_t k = 0; k < sources.size(); ++k)
+                fs::copy_file(sources[k], group.temporary(k), fs::copy_options::overwrite_existing);
+        });
+        write_frame_record(dir, record);
+    }
     return assemble_dataset(dir, images, spec, threads);
 }
 

@@ -18,6 +18,7 @@
 #include <ImfPartType.h>
 
 #include "accelerator_log.h"
+#include "program_location.h"
 #include "output/atomic_write.h"
 #include "exr/chunk_table.h"
 #include "exr/chunk_writer.h"
@@ -136,22 +137,6 @@ struct OiioPlugin {
     CryptomatteOiioRead read = nullptr;
 };
 
-// The file of the program or module holding this code. For a shared object (the Python module,
-// a consumer's libcryptomatte) that is what the dynamic linker loaded; for the main program,
-// dladdr gives only argv[0], the name as typed (`cryptomatte` when found on PATH), so the
-// running executable itself is read from /proc/self/exe.
-fs::path file_holding_core() {
-    static const char anchor = 0;  // an object in whichever program or module holds core
-    Dl_info info{};
-    void* map_pointer = nullptr;
-    if (::dladdr1(&anchor, &info, &map_pointer, RTLD_DL_LINKMAP) == 0) return {};
-    const auto* map = static_cast<const link_map*>(map_pointer);
-    std::error_code ec;
-    const bool main_program = map == nullptr || map->l_name == nullptr || map->l_name[0] == '\0';
-    if (main_program) return fs::read_symlink("/proc/self/exe", ec);
-    return info.dli_fname ? fs::weakly_canonical(fs::path(info.dli_fname), ec) : fs::path();
-}
-
 // Where the plugin may be, first to last. Nothing here is an absolute path of the machine that
 // built the library, so an install (or a build tree) works wherever it is moved:
 //   - $CRYPTOMATTE_PLUGIN_DIR;
@@ -165,7 +150,7 @@ std::vector<fs::path> plugin_folders() {
     if (const char* dir = std::getenv("CRYPTOMATTE_PLUGIN_DIR")) folders.emplace_back(dir);
     if (cryptomatte_package_plugin_dir)
         if (const char* dir = cryptomatte_package_plugin_dir()) folders.emplace_back(dir);
-    fs::path here = file_holding_core().parent_path();
+    fs::path here = detail::file_holding_core().parent_path();
     for (int up = 0; up < 3 && !here.empty(); ++up, here = here.parent_path()) {
         folders.push_back(here.parent_path() / CRYPTOMATTE_PLUGIN_SUBDIR);
         if (here == here.parent_path()) break;
@@ -201,6 +186,22 @@ const OiioPlugin& oiio_plugin() {
 }
 
 }  // namespace
+
+namespace detail {
+
+fs::path file_holding_core() {
+    static const char anchor = 0;  // an object in whichever program or module holds core
+    Dl_info info{};
+    void* map_pointer = nullptr;
+    if (::dladdr1(&anchor, &info, &map_pointer, RTLD_DL_LINKMAP) == 0) return {};
+    const auto* map = static_cast<const link_map*>(map_pointer);
+    std::error_code ec;
+    const bool main_program = map == nullptr || map->l_name == nullptr || map->l_name[0] == '\0';
+    if (main_program) return fs::read_symlink("/proc/self/exe", ec);
+    return info.dli_fname ? fs::weakly_canonical(fs::path(info.dli_fname), ec) : fs::path();
+}
+
+}  // namespace detail
 
 void load_image_plugin(const fs::path& output) {
     try {

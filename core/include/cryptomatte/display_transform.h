@@ -1,15 +1,20 @@
 // Scene-linear pixels to display pixels: an exposure in stops, then an OpenColorIO
-// display/view transform. The config comes from $OCIO, else the one shipped in
-// viewer/ocio/, else a built-in sRGB curve, so a broken config never leaves the viewer
-// blank. Copies share the OCIO processor, which is safe to use from several threads.
+// display/view transform. The config comes from $OCIO, else the one shipped in core/ocio/
+// (installed to <prefix>/share/cryptomatte/ocio/), else a built-in sRGB curve, so a broken
+// config never leaves a host without an image. Copies share the OCIO processor, which is safe
+// to use from several threads. The viewer shows frames through it; `dataset --image` writes them.
 #pragma once
 
+#include <cryptomatte/image.h>
+
+#include <array>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
-namespace cryptomatte::viewer {
+namespace cryptomatte {
 
 class DisplayTransform {
 public:
@@ -19,6 +24,8 @@ public:
     // $OCIO when set and not empty, then each of `shipped` in turn, then the built-in
     // curve. Never throws: why a config was passed over is kept in notes().
     static DisplayTransform create(const std::vector<std::filesystem::path>& shipped);
+    // The same over shipped_ocio_configs().
+    static DisplayTransform create();
     // Throws cryptomatte::Error naming the file when the config does not load or validate.
     static DisplayTransform from_config(const std::filesystem::path& config);
 
@@ -59,4 +66,20 @@ private:
 // The sRGB encoding of one linear value, for the built-in curve and for tests.
 float srgb_encode(float linear) noexcept;
 
-}  // namespace cryptomatte::viewer
+// The config core ships, installed (<prefix>/share/cryptomatte/ocio/config.ocio above the
+// program or module holding core), then in the source tree (running from a build).
+std::vector<std::filesystem::path> shipped_ocio_configs();
+
+// Row y of channels `rgb` of `image` (indices; a missing one is black), over `display`'s
+// columns, through `transform`: display.width() RGB triples into `out`, black outside the
+// image's window. The one conversion every host's display image is made of.
+void display_row(const FloatImage& image, const std::array<std::optional<std::size_t>, 3>& rgb, const Box& display,
+                 const DisplayTransform& transform, int y, float* out);
+
+// Channels `rgb` of `image` over its display window through `transform`: channels R, G, B of
+// display values, what an 8-bit image of the frame holds once quantised. An Error names a
+// channel the image lacks.
+FloatImage to_display_rgb(const FloatImage& image, const std::array<std::string, 3>& rgb,
+                          const DisplayTransform& transform, int threads = 0);
+
+}  // namespace cryptomatte

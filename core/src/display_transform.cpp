@@ -1,15 +1,22 @@
-#include "model/display_transform.h"
+#include <cryptomatte/display_transform.h>
 
 #include <cryptomatte/error.h>
+#include <cryptomatte/parallel.h>
+
+#include "program_location.h"
 
 #include <OpenColorIO/OpenColorIO.h>
 
+#include <fmt/format.h>
+
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <vector>
 
 namespace OCIO = OCIO_NAMESPACE;
 
-namespace cryptomatte::viewer {
+namespace cryptomatte {
 
 struct DisplayTransform::Ocio {
     OCIO::ConstConfigRcPtr config;
@@ -75,6 +82,57 @@ DisplayTransform DisplayTransform::create(const std::vector<std::filesystem::pat
     return t;
 }
 
+DisplayTransform DisplayTransform::create() { return create(shipped_ocio_configs()); }
+
+std::vector<std::filesystem::path> shipped_ocio_configs() {
+    std::vector<std::filesystem::path> configs;
+    std::filesystem::path here = detail::file_holding_core().parent_path();
+    // <prefix>/bin/cryptomatte, <prefix>/lib/python3/dist-packages/cryptomatte*.so
+    for (int up = 0; up < 4 && !here.empty() && here != here.parent_path(); ++up, here = here.parent_path())
+        configs.push_back(here.parent_path() / "share" / "cryptomatte" / "ocio" / "config.ocio");
+    configs.emplace_back(CRYPTOMATTE_SOURCE_OCIO);
+    return configs;
+}
+
+void display_row(const FloatImage& image, const std::array<std::optional<std::size_t>, 3>& rgb, const Box& display,
+                 const DisplayTransform& transform, int y, float* out) {
+    const auto width = static_cast<std::size_t>(display.width());
+    std::fill_n(out, 3 * width, 0.0f);
+    const Box& w = image.window;
+    if (!w.empty() && y >= w.ymin && y <= w.ymax) {
+        const int x0 = std::max(w.xmin, display.xmin), x1 = std::min(w.xmax, display.xmax);
+        for (std::size_t c = 0; c < 3; ++c) {
+            if (!rgb[c]) continue;
+            const float* plane = image.plane(*rgb[c]);
+            for (int x = x0; x <= x1; ++x) out[3 * static_cast<std::size_t>(x - display.xmin) + c] = plane[image.index(x, y)];
+        }
+    }
+    transform.apply(out, width);
+}
+
+FloatImage to_display_rgb(const FloatImage& image, const std::array<std::string, 3>& rgb,
+                          const DisplayTransform& transform, int threads) {
+    std::array<std::optional<std::size_t>, 3> channels;
+    for (std::size_t c = 0; c < 3; ++c) {
+        channels[c] = image.find_channel(rgb[c]);
+        if (!channels[c]) throw Error(fmt::format("the image has no channel {}", rgb[c]));
+    }
+    const Box& d = image.display_window;
+    FloatImage out(d, d, {"R", "G", "B"});
+    if (d.empty()) return out;
+    parallel_for(d.ymin, d.ymax + 1, threads, [&](int from, int to) {
+        std::vector<float> row(3 * static_cast<std::size_t>(d.width()));
+        for (int y = from; y < to; ++y) {
+            display_row(image, channels, d, transform, y, row.data());
+            for (std::size_t c = 0; c < 3; ++c) {
+                float* plane = out.plane(c) + out.index(d.xmin, y);
+                for (std::size_t x = 0; x < static_cast<std::size_t>(d.width()); ++x) plane[x] = row[3 * x + c];
+            }
+        }
+    });
+    return out;
+}
+
 std::string DisplayTransform::description() const {
     if (!ocio_) return "built-in sRGB curve";
     return "OCIO " + config_path_.filename().string() + ": " + display_ + " / " + view_;
@@ -132,4 +190,4 @@ void DisplayTransform::apply(float* rgb, std::size_t count) const {
     ocio_->cpu->apply(image);
 }
 
-}  // namespace cryptomatte::viewer
+}  // namespace cryptomatte
