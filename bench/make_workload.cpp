@@ -18,6 +18,7 @@
 #include <ImfHeader.h>
 #include <ImfOutputFile.h>
 #include <ImfStringAttribute.h>
+#include <Imath/half.h>
 
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
@@ -60,6 +61,8 @@ int main(int argc, char** argv) {
     app.add_option("--ranks", ranks)->check(CLI::Range(1, 64));
     app.add_option("--visible", visible, "names some pixel holds (default: all)")->check(CLI::Range(1, 1000000));
     app.add_option("--compression", compression)->check(CLI::IsMember({"none", "rle", "zips", "zip", "piz"}));
+    bool beauty = false;
+    app.add_flag("--beauty", beauty, "also a beauty, half-float R, G, B, A, as renderers write it");
     CLI11_PARSE(app, argc, argv);
 
     std::vector<cryptomatte::Id> ids;
@@ -158,6 +161,30 @@ int main(int argc, char** argv) {
             frame_buffer.insert(name, Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(planes.data() + channel * pixels),
                                                  sizeof(float), sizeof(float) * width));
         }
+    // The beauty: each pixel the coverage-weighted colour of its IDs (their hashes' bytes), lit by
+    // a gradient, so the display transform has every value to convert.
+    std::vector<half> colour(beauty ? 4 * pixels : 0);
+    if (beauty) {
+        for (int y = 0; y < height; ++y)
+            for (int x = 0; x < width; ++x) {
+                const std::size_t at = static_cast<std::size_t>(y) * width + x;
+                float rgb[3] = {0, 0, 0}, alpha = 0;
+                for (int r = 0; r < ranks; ++r) {
+                    const float c = planes[(2 * r + 1) * pixels + at];
+                    const std::uint32_t id = cryptomatte::id_from_float(planes[(2 * r) * pixels + at]);
+                    for (int k = 0; k < 3; ++k) rgb[k] += c * static_cast<float>((id >> (8 * k)) & 0xff) / 255.0f;
+                    alpha += c;
+                }
+                const float light = 0.2f + 1.6f * static_cast<float>(x + y) / static_cast<float>(width + height);
+                for (int k = 0; k < 3; ++k) colour[4 * at + k] = half(rgb[k] * light);
+                colour[4 * at + 3] = half(alpha);
+            }
+        for (int k = 0; k < 4; ++k) {
+            header.channels().insert(suffixes[k], Imf::Channel(Imf::HALF));
+            frame_buffer.insert(suffixes[k], Imf::Slice(Imf::HALF, reinterpret_cast<char*>(colour.data() + k),
+                                                        4 * sizeof(half), 4 * sizeof(half) * width));
+        }
+    }
     Imf::OutputFile out(output.c_str(), header, 2);
     out.setFrameBuffer(frame_buffer);
     out.writePixels(height);

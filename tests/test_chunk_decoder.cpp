@@ -3,7 +3,9 @@
 // damaged chunk must give OpenEXR's own error.
 #include "support/fixtures.h"
 
+#include <cryptomatte/accelerators.h>
 #include <cryptomatte/file.h>
+#include <cryptomatte/frame.h>
 #include <cryptomatte/id.h>
 #include <cryptomatte/rank_image.h>
 #include "zeroed_floats.h"
@@ -13,6 +15,7 @@
 #include "support/synthetic_exr.h"
 
 #include <gtest/gtest.h>
+#include <half.h>
 
 #include <algorithm>
 #include <cstdlib>
@@ -333,4 +336,72 @@ TEST(ZeroedFloats, RankImagesStartAsZerosAndCopyWhole) {
     const RankImage none;
     EXPECT_TRUE(none.planes().empty());
     EXPECT_EQ(none.rank_count(), 0u);
+}
+
+// Half channels (the beauty renders write, half ranks read with --allow-half) take the fast
+// path, converted to float exactly as OpenEXR's reader converts them, in every compression.
+TEST(ChunkDecoder, HalfChannelsConvertedBitIdenticallyToOpenExr) {
+    const Imf::Compression compressions[] = {Imf::ZIP_COMPRESSION, Imf::ZIPS_COMPRESSION, Imf::NO_COMPRESSION,
+                                             Imf::PIZ_COMPRESSION, Imf::RLE_COMPRESSION};
+    for (Imf::Compression compression : compressions) {
+        SCOPED_TRACE(compression);
+        TempDir dir;
+        SyntheticExr spec = varied({0, 0, 40, 99}, compression);
+        spec.rank_type = Imf::HALF;
+        const fs::path path = dir / "half.exr";
+        write_exr(path, spec);
+        OpenOptions open;
+        open.allow_half_ranks = true;
+        const auto read = [&](const char* decoder) {
+            DecoderChoice choice(decoder);
+            const CryptomatteFile file = CryptomatteFile::open(path, open);
+            AcceleratorLog log;
+            RankImage ranks = read_ranks(file, file.type("CryptoObject"), std::nullopt, 2);
+            const std::vector<AcceleratorReport> reports = log.reports(kChunkDecoder);
+            EXPECT_EQ(reports.size(), 1u);
+            EXPECT_EQ(reports.front().decline, decoder ? "turned-off" : "");
+            return ranks;
+        };
+        const RankImage reference = read("openexr");
+        // A known value: coverage 0.5 + ... as half, so both paths cannot agree on a wrong one.
+        const float expected = float(half(spec.pixel(1, 2)[5].second));
+        EXPECT_EQ(reference.coverage_at(1, 2, 5), expected);
+        expect_identical(read(nullptr), reference);
+    }
+}
+
+// The image's channels beside the ranks (read_image_channels) come through the chunk decoder
+// too: the same pixels as OpenEXR's reader gives, and the log says which path ran.
+TEST(ChunkDecoder, ImageChannelsBesideTheRanks) {
+    TempDir dir;
+    SyntheticExr spec = varied({0, 0, 40, 99}, Imf::ZIP_COMPRESSION);
+    spec.extra_channels = {"R", "G", "B", "A"};
+    spec.extra_value = 0.75f;
+    const fs::path path = dir / "beauty.exr";
+    write_exr(path, spec);
+    const auto read = [&](const char* decoder) {
+        DecoderChoice choice(decoder);
+        const CryptomatteFile file = CryptomatteFile::open(path);
+        AcceleratorLog log;
+        FloatImage image = read_image_channels(file, {"R", "G", "B"}, 2);
+        const std::vector<AcceleratorReport> reports = log.reports(kChunkDecoder);
+        EXPECT_EQ(reports.size(), 1u);
+        EXPECT_EQ(reports.front().decline, decoder ? "turned-off" : "");
+        return image;
+    };
+    const FloatImage fast = read(nullptr);
+    const FloatImage reference = read("openexr");
+    ASSERT_EQ(fast.channels, (std::vector<std::string>{"R", "G", "B"}));
+    ASSERT_EQ(fast.window, (Box{0, 0, 40, 99}));
+    EXPECT_EQ(fast.at(7, 9, 1), 0.75f);
+    for (std::size_t c = 0; c < 3; ++c)
+        EXPECT_EQ(std::memcmp(fast.plane(c), reference.plane(c), fast.plane_size() * sizeof(float)), 0);
+    // A channel the image lacks names itself.
+    const CryptomatteFile file = CryptomatteFile::open(path);
+    try {
+        read_image_channels(file, {"Z"});
+        ADD_FAILURE() << "no error";
+    } catch (const Error& e) {
+        EXPECT_EQ(std::string(e.what()), path.string() + ": no image channel Z");
+    }
 }

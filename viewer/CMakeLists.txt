@@ -44,7 +44,6 @@ add_executable(cryptomatte_viewer app/main.cpp)
 set_target_properties(cryptomatte_viewer PROPERTIES OUTPUT_NAME cryptomatte-viewer)
 target_link_libraries(cryptomatte_viewer PRIVATE cryptomatte_viewer_ui)
 target_compile_definitions(cryptomatte_viewer PRIVATE
-  CRYPTOMATTE_VIEWER_SOURCE_OCIO="${CRYPTOMATTE_VIEWER_SOURCE_OCIO}"
   CRYPTOMATTE_VIEWER_VERSION="${PROJECT_VERSION}")
 target_compile_options(cryptomatte_viewer PRIVATE ${_viewer_warnings})
 

@@ -2,6 +2,8 @@
 #include <cryptomatte/image_io.h>
 #include <cryptomatte/writer.h>
 
+#include "accelerator_log.h"
+#include "exr/chunk_decoder.h"
 #include "exr/exr_access.h"
 #include "exr/part_headers.h"
 #include "exr/rank_reader.h"
@@ -62,7 +64,7 @@ ImageChannels plan_image_channels(const CryptomatteFile& file) {
     return plan;
 }
 
-FloatImage read_planned_channels(const CryptomatteFile& file, const ImageChannels& plan) {
+FloatImage read_planned_channels(const CryptomatteFile& file, const ImageChannels& plan, int threads) {
     const detail::FileHeaders& headers = detail::file_headers(file);
     Box window;
     for (const Box& w : plan.windows) window = window.united(w);
@@ -73,15 +75,25 @@ FloatImage read_planned_channels(const CryptomatteFile& file, const ImageChannel
         if (!is_cryptomatte_attribute(name)) image.metadata[std::string(name)] = std::string(value);
     if (plan.channels.empty()) return image;
 
-    // OpenEXR's reader decodes them; it reads the header again, so only when there is something to read.
+    // Core's chunk decoder when the layout is one it reads (renders put the beauty in the chunks
+    // of the ranks, so OpenEXR's zlib would inflate every rank again), else OpenEXR's reader,
+    // which also rereads whatever a damaged chunk left.
+    std::vector<float*> planes;
+    for (std::size_t c = 0; c < plan.channels.size(); ++c) planes.push_back(image.plane(c));
+    detail::ChunkDecoder::Opened fast = detail::ChunkDecoder::open(file, plan.channels, window, threads);
+    detail::report_accelerator(kChunkDecoder, file.path().string(), fast.decline, std::move(fast.detail));
+    if (fast.decoder && fast.decoder->read(window.ymin, window.ymax, planes)) return image;
+    if (fast.decoder)
+        detail::report_accelerator(kChunkDecoder, file.path().string(), "damaged-chunk",
+                                   "a chunk of the image's channels did not decode; OpenEXR's reader rereads them");
     auto exr = detail::open_exr(file);
-    constexpr int kBlock = 64;
+    const int kBlock = 64;
     for (int y0 = window.ymin; y0 <= window.ymax; y0 += kBlock) {
         const int y1 = std::min(window.ymax, y0 + kBlock - 1);
-        std::vector<float*> planes;
+        std::vector<float*> rows;
         for (std::size_t c = 0; c < plan.channels.size(); ++c)
-            planes.push_back(image.plane(c) + image.index(window.xmin, y0));
-        detail::read_channel_rows(*exr, plan.channels, window, y0, y1, planes, file.path().string(), {});
+            rows.push_back(image.plane(c) + image.index(window.xmin, y0));
+        detail::read_channel_rows(*exr, plan.channels, window, y0, y1, rows, file.path().string(), {});
     }
     return image;
 }
@@ -154,7 +166,7 @@ Frame load_frame(const CryptomatteFile& file, const FrameLoadOptions& options, i
     }
     for (const std::string& name : options.types)
         if (!frame.find_cryptomatte(name)) file.type(name);  // names the missing type
-    if (options.image_channels) frame.image = read_planned_channels(file, plan_image_channels(file));
+    if (options.image_channels) frame.image = read_planned_channels(file, plan_image_channels(file), threads);
     else if (!frame.cryptomattes.empty())
         frame.image.display_window = frame.cryptomattes.front().ranks->display_window();
     return frame;
@@ -188,7 +200,7 @@ void write_frame(const std::filesystem::path& path, Frame frame, const Cryptomat
 
 std::vector<std::string> image_channel_names(const CryptomatteFile& file) { return plan_image_channels(file).names; }
 
-FloatImage read_image_channels(const CryptomatteFile& file, const std::vector<std::string>& names) {
+FloatImage read_image_channels(const CryptomatteFile& file, const std::vector<std::string>& names, int threads) {
     const ImageChannels all = plan_image_channels(file);
     ImageChannels wanted;
     for (const std::string& name : names) {
@@ -200,7 +212,7 @@ FloatImage read_image_channels(const CryptomatteFile& file, const std::vector<st
         wanted.names.push_back(all.names[i]);
         wanted.windows.push_back(all.windows[i]);
     }
-    return read_planned_channels(file, wanted);
+    return read_planned_channels(file, wanted, threads);
 }
 
 }  // namespace cryptomatte

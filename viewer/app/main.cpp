@@ -22,13 +22,6 @@ using namespace cryptomatte::viewer;
 
 namespace {
 
-// The installed config first, then the one in the source tree (running from a build).
-std::vector<std::filesystem::path> shipped_configs() {
-    const std::filesystem::path bin = QCoreApplication::applicationDirPath().toStdString();
-    return {bin / ".." / "share" / "cryptomatte" / "ocio" / "config.ocio",
-            std::filesystem::path(CRYPTOMATTE_VIEWER_SOURCE_OCIO)};
-}
-
 // The command line, checked before any window exists: --help, --version and every bad
 // argument work without a display (a QCoreApplication parses; the QApplication comes after).
 struct Arguments {
@@ -138,7 +131,7 @@ int main(int argc, char** argv) {
     QApplication::setApplicationVersion(QStringLiteral(CRYPTOMATTE_VIEWER_VERSION));
 
     MainWindow::Options options;
-    options.ocio_configs = shipped_configs();
+    options.ocio_configs = cryptomatte::shipped_ocio_configs();  // installed, then the source tree's
     options.use_settings = !args.no_settings && !args.screenshot;
     if (args.type) options.type = args.type->toStdString();
     if (args.screenshot) {

@@ -78,6 +78,6 @@ Frame load_frame(const CryptomatteFile& file, const FrameLoadOptions& options = 
 std::vector<std::string> image_channel_names(const CryptomatteFile& file);
 // Those channels of Frame::image alone (each one of image_channel_names()), over the union of
 // their parts' data windows, with the header's attributes. An Error names a missing one.
-FloatImage read_image_channels(const CryptomatteFile& file, const std::vector<std::string>& names);
+FloatImage read_image_channels(const CryptomatteFile& file, const std::vector<std::string>& names, int threads = 0);
 
 }  // namespace cryptomatte

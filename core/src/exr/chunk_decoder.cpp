@@ -8,6 +8,7 @@
 
 #include <openexr.h>
 #include <libdeflate.h>
+#include <Imath/half.h>
 
 #include <fmt/format.h>
 
@@ -40,6 +41,7 @@ struct PartLayout {
         std::size_t plane = 0;          // index into the planes
         std::uint64_t byte_offset = 0;  // in a line
         int channel = 0;                // in the part's channel list
+        bool half = false;              // 16-bit in the file, converted to float as OpenEXR does
     };
     std::vector<Wanted> wanted;
     // PIZ and RLE, and ZIP past the seam: OpenEXRCore's own decompression (its decode
@@ -112,13 +114,19 @@ void interleave(const unsigned char* t, std::size_t half, std::size_t at, std::s
 
 std::uint64_t sample_bytes(exr_pixel_type_t type) noexcept { return type == EXR_PIXEL_HALF ? 2 : 4; }
 
+// `count` half floats (little-endian, as the file holds them) to floats, exactly.
+void half_to_float(const unsigned char* in, std::size_t count, float* out) noexcept {
+    for (std::size_t i = 0; i < count; ++i)
+        out[i] = imath_half_to_float(static_cast<imath_half_bits_t>(in[2 * i] | (in[2 * i + 1] << 8)));
+}
+
 }  // namespace
 
 // What one worker decodes with: kept by the decoder between reads, so a file read a block of
 // rows at a time does not allocate an inflater and fault in fresh buffers for every block.
 struct WorkerScratch {
     libdeflate_decompressor* inflater = libdeflate_alloc_decompressor();
-    std::vector<unsigned char> packed, unpacked;
+    std::vector<unsigned char> packed, unpacked, halves;
     CoreScratch core;
 
     ~WorkerScratch() {
@@ -202,11 +210,22 @@ struct ChunkDecoder::Impl {
         const std::size_t bytes = static_cast<std::size_t>(part.width) * sizeof(float);
         const int from = std::max(y0, info.start_y);
         const int to = std::min(y1, info.start_y + info.height - 1);
+        const std::size_t width = static_cast<std::size_t>(part.width);
         for (int y = from; y <= to; ++y) {
             const std::uint64_t line = static_cast<std::uint64_t>(y - info.start_y) * part.line_bytes;
             for (const PartLayout::Wanted& w : part.wanted) {
-                auto* out = reinterpret_cast<unsigned char*>(planes[w.plane] +
-                                                             static_cast<std::size_t>(y - y0) * row_floats + column);
+                float* plane_row = planes[w.plane] + static_cast<std::size_t>(y - y0) * row_floats + column;
+                if (w.half) {
+                    const unsigned char* in = lines_data + line + w.byte_offset;
+                    if (t) {
+                        scratch.halves.resize(2 * width);
+                        interleave(t, half, line + w.byte_offset, 2 * width, scratch.halves.data());
+                        in = scratch.halves.data();
+                    }
+                    half_to_float(in, width, plane_row);
+                    continue;
+                }
+                auto* out = reinterpret_cast<unsigned char*>(plane_row);
                 if (t) interleave(t, half, line + w.byte_offset, bytes, out);
                 else std::memcpy(out, lines_data + line + w.byte_offset, bytes);
             }
@@ -288,8 +307,8 @@ ChunkDecoder::Opened ChunkDecoder::open(const CryptomatteFile& file, const std::
     if (!chunk_decoder_enabled()) return decline("turned-off", "CRYPTOMATTE_DECODER=openexr is set");
     if (channels.empty() || window.empty()) return decline("no-pixels", "nothing to read: no channel or an empty window");
     for (const ChannelRef& c : channels)
-        if (c.type != ChannelType::Float)
-            return decline("not-float", fmt::format("channel {} is not 32-bit float; OpenEXR's reader converts it", c.name));
+        if (c.type == ChannelType::UInt)
+            return decline("not-float", fmt::format("channel {} is 32-bit unsigned; OpenEXR's reader converts it", c.name));
 
     auto impl = std::make_unique<Impl>();
     impl->window = window;
@@ -354,9 +373,9 @@ ChunkDecoder::Opened ChunkDecoder::open(const CryptomatteFile& file, const std::
         for (int c = 0; c < part.channels->num_channels; ++c) {
             const exr_attr_chlist_entry_t& entry = part.channels->entries[c];
             if (std::string_view(entry.name.str, static_cast<std::size_t>(entry.name.length)) == ref.name) {
-                if (entry.pixel_type != EXR_PIXEL_FLOAT)
+                if (entry.pixel_type != EXR_PIXEL_FLOAT && entry.pixel_type != EXR_PIXEL_HALF)
                     return decline("not-float",
-                                   fmt::format("channel {} is not 32-bit float; OpenEXR's reader converts it", ref.name));
+                                   fmt::format("channel {} is 32-bit unsigned; OpenEXR's reader converts it", ref.name));
                 found = EXR_ERR_SUCCESS;
                 index = c;
                 break;
@@ -365,7 +384,7 @@ ChunkDecoder::Opened ChunkDecoder::open(const CryptomatteFile& file, const std::
         }
         if (found != EXR_ERR_SUCCESS)
             return decline("unreadable", fmt::format("OpenEXRCore does not list channel {}", ref.name));
-        part.wanted.push_back({plane, offset, index});
+        part.wanted.push_back({plane, offset, index, part.channels->entries[index].pixel_type == EXR_PIXEL_HALF});
     }
     for (auto& [index, part] : parts) impl->parts.push_back(std::move(part));
     return Opened{std::unique_ptr<ChunkDecoder>(new ChunkDecoder(std::move(impl))), {}, {}};

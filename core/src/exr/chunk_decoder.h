@@ -1,5 +1,6 @@
 // Internal: a faster decoder for the layouts renderers write, scanline parts in ZIP, ZIPS, PIZ,
-// RLE or no compression with float channels. OpenEXRCore reads the raw chunks; libdeflate
+// RLE or no compression with float and half channels (halves converted to float exactly, as
+// OpenEXR's reader converts them). OpenEXRCore reads the raw chunks; libdeflate
 // inflates ZIP and ZIPS (several times faster than zlib, which OpenEXR 3.1 uses) and only the
 // wanted channels are de-interleaved; PIZ and RLE go through OpenEXRCore's own decode
 // pipeline, unpacking only the wanted channels. Chunks decode in parallel, each worker keeping

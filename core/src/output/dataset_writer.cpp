@@ -2,6 +2,7 @@
 #include <cryptomatte/frame.h>
 #include <cryptomatte/image_io.h>
 #include <cryptomatte/matte.h>
+#include <cryptomatte/parallel.h>
 #include <cryptomatte/rank_image.h>
 
 #include "atomic_write.h"
@@ -15,6 +16,7 @@
 #include <cmath>
 #include <limits>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <set>
 #include <sstream>
@@ -250,18 +252,10 @@ void DatasetAnnotator::write_frame_files(const fs::path& dir, const CryptomatteF
     if (!writes_frame_files()) return;
     const CryptomatteType& type = file.type(request_.type);
     FrameAnnotations& a = record.annotations;
-    std::vector<FloatImage> softs;
-    if (request_.soft) {
-        std::vector<IdSet> sets;
-        for (const DatasetInstance& i : a.instances) sets.push_back(IdSet{i.id});
-        softs = compute_cropped_mattes(file, type, sets, {}, std::vector<std::string>(sets.size(), "A"), std::nullopt,
-                                       threads);
-        for (std::size_t k = 0; k < softs.size(); ++k) a.instances[k].coverage_box = softs[k].window;
-    }
-    FloatImage image;
+    // The image's colour layer, found before any work: a frame without it writes nothing.
+    std::optional<ColourLayer> layer;
     if (request_.image) {
         const std::vector<ColourLayer> layers = colour_layers(image_channel_names(file));
-        std::optional<ColourLayer> layer;
         if (request_.image_layer.empty())
             layer = find_beauty(layers);
         else
@@ -276,9 +270,6 @@ void DatasetAnnotator::write_frame_files(const fs::path& dir, const CryptomatteF
                                                                  : "no colour layer " + request_.image_layer,
                                     names.empty() ? "none" : names));
         }
-        const FloatImage channels = read_image_channels(file, {layer->rgb.begin(), layer->rgb.end()});
-        image = to_display_rgb(channels, layer->rgb, *display_, threads);
-        image.metadata[CRYPTOMATTE_PNG_BITS_KEY] = "8";
     }
 
     // Every file of the frame a temporary until all are whole.
@@ -290,27 +281,58 @@ void DatasetAnnotator::write_frame_files(const fs::path& dir, const CryptomatteF
         paths.push_back(path);
         return group.temporary(paths.size() - 1);
     };
-    group.write([&] {
-        if (request_.soft && request_.soft_format == SoftMaskFormat::Exr) {
+    const bool exr = request_.soft_format == SoftMaskFormat::Exr;
+    std::vector<fs::path> soft_files, image_file;
+    if (request_.soft && exr) soft_files.push_back(add(soft_exr_path(dir, record.name)));
+    if (request_.soft && !exr)
+        for (const DatasetInstance& i : a.instances) soft_files.push_back(add(soft_png_path(dir, record.name, i.id)));
+    if (request_.image) image_file.push_back(add(image_path(dir, record.name)));
+
+    // The soft masks and the image side by side: a PNG's compression is one thread's work.
+    const auto soft_masks = [&] {
+        std::vector<IdSet> sets;
+        for (const DatasetInstance& i : a.instances) sets.push_back(IdSet{i.id});
+        std::vector<FloatImage> softs = compute_cropped_mattes(
+            file, type, sets, {}, std::vector<std::string>(sets.size(), "A"), std::nullopt, threads);
+        for (std::size_t k = 0; k < softs.size(); ++k) a.instances[k].coverage_box = softs[k].window;
+        if (exr) {
             std::vector<std::string> parts;
             for (std::size_t k = 0; k < softs.size(); ++k) {
                 parts.push_back(id_to_hex(a.instances[k].id));
                 softs[k].metadata["instance"] = a.instances[k].name;
                 softs[k].metadata["category"] = a.instances[k].category;
             }
-            write_exr_parts(add(soft_exr_path(dir, record.name)), softs, parts, {}, threads);
-        } else if (request_.soft) {
-            for (std::size_t k = 0; k < softs.size(); ++k) {
+            write_exr_parts(soft_files.front(), softs, parts, {}, threads);
+            return;
+        }
+        parallel_for(0, int(softs.size()), threads, [&](int from, int to) {
+            for (int k = from; k < to; ++k) {
                 // A PNG has no empty image: an instance without coverage is one pixel of 0.
-                FloatImage& soft = softs[k];
+                FloatImage& soft = softs[std::size_t(k)];
                 if (soft.window.empty()) soft = FloatImage(Box{0, 0, 0, 0}, Box{0, 0, 0, 0}, {"A"});
                 soft.display_window = soft.window;  // the PNG is the box; instances.json says where it is
-                write_image(add(soft_png_path(dir, record.name, a.instances[k].id)), soft, {}, threads);
+                write_image(soft_files[std::size_t(k)], soft, {}, 1);
             }
-        }
-        if (request_.image) write_image(add(image_path(dir, record.name)), image, {}, threads);
+        }, 1);
+    };
+    const auto display_image = [&] {
+        const FloatImage channels = read_image_channels(file, {layer->rgb.begin(), layer->rgb.end()}, threads);
+        FloatImage image = to_display_rgb(channels, layer->rgb, *display_, threads);
+        image.metadata[CRYPTOMATTE_PNG_BITS_KEY] = "8";
+        // OpenCV's default level: libpng's 6 costs half as long again for files a quarter smaller,
+        // and the compression is one thread's work.
+        image.metadata[CRYPTOMATTE_PNG_COMPRESSION_KEY] = "3";
+        write_image(image_file.front(), image, {}, threads);
+    };
+    std::vector<std::function<void()>> tasks;
+    if (request_.soft) tasks.emplace_back(soft_masks);
+    if (request_.image) tasks.emplace_back(display_image);
+    group.write([&] {
+        parallel_chunks(0, int(tasks.size()), 1, threads, [&](int from, int to, int) {
+            for (int t = from; t < to; ++t) tasks[std::size_t(t)]();
+        });
     });
-    record.soft = !request_.soft ? "" : request_.soft_format == SoftMaskFormat::Exr ? "exr" : "png";
+    record.soft = !request_.soft ? "" : exr ? "exr" : "png";
     record.image = request_.image;
 }
 
@@ -483,22 +505,73 @@ DatasetSummary assemble_dataset(const fs::path& dir, const std::vector<DatasetIm
         return group.temporary(summary.written.size() - 1);
     };
     group.write([&] {
-        if (spec.formats.labels)
-            for (const DatasetImage& image : images) {
-                const FrameRecord record = read_frame_record(frame_record_path(dir, image.name));
+        // Per frame, its label and panoptic PNGs side by side (each a thread's compression), the
+        // panoptic JSON streamed as it goes.
+        std::ofstream panoptic;
+        fs::path panoptic_json;
+        if (spec.formats.panoptic) {
+            panoptic_json = add(dir / "panoptic.json");
+            panoptic.open(panoptic_json, std::ios::binary);
+            panoptic << "{\"info\": "
+                     << RecordJson({{"description", "from Cryptomatte renders, by cryptomatte dataset"}}).dump()
+                     << ",\n\"images\": [";
+        }
+        RecordJson panoptic_annotations = RecordJson::array();
+        if (spec.formats.labels || spec.formats.panoptic)
+            for (std::size_t n = 0; n < images.size(); ++n) {
+                const FrameRecord record = read_frame_record(frame_record_path(dir, images[n].name));
                 const FrameAnnotations& a = record.annotations;
                 const Box window{0, 0, a.width - 1, a.height - 1};
-                FloatImage instance_map(window, window, {"Y"});
-                FloatImage category_map(window, window, {"Y"});
-                // k / 65535 is written to 16 bits as exactly k.
-                paint(a, instance_map.plane(0), [&](const DatasetInstance& i) {
-                    return float(instance_index.at({i.id, i.name})) / float(kMostLabels);
+                std::vector<std::pair<fs::path, FloatImage>> pngs;
+                if (spec.formats.labels) {
+                    FloatImage instance_map(window, window, {"Y"});
+                    FloatImage category_map(window, window, {"Y"});
+                    // k / 65535 is written to 16 bits as exactly k.
+                    paint(a, instance_map.plane(0), [&](const DatasetInstance& i) {
+                        return float(instance_index.at({i.id, i.name})) / float(kMostLabels);
+                    });
+                    paint(a, category_map.plane(0), [&](const DatasetInstance& i) {
+                        return float(category_id.at(instances.at({i.id, i.name}))) / float(kMostLabels);
+                    });
+                    pngs.emplace_back(add(labels_dir(dir) / (record.name + ".instances.png")), std::move(instance_map));
+                    pngs.emplace_back(add(labels_dir(dir) / (record.name + ".categories.png")), std::move(category_map));
+                }
+                if (spec.formats.panoptic) {
+                    // Segment ids are the instances' label indices: one per instance of the dataset,
+                    // under 2^24, the same in every frame; a pixel has one, so segments never overlap.
+                    FloatImage png(window, window, {"R", "G", "B"});
+                    png.metadata[CRYPTOMATTE_PNG_BITS_KEY] = "8";
+                    RecordJson segments = RecordJson::array();
+                    for (int c = 0; c < 3; ++c)
+                        paint(a, png.plane(std::size_t(c)), [&](const DatasetInstance& i) {
+                            return float((instance_index.at({i.id, i.name}) >> (8 * c)) & 0xff) / 255.0f;
+                        });
+                    for (const DatasetInstance& i : a.instances) {
+                        const std::array<std::uint32_t, 4> box = i.mask.bbox();
+                        segments.push_back({{"id", instance_index.at({i.id, i.name})},
+                                            {"category_id", category_id.at(instances.at({i.id, i.name}))},
+                                            {"area", i.mask.area()},
+                                            {"bbox", {box[0], box[1], box[2], box[3]}},
+                                            {"iscrowd", 0},
+                                            {"name", i.name},
+                                            {"cryptomatte_id", id_to_hex(i.id)}});
+                    }
+                    pngs.emplace_back(add(panoptic_dir(dir) / (record.name + ".png")), std::move(png));
+                    RecordJson image = {{"id", images[n].id},
+                                        {"file_name", record.name + ".png"},
+                                        {"width", a.width},
+                                        {"height", a.height},
+                                        {"render", record.render}};
+                    if (record.frame) image["frame"] = *record.frame;
+                    panoptic << (n ? ",\n" : "\n") << image.dump();
+                    panoptic_annotations.push_back({{"image_id", images[n].id},
+                                                    {"file_name", record.name + ".png"},
+                                                    {"segments_info", std::move(segments)}});
+                }
+                parallel_chunks(0, int(pngs.size()), 1, threads, [&](int from, int to, int) {
+                    for (int k = from; k < to; ++k)
+                        write_image(pngs[std::size_t(k)].first, pngs[std::size_t(k)].second, {}, 1);
                 });
-                paint(a, category_map.plane(0), [&](const DatasetInstance& i) {
-                    return float(category_id.at(instances.at({i.id, i.name}))) / float(kMostLabels);
-                });
-                write_image(add(labels_dir(dir) / (record.name + ".instances.png")), instance_map, {}, threads);
-                write_image(add(labels_dir(dir) / (record.name + ".categories.png")), category_map, {}, threads);
             }
         if (spec.formats.labels) {
             RecordJson table = RecordJson::array();
@@ -516,54 +589,15 @@ DatasetSummary assemble_dataset(const fs::path& dir, const std::vector<DatasetIm
             detail::write_text(temporary, labels.dump(1) + "\n");
         }
         if (spec.formats.panoptic) {
-            // Segment ids are the instances' label indices: one per instance of the dataset, under
-            // 2^24, the same in every frame; a pixel has one, so segments never overlap.
-            const fs::path temporary = add(dir / "panoptic.json");
-            std::ofstream out(temporary, std::ios::binary);
-            out << "{\"info\": "
-                << RecordJson({{"description", "from Cryptomatte renders, by cryptomatte dataset"}}).dump()
-                << ",\n\"images\": [";
-            RecordJson annotations = RecordJson::array();
-            for (std::size_t n = 0; n < images.size(); ++n) {
-                const FrameRecord record = read_frame_record(frame_record_path(dir, images[n].name));
-                const FrameAnnotations& a = record.annotations;
-                const Box window{0, 0, a.width - 1, a.height - 1};
-                FloatImage png(window, window, {"R", "G", "B"});
-                png.metadata[CRYPTOMATTE_PNG_BITS_KEY] = "8";
-                RecordJson segments = RecordJson::array();
-                for (int c = 0; c < 3; ++c)
-                    paint(a, png.plane(std::size_t(c)), [&](const DatasetInstance& i) {
-                        return float((instance_index.at({i.id, i.name}) >> (8 * c)) & 0xff) / 255.0f;
-                    });
-                for (const DatasetInstance& i : a.instances) {
-                    const std::array<std::uint32_t, 4> box = i.mask.bbox();
-                    segments.push_back({{"id", instance_index.at({i.id, i.name})},
-                                        {"category_id", category_id.at(instances.at({i.id, i.name}))},
-                                        {"area", i.mask.area()},
-                                        {"bbox", {box[0], box[1], box[2], box[3]}},
-                                        {"iscrowd", 0},
-                                        {"name", i.name},
-                                        {"cryptomatte_id", id_to_hex(i.id)}});
-                }
-                write_image(add(panoptic_dir(dir) / (record.name + ".png")), png, {}, threads);
-                RecordJson image = {{"id", images[n].id},
-                                    {"file_name", record.name + ".png"},
-                                    {"width", a.width},
-                                    {"height", a.height},
-                                    {"render", record.render}};
-                if (record.frame) image["frame"] = *record.frame;
-                out << (n ? ",\n" : "\n") << image.dump();
-                annotations.push_back(
-                    {{"image_id", images[n].id}, {"file_name", record.name + ".png"}, {"segments_info", std::move(segments)}});
-            }
-            out << "\n],\n\"annotations\": [";
-            for (std::size_t n = 0; n < annotations.size(); ++n) out << (n ? ",\n" : "\n") << annotations[n].dump();
+            panoptic << "\n],\n\"annotations\": [";
+            for (std::size_t n = 0; n < panoptic_annotations.size(); ++n)
+                panoptic << (n ? ",\n" : "\n") << panoptic_annotations[n].dump();
             RecordJson categories = RecordJson::array();
             for (std::size_t c = 0; c < summary.categories.size(); ++c)
                 categories.push_back({{"id", c + 1}, {"name", summary.categories[c]}, {"supercategory", ""}, {"isthing", 1}});
-            out << "\n],\n\"categories\": " << categories.dump() << "}\n";
-            out.close();
-            if (!out) throw Error(temporary.string(), {}, "cannot write the file");
+            panoptic << "\n],\n\"categories\": " << categories.dump() << "}\n";
+            panoptic.close();
+            if (!panoptic) throw Error(panoptic_json.string(), {}, "cannot write the file");
         }
         if (spec.formats.coco) {
             const fs::path temporary = add(dir / "instances.json");

@@ -6,6 +6,7 @@
 #include <OpenImageIO/imageio.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <cstring>
 #include <string>
 #include <string_view>
@@ -50,9 +51,14 @@ extern "C" __attribute__((visibility("default"))) int cryptomatte_oiio_write_v1(
         OIIO::ImageSpec spec(image->width, image->height, image->channels, format);
         spec.channelnames.assign(image->channel_names, image->channel_names + image->channels);
         if (image->channels == 1) spec.channelnames = {"Y"};
-        for (int i = 0; i < image->metadata_count; ++i)
-            if (std::string_view(image->metadata_keys[i]) != CRYPTOMATTE_PNG_BITS_KEY)
+        for (int i = 0; i < image->metadata_count; ++i) {
+            const std::string_view key = image->metadata_keys[i];
+            // Our hints to the writer, never attributes of the file.
+            if (key == CRYPTOMATTE_PNG_COMPRESSION_KEY)
+                spec.attribute("png:compressionLevel", std::atoi(image->metadata_values[i]));
+            else if (!key.starts_with(CRYPTOMATTE_HINT_PREFIX))
                 spec.attribute(image->metadata_keys[i], image->metadata_values[i]);
+        }
 
         auto out = OIIO::ImageOutput::create(image->path);
         if (!out) {

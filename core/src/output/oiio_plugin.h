@@ -19,8 +19,9 @@ struct CryptomatteOiioImage {
     int height;
     int channels;
     const char* const* channel_names;
-    // String attributes to write, but for kPngBitsKey: "8" asks a PNG for 8 bits per channel
-    // (exact bytes, as COCO's panoptic PNGs hold ids), where mattes take 16.
+    // String attributes to write, but for the hints (CRYPTOMATTE_HINT_PREFIX): "8" bits asks a
+    // PNG for 8 bits per channel (exact bytes, as COCO's panoptic PNGs hold ids), where mattes
+    // take 16.
     int metadata_count;
     const char* const* metadata_keys;
     const char* const* metadata_values;
@@ -38,7 +39,11 @@ typedef int (*CryptomatteOiioRead)(const char* path, void* context,
                                    CryptomatteOiioAllocate allocate, char* error,
                                    std::size_t error_size);
 
+// Metadata keys of this prefix are hints to the writer, never written into the file:
+// CRYPTOMATTE_PNG_BITS_KEY "8" (else 16), CRYPTOMATTE_PNG_COMPRESSION_KEY zlib's level 0-9.
+#define CRYPTOMATTE_HINT_PREFIX "cryptomatte:"
 #define CRYPTOMATTE_PNG_BITS_KEY "cryptomatte:pngBits"
+#define CRYPTOMATTE_PNG_COMPRESSION_KEY "cryptomatte:pngCompression"
 
 #define CRYPTOMATTE_OIIO_WRITE_SYMBOL "cryptomatte_oiio_write_v1"
 #define CRYPTOMATTE_OIIO_READ_SYMBOL "cryptomatte_oiio_read_v1"
