@@ -516,7 +516,6 @@ DatasetSummary assemble_dataset(const fs::path& dir, const std::vector<DatasetIm
                      << RecordJson({{"description", "from Cryptomatte renders, by cryptomatte dataset"}}).dump()
                      << ",\n\"images\": [";
         }
-        RecordJson panoptic_annotations = RecordJson::array();
         if (spec.formats.labels || spec.formats.panoptic)
             for (std::size_t n = 0; n < images.size(); ++n) {
                 const FrameRecord record = read_frame_record(frame_record_path(dir, images[n].name));
@@ -541,21 +540,10 @@ DatasetSummary assemble_dataset(const fs::path& dir, const std::vector<DatasetIm
                     // under 2^24, the same in every frame; a pixel has one, so segments never overlap.
                     FloatImage png(window, window, {"R", "G", "B"});
                     png.metadata[CRYPTOMATTE_PNG_BITS_KEY] = "8";
-                    RecordJson segments = RecordJson::array();
                     for (int c = 0; c < 3; ++c)
                         paint(a, png.plane(std::size_t(c)), [&](const DatasetInstance& i) {
                             return float((instance_index.at({i.id, i.name}) >> (8 * c)) & 0xff) / 255.0f;
                         });
-                    for (const DatasetInstance& i : a.instances) {
-                        const std::array<std::uint32_t, 4> box = i.mask.bbox();
-                        segments.push_back({{"id", instance_index.at({i.id, i.name})},
-                                            {"category_id", category_id.at(instances.at({i.id, i.name}))},
-                                            {"area", i.mask.area()},
-                                            {"bbox", {box[0], box[1], box[2], box[3]}},
-                                            {"iscrowd", 0},
-                                            {"name", i.name},
-                                            {"cryptomatte_id", id_to_hex(i.id)}});
-                    }
                     pngs.emplace_back(add(panoptic_dir(dir) / (record.name + ".png")), std::move(png));
                     RecordJson image = {{"id", images[n].id},
                                         {"file_name", record.name + ".png"},
@@ -564,9 +552,6 @@ DatasetSummary assemble_dataset(const fs::path& dir, const std::vector<DatasetIm
                                         {"render", record.render}};
                     if (record.frame) image["frame"] = *record.frame;
                     panoptic << (n ? ",\n" : "\n") << image.dump();
-                    panoptic_annotations.push_back({{"image_id", images[n].id},
-                                                    {"file_name", record.name + ".png"},
-                                                    {"segments_info", std::move(segments)}});
                 }
                 parallel_chunks(0, int(pngs.size()), 1, threads, [&](int from, int to, int) {
                     for (int k = from; k < to; ++k)
@@ -589,9 +574,26 @@ DatasetSummary assemble_dataset(const fs::path& dir, const std::vector<DatasetIm
             detail::write_text(temporary, labels.dump(1) + "\n");
         }
         if (spec.formats.panoptic) {
+            // The segments read from the records again, one at a time, so memory stays flat.
             panoptic << "\n],\n\"annotations\": [";
-            for (std::size_t n = 0; n < panoptic_annotations.size(); ++n)
-                panoptic << (n ? ",\n" : "\n") << panoptic_annotations[n].dump();
+            for (std::size_t n = 0; n < images.size(); ++n) {
+                const FrameRecord record = read_frame_record(frame_record_path(dir, images[n].name));
+                RecordJson segments = RecordJson::array();
+                for (const DatasetInstance& i : record.annotations.instances) {
+                    const std::array<std::uint32_t, 4> box = i.mask.bbox();
+                    segments.push_back({{"id", instance_index.at({i.id, i.name})},
+                                        {"category_id", category_id.at(instances.at({i.id, i.name}))},
+                                        {"area", i.mask.area()},
+                                        {"bbox", {box[0], box[1], box[2], box[3]}},
+                                        {"iscrowd", 0},
+                                        {"name", i.name},
+                                        {"cryptomatte_id", id_to_hex(i.id)}});
+                }
+                const RecordJson annotation = {{"image_id", images[n].id},
+                                               {"file_name", record.name + ".png"},
+                                               {"segments_info", std::move(segments)}};
+                panoptic << (n ? ",\n" : "\n") << annotation.dump();
+            }
             RecordJson categories = RecordJson::array();
             for (std::size_t c = 0; c < summary.categories.size(); ++c)
                 categories.push_back({{"id", c + 1}, {"name", summary.categories[c]}, {"supercategory", ""}, {"isthing", 1}});
