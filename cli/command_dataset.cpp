@@ -10,6 +10,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <fstream>
 #include <charconv>
 #include <cstdio>
@@ -145,6 +146,12 @@ Command add_dataset_command(CLI::App& app) {
                        summary.images, summary.annotations, summary.instances, summary.categories.size(), shards.size());
             return static_cast<int>(kSuccess);
         }
+        // --image takes the next word as its layer: a render there was meant as a render.
+        if (const std::string layer = o.image.value_or("");
+            layer.ends_with(".exr") || layer.ends_with(".EXR") || layer.find('#') != std::string::npos)
+            throw UsageError(fmt::format("--image: '{}' is a render, not a colour layer: put --image after the renders, "
+                                         "or write --image=LAYER",
+                                         layer));
         if (o.renders.empty()) throw UsageError("RENDERS: give the renders to annotate (or 'dataset merge SHARDS...')");
         if (o.output.empty()) throw UsageError("--output is required: the dataset's folder");
         // The whole list is shard 1 of 1.
@@ -164,12 +171,13 @@ Command add_dataset_command(CLI::App& app) {
         request.view = o.view;
         if (!request.image && (!o.display.empty() || !o.view.empty()))
             throw UsageError("--display and --view are for --image");
+
         std::optional<DatasetAnnotator> made;
         try {
             made.emplace(request);
         } catch (const Error& e) {
             if (e.code() == "bad-categories") throw UsageError(e);
-            if (e.code() == "bad-display") throw UsageError(fmt::format("--display/--view: {}", e.what()));
+            if (e.code() == "bad-display") throw UsageError(fmt::format("--image: {}", e.what()));
             throw UsageError(fmt::format("--select: {}", e.reason()));
         }
         const DatasetAnnotator& annotator = *made;
@@ -230,7 +238,9 @@ Command add_dataset_command(CLI::App& app) {
                     const bool whole = std::all_of(files.begin(), files.end(), [](const std::filesystem::path& f) {
                         return std::filesystem::is_regular_file(f);
                     });
-                    if (done.render == context.input.path.string() && done.settings == annotator.settings() && whole) {
+                    const bool same_render = done.render == context.input.path.string() &&
+                                             done.render_stamp == render_stamp(context.input.path);
+                    if (same_render && done.settings == annotator.settings() && whole) {
                         context.err(fmt::format("cryptomatte: {}: exists and is complete; skipped (--skip-existing)\n",
                                                 record_path.string()));
                         // The renders are listed otherwise this time: the record takes this run's place.
@@ -246,11 +256,15 @@ Command add_dataset_command(CLI::App& app) {
                     if (!whole)
                         context.err(fmt::format("cryptomatte: {}: its soft masks or image are missing; annotated again\n",
                                                 record_path.string()));
+                    else if (done.render == context.input.path.string() && !same_render)
+                        context.err(fmt::format("cryptomatte: {}: {} was rendered again since; annotated again\n",
+                                                record_path.string(), done.render));
                     else
                         context.err(fmt::format("cryptomatte: {}: made from {} or with other settings; annotated again\n",
                                                 record_path.string(), done.render));
-                } catch (const Error&) {
-                    context.err(fmt::format("cryptomatte: {}: broken or cut off; annotated again\n", record_path.string()));
+                } catch (const Error& e) {
+                    context.err(fmt::format("cryptomatte: {}: not resumed ({}); annotated again\n", record_path.string(),
+                                            e.reason()));
                 }
             }
             const CryptomatteFile file = context.open(o.open);

@@ -210,6 +210,8 @@ def export_dask(renders, out_dir, *, client, frames=None, formats="coco", rle="s
     from cryptomatte import Error
     if holds_dataset(out_dir) and not overwrite:
         raise Error(f"{os.fspath(out_dir)}: holds a dataset already; overwrite=True replaces it")
+    if "soft" in options:
+        raise ValueError("soft: give formats='...,soft' (and soft_format) to export_dask")
     if "soft" in formats.split(","):
         options["soft"] = soft_format
     if options.get("soft") or options.get("image"):

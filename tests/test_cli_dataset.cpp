@@ -22,6 +22,8 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <chrono>
+#include <cstdlib>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -336,7 +338,10 @@ TEST(CliDataset, AFolderHoldingADatasetIsRefusedUnlessOverwrittenOrResumed) {
     std::ofstream(out / "cryptomatte-frames" / "special_chars.json") << "{\"version\": 1, \"image_";
     const CommandResult repaired = cli({"dataset", kSpecial, kCornell, "-o", out.string(), "--skip-existing", "-q"});
     ASSERT_EQ(repaired.exit_code, 0) << repaired.err;
-    EXPECT_NE(repaired.err.find("special_chars.json: broken or cut off; annotated again"), std::string::npos);
+    EXPECT_NE(repaired.err.find("special_chars.json: not resumed (dataset frame record: [json.exception.parse_error"),
+              std::string::npos)
+        << repaired.err;
+    EXPECT_NE(repaired.err.find("; annotated again\n"), std::string::npos);
     EXPECT_EQ(read_json(out / "cryptomatte-frames" / "special_chars.json")["name"], "special_chars");
     EXPECT_EQ(read_json(out / "instances.json")["images"].size(), 2u);
 }
@@ -677,15 +682,37 @@ TEST(CliDataset, SoftMasksAreEachInstancesCoverageOverItsBox) {
         EXPECT_LE(wrong, 0.5 / 65535 + 1e-6) << hex;
     }
 
-    // Resumed: a frame whose soft masks went missing is annotated again, and they come back.
+    // The dataset's soft masks are hard links to the frame's own, staged beside its record.
     const std::string before = file_text(out / "soft" / "shot.exr");
+    EXPECT_EQ(file_text(out / "cryptomatte-frames" / "shot.soft.exr"), before);
+    // Resumed: a published file gone is published again from the record's.
     fs::remove(out / "soft" / "shot.exr");
+    const CommandResult kept = cli({"dataset", exr.string(), "-o", out.string(), "-l", "CryptoObject", "--formats",
+                                    "coco,soft", "--skip-existing", "-q"});
+    ASSERT_EQ(kept.exit_code, 0) << kept.err;
+    EXPECT_NE(kept.err.find("shot.json: exists and is complete; skipped (--skip-existing)"), std::string::npos);
+    EXPECT_EQ(file_text(out / "soft" / "shot.exr"), before);
+    // A frame whose own soft masks went missing is annotated again, and they come back.
+    fs::remove(out / "cryptomatte-frames" / "shot.soft.exr");
     const CommandResult resumed = cli({"dataset", exr.string(), "-o", out.string(), "-l", "CryptoObject", "--formats",
                                        "coco,soft", "--skip-existing", "-q"});
     ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
     EXPECT_EQ(resumed.err, "cryptomatte: " + (out / "cryptomatte-frames" / "shot.json").string() +
                                ": its soft masks or image are missing; annotated again\n");
     EXPECT_EQ(file_text(out / "soft" / "shot.exr"), before);
+    // A render made again since its record is not resumed from.
+    fs::last_write_time(exr, fs::last_write_time(exr) + std::chrono::hours(1));
+    const CommandResult again = cli({"dataset", exr.string(), "-o", out.string(), "-l", "CryptoObject", "--formats",
+                                     "coco,soft", "--skip-existing", "-q"});
+    ASSERT_EQ(again.exit_code, 0) << again.err;
+    EXPECT_EQ(again.err, "cryptomatte: " + (out / "cryptomatte-frames" / "shot.json").string() + ": " + exr.string() +
+                             " was rendered again since; annotated again\n");
+    // A frame without instances has no soft masks, and is no failure.
+    const CommandResult none = cli({"dataset", exr.string(), "-o", (dir / "none").string(), "-l", "CryptoObject",
+                                    "--formats", "coco,soft", "-s", "nothing_is_called_this", "-q"});
+    EXPECT_EQ(none.exit_code, 0) << none.err;
+    EXPECT_EQ(read_json(dir / "none" / "instances.json")["annotations"].size(), 0u);
+    EXPECT_FALSE(fs::exists(dir / "none" / "soft" / "shot.exr"));
     // Again without soft masks: they are no longer part of the dataset, and go.
     ASSERT_EQ(cli({"dataset", exr.string(), "-o", out.string(), "-l", "CryptoObject", "--overwrite", "-q"}).exit_code, 0);
     EXPECT_FALSE(fs::exists(out / "soft" / "shot.exr"));
@@ -706,6 +733,7 @@ double srgb(double v) { return v <= 0.0031308 ? 12.92 * std::max(v, 0.0) : 1.055
 }  // namespace
 
 TEST(CliDataset, ImagesAreTheBeautyThroughTheViewAs8BitPngs) {
+    unsetenv("OCIO");  // the shipped config, whatever the machine's
     TempDir dir;
     const std::string frames = (dir / "shot.####.exr").string();
     render(kScenes / "assets.json", dir / "shot.0001.exr", {"--resolution", "64x36"});
@@ -756,6 +784,19 @@ TEST(CliDataset, ImagesAreTheBeautyThroughTheViewAs8BitPngs) {
     EXPECT_EQ(view.exit_code, 2);
     EXPECT_NE(view.err.find("has no display / view sRGB / Filmic; it has sRGB / Standard, sRGB / Raw"), std::string::npos)
         << view.err;
+    const CommandResult swallowed = cli({"dataset", "--image", frames, "-o", (dir / "bad").string()});
+    EXPECT_EQ(swallowed.exit_code, 2);
+    EXPECT_NE(swallowed.err.find("--image: '" + frames + "' is a render, not a colour layer: put --image after the "
+                                 "renders, or write --image=LAYER"),
+              std::string::npos)
+        << swallowed.err;
+    // A $OCIO that does not load is refused, never passed over for the shipped config.
+    const std::string missing = (dir / "aces.ocio").string();
+    setenv("OCIO", missing.c_str(), 1);
+    const CommandResult ocio = cli({"dataset", frames, "-o", (dir / "bad").string(), "--image"});
+    unsetenv("OCIO");
+    EXPECT_EQ(ocio.exit_code, 2);
+    EXPECT_NE(ocio.err.find("--image: " + missing + ": $OCIO: no such config"), std::string::npos) << ocio.err;
     const CommandResult alone = cli({"dataset", frames, "-o", (dir / "bad").string(), "--view", "Raw"});
     EXPECT_EQ(alone.exit_code, 2);
     EXPECT_NE(alone.err.find("--display and --view are for --image"), std::string::npos) << alone.err;

@@ -35,6 +35,7 @@ struct FrameRecord {
     std::size_t image_id = 0;  // 1 + the frame's place among the renders of the run that made it
     std::string name;          // names the frame's files: the render's file name without .exr
     std::string render;        // the render's path
+    std::string render_stamp;  // its size and modification time when annotated (render_stamp())
     std::optional<int> frame;  // its frame number, for a sequence
     // What the annotations depend on besides the render (the type, the selection, the
     // categories, the least area), as the host words it: a record made otherwise is not
@@ -111,6 +112,10 @@ private:
     std::vector<std::string> declared_;
 };
 
+// "N bytes, modified T" of a render, so that a record of a file rendered again is not resumed
+// from; empty when the file cannot be looked at (a file opened from memory).
+std::string render_stamp(const std::filesystem::path& render);
+
 // The name a render's files take in a dataset: its file name without ".exr".
 std::string dataset_frame_name(const std::filesystem::path& render);
 // The fingerprint of a run's frame names, in order (FrameRecord::frame_list).
@@ -124,7 +129,9 @@ FrameRecord parse_frame_record(std::string_view text, const std::filesystem::pat
 std::filesystem::path frame_record_path(const std::filesystem::path& dir, std::string_view name);
 // Written whole or not at all, making the folders.
 void write_frame_record(const std::filesystem::path& dir, const FrameRecord& record);
-// The files a record says were written with it (soft masks, image), in `dir`.
+// The files a record says were written with it (soft masks, image), in `dir`: staged beside
+// the record; the assembly publishes them as soft/NAME.exr, soft/NAME/ID.png and images/NAME.png
+// (hard links, so the dataset before a run stays whole until the new one is in place).
 std::vector<std::filesystem::path> frame_files(const std::filesystem::path& dir, const FrameRecord& record);
 // A record that is not one (unreadable, broken, of an unknown version, or named otherwise than
 // its file) is an Error naming it.

@@ -218,7 +218,11 @@ struct ChunkDecoder::Impl {
                 if (w.half) {
                     const unsigned char* in = lines_data + line + w.byte_offset;
                     if (t) {
-                        scratch.halves.resize(2 * width);
+                        try {
+                            scratch.halves.resize(2 * width);
+                        } catch (...) {
+                            return false;
+                        }
                         interleave(t, half, line + w.byte_offset, 2 * width, scratch.halves.data());
                         in = scratch.halves.data();
                     }

@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cstdlib>
 #include <cmath>
 #include <limits>
 #include <fstream>
@@ -39,12 +40,45 @@ fs::path soft_dir(const fs::path& dir) { return dir / "soft"; }
 fs::path images_dir(const fs::path& dir) { return dir / "images"; }
 
 // A soft mask's file (or part) is named by the instance's ID: unique in a frame, and a file name
-// whatever the name is.
+// whatever the name is. The dataset's copies are published by the assembly, hard links to the
+// frame's own, staged beside its record (frame_files), so the dataset before a run stays whole
+// until the new one is.
 fs::path soft_exr_path(const fs::path& dir, std::string_view name) { return soft_dir(dir) / (std::string(name) + ".exr"); }
 fs::path soft_png_path(const fs::path& dir, std::string_view name, Id id) {
     return soft_dir(dir) / std::string(name) / (id_to_hex(id) + ".png");
 }
 fs::path image_path(const fs::path& dir, std::string_view name) { return images_dir(dir) / (std::string(name) + ".png"); }
+constexpr std::string_view kStagedSoftExr = ".soft.exr", kStagedSoftPngs = ".soft", kStagedImage = ".image.png";
+fs::path staged_soft_exr(const fs::path& dir, std::string_view name) {
+    return records_dir(dir) / (std::string(name) + std::string(kStagedSoftExr));
+}
+fs::path staged_soft_png(const fs::path& dir, std::string_view name, Id id) {
+    return records_dir(dir) / (std::string(name) + std::string(kStagedSoftPngs)) / (id_to_hex(id) + ".png");
+}
+fs::path staged_image(const fs::path& dir, std::string_view name) {
+    return records_dir(dir) / (std::string(name) + std::string(kStagedImage));
+}
+
+// Each of a record's files: where it is staged, and where the dataset publishes it.
+std::vector<std::pair<fs::path, fs::path>> frame_file_pairs(const fs::path& dir, const FrameRecord& record) {
+    std::vector<std::pair<fs::path, fs::path>> files;
+    // A frame without instances has no soft masks to write: EXR has no file of no parts.
+    if (record.soft == "exr" && !record.annotations.instances.empty())
+        files.emplace_back(staged_soft_exr(dir, record.name), soft_exr_path(dir, record.name));
+    if (record.soft == "png")
+        for (const DatasetInstance& i : record.annotations.instances)
+            files.emplace_back(staged_soft_png(dir, record.name, i.id), soft_png_path(dir, record.name, i.id));
+    if (record.image) files.emplace_back(staged_image(dir, record.name), image_path(dir, record.name));
+    return files;
+}
+
+// `target` holding what `source` holds: a hard link where the file system makes one, else a copy.
+void link_or_copy(const fs::path& source, const fs::path& target) {
+    std::error_code ec;
+    fs::remove(target, ec);
+    fs::create_hard_link(source, target, ec);
+    if (ec) fs::copy_file(source, target, fs::copy_options::overwrite_existing);
+}
 
 // A box in display coordinates as COCO's [x, y, w, h] from the display window's corner.
 RecordJson coco_box(const Box& box, const Box& display) {
@@ -111,6 +145,21 @@ std::vector<fs::path> dataset_files(const fs::path& dir) {
         }
     };
     add(records_dir(dir), {".json"});
+    // A record's staged files are the dataset's once it has a record: not before (annotate()
+    // writes them first), so they never make a folder hold a dataset.
+    const auto has_record = [&](const std::string& name) { return fs::exists(frame_record_path(dir, name), ec); };
+    if (fs::is_directory(records_dir(dir), ec))
+        for (const fs::directory_entry& e : fs::directory_iterator(records_dir(dir), ec)) {
+            const std::string name = e.path().filename().string();
+            for (std::string_view ending : {kStagedSoftExr, kStagedImage})
+                if (name.size() > ending.size() && name.ends_with(ending) &&
+                    has_record(name.substr(0, name.size() - ending.size())))
+                    files.push_back(e.path());
+            if (e.is_directory(ec) && name.size() > kStagedSoftPngs.size() && name.ends_with(kStagedSoftPngs) &&
+                has_record(name.substr(0, name.size() - kStagedSoftPngs.size())))
+                for (const fs::directory_entry& f : fs::directory_iterator(e.path(), ec))
+                    if (f.path().extension() == ".png") files.push_back(f.path());
+        }
     add(labels_dir(dir), {".instances.png", ".categories.png"});
     // panoptic/NAME.png is the dataset's only when NAME has a record: other PNGs there are not.
     if (fs::is_directory(panoptic_dir(dir), ec))
@@ -118,7 +167,6 @@ std::vector<fs::path> dataset_files(const fs::path& dir) {
             if (e.path().extension() == ".png" && fs::exists(frame_record_path(dir, e.path().stem().string()), ec))
                 files.push_back(e.path());
     // So are soft/NAME.exr, soft/NAME/*.png and images/NAME.png.
-    const auto has_record = [&](const std::string& name) { return fs::exists(frame_record_path(dir, name), ec); };
     if (fs::is_directory(soft_dir(dir), ec))
         for (const fs::directory_entry& e : fs::directory_iterator(soft_dir(dir), ec)) {
             if (e.path().extension() == ".exr" && has_record(e.path().stem().string())) files.push_back(e.path());
@@ -182,7 +230,13 @@ DatasetAnnotator::DatasetAnnotator(DatasetRequest request) : request_(std::move(
     declared_ = categories_.declared();
     std::string colour;
     if (request_.image) {
+        // $OCIO is the user's choice: one that does not load is refused, never passed over.
         auto transform = std::make_shared<DisplayTransform>(DisplayTransform::create());
+        if (const char* env = std::getenv("OCIO"); env && *env && transform->config_path() != fs::path(env)) {
+            std::string why = transform->notes().empty() ? "not used" : transform->notes().front();
+            if (why.starts_with(std::string(env) + ": ")) why.erase(0, std::string(env).size() + 2);
+            throw Error(env, {}, "$OCIO: " + why, "bad-display");
+        }
         if (!request_.display.empty() || !request_.view.empty()) {
             const std::string display = request_.display.empty() ? transform->display() : request_.display;
             const std::vector<std::string> views = transform->views(display);
@@ -196,9 +250,20 @@ DatasetAnnotator::DatasetAnnotator(DatasetRequest request) : request_(std::move(
                                         display, view, known),
                             "bad-display");
             }
-            transform->set_display_view(display, view);
+            try {
+                transform->set_display_view(display, view);
+            } catch (const Error& e) {
+                throw Error(e.file(), {}, e.reason(), "bad-display");
+            }
         }
-        colour = transform->description();
+        // The config by its text too: two configs of one name are not one transform.
+        std::string config_text;
+        if (transform->uses_ocio()) {
+            std::ifstream in(transform->config_path(), std::ios::binary);
+            config_text.assign(std::istreambuf_iterator<char>(in), {});
+        }
+        colour = fmt::format("{} ({}, {})", transform->description(), fs::absolute(transform->config_path()).string(),
+                             id_to_hex(id_from_name(config_text)));
         display_ = std::move(transform);
     }
     settings_ = RecordJson{{"type", request_.type},
@@ -233,6 +298,7 @@ FrameRecord DatasetAnnotator::annotate(const CryptomatteFile& file, std::size_t 
     record.image_id = image_id;
     record.name = dataset_frame_name(file.path());
     record.render = file.path().string();
+    record.render_stamp = render_stamp(file.path());
     record.frame = frame;
     record.settings = settings_;
     record.categories = declared_;
@@ -283,10 +349,10 @@ void DatasetAnnotator::write_frame_files(const fs::path& dir, const CryptomatteF
     };
     const bool exr = request_.soft_format == SoftMaskFormat::Exr;
     std::vector<fs::path> soft_files, image_file;
-    if (request_.soft && exr) soft_files.push_back(add(soft_exr_path(dir, record.name)));
+    if (request_.soft && exr && !a.instances.empty()) soft_files.push_back(add(staged_soft_exr(dir, record.name)));
     if (request_.soft && !exr)
-        for (const DatasetInstance& i : a.instances) soft_files.push_back(add(soft_png_path(dir, record.name, i.id)));
-    if (request_.image) image_file.push_back(add(image_path(dir, record.name)));
+        for (const DatasetInstance& i : a.instances) soft_files.push_back(add(staged_soft_png(dir, record.name, i.id)));
+    if (request_.image) image_file.push_back(add(staged_image(dir, record.name)));
 
     // The soft masks and the image side by side: a PNG's compression is one thread's work.
     const auto soft_masks = [&] {
@@ -296,6 +362,7 @@ void DatasetAnnotator::write_frame_files(const fs::path& dir, const CryptomatteF
             file, type, sets, {}, std::vector<std::string>(sets.size(), "A"), std::nullopt, threads);
         for (std::size_t k = 0; k < softs.size(); ++k) a.instances[k].coverage_box = softs[k].window;
         if (exr) {
+            if (softs.empty()) return;
             std::vector<std::string> parts;
             for (std::size_t k = 0; k < softs.size(); ++k) {
                 parts.push_back(id_to_hex(a.instances[k].id));
@@ -327,7 +394,7 @@ void DatasetAnnotator::write_frame_files(const fs::path& dir, const CryptomatteF
     std::vector<std::function<void()>> tasks;
     if (request_.soft) tasks.emplace_back(soft_masks);
     if (request_.image) tasks.emplace_back(display_image);
-    group.write([&] {
+    if (!paths.empty()) group.write([&] {
         parallel_chunks(0, int(tasks.size()), 1, threads, [&](int from, int to, int) {
             for (int t = from; t < to; ++t) tasks[std::size_t(t)]();
         });
@@ -338,12 +405,16 @@ void DatasetAnnotator::write_frame_files(const fs::path& dir, const CryptomatteF
 
 std::vector<fs::path> frame_files(const fs::path& dir, const FrameRecord& record) {
     std::vector<fs::path> files;
-    if (record.soft == "exr") files.push_back(soft_exr_path(dir, record.name));
-    if (record.soft == "png")
-        for (const DatasetInstance& i : record.annotations.instances)
-            files.push_back(soft_png_path(dir, record.name, i.id));
-    if (record.image) files.push_back(image_path(dir, record.name));
+    for (const auto& [staged, published] : frame_file_pairs(dir, record)) files.push_back(staged);
     return files;
+}
+
+std::string render_stamp(const fs::path& render) {
+    std::error_code size_error, time_error;
+    const std::uintmax_t size = fs::file_size(render, size_error);
+    const fs::file_time_type time = fs::last_write_time(render, time_error);
+    if (size_error || time_error) return {};
+    return fmt::format("{} bytes, modified {}", size, time.time_since_epoch().count());
 }
 
 fs::path frame_record_path(const fs::path& dir, std::string_view name) {
@@ -367,6 +438,7 @@ std::string frame_record_json(const FrameRecord& record) {
                     {"image_id", record.image_id},
                     {"name", record.name},
                     {"render", record.render},
+                    {"render_stamp", record.render_stamp},
                     {"frame", record.frame ? RecordJson(*record.frame) : RecordJson(nullptr)},
                     {"settings", record.settings},
                     {"categories", record.categories},
@@ -416,6 +488,7 @@ FrameRecord parse_frame_record(std::string_view text, const fs::path& path) {
         record.frames = j.at("frames").get<std::size_t>();
         record.frame_list = j.at("frame_list").get<std::string>();
         record.render = j.at("render").get<std::string>();
+        record.render_stamp = j.at("render_stamp").get<std::string>();
         if (!j.at("frame").is_null()) record.frame = j.at("frame").get<int>();
         FrameAnnotations& a = record.annotations;
         a.width = j.at("width").get<int>();
@@ -505,6 +578,15 @@ DatasetSummary assemble_dataset(const fs::path& dir, const std::vector<DatasetIm
         return group.temporary(summary.written.size() - 1);
     };
     group.write([&] {
+        // Each frame's own files, published with the rest: soft masks when asked for, images always.
+        for (const DatasetImage& image : images) {
+            const FrameRecord record = read_frame_record(frame_record_path(dir, image.name));
+            for (const auto& [staged, published] : frame_file_pairs(dir, record)) {
+                const bool is_image = published.parent_path() == images_dir(dir);
+                if (!is_image && !spec.formats.soft) continue;
+                link_or_copy(staged, add(published));
+            }
+        }
         // Per frame, its label and panoptic PNGs side by side (each a thread's compression), the
         // panoptic JSON streamed as it goes.
         std::ofstream panoptic;
@@ -641,7 +723,7 @@ DatasetSummary assemble_dataset(const fs::path& dir, const std::vector<DatasetIm
                         // Its ID's bits: the same in every frame and every run.
                         {"instance_id", std::uint32_t(i.id)},
                         {"coverage", std::isfinite(i.coverage) ? RecordJson(i.coverage) : RecordJson(nullptr)}};
-                    if (!record.soft.empty()) {
+                    if (spec.formats.soft && !record.soft.empty()) {
                         const fs::path file = (record.soft == "exr" ? soft_exr_path(fs::path(), record.name)
                                                                     : soft_png_path(fs::path(), record.name, i.id));
                         annotation["soft_mask"] = {{"file", file.generic_string()},
@@ -767,10 +849,10 @@ DatasetSummary merge_datasets(const std::vector<fs::path>& shards, const fs::pat
             check_output_path(target);
             group.add(target);
         }
-        group.write([&] {
-            for (std::size_t k = 0; k < sources.size(); ++k)
-                fs::copy_file(sources[k], group.temporary(k), fs::copy_options::overwrite_existing);
-        });
+        if (!targets.empty())
+            group.write([&] {
+                for (std::size_t k = 0; k < sources.size(); ++k) link_or_copy(sources[k], group.temporary(k));
+            });
         write_frame_record(dir, record);
     }
     return assemble_dataset(dir, images, spec, threads);
