@@ -134,7 +134,8 @@ def test_soft_masks_and_images_written_with_each_frame_are_byte_for_byte_the_com
                               "--image", "-q"], capture_output=True, text=True)
     assert command.returncode == 0, command.stderr
     made = sorted(p.relative_to(tmp_path / "cli") for p in (tmp_path / "cli").rglob("*") if p.is_file())
-    assert len(made) == 1 + 3 + 3 + 3  # instances.json, records, soft masks, images
+    # instances.json, 3 records, and each frame's soft masks and image, staged and published
+    assert len(made) == 1 + 3 + 2 * (3 + 3)
     # By hand: annotate writes the frame's own files into out_dir, write assembles.
     out = tmp_path / "py"
     results = [cryptomatte.dataset.annotate(path, image_id=i + 1, frame=frame, soft="exr", image=True, out_dir=out)
