@@ -102,6 +102,21 @@ void paint(const FrameAnnotations& a, float* plane, Value&& value) {
     }
 }
 
+// COCO's files begin so: their info, then the images.
+constexpr std::string_view kJsonHead =
+    "{\"info\": {\"description\":\"from Cryptomatte renders, by cryptomatte dataset\"},\n\"images\": [";
+
+// An image of COCO's files: the frame, its size and where it came from.
+RecordJson image_entry(const DatasetImage& image, const FrameRecord& record) {
+    RecordJson entry = {{"id", image.id},
+                        {"file_name", record.name + ".png"},
+                        {"width", record.annotations.width},
+                        {"height", record.annotations.height},
+                        {"render", record.render}};
+    if (record.frame) entry["frame"] = *record.frame;
+    return entry;
+}
+
 // Written whole or not at all.
 void write_json_file(const fs::path& path, const std::function<void(std::ostream&)>& write) {
     check_output_path(path);
@@ -594,9 +609,7 @@ DatasetSummary assemble_dataset(const fs::path& dir, const std::vector<DatasetIm
         if (spec.formats.panoptic) {
             panoptic_json = add(dir / "panoptic.json");
             panoptic.open(panoptic_json, std::ios::binary);
-            panoptic << "{\"info\": "
-                     << RecordJson({{"description", "from Cryptomatte renders, by cryptomatte dataset"}}).dump()
-                     << ",\n\"images\": [";
+            panoptic << kJsonHead;
         }
         if (spec.formats.labels || spec.formats.panoptic)
             for (std::size_t n = 0; n < images.size(); ++n) {
@@ -627,13 +640,7 @@ DatasetSummary assemble_dataset(const fs::path& dir, const std::vector<DatasetIm
                             return float((instance_index.at({i.id, i.name}) >> (8 * c)) & 0xff) / 255.0f;
                         });
                     pngs.emplace_back(add(panoptic_dir(dir) / (record.name + ".png")), std::move(png));
-                    RecordJson image = {{"id", images[n].id},
-                                        {"file_name", record.name + ".png"},
-                                        {"width", a.width},
-                                        {"height", a.height},
-                                        {"render", record.render}};
-                    if (record.frame) image["frame"] = *record.frame;
-                    panoptic << (n ? ",\n" : "\n") << image.dump();
+                    panoptic << (n ? ",\n" : "\n") << image_entry(images[n], record).dump();
                 }
                 parallel_chunks(0, int(pngs.size()), 1, threads, [&](int from, int to, int) {
                     for (int k = from; k < to; ++k)
@@ -686,18 +693,10 @@ DatasetSummary assemble_dataset(const fs::path& dir, const std::vector<DatasetIm
         if (spec.formats.coco) {
             const fs::path temporary = add(dir / "instances.json");
             std::ofstream out(temporary, std::ios::binary);
-            out << "{\"info\": "
-                << RecordJson({{"description", "from Cryptomatte renders, by cryptomatte dataset"}}).dump()
-                << ",\n\"images\": [";
+            out << kJsonHead;
             for (std::size_t n = 0; n < images.size(); ++n) {
                 const FrameRecord record = read_frame_record(frame_record_path(dir, images[n].name));
-                RecordJson image = {{"id", images[n].id},
-                                    {"file_name", record.name + ".png"},
-                                    {"width", record.annotations.width},
-                                    {"height", record.annotations.height},
-                                    {"render", record.render}};
-                if (record.frame) image["frame"] = *record.frame;
-                out << (n ? ",\n" : "\n") << image.dump();
+                out << (n ? ",\n" : "\n") << image_entry(images[n], record).dump();
             }
             out << "\n],\n\"annotations\": [";
             std::size_t annotation_id = 0;
