@@ -11,6 +11,8 @@
 
 #include <fmt/format.h>
 
+#include <cstdlib>
+#include <fstream>
 #include <iostream>
 #include <vector>
 
@@ -32,9 +34,22 @@ std::string exit_code_footer(const std::string& command) {
     return "Exit codes: 0 success, 1 failure, 2 usage error.";
 }
 
+int run(int argc, char** argv);
+
 }  // namespace
 
+// The exit code is also written to $CRYPTOMATTE_EXIT_STATUS_FILE when set: the tests' sanitized
+// runs read it when LeakSanitizer's exit-time check crashed after the command had finished
+// (tests/support/run_command.cpp), since rerunning a command that wrote files is not the same run.
 int main(int argc, char** argv) {
+    const int code = run(argc, argv);
+    if (const char* path = std::getenv("CRYPTOMATTE_EXIT_STATUS_FILE"); path && *path) std::ofstream(path) << code;
+    return code;
+}
+
+namespace {
+
+int run(int argc, char** argv) {
     using namespace cryptomatte::cli;
     CLI::App app{"Inspect Cryptomatte EXRs and extract mattes by name pattern.", "cryptomatte"};
     app.require_subcommand(1);
@@ -81,3 +96,5 @@ int main(int argc, char** argv) {
         }
     return kUsage;
 }
+
+}  // namespace

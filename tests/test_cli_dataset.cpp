@@ -665,7 +665,8 @@ TEST(CliDataset, SoftMasksAreEachInstancesCoverageOverItsBox) {
     const fs::path png = dir / "png";
     ASSERT_EQ(cli({"dataset", exr.string(), "-o", png.string(), "-l", "CryptoObject", "--formats", "coco,soft",
                    "--soft-format", "png", "-q"}).exit_code, 0);
-    for (const json& a : read_json(png / "instances.json")["annotations"]) {
+    const json png_coco = read_json(png / "instances.json");  // held: the loop ranges over a part of it
+    for (const json& a : png_coco["annotations"]) {
         const std::string hex = a["cryptomatte_id"];
         const std::vector<double>& plane = truth.at(*parse_hex32(hex));
         EXPECT_EQ(a["soft_mask"], json({{"file", "soft/shot/" + hex + ".png"}, {"bbox", box_of(plane, w)}}));
