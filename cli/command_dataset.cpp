@@ -126,11 +126,20 @@ Command add_dataset_command(CLI::App& app) {
         ->capture_default_str();
     merge->add_flag("--overwrite", o.overwrite, "Replace a dataset already in the folder");
 
-    return {cmd, [options, merge] {
+    return {cmd, [options, cmd, merge] {
         const DatasetOptions& o = *options;
         // Everything that can be wrong with the request is said before any frame is read.
         const DatasetFormats formats = parse_formats(o.formats);
         if (merge->parsed()) {
+            // What annotates frames has no meaning to a merge: said, never ignored.
+            if (!o.renders.empty())
+                throw UsageError(fmt::format("merge: '{}' before 'merge': give the shards after it", o.renders.front()));
+            for (const char* name : {"--layer", "--select", "--categories", "--categories-from", "--min-area",
+                                     "--shard", "--soft-format", "--image", "--display", "--view", "--skip-existing"})
+                if (cmd->get_option(name)->count() > 0)
+                    throw UsageError(fmt::format("merge: {} is for annotating frames; the shards' records say how "
+                                                 "they were annotated",
+                                                 name));
             const std::filesystem::path dir = o.output;
             for (const std::string& shard : o.shards)
                 if (std::filesystem::weakly_canonical(shard) == std::filesystem::weakly_canonical(dir))

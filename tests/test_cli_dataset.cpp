@@ -459,6 +459,14 @@ TEST(CliDataset, ShardsMergedAreTheWholeRunByteForByte) {
                                      (dir / "bad").string()});
     EXPECT_EQ(twice.exit_code, 1);
     EXPECT_NE(twice.err.find("frame shot.0001 is in " + (dir / "one").string() + " too"), std::string::npos) << twice.err;
+    // Options that annotate frames are refused before a merge, not ignored.
+    const CommandResult early = cli({"dataset", "--min-area", "5", "merge", (dir / "one").string(), "-o",
+                                     (dir / "bad").string()});
+    EXPECT_EQ(early.exit_code, 2);
+    EXPECT_NE(early.err.find("merge: --min-area is for annotating frames; the shards' records say how they were "
+                             "annotated"),
+              std::string::npos)
+        << early.err;
     // A shard left out: refused, naming the frames missing, and nothing written.
     const CommandResult part = cli({"dataset", "merge", (dir / "one").string(), "-o", (dir / "bad").string()});
     EXPECT_EQ(part.exit_code, 1);
