@@ -80,6 +80,11 @@ void link_or_copy(const fs::path& source, const fs::path& target) {
     if (ec) fs::copy_file(source, target, fs::copy_options::overwrite_existing);
 }
 
+// The soft masks' format as records and settings name it (FrameRecord::soft): "" for none.
+std::string soft_format_name(const DatasetRequest& request) {
+    return !request.soft ? "" : request.soft_format == SoftMaskFormat::Exr ? "exr" : "png";
+}
+
 // A box in display coordinates as COCO's [x, y, w, h] from the display window's corner.
 RecordJson coco_box(const Box& box, const Box& display) {
     if (box.empty()) return RecordJson::array({0, 0, 0, 0});
@@ -288,7 +293,7 @@ DatasetAnnotator::DatasetAnnotator(DatasetRequest request) : request_(std::move(
                            {"min_area", request_.min_area},
                            {"allow_half", request_.open.allow_half_ranks},
                            {"no_manifest", !request_.open.load_manifests},
-                           {"soft", !request_.soft ? "" : request_.soft_format == SoftMaskFormat::Exr ? "exr" : "png"},
+                           {"soft", soft_format_name(request_)},
                            {"image", request_.image ? (request_.image_layer.empty() ? "beauty" : "layer " + request_.image_layer) : ""},
                            {"colour", colour}}
                     .dump();
@@ -414,7 +419,7 @@ void DatasetAnnotator::write_frame_files(const fs::path& dir, const CryptomatteF
             for (int t = from; t < to; ++t) tasks[std::size_t(t)]();
         });
     });
-    record.soft = !request_.soft ? "" : exr ? "exr" : "png";
+    record.soft = soft_format_name(request_);
     record.image = request_.image;
 }
 
